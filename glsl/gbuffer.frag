@@ -1,0 +1,31 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// G-buffer raster pass, fragment stage: one output per channel. The render pass
+// attaches only the channels the planned compute passes read; the rest are unused.
+#include "include/gbuffer_layout.glsl"
+
+layout(location = 0) in vec3 v_normal;
+layout(location = 1) in vec2 v_uv;
+layout(location = 2) in vec3 v_position;
+
+layout(location = GBUFFER_NORMAL) out vec4 out_normal;
+layout(location = GBUFFER_UV) out vec2 out_uv;
+layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
+layout(location = GBUFFER_DEPTH) out float out_depth;
+
+void main() {
+    // Meshes come with either winding: orient the shading normal to the side of the
+    // triangle that faces the camera (the geometric normal from position derivatives).
+    vec3 geometric = cross(dFdx(v_position), dFdy(v_position));
+    vec3 to_camera = -v_position;
+    if (dot(geometric, to_camera) < 0.0) geometric = -geometric;
+    vec3 n = normalize(v_normal);
+    if (dot(n, geometric) < 0.0) n = -n;
+
+    out_normal = vec4(n, 1.0);
+    out_uv = v_uv;
+    // Compute shaders have no implicit derivatives: the hatching pass picks its
+    // stroke-texture mip level from these.
+    out_uv_deriv = vec4(dFdx(v_uv), dFdy(v_uv));
+    out_depth = -v_position.z;
+}

@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""The glslang build step: compile every shader in glsl/ to spirv/.
+
+    tools/build_shaders.py          compile glsl/*.{vert,frag,comp} to spirv/NAME.STAGE.spv
+    tools/build_shaders.py --check  exit non-zero, naming the file, if a committed .spv is
+                                    missing, stale or differs from what its source compiles to
+
+The glslang version is recorded in spirv/GLSLANG_VERSION, since its output depends
+on it; --check fails on a different version rather than reporting false differences.
+Rendering never runs glslang: it loads the committed spirv/.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+GLSL = ROOT / "glsl"
+SPIRV = ROOT / "spirv"
+VERSION_FILE = SPIRV / "GLSLANG_VERSION"
+STAGES = (".vert", ".frag", ".comp")
+GLSLANG = "glslangValidator"
+TARGET_ENV = "vulkan1.2"
+
+
+def glslang_version() -> str:
+    out = subprocess.run([GLSLANG, "--version"], capture_output=True, text=True, check=True).stdout
+    return out.splitlines()[0].strip()
+
+
+def sources() -> list[Path]:
+    return sorted(p for p in GLSL.iterdir() if p.suffix in STAGES)
+
+
+def spirv_name(source: Path) -> str:
+    return f"{source.stem}.{source.suffix[1:]}.spv"
+
+
+def compile_one(source: Path, out: Path) -> None:
+    result = subprocess.run(
+        [GLSLANG, "-V", "--target-env", TARGET_ENV, "-I" + str(GLSL), "-o", str(out), str(source)],
+        capture_output=True,
+        text=True,
+    )
+    if result.returncode != 0:
+        detail = " ".join(line.strip() for line in result.stdout.splitlines() if "ERROR" in line)
+        raise SystemExit(f"build_shaders: {source.relative_to(ROOT)} does not compile: {detail or result.stdout.strip()}")
+
+
+def build() -> int:
+    SPIRV.mkdir(exist_ok=True)
+    for source in sources():
+        compile_one(source, SPIRV / spirv_name(source))
+        print(f"compiled {source.relative_to(ROOT)} -> spirv/{spirv_name(source)}")
+    expected = {spirv_name(s) for s in sources()}
+    for stale in sorted(p for p in SPIRV.glob("*.spv") if p.name not in expected):
+        stale.unlink()
+        print(f"removed stale spirv/{stale.name}")
+    VERSION_FILE.write_text(glslang_version() + "\n")
+    return 0
+
+
+def check() -> int:
+    problems = []
+    recorded = VERSION_FILE.read_text().strip() if VERSION_FILE.exists() else None
+    current = glslang_version()
+    if recorded != current:
+        print(
+            f"build_shaders --check: spirv/ was built with {recorded!r}, this machine has {current!r}; "
+            "its output may differ, so the check cannot compare (rebuild with tools/build_shaders.py)",
+            file=sys.stderr,
+        )
+        return 1
+    with tempfile.TemporaryDirectory() as tmp:
+        for source in sources():
+            committed = SPIRV / spirv_name(source)
+            fresh = Path(tmp) / committed.name
+            compile_one(source, fresh)
+            if not committed.exists():
+                problems.append(f"spirv/{committed.name} is missing (source {source.relative_to(ROOT)})")
+            elif committed.read_bytes() != fresh.read_bytes():
+                problems.append(f"spirv/{committed.name} differs from what {source.relative_to(ROOT)} compiles to")
+    expected = {spirv_name(s) for s in sources()}
+    problems += [f"spirv/{p.name} has no source in glsl/" for p in sorted(SPIRV.glob("*.spv")) if p.name not in expected]
+    for problem in problems:
+        print(f"build_shaders --check: {problem}", file=sys.stderr)
+    if not problems:
+        print(f"build_shaders --check: {len(expected)} shaders match their sources ({current})")
+    return 1 if problems else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--check", action="store_true", help="verify spirv/ instead of writing it")
+    args = parser.parse_args(argv)
+    if shutil.which(GLSLANG) is None:
+        print(f"build_shaders: {GLSLANG} not found (Debian: apt-get install glslang-tools)", file=sys.stderr)
+        return 2
+    return check() if args.check else build()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Embedded geometry data (the Utah teapot)."""

@@ -1,0 +1,113 @@
+"""The G-buffer: one image per channel, allocated only for the channels called for.
+
+Channel locations and formats must match glsl/include/gbuffer_layout.glsl.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+import vulkan as vk
+
+from vkhatch.errors import InputError
+from vkhatch.gpu.commands import download_image, upload_image
+from vkhatch.gpu.context import GpuContext
+from vkhatch.gpu.memory import FORMATS, Image
+
+
+@dataclass(frozen=True)
+class Channel:
+    name: str
+    location: int  # fragment-shader output location
+    format: str  # key of vkhatch.gpu.memory.FORMATS
+    meaning: str
+
+
+CHANNELS = {
+    c.name: c
+    for c in (
+        Channel("normal", 0, "rgba16f", "view-space unit normal facing the camera; w = coverage (1 on the mesh, 0 background)"),
+        Channel("uv", 1, "rg32f", "surface UV (mesh UVs, or the box-projection fallback)"),
+        Channel("uv_deriv", 2, "rgba16f", "dUV/dx in xy, dUV/dy in zw, per pixel"),
+        Channel("depth", 3, "r32f", "linear view depth in front of the camera; 0 = background"),
+    )
+}
+LOCATIONS = max(c.location for c in CHANNELS.values()) + 1
+
+USAGE = (
+    vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT
+    | vk.VK_IMAGE_USAGE_STORAGE_BIT
+    | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+    | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+)
+
+
+def ordered_channels(names: Iterable[str]) -> tuple[str, ...]:
+    """The named channels in location order; unknown names are an error."""
+    names = set(names)
+    unknown = names - CHANNELS.keys()
+    if unknown:
+        raise InputError(f"unknown G-buffer channel(s): {', '.join(sorted(unknown))}")
+    return tuple(sorted(names, key=lambda n: CHANNELS[n].location))
+
+
+class GBuffer:
+    """Images for a set of channels at one size; they live in GENERAL layout between passes."""
+
+    def __init__(self, ctx: GpuContext, width: int, height: int, channels: Iterable[str]) -> None:
+        self.ctx, self.width, self.height = ctx, width, height
+        self.channels = ordered_channels(channels)
+        self.images: dict[str, Image] = {}
+        try:
+            for name in self.channels:
+                fmt = FORMATS[CHANNELS[name].format]
+                self.images[name] = Image(ctx, width, height, fmt.vk_format, USAGE)
+        except BaseException:
+            self.close()
+            raise
+
+    def by_location(self) -> list[Image | None]:
+        """Images indexed by output location, None where a channel is not allocated."""
+        slots: list[Image | None] = [None] * LOCATIONS
+        for name, image in self.images.items():
+            slots[CHANNELS[name].location] = image
+        return slots
+
+    def upload(self, arrays: dict[str, np.ndarray]) -> None:
+        """Fill channels from arrays (H, W, C) (e.g. a stored G-buffer); layout becomes GENERAL."""
+        for name in self.channels:
+            if name not in arrays:
+                raise InputError(f"G-buffer data has no {name!r} channel")
+            fmt = FORMATS[CHANNELS[name].format]
+            data = np.asarray(arrays[name])
+            if data.ndim == 2:
+                data = data[:, :, None]
+            if data.shape != (self.height, self.width, fmt.channels):
+                raise InputError(
+                    f"G-buffer channel {name!r} must be {self.height}x{self.width}x{fmt.channels}, got {data.shape}"
+                )
+            upload_image(self.ctx, self.images[name], [data.astype(fmt.dtype)], vk.VK_IMAGE_LAYOUT_GENERAL)
+
+    def download(self) -> dict[str, np.ndarray]:
+        """Copies of every allocated channel as numpy arrays (H, W, C)."""
+        out = {}
+        for name, image in self.images.items():
+            fmt = FORMATS[CHANNELS[name].format]
+            out[name] = download_image(self.ctx, image, vk.VK_IMAGE_LAYOUT_GENERAL, fmt.dtype, fmt.channels)
+        return out
+
+    def close(self) -> None:
+        for image in self.images.values():
+            image.close()
+
+
+def save_gbuffer(path: str | Path, arrays: dict[str, np.ndarray]) -> None:
+    np.savez_compressed(path, **arrays)
+
+
+def load_gbuffer(path: str | Path) -> dict[str, np.ndarray]:
+    with np.load(path) as data:
+        return {name: data[name] for name in data.files}

@@ -1,0 +1,231 @@
+"""Command buffers recorded once and resubmitted, fences that time out, barriers,
+timestamp queries, and one-shot transfers (used only while setting things up).
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Iterator, Sequence
+
+import numpy as np
+import vulkan as vk
+
+from vkhatch.errors import DeviceError
+from vkhatch.gpu.context import GpuContext
+from vkhatch.gpu.memory import Buffer, Image
+from vkhatch.gpu.resource import GpuResource
+
+NS_PER_S = 1e9
+
+
+class Fence(GpuResource):
+    kind = "fence"
+
+    def __init__(self, ctx: GpuContext) -> None:
+        self.handle = vk.vkCreateFence(ctx.device, vk.VkFenceCreateInfo(), None)
+        super().__init__(ctx)
+
+    def wait(self) -> None:
+        """Wait for the fence, raising DeviceError instead of hanging past the context's timeout."""
+        timeout_ns = int(self.ctx.fence_timeout_s * NS_PER_S)
+        try:
+            vk.vkWaitForFences(self.ctx.device, 1, [self.handle], vk.VK_TRUE, timeout_ns)
+        except vk.VkTimeout as exc:
+            raise DeviceError(f"GPU work did not finish within {self.ctx.fence_timeout_s:g} s") from exc
+        except vk.VkErrorDeviceLost as exc:
+            raise DeviceError("the Vulkan device was lost while rendering") from exc
+
+    def reset(self) -> None:
+        vk.vkResetFences(self.ctx.device, 1, [self.handle])
+
+    def _release(self, device) -> None:
+        vk.vkDestroyFence(device, self.handle, None)
+
+
+class CommandBuffer(GpuResource):
+    """A primary command buffer meant to be recorded once and submitted many times."""
+
+    kind = "command_buffer"
+
+    def __init__(self, ctx: GpuContext) -> None:
+        self.handle = vk.vkAllocateCommandBuffers(
+            ctx.device,
+            vk.VkCommandBufferAllocateInfo(
+                commandPool=ctx.command_pool, level=vk.VK_COMMAND_BUFFER_LEVEL_PRIMARY, commandBufferCount=1
+            ),
+        )[0]
+        self.recorded = False
+        super().__init__(ctx)
+
+    @contextmanager
+    def record(self) -> Iterator[object]:
+        """Begin recording (discarding what was recorded before); yields the native handle."""
+        vk.vkResetCommandBuffer(self.handle, 0)
+        vk.vkBeginCommandBuffer(self.handle, vk.VkCommandBufferBeginInfo())
+        yield self.handle
+        vk.vkEndCommandBuffer(self.handle)
+        self.recorded = True
+
+    def _release(self, device) -> None:
+        vk.vkFreeCommandBuffers(device, self.ctx.command_pool, 1, [self.handle])
+
+
+def submit_and_wait(ctx: GpuContext, commands: Sequence[CommandBuffer], fence: Fence) -> None:
+    """Submit recorded command buffers in order on the context's queue and wait for them."""
+    for command in commands:
+        if not command.recorded:
+            raise DeviceError("internal error: submitting a command buffer that was never recorded")
+    fence.reset()
+    vk.vkQueueSubmit(ctx.queue, 1, [vk.VkSubmitInfo(pCommandBuffers=[c.handle for c in commands])], fence.handle)
+    fence.wait()
+
+
+class TimestampQueries(GpuResource):
+    """A pool of timestamp queries; `read_ns()` gives them in nanoseconds."""
+
+    kind = "query_pool"
+
+    def __init__(self, ctx: GpuContext, count: int) -> None:
+        self.count = count
+        self.handle = vk.vkCreateQueryPool(
+            ctx.device, vk.VkQueryPoolCreateInfo(queryType=vk.VK_QUERY_TYPE_TIMESTAMP, queryCount=count), None
+        )
+        self._data = vk.ffi.new("uint64_t[]", count)
+        super().__init__(ctx)
+
+    def reset(self, cmd, first: int, count: int) -> None:
+        vk.vkCmdResetQueryPool(cmd, self.handle, first, count)
+
+    def write(self, cmd, index: int, stage: int = vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT) -> None:
+        vk.vkCmdWriteTimestamp(cmd, stage, self.handle, index)
+
+    def read_ns(self, first: int, count: int) -> np.ndarray:
+        flags = vk.VK_QUERY_RESULT_64_BIT | vk.VK_QUERY_RESULT_WAIT_BIT
+        vk.vkGetQueryPoolResults(self.ctx.device, self.handle, first, count, 8 * count, self._data + first, 8, flags)
+        ticks = np.frombuffer(vk.ffi.buffer(self._data + first, 8 * count), dtype=np.uint64).copy()
+        return ticks.astype(np.float64) * self.ctx.timestamp_period_ns
+
+    def _release(self, device) -> None:
+        vk.vkDestroyQueryPool(device, self.handle, None)
+
+
+# -- barriers -------------------------------------------------------------------------------
+
+
+def image_barrier(
+    cmd,
+    image: Image,
+    old_layout: int,
+    new_layout: int,
+    src_stage: int,
+    dst_stage: int,
+    src_access: int,
+    dst_access: int,
+) -> None:
+    barrier = vk.VkImageMemoryBarrier(
+        srcAccessMask=src_access,
+        dstAccessMask=dst_access,
+        oldLayout=old_layout,
+        newLayout=new_layout,
+        srcQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+        dstQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+        image=image.handle,
+        subresourceRange=image.subresource_range(),
+    )
+    vk.vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, None, 0, None, 1, [barrier])
+
+
+def memory_barrier(cmd, src_stage: int, dst_stage: int, src_access: int, dst_access: int) -> None:
+    barrier = vk.VkMemoryBarrier(srcAccessMask=src_access, dstAccessMask=dst_access)
+    vk.vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 1, [barrier], 0, None, 0, None)
+
+
+def copy_image_to_buffer(
+    cmd, image: Image, buffer: Buffer, layout: int = vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, level: int = 0
+) -> None:
+    """Copy one level of an image in `layout` into the start of a buffer, tightly packed."""
+    width, height = image.level_extent(level)
+    region = vk.VkBufferImageCopy(
+        bufferOffset=0,
+        imageSubresource=vk.VkImageSubresourceLayers(aspectMask=image.aspect, mipLevel=level, baseArrayLayer=0, layerCount=1),
+        imageExtent=vk.VkExtent3D(width=width, height=height, depth=1),
+    )
+    vk.vkCmdCopyImageToBuffer(cmd, image.handle, layout, buffer.handle, 1, [region])
+
+
+# -- one-shot transfers: set-up time only, never per frame ------------------------------------
+
+
+@contextmanager
+def one_shot(ctx: GpuContext) -> Iterator[object]:
+    """Record commands, then submit them and wait. Creates (and frees) its own objects."""
+    with CommandBuffer(ctx) as command, Fence(ctx) as fence:
+        with command.record() as cmd:
+            yield cmd
+        submit_and_wait(ctx, [command], fence)
+
+
+def upload_buffer(ctx: GpuContext, buffer: Buffer, data: np.ndarray) -> None:
+    """Fill a device buffer through a host-visible staging buffer."""
+    raw = np.ascontiguousarray(data)
+    with Buffer(ctx, raw.nbytes, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, host=True) as staging:
+        staging.write(raw)
+        with one_shot(ctx) as cmd:
+            vk.vkCmdCopyBuffer(cmd, staging.handle, buffer.handle, 1, [vk.VkBufferCopy(size=raw.nbytes)])
+
+
+def upload_image(ctx: GpuContext, image: Image, levels: Sequence[np.ndarray], final_layout: int) -> None:
+    """Upload every mip level of `image` (level 0 first) and leave it in `final_layout`."""
+    if len(levels) != image.mip_levels:
+        raise ValueError(f"image has {image.mip_levels} levels, got {len(levels)} arrays")
+    raws = [np.ascontiguousarray(level) for level in levels]
+    offsets = np.cumsum([0] + [r.nbytes for r in raws])
+    with Buffer(ctx, int(offsets[-1]), vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, host=True) as staging:
+        regions = []
+        for level, (raw, offset) in enumerate(zip(raws, offsets)):
+            width, height = image.level_extent(level)
+            if raw.shape[:2] != (height, width):
+                raise ValueError(f"level {level} must be {height}x{width}, got {raw.shape[:2]}")
+            staging.write(raw, int(offset))
+            regions.append(
+                vk.VkBufferImageCopy(
+                    bufferOffset=int(offset),
+                    imageSubresource=vk.VkImageSubresourceLayers(
+                        aspectMask=image.aspect, mipLevel=level, baseArrayLayer=0, layerCount=1
+                    ),
+                    imageExtent=vk.VkExtent3D(width=width, height=height, depth=1),
+                )
+            )
+        with one_shot(ctx) as cmd:
+            image_barrier(
+                cmd, image, vk.VK_IMAGE_LAYOUT_UNDEFINED, vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, vk.VK_PIPELINE_STAGE_TRANSFER_BIT,
+                0, vk.VK_ACCESS_TRANSFER_WRITE_BIT,
+            )  # fmt: skip
+            vk.vkCmdCopyBufferToImage(
+                cmd, staging.handle, image.handle, vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, len(regions), regions
+            )
+            image_barrier(
+                cmd, image, vk.VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, final_layout,
+                vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+                vk.VK_ACCESS_TRANSFER_WRITE_BIT, vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT,
+            )  # fmt: skip
+
+
+def download_image(ctx: GpuContext, image: Image, layout: int, dtype, channels: int) -> np.ndarray:
+    """Read level 0 of an image that is in `layout`, returning (height, width, channels)."""
+    nbytes = image.width * image.height * channels * np.dtype(dtype).itemsize
+    with Buffer(ctx, nbytes, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True) as staging:
+        with one_shot(ctx) as cmd:
+            image_barrier(
+                cmd, image, layout, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, vk.VK_PIPELINE_STAGE_TRANSFER_BIT,
+                vk.VK_ACCESS_MEMORY_WRITE_BIT, vk.VK_ACCESS_TRANSFER_READ_BIT,
+            )  # fmt: skip
+            copy_image_to_buffer(cmd, image, staging)
+            image_barrier(
+                cmd, image, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, layout,
+                vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+                vk.VK_ACCESS_TRANSFER_READ_BIT, vk.VK_ACCESS_MEMORY_READ_BIT | vk.VK_ACCESS_MEMORY_WRITE_BIT,
+            )  # fmt: skip
+        return staging.read(dtype).reshape(image.height, image.width, channels)

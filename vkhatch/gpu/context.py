@@ -1,0 +1,225 @@
+"""The Vulkan instance, device and queue, plus the bookkeeping every resource shares.
+
+Device choice: an explicit `device=` argument, else the VKHATCH_DEVICE environment
+variable, else the first CPU device (Mesa lavapipe), else the first device.
+A choice is an index into the device list or a case-insensitive part of its name.
+"""
+
+from __future__ import annotations
+
+import os
+from collections import Counter
+from typing import Protocol
+
+import vulkan as vk
+
+from vkhatch.errors import DeviceError
+from vkhatch.gpu import validation as val
+
+DEFAULT_FENCE_TIMEOUT_S = 60.0
+
+
+class _Releasable(Protocol):
+    def close(self) -> None: ...
+
+
+def _name(props) -> str:
+    name = props.deviceName
+    return name if isinstance(name, str) else vk.ffi.string(name).decode()
+
+
+def list_devices() -> list[str]:
+    """Names of the Vulkan devices the loader sees, in enumeration order."""
+    instance = vk.vkCreateInstance(vk.VkInstanceCreateInfo(), None)
+    try:
+        return [_name(vk.vkGetPhysicalDeviceProperties(pd)) for pd in vk.vkEnumeratePhysicalDevices(instance)]
+    finally:
+        vk.vkDestroyInstance(instance, None)
+
+
+class GpuContext:
+    """One Vulkan device and queue. Close it (or use `with`) to release everything made on it."""
+
+    def __init__(
+        self,
+        device: str | int | None = None,
+        validation: bool | None = None,
+        fence_timeout_s: float = DEFAULT_FENCE_TIMEOUT_S,
+    ) -> None:
+        self.fence_timeout_s = fence_timeout_s
+        self._init_state()
+        try:
+            self._create_instance(val.validation_requested(validation))
+            self._pick_physical_device(device if device is not None else os.environ.get("VKHATCH_DEVICE"))
+            self._create_device()
+        except BaseException:
+            self.close()
+            raise
+
+    # -- set-up ---------------------------------------------------------------------------
+
+    def _init_state(self) -> None:
+        self.instance = None
+        self.device = None
+        self.messenger = None
+        self.validation_log: val.ValidationLog | None = None
+        self._log_id: int | None = None
+        self._children: list[_Releasable] = []
+        self.created: Counter[str] = Counter()  # Vulkan objects created, by kind
+        self._closed = False
+
+    def _create_instance(self, validation: bool) -> None:
+        layers, extensions, chained = [], [], None
+        if validation:
+            available = {p.layerName for p in vk.vkEnumerateInstanceLayerProperties()}
+            available = {n if isinstance(n, str) else vk.ffi.string(n).decode() for n in available}
+            if val.VALIDATION_LAYER not in available:
+                raise DeviceError(
+                    f"validation requested but {val.VALIDATION_LAYER} is not installed "
+                    "(Debian: apt-get install vulkan-validationlayers)"
+                )
+            layers.append(val.VALIDATION_LAYER)
+            extensions.append(vk.VK_EXT_DEBUG_UTILS_EXTENSION_NAME)
+            self._log_id, self.validation_log = val.register_log()
+            chained = val.messenger_create_info(self._log_id)
+        app = vk.VkApplicationInfo(
+            pApplicationName="vkhatch", pEngineName="vkhatch", apiVersion=vk.VK_MAKE_VERSION(1, 2, 0)
+        )
+        info = vk.VkInstanceCreateInfo(
+            pNext=chained,
+            pApplicationInfo=app,
+            ppEnabledLayerNames=layers,
+            ppEnabledExtensionNames=extensions,
+        )
+        try:
+            self.instance = vk.vkCreateInstance(info, None)
+        except vk.VkError as exc:
+            raise DeviceError(f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?") from exc
+        if validation:
+            create = vk.vkGetInstanceProcAddr(self.instance, "vkCreateDebugUtilsMessengerEXT")
+            self._destroy_messenger = vk.vkGetInstanceProcAddr(self.instance, "vkDestroyDebugUtilsMessengerEXT")
+            self._messenger_info = chained  # the layer keeps pUserData; keep the struct alive
+            self.messenger = create(self.instance, chained, None)
+
+    def _pick_physical_device(self, choice: str | int | None) -> None:
+        devices = vk.vkEnumeratePhysicalDevices(self.instance)
+        if not devices:
+            raise DeviceError("no Vulkan device found (Debian: apt-get install mesa-vulkan-drivers for lavapipe)")
+        props = [vk.vkGetPhysicalDeviceProperties(pd) for pd in devices]
+        names = [_name(p) for p in props]
+        if choice is None or str(choice).strip() == "":
+            cpu = [i for i, p in enumerate(props) if p.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU]
+            index = cpu[0] if cpu else 0
+        elif isinstance(choice, int) or str(choice).strip().isdigit():
+            index = int(choice)
+            if not 0 <= index < len(devices):
+                raise DeviceError(f"device index {index} out of range; devices: {', '.join(names)}")
+        else:
+            matches = [i for i, n in enumerate(names) if str(choice).lower() in n.lower()]
+            if not matches:
+                raise DeviceError(f"no Vulkan device matches {choice!r}; devices: {', '.join(names)}")
+            index = matches[0]
+        self.physical_device = devices[index]
+        self.properties = props[index]
+        self.device_name = names[index]
+        self.limits = self.properties.limits
+        self.memory_properties = vk.vkGetPhysicalDeviceMemoryProperties(self.physical_device)
+        families = vk.vkGetPhysicalDeviceQueueFamilyProperties(self.physical_device)
+        wanted = vk.VK_QUEUE_GRAPHICS_BIT | vk.VK_QUEUE_COMPUTE_BIT
+        for i, family in enumerate(families):
+            if family.queueFlags & wanted == wanted:
+                self.queue_family = i
+                self.timestamp_valid_bits = family.timestampValidBits
+                break
+        else:
+            raise DeviceError(f"device {self.device_name!r} has no queue for both graphics and compute")
+
+    def _create_device(self) -> None:
+        queue_info = vk.VkDeviceQueueCreateInfo(
+            queueFamilyIndex=self.queue_family, queueCount=1, pQueuePriorities=[1.0]
+        )
+        info = vk.VkDeviceCreateInfo(pQueueCreateInfos=[queue_info], pEnabledFeatures=vk.VkPhysicalDeviceFeatures())
+        self.device = vk.vkCreateDevice(self.physical_device, info, None)
+        self.queue = vk.vkGetDeviceQueue(self.device, self.queue_family, 0)
+        self.command_pool = vk.vkCreateCommandPool(
+            self.device,
+            vk.VkCommandPoolCreateInfo(
+                queueFamilyIndex=self.queue_family, flags=vk.VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT
+            ),
+            None,
+        )
+
+    # -- bookkeeping shared by resources ---------------------------------------------------
+
+    def adopt(self, resource: _Releasable, kind: str) -> None:
+        """Record a resource made on this context so `close()` releases it if its owner forgot."""
+        if self._closed:
+            raise DeviceError("the GPU context is closed")
+        self._children.append(resource)
+        self.created[kind] += 1
+
+    def forget(self, resource: _Releasable) -> None:
+        try:
+            self._children.remove(resource)
+        except ValueError:
+            pass
+
+    @property
+    def live_resources(self) -> int:
+        return len(self._children)
+
+    def memory_type(self, type_bits: int, flags: int) -> int:
+        """Index of the first memory type allowed by `type_bits` that has all of `flags`."""
+        for i in range(self.memory_properties.memoryTypeCount):
+            if type_bits & (1 << i) and self.memory_properties.memoryTypes[i].propertyFlags & flags == flags:
+                return i
+        raise DeviceError(f"device {self.device_name!r} has no memory type with flags {flags:#x}")
+
+    @property
+    def timestamp_period_ns(self) -> float:
+        return float(self.limits.timestampPeriod)
+
+    @property
+    def max_image_size(self) -> int:
+        return int(min(self.limits.maxImageDimension2D, self.limits.maxFramebufferWidth, self.limits.maxFramebufferHeight))
+
+    def wait_idle(self) -> None:
+        if self.device is not None:
+            vk.vkDeviceWaitIdle(self.device)
+
+    # -- teardown --------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Release every resource still alive, then the device and instance. Safe to call twice."""
+        if getattr(self, "_closed", True):
+            return
+        self._closed = True
+        if self.device is not None:
+            vk.vkDeviceWaitIdle(self.device)
+            for child in reversed(list(self._children)):
+                child.close()
+            self._children.clear()
+            vk.vkDestroyCommandPool(self.device, self.command_pool, None)
+            vk.vkDestroyDevice(self.device, None)
+            self.device = None
+        if self.messenger is not None:
+            self._destroy_messenger(self.instance, self.messenger, None)
+            self.messenger = None
+        if self.instance is not None:
+            vk.vkDestroyInstance(self.instance, None)
+            self.instance = None
+        if self._log_id is not None:
+            val.unregister_log(self._log_id)
+            self._log_id = None
+
+    def __enter__(self) -> GpuContext:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:
+            pass

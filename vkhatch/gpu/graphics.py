@@ -1,0 +1,208 @@
+"""Offscreen render pass, framebuffer and graphics pipeline for the G-buffer pass.
+
+Colour attachments are indexed by fragment-shader output location; a location with
+no image is VK_ATTACHMENT_UNUSED, so the G-buffer allocates and writes only the
+channels that are called for.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import vulkan as vk
+
+from vkhatch.gpu.context import GpuContext
+from vkhatch.gpu.memory import DEPTH_FORMAT, Image
+from vkhatch.gpu.pipelines import Binding, DescriptorSet, ShaderModule
+from vkhatch.gpu.resource import GpuResource
+
+COLOR_STAGE = vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
+CONSUMER_STAGE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | vk.VK_PIPELINE_STAGE_TRANSFER_BIT
+
+
+@dataclass(frozen=True)
+class VertexAttribute:
+    location: int
+    vk_format: int
+    offset: int
+
+
+class RenderTarget(GpuResource):
+    """A render pass and framebuffer over colour images (by location) and a depth image.
+
+    Colour images end the pass in GENERAL layout, ready for compute-shader reads.
+    """
+
+    kind = "render_target"
+
+    def __init__(self, ctx: GpuContext, colors: Sequence[Image | None], depth: Image) -> None:
+        self.width, self.height = depth.width, depth.height
+        self.colors = list(colors)
+        attachments, references, views = [], [], []
+        for image in self.colors:
+            if image is None:
+                references.append(vk.VkAttachmentReference(attachment=vk.VK_ATTACHMENT_UNUSED))
+                continue
+            references.append(
+                vk.VkAttachmentReference(attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
+            )
+            attachments.append(self._attachment(image.vk_format, vk.VK_IMAGE_LAYOUT_GENERAL, store=True))
+            views.append(image.view)
+        depth_ref = vk.VkAttachmentReference(
+            attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
+        )
+        attachments.append(self._attachment(DEPTH_FORMAT, vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, store=False))
+        views.append(depth.view)
+        subpass = vk.VkSubpassDescription(
+            pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+            pColorAttachments=references,
+            pDepthStencilAttachment=depth_ref,
+        )
+        write = vk.VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT
+        read = vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_TRANSFER_READ_BIT
+        dependencies = [
+            # Earlier compute reads / copies of the channels finish before they are overwritten ...
+            vk.VkSubpassDependency(
+                srcSubpass=vk.VK_SUBPASS_EXTERNAL, dstSubpass=0, srcStageMask=CONSUMER_STAGE,
+                dstStageMask=COLOR_STAGE, srcAccessMask=read, dstAccessMask=write,
+            ),
+            # ... and the compute passes and copies that follow see the written channels.
+            vk.VkSubpassDependency(
+                srcSubpass=0, dstSubpass=vk.VK_SUBPASS_EXTERNAL, srcStageMask=COLOR_STAGE,
+                dstStageMask=CONSUMER_STAGE, srcAccessMask=write, dstAccessMask=read,
+            ),
+        ]  # fmt: skip
+        self.render_pass = vk.vkCreateRenderPass(
+            ctx.device,
+            vk.VkRenderPassCreateInfo(pAttachments=attachments, pSubpasses=[subpass], pDependencies=dependencies),
+            None,
+        )
+        self.framebuffer = vk.vkCreateFramebuffer(
+            ctx.device,
+            vk.VkFramebufferCreateInfo(
+                renderPass=self.render_pass, pAttachments=views, width=self.width, height=self.height, layers=1
+            ),
+            None,
+        )
+        self.clear_values = [vk.VkClearValue(color=vk.VkClearColorValue(float32=[0.0, 0.0, 0.0, 0.0])) for _ in views[:-1]]
+        self.clear_values.append(vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=1.0, stencil=0)))
+        super().__init__(ctx)
+
+    @staticmethod
+    def _attachment(vk_format: int, final_layout: int, store: bool):
+        return vk.VkAttachmentDescription(
+            format=vk_format,
+            samples=vk.VK_SAMPLE_COUNT_1_BIT,
+            loadOp=vk.VK_ATTACHMENT_LOAD_OP_CLEAR,
+            storeOp=vk.VK_ATTACHMENT_STORE_OP_STORE if store else vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
+            stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+            stencilStoreOp=vk.VK_ATTACHMENT_STORE_OP_DONT_CARE,
+            initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED,
+            finalLayout=final_layout,
+        )
+
+    def begin(self, cmd) -> None:
+        vk.vkCmdBeginRenderPass(
+            cmd,
+            vk.VkRenderPassBeginInfo(
+                renderPass=self.render_pass,
+                framebuffer=self.framebuffer,
+                renderArea=vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0), extent=vk.VkExtent2D(width=self.width, height=self.height)),
+                pClearValues=self.clear_values,
+            ),
+            vk.VK_SUBPASS_CONTENTS_INLINE,
+        )
+
+    def end(self, cmd) -> None:
+        vk.vkCmdEndRenderPass(cmd)
+
+    def _release(self, device) -> None:
+        vk.vkDestroyFramebuffer(device, self.framebuffer, None)
+        vk.vkDestroyRenderPass(device, self.render_pass, None)
+
+
+class GraphicsPipeline(GpuResource):
+    """Triangle-list pipeline with depth test, no culling (meshes come with either winding)."""
+
+    kind = "pipeline"
+
+    def __init__(
+        self,
+        ctx: GpuContext,
+        target: RenderTarget,
+        vertex_shader: str,
+        fragment_shader: str,
+        vertex_stride: int,
+        attributes: Sequence[VertexAttribute],
+        bindings: Sequence[Binding],
+    ) -> None:
+        self.descriptors = DescriptorSet(ctx, bindings, vk.VK_SHADER_STAGE_VERTEX_BIT | vk.VK_SHADER_STAGE_FRAGMENT_BIT)
+        self.layout = vk.vkCreatePipelineLayout(
+            ctx.device, vk.VkPipelineLayoutCreateInfo(pSetLayouts=[self.descriptors.layout]), None
+        )
+        with ShaderModule(ctx, vertex_shader) as vert, ShaderModule(ctx, fragment_shader) as frag:
+            stages = [
+                vk.VkPipelineShaderStageCreateInfo(stage=vk.VK_SHADER_STAGE_VERTEX_BIT, module=vert.handle, pName="main"),
+                vk.VkPipelineShaderStageCreateInfo(stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT, module=frag.handle, pName="main"),
+            ]
+            vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
+                pVertexBindingDescriptions=[
+                    vk.VkVertexInputBindingDescription(
+                        binding=0, stride=vertex_stride, inputRate=vk.VK_VERTEX_INPUT_RATE_VERTEX
+                    )
+                ],
+                pVertexAttributeDescriptions=[
+                    vk.VkVertexInputAttributeDescription(location=a.location, binding=0, format=a.vk_format, offset=a.offset)
+                    for a in attributes
+                ],
+            )
+            viewport = vk.VkViewport(x=0, y=0, width=target.width, height=target.height, minDepth=0.0, maxDepth=1.0)
+            scissor = vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0), extent=vk.VkExtent2D(width=target.width, height=target.height))
+            all_channels = (
+                vk.VK_COLOR_COMPONENT_R_BIT | vk.VK_COLOR_COMPONENT_G_BIT
+                | vk.VK_COLOR_COMPONENT_B_BIT | vk.VK_COLOR_COMPONENT_A_BIT
+            )  # fmt: skip
+            blend = vk.VkPipelineColorBlendStateCreateInfo(
+                pAttachments=[
+                    vk.VkPipelineColorBlendAttachmentState(blendEnable=vk.VK_FALSE, colorWriteMask=all_channels)
+                    for _ in target.colors
+                ]
+            )
+            info = vk.VkGraphicsPipelineCreateInfo(
+                pStages=stages,
+                pVertexInputState=vertex_input,
+                pInputAssemblyState=vk.VkPipelineInputAssemblyStateCreateInfo(
+                    topology=vk.VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST
+                ),
+                pViewportState=vk.VkPipelineViewportStateCreateInfo(pViewports=[viewport], pScissors=[scissor]),
+                pRasterizationState=vk.VkPipelineRasterizationStateCreateInfo(
+                    polygonMode=vk.VK_POLYGON_MODE_FILL,
+                    cullMode=vk.VK_CULL_MODE_NONE,
+                    frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE,
+                    lineWidth=1.0,
+                ),
+                pMultisampleState=vk.VkPipelineMultisampleStateCreateInfo(
+                    rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT
+                ),
+                pDepthStencilState=vk.VkPipelineDepthStencilStateCreateInfo(
+                    depthTestEnable=vk.VK_TRUE,
+                    depthWriteEnable=vk.VK_TRUE,
+                    depthCompareOp=vk.VK_COMPARE_OP_LESS,
+                ),
+                pColorBlendState=blend,
+                layout=self.layout,
+                renderPass=target.render_pass,
+                subpass=0,
+            )
+            self.handle = vk.vkCreateGraphicsPipelines(ctx.device, None, 1, [info], None)[0]
+        super().__init__(ctx)
+
+    def close(self) -> None:
+        if not self._closed:
+            super().close()
+            self.descriptors.close()
+
+    def _release(self, device) -> None:
+        vk.vkDestroyPipeline(device, self.handle, None)
+        vk.vkDestroyPipelineLayout(device, self.layout, None)

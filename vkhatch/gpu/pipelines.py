@@ -1,0 +1,189 @@
+"""Shader modules from spirv/, descriptor sets, and compute pipelines.
+
+A compute pipeline here is what Kompute calls an Algorithm: one shader, its
+bindings, its specialization constants and one descriptor set, dispatched over
+an image in 8x8 workgroups (glsl/include/workgroup.glsl).
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import vulkan as vk
+
+from vkhatch.errors import DeviceError
+from vkhatch.gpu.context import GpuContext
+from vkhatch.gpu.memory import Buffer, Image, Sampler
+from vkhatch.gpu.resource import GpuResource
+
+WORKGROUP = 8
+
+STORAGE_IMAGE = vk.VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
+SAMPLED_IMAGE = vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
+UNIFORM_BUFFER = vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+
+
+def spirv_dir() -> Path:
+    """spirv/ beside the package in a checkout, else the copy installed as vkhatch._spirv."""
+    checkout = Path(__file__).resolve().parents[2] / "spirv"
+    if checkout.is_dir():
+        return checkout
+    from importlib.resources import files
+
+    return Path(str(files("vkhatch._spirv")))
+
+
+@lru_cache(maxsize=None)
+def load_spirv(name: str) -> bytes:
+    path = spirv_dir() / name
+    try:
+        code = path.read_bytes()
+    except FileNotFoundError as exc:
+        raise DeviceError(f"compiled shader {path} is missing (run tools/build_shaders.py)") from exc
+    if len(code) % 4 or code[:4] != b"\x03\x02\x23\x07":
+        raise DeviceError(f"{path} is not SPIR-V")
+    return code
+
+
+class ShaderModule(GpuResource):
+    kind = "shader_module"
+
+    def __init__(self, ctx: GpuContext, name: str) -> None:
+        code = load_spirv(name)
+        self.name = name
+        self.handle = vk.vkCreateShaderModule(ctx.device, vk.VkShaderModuleCreateInfo(codeSize=len(code), pCode=code), None)
+        super().__init__(ctx)
+
+    def _release(self, device) -> None:
+        vk.vkDestroyShaderModule(device, self.handle, None)
+
+
+@dataclass(frozen=True)
+class Binding:
+    binding: int
+    descriptor_type: int
+
+
+class DescriptorSet(GpuResource):
+    """A descriptor set layout, a pool sized for one set, and that set."""
+
+    kind = "descriptor_set"
+
+    def __init__(self, ctx: GpuContext, bindings: Sequence[Binding], stages: int) -> None:
+        self.bindings = {b.binding: b for b in bindings}
+        self.layout = vk.vkCreateDescriptorSetLayout(
+            ctx.device,
+            vk.VkDescriptorSetLayoutCreateInfo(
+                pBindings=[
+                    vk.VkDescriptorSetLayoutBinding(
+                        binding=b.binding, descriptorType=b.descriptor_type, descriptorCount=1, stageFlags=stages
+                    )
+                    for b in bindings
+                ]
+            ),
+            None,
+        )
+        counts: dict[int, int] = {}
+        for b in bindings:
+            counts[b.descriptor_type] = counts.get(b.descriptor_type, 0) + 1
+        self.pool = vk.vkCreateDescriptorPool(
+            ctx.device,
+            vk.VkDescriptorPoolCreateInfo(
+                maxSets=1,
+                pPoolSizes=[vk.VkDescriptorPoolSize(type=t, descriptorCount=n) for t, n in counts.items()],
+            ),
+            None,
+        )
+        self.handle = vk.vkAllocateDescriptorSets(
+            ctx.device, vk.VkDescriptorSetAllocateInfo(descriptorPool=self.pool, pSetLayouts=[self.layout])
+        )[0]
+        super().__init__(ctx)
+
+    def write(self, resources: Mapping[int, Image | Buffer | tuple[Image, Sampler]]) -> None:
+        """Point bindings at resources: a storage image, a (image, sampler) pair, or a uniform buffer."""
+        writes = []
+        for binding, resource in resources.items():
+            kind = self.bindings[binding].descriptor_type
+            info = dict(dstSet=self.handle, dstBinding=binding, descriptorCount=1, descriptorType=kind)
+            if kind == STORAGE_IMAGE:
+                info["pImageInfo"] = [vk.VkDescriptorImageInfo(imageView=resource.view, imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)]
+            elif kind == SAMPLED_IMAGE:
+                image, sampler = resource
+                info["pImageInfo"] = [
+                    vk.VkDescriptorImageInfo(
+                        sampler=sampler.handle,
+                        imageView=image.view,
+                        imageLayout=vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                    )
+                ]
+            else:
+                info["pBufferInfo"] = [vk.VkDescriptorBufferInfo(buffer=resource.handle, offset=0, range=resource.size)]
+            writes.append(vk.VkWriteDescriptorSet(**info))
+        vk.vkUpdateDescriptorSets(self.ctx.device, len(writes), writes, 0, None)
+
+    def _release(self, device) -> None:
+        vk.vkDestroyDescriptorPool(device, self.pool, None)
+        vk.vkDestroyDescriptorSetLayout(device, self.layout, None)
+
+
+def specialization_info(constants: Mapping[int, bool | int | float]):
+    """Specialization constants as 32-bit values: bools and ints as uint32, floats as float32."""
+    if not constants:
+        return None
+    data = b""
+    entries = []
+    for i, (constant_id, value) in enumerate(sorted(constants.items())):
+        entries.append(vk.VkSpecializationMapEntry(constantID=constant_id, offset=4 * i, size=4))
+        data += struct.pack("<f", value) if isinstance(value, float) else struct.pack("<I", int(value))
+    return vk.VkSpecializationInfo(pMapEntries=entries, dataSize=len(data), pData=vk.ffi.from_buffer(data)), data
+
+
+class ComputePipeline(GpuResource):
+    """One compute shader with its descriptor set; `dispatch` covers a width x height image."""
+
+    kind = "pipeline"
+
+    def __init__(
+        self,
+        ctx: GpuContext,
+        shader: str,
+        bindings: Sequence[Binding],
+        constants: Mapping[int, bool | int | float] | None = None,
+    ) -> None:
+        self.shader = shader
+        self.descriptors = DescriptorSet(ctx, bindings, vk.VK_SHADER_STAGE_COMPUTE_BIT)
+        self.layout = vk.vkCreatePipelineLayout(
+            ctx.device, vk.VkPipelineLayoutCreateInfo(pSetLayouts=[self.descriptors.layout]), None
+        )
+        spec = specialization_info(constants or {})
+        with ShaderModule(ctx, shader) as module:
+            stage = vk.VkPipelineShaderStageCreateInfo(
+                stage=vk.VK_SHADER_STAGE_COMPUTE_BIT,
+                module=module.handle,
+                pName="main",
+                pSpecializationInfo=spec[0] if spec else None,
+            )
+            self.handle = vk.vkCreateComputePipelines(
+                ctx.device, None, 1, [vk.VkComputePipelineCreateInfo(stage=stage, layout=self.layout)], None
+            )[0]
+        super().__init__(ctx)
+
+    def dispatch(self, cmd, width: int, height: int) -> None:
+        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.handle)
+        vk.vkCmdBindDescriptorSets(
+            cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.layout, 0, 1, [self.descriptors.handle], 0, None
+        )
+        vk.vkCmdDispatch(cmd, -(-width // WORKGROUP), -(-height // WORKGROUP), 1)
+
+    def close(self) -> None:
+        if not self._closed:
+            super().close()
+            self.descriptors.close()
+
+    def _release(self, device) -> None:
+        vk.vkDestroyPipeline(device, self.handle, None)
+        vk.vkDestroyPipelineLayout(device, self.layout, None)

@@ -1,0 +1,1 @@
+"""Compute passes: each declares the G-buffer channels it reads and the image it writes."""

@@ -1,0 +1,27 @@
+"""From a style to a frame plan: which compute passes run, hence which G-buffer
+channels are rasterized. Only what the style calls for is allocated and drawn."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+from vkhatch.gbuffer import ordered_channels
+from vkhatch.passes.hatching import HatchingPass
+from vkhatch.style import HatchingStyle
+
+
+@dataclass(frozen=True)
+class Plan:
+    passes: tuple[type, ...]
+    channels: tuple[str, ...]  # union of what the passes read, plus extra_channels
+    extra_channels: tuple[str, ...] = ()
+
+
+def plan_frame(style: HatchingStyle, extra_channels: Iterable[str] = ()) -> Plan:
+    """The passes a style needs, in order. `extra_channels` adds channels nobody reads
+    (e.g. to capture a full G-buffer for snapshot tests)."""
+    passes: tuple[type, ...] = (HatchingPass,)
+    extra = ordered_channels(extra_channels)
+    channels = ordered_channels({name for p in passes for name in p.reads} | set(extra))
+    return Plan(passes=passes, channels=channels, extra_channels=extra)

@@ -1,0 +1,85 @@
+"""The G-buffer pass: rasterize the mesh once into the channels the compute passes read."""
+
+from __future__ import annotations
+
+import numpy as np
+import vulkan as vk
+
+from vkhatch.gbuffer import GBuffer
+from vkhatch.gpu.commands import upload_buffer
+from vkhatch.gpu.graphics import GraphicsPipeline, RenderTarget, VertexAttribute
+from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image
+from vkhatch.gpu.pipelines import UNIFORM_BUFFER, Binding
+from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData
+
+CAMERA_BYTES = 3 * 64  # model_view, projection, normal_matrix (std140 mat4s)
+
+
+class GBufferRaster:
+    """Owns the depth buffer, render pass, pipeline, camera uniforms and vertex buffer."""
+
+    def __init__(self, gbuffer: GBuffer) -> None:
+        ctx = gbuffer.ctx
+        self.ctx, self.gbuffer = ctx, gbuffer
+        self.vertex_buffer: Buffer | None = None
+        self.vertex_count = 0
+        self.depth = Image(
+            ctx, gbuffer.width, gbuffer.height, DEPTH_FORMAT,
+            vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
+        )  # fmt: skip
+        self.target = RenderTarget(ctx, gbuffer.by_location(), self.depth)
+        self.pipeline = GraphicsPipeline(
+            ctx,
+            self.target,
+            "gbuffer.vert.spv",
+            "gbuffer.frag.spv",
+            vertex_stride=4 * VERTEX_FLOATS,
+            attributes=[
+                VertexAttribute(0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
+                VertexAttribute(1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
+                VertexAttribute(2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
+            ],
+            bindings=[Binding(0, UNIFORM_BUFFER)],
+        )
+        self.camera_buffer = Buffer(ctx, CAMERA_BYTES, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
+        self.pipeline.descriptors.write({0: self.camera_buffer})
+
+    def set_mesh(self, mesh: MeshData) -> bool:
+        """Upload the mesh; returns True when the vertex buffer was replaced (re-record needed)."""
+        data = mesh.vertices
+        replaced = self.vertex_buffer is None or self.vertex_buffer.size != data.nbytes
+        if replaced:
+            if self.vertex_buffer is not None:
+                self.vertex_buffer.close()
+            self.vertex_buffer = Buffer(
+                self.ctx, data.nbytes, vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
+            )
+        upload_buffer(self.ctx, self.vertex_buffer, data)
+        self.vertex_count = len(data)
+        return replaced
+
+    def set_camera(self, camera: Camera) -> np.ndarray:
+        """Write the camera uniforms; returns the view matrix (lights go to view space with it)."""
+        view = camera.view_matrix()
+        projection = camera.projection_matrix(self.gbuffer.width / self.gbuffer.height)
+        normal_matrix = np.eye(4)
+        normal_matrix[:3, :3] = np.linalg.inv(view[:3, :3]).T
+        # std140 mat4 is column-major: write each matrix transposed.
+        block = np.concatenate([m.T.reshape(-1) for m in (view, projection, normal_matrix)]).astype(np.float32)
+        self.camera_buffer.write(block)
+        return view
+
+    def record(self, cmd) -> None:
+        self.target.begin(cmd)
+        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.handle)
+        vk.vkCmdBindDescriptorSets(
+            cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.layout, 0, 1, [self.pipeline.descriptors.handle], 0, None
+        )
+        vk.vkCmdBindVertexBuffers(cmd, 0, 1, [self.vertex_buffer.handle], [0])
+        vk.vkCmdDraw(cmd, self.vertex_count, 1, 0, 0)
+        self.target.end(cmd)
+
+    def close(self) -> None:
+        for resource in (self.vertex_buffer, self.camera_buffer, self.pipeline, self.target, self.depth):
+            if resource is not None:
+                resource.close()

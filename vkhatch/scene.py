@@ -1,0 +1,207 @@
+"""What is drawn: the mesh (as the raster pass consumes it), the camera and the lights."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from vkhatch.errors import InputError
+
+VERTEX_FLOATS = 8  # position xyz, normal xyz, uv
+BOX_PROJECTION_REPEATS = 4.0
+
+
+@dataclass(frozen=True, eq=False)
+class MeshData:
+    """A triangle soup ready for the vertex buffer: 3 rows per face of (position, normal, uv)."""
+
+    vertices: np.ndarray  # (3 * faces, 8) float32
+    bounds: np.ndarray  # (2, 3) float64: min and max corner
+    has_uv: bool  # False: the UVs are the fallback box projection
+    name: str = "mesh"
+
+    @property
+    def face_count(self) -> int:
+        return len(self.vertices) // 3
+
+    @property
+    def center(self) -> np.ndarray:
+        return self.bounds.mean(axis=0)
+
+    @property
+    def radius(self) -> float:
+        """Radius of the sphere around the bounding box: what camera framing must fit."""
+        return float(np.linalg.norm(self.bounds[1] - self.bounds[0]) / 2)
+
+
+def box_projection_uv(corners: np.ndarray, face_normals: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """Fallback UVs for meshes without them: each face is projected along the axis its
+    normal is closest to, in units of the largest bounding-box extent.
+
+    The largest extent spans BOX_PROJECTION_REPEATS units, about what the teapot's
+    patch UVs give over its body. Every face gets a planar, distortion-free parametrisation (so hatching strokes keep
+    their width); faces projected along different axes meet at visible seams.
+    corners: (F, 3, 3) positions; face_normals: (F, 3). Returns (F, 3, 2).
+    """
+    extent = float(np.max(bounds[1] - bounds[0])) or 1.0
+    local = (corners - bounds[0]) * (BOX_PROJECTION_REPEATS / extent)
+    axis = np.argmax(np.abs(face_normals), axis=1)
+    keep = np.array([[1, 2], [0, 2], [0, 1]])[axis]  # drop the dominant axis
+    return np.take_along_axis(local, keep[:, None, :], axis=2)
+
+
+def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
+    """Validate a trimesh mesh and flatten it into the raster pass's vertex layout."""
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    if len(faces) == 0 or len(vertices) == 0:
+        raise InputError(f"mesh {name!r} has no triangles")
+    bad = int(np.count_nonzero(~np.isfinite(vertices).all(axis=1)))
+    if bad:
+        raise InputError(f"mesh {name!r} has {bad} vertices with NaN or infinite coordinates")
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise InputError(f"mesh {name!r} has face indices outside its {len(vertices)} vertices")
+    corners = vertices[faces]  # (F, 3, 3)
+    bounds = np.stack([vertices.min(axis=0), vertices.max(axis=0)])
+    if not np.any(bounds[1] - bounds[0] > 0):
+        raise InputError(f"mesh {name!r} is a single point")
+
+    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    lengths = np.linalg.norm(face_normals, axis=1, keepdims=True)
+    face_normals = np.divide(face_normals, lengths, out=np.zeros_like(face_normals), where=lengths > 0)
+
+    normals = np.asarray(mesh.vertex_normals, dtype=np.float64)[faces]
+    normal_len = np.linalg.norm(normals, axis=2, keepdims=True)
+    broken = ~np.isfinite(normals).all(axis=2, keepdims=True) | (normal_len < 1e-12)
+    normals = np.where(broken, face_normals[:, None, :], normals)
+
+    uv = getattr(mesh.visual, "uv", None)
+    has_uv = uv is not None and len(uv) == len(vertices) and bool(np.isfinite(uv).all())
+    corner_uv = np.asarray(uv, dtype=np.float64)[faces] if has_uv else box_projection_uv(corners, face_normals, bounds)
+
+    soup = np.concatenate([corners, normals, corner_uv], axis=2).reshape(-1, VERTEX_FLOATS)
+    return MeshData(vertices=np.ascontiguousarray(soup, dtype=np.float32), bounds=bounds, has_uv=has_uv, name=name)
+
+
+def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> MeshData:
+    """A path to any file trimesh reads, a trimesh mesh, or None for the embedded Utah teapot."""
+    if isinstance(source, MeshData):
+        return source
+    if source is None:
+        from vkhatch.data.teapot import teapot
+
+        return prepare_mesh(teapot(), name="teapot")
+    if isinstance(source, trimesh.Trimesh):
+        return prepare_mesh(source)
+    if isinstance(source, trimesh.Scene):
+        return prepare_mesh(source.to_mesh() if hasattr(source, "to_mesh") else source.dump(concatenate=True))
+    path = Path(source)
+    if not path.exists():
+        raise InputError(f"mesh file {str(path)!r} does not exist")
+    if not path.is_file():
+        raise InputError(f"mesh path {str(path)!r} is not a file")
+    try:
+        loaded = trimesh.load(path, force="mesh", process=False)
+    except Exception as exc:  # trimesh raises many kinds; all mean the same to the user
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(f"cannot read mesh {str(path)!r}: {reason}") from None
+    if not isinstance(loaded, trimesh.Trimesh):
+        raise InputError(f"cannot read mesh {str(path)!r}: no triangles found")
+    return prepare_mesh(loaded, name=path.name)
+
+
+def _unit(v, what: str) -> np.ndarray:
+    a = np.asarray(v, dtype=np.float64).reshape(-1)
+    if a.shape != (3,) or not np.isfinite(a).all():
+        raise InputError(f"{what} must be three finite numbers, got {v!r}")
+    n = np.linalg.norm(a)
+    if n == 0:
+        raise InputError(f"{what} must not be the zero vector")
+    return a / n
+
+
+@dataclass(frozen=True)
+class Light:
+    """A directional light. `direction` points from the surface toward the light, in world space."""
+
+    direction: tuple[float, float, float] = (-0.55, 0.7, 0.45)
+    intensity: float = 0.9
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "direction", tuple(_unit(self.direction, "light direction")))
+        if not (math.isfinite(self.intensity) and self.intensity >= 0):
+            raise InputError(f"light intensity must be a finite number >= 0, got {self.intensity!r}")
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A perspective camera in a right-handed world (+y up); looks from `eye` at `target`."""
+
+    eye: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    fov_y_deg: float = 35.0
+    near: float = 0.1
+    far: float = 100.0
+
+    def view_matrix(self) -> np.ndarray:
+        eye = np.asarray(self.eye, dtype=np.float64)
+        forward = _unit(np.asarray(self.target, dtype=np.float64) - eye, "camera direction")
+        right = np.cross(forward, _unit(self.up, "camera up"))
+        if np.linalg.norm(right) < 1e-9:
+            raise InputError("camera up vector is parallel to the viewing direction")
+        right /= np.linalg.norm(right)
+        up = np.cross(right, forward)
+        view = np.eye(4)
+        view[0, :3], view[1, :3], view[2, :3] = right, up, -forward
+        view[:3, 3] = -view[:3, :3] @ eye
+        return view
+
+    def projection_matrix(self, aspect: float) -> np.ndarray:
+        """Vulkan clip space: y down (row 0 of the image is the top), depth in [0, 1]."""
+        f = 1.0 / math.tan(math.radians(self.fov_y_deg) / 2)
+        n, fa = self.near, self.far
+        return np.array(
+            [
+                [f / aspect, 0, 0, 0],
+                [0, -f, 0, 0],
+                [0, 0, fa / (n - fa), n * fa / (n - fa)],
+                [0, 0, -1, 0],
+            ]
+        )
+
+
+def fit_camera(
+    mesh: MeshData,
+    aspect: float,
+    azimuth_deg: float = 30.0,
+    elevation_deg: float = 22.0,
+    fov_y_deg: float = 35.0,
+    margin: float = 0.92,
+) -> Camera:
+    """A camera looking at the bounding-box centre from the given direction, as close as it
+    can be with every vertex inside `margin` of the frame in both image directions."""
+    az, el = math.radians(azimuth_deg), math.radians(elevation_deg)
+    toward_camera = np.array([math.sin(az) * math.cos(el), math.sin(el), math.cos(az) * math.cos(el)])
+    center = mesh.center
+    right = np.cross(-toward_camera, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, -toward_camera)
+    points = mesh.vertices[:, :3].astype(np.float64) - center
+    x, y, z = points @ right, points @ up, points @ toward_camera
+    tan_y = math.tan(math.radians(fov_y_deg) / 2) * margin
+    tan_x = tan_y * aspect
+    # A point at depth z (toward the camera) projects inside the frame if distance >= z + |x| / tan_x.
+    distance = float(max(np.max(z + np.abs(x) / tan_x), np.max(z + np.abs(y) / tan_y), 1e-6))
+    radius = max(mesh.radius, 1e-6)
+    return Camera(
+        eye=tuple(center + distance * toward_camera),
+        target=tuple(center),
+        fov_y_deg=fov_y_deg,
+        near=max(distance - 1.5 * radius, distance * 1e-3),
+        far=distance + 1.5 * radius,
+    )

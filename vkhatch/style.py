@@ -1,0 +1,74 @@
+"""Hatching styles: how the stroke texture is applied, as data that changes at run time."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from vkhatch.errors import InputError
+
+MAX_APPLICATIONS = 8  # glsl/hatch.comp: MAX_APPLICATIONS
+FILTERS = ("exact", "hardware")
+
+
+@dataclass(frozen=True)
+class Application:
+    """One application of the stroke texture (Buchin & Walther's Tex0..Tex3).
+
+    Its coordinates are the surface UV, swapped (u <-> v, turning horizontal strokes
+    vertical) if `swap`, then translated by `offset`. It owns the intensity interval
+    [start, end]: a stroke with threshold t is drawn where
+    intensity < start + t * (end - start).
+    """
+
+    start: float
+    end: float
+    swap: bool = False
+    offset: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.start) and math.isfinite(self.end) and 0.0 <= self.start < self.end <= 1.0):
+            raise InputError(f"application interval must satisfy 0 <= start < end <= 1, got [{self.start}, {self.end}]")
+        if len(self.offset) != 2 or not all(math.isfinite(v) for v in self.offset):
+            raise InputError(f"application offset must be two finite numbers, got {self.offset!r}")
+
+    def threshold(self, t: float) -> float:
+        """The intensity below which a stroke of threshold t is drawn (stays in [start, end])."""
+        return self.start + t * (self.end - self.start)
+
+
+# Light tones: one layer of horizontal strokes; mid tones add a vertical layer (cross-hatching);
+# dark tones add a second, shifted layer in each direction.
+DEFAULT_APPLICATIONS = (
+    Application(0.75, 1.0),
+    Application(0.5, 0.75, swap=True),
+    Application(0.25, 0.5, offset=(0.37, 0.61)),
+    Application(0.0, 0.25, swap=True, offset=(0.71, 0.23)),
+)
+
+
+@dataclass(frozen=True)
+class HatchingStyle:
+    """Everything the hatching pass needs besides the G-buffer and the lights."""
+
+    applications: tuple[Application, ...] = DEFAULT_APPLICATIONS
+    paper: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    ambient: float = 0.1
+    uv_scale: float = 1.0  # stroke-texture repeats per unit of mesh UV
+    texture_size: int = 256
+    texture_levels: int = 5
+    stroke_width: float = 2.0  # texels, on every mip level, hence roughly pixels on screen
+    seed: int = 0
+    filter: str = "exact"  # "exact": hand-written trilinear (matches the reference); "hardware": the sampler
+
+    def __post_init__(self) -> None:
+        if not 1 <= len(self.applications) <= MAX_APPLICATIONS:
+            raise InputError(f"a style needs 1 to {MAX_APPLICATIONS} applications, got {len(self.applications)}")
+        if len(self.paper) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.paper):
+            raise InputError(f"paper colour must be three numbers in [0, 1], got {self.paper!r}")
+        if not (math.isfinite(self.ambient) and 0.0 <= self.ambient <= 1.0):
+            raise InputError(f"ambient must be in [0, 1], got {self.ambient!r}")
+        if not (math.isfinite(self.uv_scale) and self.uv_scale > 0):
+            raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")
+        if self.filter not in FILTERS:
+            raise InputError(f"filter must be one of {', '.join(FILTERS)}, got {self.filter!r}")
