@@ -49,7 +49,9 @@ def compile_one(source: Path, out: Path) -> None:
     )
     if result.returncode != 0:
         detail = " ".join(line.strip() for line in result.stdout.splitlines() if "ERROR" in line)
-        raise SystemExit(f"build_shaders: {source.relative_to(ROOT)} does not compile: {detail or result.stdout.strip()}")
+        raise SystemExit(
+            f"build_shaders: {source.relative_to(ROOT)} does not compile: {detail or result.stdout.strip()}"
+        )
 
 
 def build() -> int:
@@ -86,7 +88,9 @@ def check() -> int:
             elif committed.read_bytes() != fresh.read_bytes():
                 problems.append(f"spirv/{committed.name} differs from what {source.relative_to(ROOT)} compiles to")
     expected = {spirv_name(s) for s in sources()}
-    problems += [f"spirv/{p.name} has no source in glsl/" for p in sorted(SPIRV.glob("*.spv")) if p.name not in expected]
+    problems += [
+        f"spirv/{p.name} has no source in glsl/" for p in sorted(SPIRV.glob("*.spv")) if p.name not in expected
+    ]
     for problem in problems:
         print(f"build_shaders --check: {problem}", file=sys.stderr)
     if not problems:

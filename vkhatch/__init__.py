@@ -1,1 +1,27 @@
-"""vkhatch: pen-and-ink hatching of 3D scenes on Vulkan compute shaders."""
+"""vkhatch: pen-and-ink hatching of 3D scenes on Vulkan compute shaders.
+
+    import vkhatch
+    picture = vkhatch.render("bunny.obj", size=(800, 600), light=(1, 1, 1))
+
+For many frames, keep a `vkhatch.Renderer`: changing lights or style re-runs only
+the compute passes on the G-buffer it already has.
+"""
+
+from vkhatch.errors import DeviceError, InputError, VkhatchError
+from vkhatch.renderer import Renderer, render
+from vkhatch.scene import Camera, Light, fit_camera, load_mesh
+from vkhatch.style import Application, HatchingStyle
+
+__all__ = [
+    "Application",
+    "Camera",
+    "DeviceError",
+    "HatchingStyle",
+    "InputError",
+    "Light",
+    "Renderer",
+    "VkhatchError",
+    "fit_camera",
+    "load_mesh",
+    "render",
+]

@@ -5,9 +5,9 @@ Channel locations and formats must match glsl/include/gbuffer_layout.glsl.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
 
 import numpy as np
 import vulkan as vk
@@ -29,7 +29,12 @@ class Channel:
 CHANNELS = {
     c.name: c
     for c in (
-        Channel("normal", 0, "rgba16f", "view-space unit normal facing the camera; w = coverage (1 on the mesh, 0 background)"),
+        Channel(
+            "normal",
+            0,
+            "rgba16f",
+            "view-space unit normal facing the camera; w = coverage (1 on the mesh, 0 background)",
+        ),
         Channel("uv", 1, "rg32f", "surface UV (mesh UVs, or the box-projection fallback)"),
         Channel("uv_deriv", 2, "rgba16f", "dUV/dx in xy, dUV/dy in zw, per pixel"),
         Channel("depth", 3, "r32f", "linear view depth in front of the camera; 0 = background"),

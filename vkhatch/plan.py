@@ -3,8 +3,8 @@ channels are rasterized. Only what the style calls for is allocated and drawn.""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 from vkhatch.gbuffer import ordered_channels
 from vkhatch.passes.hatching import HatchingPass

@@ -73,7 +73,14 @@ class GBufferRaster:
         self.target.begin(cmd)
         vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.handle)
         vk.vkCmdBindDescriptorSets(
-            cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.layout, 0, 1, [self.pipeline.descriptors.handle], 0, None
+            cmd,
+            vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+            self.pipeline.layout,
+            0,
+            1,
+            [self.pipeline.descriptors.handle],
+            0,
+            None,
         )
         vk.vkCmdBindVertexBuffers(cmd, 0, 1, [self.vertex_buffer.handle], [0])
         vk.vkCmdDraw(cmd, self.vertex_count, 1, 0, 0)

@@ -9,8 +9,8 @@ compute passes on the G-buffer the renderer already has.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Iterable, Sequence
 
 import numpy as np
 import trimesh
@@ -154,7 +154,13 @@ class Renderer:
             )  # fmt: skip
             copy_image_to_buffer(cmd, self.output, self.readback)
             self.queries.write(cmd, first + 1)
-            memory_barrier(cmd, transfer, vk.VK_PIPELINE_STAGE_HOST_BIT, vk.VK_ACCESS_TRANSFER_WRITE_BIT, vk.VK_ACCESS_HOST_READ_BIT)
+            memory_barrier(
+                cmd,
+                transfer,
+                vk.VK_PIPELINE_STAGE_HOST_BIT,
+                vk.VK_ACCESS_TRANSFER_WRITE_BIT,
+                vk.VK_ACCESS_HOST_READ_BIT,
+            )
 
     # -- scene changes ----------------------------------------------------------------------
 

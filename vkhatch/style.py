@@ -55,9 +55,10 @@ class HatchingStyle:
     paper: tuple[float, float, float] = (1.0, 1.0, 1.0)
     ambient: float = 0.1
     uv_scale: float = 1.0  # stroke-texture repeats per unit of mesh UV
-    texture_size: int = 256
-    texture_levels: int = 5
+    texture_size: int = 512
+    texture_levels: int = 6  # 512 down to 16 texels
     stroke_width: float = 2.0  # texels, on every mip level, hence roughly pixels on screen
+    coverage: float = 0.35  # fraction of the texture one application covers at its darkest
     seed: int = 0
     filter: str = "exact"  # "exact": hand-written trilinear (matches the reference); "hardware": the sampler
 

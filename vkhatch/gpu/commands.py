@@ -4,8 +4,8 @@ timestamp queries, and one-shot transfers (used only while setting things up).
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from typing import Iterator, Sequence
 
 import numpy as np
 import vulkan as vk
@@ -147,7 +147,9 @@ def copy_image_to_buffer(
     width, height = image.level_extent(level)
     region = vk.VkBufferImageCopy(
         bufferOffset=0,
-        imageSubresource=vk.VkImageSubresourceLayers(aspectMask=image.aspect, mipLevel=level, baseArrayLayer=0, layerCount=1),
+        imageSubresource=vk.VkImageSubresourceLayers(
+            aspectMask=image.aspect, mipLevel=level, baseArrayLayer=0, layerCount=1
+        ),
         imageExtent=vk.VkExtent3D(width=width, height=height, depth=1),
     )
     vk.vkCmdCopyImageToBuffer(cmd, image.handle, layout, buffer.handle, 1, [region])
@@ -182,7 +184,7 @@ def upload_image(ctx: GpuContext, image: Image, levels: Sequence[np.ndarray], fi
     offsets = np.cumsum([0] + [r.nbytes for r in raws])
     with Buffer(ctx, int(offsets[-1]), vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, host=True) as staging:
         regions = []
-        for level, (raw, offset) in enumerate(zip(raws, offsets)):
+        for level, (raw, offset) in enumerate(zip(raws, offsets[:-1], strict=True)):
             width, height = image.level_extent(level)
             if raw.shape[:2] != (height, width):
                 raise ValueError(f"level {level} must be {height}x{width}, got {raw.shape[:2]}")

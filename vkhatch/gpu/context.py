@@ -94,7 +94,9 @@ class GpuContext:
         try:
             self.instance = vk.vkCreateInstance(info, None)
         except vk.VkError as exc:
-            raise DeviceError(f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?") from exc
+            raise DeviceError(
+                f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?"
+            ) from exc
         if validation:
             create = vk.vkGetInstanceProcAddr(self.instance, "vkCreateDebugUtilsMessengerEXT")
             self._destroy_messenger = vk.vkGetInstanceProcAddr(self.instance, "vkDestroyDebugUtilsMessengerEXT")
@@ -181,7 +183,9 @@ class GpuContext:
 
     @property
     def max_image_size(self) -> int:
-        return int(min(self.limits.maxImageDimension2D, self.limits.maxFramebufferWidth, self.limits.maxFramebufferHeight))
+        return int(
+            min(self.limits.maxImageDimension2D, self.limits.maxFramebufferWidth, self.limits.maxFramebufferHeight)
+        )
 
     def wait_idle(self) -> None:
         if self.device is not None:

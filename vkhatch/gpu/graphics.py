@@ -7,8 +7,8 @@ channels that are called for.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import vulkan as vk
 
@@ -45,14 +45,18 @@ class RenderTarget(GpuResource):
                 references.append(vk.VkAttachmentReference(attachment=vk.VK_ATTACHMENT_UNUSED))
                 continue
             references.append(
-                vk.VkAttachmentReference(attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
+                vk.VkAttachmentReference(
+                    attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL
+                )
             )
             attachments.append(self._attachment(image.vk_format, vk.VK_IMAGE_LAYOUT_GENERAL, store=True))
             views.append(image.view)
         depth_ref = vk.VkAttachmentReference(
             attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
         )
-        attachments.append(self._attachment(DEPTH_FORMAT, vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, store=False))
+        attachments.append(
+            self._attachment(DEPTH_FORMAT, vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, store=False)
+        )
         views.append(depth.view)
         subpass = vk.VkSubpassDescription(
             pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
@@ -85,7 +89,9 @@ class RenderTarget(GpuResource):
             ),
             None,
         )
-        self.clear_values = [vk.VkClearValue(color=vk.VkClearColorValue(float32=[0.0, 0.0, 0.0, 0.0])) for _ in views[:-1]]
+        self.clear_values = [
+            vk.VkClearValue(color=vk.VkClearColorValue(float32=[0.0, 0.0, 0.0, 0.0])) for _ in views[:-1]
+        ]
         self.clear_values.append(vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=1.0, stencil=0)))
         super().__init__(ctx)
 
@@ -108,7 +114,9 @@ class RenderTarget(GpuResource):
             vk.VkRenderPassBeginInfo(
                 renderPass=self.render_pass,
                 framebuffer=self.framebuffer,
-                renderArea=vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0), extent=vk.VkExtent2D(width=self.width, height=self.height)),
+                renderArea=vk.VkRect2D(
+                    offset=vk.VkOffset2D(x=0, y=0), extent=vk.VkExtent2D(width=self.width, height=self.height)
+                ),
                 pClearValues=self.clear_values,
             ),
             vk.VK_SUBPASS_CONTENTS_INLINE,
@@ -143,8 +151,12 @@ class GraphicsPipeline(GpuResource):
         )
         with ShaderModule(ctx, vertex_shader) as vert, ShaderModule(ctx, fragment_shader) as frag:
             stages = [
-                vk.VkPipelineShaderStageCreateInfo(stage=vk.VK_SHADER_STAGE_VERTEX_BIT, module=vert.handle, pName="main"),
-                vk.VkPipelineShaderStageCreateInfo(stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT, module=frag.handle, pName="main"),
+                vk.VkPipelineShaderStageCreateInfo(
+                    stage=vk.VK_SHADER_STAGE_VERTEX_BIT, module=vert.handle, pName="main"
+                ),
+                vk.VkPipelineShaderStageCreateInfo(
+                    stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT, module=frag.handle, pName="main"
+                ),
             ]
             vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
                 pVertexBindingDescriptions=[
@@ -153,12 +165,16 @@ class GraphicsPipeline(GpuResource):
                     )
                 ],
                 pVertexAttributeDescriptions=[
-                    vk.VkVertexInputAttributeDescription(location=a.location, binding=0, format=a.vk_format, offset=a.offset)
+                    vk.VkVertexInputAttributeDescription(
+                        location=a.location, binding=0, format=a.vk_format, offset=a.offset
+                    )
                     for a in attributes
                 ],
             )
             viewport = vk.VkViewport(x=0, y=0, width=target.width, height=target.height, minDepth=0.0, maxDepth=1.0)
-            scissor = vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0), extent=vk.VkExtent2D(width=target.width, height=target.height))
+            scissor = vk.VkRect2D(
+                offset=vk.VkOffset2D(x=0, y=0), extent=vk.VkExtent2D(width=target.width, height=target.height)
+            )
             all_channels = (
                 vk.VK_COLOR_COMPONENT_R_BIT | vk.VK_COLOR_COMPONENT_G_BIT
                 | vk.VK_COLOR_COMPONENT_B_BIT | vk.VK_COLOR_COMPONENT_A_BIT

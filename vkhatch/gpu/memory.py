@@ -65,7 +65,9 @@ class Buffer(GpuResource):
             None,
         )
         try:
-            self.memory = _allocate(ctx, vk.vkGetBufferMemoryRequirements(ctx.device, self.handle), HOST if host else DEVICE)
+            self.memory = _allocate(
+                ctx, vk.vkGetBufferMemoryRequirements(ctx.device, self.handle), HOST if host else DEVICE
+            )
         except Exception:
             vk.vkDestroyBuffer(ctx.device, self.handle, None)
             raise
@@ -113,7 +115,13 @@ class Image(GpuResource):
         mip_levels: int = 1,
         aspect: int = vk.VK_IMAGE_ASPECT_COLOR_BIT,
     ) -> None:
-        self.width, self.height, self.vk_format, self.mip_levels, self.aspect = width, height, vk_format, mip_levels, aspect
+        self.width, self.height, self.vk_format, self.mip_levels, self.aspect = (
+            width,
+            height,
+            vk_format,
+            mip_levels,
+            aspect,
+        )
         self.handle = vk.vkCreateImage(
             ctx.device,
             vk.VkImageCreateInfo(

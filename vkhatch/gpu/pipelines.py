@@ -8,10 +8,10 @@ an image in 8x8 workgroups (glsl/include/workgroup.glsl).
 from __future__ import annotations
 
 import struct
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import vulkan as vk
 
@@ -37,7 +37,7 @@ def spirv_dir() -> Path:
     return Path(str(files("vkhatch._spirv")))
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_spirv(name: str) -> bytes:
     path = spirv_dir() / name
     try:
@@ -55,7 +55,9 @@ class ShaderModule(GpuResource):
     def __init__(self, ctx: GpuContext, name: str) -> None:
         code = load_spirv(name)
         self.name = name
-        self.handle = vk.vkCreateShaderModule(ctx.device, vk.VkShaderModuleCreateInfo(codeSize=len(code), pCode=code), None)
+        self.handle = vk.vkCreateShaderModule(
+            ctx.device, vk.VkShaderModuleCreateInfo(codeSize=len(code), pCode=code), None
+        )
         super().__init__(ctx)
 
     def _release(self, device) -> None:
@@ -110,7 +112,9 @@ class DescriptorSet(GpuResource):
             kind = self.bindings[binding].descriptor_type
             info = dict(dstSet=self.handle, dstBinding=binding, descriptorCount=1, descriptorType=kind)
             if kind == STORAGE_IMAGE:
-                info["pImageInfo"] = [vk.VkDescriptorImageInfo(imageView=resource.view, imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)]
+                info["pImageInfo"] = [
+                    vk.VkDescriptorImageInfo(imageView=resource.view, imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)
+                ]
             elif kind == SAMPLED_IMAGE:
                 image, sampler = resource
                 info["pImageInfo"] = [

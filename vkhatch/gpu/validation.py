@@ -48,6 +48,7 @@ class ValidationLog:
 
 _lock = threading.Lock()
 _logs: dict[int, ValidationLog] = {}
+_unclaimed: list[ValidationMessage] = []  # messages of contexts closed since the last take_all()
 _next_id = 1
 
 
@@ -70,7 +71,20 @@ def register_log() -> tuple[int, ValidationLog]:
 
 def unregister_log(log_id: int) -> None:
     with _lock:
-        _logs.pop(log_id, None)
+        log = _logs.pop(log_id, None)
+        if log is not None:
+            _unclaimed.extend(log.messages)
+
+
+def take_all() -> list[ValidationMessage]:
+    """Every message reported so far by any context, open or closed; then forget them."""
+    with _lock:
+        taken = list(_unclaimed)
+        _unclaimed.clear()
+        for log in _logs.values():
+            taken.extend(log.messages)
+            log.messages = []
+    return taken
 
 
 def _dispatch(severity, types, callback_data, user_data) -> int:
@@ -93,8 +107,7 @@ def messenger_create_info(log_id: int):
     """The create-info for a messenger that reports warnings and errors of every type."""
     return vk.VkDebugUtilsMessengerCreateInfoEXT(
         messageSeverity=(
-            vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT
-            | vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT
+            vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | vk.VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT
         ),
         messageType=(
             vk.VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT

@@ -22,12 +22,16 @@ PARAMS_VEC4S = 3 + MAX_LIGHTS + 2 * MAX_APPLICATIONS
 
 
 def texture_key(style: HatchingStyle) -> tuple:
-    return (style.texture_size, style.texture_levels, style.stroke_width, style.seed)
+    return (style.texture_size, style.texture_levels, style.stroke_width, style.seed, style.coverage)
 
 
 def stroke_texture_for(style: HatchingStyle) -> StrokeTexture:
     return make_stroke_texture(
-        size=style.texture_size, n_levels=style.texture_levels, stroke_width=style.stroke_width, seed=style.seed
+        size=style.texture_size,
+        n_levels=style.texture_levels,
+        stroke_width=style.stroke_width,
+        seed=style.seed,
+        max_coverage=style.coverage,
     )
 
 

@@ -33,7 +33,9 @@ def hatch(
 
     n = normal[covered, :3]
     uv = gbuffer["uv"][covered, :2].astype(np.float64) * style.uv_scale
-    lod = stroke_lod(gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale, texture.size, len(texture.levels))
+    lod = stroke_lod(
+        gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale, texture.size, len(texture.levels)
+    )
     lit = lambert_intensity(n, style.ambient, lights)
     pixel_color = color[covered]
     for k, app in enumerate(style.applications):

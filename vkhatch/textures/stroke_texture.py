@@ -54,6 +54,7 @@ MAX_FAILURES = 100
 TIGHT = 0.5
 TIGHT_RAMP = False
 FIELD = 0.0
+SPREAD = 0.75
 CANDIDATES = 4
 FLUSH = 0.0
 MIN_FILL_LENGTH = 0.25
@@ -230,7 +231,7 @@ class _Builder:
                 added = 0
                 while (have := self.band_count[lv][: m + 1].sum()) < target - slack:
                     t = 1.0 - (m - 1 + self.rng.random()) / TONE_STEPS
-                    if self._try_add(lv, m, t, target - have, min_len):
+                    if self._try_add(lv, m, t, target - have, min_len, TIGHT * m / TONE_STEPS):
                         failures = 0
                         added += 1
                     else:
@@ -295,7 +296,7 @@ class _Builder:
         smooth = float(np.sum(amp * np.sin(2 * np.pi * k * v + phase))) / 2
         return MAX_SLOPE * (FIELD * smooth + (1 - FIELD) * float(self.rng.uniform(-1, 1)))
 
-    def _candidate(self, lv: int, need: float, min_len: float) -> tuple[float, tuple] | None:
+    def _candidate(self, lv: int, need: float, min_len: float, tight: float) -> tuple[float, tuple] | None:
         """Draw one random stroke for level ``lv`` and score it (or None if it cannot fit).
 
         A random column of the level is picked and the stroke's rows there are
@@ -319,10 +320,17 @@ class _Builder:
         starts = np.flatnonzero(fits)
         if starts.size == 0:
             return None
-        if rng.random() < TIGHT:
-            edge = fits & ~(np.roll(fits, 1) & np.roll(fits, -1))
-            if edge.any():
-                starts = np.flatnonzero(edge)
+        walls = np.flatnonzero(~free)
+        if walls.size:
+            # Free rows between a start's stroke and the walls above / below.
+            ext = np.concatenate((walls - s_l, walls, walls + s_l))
+            above = starts - ext[np.searchsorted(ext, starts) - 1] - 1
+            below = ext[np.searchsorted(ext, starts + n - 1)] - (starts + n - 1) - 1
+            clearance = np.minimum(above, below)
+            if rng.random() < tight:
+                starts = starts[clearance == 0]
+            else:
+                starts = starts[clearance >= SPREAD * clearance.max()]
         start = int(starts[rng.integers(starts.size)])
         v0 = (start + n / 2 + 0.5 - rng.uniform(0.25, 0.75)) / s_l
         curve = (
@@ -373,14 +381,16 @@ class _Builder:
         score = length * (1.0 - DEAD_WEIGHT * dead / 2)
         return score, (anchor, curve, lo, hi)
 
-    def _try_add(self, lv: int, m: int, t: float, need: float, min_len: float) -> bool:
+    def _try_add(
+        self, lv: int, m: int, t: float, need: float, min_len: float, tight: float
+    ) -> bool:
         """Add the best of ``CANDIDATES`` random strokes to level ``lv`` and all finer levels.
 
         Returns False (a failed try) when no candidate fits.
         """
         best = None
         for _ in range(CANDIDATES):
-            cand = self._candidate(lv, need, min_len)
+            cand = self._candidate(lv, need, min_len, tight)
             if cand is not None and (best is None or cand[0] > best[0]):
                 best = cand
         if best is None:

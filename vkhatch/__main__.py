@@ -1,0 +1,5 @@
+import sys
+
+from vkhatch.cli import main
+
+sys.exit(main())

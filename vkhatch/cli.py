@@ -1,0 +1,122 @@
+"""`vkhatch render [MESH] -o out.png --size 1920x1080 --light x,y,z`
+
+Bad input ends with one line on stderr naming the problem, exit status 2, and no
+output file (pictures are written to a temporary file and renamed into place).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from vkhatch.errors import DeviceError, InputError, VkhatchError
+from vkhatch.scene import Light
+
+IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
+EXIT_INPUT, EXIT_DEVICE = 2, 3
+
+
+def parse_size_arg(text: str) -> tuple[int, int]:
+    parts = text.lower().replace("×", "x").split("x")
+    if len(parts) != 2 or not all(p.strip().lstrip("-").isdigit() for p in parts):
+        raise InputError(f"--size must look like 1920x1080, got {text!r}")
+    return int(parts[0]), int(parts[1])
+
+
+def parse_light_arg(text: str) -> Light:
+    """x,y,z or x,y,z,intensity (direction toward the light, world space)."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"--light must be x,y,z or x,y,z,intensity, got {text!r}") from None
+    if len(values) not in (3, 4):
+        raise InputError(f"--light must be x,y,z or x,y,z,intensity, got {text!r}")
+    return Light(direction=tuple(values[:3]), intensity=values[3] if len(values) == 4 else Light.intensity)
+
+
+def write_image_atomically(path: Path, image: np.ndarray) -> None:
+    """Write through a temporary file in the same folder, so a failure leaves no partial file."""
+    import imageio.v3 as iio
+
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        iio.imwrite(tmp, image)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="vkhatch", description="Pen-and-ink hatching of 3D meshes on Vulkan.")
+    commands = parser.add_subparsers(dest="command", required=True)
+    render = commands.add_parser("render", help="render a mesh to a picture")
+    render.add_argument("mesh", nargs="?", help="any mesh file trimesh reads (default: the Utah teapot)")
+    render.add_argument("-o", "--output", default="teapot.png", help="picture to write (default: teapot.png)")
+    render.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
+    render.add_argument(
+        "--light",
+        action="append",
+        help="direction toward a directional light, x,y,z[,intensity] in world space (+y up); repeat for more",
+    )
+    render.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
+    render.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
+    render.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
+    render.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
+    render.add_argument("--device", default=None, help="Vulkan device index or part of its name (default: lavapipe)")
+    commands.add_parser("devices", help="list Vulkan devices")
+    return parser
+
+
+def run_render(args: argparse.Namespace) -> None:
+    import dataclasses
+
+    from vkhatch.renderer import render
+    from vkhatch.scene import load_mesh
+    from vkhatch.style import HatchingStyle
+
+    output = Path(args.output)
+    if output.suffix.lower() not in IMAGE_SUFFIXES:
+        raise InputError(f"output {str(output)!r} must end in one of {', '.join(sorted(IMAGE_SUFFIXES))}")
+    if not output.parent.is_dir():
+        raise InputError(f"output folder {str(output.parent)!r} does not exist")
+    size = parse_size_arg(args.size)
+    lights = [parse_light_arg(text) for text in args.light] if args.light else None
+    changes = {k: v for k, v in (("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter)) if v is not None}
+    style = dataclasses.replace(HatchingStyle(), **changes)
+    mesh = load_mesh(args.mesh)
+    image = render(mesh, size=size, light=lights, style=style, device=args.device)
+    write_image_atomically(output, image)
+    print(f"wrote {output} ({size[0]}x{size[1]})")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "devices":
+            from vkhatch.gpu.context import list_devices
+
+            for index, name in enumerate(list_devices()):
+                print(f"{index}: {name}")
+        else:
+            run_render(args)
+    except InputError as exc:
+        print(f"vkhatch: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except (DeviceError, VkhatchError) as exc:
+        print(f"vkhatch: device error: {exc}", file=sys.stderr)
+        return EXIT_DEVICE
+    except OSError as exc:
+        print(f"vkhatch: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        return EXIT_INPUT
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
