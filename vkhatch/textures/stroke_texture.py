@@ -40,26 +40,32 @@ TONE_STEPS = 32
 #: Stroke length range, in units of the texture edge.
 MIN_LENGTH = 0.25
 MAX_LENGTH = 0.7
+#: Shortest fill stroke at the darkest step: from step ``FILL_FROM * M`` on,
+#: the shortest length falls linearly to this, so dark tones can fill the
+#: pockets that long strokes leave (as a hand-drawn dark hatching does).
+MIN_FILL_LENGTH = 0.1
+FILL_FROM = 0.5
 #: Largest |dv/du| of a stroke: a slight, hand-drawn tilt.
 MAX_SLOPE = 0.02
+#: Share of the slope that follows a smooth field over v (the rest is
+#: per-stroke jitter): neighbours stay nearly parallel and pack closely.
+SLOPE_FIELD = 0.8
 #: Largest waviness amplitude, in units of the texture edge.
 MAX_WAVE = 0.003
 #: Waviness wavelength range, in units of the texture edge.
 WAVELENGTH = (0.3, 1.0)
 #: Ink grey values (inclusive) drawn for each stroke.
 INK_RANGE = (0, 70)
-#: Consecutive rejected candidates after which a level counts as full.
+#: Consecutive rejected candidates after which a tone step gives up at a level.
 MAX_FAILURES = 100
-#: Probability that a candidate is snapped next to a neighbouring stroke.
-TIGHT = 0.5
-TIGHT_RAMP = False
-FIELD = 0.0
-SPREAD = 0.75
-CANDIDATES = 4
-FLUSH = 0.0
-MIN_FILL_LENGTH = 0.25
-FILL_FROM = 0.5
-DEAD_WEIGHT = 1.0
+#: Placement in the candidate's column: with probability m/M (step m) the
+#: stroke is snapped one texel from a neighbour (dense packing at dark
+#: tones), otherwise put where its clearance to the neighbours is at least
+#: ``SPREAD`` of the column's best (even spacing at light tones).
+SPREAD = 0.5
+#: Probability that a stroke is pushed to an end of its free stretch rather
+#: than placed at random in it (fewer unusable pockets between stroke ends).
+FLUSH = 0.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,9 +114,7 @@ def make_stroke_texture(
     coverage (too dense for the gap rule) stops early with a warning that
     reports the coverage achieved.
     """
-    size, n_levels, stroke_width, seed, max_coverage = _validate(
-        size, n_levels, stroke_width, seed, max_coverage
-    )
+    size, n_levels, stroke_width, seed, max_coverage = _validate(size, n_levels, stroke_width, seed, max_coverage)
     return _make_cached(size, n_levels, stroke_width, seed, max_coverage)
 
 
@@ -126,8 +130,7 @@ def _validate(
         raise ValueError(f"n_levels must be >= 1, got {n_levels}")
     if (size >> (n_levels - 1)) < 16:
         raise ValueError(
-            f"n_levels={n_levels} makes the coarsest level of a size-{size} texture "
-            f"narrower than 16 texels"
+            f"n_levels={n_levels} makes the coarsest level of a size-{size} texture narrower than 16 texels"
         )
     coarsest = size >> (n_levels - 1)
     stroke_width = _as_float("stroke_width", stroke_width)
@@ -135,8 +138,7 @@ def _validate(
         raise ValueError(f"stroke_width must be > 0, got {stroke_width}")
     if stroke_width > coarsest / 8:
         raise ValueError(
-            f"stroke_width {stroke_width} is too wide for a {coarsest}-texel coarsest "
-            f"level (at most {coarsest / 8:g})"
+            f"stroke_width {stroke_width} is too wide for a {coarsest}-texel coarsest level (at most {coarsest / 8:g})"
         )
     seed = _as_int("seed", seed)
     if seed < 0:
@@ -169,26 +171,38 @@ def _as_float(name: str, value: object) -> float:
 
 
 @functools.lru_cache(maxsize=16)
-def _make_cached(
-    size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float
-) -> StrokeTexture:
+def _make_cached(size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float) -> StrokeTexture:
     """Cached core of :func:`make_stroke_texture` (arguments already normalized)."""
     builder = _Builder(size, n_levels, stroke_width, seed, max_coverage)
     builder.build()
+    for lv, achieved in enumerate(builder.coverage()):
+        if achieved < max_coverage - 0.02:
+            warnings.warn(
+                f"stroke texture level {lv} is full at coverage {achieved:.3f} "
+                f"(max_coverage {max_coverage:.3f}); use thinner gaps: a larger "
+                f"stroke_width or a smaller max_coverage",
+                RuntimeWarning,
+                stacklevel=3,
+            )
     return StrokeTexture(levels=builder.rgba(), seed=seed, stroke_width=stroke_width)
 
 
 class _Builder:
-    """Places strokes coarse to fine over tone steps (tonal-art-map nesting).
+    """Places strokes coarsest level first, tone step by tone step.
 
-    Per level it keeps the threshold, ink and stroke id of every texel and a
-    ``blocked`` mask: the stroke texels dilated by one texel (8-neighbourhood,
-    wrapping), so a new stroke that avoids ``blocked`` keeps the gap.
+    Per level it keeps the threshold, ink and stroke id of every texel, the
+    texels covered per tone step, and a ``blocked`` mask: the stroke texels
+    dilated by one texel (8-neighbourhood, wrapping), so a new stroke whose
+    texels avoid ``blocked`` keeps at least a one-texel gap to all others.
+
+    Positions are shared by all levels through the level-0 column
+    coordinate: a stroke is a centre line ``v(x)`` (normalized v) over an
+    interval ``(lo, hi)`` of ``x``, the offset in level-0 texels of a column
+    centre from the stroke's anchor; each level rasterizes it at its own
+    resolution, ``rows`` texels tall in every column.
     """
 
-    def __init__(
-        self, size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float
-    ) -> None:
+    def __init__(self, size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float) -> None:
         self.size = size
         self.n_levels = n_levels
         self.rows = max(1, math.floor(stroke_width + 0.5))  # texel width at every level
@@ -201,56 +215,43 @@ class _Builder:
         self.blocked = [np.zeros((s, s), bool) for s in self.sizes]
         self.band_count = [np.zeros(TONE_STEPS + 1, np.int64) for _ in self.sizes]
         self.n_strokes = 0
-        # Slope field: neighbouring strokes are nearly parallel (as in a hand
-        # drawing, where the hatching direction drifts slowly), which lets
-        # them pack closely without converging.
+        # Smooth slope field over v: two harmonics with random weights/phases.
         self.field = self.rng.uniform(-1, 1, 2), self.rng.uniform(0, 2 * np.pi, 2)
-        self.min_len = math.ceil(MIN_LENGTH * size)  # in level-0 texels
-        self.max_len = math.floor(MAX_LENGTH * size)
+        self.max_len = MAX_LENGTH * size  # in level-0 texels
 
-    # -- driver -----------------------------------------------------------------
     def build(self) -> None:
-        """Fill levels coarsest first; within a level, tone step by tone step.
+        """Fill the levels, coarsest first; within a level, tone step by tone step.
 
-        A stroke of step ``m`` has its threshold in the band of step ``m``
-        and is added to its level and every finer level. A level is filled
+        A stroke of step ``m`` gets a threshold in the band of step ``m`` and
+        goes into its level and every finer level. Level ``l`` is filled
         until the strokes of steps ``<= m`` (its own and those inherited from
-        coarser levels) cover ``m / M * max_coverage`` of its texels.
+        coarser levels) cover ``m / M * max_coverage`` of its texels, so the
+        tone at every threshold is the same at every level. (Filling level by
+        level rather than step by step gives the same nesting and tone, but a
+        coarse stroke then never has to squeeze between the finer levels'
+        strokes, which would jam the coarse levels far below the target.)
         """
         for lv in reversed(range(self.n_levels)):
             texels = self.sizes[lv] ** 2
-            # Stop within half a shortest stroke of the target, so the error
-            # is balanced (matters at coarse levels, where one stroke is a
-            # few percent of the texels).
-            full = False
             for m in range(1, TONE_STEPS + 1):
                 min_len = self._min_length(m)
-                slack = 0.5 * self.rows * min_len / (1 << lv)
+                # Stop within half a shortest stroke of the target, so the
+                # error is balanced (one stroke is a few percent of a coarse
+                # level).
                 target = m / TONE_STEPS * self.max_coverage * texels
+                slack = 0.5 * self.rows * min_len / (1 << lv)
                 failures = 0
-                added = 0
                 while (have := self.band_count[lv][: m + 1].sum()) < target - slack:
-                    t = 1.0 - (m - 1 + self.rng.random()) / TONE_STEPS
-                    if self._try_add(lv, m, t, target - have, min_len, TIGHT * m / TONE_STEPS):
+                    if self._try_add(lv, m, target - have, min_len):
                         failures = 0
-                        added += 1
                     else:
                         failures += 1
                         if failures >= MAX_FAILURES:
-                            # Jammed for this stroke length: go on to the next
-                            # step (shorter strokes); give up if nothing fit.
-                            full = added == 0 and min_len <= self._min_length(m + 1)
-                            break
-                if full:
-                    break
-            if full:
-                achieved = self.band_count[lv].sum() / texels
-                warnings.warn(
-                    f"stroke texture level {lv} is full at coverage {achieved:.3f} "
-                    f"(target {self.max_coverage:.3f})",
-                    RuntimeWarning,
-                    stacklevel=4,
-                )
+                            break  # jammed at this length; later steps allow shorter strokes
+
+    def coverage(self) -> list[float]:
+        """Fraction of texels covered by strokes, per level."""
+        return [float(c.sum()) / s**2 for c, s in zip(self.band_count, self.sizes, strict=True)]
 
     def rgba(self) -> tuple[np.ndarray, ...]:
         """The levels as read-only ``(S_l, S_l, 4)`` uint8 RGBA arrays."""
@@ -261,17 +262,27 @@ class _Builder:
             out.append(level)
         return tuple(out)
 
-    # -- one candidate ------------------------------------------------------------
+    def _min_length(self, m: int) -> float:
+        """Shortest stroke (level-0 texels) at tone step ``m``."""
+        frac = min(1.0, max(0.0, (m / TONE_STEPS - FILL_FROM) / (1 - FILL_FROM)))
+        return self.size * (MIN_LENGTH + frac * (MIN_FILL_LENGTH - MIN_LENGTH))
+
+    def _slope(self, v: float) -> float:
+        """Slope dv/du of a stroke through height ``v``: smooth field plus jitter."""
+        weight, phase = self.field
+        harmonics = np.arange(1, 3)
+        smooth = float(np.sum(weight * np.sin(2 * np.pi * harmonics * v + phase))) / 2
+        jitter = float(self.rng.uniform(-1, 1))
+        return MAX_SLOPE * (SLOPE_FIELD * smooth + (1 - SLOPE_FIELD) * jitter)
+
     def _path(
         self, lv: int, anchor: float, curve: tuple[float, float, float, float, float]
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Rasterize the candidate's centre line at level ``lv`` over a whole turn.
+        """Rasterize a centre line at level ``lv`` over a whole turn of the texture.
 
         Returns, per column of the level, the offset ``x`` (level-0 texels,
-        in ``[-S/2, S/2)``) of the column centre from the anchor, the rows
-        the stroke covers there (``rows`` texels, wrapped), and the column
-        index. ``x`` is common to all levels: a stroke spans the columns
-        whose ``x`` lies in its interval ``(lo, hi)``, at every level.
+        in ``[-S/2, S/2)``) of the column centre from ``anchor``, the rows
+        the stroke covers there (wrapped), and the column index.
         """
         v0, slope, amp, wavelength, phase = curve
         s_l = self.sizes[lv]
@@ -280,38 +291,28 @@ class _Builder:
         x = ((cols + 0.5) * (1 << lv) - anchor + half) % self.size - half
         wave = np.sin(2 * np.pi * x / wavelength + phase) - np.sin(phase)
         v = v0 + slope * x / self.size + amp * wave
+        # The rows whose centres lie within rows/2 texels of v.
         start = np.ceil(v * s_l - self.rows / 2 - 0.5).astype(np.int64)
         rows = (start[:, None] + np.arange(self.rows)) % s_l
         return x, rows, cols
 
-    def _min_length(self, m: int) -> float:
-        """Shortest stroke (level-0 texels) at tone step ``m``: shorter fill strokes at dark tones."""
-        frac = min(1.0, max(0.0, (m / TONE_STEPS - FILL_FROM) / (1 - FILL_FROM)))
-        return self.size * (MIN_LENGTH + frac * (MIN_FILL_LENGTH - MIN_LENGTH))
-
-    def _slope(self, v: float) -> float:
-        """Slope dv/du of a stroke through height ``v``: smooth field plus jitter."""
-        amp, phase = self.field
-        k = np.arange(1, 3)
-        smooth = float(np.sum(amp * np.sin(2 * np.pi * k * v + phase))) / 2
-        return MAX_SLOPE * (FIELD * smooth + (1 - FIELD) * float(self.rng.uniform(-1, 1)))
-
-    def _candidate(self, lv: int, need: float, min_len: float, tight: float) -> tuple[float, tuple] | None:
-        """Draw one random stroke for level ``lv`` and score it (or None if it cannot fit).
+    def _try_add(self, lv: int, m: int, need: float, min_len: float) -> bool:
+        """Try one random stroke of step ``m`` at level ``lv`` (and all finer levels).
 
         A random column of the level is picked and the stroke's rows there are
-        put into a free vertical gap (snapped next to a neighbour with
-        probability ``TIGHT``). Along the centre line, the free stretch around
-        that column bounds the stroke, which is trimmed to fit; a stretch
-        shorter than the shortest stroke rejects the candidate. The score is
-        the length, reduced where the stroke would leave a gap between it and
-        a neighbour too narrow for any later stroke (a dead gap), since such
-        gaps cap the reachable coverage.
+        put into a free vertical gap. Along the centre line, the free stretch
+        around that column bounds the stroke, which is trimmed to fit; a
+        stretch shorter than ``min_len`` rejects the candidate. The length is
+        also capped near ``need`` (texels still missing at this level), so a
+        coarse level does not overshoot its target. Returns whether a stroke
+        was added.
         """
         rng = self.rng
         size = self.size
         s_l = self.sizes[lv]
         n = self.rows
+        scale = 1 << lv
+
         col = int(rng.integers(s_l))
         free = ~self.blocked[lv][:, col]
         fits = np.ones(s_l, bool)
@@ -319,7 +320,7 @@ class _Builder:
             fits &= np.roll(free, -k)
         starts = np.flatnonzero(fits)
         if starts.size == 0:
-            return None
+            return False
         walls = np.flatnonzero(~free)
         if walls.size:
             # Free rows between a start's stroke and the walls above / below.
@@ -327,7 +328,7 @@ class _Builder:
             above = starts - ext[np.searchsorted(ext, starts) - 1] - 1
             below = ext[np.searchsorted(ext, starts + n - 1)] - (starts + n - 1) - 1
             clearance = np.minimum(above, below)
-            if rng.random() < tight:
+            if rng.random() < m / TONE_STEPS:
                 starts = starts[clearance == 0]
             else:
                 starts = starts[clearance >= SPREAD * clearance.max()]
@@ -340,24 +341,30 @@ class _Builder:
             float(rng.uniform(*WAVELENGTH)) * size,
             float(rng.uniform(0.0, 2 * np.pi)),
         )
-        anchor = (col + 0.5) * (1 << lv)
+        anchor = (col + 0.5) * scale
         wanted = float(rng.uniform(MIN_LENGTH, MAX_LENGTH)) * size
-        # Do not overshoot the level's target by much more than needed.
-        wanted = min(wanted, max(min_len, need / n * (1 << lv)))
+        wanted = min(wanted, max(min_len, need / n * scale))
 
-        x, rows, cols = self._path(lv, anchor, curve)
-        blocked = self.blocked[lv]
-        bad = blocked[rows, cols[:, None]].any(axis=1)
-        bx = x[bad]
-        # All x lie on the half-texel lattice; the ends lo, hi sit between.
+        # Free stretch (bl, br) around x = 0, over this level and all finer ones.
+        paths = []
+        walls_x = []
+        for level in range(lv + 1):
+            x, rows, cols = self._path(level, anchor, curve)
+            hit = self.blocked[level][rows, cols[:, None]].any(axis=1)
+            walls_x.append(x[hit])
+            paths.append((x, rows, cols))
+        bx = np.concatenate(walls_x)
+        if (bx == 0).any():
+            return False
+        # Every x lies on the half-texel lattice; the ends lo, hi sit between.
         left = bx[bx < 0]
         right = bx[bx > 0]
         bl = float(left.max()) if left.size else -size / 2 - 0.5
         br = float(right.min()) if right.size else size / 2
         length = math.floor(2 * min(wanted, br - bl - 0.5, self.max_len)) / 2
         if length < min_len:
-            return None
-        # lo = bl + 0.25 + k/2 with lo < 0 < lo + length and lo + length < br.
+            return False
+        # lo = bl + 0.25 + k/2 with lo < 0 < lo + length <= br - 0.25.
         k_lo = max(0, math.floor(2 * (-length - bl - 0.25)) + 1)
         k_hi = min(math.floor(2 * (br - bl - 0.5 - length)), math.ceil(2 * (-bl - 0.25)) - 1)
         if rng.random() < FLUSH:
@@ -367,50 +374,15 @@ class _Builder:
         lo = bl + 0.25 + k / 2
         hi = lo + length
 
-        inside = (x > lo) & (x < hi)
-        top = rows[inside, 0]
-        bottom = rows[inside, -1]
-        c = cols[inside]
-        reach = np.arange(1, n + 2)
-        up = blocked[(top[:, None] - reach) % s_l, c[:, None]]
-        down = blocked[(bottom[:, None] + reach) % s_l, c[:, None]]
-        # Free rows between the stroke and the next blocked row (n + 1 = plenty).
-        gap_up = np.where(up.any(axis=1), up.argmax(axis=1), n + 1)
-        gap_down = np.where(down.any(axis=1), down.argmax(axis=1), n + 1)
-        dead = ((gap_up >= 2) & (gap_up <= n)).mean() + ((gap_down >= 2) & (gap_down <= n)).mean()
-        score = length * (1.0 - DEAD_WEIGHT * dead / 2)
-        return score, (anchor, curve, lo, hi)
-
-    def _try_add(
-        self, lv: int, m: int, t: float, need: float, min_len: float, tight: float
-    ) -> bool:
-        """Add the best of ``CANDIDATES`` random strokes to level ``lv`` and all finer levels.
-
-        Returns False (a failed try) when no candidate fits.
-        """
-        best = None
-        for _ in range(CANDIDATES):
-            cand = self._candidate(lv, need, min_len, tight)
-            if cand is not None and (best is None or cand[0] > best[0]):
-                best = cand
-        if best is None:
-            return False
-        anchor, curve, lo, hi = best[1]
-        paths = []
-        for level in range(lv + 1):
-            x, rows, cols = self._path(level, anchor, curve)
+        t = 1.0 - (m - 1 + rng.random()) / TONE_STEPS
+        alpha = min(255, max(1, round(t * 255)))
+        ink = int(rng.integers(INK_RANGE[0], INK_RANGE[1] + 1))
+        sid = self.n_strokes
+        self.n_strokes += 1
+        for level, (x, rows, cols) in enumerate(paths):
             inside = (x > lo) & (x < hi)
             r = rows[inside]
             c = np.broadcast_to(cols[inside, None], r.shape)
-            if level < lv and self.blocked[level][r, c].any():
-                return False  # rounding at a finer level would break the gap
-            paths.append((level, r, c))
-
-        ink = int(self.rng.integers(INK_RANGE[0], INK_RANGE[1] + 1))
-        alpha = int(np.clip(round(t * 255), 1, 255))
-        sid = self.n_strokes
-        self.n_strokes += 1
-        for level, r, c in paths:
             self.alpha[level][r, c] = alpha
             self.ink[level][r, c] = ink
             self.ids[level][r, c] = sid

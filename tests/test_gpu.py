@@ -1,0 +1,108 @@
+"""The Vulkan layer: device choice, validation canary, fences, lifetimes, readback."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import vulkan as vk
+
+from vkhatch.errors import DeviceError
+from vkhatch.gpu import validation
+from vkhatch.gpu.commands import CommandBuffer, Fence, submit_and_wait
+from vkhatch.gpu.context import GpuContext, list_devices
+from vkhatch.gpu.memory import Buffer
+from vkhatch.renderer import Renderer
+
+
+def test_default_device_is_lavapipe_or_named(gpu):
+    names = list_devices()
+    assert gpu.device_name in names
+    if any("llvmpipe" in n for n in names):
+        assert "llvmpipe" in gpu.device_name
+
+
+def test_device_by_name_index_and_environment(monkeypatch):
+    name = list_devices()[0]
+    with GpuContext(device=name[:5]) as by_name, GpuContext(device=0) as by_index:
+        assert by_name.device_name == by_index.device_name == name
+    monkeypatch.setenv("VKHATCH_DEVICE", "0")
+    with GpuContext() as from_env:
+        assert from_env.device_name == name
+
+
+def test_unknown_device_is_a_one_line_error():
+    with pytest.raises(DeviceError, match="no Vulkan device matches 'no-such-gpu'") as info:
+        GpuContext(device="no-such-gpu")
+    assert "\n" not in str(info.value)
+
+
+def test_validation_canary_catches_an_invalid_call(gpu):
+    """The messenger really reports: an image barrier with an impossible layout is an error."""
+    validation.take_all()
+    bad = vk.VkBufferCreateInfo(size=0, usage=vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT)  # size 0 is invalid
+    try:
+        handle = vk.vkCreateBuffer(gpu.device, bad, None)
+        vk.vkDestroyBuffer(gpu.device, handle, None)
+    except vk.VkError:
+        pass
+    messages = validation.take_all()
+    assert any(m.severity == "error" for m in messages), messages
+
+
+def test_fence_wait_times_out_instead_of_hanging():
+    """A command buffer waiting on an event nobody sets: the wait raises, then we release it."""
+    with GpuContext(fence_timeout_s=0.2) as ctx:
+        event = vk.vkCreateEvent(ctx.device, vk.VkEventCreateInfo(), None)
+        with CommandBuffer(ctx) as command, Fence(ctx) as fence:
+            with command.record() as cmd:
+                vk.vkCmdWaitEvents(
+                    cmd, 1, [event], vk.VK_PIPELINE_STAGE_HOST_BIT, vk.VK_PIPELINE_STAGE_TRANSFER_BIT,
+                    0, None, 0, None, 0, None,
+                )  # fmt: skip
+            with pytest.raises(DeviceError, match="did not finish within 0.2 s"):
+                submit_and_wait(ctx, [command], fence)
+            vk.vkSetEvent(ctx.device, event)
+            fence.wait()
+        vk.vkDestroyEvent(ctx.device, event, None)
+
+
+def test_buffer_read_is_a_copy_that_outlives_the_mapping(gpu):
+    buffer = Buffer(gpu, 64, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, host=True)
+    buffer.write(np.arange(16, dtype=np.float32))
+    data = buffer.read(np.float32)
+    buffer.close()
+    buffer.close()  # idempotent
+    assert buffer.closed
+    np.testing.assert_array_equal(data, np.arange(16, dtype=np.float32))
+
+
+def test_resources_released_exactly_once(gpu):
+    before = gpu.live_resources
+    renderer = Renderer((64, 48), context=gpu)
+    renderer.set_mesh(None)
+    renderer.render()
+    assert gpu.live_resources > before
+    renderer.close()
+    renderer.close()
+    assert gpu.live_resources == before
+
+
+def test_context_close_releases_forgotten_resources():
+    ctx = GpuContext()
+    Buffer(ctx, 16, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, host=True)  # never closed by hand
+    ctx.close()
+    ctx.close()
+    assert ctx.live_resources == 0
+
+
+def test_no_vulkan_object_created_per_frame(gpu):
+    with Renderer((96, 64), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        renderer.render()
+        created = dict(gpu.created)
+        for light in [(1, 1, 1), (-1, 0.5, 1), (0, 1, 0)]:
+            renderer.render(light=light)
+        renderer.set_camera(renderer.camera)
+        renderer.render()
+        assert dict(gpu.created) == created
+        assert renderer.stats["frames"] == 5
