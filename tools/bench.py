@@ -182,13 +182,17 @@ def main(argv: Sequence[str] | None = None) -> None:
             r.set_style(dataclasses.replace(r.style, filter="hardware"))
             images["hardware"] = r.render(light=LIGHTS[0])
             r.set_style(dataclasses.replace(r.style, filter="exact"))
-            if r.stats["raster_passes"] != WARMUP_ITERATIONS + args.frames:
-                raise RuntimeError("an accuracy frame rasterized the mesh again")
+            check_no_raster(r, WARMUP_ITERATIONS + args.frames, "an accuracy frame")
             gbuffer = r.gbuffer_arrays()
             texture = next(p for p in r.passes if p.name == "hatching").texture
             style, lights = r.style, r.view_lights
+            # Each reference run is paired with a whole frame measured right before it, since the
+            # machine's load drifts over the seconds a reference run takes.
             reference = np.zeros(0)
+            paired_frames: list[float] = []
             for _ in range(args.reference_runs):
+                r.set_camera(r.camera)
+                paired_frames.append(wall_ms(r.render))
                 start = time.perf_counter()
                 reference = hatch(gbuffer, texture, style, lights)
                 samples.reference.append((time.perf_counter() - start) * 1e3)
@@ -197,7 +201,6 @@ def main(argv: Sequence[str] | None = None) -> None:
             floor.close()
 
     covered = gbuffer["normal"][..., 3] > 0.5
-    median = {name: statistics.median(values) for name, values in dataclasses.asdict(samples).items()}
     date = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     print(f"## vkhatch benchmark: teapot {width}x{height} on {device_name}, {date}")
     print()
@@ -223,12 +226,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     # Paired per iteration (hatching and floor ran back to back), then the median.
     exact_ratio = statistics.median(h / f for h, f in zip(samples.hatching_exact, samples.floor, strict=True))
     hardware_ratio = statistics.median(h / f for h, f in zip(samples.hatching_hardware, samples.floor, strict=True))
-    reference_ratio = median["reference"] / median["whole_frame"]
+    reference_ratio = statistics.median(ref / f for ref, f in zip(samples.reference, paired_frames, strict=True))
     print("### Ratios (medians, same run)")
     print()
     print(f"- hatching(exact) / floor: {exact_ratio:.2f}x (median of per-iteration ratios)")
     print(f"- hatching(hardware) / floor: {hardware_ratio:.2f}x (median of per-iteration ratios)")
-    print(f"- reference / whole frame: {reference_ratio:.1f}x (median reference / median whole frame)")
+    print(f"- reference / whole frame: {reference_ratio:.1f}x (median of each run / a frame timed next to it)")
     print()
     print(f"- goal \"hatching pass within {HATCHING_GOAL:g}x the floor\": "
           f"filter=exact {met(exact_ratio <= HATCHING_GOAL)} ({exact_ratio:.2f}x), "
@@ -243,9 +246,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     print()
     print("| filter | hatching pass median ms | off by > 1, all pixels | off by > 1, mesh pixels | max difference |")
     print("|---|---:|---:|---:|---:|")
-    for name, pass_ms in (("exact", median["hatching_exact"]), ("hardware", median["hatching_hardware"])):
+    for name, pass_ms in (("exact", samples.hatching_exact), ("hardware", samples.hatching_hardware)):
         off_all, off_mesh, worst = mismatch(images[name], reference, covered)
-        print(f"| {name} | {pass_ms:.2f} | {off_all:.4%} | {off_mesh:.4%} | {worst} |")
+        print(f"| {name} | {statistics.median(pass_ms):.2f} | {off_all:.4%} | {off_mesh:.4%} | {worst} |")
 
 
 if __name__ == "__main__":

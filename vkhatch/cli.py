@@ -53,9 +53,27 @@ def write_image_atomically(path: Path, image: np.ndarray) -> None:
         raise
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """Usage mistakes are bad input too: one line naming the problem, exit status 2."""
+
+    def error(self, message: str):
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    """`--light -1,0,1` would read as an option to argparse: pass it as `--light=-1,0,1`."""
+    out: list[str] = []
+    for arg in argv:
+        if out and out[-1] == "--light" and arg.startswith("-") and arg[1:2].isdigit():
+            out[-1] = f"--light={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="vkhatch", description="Pen-and-ink hatching of 3D meshes on Vulkan.")
-    commands = parser.add_subparsers(dest="command", required=True)
+    parser = OneLineParser(prog="vkhatch", description="Pen-and-ink hatching of 3D meshes on Vulkan.")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     render = commands.add_parser("render", help="render a mesh to a picture")
     render.add_argument("mesh", nargs="?", help="any mesh file trimesh reads (default: the Utah teapot)")
     render.add_argument("-o", "--output", default="teapot.png", help="picture to write (default: teapot.png)")
@@ -97,7 +115,7 @@ def run_render(args: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
     try:
         if args.command == "devices":
             from vkhatch.gpu.context import list_devices

@@ -1,0 +1,62 @@
+"""The command line: a picture on success; one line, non-zero exit, no file on bad input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import imageio.v3 as iio
+import pytest
+
+
+def vkhatch(*args: str, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "vkhatch", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+    )
+
+
+def test_render_default_teapot(tmp_path):
+    result = vkhatch("render", "-o", "out.png", "--size", "160x90", "--light", "1,1,1", "--light", "-1,0,1,0.3", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    picture = iio.imread(tmp_path / "out.png")
+    assert picture.shape == (90, 160, 3)
+    assert (picture < 128).mean() > 0.02  # strokes were drawn
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]  # no temporary files left
+
+
+def _write(path, text):
+    path.write_text(text)
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "case, args, message",
+    [
+        ("missing file", lambda d: ["render", str(d / "nope.obj")], "does not exist"),
+        ("unreadable mesh", lambda d: ["render", _write(d / "bad.obj", "this is not a mesh\n")], "bad.obj"),
+        ("not a mesh format", lambda d: ["render", _write(d / "x.qqq", "1 2 3")], "cannot read mesh"),
+        ("NaN vertices", lambda d: ["render", _write(d / "nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")], "NaN"),
+        ("zero size", lambda d: ["render", "--size", "0x100"], "must be positive"),
+        ("over the device limit", lambda d: ["render", "--size", "100000x10"], "exceeds the device limit"),
+        ("malformed size", lambda d: ["render", "--size", "big"], "--size must look like"),
+        ("malformed light", lambda d: ["render", "--light", "1,2"], "--light must be"),
+        ("zero light", lambda d: ["render", "--light", "0,0,0"], "zero vector"),
+        ("bad output type", lambda d: ["render", "-o", str(d / "out.xyz")], "must end in"),
+    ],
+)
+def test_bad_input_is_one_line_and_leaves_no_file(tmp_path, case, args, message):
+    out = tmp_path / "out.png"
+    argv = args(tmp_path)
+    if "-o" not in argv:
+        argv += ["-o", str(out)]
+    result = vkhatch(*argv, cwd=tmp_path)
+    assert result.returncode != 0, case
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], result.stderr
+    assert not out.exists()
+    assert not list(tmp_path.glob(".out.png*"))
+
+
+def test_devices_lists_at_least_one(tmp_path):
+    result = vkhatch("devices", cwd=tmp_path)
+    assert result.returncode == 0 and result.stdout.startswith("0: ")

@@ -1,0 +1,101 @@
+"""The renderer: only what is called for, whole-image coverage, relighting, meshes, framing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+import vkhatch
+from vkhatch.errors import InputError
+from vkhatch.renderer import Renderer
+from vkhatch.scene import load_mesh
+
+
+def test_only_the_channels_the_passes_read_are_rasterized(gpu):
+    with Renderer((64, 64), context=gpu) as renderer:
+        assert renderer.plan.channels == ("normal", "uv", "uv_deriv")
+        assert set(renderer.gbuffer.images) == {"normal", "uv", "uv_deriv"}  # no depth image
+        assert renderer.gbuffer.by_location()[3] is None
+    with Renderer((64, 64), context=gpu, extra_channels=["depth"]) as renderer:
+        assert "depth" in renderer.gbuffer.images
+        renderer.set_mesh(None)
+        renderer.render()
+        depth = renderer.gbuffer_arrays()["depth"][..., 0]
+        covered = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
+        assert np.all(depth[covered] > 0) and np.all(depth[~covered] == 0)
+
+
+@pytest.mark.parametrize("size", [(1, 1), (9, 7), (33, 17), (8, 16)])
+def test_every_pixel_is_written_for_sizes_off_the_workgroup_grid(gpu, size):
+    """A fully covered G-buffer lit at intensity 1 draws no stroke: every pixel must be paper."""
+    w, h = size
+    normal = np.zeros((h, w, 4), np.float32)
+    normal[..., 2], normal[..., 3] = 1.0, 1.0
+    gbuffer = {"normal": normal, "uv": np.zeros((h, w, 2)), "uv_deriv": np.full((h, w, 4), 1e-3)}
+    style = vkhatch.HatchingStyle(paper=(0.2, 0.4, 0.6))
+    with Renderer(size, context=gpu, style=style) as renderer:
+        renderer.load_gbuffer(gbuffer)
+        renderer.passes[0].set_lights(np.array([[0.0, 0.0, 1.0, 1.0]]))
+        picture = renderer.render()
+    assert picture.shape == (h, w, 3)
+    assert np.all(picture == np.round(np.array(style.paper) * 255).astype(np.uint8))
+
+
+def test_relighting_and_restyling_skip_rasterization(gpu):
+    with Renderer((96, 72), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        first = renderer.render()
+        assert renderer.stats["raster_passes"] == 1
+        relit = renderer.render(light=(1.0, -0.2, 0.3))
+        restyled = renderer.render(style=vkhatch.HatchingStyle(ambient=0.5))
+        assert renderer.stats["raster_passes"] == 1 and renderer.stats["frames"] == 3
+        assert not np.array_equal(first, relit) and not np.array_equal(relit, restyled)
+        renderer.set_camera(vkhatch.fit_camera(renderer.mesh, 96 / 72, azimuth_deg=-60))
+        renderer.render()
+        assert renderer.stats["raster_passes"] == 2
+
+
+def test_density_follows_the_light(gpu):
+    """Facing the light: little ink; facing away: much more."""
+    with Renderer((128, 96), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        lit = renderer.render(light=renderer.camera.eye)  # light from the camera
+        dark = renderer.render(light=[-v for v in renderer.camera.eye])  # light from behind
+    covered = np.any(lit < 255, axis=2) | np.any(dark < 255, axis=2)
+    assert covered.any()
+    assert dark[covered].mean() < lit[covered].mean() - 40
+
+
+def test_mesh_without_uvs_uses_the_box_projection(gpu):
+    box = trimesh.creation.box(extents=(1.0, 2.0, 0.5))
+    mesh = load_mesh(box)
+    assert not mesh.has_uv
+    assert np.isfinite(mesh.vertices).all()
+    picture = vkhatch.render(box, size=(80, 60))
+    assert picture.shape == (60, 80, 3) and np.any(picture < 200)
+
+
+def test_framing_keeps_every_vertex_in_the_picture():
+    mesh = load_mesh(None)
+    for aspect in (16 / 9, 1.0, 0.5):
+        camera = vkhatch.fit_camera(mesh, aspect)
+        clip = (camera.projection_matrix(aspect) @ camera.view_matrix() @ np.c_[mesh.vertices[:, :3], np.ones(len(mesh.vertices))].T).T
+        ndc = clip[:, :3] / clip[:, 3:]
+        assert np.abs(ndc[:, :2]).max() <= 1.0
+        assert np.abs(ndc[:, :2]).max() > 0.85  # and fills the frame
+        assert ndc[:, 2].min() >= 0 and ndc[:, 2].max() <= 1
+
+
+def test_nan_vertices_and_empty_meshes_are_refused():
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, np.nan, 0]], float)
+    with pytest.raises(InputError, match="NaN"):
+        load_mesh(trimesh.Trimesh(vertices, [[0, 1, 2]], process=False))
+    with pytest.raises(InputError, match="no triangles"):
+        load_mesh(trimesh.Trimesh(np.zeros((0, 3)), np.zeros((0, 3), int), process=False))
+
+
+def test_impossible_sizes_are_refused(gpu):
+    for size in [(0, 10), (10, -1), (gpu.max_image_size + 1, 8), (1.5, 2), ("a", 3)]:
+        with pytest.raises(InputError):
+            Renderer(size, context=gpu)
