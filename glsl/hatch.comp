@@ -45,11 +45,14 @@ void main() {
         // so one level of detail serves every application.
         float lod = stroke_lod(imageLoad(g_uv_deriv, pixel) * scale, float(size), levels);
         for (int k = 0; k < params.counts.y; ++k) {
+            float start = params.app_interval[k].x;
+            float end = params.app_interval[k].y;
+            // Every threshold of this application is <= end: at or above it nothing is
+            // drawn, so skip the texture reads (exact, not an approximation).
+            if (intensity >= end) continue;
             vec4 transform = params.app_transform[k];
             vec2 uv_k = (transform.z > 0.5 ? uv.yx : uv) + transform.xy;
             vec4 stroke = stroke_sample(uv_k, lod, size, levels);
-            float start = params.app_interval[k].x;
-            float end = params.app_interval[k].y;
             if (intensity < start + stroke.a * (end - start)) color *= stroke.rgb;
         }
     }

@@ -47,7 +47,11 @@ def test_raster_gbuffer_matches_stored(gpu, scene, update_snapshots):
     # Coverage may differ only along silhouettes (rasterization rules differ between devices).
     assert np.mean(covered != stored_covered) < 0.005
     both = covered & stored_covered
-    cos = np.sum(arrays["normal"][both, :3].astype(np.float64) * stored["normal"][both, :3], axis=1)
+    def unit(n):  # stored as float16: renormalize before measuring angles
+        n = n[both, :3].astype(np.float64)
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    cos = np.sum(unit(arrays["normal"]) * unit(stored["normal"]), axis=1)
     assert np.quantile(cos, 0.01) > np.cos(np.radians(2.0)), "normals moved by more than 2 degrees"
     uv_error = np.abs(arrays["uv"][both] - stored["uv"][both]).max(axis=1)
     assert np.quantile(uv_error, 0.99) < 1e-3

@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""Render the README's pictures into docs/ (small greyscale PNGs).
+
+    .venv/bin/python tools/gallery.py
+
+Every picture here is made by the public API; look at each one after changing it.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import trimesh
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noqa: E402
+from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
+
+DOCS = ROOT / "docs"
+
+
+def save(name: str, picture: np.ndarray) -> None:
+    """Greyscale when the picture has no colour: a quarter of the bytes."""
+    grey = picture[..., 0] if np.all(picture == picture[..., :1]) else picture
+    iio.imwrite(DOCS / name, grey, optimize=True)
+    print(f"docs/{name}: {picture.shape[1]}x{picture.shape[0]}, {(DOCS / name).stat().st_size // 1024} KiB")
+
+
+def side_by_side(pictures: list[np.ndarray], gap: int = 8) -> np.ndarray:
+    height = max(p.shape[0] for p in pictures)
+    padded = [np.pad(p, ((0, height - p.shape[0]), (0, gap), (0, 0)), constant_values=255) for p in pictures]
+    return np.concatenate(padded, axis=1)[:, :-gap]
+
+
+def main() -> int:
+    DOCS.mkdir(exist_ok=True)
+    with Renderer((960, 540)) as renderer:
+        renderer.set_mesh(None)
+        save("teapot.png", renderer.render())
+
+    # The same G-buffer relit three times: the density of strokes follows the light.
+    with Renderer((420, 300)) as renderer:
+        renderer.set_mesh(None)
+        lights = [Light((-1.0, 0.6, 0.6)), Light((0.0, 0.4, 1.0)), Light((1.0, 0.6, -0.2))]
+        save("relight.png", side_by_side([renderer.render(light=light) for light in lights]))
+
+    # Near and far: strokes keep roughly the same width on screen as the mip level changes.
+    with Renderer((420, 300)) as renderer:
+        mesh = load_mesh(None)
+        renderer.set_mesh(mesh)
+        near = renderer.render()
+        camera = fit_camera(mesh, 420 / 300)
+        eye = np.asarray(camera.target) + 2.5 * (np.asarray(camera.eye) - np.asarray(camera.target))
+        renderer.set_camera(type(camera)(eye=tuple(eye), target=camera.target, near=camera.near, far=camera.far * 3))
+        far = renderer.render()
+        save("distance.png", side_by_side([near, far]))
+
+    # A mesh without UVs gets the box-projection fallback.
+    with Renderer((300, 300)) as renderer:
+        renderer.set_mesh(trimesh.creation.icosphere(subdivisions=4))
+        save("fallback_uv.png", renderer.render(light=(0.6, 0.7, 0.5)))
+
+    # The stroke texture's mip levels, each generated with 2-texel strokes, shown at texel size.
+    texture = stroke_texture_for(HatchingStyle(texture_size=256, texture_levels=5))
+    tiles = [np.repeat(level[..., :3], 1, axis=0) for level in texture.levels[:4]]
+    save("stroke_levels.png", side_by_side(tiles))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
