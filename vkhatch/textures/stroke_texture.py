@@ -18,9 +18,11 @@ the mip level).
 Layout of a level array ``L[row, col]``: ``col`` runs along u (x), ``row``
 along v (y); texel ``(row, col)`` has its centre at
 ``uv = ((col + 0.5) / S_l, (row + 0.5) / S_l)``; the texture wraps in both
-directions. Stroke texels hold ``(ink, ink, ink, round(255 * t))`` with
-``t`` in ``1..255``; all other texels are ``(255, 255, 255, 0)``. A high
-threshold marks an important stroke: it shows first, at light tones.
+directions. Stroke texels hold ``(ink, ink, ink, alpha)``, ``ink`` a dark
+grey and ``alpha = round(255 * t)`` in ``1..255``; all other texels are
+``(255, 255, 255, 0)`` (white multiplies the paper by one; alpha 0 never
+draws). A high threshold marks an important stroke: it shows first, at
+light tones.
 """
 
 from __future__ import annotations
@@ -58,6 +60,8 @@ WAVELENGTH = (0.3, 1.0)
 INK_RANGE = (0, 70)
 #: Consecutive rejected candidates after which a tone step gives up at a level.
 MAX_FAILURES = 100
+#: Tone steps in a row that jam without adding a stroke before a level is full.
+MAX_STUCK_STEPS = 3
 #: Placement in the candidate's column: with probability m/M (step m) the
 #: stroke is snapped one texel from a neighbour (dense packing at dark
 #: tones), otherwise put where its clearance to the neighbours is at least
@@ -66,6 +70,14 @@ SPREAD = 0.5
 #: Probability that a stroke is pushed to an end of its free stretch rather
 #: than placed at random in it (fewer unusable pockets between stroke ends).
 FLUSH = 0.5
+#: How far (fraction of a level's texels) one stroke may overshoot its tone
+#: step's coverage target: lets coarse levels keep long strokes while the
+#: tone stays within this of the other levels.
+OVERSHOOT = 0.01
+#: An end run (columns at constant rows before the first / after the last
+#: step of a sloped stroke) shorter than this is cut off on every level: it
+#: would read as a hook.
+END_RUN = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -233,21 +245,26 @@ class _Builder:
         """
         for lv in reversed(range(self.n_levels)):
             texels = self.sizes[lv] ** 2
+            stuck = 0  # consecutive tone steps that jammed without adding a stroke
             for m in range(1, TONE_STEPS + 1):
+                if stuck >= MAX_STUCK_STEPS:
+                    break  # the level is full; do not spend more tries on it
                 min_len = self._min_length(m)
                 # Stop within half a shortest stroke of the target, so the
                 # error is balanced (one stroke is a few percent of a coarse
                 # level).
                 target = m / TONE_STEPS * self.max_coverage * texels
                 slack = 0.5 * self.rows * min_len / (1 << lv)
-                failures = 0
+                failures = added = 0
                 while (have := self.band_count[lv][: m + 1].sum()) < target - slack:
                     if self._try_add(lv, m, target - have, min_len):
                         failures = 0
+                        added += 1
                     else:
                         failures += 1
                         if failures >= MAX_FAILURES:
                             break  # jammed at this length; later steps allow shorter strokes
+                stuck = stuck + 1 if failures >= MAX_FAILURES and not added else 0
 
     def coverage(self) -> list[float]:
         """Fraction of texels covered by strokes, per level."""
@@ -296,6 +313,31 @@ class _Builder:
         rows = (start[:, None] + np.arange(self.rows)) % s_l
         return x, rows, cols
 
+    def _trim_hooks(
+        self, path: tuple[np.ndarray, np.ndarray, np.ndarray], lo: float, hi: float, min_len: float
+    ) -> tuple[float, float]:
+        """Cut a short end run off the stroke as rasterized on one level.
+
+        A sloped line rasterizes as steps; a step within ``END_RUN`` columns
+        of an end reads as a hook, worst on coarse levels where strokes are
+        few columns long, so that end piece is dropped if the stroke stays at
+        least ``min_len`` long. Cutting only shortens the stroke, so the gap
+        rule still holds.
+        """
+        x, rows, _ = path
+        inside = np.flatnonzero((x > lo) & (x < hi))
+        xs = x[inside]
+        order = np.argsort(xs)
+        xs = xs[order]
+        change = np.flatnonzero(np.diff(rows[inside[order], 0]) != 0)
+        if change.size == 0:
+            return lo, hi
+        if change[0] + 1 < END_RUN and hi - (xs[change[0] + 1] - 0.25) >= min_len:
+            lo = float(xs[change[0] + 1]) - 0.25
+        if xs.size - 1 - change[-1] < END_RUN and (float(xs[change[-1]]) + 0.25) - lo >= min_len:
+            hi = float(xs[change[-1]]) + 0.25
+        return lo, hi
+
     def _try_add(self, lv: int, m: int, need: float, min_len: float) -> bool:
         """Try one random stroke of step ``m`` at level ``lv`` (and all finer levels).
 
@@ -303,9 +345,10 @@ class _Builder:
         put into a free vertical gap. Along the centre line, the free stretch
         around that column bounds the stroke, which is trimmed to fit; a
         stretch shorter than ``min_len`` rejects the candidate. The length is
-        also capped near ``need`` (texels still missing at this level), so a
-        coarse level does not overshoot its target. Returns whether a stroke
-        was added.
+        also capped so that the stroke covers at most ``need`` (texels still
+        missing at this level for step ``m``) plus ``OVERSHOOT`` of the level,
+        which keeps a coarse level's tone close to the finer levels'. Returns
+        whether a stroke was added.
         """
         rng = self.rng
         size = self.size
@@ -343,7 +386,8 @@ class _Builder:
         )
         anchor = (col + 0.5) * scale
         wanted = float(rng.uniform(MIN_LENGTH, MAX_LENGTH)) * size
-        wanted = min(wanted, max(min_len, need / n * scale))
+        allowed = need + OVERSHOOT * s_l * s_l  # texels this stroke may cover here
+        wanted = min(wanted, max(min_len, allowed / n * scale))
 
         # Free stretch (bl, br) around x = 0, over this level and all finer ones.
         paths = []
@@ -373,6 +417,8 @@ class _Builder:
             k = int(rng.integers(k_lo, k_hi + 1))
         lo = bl + 0.25 + k / 2
         hi = lo + length
+        for path in paths:  # finest first: the coarse levels' cuts are the larger
+            lo, hi = self._trim_hooks(path, lo, hi, min_len)
 
         t = 1.0 - (m - 1 + rng.random()) / TONE_STEPS
         alpha = min(255, max(1, round(t * 255)))
