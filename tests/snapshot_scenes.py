@@ -33,7 +33,10 @@ SCENES = (
     SnapshotScene("teapot", (256, 256)),
     # Not a multiple of the 8x8 workgroup in either direction; two lights.
     SnapshotScene(
-        "teapot_side", (250, 190), azimuth_deg=115.0, elevation_deg=12.0,
+        "teapot_side",
+        (250, 190),
+        azimuth_deg=115.0,
+        elevation_deg=12.0,
         lights=(Light((0.3, 0.8, 0.5), 0.6), Light((-1.0, 0.2, -0.3), 0.4)),
     ),  # fmt: skip
     SnapshotScene("icosphere", (192, 192), lights=(Light((0.6, 0.6, 0.5), 0.9),), mesh="icosphere"),

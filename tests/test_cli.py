@@ -16,7 +16,9 @@ def vkhatch(*args: str, cwd):
 
 
 def test_render_default_teapot(tmp_path):
-    result = vkhatch("render", "-o", "out.png", "--size", "160x90", "--light", "1,1,1", "--light", "-1,0,1,0.3", cwd=tmp_path)
+    result = vkhatch(
+        "render", "-o", "out.png", "--size", "160x90", "--light", "1,1,1", "--light", "-1,0,1,0.3", cwd=tmp_path
+    )
     assert result.returncode == 0, result.stderr
     picture = iio.imread(tmp_path / "out.png")
     assert picture.shape == (90, 160, 3)

@@ -80,7 +80,11 @@ def test_framing_keeps_every_vertex_in_the_picture():
     mesh = load_mesh(None)
     for aspect in (16 / 9, 1.0, 0.5):
         camera = vkhatch.fit_camera(mesh, aspect)
-        clip = (camera.projection_matrix(aspect) @ camera.view_matrix() @ np.c_[mesh.vertices[:, :3], np.ones(len(mesh.vertices))].T).T
+        clip = (
+            camera.projection_matrix(aspect)
+            @ camera.view_matrix()
+            @ np.c_[mesh.vertices[:, :3], np.ones(len(mesh.vertices))].T
+        ).T
         ndc = clip[:, :3] / clip[:, 3:]
         assert np.abs(ndc[:, :2]).max() <= 1.0
         assert np.abs(ndc[:, :2]).max() > 0.85  # and fills the frame

@@ -47,6 +47,7 @@ def test_raster_gbuffer_matches_stored(gpu, scene, update_snapshots):
     # Coverage may differ only along silhouettes (rasterization rules differ between devices).
     assert np.mean(covered != stored_covered) < 0.005
     both = covered & stored_covered
+
     def unit(n):  # stored as float16: renormalize before measuring angles
         n = n[both, :3].astype(np.float64)
         return n / np.linalg.norm(n, axis=1, keepdims=True)

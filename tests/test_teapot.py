@@ -174,9 +174,7 @@ def test_winding_matches_normals(mesh: trimesh.Trimesh) -> None:
     assert (area <= 1e-12).sum() == 8 * SUB
 
 
-def _coincident_pairs(
-    mesh: trimesh.Trimesh, patches: range | list[int]
-) -> tuple[np.ndarray, np.ndarray]:
+def _coincident_pairs(mesh: trimesh.Trimesh, patches: range | list[int]) -> tuple[np.ndarray, np.ndarray]:
     """Vertex index pairs from different patches at the same position."""
     vp = _vertex_patch(SUB)
     idx = np.flatnonzero(np.isin(vp, list(patches)))

@@ -106,7 +106,11 @@ def run_render(args: argparse.Namespace) -> None:
         raise InputError(f"output folder {str(output.parent)!r} does not exist")
     size = parse_size_arg(args.size)
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
-    changes = {k: v for k, v in (("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter)) if v is not None}
+    changes = {
+        k: v
+        for k, v in (("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter))
+        if v is not None
+    }
     style = dataclasses.replace(HatchingStyle(), **changes)
     mesh = load_mesh(args.mesh)
     image = render(mesh, size=size, light=lights, style=style, device=args.device)

@@ -184,9 +184,7 @@ TEAPOT_PARTS: dict[str, range] = {
 _NORMAL_EPS = (1e-4, 1e-3, 1e-2, 1e-1)
 
 # z-up -> y-up: (x, y, z) -> (x, z, -y); a proper rotation (det = +1).
-_Z_UP_TO_Y_UP = np.array(
-    [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]], dtype=np.float64
-)
+_Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]], dtype=np.float64)
 
 
 def control_points(y_up: bool = True) -> np.ndarray:
@@ -231,9 +229,7 @@ def _evaluate(
     return p, pu, pv
 
 
-def _normals(
-    ctrl: np.ndarray, patch: np.ndarray, u: np.ndarray, v: np.ndarray
-) -> np.ndarray:
+def _normals(ctrl: np.ndarray, patch: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Unit normals ``dP/du x dP/dv``; degenerate points step into the patch."""
     _, pu, pv = _evaluate(ctrl, patch, u, v)
     n = np.cross(pu, pv)
