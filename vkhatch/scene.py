@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,6 +55,18 @@ def box_projection_uv(corners: np.ndarray, face_normals: np.ndarray, bounds: np.
     return np.take_along_axis(local, keep[:, None, :], axis=2)
 
 
+def _vertex_normals(mesh: trimesh.Trimesh) -> np.ndarray:
+    """The mesh's vertex normals (from the file, or computed by trimesh). Without scipy,
+    trimesh logs a traceback before falling back to a dense method: keep that quiet."""
+    log = logging.getLogger("trimesh")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        return np.asarray(mesh.vertex_normals, dtype=np.float64)
+    finally:
+        log.setLevel(level)
+
+
 def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
     """Validate a trimesh mesh and flatten it into the raster pass's vertex layout."""
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
@@ -74,7 +87,7 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
     lengths = np.linalg.norm(face_normals, axis=1, keepdims=True)
     face_normals = np.divide(face_normals, lengths, out=np.zeros_like(face_normals), where=lengths > 0)
 
-    normals = np.asarray(mesh.vertex_normals, dtype=np.float64)[faces]
+    normals = _vertex_normals(mesh)[faces]
     normal_len = np.linalg.norm(normals, axis=2, keepdims=True)
     broken = ~np.isfinite(normals).all(axis=2, keepdims=True) | (normal_len < 1e-12)
     normals = np.where(broken, face_normals[:, None, :], normals)
