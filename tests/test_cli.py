@@ -20,6 +20,7 @@ def test_render_default_teapot(tmp_path):
         "render", "-o", "out.png", "--size", "160x90", "--light", "1,1,1", "--light", "-1,0,1,0.3", cwd=tmp_path
     )
     assert result.returncode == 0, result.stderr
+    assert result.stderr == ""  # the suite sets VKHATCH_VALIDATION=1: the CLI ran validated and clean
     picture = iio.imread(tmp_path / "out.png")
     assert picture.shape == (90, 160, 3)
     assert (picture < 128).mean() > 0.02  # strokes were drawn

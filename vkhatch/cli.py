@@ -116,6 +116,15 @@ def run_render(args: argparse.Namespace) -> None:
     image = render(mesh, size=size, light=lights, style=style, device=args.device)
     write_image_atomically(output, image)
     print(f"wrote {output} ({size[0]}x{size[1]})")
+    report_validation_messages()
+
+
+def report_validation_messages() -> None:
+    """With VKHATCH_VALIDATION=1, show what the validation layer reported."""
+    from vkhatch.gpu import validation
+
+    for message in validation.take_all():
+        print(f"vkhatch: validation: {message}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:
