@@ -241,11 +241,11 @@ class Renderer:
         if rasterized:
             self.stats["raster_passes"] += 1
         stamps = self.queries.read_ns(2, self.queries.count - 2)
-        timings = {p.name: (stamps[2 * i + 1] - stamps[2 * i]) / 1e6 for i, p in enumerate(self.passes)}
-        timings["readback"] = (stamps[-1] - stamps[-2]) / 1e6
+        timings = {p.name: float(stamps[2 * i + 1] - stamps[2 * i]) / 1e6 for i, p in enumerate(self.passes)}
+        timings["readback"] = float(stamps[-1] - stamps[-2]) / 1e6
         if rasterized:
             start, end = self.queries.read_ns(RASTER_QUERY, 2)
-            timings["raster"] = (end - start) / 1e6
+            timings["raster"] = float(end - start) / 1e6
         self.timings_ms = timings
 
     def gbuffer_arrays(self) -> dict[str, np.ndarray]:

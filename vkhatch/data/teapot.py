@@ -13,21 +13,54 @@ The data are z-up; :func:`teapot` turns them y-up (``(x, y, z) -> (x, z, -y)``,
 a rotation) so the teapot stands on the plane y = 0, 3.15 units tall, with the
 spout toward +x and the handle toward -x.
 
-Texture coordinates are the patch parameters. ``u`` follows a control-point
-row (index ``4 * row + column``: the column), ``v`` follows the rows. On the
-surfaces of revolution (rim, body, lid, bottom) ``u`` runs around the axis,
-each patch a quarter turn, from +x toward +z first (clockwise seen from above,
-y-up), so ``u = 1`` of one patch meets ``u = 0`` of the next; ``v`` runs along the
-profile: downward from the lip over rim and body, outward from the knob on the
-lid, and inward from the outer edge to the centre on the bottom. The bottom
-patches are reparametrised ``(u, v) -> (1 - u, 1 - v)`` (a half turn in
-parameter space, so the orientation is kept) so that their edges meet the
-lower body with matching ``u`` and ``v`` (``v = 1`` of the body is ``v = 0``
-of the bottom). Handle and spout are tubes: ``u`` goes around the tube, ``v``
-along it.
+Parameters. ``u`` follows a control-point row (index ``4 * row + column``:
+the column), ``v`` follows the rows. On the surfaces of revolution (rim, body,
+lid, bottom) ``u`` runs around the axis, each patch a quarter turn, from +x
+toward +z first (clockwise seen from above, y-up), so ``u = 1`` of one patch
+meets ``u = 0`` of the next; ``v`` runs along the profile: downward from the lip
+over rim and body, outward from the knob on the lid, and inward from the outer
+edge to the centre on the bottom. The bottom patches are reparametrised
+``(u, v) -> (1 - u, 1 - v)`` (a half turn in parameter space, so the
+orientation is kept) so that their edges meet the lower body with matching
+``u`` and ``v`` (``v = 1`` of the body is ``v = 0`` of the bottom). Handle and
+spout are tubes: ``u`` goes around the tube, ``v`` along it.
+
+Texture coordinates are the patch parameters scaled and offset per patch,
+``U = u0 + su * u`` and ``V = v0 + sv * v``, so that one UV unit spans about
+:data:`UV_UNIT_LENGTH` (3) world units everywhere: about a body patch's quarter
+circumference (3.14 at the widest, 2.85 on average), so the body keeps the
+density it had with plain patch parameters around the axis. The patches form
+four stitched surfaces, :data:`TEAPOT_SURFACES`, each a chain of rings (along
+``v``) of patches (around, in ``u`` order); the lengths are mean arc lengths
+measured on a fixed 32 x 32 sampling of each patch (so the UVs do not depend on
+``subdivisions``):
+
+* Around (``u``), all patches of a surface share one scale ``su``, and patch
+  ``k`` of a ring starts at ``u0 = k * su``; ``su`` is the surface's mean
+  around-length (patch ``u`` arc lengths weighted by their ``v`` arc lengths)
+  over ``UV_UNIT_LENGTH``, rounded to a whole number of UV units per patch, or,
+  where that would be 0, to a whole number per turn. The texture repeats with
+  period 1, so with a whole number per turn it closes up: rim, body and bottom
+  get 1 per patch (4 per turn), the lid 1 per turn (1/4 per patch), handle and
+  spout 1 per turn (1/2 per patch).
+* Along (``v``), each ring's ``sv`` is its patches' mean ``v`` arc length over
+  ``UV_UNIT_LENGTH``, and ``v0`` accumulates down the chain (0 at the lip, the
+  lid's knob top and the tubes' body ends).
+
+So ``U`` and ``V`` are equal at coincident vertices of every shared patch edge,
+except where a ring closes (``u = 1`` of its last patch meets ``u = 0`` of its
+first), where ``U`` differs by the whole number of units per turn: invisible
+to the repeating texture. Not continuous, because no edge is shared: the lid
+and the rim (the lid sits inside the lip), and the handle and spout ends
+against the body. At the two poles (lid top, bottom centre) a whole patch edge
+collapses to a point with a range of ``U`` there, as with any polar
+parametrisation; the ``u`` density varies with the radius around every
+surface of revolution for the same reason.
 """
 
 from __future__ import annotations
+
+from functools import cache
 
 import numpy as np
 import trimesh
@@ -35,7 +68,9 @@ import trimesh
 __all__ = [
     "TEAPOT_PARTS",
     "TEAPOT_PATCHES",
+    "TEAPOT_SURFACES",
     "TEAPOT_VERTICES",
+    "UV_UNIT_LENGTH",
     "control_points",
     "teapot",
 ]
@@ -179,6 +214,24 @@ TEAPOT_PARTS: dict[str, range] = {
     "bottom": range(28, 32),
 }
 
+#: Patches stitched into one surface each: a chain of rings along ``v`` (``v = 1``
+#: of one ring is ``v = 0`` of the next, patch by patch), each ring listing its
+#: patches in ``u`` order around (``u = 1`` of one is ``u = 0`` of the next, the
+#: last closing up on the first).
+TEAPOT_SURFACES: dict[str, tuple[tuple[int, ...], ...]] = {
+    "vessel": ((0, 1, 2, 3), (4, 5, 6, 7), (8, 9, 10, 11), (31, 30, 29, 28)),  # rim, body, bottom
+    "lid": ((20, 21, 22, 23), (24, 25, 26, 27)),
+    "handle": ((12, 13), (14, 15)),
+    "spout": ((16, 17), (18, 19)),
+}
+
+#: World length of one UV unit (one repeat of the stroke texture), about a body
+#: patch's quarter circumference.
+UV_UNIT_LENGTH = 3.0
+
+# Samples per patch side used to measure arc lengths for the UV scales.
+_ARC_SAMPLES = 33
+
 # Parameter step used to step off a degenerate point (a patch edge collapsed
 # to a pole) when its normal is evaluated; grown until the normal is defined.
 _NORMAL_EPS = (1e-4, 1e-3, 1e-2, 1e-1)
@@ -248,6 +301,44 @@ def _normals(ctrl: np.ndarray, patch: np.ndarray, u: np.ndarray, v: np.ndarray) 
     return n / length[:, None]
 
 
+def _arc_lengths(ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean arc length of each patch along ``u`` (over ``v``) and along ``v`` (over ``u``)."""
+    m = _ARC_SAMPLES
+    t = np.linspace(0.0, 1.0, m)
+    vv, uu = np.meshgrid(t, t, indexing="ij")
+    n_patches = ctrl.shape[0]
+    patch = np.repeat(np.arange(n_patches), m * m)
+    p, _, _ = _evaluate(ctrl, patch, np.tile(uu.ravel(), n_patches), np.tile(vv.ravel(), n_patches))
+    grid = p.reshape(n_patches, m, m, 3)  # (patch, v row, u column, xyz)
+    arc_u = np.linalg.norm(np.diff(grid, axis=2), axis=3).sum(axis=2).mean(axis=1)
+    arc_v = np.linalg.norm(np.diff(grid, axis=1), axis=3).sum(axis=1).mean(axis=1)
+    return arc_u, arc_v
+
+
+@cache
+def _uv_transforms() -> np.ndarray:
+    """Per patch ``(u0, su, v0, sv)``: ``U = u0 + su * u``, ``V = v0 + sv * v``."""
+    ctrl = control_points(y_up=True)
+    arc_u, arc_v = _arc_lengths(ctrl)
+    out = np.zeros((ctrl.shape[0], 4))
+    for rings in TEAPOT_SURFACES.values():
+        patches = [p for ring in rings for p in ring]
+        around = float(np.sum(arc_u[patches] * arc_v[patches]) / np.sum(arc_v[patches]))
+        per_patch = around / UV_UNIT_LENGTH
+        su = float(round(per_patch))
+        if su < 1.0:  # a whole number per turn instead, at least one
+            count = len(rings[0])
+            su = max(1.0, float(round(per_patch * count))) / count
+        v0 = 0.0
+        for ring in rings:
+            sv = float(np.mean(arc_v[list(ring)])) / UV_UNIT_LENGTH
+            for k, p in enumerate(ring):
+                out[p] = (k * su, su, v0, sv)
+            v0 += sv
+    out.setflags(write=False)
+    return out
+
+
 def teapot(subdivisions: int = 12) -> trimesh.Trimesh:
     """The Utah teapot as a triangle mesh, y-up, with patch UVs and normals.
 
@@ -261,8 +352,9 @@ def teapot(subdivisions: int = 12) -> trimesh.Trimesh:
 
     Vertex normals are the analytic ``dP/du x dP/dv``, outward, unit length;
     faces wind counter-clockwise seen from outside. ``visual.uv`` holds the
-    patch parameters ``(u, v)``; ``metadata["face_patch"]`` the patch of each
-    face. The mesh is built with ``process=False``, so nothing is merged.
+    patch parameters scaled to about :data:`UV_UNIT_LENGTH` world units per UV
+    unit and continuous across shared patch edges (see the module docstring);
+    ``metadata["face_patch"]`` the patch of each face. The mesh is built with ``process=False``, so nothing is merged.
     """
     n = int(subdivisions)
     if n < 1:
@@ -291,7 +383,8 @@ def teapot(subdivisions: int = 12) -> trimesh.Trimesh:
     offsets = (np.arange(n_patches) * side * side)[:, None, None]
     faces = (cell[None, :, :] + offsets).reshape(-1, 3)
 
-    uv = np.stack([u, v], axis=1)
+    xf = _uv_transforms()[patch]
+    uv = np.stack([xf[:, 0] + xf[:, 1] * u, xf[:, 2] + xf[:, 3] * v], axis=1)
     mesh = trimesh.Trimesh(
         vertices=positions,
         faces=faces,
