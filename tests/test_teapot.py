@@ -11,7 +11,9 @@ import trimesh
 from vkhatch.data.teapot import (
     TEAPOT_PARTS,
     TEAPOT_PATCHES,
+    TEAPOT_SURFACES,
     TEAPOT_VERTICES,
+    UV_UNIT_LENGTH,
     control_points,
     teapot,
 )
@@ -26,6 +28,13 @@ def mesh() -> trimesh.Trimesh:
 
 def _vertex_patch(subdivisions: int) -> np.ndarray:
     return np.repeat(np.arange(32), (subdivisions + 1) ** 2)
+
+
+def _patch_parameters(subdivisions: int) -> np.ndarray:
+    """The plain patch parameters (u, v) of every vertex: the UVs before scaling."""
+    t = np.linspace(0.0, 1.0, subdivisions + 1)
+    vv, uu = np.meshgrid(t, t, indexing="ij")
+    return np.tile(np.stack([uu.ravel(), vv.ravel()], axis=1), (32, 1))
 
 
 # --------------------------------------------------------------------- data
@@ -99,19 +108,60 @@ def test_counts(mesh: trimesh.Trimesh) -> None:
         assert len(teapot(n).faces) == 64 * n * n
 
 
-def test_finite_unit_normals_uv_range(mesh: trimesh.Trimesh) -> None:
+def test_finite_unit_normals(mesh: trimesh.Trimesh) -> None:
     for arr in (mesh.vertices, mesh.vertex_normals, mesh.visual.uv):
         assert np.isfinite(arr).all()
     lengths = np.linalg.norm(mesh.vertex_normals, axis=1)
     np.testing.assert_allclose(lengths, 1.0, atol=1e-9)
-    uv = mesh.visual.uv
-    assert uv.min() >= 0.0
-    assert uv.max() <= 1.0
-    # uv are the patch grid parameters.
-    grid = np.linspace(0.0, 1.0, SUB + 1)
-    assert np.isin(np.round(uv * SUB), np.arange(SUB + 1)).all()
-    np.testing.assert_allclose(uv[: SUB + 1, 0], grid)
-    np.testing.assert_allclose(uv[: SUB + 1, 1], 0.0)
+
+
+def test_uv_is_scaled_patch_parameters(mesh: trimesh.Trimesh) -> None:
+    # Per patch U = u0 + su * u and V = v0 + sv * v with su, sv > 0 (orientation kept).
+    side = SUB + 1
+    uv = mesh.visual.uv.reshape(32, side, side, 2)
+    param = _patch_parameters(SUB).reshape(32, side, side, 2)
+    for p in range(32):
+        for k in (0, 1):
+            start = uv[p, 0, 0, k]
+            scale = uv[p, -1, -1, k] - start
+            assert scale > 0
+            np.testing.assert_allclose(uv[p, ..., k], start + scale * param[p, ..., k], atol=1e-12)
+    # The first patch (rim, +x) starts at (0, 0): the lip.
+    np.testing.assert_allclose(uv[0, 0, 0], [0.0, 0.0])
+    # The UVs do not depend on the tessellation: teapot(6)'s grid is every other
+    # vertex of teapot(12)'s.
+    coarse = teapot(SUB // 2).visual.uv.reshape(32, SUB // 2 + 1, SUB // 2 + 1, 2)
+    np.testing.assert_allclose(coarse, uv[:, ::2, ::2], atol=1e-12)
+
+
+def test_uv_scales_per_surface(mesh: trimesh.Trimesh) -> None:
+    side = SUB + 1
+    uv = mesh.visual.uv.reshape(32, side, side, 2)
+    u_range = uv[:, 0, -1, 0] - uv[:, 0, 0, 0]
+    v_range = uv[:, -1, 0, 1] - uv[:, 0, 0, 1]
+    assert UV_UNIT_LENGTH == 3.0
+    # UV units per patch around; whole per patch on the vessel, whole per turn elsewhere.
+    expected = {"vessel": 1.0, "lid": 0.5, "handle": 0.5, "spout": 0.5}
+    for name, rings in TEAPOT_SURFACES.items():
+        patches = [p for ring in rings for p in ring]
+        np.testing.assert_allclose(u_range[patches], expected[name], atol=1e-12)
+        per_turn = expected[name] * len(rings[0])
+        assert per_turn == round(per_turn) >= 1
+        for ring in rings:
+            assert len(ring) == len(rings[0])
+            np.testing.assert_allclose(v_range[list(ring)], v_range[ring[0]], atol=1e-12)
+    # Each patch of the 32 in exactly one surface, and the surfaces match the parts.
+    flat = sorted(p for rings in TEAPOT_SURFACES.values() for ring in rings for p in ring)
+    assert flat == list(range(32))
+    vessel = {p for ring in TEAPOT_SURFACES["vessel"] for p in ring}
+    assert vessel == {*TEAPOT_PARTS["rim"], *TEAPOT_PARTS["body"], *TEAPOT_PARTS["bottom"]}
+    for name in ("lid", "handle", "spout"):
+        assert {p for ring in TEAPOT_SURFACES[name] for p in ring} == set(TEAPOT_PARTS[name])
+    # A body patch keeps its u range of 1 (its quarter circumference, 2.4 to 3.1
+    # world units, is about UV_UNIT_LENGTH); v ranges are arc lengths over it.
+    np.testing.assert_allclose(u_range[TEAPOT_PARTS["body"]], 1.0)
+    np.testing.assert_allclose(v_range[4], 1.594 / UV_UNIT_LENGTH, rtol=1e-3)  # upper body
+    np.testing.assert_allclose(v_range[8], 0.935 / UV_UNIT_LENGTH, rtol=1e-3)  # lower body
 
 
 def test_y_up_extent(mesh: trimesh.Trimesh) -> None:
@@ -195,40 +245,116 @@ def _coincident_pairs(mesh: trimesh.Trimesh, patches: range | list[int]) -> tupl
     return a, b
 
 
-@pytest.mark.parametrize(
-    "parts",
-    [("rim", "body", "bottom"), ("lid",), ("handle",), ("spout",)],
-)
-def test_uv_match_along_shared_edges(mesh: trimesh.Trimesh, parts: tuple[str]) -> None:
-    patches = [p for name in parts for p in TEAPOT_PARTS[name]]
-    a, b = _coincident_pairs(mesh, patches)
+@pytest.mark.parametrize("surface", sorted(TEAPOT_SURFACES))
+def test_uv_match_at_coincident_vertices(mesh: trimesh.Trimesh, surface: str) -> None:
+    # Every pair of coincident vertices from different patches of a surface has
+    # the same V (within 1e-6) and the same U (within 1e-6), except on the seam
+    # where a ring closes, where U differs by exactly the whole number of UV
+    # units per turn (only the texture's period 1 matters there).
+    rings = TEAPOT_SURFACES[surface]
+    a, b = _coincident_pairs(mesh, [p for ring in rings for p in ring])
     v = mesh.vertices
     # Skip the poles, where a whole patch edge collapses to one point.
     keep = np.hypot(v[a, 0], v[a, 2]) > 1e-9
     a, b = a[keep], b[keep]
     assert len(a) > 0
     uv = mesh.visual.uv
-    for k in (0, 1):
-        x, y = uv[a, k], uv[b, k]
-        same = np.isclose(x, y)
-        wrap = np.isclose(x + y, 1.0) & np.isclose(np.abs(x - y), 1.0)
-        assert (same | wrap).all(), parts
+    np.testing.assert_allclose(uv[a, 1], uv[b, 1], atol=1e-6)
+    du = np.abs(uv[a, 0] - uv[b, 0])
+    per_turn = (uv[rings[0][0] * (SUB + 1) ** 2 + SUB, 0] - uv[rings[0][0] * (SUB + 1) ** 2, 0]) * len(rings[0])
+    closing = du > 0.5
+    np.testing.assert_allclose(du[~closing], 0.0, atol=1e-6)
+    np.testing.assert_allclose(du[closing], per_turn, atol=1e-6)
+    assert per_turn == pytest.approx(round(per_turn))
+    # The closing seams are exactly the last patch's u = 1 edges of the rings.
+    vp = _vertex_patch(SUB)
+    last = {ring[-1] for ring in rings}
+    seam = np.where(np.isin(vp[a], list(last)), a, b)[closing]
+    assert np.isin(vp[seam], list(last)).all()
+    column = (seam % (SUB + 1) ** 2) % (SUB + 1)
+    assert (column == SUB).all()
+
+
+def test_uv_continuous_along_shared_edges(mesh: trimesh.Trimesh) -> None:
+    # The edges the surfaces are stitched along, by construction: around each
+    # ring (u = 1 of one patch is u = 0 of the next) and down each chain of
+    # rings (v = 1 of a patch is v = 0 of the patch below).
+    side = SUB + 1
+    grid = mesh.vertices.reshape(32, side, side, 3)  # (patch, v row, u column)
+    uv = mesh.visual.uv.reshape(32, side, side, 2)
+    for name, rings in TEAPOT_SURFACES.items():
+        for ring in rings:
+            n = len(ring)
+            per_turn = (uv[ring[0], 0, -1, 0] - uv[ring[0], 0, 0, 0]) * n
+            for k in range(n):
+                p, q = ring[k], ring[(k + 1) % n]
+                np.testing.assert_allclose(grid[p, :, -1], grid[q, :, 0], atol=1e-12)
+                np.testing.assert_allclose(uv[p, :, -1, 1], uv[q, :, 0, 1], atol=1e-12)
+                wrap = per_turn if k == n - 1 else 0.0
+                np.testing.assert_allclose(uv[p, :, -1, 0] - wrap, uv[q, :, 0, 0], atol=1e-12, err_msg=name)
+        for upper, lower in zip(rings[:-1], rings[1:], strict=True):
+            for p, q in zip(upper, lower, strict=True):
+                np.testing.assert_allclose(grid[p, -1], grid[q, 0], atol=1e-12)
+                np.testing.assert_allclose(uv[p, -1], uv[q, 0], atol=1e-12, err_msg=name)
+    # The chains start at V = 0: the lip, the lid's top, the tubes' first ends.
+    for rings in TEAPOT_SURFACES.values():
+        np.testing.assert_allclose(uv[list(rings[0]), 0, :, 1], 0.0, atol=1e-12)
 
 
 def test_body_patches_chain_around_axis(mesh: trimesh.Trimesh) -> None:
     side = SUB + 1
     grid = mesh.vertices.reshape(32, side, side, 3)  # (patch, v row, u column)
     uv = mesh.visual.uv.reshape(32, side, side, 2)
-    for ring in ((0, 1, 2, 3), (4, 5, 6, 7), (8, 9, 10, 11), (20, 21, 22, 23)):
+    for ring in ((0, 1, 2, 3), (4, 5, 6, 7), (8, 9, 10, 11), (31, 30, 29, 28)):
         for k in range(4):
             p, q = ring[k], ring[(k + 1) % 4]
             np.testing.assert_allclose(grid[p, :, -1], grid[q, :, 0], atol=1e-12)
-            np.testing.assert_allclose(uv[p, :, -1, 0], 1.0)
-            np.testing.assert_allclose(uv[q, :, 0, 0], 0.0)
+            # Patch k spans U in [k, k + 1]: one texture repeat per quarter turn.
+            np.testing.assert_allclose(uv[p, :, 0, 0], k)
+            np.testing.assert_allclose(uv[p, :, -1, 0], k + 1)
             np.testing.assert_allclose(uv[p, :, -1, 1], uv[q, :, 0, 1])
-    # Rim v = 1 is the upper body's v = 0, upper body v = 1 the lower's v = 0.
+    # Rim v = 1 is the upper body's v = 0, upper body v = 1 the lower's v = 0,
+    # and the lower body's v = 1 the bottom's v = 0, column by column.
     np.testing.assert_allclose(grid[0:4, -1], grid[4:8, 0], atol=1e-12)
     np.testing.assert_allclose(grid[4:8, -1], grid[8:12, 0], atol=1e-12)
+    np.testing.assert_allclose(grid[8:12, -1], grid[[31, 30, 29, 28], 0], atol=1e-12)
+
+
+def _world_per_uv(mesh: trimesh.Trimesh, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """sqrt(world area / UV area) of each non-degenerate face, and its patch."""
+    tri = mesh.vertices[mesh.faces]
+    world = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    t = uv[mesh.faces]
+    e1, e2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+    area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    ok = (world > 1e-10) & (area > 1e-12)
+    return np.sqrt(world[ok] / area[ok]), mesh.metadata["face_patch"][ok]
+
+
+def _spread(ratio: np.ndarray) -> float:
+    lo, hi = np.percentile(ratio, [5, 95])
+    return float(hi / lo)
+
+
+def _part_medians(ratio: np.ndarray, patch: np.ndarray) -> dict[str, float]:
+    return {name: float(np.median(ratio[np.isin(patch, patches)])) for name, patches in TEAPOT_PARTS.items()}
+
+
+def test_uv_density_roughly_uniform(mesh: trimesh.Trimesh) -> None:
+    # World length per UV unit, face by face: the 5th to 95th percentile spread
+    # is 2.9 (it was 5.4 with the plain patch parameters as UVs), and the
+    # parts' medians are within a factor 1.7 (2.98 before: rim 0.74, body 2.03).
+    ratio, patch = _world_per_uv(mesh, mesh.visual.uv)
+    assert _spread(ratio) < 3.2
+    medians = _part_medians(ratio, patch)
+    assert max(medians.values()) / min(medians.values()) < 2.0
+    # The body keeps about UV_UNIT_LENGTH world units per UV unit.
+    assert 0.8 * UV_UNIT_LENGTH < medians["body"] < 1.1 * UV_UNIT_LENGTH
+    # Both bounds fail for the old UVs (the patch parameters themselves).
+    old_ratio, old_patch = _world_per_uv(mesh, _patch_parameters(SUB))
+    assert _spread(old_ratio) > 5.0
+    old_medians = _part_medians(old_ratio, old_patch)
+    assert max(old_medians.values()) / min(old_medians.values()) > 2.5
 
 
 def test_deterministic_and_fast() -> None:

@@ -13,7 +13,7 @@ import trimesh
 from vkhatch.errors import InputError
 
 VERTEX_FLOATS = 8  # position xyz, normal xyz, uv
-BOX_PROJECTION_REPEATS = 4.0
+BOX_PROJECTION_REPEATS = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,8 +43,8 @@ def box_projection_uv(corners: np.ndarray, face_normals: np.ndarray, bounds: np.
     """Fallback UVs for meshes without them: each face is projected along the axis its
     normal is closest to, in units of the largest bounding-box extent.
 
-    The largest extent spans BOX_PROJECTION_REPEATS units, about what the teapot's
-    patch UVs give over its body. Every face gets a planar, distortion-free parametrisation (so hatching strokes keep
+    The largest extent spans BOX_PROJECTION_REPEATS units: on the teapot that is about
+    the density its own UVs have (vkhatch.data.teapot.UV_UNIT_LENGTH). Every face gets a planar, distortion-free parametrisation (so hatching strokes keep
     their width); faces projected along different axes meet at visible seams.
     corners: (F, 3, 3) positions; face_normals: (F, 3). Returns (F, 3, 2).
     """

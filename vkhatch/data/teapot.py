@@ -28,24 +28,30 @@ spout are tubes: ``u`` goes around the tube, ``v`` along it.
 Texture coordinates are the patch parameters scaled and offset per patch,
 ``U = u0 + su * u`` and ``V = v0 + sv * v``, so that one UV unit spans about
 :data:`UV_UNIT_LENGTH` (3) world units everywhere: about a body patch's quarter
-circumference (3.14 at the widest, 2.85 on average), so the body keeps the
+circumference (3.14 at the widest, 2.8 on average), so the body keeps the
 density it had with plain patch parameters around the axis. The patches form
 four stitched surfaces, :data:`TEAPOT_SURFACES`, each a chain of rings (along
-``v``) of patches (around, in ``u`` order); the lengths are mean arc lengths
-measured on a fixed 32 x 32 sampling of each patch (so the UVs do not depend on
-``subdivisions``):
+``v``) of patches (around, in ``u`` order). Lengths are mean arc lengths
+measured on a fixed 32 x 32 grid of cells on each patch, so the UVs do not
+depend on ``subdivisions``:
 
 * Around (``u``), all patches of a surface share one scale ``su``, and patch
-  ``k`` of a ring starts at ``u0 = k * su``; ``su`` is the surface's mean
-  around-length (patch ``u`` arc lengths weighted by their ``v`` arc lengths)
-  over ``UV_UNIT_LENGTH``, rounded to a whole number of UV units per patch, or,
-  where that would be 0, to a whole number per turn. The texture repeats with
-  period 1, so with a whole number per turn it closes up: rim, body and bottom
-  get 1 per patch (4 per turn), the lid 1 per turn (1/4 per patch), handle and
-  spout 1 per turn (1/2 per patch).
+  ``k`` of a ring starts at ``u0 = k * su``. ``su`` is the surface's mean
+  around-length per patch (the ``u`` arc length, averaged over the surface's
+  area, so the rows of larger radius count more) over ``UV_UNIT_LENGTH``,
+  rounded to a whole number of UV units per patch or, where that would be 0,
+  to a whole number (at least 1) per turn. The texture repeats with period 1,
+  so either way it closes up around the axis: rim, body and bottom get 1 per
+  patch (4 per turn), the lid 1/2 per patch (2 per turn), handle and spout
+  1/2 per patch (1 per turn; both tubes are thinner than that would need, so
+  their ``u`` density is higher than elsewhere: a turn is 1.2 world units on
+  the handle, 1.0 to 2.9 on the spout).
 * Along (``v``), each ring's ``sv`` is its patches' mean ``v`` arc length over
-  ``UV_UNIT_LENGTH``, and ``v0`` accumulates down the chain (0 at the lip, the
-  lid's knob top and the tubes' body ends).
+  ``UV_UNIT_LENGTH``, and ``v0`` accumulates down the chain, so ``V`` starts
+  at 0 at the lip, at the lid's knob top and at the tubes' first ends (the
+  handle's upper end, the spout's base). The map is linear in each patch's
+  ``v``, so the density still varies a little along a patch where its
+  parameter speed does.
 
 So ``U`` and ``V`` are equal at coincident vertices of every shared patch edge,
 except where a ring closes (``u = 1`` of its last patch meets ``u = 0`` of its
@@ -301,8 +307,11 @@ def _normals(ctrl: np.ndarray, patch: np.ndarray, u: np.ndarray, v: np.ndarray) 
     return n / length[:, None]
 
 
-def _arc_lengths(ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Mean arc length of each patch along ``u`` (over ``v``) and along ``v`` (over ``u``)."""
+def _patch_lengths(ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per patch: the arc length along ``u`` averaged over ``v`` weighted by area
+    (so the rows of larger radius, which carry more surface, count more), the
+    arc length along ``v`` averaged over ``u``, and the area; measured on a fixed
+    sampling (not on the tessellation)."""
     m = _ARC_SAMPLES
     t = np.linspace(0.0, 1.0, m)
     vv, uu = np.meshgrid(t, t, indexing="ij")
@@ -310,20 +319,25 @@ def _arc_lengths(ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     patch = np.repeat(np.arange(n_patches), m * m)
     p, _, _ = _evaluate(ctrl, patch, np.tile(uu.ravel(), n_patches), np.tile(vv.ravel(), n_patches))
     grid = p.reshape(n_patches, m, m, 3)  # (patch, v row, u column, xyz)
-    arc_u = np.linalg.norm(np.diff(grid, axis=2), axis=3).sum(axis=2).mean(axis=1)
-    arc_v = np.linalg.norm(np.diff(grid, axis=1), axis=3).sum(axis=1).mean(axis=1)
-    return arc_u, arc_v
+    row_u = np.linalg.norm(np.diff(grid, axis=2), axis=3).sum(axis=2)  # (patch, row)
+    col_v = np.linalg.norm(np.diff(grid, axis=1), axis=3).sum(axis=1)  # (patch, column)
+    # Strips between consecutive rows: their u length times their v width ~ area.
+    strip_u = 0.5 * (row_u[:, 1:] + row_u[:, :-1])
+    strip_v = np.linalg.norm(np.diff(grid, axis=1), axis=3).mean(axis=2)
+    area = strip_u * strip_v
+    weighted_u = (area * strip_u).sum(axis=1) / area.sum(axis=1)
+    return weighted_u, col_v.mean(axis=1), area.sum(axis=1)
 
 
 @cache
 def _uv_transforms() -> np.ndarray:
     """Per patch ``(u0, su, v0, sv)``: ``U = u0 + su * u``, ``V = v0 + sv * v``."""
     ctrl = control_points(y_up=True)
-    arc_u, arc_v = _arc_lengths(ctrl)
+    arc_u, arc_v, area = _patch_lengths(ctrl)
     out = np.zeros((ctrl.shape[0], 4))
     for rings in TEAPOT_SURFACES.values():
         patches = [p for ring in rings for p in ring]
-        around = float(np.sum(arc_u[patches] * arc_v[patches]) / np.sum(arc_v[patches]))
+        around = float(np.sum(area[patches] * arc_u[patches]) / np.sum(area[patches]))
         per_patch = around / UV_UNIT_LENGTH
         su = float(round(per_patch))
         if su < 1.0:  # a whole number per turn instead, at least one
