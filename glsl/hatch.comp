@@ -27,6 +27,7 @@ layout(std140, binding = 5) uniform Params {
     vec4 app_interval[MAX_APPLICATIONS];     // x: start, y: end
 } params;
 
+#include "include/level_sampling.glsl"
 #include "include/stroke_sampling.glsl"
 
 void main() {

@@ -16,7 +16,7 @@ import dataclasses
 import statistics
 import time
 from collections.abc import Callable, Sequence
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 import numpy as np
 import vulkan as vk
@@ -201,7 +201,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             floor.close()
 
     covered = gbuffer["normal"][..., 3] > 0.5
-    date = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    date = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     print(f"## vkhatch benchmark: teapot {width}x{height} on {device_name}, {date}")
     print()
     print(f"{args.frames} measured iterations after {WARMUP_ITERATIONS} warm-up ones, "

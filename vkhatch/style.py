@@ -8,7 +8,9 @@ from dataclasses import dataclass
 from vkhatch.errors import InputError
 
 MAX_APPLICATIONS = 8  # glsl/hatch.comp: MAX_APPLICATIONS
+MAX_STROKE_KINDS = 8  # single strokes one lookup style may mix
 FILTERS = ("exact", "hardware")
+SCHEMES = ("threshold", "lookup")
 
 
 @dataclass(frozen=True)
@@ -49,8 +51,16 @@ DEFAULT_APPLICATIONS = (
 
 @dataclass(frozen=True)
 class HatchingStyle:
-    """Everything the hatching pass needs besides the G-buffer and the lights."""
+    """Everything the hatching passes need besides the G-buffer and the lights.
 
+    scheme "threshold": one prioritized stroke texture, ink baked in (glsl/hatch.comp).
+    scheme "lookup": a stroke-lookup texture whose strokes draw the single strokes named
+    in `strokes` (built-in kinds or PNG paths) in colour `ink` (glsl/lookup_hatch.comp).
+    """
+
+    scheme: str = "threshold"
+    strokes: tuple[str, ...] = ("long_pencil",)
+    ink: tuple[float, float, float] = (0.0, 0.0, 0.0)
     applications: tuple[Application, ...] = DEFAULT_APPLICATIONS
     paper: tuple[float, float, float] = (1.0, 1.0, 1.0)
     ambient: float = 0.1
@@ -71,5 +81,13 @@ class HatchingStyle:
             raise InputError(f"ambient must be in [0, 1], got {self.ambient!r}")
         if not (math.isfinite(self.uv_scale) and self.uv_scale > 0):
             raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")
+        if self.scheme not in SCHEMES:
+            raise InputError(f"scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
+        if not 1 <= len(self.strokes) <= MAX_STROKE_KINDS or not all(isinstance(k, str) and k for k in self.strokes):
+            raise InputError(
+                f"a style needs 1 to {MAX_STROKE_KINDS} single strokes (names or PNG paths), got {self.strokes!r}"
+            )
+        if len(self.ink) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.ink):
+            raise InputError(f"ink colour must be three numbers in [0, 1], got {self.ink!r}")
         if self.filter not in FILTERS:
             raise InputError(f"filter must be one of {', '.join(FILTERS)}, got {self.filter!r}")

@@ -177,7 +177,10 @@ def upload_buffer(ctx: GpuContext, buffer: Buffer, data: np.ndarray) -> None:
 
 
 def upload_image(ctx: GpuContext, image: Image, levels: Sequence[np.ndarray], final_layout: int) -> None:
-    """Upload every mip level of `image` (level 0 first) and leave it in `final_layout`."""
+    """Upload every mip level of `image` (level 0 first) and leave it in `final_layout`.
+
+    Level arrays are (height, width[, channels]), or (layers, height, width[, channels])
+    for an array image."""
     if len(levels) != image.mip_levels:
         raise ValueError(f"image has {image.mip_levels} levels, got {len(levels)} arrays")
     raws = [np.ascontiguousarray(level) for level in levels]
@@ -186,14 +189,15 @@ def upload_image(ctx: GpuContext, image: Image, levels: Sequence[np.ndarray], fi
         regions = []
         for level, (raw, offset) in enumerate(zip(raws, offsets[:-1], strict=True)):
             width, height = image.level_extent(level)
-            if raw.shape[:2] != (height, width):
-                raise ValueError(f"level {level} must be {height}x{width}, got {raw.shape[:2]}")
+            shape = (image.layers, height, width) if image.layers > 1 else (height, width)
+            if raw.shape[: len(shape)] != shape:
+                raise ValueError(f"level {level} must start with shape {shape}, got {raw.shape}")
             staging.write(raw, int(offset))
             regions.append(
                 vk.VkBufferImageCopy(
                     bufferOffset=int(offset),
                     imageSubresource=vk.VkImageSubresourceLayers(
-                        aspectMask=image.aspect, mipLevel=level, baseArrayLayer=0, layerCount=1
+                        aspectMask=image.aspect, mipLevel=level, baseArrayLayer=0, layerCount=image.layers
                     ),
                     imageExtent=vk.VkExtent3D(width=width, height=height, depth=1),
                 )

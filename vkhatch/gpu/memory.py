@@ -101,7 +101,8 @@ class Buffer(GpuResource):
 
 
 class Image(GpuResource):
-    """A 2D device-local image with one view over all its mip levels."""
+    """A 2D device-local image (an array of `layers` if more than one) with one view over
+    all its levels and layers."""
 
     kind = "image"
 
@@ -114,14 +115,10 @@ class Image(GpuResource):
         usage: int,
         mip_levels: int = 1,
         aspect: int = vk.VK_IMAGE_ASPECT_COLOR_BIT,
+        layers: int = 1,
     ) -> None:
-        self.width, self.height, self.vk_format, self.mip_levels, self.aspect = (
-            width,
-            height,
-            vk_format,
-            mip_levels,
-            aspect,
-        )
+        self.width, self.height, self.vk_format = width, height, vk_format
+        self.mip_levels, self.aspect, self.layers = mip_levels, aspect, layers
         self.handle = vk.vkCreateImage(
             ctx.device,
             vk.VkImageCreateInfo(
@@ -129,7 +126,7 @@ class Image(GpuResource):
                 format=vk_format,
                 extent=vk.VkExtent3D(width=width, height=height, depth=1),
                 mipLevels=mip_levels,
-                arrayLayers=1,
+                arrayLayers=layers,
                 samples=vk.VK_SAMPLE_COUNT_1_BIT,
                 tiling=vk.VK_IMAGE_TILING_OPTIMAL,
                 usage=usage,
@@ -148,7 +145,7 @@ class Image(GpuResource):
             ctx.device,
             vk.VkImageViewCreateInfo(
                 image=self.handle,
-                viewType=vk.VK_IMAGE_VIEW_TYPE_2D,
+                viewType=vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY if layers > 1 else vk.VK_IMAGE_VIEW_TYPE_2D,
                 format=vk_format,
                 subresourceRange=self.subresource_range(),
             ),
@@ -162,7 +159,7 @@ class Image(GpuResource):
             baseMipLevel=base_level,
             levelCount=self.mip_levels - base_level if levels is None else levels,
             baseArrayLayer=0,
-            layerCount=1,
+            layerCount=self.layers,
         )
 
     def level_extent(self, level: int) -> tuple[int, int]:

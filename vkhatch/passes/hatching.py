@@ -5,20 +5,18 @@ from __future__ import annotations
 import numpy as np
 import vulkan as vk
 
-from vkhatch.errors import InputError
 from vkhatch.gbuffer import GBuffer
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding
 from vkhatch.passes.base import ComputePass
-from vkhatch.style import MAX_APPLICATIONS, HatchingStyle
+from vkhatch.passes.params import pack_params, params_vec4s, view_lights
+from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture, make_stroke_texture
 
-MAX_LIGHTS = 8  # glsl/include/lighting.glsl
 TEXTURE_BINDING, OUTPUT_BINDING, PARAMS_BINDING = 3, 4, 5
 HARDWARE_FILTER_CONSTANT = 0
-PARAMS_VEC4S = 3 + MAX_LIGHTS + 2 * MAX_APPLICATIONS
 
 
 def texture_key(style: HatchingStyle) -> tuple:
@@ -35,29 +33,6 @@ def stroke_texture_for(style: HatchingStyle) -> StrokeTexture:
     )
 
 
-def view_lights(lights: np.ndarray) -> np.ndarray:
-    """Check a (L, 4) array of view-space light directions (xyz) and intensities (w)."""
-    lights = np.asarray(lights, dtype=np.float64).reshape(-1, 4)
-    if len(lights) > MAX_LIGHTS:
-        raise InputError(f"at most {MAX_LIGHTS} lights, got {len(lights)}")
-    return lights
-
-
-def pack_params(style: HatchingStyle, texture: StrokeTexture, lights: np.ndarray) -> np.ndarray:
-    """The std140 `Params` block of glsl/hatch.comp as float32 words (counts bit-cast as int32)."""
-    block = np.zeros((PARAMS_VEC4S, 4), dtype=np.float32)
-    block[0, :3] = style.paper
-    block[1] = (style.ambient, style.uv_scale, texture.size, len(texture.levels))
-    block[2].view(np.int32)[:2] = (len(lights), len(style.applications))
-    block[3 : 3 + len(lights)] = lights
-    first_transform = 3 + MAX_LIGHTS
-    first_interval = first_transform + MAX_APPLICATIONS
-    for k, app in enumerate(style.applications):
-        block[first_transform + k] = (app.offset[0], app.offset[1], 1.0 if app.swap else 0.0, 0.0)
-        block[first_interval + k, :2] = (app.start, app.end)
-    return block.reshape(-1)
-
-
 class HatchingPass(ComputePass):
     name = "hatching"
     shader = "hatch.comp.spv"
@@ -66,7 +41,7 @@ class HatchingPass(ComputePass):
 
     def __init__(self, ctx: GpuContext, gbuffer: GBuffer, output: Image, style: HatchingStyle) -> None:
         super().__init__(ctx, gbuffer, output)
-        self.params = Buffer(ctx, PARAMS_VEC4S * 16, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
+        self.params = Buffer(ctx, params_vec4s() * 16, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
         self.sampler = Sampler(ctx, linear=True, max_lod=16.0)
         self.texture_image: Image | None = None
         self.texture: StrokeTexture | None = None
@@ -122,7 +97,7 @@ class HatchingPass(ComputePass):
         self._write_params()
 
     def _write_params(self) -> None:
-        self.params.write(pack_params(self.style, self.texture, self.lights))
+        self.params.write(pack_params(self.style, self.texture.size, len(self.texture.levels), self.lights))
 
     def record(self, cmd) -> None:
         self.dispatch(cmd, self.current_pipeline())

@@ -1,4 +1,5 @@
-"""Twin of glsl/include/stroke_sampling.glsl: hand-written trilinear filtering."""
+"""Twins of glsl/include/level_sampling.glsl and stroke_sampling.glsl: hand-written
+bilinear (one level) and trilinear (two levels) filtering with wrapping."""
 
 from __future__ import annotations
 
@@ -15,35 +16,44 @@ def stroke_lod(uv_deriv: np.ndarray, texture_size: int, level_count: int) -> np.
         return np.clip(np.log2(rho), 0.0, level_count - 1)
 
 
-def _mix(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
+def mix(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """GLSL mix: a * (1 - t) + b * t."""
     return a * (1.0 - t) + b * t
 
 
-def stroke_bilinear(levels: Sequence[np.ndarray], uv: np.ndarray, level: np.ndarray) -> np.ndarray:
-    """Bilinear, wrapping lookup of (..., 2) uv in per-pixel `level`; texels as floats in [0, 1]."""
-    out = np.zeros(uv.shape[:-1] + (4,))
+def bilinear_level(texels: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """Bilinear, wrapping read of one level (S, S, C) as float64 at uv (N, 2) -> (N, C)."""
+    size = texels.shape[0]
+    p = (uv - np.floor(uv)) * size - 0.5
+    cell = np.floor(p)
+    f = p - cell
+    i = cell.astype(np.int64)
+    x0, y0 = i[:, 0] & (size - 1), i[:, 1] & (size - 1)
+    x1, y1 = (i[:, 0] + 1) & (size - 1), (i[:, 1] + 1) & (size - 1)
+    fx, fy = f[:, :1], f[:, 1:]
+    top = mix(texels[y0, x0], texels[y0, x1], fx)
+    bottom = mix(texels[y1, x0], texels[y1, x1], fx)
+    return mix(top, bottom, fy)
+
+
+def per_level(levels: Sequence[np.ndarray], uv: np.ndarray, level: np.ndarray, read) -> np.ndarray:
+    """Apply `read(level_array, uv_subset)` to each pixel in its own level."""
+    out = None
     for lvl, texels in enumerate(levels):
         mask = level == lvl
         if not np.any(mask):
             continue
-        size = texels.shape[0]
-        p = (uv[mask] - np.floor(uv[mask])) * size - 0.5
-        cell = np.floor(p)
-        f = p - cell
-        i = cell.astype(np.int64)
-        data = texels.astype(np.float64) / 255.0
-        x0, y0 = i[:, 0] & (size - 1), i[:, 1] & (size - 1)
-        x1, y1 = (i[:, 0] + 1) & (size - 1), (i[:, 1] + 1) & (size - 1)
-        fx, fy = f[:, :1], f[:, 1:]
-        top = _mix(data[y0, x0], data[y0, x1], fx)
-        bottom = _mix(data[y1, x0], data[y1, x1], fx)
-        out[mask] = _mix(top, bottom, fy)
-    return out
+        values = read(texels, uv[mask])
+        if out is None:
+            out = np.zeros(uv.shape[:-1] + values.shape[1:])
+        out[mask] = values
+    return out if out is not None else np.zeros(uv.shape[:-1] + (4,))
 
 
 def stroke_sample(levels: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray) -> np.ndarray:
-    """Trilinear: bilinear in the two levels around `lod`, mixed by its fraction."""
+    """Trilinear over uint8 levels (as x / 255): bilinear in the two levels around `lod`, mixed."""
+    floats = [level.astype(np.float64) / 255.0 for level in levels]
     level0 = np.floor(lod).astype(np.int64)
     level1 = np.minimum(level0 + 1, len(levels) - 1)
     t = (lod - level0)[..., None]
-    return _mix(stroke_bilinear(levels, uv, level0), stroke_bilinear(levels, uv, level1), t)
+    return mix(per_level(floats, uv, level0, bilinear_level), per_level(floats, uv, level1, bilinear_level), t)
