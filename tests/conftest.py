@@ -14,6 +14,8 @@ os.environ["VKHATCH_VALIDATION"] = "1"  # before any context exists: every conte
 from vkhatch.gpu import validation  # noqa: E402
 from vkhatch.gpu.context import GpuContext  # noqa: E402
 
+pytest_plugins = ["pytester"]
+
 TESTS = Path(__file__).resolve().parent
 DATA = TESTS / "data"
 SNAPSHOTS = TESTS / "snapshots"

@@ -45,6 +45,15 @@ def _write(path, text):
         ("malformed light", lambda d: ["render", "--light", "1,2"], "--light must be"),
         ("zero light", lambda d: ["render", "--light", "0,0,0"], "zero vector"),
         ("bad output type", lambda d: ["render", "-o", str(d / "out.xyz")], "must end in"),
+        ("output is a folder", lambda d: ["render", "-o", str(d)], "must end in"),
+        ("unknown style", lambda d: ["render", "--style", "nope"], "unknown style 'nope'"),
+        ("unknown stroke", lambda d: ["render", "--stroke", "nope"], "unknown stroke 'nope'"),
+        ("bad seed", lambda d: ["render", "--seed", "-1"], "seed must be a non-negative integer"),
+        (
+            "too large coordinates",
+            lambda d: ["render", _write(d / "big.obj", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")],
+            "float32",
+        ),
     ],
 )
 def test_bad_input_is_one_line_and_leaves_no_file(tmp_path, case, args, message):
@@ -53,11 +62,11 @@ def test_bad_input_is_one_line_and_leaves_no_file(tmp_path, case, args, message)
     if "-o" not in argv:
         argv += ["-o", str(out)]
     result = vkhatch(*argv, cwd=tmp_path)
-    assert result.returncode != 0, case
+    assert result.returncode == 2, case
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
     assert not out.exists()
-    assert not list(tmp_path.glob(".out.png*"))
+    assert not list(tmp_path.glob(".*.png*")) and not list(tmp_path.glob("*.xyz"))
 
 
 def test_devices_lists_at_least_one(tmp_path):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import vulkan as vk
@@ -106,3 +108,36 @@ def test_no_vulkan_object_created_per_frame(gpu):
         renderer.render()
         assert dict(gpu.created) == created
         assert renderer.stats["frames"] == 5
+
+
+def test_synchronization_validation_is_on(gpu):
+    """Two writes to one buffer with no barrier between them: a hazard the layer must report."""
+    validation.take_all()
+    with Buffer(gpu, 256, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT) as buffer:
+        with CommandBuffer(gpu) as command, Fence(gpu) as fence:
+            with command.record() as cmd:
+                vk.vkCmdFillBuffer(cmd, buffer.handle, 0, 256, 1)
+                vk.vkCmdFillBuffer(cmd, buffer.handle, 0, 256, 2)
+            submit_and_wait(gpu, [command], fence)
+    messages = validation.take_all()
+    assert any("SYNC-HAZARD" in m.message_id for m in messages), messages
+
+
+def test_the_fixture_fails_a_test_that_triggers_validation(pytester):
+    """Run a tiny suite with this conftest: its one test makes an invalid call and must fail."""
+    pytester.makeconftest((Path(__file__).parent / "conftest.py").read_text())
+    pytester.makepyfile(
+        """
+        import vulkan as vk
+
+        def test_invalid_call(gpu):
+            try:
+                vk.vkDestroyBuffer(gpu.device, vk.ffi.cast("VkBuffer", 0xdead), None)
+            except vk.VkError:
+                pass
+        """
+    )
+    result = pytester.runpytest_subprocess("-q", "-p", "no:cacheprovider")
+    result.assert_outcomes(passed=1, errors=1)  # the canary fails it at teardown
+    assert result.ret != 0
+    result.stdout.fnmatch_lines(["Vulkan validation reported:", "*VUID-vkDestroyBuffer-buffer-parameter*"])

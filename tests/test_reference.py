@@ -43,7 +43,7 @@ def test_gpu_matches_reference(gpu, scene, filter_name):
     style = HatchingStyle(filter=filter_name)
     with Renderer(scene.size, context=gpu, style=style) as renderer:
         renderer.load_gbuffer(stored)
-        renderer.passes[0].set_lights(stored["lights"])
+        renderer.set_view_lights(stored["lights"])
         picture = renderer.render()
         texture = renderer.passes[0].texture
     reference, intensity, thresholds = hatch(stored, texture, style, stored["lights"], return_intensity=True)
@@ -70,7 +70,7 @@ def test_reference_agrees_with_gpu_under_a_style_change(gpu):
         renderer.load_gbuffer(stored)
         renderer.render()
         renderer.set_style(style)
-        renderer.passes[0].set_lights(lights)
+        renderer.set_view_lights(lights)
         picture = renderer.render()
         texture = renderer.passes[0].texture
     reference, intensity, thresholds = hatch(stored, texture, style, lights, return_intensity=True)

@@ -36,7 +36,7 @@ def test_every_pixel_is_written_for_sizes_off_the_workgroup_grid(gpu, size):
     style = vkhatch.HatchingStyle(paper=(0.2, 0.4, 0.6))
     with Renderer(size, context=gpu, style=style) as renderer:
         renderer.load_gbuffer(gbuffer)
-        renderer.passes[0].set_lights(np.array([[0.0, 0.0, 1.0, 1.0]]))
+        renderer.set_view_lights(np.array([[0.0, 0.0, 1.0, 1.0]]))
         picture = renderer.render()
     assert picture.shape == (h, w, 3)
     assert np.all(picture == np.round(np.array(style.paper) * 255).astype(np.uint8))

@@ -69,7 +69,7 @@ def test_hatching_on_stored_gbuffer_matches_snapshot(gpu, scene, update_snapshot
     stored = load_gbuffer(gbuffer_path(scene))
     with Renderer(scene.size, context=gpu) as renderer:
         renderer.load_gbuffer(stored)
-        renderer.passes[0].set_lights(stored["lights"])
+        renderer.set_view_lights(stored["lights"])
         picture = renderer.render()
         assert renderer.stats["raster_passes"] == 0
     assert_matches_snapshot(f"hatch_{scene.name}", picture, update_snapshots)

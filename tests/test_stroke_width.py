@@ -40,10 +40,10 @@ def test_stroke_width_on_screen_is_constant_across_mip_levels(gpu, texels_per_pi
     style = HatchingStyle(applications=(Application(0.5, 1.0),), ambient=0.0)  # horizontal strokes only
     with Renderer((SIZE, SIZE), context=gpu, style=style) as renderer:
         renderer.load_gbuffer(plane_gbuffer(texels_per_pixel, style.texture_size))
-        renderer.passes[0].set_lights(np.array([[0.0, 0.0, 1.0, 0.3]]))  # dark: all strokes drawn
+        renderer.set_view_lights(np.array([[0.0, 0.0, 1.0, 0.3]]))  # dark: all strokes drawn
         picture = renderer.render()
     runs = vertical_ink_runs(picture)
     assert len(runs) > 200
     median = float(np.median(runs))
     print(f"{texels_per_pixel} texels/pixel: median stroke width {median} px over {len(runs)} runs")
-    assert 1.0 <= median <= 3.0, "stroke width on screen should stay about stroke_width pixels"
+    assert abs(median - style.stroke_width) <= 0.5, "stroke width on screen should stay stroke_width pixels"

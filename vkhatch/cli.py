@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import vulkan as vk
 
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.scene import Light
@@ -43,10 +44,15 @@ def write_image_atomically(path: Path, image: np.ndarray) -> None:
     """Write through a temporary file in the same folder, so a failure leaves no partial file."""
     import imageio.v3 as iio
 
+    if path.is_dir():
+        raise InputError(f"output {str(path)!r} is a folder")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     try:
         iio.imwrite(tmp, image)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a picture gets the usual mode
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -83,6 +89,16 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         help="direction toward a directional light, x,y,z[,intensity] in world space (+y up); repeat for more",
     )
+    render.add_argument(
+        "--style",
+        default="hatch",
+        help="a preset (hatch, pencil, ink, charcoal, dots) or a .toml style file (default: hatch)",
+    )
+    render.add_argument(
+        "--stroke",
+        action="append",
+        help="a single-stroke image (PNG) or built-in stroke name to draw with; repeat to mix (lookup styles)",
+    )
     render.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
     render.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
     render.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
@@ -95,9 +111,9 @@ def build_parser() -> argparse.ArgumentParser:
 def run_render(args: argparse.Namespace) -> None:
     import dataclasses
 
+    from vkhatch.presets import PRESETS, style_named
     from vkhatch.renderer import render
     from vkhatch.scene import load_mesh
-    from vkhatch.style import HatchingStyle
 
     output = Path(args.output)
     if output.suffix.lower() not in IMAGE_SUFFIXES:
@@ -106,12 +122,14 @@ def run_render(args: argparse.Namespace) -> None:
         raise InputError(f"output folder {str(output.parent)!r} does not exist")
     size = parse_size_arg(args.size)
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
-    changes = {
-        k: v
-        for k, v in (("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter))
-        if v is not None
-    }
-    style = dataclasses.replace(HatchingStyle(), **changes)
+    options = (("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter))
+    changes = {key: value for key, value in options if value is not None}
+    style = style_named(args.style)
+    if args.stroke:
+        changes["strokes"] = tuple(args.stroke)
+        if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: start from the ink preset
+            style = PRESETS["ink"]
+    style = dataclasses.replace(style, **changes)
     mesh = load_mesh(args.mesh)
     image = render(mesh, size=size, light=lights, style=style, device=args.device)
     write_image_atomically(output, image)
@@ -142,6 +160,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_INPUT
     except (DeviceError, VkhatchError) as exc:
         print(f"vkhatch: device error: {exc}", file=sys.stderr)
+        return EXIT_DEVICE
+    except vk.VkError as exc:
+        print(f"vkhatch: device error: Vulkan call failed with {type(exc).__name__}", file=sys.stderr)
         return EXIT_DEVICE
     except OSError as exc:
         print(f"vkhatch: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)

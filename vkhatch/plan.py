@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 from vkhatch.gbuffer import ordered_channels
 from vkhatch.passes.hatching import HatchingPass
+from vkhatch.passes.lookup import LookupHatchingPass
 from vkhatch.style import HatchingStyle
 
 
@@ -21,7 +22,7 @@ class Plan:
 def plan_frame(style: HatchingStyle, extra_channels: Iterable[str] = ()) -> Plan:
     """The passes a style needs, in order. `extra_channels` adds channels nobody reads
     (e.g. to capture a full G-buffer for snapshot tests)."""
-    passes: tuple[type, ...] = (HatchingPass,)
+    passes: tuple[type, ...] = (LookupHatchingPass,) if style.scheme == "lookup" else (HatchingPass,)
     extra = ordered_channels(extra_channels)
     channels = ordered_channels({name for p in passes for name in p.reads} | set(extra))
     return Plan(passes=passes, channels=channels, extra_channels=extra)

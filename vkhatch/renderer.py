@@ -16,7 +16,7 @@ import numpy as np
 import trimesh
 import vulkan as vk
 
-from vkhatch.errors import InputError
+from vkhatch.errors import DeviceError, InputError
 from vkhatch.gbuffer import GBuffer
 from vkhatch.gpu.commands import (
     CommandBuffer,
@@ -38,6 +38,7 @@ from vkhatch.style import HatchingStyle
 MeshSource = str | Path | trimesh.Trimesh | MeshData | None
 LightSpec = Light | Sequence[float] | Iterable[Light | Sequence[float]]
 
+MAX_PASSES = 4  # timestamp queries are allocated for this many compute passes
 RASTER_QUERY = 0  # queries 0 and 1 time the raster pass; compute passes and readback follow
 
 
@@ -63,9 +64,17 @@ def as_lights(spec: LightSpec | None) -> tuple[Light, ...]:
     if isinstance(spec, Light):
         return (spec,)
     items = list(spec)
-    if len(items) == 3 and all(isinstance(v, (int, float, np.number)) for v in items):
-        return (Light(direction=tuple(float(v) for v in items)),)
-    return tuple(item if isinstance(item, Light) else Light(direction=tuple(item)) for item in items)
+    if len(items) in (3, 4) and all(isinstance(v, (int, float, np.number)) for v in items):
+        return (_light_from_numbers(items),)
+    return tuple(item if isinstance(item, Light) else _light_from_numbers(list(item)) for item in items)
+
+
+def _light_from_numbers(values: list) -> Light:
+    """(x, y, z) or (x, y, z, intensity)."""
+    if len(values) not in (3, 4):
+        raise InputError(f"a light is (x, y, z) or (x, y, z, intensity), got {values!r}")
+    direction = tuple(float(v) for v in values[:3])
+    return Light(direction=direction, intensity=float(values[3])) if len(values) == 4 else Light(direction=direction)
 
 
 class Renderer:
@@ -99,6 +108,7 @@ class Renderer:
         self._gbuffer_valid = False
         self.stats: Counter[str] = Counter()
         self.timings_ms: dict[str, float] = {}
+        self._upload_lights()
 
     # -- set-up: every Vulkan object of the renderer is made here ------------------------------
 
@@ -111,12 +121,27 @@ class Renderer:
         usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
         self.output = self._keep(Image(ctx, w, h, OUTPUT_FORMAT, usage))
         self.readback = self._keep(Buffer(ctx, w * h * 4, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True))
-        self.passes = [self._keep(cls(ctx, self.gbuffer, self.output, self.style)) for cls in self.plan.passes]
-        self.queries = self._keep(TimestampQueries(ctx, 2 + 2 * len(self.passes) + 2))
+        self._pass_instances: dict[type, object] = {}
+        self._view_lights = np.zeros((0, 4))
+        self.passes = self._passes_for(self.plan)
+        self.queries = self._keep(TimestampQueries(ctx, 2 + 2 * MAX_PASSES + 2))
         self.fence = self._keep(Fence(ctx))
         self.raster_cmd = self._keep(CommandBuffer(ctx))
         self.compute_cmd = self._keep(CommandBuffer(ctx))
         self._record_compute()
+
+    def _passes_for(self, plan: Plan) -> list:
+        """The plan's pass objects, each made the first time a style calls for it."""
+        if len(plan.passes) > MAX_PASSES:
+            raise InputError(f"at most {MAX_PASSES} compute passes per frame, the plan has {len(plan.passes)}")
+        passes = []
+        for cls in plan.passes:
+            if cls not in self._pass_instances:
+                compute_pass = self._keep(cls(self.ctx, self.gbuffer, self.output, self.style))
+                compute_pass.set_lights(self._view_lights)
+                self._pass_instances[cls] = compute_pass
+            passes.append(self._pass_instances[cls])
+        return passes
 
     def _keep(self, resource):
         self._resources.append(resource)
@@ -194,17 +219,31 @@ class Renderer:
 
     def _upload_lights(self) -> None:
         rotation = self._view[:3, :3]
-        view_space = np.array([(*(rotation @ np.asarray(lt.direction)), lt.intensity) for lt in self.lights])
+        self._view_lights = np.array([(*(rotation @ np.asarray(lt.direction)), lt.intensity) for lt in self.lights])
         for compute_pass in self.passes:
-            compute_pass.set_lights(view_space)
+            compute_pass.set_lights(self._view_lights)
+
+    def set_view_lights(self, lights: np.ndarray) -> None:
+        """Lights given directly in view space: (L, 4) directions toward the light and intensities
+        (how stored G-buffers carry theirs)."""
+        self._view_lights = np.asarray(lights, dtype=np.float64).reshape(-1, 4)
+        for compute_pass in self.passes:
+            compute_pass.set_lights(self._view_lights)
 
     def set_style(self, style: HatchingStyle) -> None:
-        """Restyle: only the compute passes run again; nothing is re-created unless the
-        stroke texture's size or the filter variant changes."""
-        if plan_frame(style, self.plan.extra_channels) != self.plan:
-            raise InputError("this style needs other passes than the renderer was built for; make a new Renderer")
-        self.style = style
-        if any([compute_pass.set_style(style) for compute_pass in self.passes]):
+        """Restyle: only the compute passes run again. Data changes (stroke looks, colours,
+        intervals, seeds) reuse every Vulkan object; a scheme the renderer has not used yet
+        makes its pass once; a new stroke-texture size or filter variant re-records."""
+        plan = plan_frame(style, self.plan.extra_channels)
+        missing = set(plan.channels) - set(self.gbuffer.channels)
+        if missing:
+            raise InputError(f"style needs G-buffer channels this renderer lacks: {', '.join(sorted(missing))}")
+        rerecord = plan.passes != self.plan.passes
+        self.style, self.plan = style, plan
+        self.passes = self._passes_for(plan)
+        for compute_pass in self.passes:
+            rerecord |= compute_pass.set_style(style)
+        if rerecord:
             self._record_compute()
 
     def load_gbuffer(self, arrays: dict[str, np.ndarray]) -> None:
@@ -217,10 +256,12 @@ class Renderer:
     @property
     def view_lights(self) -> np.ndarray:
         """The lights as the compute passes get them: view-space direction (xyz) and intensity (w)."""
-        return self.passes[0].lights.copy()
+        return self._view_lights.copy()
 
     def render(self, light: LightSpec | None = None, style: HatchingStyle | None = None) -> np.ndarray:
         """One frame as an (height, width, 3) uint8 RGB array."""
+        if not self._resources:
+            raise DeviceError("this renderer is closed")
         if style is not None:
             self.set_style(style)
         if light is not None:
@@ -240,7 +281,7 @@ class Renderer:
     def _record_timings(self, rasterized: bool) -> None:
         if rasterized:
             self.stats["raster_passes"] += 1
-        stamps = self.queries.read_ns(2, self.queries.count - 2)
+        stamps = self.queries.read_ns(2, 2 * len(self.passes) + 2)  # only the slots this frame wrote
         timings = {p.name: float(stamps[2 * i + 1] - stamps[2 * i]) / 1e6 for i, p in enumerate(self.passes)}
         timings["readback"] = float(stamps[-1] - stamps[-2]) / 1e6
         if rasterized:

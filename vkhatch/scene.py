@@ -76,6 +76,10 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
     bad = int(np.count_nonzero(~np.isfinite(vertices).all(axis=1)))
     if bad:
         raise InputError(f"mesh {name!r} has {bad} vertices with NaN or infinite coordinates")
+    with np.errstate(over="ignore"):
+        too_large = int(np.count_nonzero(~np.isfinite(vertices.astype(np.float32)).all(axis=1)))
+    if too_large:
+        raise InputError(f"mesh {name!r} has {too_large} vertices beyond the float32 range the GPU uses")
     if faces.min() < 0 or faces.max() >= len(vertices):
         raise InputError(f"mesh {name!r} has face indices outside its {len(vertices)} vertices")
     corners = vertices[faces]  # (F, 3, 3)

@@ -35,7 +35,8 @@ class Application:
             raise InputError(f"application offset must be two finite numbers, got {self.offset!r}")
 
     def threshold(self, t: float) -> float:
-        """The intensity below which a stroke of threshold t is drawn (stays in [start, end])."""
+        """The intensity below which a stroke of threshold t is drawn (stays in [start, end]).
+        Elementwise on numpy arrays too (the reference passes them)."""
         return self.start + t * (self.end - self.start)
 
 
@@ -91,3 +92,9 @@ class HatchingStyle:
             raise InputError(f"ink colour must be three numbers in [0, 1], got {self.ink!r}")
         if self.filter not in FILTERS:
             raise InputError(f"filter must be one of {', '.join(FILTERS)}, got {self.filter!r}")
+        from vkhatch.textures.stroke_texture import _validate  # the generator's own argument rules
+
+        try:
+            _validate(self.texture_size, self.texture_levels, self.stroke_width, self.seed, self.coverage)
+        except ValueError as exc:
+            raise InputError(f"style: {exc}") from None

@@ -31,9 +31,12 @@ class Fence(GpuResource):
         try:
             vk.vkWaitForFences(self.ctx.device, 1, [self.handle], vk.VK_TRUE, timeout_ns)
         except vk.VkTimeout as exc:
+            self.ctx.stalled = True  # close() must not wait for this work without a limit
             raise DeviceError(f"GPU work did not finish within {self.ctx.fence_timeout_s:g} s") from exc
         except vk.VkErrorDeviceLost as exc:
+            self.ctx.stalled = True
             raise DeviceError("the Vulkan device was lost while rendering") from exc
+        self.ctx.stalled = False
 
     def reset(self) -> None:
         vk.vkResetFences(self.ctx.device, 1, [self.handle])
@@ -229,6 +232,10 @@ def download_image(ctx: GpuContext, image: Image, layout: int, dtype, channels: 
                 vk.VK_ACCESS_MEMORY_WRITE_BIT, vk.VK_ACCESS_TRANSFER_READ_BIT,
             )  # fmt: skip
             copy_image_to_buffer(cmd, image, staging)
+            memory_barrier(
+                cmd, vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_PIPELINE_STAGE_HOST_BIT,
+                vk.VK_ACCESS_TRANSFER_WRITE_BIT, vk.VK_ACCESS_HOST_READ_BIT,
+            )  # fmt: skip
             image_barrier(
                 cmd, image, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, layout,
                 vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,

@@ -30,7 +30,12 @@ def _name(props) -> str:
 
 def list_devices() -> list[str]:
     """Names of the Vulkan devices the loader sees, in enumeration order."""
-    instance = vk.vkCreateInstance(vk.VkInstanceCreateInfo(), None)
+    try:
+        instance = vk.vkCreateInstance(vk.VkInstanceCreateInfo(), None)
+    except vk.VkError as exc:
+        raise DeviceError(
+            f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?"
+        ) from exc
     try:
         return [_name(vk.vkGetPhysicalDeviceProperties(pd)) for pd in vk.vkEnumeratePhysicalDevices(instance)]
     finally:
@@ -66,6 +71,7 @@ class GpuContext:
         self._log_id: int | None = None
         self._children: list[_Releasable] = []
         self.created: Counter[str] = Counter()  # Vulkan objects created, by kind
+        self.stalled = False  # set while submitted work has outlived a fence timeout
         self._closed = False
 
     def _create_instance(self, validation: bool) -> None:
@@ -81,7 +87,10 @@ class GpuContext:
             layers.append(val.VALIDATION_LAYER)
             extensions.append(vk.VK_EXT_DEBUG_UTILS_EXTENSION_NAME)
             self._log_id, self.validation_log = val.register_log()
-            chained = val.messenger_create_info(self._log_id)
+            messenger_info = val.messenger_create_info(self._log_id)
+            self._features = val.validation_features()
+            self._features.pNext = vk.ffi.addressof(messenger_info)
+            chained = self._features  # instance -> validation features -> messenger (creation-time messages)
         app = vk.VkApplicationInfo(
             pApplicationName="vkhatch", pEngineName="vkhatch", apiVersion=vk.VK_MAKE_VERSION(1, 2, 0)
         )
@@ -100,8 +109,8 @@ class GpuContext:
         if validation:
             create = vk.vkGetInstanceProcAddr(self.instance, "vkCreateDebugUtilsMessengerEXT")
             self._destroy_messenger = vk.vkGetInstanceProcAddr(self.instance, "vkDestroyDebugUtilsMessengerEXT")
-            self._messenger_info = chained  # the layer keeps pUserData; keep the struct alive
-            self.messenger = create(self.instance, chained, None)
+            self._messenger_info = messenger_info  # the layer keeps pUserData; keep the struct alive
+            self.messenger = create(self.instance, messenger_info, None)
 
     def _pick_physical_device(self, choice: str | int | None) -> None:
         devices = vk.vkEnumeratePhysicalDevices(self.instance)
@@ -112,10 +121,10 @@ class GpuContext:
         if choice is None or str(choice).strip() == "":
             cpu = [i for i, p in enumerate(props) if p.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU]
             index = cpu[0] if cpu else 0
-        elif isinstance(choice, int) or str(choice).strip().isdigit():
+        elif (isinstance(choice, int) or str(choice).strip().isdigit()) and 0 <= int(choice) < len(devices):
             index = int(choice)
-            if not 0 <= index < len(devices):
-                raise DeviceError(f"device index {index} out of range; devices: {', '.join(names)}")
+        elif isinstance(choice, int):
+            raise DeviceError(f"device index {choice} out of range; devices: {', '.join(names)}")
         else:
             matches = [i for i, n in enumerate(names) if str(choice).lower() in n.lower()]
             if not matches:
@@ -198,6 +207,11 @@ class GpuContext:
         if getattr(self, "_closed", True):
             return
         self._closed = True
+        if self.device is not None and self.stalled:
+            # Work that timed out may still run: waiting could hang, destroying is undefined.
+            # Abandon the device (the process exit reclaims it) rather than do either.
+            self._children.clear()
+            self.device = None
         if self.device is not None:
             vk.vkDeviceWaitIdle(self.device)
             for child in reversed(list(self._children)):

@@ -103,6 +103,13 @@ def _dispatch(severity, types, callback_data, user_data) -> int:
     return vk.VK_FALSE
 
 
+def validation_features():
+    """Turn on synchronization validation too: missing barriers are reported like any error."""
+    return vk.VkValidationFeaturesEXT(
+        pEnabledValidationFeatures=[vk.VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT],
+    )
+
+
 def messenger_create_info(log_id: int):
     """The create-info for a messenger that reports warnings and errors of every type."""
     return vk.VkDebugUtilsMessengerCreateInfoEXT(

@@ -41,7 +41,7 @@ def hatch(
     for k, app in enumerate(style.applications):
         uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
         stroke = stroke_sample(texture.levels, uv_k, lod)
-        threshold = app.start + stroke[:, 3] * (app.end - app.start)
+        threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         drawn = lit < threshold
         pixel_color[drawn] *= stroke[drawn, :3]
         thresholds[covered, k] = threshold

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["StrokeTexture", "make_stroke_texture"]
+__all__ = ["StrokePath", "StrokeTexture", "make_stroke_texture"]
 
 #: Tone steps M: thresholds fall into M equal bands, one per step.
 TONE_STEPS = 32
@@ -78,6 +78,52 @@ OVERSHOOT = 0.01
 #: step of a sloped stroke) shorter than this is cut off on every level: it
 #: would read as a hook.
 END_RUN = 4
+
+
+@dataclass(frozen=True, eq=False)
+class StrokePath:
+    """One stroke as the builder rasterized it on one level (see :meth:`_Builder.paths`).
+
+    The stroke covers, in column ``cols[j]`` of the level, the ``width`` rows
+    ``top[j] .. top[j] + width - 1`` (modulo the level size; ``top`` is not
+    wrapped). ``x[j]`` is the offset in level-0 texels of that column's centre
+    from the stroke's anchor (increasing along the stroke, which runs from
+    ``lo`` to ``hi`` in the same units: ``lo < x[j] < hi``), ``v[j]`` the
+    centre line (normalized v) there. ``sid`` identifies the stroke on every
+    level; it exists on levels ``0 .. coarsest``.
+    """
+
+    sid: int
+    level: int
+    coarsest: int
+    alpha: int
+    ink: int
+    width: int
+    lo: float
+    hi: float
+    cols: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    top: np.ndarray
+
+    @property
+    def threshold(self) -> float:
+        """The stroke's threshold ``alpha / 255`` (high: drawn first)."""
+        return self.alpha / 255.0
+
+
+@dataclass(frozen=True)
+class _StrokeRecord:
+    """What :meth:`_Builder.paths` needs to rasterize a placed stroke again on any level."""
+
+    sid: int
+    coarsest: int
+    anchor: float
+    curve: tuple[float, float, float, float, float]
+    lo: float
+    hi: float
+    alpha: int
+    ink: int
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,8 +250,11 @@ class _Builder:
 
     Per level it keeps the threshold, ink and stroke id of every texel, the
     texels covered per tone step, and a ``blocked`` mask: the stroke texels
-    dilated by one texel (8-neighbourhood, wrapping), so a new stroke whose
-    texels avoid ``blocked`` keeps at least a one-texel gap to all others.
+    dilated by ``gap`` texels (a square neighbourhood, wrapping), so a new
+    stroke whose texels avoid ``blocked`` keeps at least a ``gap``-texel gap
+    to all others, also diagonally. The prioritized texture uses ``gap=1``
+    and ``overshoot=OVERSHOOT``; the stroke-lookup texture a wider gap (room
+    for its stencil margins) and a larger overshoot (see :meth:`_try_add`).
 
     Positions are shared by all levels through the level-0 column
     coordinate: a stroke is a centre line ``v(x)`` (normalized v) over an
@@ -214,8 +263,20 @@ class _Builder:
     resolution, ``rows`` texels tall in every column.
     """
 
-    def __init__(self, size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float) -> None:
+    def __init__(
+        self,
+        size: int,
+        n_levels: int,
+        stroke_width: float,
+        seed: int,
+        max_coverage: float,
+        gap: int = 1,
+        overshoot: float = OVERSHOOT,
+    ) -> None:
         self.size = size
+        self.gap = gap
+        self.overshoot = overshoot
+        self.strokes: list[_StrokeRecord] = []
         self.n_levels = n_levels
         self.rows = max(1, math.floor(stroke_width + 0.5))  # texel width at every level
         self.max_coverage = max_coverage
@@ -292,6 +353,33 @@ class _Builder:
         jitter = float(self.rng.uniform(-1, 1))
         return MAX_SLOPE * (SLOPE_FIELD * smooth + (1 - SLOPE_FIELD) * jitter)
 
+    def paths(self, lv: int) -> list[StrokePath]:
+        """The strokes of level ``lv`` (after :meth:`build`), in placement order."""
+        out = []
+        for rec in self.strokes:
+            if rec.coarsest < lv:
+                continue
+            x, v, top, cols = self._centre(lv, rec.anchor, rec.curve)
+            inside = (x > rec.lo) & (x < rec.hi)
+            order = np.argsort(x[inside], kind="stable")
+            out.append(
+                StrokePath(
+                    sid=rec.sid,
+                    level=lv,
+                    coarsest=rec.coarsest,
+                    alpha=rec.alpha,
+                    ink=rec.ink,
+                    width=self.rows,
+                    lo=rec.lo,
+                    hi=rec.hi,
+                    cols=cols[inside][order],
+                    x=x[inside][order],
+                    v=v[inside][order],
+                    top=top[inside][order],
+                )
+            )
+        return out
+
     def _path(
         self, lv: int, anchor: float, curve: tuple[float, float, float, float, float]
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -301,6 +389,15 @@ class _Builder:
         in ``[-S/2, S/2)``) of the column centre from ``anchor``, the rows
         the stroke covers there (wrapped), and the column index.
         """
+        x, _, start, cols = self._centre(lv, anchor, curve)
+        rows = (start[:, None] + np.arange(self.rows)) % self.sizes[lv]
+        return x, rows, cols
+
+    def _centre(
+        self, lv: int, anchor: float, curve: tuple[float, float, float, float, float]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The centre line at level ``lv``: per column, ``x`` (as in :meth:`_path`), ``v``,
+        the first (unwrapped) row of the stroke and the column index."""
         v0, slope, amp, wavelength, phase = curve
         s_l = self.sizes[lv]
         half = self.size / 2
@@ -310,8 +407,7 @@ class _Builder:
         v = v0 + slope * x / self.size + amp * wave
         # The rows whose centres lie within rows/2 texels of v.
         start = np.ceil(v * s_l - self.rows / 2 - 0.5).astype(np.int64)
-        rows = (start[:, None] + np.arange(self.rows)) % s_l
-        return x, rows, cols
+        return x, v, start, cols
 
     def _trim_hooks(
         self, path: tuple[np.ndarray, np.ndarray, np.ndarray], lo: float, hi: float, min_len: float
@@ -346,7 +442,7 @@ class _Builder:
         around that column bounds the stroke, which is trimmed to fit; a
         stretch shorter than ``min_len`` rejects the candidate. The length is
         also capped so that the stroke covers at most ``need`` (texels still
-        missing at this level for step ``m``) plus ``OVERSHOOT`` of the level,
+        missing at this level for step ``m``) plus ``overshoot`` of the level,
         which keeps a coarse level's tone close to the finer levels'. Returns
         whether a stroke was added.
         """
@@ -386,7 +482,7 @@ class _Builder:
         )
         anchor = (col + 0.5) * scale
         wanted = float(rng.uniform(MIN_LENGTH, MAX_LENGTH)) * size
-        allowed = need + OVERSHOOT * s_l * s_l  # texels this stroke may cover here
+        allowed = need + self.overshoot * s_l * s_l  # texels this stroke may cover here
         wanted = min(wanted, max(min_len, allowed / n * scale))
 
         # Free stretch (bl, br) around x = 0, over this level and all finer ones.
@@ -425,6 +521,8 @@ class _Builder:
         ink = int(rng.integers(INK_RANGE[0], INK_RANGE[1] + 1))
         sid = self.n_strokes
         self.n_strokes += 1
+        self.strokes.append(_StrokeRecord(sid, lv, anchor, curve, lo, hi, alpha, ink))
+        reach = np.arange(-self.gap, self.gap + 1)
         for level, (x, rows, cols) in enumerate(paths):
             inside = (x > lo) & (x < hi)
             r = rows[inside]
@@ -434,8 +532,6 @@ class _Builder:
             self.ids[level][r, c] = sid
             self.band_count[level][m] += r.size
             s_l = self.sizes[level]
-            blocked = self.blocked[level]
-            for dr in (-1, 0, 1):
-                for dc in (-1, 0, 1):
-                    blocked[(r + dr) % s_l, (c + dc) % s_l] = True
+            # Dilate by ``gap`` texels: every (dr, dc) in reach x reach at once.
+            self.blocked[level][(r[..., None, None] + reach[:, None]) % s_l, (c[..., None, None] + reach) % s_l] = True
         return True

@@ -1,0 +1,176 @@
+"""Stroke styles switched at run time: the stroke-lookup pass, its presets and style files."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+from conftest import DATA, assert_matches_snapshot
+from snapshot_scenes import SCENES
+
+from vkhatch.errors import InputError
+from vkhatch.gbuffer import load_gbuffer
+from vkhatch.presets import PRESETS, load_style_file, style_named
+from vkhatch.reference.lookup import lookup_hatch
+from vkhatch.renderer import Renderer
+from vkhatch.style import Application, HatchingStyle
+from vkhatch.textures import load_stroke_image
+
+LOOKUP_PRESETS = [name for name, style in PRESETS.items() if style.scheme == "lookup"]
+EPSILON = 1e-4  # float32 shader vs float64 reference: decisions closer than this may flip
+
+
+def render_stored(gpu, scene, style):
+    stored = load_gbuffer(DATA / f"gbuffer_{scene.name}.npz")
+    with Renderer(scene.size, context=gpu, style=style) as renderer:
+        renderer.load_gbuffer(stored)
+        renderer.set_view_lights(stored["lights"])
+        picture = renderer.render()
+        compute_pass = renderer.passes[0]
+        return stored, picture, compute_pass.texture, compute_pass.singles
+
+
+@pytest.mark.parametrize("preset", LOOKUP_PRESETS)
+@pytest.mark.parametrize("scene", SCENES[:2], ids=lambda s: s.name)
+def test_lookup_pass_matches_reference(gpu, preset, scene):
+    style = PRESETS[preset]
+    stored, picture, texture, singles = render_stored(gpu, scene, style)
+    reference, intensity, margin = lookup_hatch(stored, texture, singles, style, stored["lights"], return_margin=True)
+    expected = np.round(reference * 255).astype(np.int16)
+    off = np.abs(picture.astype(np.int16) - expected).max(axis=2) > 1
+    near = margin < EPSILON
+    print(f"{scene.name}/{preset}: {near.mean():.4%} of pixels near a decision, {off.mean():.4%} differ")
+    assert not np.any(off & ~near), f"{np.count_nonzero(off & ~near)} pixels differ away from any decision"
+
+
+@pytest.mark.parametrize("preset", LOOKUP_PRESETS)
+def test_preset_snapshots(gpu, preset, update_snapshots):
+    _, picture, _, _ = render_stored(gpu, SCENES[0], PRESETS[preset])
+    assert_matches_snapshot(f"style_{preset}", picture, update_snapshots)
+
+
+def test_style_change_reruns_only_compute_passes(gpu):
+    with Renderer((96, 72), context=gpu, style=PRESETS["pencil"]) as renderer:
+        renderer.set_mesh(None)
+        pictures = [renderer.render()]
+        created = dict(gpu.created)
+        for name in ["ink", "charcoal", "dots", "pencil"]:
+            pictures.append(renderer.render(style=PRESETS[name]))
+        assert renderer.stats["raster_passes"] == 1
+        assert gpu.created["pipeline"] == created["pipeline"], "a style change rebuilt a pipeline"
+        assert gpu.created["image"] == created["image"], "a style change made a new image"
+        assert gpu.created["command_buffer"] - created["command_buffer"] == gpu.created["fence"] - created["fence"]
+        assert all(not np.array_equal(a, b) for a, b in zip(pictures[:-2], pictures[1:-1], strict=True))
+        assert np.array_equal(pictures[0], pictures[-1])  # back to pencil: the same picture
+
+
+def _plane(size: int, texels_per_pixel: float, texture_size: int, offset: float = 0.0) -> dict:
+    step = texels_per_pixel / texture_size
+    ys, xs = np.mgrid[0:size, 0:size].astype(np.float64)
+    normal = np.zeros((size, size, 4), np.float32)
+    normal[..., 2], normal[..., 3] = 1.0, 1.0
+    uv = np.stack([(xs + 0.5 + offset) * step, (ys + 0.5 + offset) * step], axis=-1).astype(np.float32)
+    deriv = np.zeros((size, size, 4), np.float32)
+    deriv[..., 0], deriv[..., 3] = step, step
+    return {"normal": normal, "uv": uv, "uv_deriv": deriv}
+
+
+def _render_plane(gpu, style, gbuffer, intensity: float) -> np.ndarray:
+    size = gbuffer["normal"].shape[0]
+    with Renderer((size, size), context=gpu, style=style) as renderer:
+        renderer.load_gbuffer(gbuffer)
+        renderer.set_view_lights(np.array([[0.0, 0.0, 1.0, intensity - style.ambient]]))
+        return renderer.render()
+
+
+def test_stencil_keeps_lookups_outside_strokes_from_sampling(gpu, tmp_path):
+    """A single stroke that is ink everywhere: only pixels whose four texels are all stroke
+    (bilinear stencil > 0.99) may be inked, even half a texel off the texel centres."""
+    solid = tmp_path / "solid.png"
+    iio.imwrite(solid, np.zeros((32, 128), np.uint8))
+    style = dataclasses.replace(
+        PRESETS["ink"], strokes=(str(solid),), applications=(Application(0.5, 1.0),), texture_size=64, texture_levels=2
+    )
+    with Renderer((8, 8), context=gpu, style=style) as renderer:
+        texture = renderer.passes[0].texture
+    stencil = texture.levels[0][..., 3] > 0.5
+    for offset in (0.0, 0.5):
+        picture = _render_plane(gpu, style, _plane(64, 1.0, 64, offset), intensity=0.1)
+        inked = picture[..., 0] < 250
+        if offset == 0.0:
+            allowed = stencil
+        else:  # pixel centres sit on texel corners: all four texels around must be stroke
+            allowed = (
+                stencil & np.roll(stencil, -1, 0) & np.roll(stencil, -1, 1) & np.roll(np.roll(stencil, -1, 0), -1, 1)
+            )
+        assert inked.any()
+        assert not np.any(inked & ~allowed)
+
+
+def test_no_tone_jump_where_the_mip_level_changes(gpu):
+    """Mean tone over a plane as its texels-per-pixel sweeps through several levels:
+    it changes by at most 0.03 per 0.1 of level of detail, including across integers."""
+    style = dataclasses.replace(PRESETS["ink"], applications=(Application(0.0, 1.0),))
+    tones = []
+    lods = np.arange(0.0, 3.01, 0.1)
+    for lod in lods:
+        picture = _render_plane(gpu, style, _plane(96, 2.0**lod, style.texture_size), intensity=0.2)
+        tones.append(1.0 - picture[..., 0].mean() / 255.0)
+    tones = np.array(tones)
+    print("tone by level of detail:", np.round(tones, 3))
+    assert tones.min() > 0.02  # strokes are drawn at all
+    assert np.abs(np.diff(tones)).max() < 0.03
+    assert tones.max() - tones.min() < 0.12
+
+
+def test_user_stroke_image_round_trips(gpu, tmp_path):
+    ys, xs = np.mgrid[0:40, 0:160]
+    ellipse = (((xs - 80) / 70.0) ** 2 + ((ys - 20) / 14.0) ** 2 < 1).astype(np.uint8)
+    rgba = np.zeros((40, 160, 4), np.uint8)
+    rgba[..., 3] = ellipse * 255
+    path = tmp_path / "ellipse.png"
+    iio.imwrite(path, rgba)
+    style = dataclasses.replace(PRESETS["ink"], strokes=(str(path),))
+    with Renderer((64, 48), context=gpu, style=style) as renderer:
+        np.testing.assert_array_equal(renderer.passes[0].singles[0], load_stroke_image(path))
+        renderer.set_mesh(None)
+        picture = renderer.render()
+    assert (picture < 128).any()
+
+
+def test_style_files_and_names(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text(
+        'base = "ink"\nstrokes = ["dotted", "stroke.png"]\nink = [0.1, 0.2, 0.3]\nscale = 2\n'
+        "[[applications]]\nstart = 0.5\nend = 1.0\nswap = true\n"
+    )
+    style = load_style_file(path)
+    assert style.scheme == "lookup" and style.ink == (0.1, 0.2, 0.3) and style.uv_scale == 2.0
+    assert style.strokes == ("dotted", str((tmp_path / "stroke.png").resolve()))
+    assert style.applications == (Application(0.5, 1.0, swap=True),)
+    assert style_named(str(path)) == style
+    for text, message in [
+        ("colour = 1\n", "unknown keys: colour"),
+        ('base = "nope"\n', "unknown base preset"),
+        ("ink = [1, 2\n", "not valid TOML"),
+        ("[[applications]]\nstart = 0.9\nend = 0.1\n", "start < end"),
+    ]:
+        path.write_text(text)
+        with pytest.raises(InputError, match=message):
+            load_style_file(path)
+    with pytest.raises(InputError, match="unknown style 'nope'"):
+        style_named("nope")
+    with pytest.raises(InputError, match="unknown stroke 'nope'"):
+        Renderer((8, 8), style=dataclasses.replace(PRESETS["ink"], strokes=("nope",)))
+
+
+def test_threshold_and_lookup_schemes_switch_in_one_renderer(gpu):
+    with Renderer((64, 48), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        hatched = renderer.render()
+        inked = renderer.render(style=PRESETS["ink"])
+        again = renderer.render(style=HatchingStyle())
+        assert renderer.stats["raster_passes"] == 1
+    assert np.array_equal(hatched, again) and not np.array_equal(hatched, inked)

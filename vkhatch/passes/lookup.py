@@ -1,0 +1,183 @@
+"""Stroke-lookup pass (glsl/lookup_hatch.comp); twin: vkhatch/reference/lookup.py.
+
+The look of the strokes is data: the single-stroke images live in a fixed array image
+of MAX_STROKE_KINDS layers, so changing the style uploads new texels into images that
+already exist — no pipeline, image or descriptor changes, no re-recording.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import vulkan as vk
+
+from vkhatch.errors import InputError
+from vkhatch.gbuffer import GBuffer
+from vkhatch.gpu.commands import upload_image
+from vkhatch.gpu.context import GpuContext
+from vkhatch.gpu.memory import Buffer, Image, Sampler
+from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding
+from vkhatch.passes.base import ComputePass
+from vkhatch.passes.hatching import HatchingPass
+from vkhatch.passes.params import pack_params, params_vec4s, view_lights
+from vkhatch.style import MAX_STROKE_KINDS, HatchingStyle
+from vkhatch.textures import (
+    SINGLE_STROKE_KINDS,
+    SINGLE_STROKE_SHAPE,
+    StrokeLookupTexture,
+    load_stroke_image,
+    make_stroke_lookup_texture,
+    single_stroke,
+)
+
+LOOKUP_BINDING, OUTPUT_BINDING, PARAMS_BINDING, INDEX_BINDING, SINGLES_BINDING = 3, 4, 5, 6, 7
+SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+READ_ONLY = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
+
+
+def lookup_texture_for(style: HatchingStyle) -> StrokeLookupTexture:
+    return make_stroke_lookup_texture(
+        size=style.texture_size,
+        n_levels=style.texture_levels,
+        stroke_width=style.stroke_width,
+        seed=style.seed,
+        max_coverage=style.coverage,
+        kinds=len(style.strokes),
+    )
+
+
+def lookup_texture_key(style: HatchingStyle) -> tuple:
+    return (
+        style.texture_size,
+        style.texture_levels,
+        style.stroke_width,
+        style.seed,
+        style.coverage,
+        len(style.strokes),
+    )
+
+
+@lru_cache(maxsize=32)
+def _stroke_image(entry: str, mtime: float) -> np.ndarray:
+    return single_stroke(entry) if entry in SINGLE_STROKE_KINDS else load_stroke_image(entry)
+
+
+def single_strokes_for(style: HatchingStyle) -> np.ndarray:
+    """The style's single strokes as (kinds, H, W, 3) uint8: built-in kinds or PNG paths."""
+    images = []
+    for entry in style.strokes:
+        if entry not in SINGLE_STROKE_KINDS and not Path(entry).exists():
+            raise InputError(
+                f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"
+            )
+        mtime = Path(entry).stat().st_mtime if entry not in SINGLE_STROKE_KINDS and Path(entry).exists() else 0.0
+        images.append(_stroke_image(entry, mtime))
+    return np.stack(images)
+
+
+class LookupHatchingPass(ComputePass):
+    name = "lookup_hatching"
+    shader = "lookup_hatch.comp.spv"
+    reads = HatchingPass.reads
+    output_binding = OUTPUT_BINDING
+
+    def __init__(self, ctx: GpuContext, gbuffer: GBuffer, output: Image, style: HatchingStyle) -> None:
+        super().__init__(ctx, gbuffer, output)
+        self.params = Buffer(ctx, params_vec4s(1) * 16, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
+        self.sampler = Sampler(ctx)  # texelFetch only: nearest, no filtering of float/uint formats
+        height, width = SINGLE_STROKE_SHAPE
+        self.singles_image = Image(ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, SAMPLED, layers=MAX_STROKE_KINDS)
+        self.lookup_image: Image | None = None
+        self.index_image: Image | None = None
+        self.texture: StrokeLookupTexture | None = None
+        self.singles: np.ndarray | None = None
+        self.style = style
+        self.lights = np.zeros((0, 4))
+        self._upload_lookup(lookup_texture_for(style))
+        self._upload_singles(style)
+        self._write_params()
+
+    def extra_bindings(self):
+        return [
+            Binding(LOOKUP_BINDING, SAMPLED_IMAGE),
+            Binding(PARAMS_BINDING, UNIFORM_BUFFER),
+            Binding(INDEX_BINDING, SAMPLED_IMAGE),
+            Binding(SINGLES_BINDING, SAMPLED_IMAGE),
+        ]
+
+    def _upload_lookup(self, texture: StrokeLookupTexture) -> bool:
+        """Upload the lookup and index textures; True if their images had to be replaced."""
+        image = self.lookup_image
+        replace = image is None or image.width != texture.size or image.mip_levels != len(texture.levels)
+        if replace:
+            for old in (self.lookup_image, self.index_image):
+                if old is not None:
+                    old.close()
+            levels = len(texture.levels)
+            size = texture.size
+            self.lookup_image = Image(
+                self.ctx, size, size, vk.VK_FORMAT_R32G32B32A32_SFLOAT, SAMPLED, mip_levels=levels
+            )
+            self.index_image = Image(self.ctx, size, size, vk.VK_FORMAT_R8_UINT, SAMPLED, mip_levels=levels)
+            for pipeline in self._pipelines.values():
+                self._bind_extras(pipeline)
+        upload_image(self.ctx, self.lookup_image, texture.levels, READ_ONLY)
+        upload_image(self.ctx, self.index_image, texture.index_levels, READ_ONLY)
+        self.texture = texture
+        return replace
+
+    def _upload_singles(self, style: HatchingStyle) -> None:
+        singles = single_strokes_for(style)
+        layers = np.full((MAX_STROKE_KINDS, *SINGLE_STROKE_SHAPE, 4), 255, np.uint8)
+        layers[: len(singles), :, :, :3] = singles
+        upload_image(self.ctx, self.singles_image, [layers], READ_ONLY)
+        self.singles = singles
+
+    def _bind_extras(self, pipeline) -> None:
+        pipeline.descriptors.write(
+            {
+                LOOKUP_BINDING: (self.lookup_image, self.sampler),
+                PARAMS_BINDING: self.params,
+                INDEX_BINDING: (self.index_image, self.sampler),
+                SINGLES_BINDING: (self.singles_image, self.sampler),
+            }
+        )
+
+    def current_pipeline(self):
+        fresh = () not in self._pipelines
+        pipeline = self.pipeline()
+        if fresh:
+            self._bind_extras(pipeline)
+        return pipeline
+
+    def set_style(self, style: HatchingStyle) -> bool:
+        """Apply a style; True only if an image had to be replaced (re-record needed)."""
+        old, self.style = self.style, style
+        rerecord = False
+        if lookup_texture_key(style) != lookup_texture_key(old):
+            rerecord = self._upload_lookup(lookup_texture_for(style))
+        if style.strokes != old.strokes:
+            self._upload_singles(style)
+        self._write_params()
+        return rerecord
+
+    def set_lights(self, lights: np.ndarray) -> None:
+        self.lights = view_lights(lights)
+        self._write_params()
+
+    def _write_params(self) -> None:
+        block = pack_params(
+            self.style, self.texture.size, len(self.texture.levels), self.lights, extra_rows=[self.style.ink]
+        )
+        self.params.write(block)
+
+    def record(self, cmd) -> None:
+        self.dispatch(cmd, self.current_pipeline())
+
+    def close(self) -> None:
+        super().close()
+        for resource in (self.params, self.sampler, self.singles_image, self.lookup_image, self.index_image):
+            if resource is not None:
+                resource.close()
