@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import DATA, assert_matches_snapshot
+from conftest import DATA, assert_matches_snapshot, write_failure_images
 from snapshot_scenes import SCENES
 
 from vkhatch.gbuffer import CHANNELS, load_gbuffer, save_gbuffer
@@ -43,9 +43,23 @@ def test_raster_gbuffer_matches_stored(gpu, scene, update_snapshots):
         save_gbuffer(path, {**arrays, "lights": lights})
         return
     stored = load_gbuffer(path)
+    try:
+        compare_gbuffers(arrays, stored, lights)
+    except AssertionError:
+        where = write_failure_images(f"gbuffer_{scene.name}", normal_picture(arrays), normal_picture(stored))
+        raise AssertionError(f"G-buffer of {scene.name} differs; normal-channel images in {where}") from None
+
+
+def normal_picture(arrays: dict) -> np.ndarray:
+    """The normal channel as an 8-bit picture (background black), for failure images."""
+    n = arrays["normal"].astype(np.float64)
+    return np.round(np.clip((n[..., :3] * 0.5 + 0.5) * n[..., 3:], 0, 1) * 255).astype(np.uint8)
+
+
+def compare_gbuffers(arrays: dict, stored: dict, lights: np.ndarray) -> None:
     covered, stored_covered = arrays["normal"][..., 3] > 0.5, stored["normal"][..., 3] > 0.5
     # Coverage may differ only along silhouettes (rasterization rules differ between devices).
-    assert np.mean(covered != stored_covered) < 0.005
+    assert np.mean(covered != stored_covered) < 0.005, "coverage differs"
     both = covered & stored_covered
 
     def unit(n):  # stored as float16: renormalize before measuring angles
@@ -55,12 +69,12 @@ def test_raster_gbuffer_matches_stored(gpu, scene, update_snapshots):
     cos = np.sum(unit(arrays["normal"]) * unit(stored["normal"]), axis=1)
     assert np.quantile(cos, 0.01) > np.cos(np.radians(2.0)), "normals moved by more than 2 degrees"
     uv_error = np.abs(arrays["uv"][both] - stored["uv"][both]).max(axis=1)
-    assert np.quantile(uv_error, 0.99) < 1e-3
+    assert np.quantile(uv_error, 0.99) < 1e-3, "uv moved"
     depth_error = np.abs(arrays["depth"][both, 0] - stored["depth"][both, 0]) / stored["depth"][both, 0]
-    assert np.quantile(depth_error, 0.99) < 1e-3
+    assert np.quantile(depth_error, 0.99) < 1e-3, "depth moved"
     deriv_error = np.abs(arrays["uv_deriv"][both].astype(np.float64) - stored["uv_deriv"][both]).max(axis=1)
     scale = np.abs(stored["uv_deriv"][both].astype(np.float64)).max(axis=1) + 1e-6
-    assert np.quantile(deriv_error / scale, 0.95) < 0.02
+    assert np.quantile(deriv_error / scale, 0.95) < 0.02, "uv derivatives moved"
     np.testing.assert_allclose(lights, stored["lights"], atol=1e-6)
 
 
