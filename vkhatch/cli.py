@@ -92,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument(
         "--style",
         default="hatch",
-        help="a preset (hatch, pencil, ink, charcoal, dots) or a .toml style file (default: hatch)",
+        help="a preset (hatch, pencil, ink, charcoal, brush, dots) or a .toml style file (default: hatch)",
     )
     render.add_argument(
         "--stroke",

@@ -37,7 +37,8 @@ PRESETS: dict[str, HatchingStyle] = {
     "hatch": HatchingStyle(),
     "pencil": HatchingStyle(**_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.22, 0.22, 0.25)),
     "ink": HatchingStyle(**_LOOKUP, strokes=("tapered_ink",)),
-    "charcoal": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.12, 0.11, 0.1)),
+    "charcoal": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)),
+    "brush": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)),
     "dots": HatchingStyle(**_LOOKUP, strokes=("dotted",)),
 }
 
