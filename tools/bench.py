@@ -24,6 +24,7 @@ import vulkan as vk
 from vkhatch import Light, Renderer
 from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, image_barrier, memory_barrier, submit_and_wait
 from vkhatch.passes.floor import FloorPass
+from vkhatch.presets import PRESETS
 from vkhatch.reference.hatching import hatch
 
 WARMUP_ITERATIONS = 2
@@ -95,6 +96,8 @@ class Samples:
     whole_frame: list[float] = dataclasses.field(default_factory=list)
     compute_frame: list[float] = dataclasses.field(default_factory=list)
     reference: list[float] = dataclasses.field(default_factory=list)
+    style_change: list[float] = dataclasses.field(default_factory=list)
+    lookup_pass: list[float] = dataclasses.field(default_factory=list)
 
 
 def measure_iteration(r: Renderer, floor: FloorBench, i: int, samples: Samples | None) -> None:
@@ -123,7 +126,18 @@ def measure_iteration(r: Renderer, floor: FloorBench, i: int, samples: Samples |
     hatching_hardware = r.timings_ms["hatching"]
     r.set_style(exact)
 
+    # A style change between two stroke-lookup presets (new single strokes and lookup texture
+    # uploaded into the existing images, then compute + readback); it must not rasterize.
+    r.set_style(PRESETS["pencil"] if i % 2 else PRESETS["ink"])
+    r.render()
+    style_change = wall_ms(lambda: r.render(style=PRESETS["ink"] if i % 2 else PRESETS["pencil"]))
+    check_no_raster(r, raster_passes + 1, "a style change")
+    lookup_pass = r.timings_ms["lookup_hatching"]
+    r.set_style(exact)
+
     if samples is not None:
+        samples.style_change.append(style_change)
+        samples.lookup_pass.append(lookup_pass)
         samples.whole_frame.append(frame)
         samples.raster.append(raster)
         samples.compute_frame.append(compute_frame)
@@ -215,6 +229,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         ("readback copy (GPU timestamps)", samples.readback),
         ("whole frame with rasterization (host wall clock)", samples.whole_frame),
         ("compute-only frame, light change (host wall clock)", samples.compute_frame),
+        ("stroke-lookup pass, pencil/ink (GPU timestamps)", samples.lookup_pass),
+        ("style change pencil <-> ink: upload + compute + readback (host wall clock)", samples.style_change),
         ("NumPy reference, same G-buffer (host wall clock)", samples.reference),
     ]
     print("| measurement | median ms | IQR ms | min–max ms | n |")
@@ -227,11 +243,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     exact_ratio = statistics.median(h / f for h, f in zip(samples.hatching_exact, samples.floor, strict=True))
     hardware_ratio = statistics.median(h / f for h, f in zip(samples.hatching_hardware, samples.floor, strict=True))
     reference_ratio = statistics.median(ref / f for ref, f in zip(samples.reference, paired_frames, strict=True))
+    change_vs_frame = statistics.median(samples.style_change) / statistics.median(samples.whole_frame)
+    change_vs_floor = statistics.median(c / f for c, f in zip(samples.style_change, samples.floor, strict=True))
     print("### Ratios (medians, same run)")
     print()
     print(f"- hatching(exact) / floor: {exact_ratio:.2f}x (median of per-iteration ratios)")
     print(f"- hatching(hardware) / floor: {hardware_ratio:.2f}x (median of per-iteration ratios)")
     print(f"- reference / whole frame: {reference_ratio:.1f}x (median of each run / a frame timed next to it)")
+    print(f"- style change / whole frame: {change_vs_frame:.2f}x (a restyle skips the raster pass)")
+    print(f"- style change / floor: {change_vs_floor:.2f}x (median of per-iteration ratios)")
     print()
     print(f"- goal \"hatching pass within {HATCHING_GOAL:g}x the floor\": "
           f"filter=exact {met(exact_ratio <= HATCHING_GOAL)} ({exact_ratio:.2f}x), "

@@ -20,6 +20,8 @@ sys.path.insert(0, str(ROOT))
 
 from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noqa: E402
 from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
+from vkhatch.presets import PRESETS, load_style_file  # noqa: E402
+from vkhatch.reference.lighting import lambert_intensity  # noqa: E402
 
 DOCS = ROOT / "docs"
 
@@ -29,6 +31,33 @@ def save(name: str, picture: np.ndarray) -> None:
     grey = picture[..., 0] if np.all(picture == picture[..., :1]) else picture
     iio.imwrite(DOCS / name, grey, optimize=True)
     print(f"docs/{name}: {picture.shape[1]}x{picture.shape[0]}, {(DOCS / name).stat().st_size // 1024} KiB")
+
+
+def label_free_grid(pictures: list[np.ndarray], columns: int, gap: int = 8) -> np.ndarray:
+    rows = [side_by_side(pictures[i : i + columns], gap) for i in range(0, len(pictures), columns)]
+    width = max(r.shape[1] for r in rows)
+    rows = [np.pad(r, ((0, gap), (0, width - r.shape[1]), (0, 0)), constant_values=255) for r in rows]
+    return np.concatenate(rows, axis=0)[:-gap]
+
+
+def plain_shading(renderer: Renderer) -> np.ndarray:
+    """Lambert shading of the renderer's G-buffer (the paper's Figure 5a), paper-white background."""
+    g = renderer.gbuffer_arrays()
+    normal = g["normal"].astype(np.float64)
+    shade = lambert_intensity(normal[..., :3], renderer.style.ambient, renderer.view_lights)
+    shade = np.where(normal[..., 3] > 0.5, shade, 1.0)
+    return np.repeat(np.round(shade * 255).astype(np.uint8)[..., None], 3, axis=2)
+
+
+def example_stroke() -> Path:
+    """A user stroke: a wavy, tapering brush line drawn here as a grey+alpha PNG."""
+    ys, xs = np.mgrid[0:48, 0:192].astype(np.float64)
+    centre = 24 + 6 * np.sin(xs / 192 * 2 * np.pi)
+    half_width = 14 * np.sin(np.pi * np.clip(xs / 191, 0, 1)) ** 0.7 + 0.5
+    alpha = np.clip(half_width - np.abs(ys - centre), 0, 1)
+    path = DOCS / "example_stroke.png"
+    iio.imwrite(path, np.stack([np.full_like(alpha, 20), alpha * 255], axis=-1).astype(np.uint8))
+    return path
 
 
 def side_by_side(pictures: list[np.ndarray], gap: int = 8) -> np.ndarray:
@@ -64,6 +93,24 @@ def main() -> int:
     with Renderer((300, 300)) as renderer:
         renderer.set_mesh(trimesh.creation.icosphere(subdivisions=4))
         save("fallback_uv.png", renderer.render(light=(0.6, 0.7, 0.5)))
+
+    # Stroke styles switched at run time on one G-buffer (the paper's Figure 5 analogue):
+    # plain shading, then every preset, then a user's own stroke image from a style file.
+    example_stroke()
+    (DOCS / "example_style.toml").write_text(
+        "# vkhatch render --style docs/example_style.toml\n"
+        'base = "ink"\nstrokes = ["example_stroke.png"]\nink = [0.15, 0.1, 0.35]\nstroke_width = 4\n'
+    )
+    with Renderer((360, 240)) as renderer:
+        renderer.set_mesh(None)
+        pictures = [renderer.render()]
+        pictures.insert(0, plain_shading(renderer))
+        for name in PRESETS:
+            if name != "hatch":
+                pictures.append(renderer.render(style=PRESETS[name]))
+        pictures.append(renderer.render(style=load_style_file(DOCS / "example_style.toml")))
+        assert renderer.stats["raster_passes"] == 1  # every style ran on the same G-buffer
+        save("styles.png", label_free_grid(pictures, columns=4))
 
     # The stroke texture's mip levels, each generated with 2-texel strokes, shown at texel size.
     texture = stroke_texture_for(HatchingStyle(texture_size=256, texture_levels=5))
