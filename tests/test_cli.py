@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import imageio.v3 as iio
+import numpy as np
 import pytest
 
 
@@ -72,3 +73,22 @@ def test_bad_input_is_one_line_and_leaves_no_file(tmp_path, case, args, message)
 def test_devices_lists_at_least_one(tmp_path):
     result = vkhatch("devices", cwd=tmp_path)
     assert result.returncode == 0 and result.stdout.startswith("0: ")
+
+
+@pytest.mark.parametrize("style", ["hatch", "pencil", "ink", "charcoal", "brush", "dots"])
+def test_every_preset_renders(tmp_path, style):
+    result = vkhatch("render", "--style", style, "-o", "out.png", "--size", "96x64", cwd=tmp_path)
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    assert (iio.imread(tmp_path / "out.png") < 200).any()
+
+
+def test_user_stroke_image_and_style_file(tmp_path):
+    stroke = np.zeros((20, 80, 2), np.uint8)
+    stroke[6:14, 4:76, 1] = 255  # grey+alpha: a black bar
+    iio.imwrite(tmp_path / "bar.png", stroke)
+    (tmp_path / "mine.toml").write_text('base = "ink"\nstrokes = ["bar.png"]\nink = [0.5, 0.0, 0.0]\n')
+    for args in (["--stroke", "bar.png"], ["--style", "mine.toml"]):
+        result = vkhatch("render", *args, "-o", "out.png", "--size", "96x64", cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+    picture = iio.imread(tmp_path / "out.png").astype(int)
+    assert ((picture[..., 0] - picture[..., 2]) > 40).any()  # red ink from the style file
