@@ -7,11 +7,15 @@
 layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec2 v_uv;
 layout(location = 2) in vec3 v_position;
+layout(location = 3) in vec4 v_color;
+
+layout(binding = 1) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white
 
 layout(location = GBUFFER_NORMAL) out vec4 out_normal;
 layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
 layout(location = GBUFFER_DEPTH) out float out_depth;
+layout(location = GBUFFER_BASE_COLOR) out vec4 out_base_color;
 
 void main() {
     // Meshes come with either winding: orient the shading normal to the side of the
@@ -28,4 +32,5 @@ void main() {
     // stroke-texture mip level from these.
     out_uv_deriv = vec4(dFdx(v_uv), dFdy(v_uv));
     out_depth = -v_position.z;
+    out_base_color = v_color * texture(base_texture, v_uv);
 }

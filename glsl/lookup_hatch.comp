@@ -5,33 +5,22 @@
 // single-stroke texture, the stroke's threshold (b) and a stencil (a); an index
 // texture says which single stroke each stroke uses. The look of the strokes is
 // data: switching single strokes restyles the picture without new geometry.
-// Application k owns [start_k, end_k] as in the thresholding pass.
+// Application k owns [start_k, end_k] as in the thresholding pass, for dark strokes
+// (intensity below the threshold) and light strokes (highlight above one minus it).
 //
 // Each of the two mip levels around the pixel's level of detail is evaluated on
 // its own (stencil, threshold, single-stroke read) and the two results are mixed,
 // so strokes that exist only on the finer level fade out instead of cutting off.
 // Twin: vkhatch/reference/lookup.py.
 #include "include/workgroup.glsl"
+#include "include/params.glsl"
 #include "include/lighting.glsl"
 #include "include/level_sampling.glsl"
+#include "include/gbuffer_bindings.glsl"
 
-#define MAX_APPLICATIONS 8
 #define STENCIL_MIN 0.99  // the seed's a > 0.99: only texels whose four neighbours are all stroke
 
-layout(binding = 0, rgba16f) uniform readonly image2D g_normal;
-layout(binding = 1, rg32f) uniform readonly image2D g_uv;
-layout(binding = 2, rgba16f) uniform readonly image2D g_uv_deriv;
-layout(binding = 3) uniform sampler2D lookup_texture;    // rgba32f, all levels
-layout(binding = 4, rgba8) uniform writeonly image2D out_color;
-layout(std140, binding = 5) uniform Params {
-    vec4 paper;          // rgb: paper colour
-    vec4 settings;       // x: ambient, y: uv scale, z: lookup texture size (level 0), w: level count
-    ivec4 counts;        // x: lights, y: applications, z: single-stroke kinds
-    vec4 ink;            // rgb: ink colour of the single strokes
-    vec4 lights[MAX_LIGHTS];
-    vec4 app_transform[MAX_APPLICATIONS];    // xy: offset, z: 1 = swap u and v
-    vec4 app_interval[MAX_APPLICATIONS];     // x: start, y: end
-} params;
+layout(binding = 3) uniform sampler2D lookup_texture;     // rgba32f, all levels
 layout(binding = 6) uniform usampler2D index_texture;     // r8ui, all levels
 layout(binding = 7) uniform sampler2DArray single_strokes; // rgba8, one layer per kind
 
@@ -51,43 +40,65 @@ vec3 single_stroke(vec2 st, int kind) {
     return mix(mix(texel[0], texel[1], f.x), mix(texel[2], texel[3], f.x), f.y);
 }
 
-// The colour one application contributes at one level: 1 where it draws nothing.
-vec3 level_stroke(vec2 uv, int level, int size, float intensity, float start, float end) {
+// What one application draws at one level: rgb = factor for dark strokes (1: none),
+// a = coverage of a light stroke (0: none).
+vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight, float start, float end) {
     vec4 lookup = bilinear_level(lookup_texture, uv, level, size);
-    if (lookup.a <= STENCIL_MIN) return vec3(1.0);
-    if (!(intensity < start + lookup.b * (end - start))) return vec3(1.0);
+    if (lookup.a <= STENCIL_MIN) return vec4(1.0, 1.0, 1.0, 0.0);
+    float threshold = start + lookup.b * (end - start);
+    bool dark = has_flag(FLAG_DARK_STROKES) && intensity < threshold;
+    bool light = has_flag(FLAG_LIGHT_STROKES) && highlight > 1.0 - threshold;
+    if (!dark && !light) return vec4(1.0, 1.0, 1.0, 0.0);
     ivec2 texel = ivec2(floor(fract(uv) * float(size))) & (size - 1);
     int kind = min(int(texelFetch(index_texture, texel, level).r), params.counts.z - 1);
     vec2 st = (lookup.rg - 0.25) * 2.0;  // stored in [0, 1], meaning [-0.5, 1.5]
     vec3 stroke = single_stroke(st, kind);
-    return mix(vec3(1.0), params.ink.rgb, 1.0 - stroke);
+    float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
+    vec3 factor = vec3(1.0);
+    if (dark) {
+        factor = has_flag(FLAG_SHADES_OF_BASE) ? vec3(mix(1.0, params.material.z, coverage))
+                                                : mix(vec3(1.0), params.ink.rgb, vec3(1.0) - stroke);
+    }
+    return vec4(factor, light ? coverage : 0.0);
 }
 
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(pixel, imageSize(out_color)))) return;
+    ivec2 size = imageSize(out_color);
+    if (any(greaterThanEqual(pixel, size))) return;
 
     vec4 normal = imageLoad(g_normal, pixel);
     vec3 color = params.paper.rgb;
     if (normal.w > 0.5) {
-        float intensity = lambert_intensity(normal.xyz, params.settings.x, params.counts.x, params.lights);
+        vec3 position = view_position(pixel, size, imageLoad(g_depth, pixel).r);
+        vec2 lit = light_surface(normal.xyz, position);
+        float intensity = lit.x;
+        float highlight = lit.y;
+        vec3 surface = has_flag(FLAG_SURFACE_FROM_BASE) ? imageLoad(g_base_color, pixel).rgb : params.paper.rgb;
+        vec3 light_color = has_flag(FLAG_SHADES_OF_BASE) ? mix(surface, vec3(1.0), params.material.w)
+                                                          : params.highlight.rgb;
+        bool dark = has_flag(FLAG_DARK_STROKES);
+        bool light = has_flag(FLAG_LIGHT_STROKES);
+        color = surface;
+
         float scale = params.settings.y;
-        int size = int(params.settings.z);
+        int texture_size = int(params.settings.z);
         int levels = int(params.settings.w);
         vec2 uv = imageLoad(g_uv, pixel).xy * scale;
-        float lod = stroke_lod(imageLoad(g_uv_deriv, pixel) * scale, float(size), levels);
+        float lod = stroke_lod(imageLoad(g_uv_deriv, pixel) * scale, float(texture_size), levels);
         int level0 = int(floor(lod));
         int level1 = min(level0 + 1, levels - 1);
         float t = lod - float(level0);
         for (int k = 0; k < params.counts.y; ++k) {
             float start = params.app_interval[k].x;
             float end = params.app_interval[k].y;
-            if (intensity >= end) continue;  // no threshold exceeds end: nothing to draw
+            if (!(dark && intensity < end) && !(light && highlight > 1.0 - end)) continue;
             vec4 transform = params.app_transform[k];
             vec2 uv_k = (transform.z > 0.5 ? uv.yx : uv) + transform.xy;
-            vec3 fine = level_stroke(uv_k, level0, size >> level0, intensity, start, end);
-            vec3 coarse = level_stroke(uv_k, level1, size >> level1, intensity, start, end);
-            color *= mix(fine, coarse, t);
+            vec4 fine = level_stroke(uv_k, level0, texture_size >> level0, intensity, highlight, start, end);
+            vec4 coarse = level_stroke(uv_k, level1, texture_size >> level1, intensity, highlight, start, end);
+            vec4 mixed = mix(fine, coarse, t);
+            color = mix(color * mixed.rgb, light_color, mixed.a);
         }
     }
     imageStore(out_color, pixel, vec4(color, 1.0));

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import trimesh
 
-from vkhatch.scene import Light, fit_camera, load_mesh
+from vkhatch.renderer import Renderer
+from vkhatch.scene import Light, Material, fit_camera, load_mesh
+from vkhatch.style import HatchingStyle
 
 
 @dataclass(frozen=True)
@@ -16,13 +19,18 @@ class SnapshotScene:
     azimuth_deg: float = 30.0
     elevation_deg: float = 22.0
     lights: tuple[Light, ...] = (Light(),)
+    material: Material = Material()
     mesh: str = "teapot"
 
     def load(self):
         if self.mesh == "teapot":
             return load_mesh(None)
-        if self.mesh == "icosphere":  # no UVs: exercises the box-projection fallback
-            return load_mesh(trimesh.creation.icosphere(subdivisions=3))
+        if self.mesh == "icosphere":  # no UVs (box-projection fallback), vertex colours (base colour)
+            sphere = trimesh.creation.icosphere(subdivisions=3)
+            v = sphere.vertices
+            rgb = np.stack([0.5 + 0.5 * v[:, 0], 0.4 + 0.3 * v[:, 1], 0.5 - 0.5 * v[:, 0]], axis=1)
+            sphere.visual.vertex_colors = np.c_[np.round(rgb * 255), np.full(len(v), 255)].astype(np.uint8)
+            return load_mesh(sphere)
         raise ValueError(self.mesh)
 
     def camera(self, mesh):
@@ -31,13 +39,49 @@ class SnapshotScene:
 
 SCENES = (
     SnapshotScene("teapot", (256, 256)),
-    # Not a multiple of the 8x8 workgroup in either direction; two lights.
+    # Not a multiple of the 8x8 workgroup in either direction; a directional and a point
+    # light; a shiny material for the highlight snapshots.
     SnapshotScene(
         "teapot_side",
         (250, 190),
         azimuth_deg=115.0,
         elevation_deg=12.0,
-        lights=(Light((0.3, 0.8, 0.5), 0.6), Light((-1.0, 0.2, -0.3), 0.4)),
+        lights=(Light((0.3, 0.8, 0.5), 0.6), Light(intensity=0.7, position=(3.0, 4.0, -2.0), range=8.0)),
+        material=Material(specular=0.9, shininess=24.0),
     ),  # fmt: skip
-    SnapshotScene("icosphere", (192, 192), lights=(Light((0.6, 0.6, 0.5), 0.9),), mesh="icosphere"),
+    SnapshotScene(
+        "icosphere",
+        (192, 192),
+        lights=(Light((0.6, 0.6, 0.5), 0.9),),
+        material=Material(color=(1.0, 0.9, 0.8), specular=0.5),
+        mesh="icosphere",
+    ),  # fmt: skip
 )
+BY_NAME = {scene.name: scene for scene in SCENES}
+
+# Styles the compute snapshots draw, per stored scene.
+TONED = (0.62, 0.6, 0.57)
+SNAPSHOT_STYLES = {
+    "teapot": {"hatch": HatchingStyle()},
+    "teapot_side": {
+        "hatch": HatchingStyle(),
+        "highlights": HatchingStyle(paper=TONED, light_strokes=True),
+        "highlights_only": HatchingStyle(paper=TONED, light_strokes=True, dark_strokes=False),
+    },
+    "icosphere": {
+        "hatch": HatchingStyle(),
+        "base_shades": HatchingStyle(surface="base", stroke_colors="shades", light_strokes=True),
+    },
+}
+
+
+def stored_material(stored: dict) -> Material:
+    color, specular, shininess = stored["material"][:3], stored["material"][3], stored["material"][4]
+    return Material(color=tuple(float(c) for c in color), specular=float(specular), shininess=float(shininess))
+
+
+def use_stored(renderer: Renderer, stored: dict) -> None:
+    """Give a renderer a stored G-buffer with the lighting it was captured with."""
+    renderer.set_material(stored_material(stored))
+    renderer.load_gbuffer(stored)
+    renderer.set_view_lighting(stored["lights"], stored["view_tan"])

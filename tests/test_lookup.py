@@ -8,7 +8,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 from conftest import DATA, assert_matches_snapshot
-from snapshot_scenes import SCENES
+from snapshot_scenes import SCENES, TONED, use_stored
 
 from vkhatch.errors import InputError
 from vkhatch.gbuffer import load_gbuffer
@@ -25,19 +25,26 @@ EPSILON = 1e-4  # float32 shader vs float64 reference: decisions closer than thi
 def render_stored(gpu, scene, style):
     stored = load_gbuffer(DATA / f"gbuffer_{scene.name}.npz")
     with Renderer(scene.size, context=gpu, style=style) as renderer:
-        renderer.load_gbuffer(stored)
-        renderer.set_view_lights(stored["lights"])
+        use_stored(renderer, stored)
         picture = renderer.render()
         compute_pass = renderer.passes[0]
-        return stored, picture, compute_pass.texture, compute_pass.singles
+        return stored, picture, compute_pass.texture, compute_pass.singles, renderer.lighting
 
 
-@pytest.mark.parametrize("preset", LOOKUP_PRESETS)
-@pytest.mark.parametrize("scene", SCENES[:2], ids=lambda s: s.name)
-def test_lookup_pass_matches_reference(gpu, preset, scene):
-    style = PRESETS[preset]
-    stored, picture, texture, singles = render_stored(gpu, scene, style)
-    reference, intensity, margin = lookup_hatch(stored, texture, singles, style, stored["lights"], return_margin=True)
+LOOKUP_CASES = [(p, s, None) for p in LOOKUP_PRESETS for s in SCENES[:2]]
+LOOKUP_CASES += [
+    ("ink", SCENES[1], {"paper": TONED, "light_strokes": True}),  # light strokes, every decision
+    ("pencil", SCENES[2], {"surface": "base", "stroke_colors": "shades", "light_strokes": True}),
+]
+
+
+@pytest.mark.parametrize(
+    "preset, scene, changes", LOOKUP_CASES, ids=[f"{p}-{s.name}-{'x' if c else ''}" for p, s, c in LOOKUP_CASES]
+)
+def test_lookup_pass_matches_reference(gpu, preset, scene, changes):
+    style = dataclasses.replace(PRESETS[preset], **(changes or {}))
+    stored, picture, texture, singles, lighting = render_stored(gpu, scene, style)
+    reference, intensity, margin = lookup_hatch(stored, texture, singles, style, lighting, return_margin=True)
     expected = np.round(reference * 255).astype(np.int16)
     off = np.abs(picture.astype(np.int16) - expected).max(axis=2) > 1
     near = margin < EPSILON
@@ -47,7 +54,7 @@ def test_lookup_pass_matches_reference(gpu, preset, scene):
 
 @pytest.mark.parametrize("preset", LOOKUP_PRESETS)
 def test_preset_snapshots(gpu, preset, update_snapshots):
-    _, picture, _, _ = render_stored(gpu, SCENES[0], PRESETS[preset])
+    _, picture, _, _, _ = render_stored(gpu, SCENES[0], PRESETS[preset])
     assert_matches_snapshot(f"style_{preset}", picture, update_snapshots)
 
 
@@ -74,14 +81,14 @@ def _plane(size: int, texels_per_pixel: float, texture_size: int, offset: float 
     uv = np.stack([(xs + 0.5 + offset) * step, (ys + 0.5 + offset) * step], axis=-1).astype(np.float32)
     deriv = np.zeros((size, size, 4), np.float32)
     deriv[..., 0], deriv[..., 3] = step, step
-    return {"normal": normal, "uv": uv, "uv_deriv": deriv}
+    return {"normal": normal, "uv": uv, "uv_deriv": deriv, "depth": np.ones(normal.shape[:2] + (1,), np.float32)}
 
 
 def _render_plane(gpu, style, gbuffer, intensity: float) -> np.ndarray:
     size = gbuffer["normal"].shape[0]
     with Renderer((size, size), context=gpu, style=style) as renderer:
         renderer.load_gbuffer(gbuffer)
-        renderer.set_view_lights(np.array([[0.0, 0.0, 1.0, intensity - style.ambient]]))
+        renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, intensity - style.ambient, 0, 0, 0, 0]]))
         return renderer.render()
 
 

@@ -1,9 +1,9 @@
 """The GPU hatching pass held to its NumPy float64 twin (vkhatch/reference/hatching.py).
 
 Tolerance (filter "exact", the default): every pixel equal after 8-bit rounding (at
-most 1 level apart), except pixels whose intensity lies within EPSILON of one of the
-thresholds it is compared with: there float32 vs float64 rounding may flip the
-comparison. The tests print that fraction.
+most 1 level apart), except pixels where one of the comparisons the shader makes
+(intensity or highlight against a threshold or an interval end) is decided by less
+than EPSILON: there float32 vs float64 rounding may flip it. The tests print that fraction.
 """
 
 from __future__ import annotations
@@ -13,10 +13,12 @@ import dataclasses
 import numpy as np
 import pytest
 from conftest import DATA
-from snapshot_scenes import SCENES
+from snapshot_scenes import BY_NAME, SNAPSHOT_STYLES, stored_material, use_stored
 
 from vkhatch.gbuffer import load_gbuffer
+from vkhatch.passes.params import Lighting
 from vkhatch.reference.hatching import hatch
+from vkhatch.reference.surface import lit_surface
 from vkhatch.renderer import Renderer
 from vkhatch.style import HatchingStyle
 
@@ -24,56 +26,67 @@ EPSILON = 1e-4  # exact filter: float32 shader vs float64 reference
 # The "hardware" filter lets the sampler filter with the driver's own precision (lavapipe:
 # 8-bit weights), so stroke colours and thresholds move by a few 1/256: no per-pixel
 # guarantee, only a bound on the fraction of pixels that differ.
-HARDWARE_EPSILON = 1.0 / 64
 HARDWARE_MAX_OFF = 0.01
 
-
-def compare(picture: np.ndarray, reference: np.ndarray, intensity: np.ndarray, thresholds: np.ndarray, eps: float):
-    expected = np.round(reference * 255).astype(np.int16)
-    off = np.abs(picture.astype(np.int16) - expected).max(axis=2) > 1
-    near = np.nanmin(np.abs(intensity[..., None] - thresholds), axis=2, initial=np.inf) < eps
-    near &= np.isfinite(intensity)
-    return off, near
+CASES = [(scene, style) for scene, styles in SNAPSHOT_STYLES.items() for style in styles]
 
 
-@pytest.mark.parametrize("scene", SCENES, ids=lambda s: s.name)
-@pytest.mark.parametrize("filter_name", ["exact", "hardware"])
-def test_gpu_matches_reference(gpu, scene, filter_name):
+def gpu_and_reference(gpu, scene_name: str, style: HatchingStyle, lighting_override=None):
+    scene = BY_NAME[scene_name]
     stored = load_gbuffer(DATA / f"gbuffer_{scene.name}.npz")
-    style = HatchingStyle(filter=filter_name)
     with Renderer(scene.size, context=gpu, style=style) as renderer:
-        renderer.load_gbuffer(stored)
-        renderer.set_view_lights(stored["lights"])
+        use_stored(renderer, stored)
+        if lighting_override is not None:
+            renderer.set_view_lighting(lighting_override, stored["view_tan"])
         picture = renderer.render()
-        texture = renderer.passes[0].texture
-    reference, intensity, thresholds = hatch(stored, texture, style, stored["lights"], return_intensity=True)
-    eps = EPSILON if filter_name == "exact" else HARDWARE_EPSILON
-    off, near = compare(picture, reference, intensity, thresholds, eps)
+        texture, lighting = renderer.passes[0].texture, renderer.lighting
+    reference, intensity, margin = hatch(stored, texture, style, lighting, return_margin=True)
+    off = np.abs(picture.astype(np.int16) - np.round(reference * 255).astype(np.int16)).max(axis=2) > 1
+    return picture, reference, intensity, off, margin < EPSILON
+
+
+@pytest.mark.parametrize("scene_name, style_name", CASES, ids=[f"{a}-{b}" for a, b in CASES])
+@pytest.mark.parametrize("filter_name", ["exact", "hardware"])
+def test_gpu_matches_reference(gpu, scene_name, style_name, filter_name):
+    style = dataclasses.replace(SNAPSHOT_STYLES[scene_name][style_name], filter=filter_name)
+    _, _, _, off, near = gpu_and_reference(gpu, scene_name, style)
     print(
-        f"{scene.name}/{filter_name}: {near.mean():.4%} of pixels within {eps:g} of a threshold; "
-        f"{off.mean():.4%} differ from the reference, {np.mean(off & ~near):.4%} of them away from a threshold"
+        f"{scene_name}/{style_name}/{filter_name}: {near.mean():.4%} of pixels within {EPSILON:g} of a decision; "
+        f"{off.mean():.4%} differ from the reference, {np.mean(off & ~near):.4%} of them away from a decision"
     )
     if filter_name == "exact":
-        assert not np.any(off & ~near), "GPU differs from the reference away from any threshold"
+        assert not np.any(off & ~near), "GPU differs from the reference away from any decision"
     else:
         assert off.mean() <= HARDWARE_MAX_OFF
 
 
 def test_reference_agrees_with_gpu_under_a_style_change(gpu):
     """Data-only changes (intervals, paper, offsets, lights) reach the shader correctly."""
-    stored = load_gbuffer(DATA / "gbuffer_teapot.npz")
     base = HatchingStyle()
     apps = tuple(dataclasses.replace(a, offset=(a.offset[0] + 0.13, a.offset[1] - 0.29)) for a in base.applications)
     style = dataclasses.replace(base, applications=apps[:3], paper=(0.95, 0.9, 0.8), ambient=0.25, uv_scale=1.7)
-    lights = np.array([[0.0, 0.6, 0.8, 0.7], [0.8, 0.0, 0.6, 0.3]])
-    with Renderer((256, 256), context=gpu) as renderer:
-        renderer.load_gbuffer(stored)
-        renderer.render()
-        renderer.set_style(style)
-        renderer.set_view_lights(lights)
-        picture = renderer.render()
-        texture = renderer.passes[0].texture
-    reference, intensity, thresholds = hatch(stored, texture, style, lights, return_intensity=True)
-    off, near = compare(picture, reference, intensity, thresholds, EPSILON)
+    lights = np.array([[0.0, 0.6, 0.8, 0.7, 0, 0, 0, 0], [0.8, 0.0, 0.6, 0.3, 0, 0, 0, 0]])
+    picture, _, intensity, off, near = gpu_and_reference(gpu, "teapot", style, lighting_override=lights)
     assert not np.any(off & ~near)
     assert np.all(picture[~np.isfinite(intensity)] == np.round(np.array(style.paper) * 255))
+
+
+def test_light_strokes_appear_exactly_where_the_highlight_is_high(gpu):
+    """Toned paper, light strokes only: every pixel lighter than the paper has a highlight
+    above 1 - end of some application, and the brightest highlights carry light strokes."""
+    style = SNAPSHOT_STYLES["teapot_side"]["highlights_only"]
+    picture, reference, _, _, _ = gpu_and_reference(gpu, "teapot_side", style)
+    scene = BY_NAME["teapot_side"]
+    stored = load_gbuffer(DATA / f"gbuffer_{scene.name}.npz")
+    lighting = Lighting(stored["lights"], stored_material(stored), tuple(stored["view_tan"]))
+    surface = lit_surface(stored, style, lighting)
+    highlight = np.zeros(picture.shape[:2])
+    highlight[surface.covered] = surface.highlight
+    paper = np.round(np.array(style.paper) * 255)
+    lighter = np.any(picture > paper + 2, axis=2)
+    darker = np.any(picture < paper - 2, axis=2)
+    reach = 1.0 - max(app.end for app in style.applications)  # light strokes need highlight above this
+    assert lighter.any() and not darker[surface.covered].any()
+    assert np.all(highlight[lighter] > reach)
+    strong = highlight > 0.8 * highlight.max()
+    assert strong.sum() > 20 and lighter[strong].mean() > 0.3

@@ -14,16 +14,19 @@ from vkhatch.scene import load_mesh
 
 def test_only_the_channels_the_passes_read_are_rasterized(gpu):
     with Renderer((64, 64), context=gpu) as renderer:
-        assert renderer.plan.channels == ("normal", "uv", "uv_deriv")
-        assert set(renderer.gbuffer.images) == {"normal", "uv", "uv_deriv"}  # no depth image
-        assert renderer.gbuffer.by_location()[3] is None
-    with Renderer((64, 64), context=gpu, extra_channels=["depth"]) as renderer:
-        assert "depth" in renderer.gbuffer.images
+        assert renderer.plan.channels == ("normal", "uv", "uv_deriv", "depth")
+        assert set(renderer.gbuffer.images) == {"normal", "uv", "uv_deriv", "depth"}  # no base colour
+        assert renderer.gbuffer.by_location()[4] is None
         renderer.set_mesh(None)
         renderer.render()
         depth = renderer.gbuffer_arrays()["depth"][..., 0]
         covered = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
         assert np.all(depth[covered] > 0) and np.all(depth[~covered] == 0)
+    coloured = vkhatch.HatchingStyle(surface="base", stroke_colors="shades")
+    with Renderer((64, 64), context=gpu, style=coloured) as renderer:
+        assert "base_color" in renderer.gbuffer.images
+    with Renderer((64, 64), context=gpu) as plain, pytest.raises(InputError, match="base_color"):
+        plain.set_style(coloured)
 
 
 @pytest.mark.parametrize("size", [(1, 1), (9, 7), (33, 17), (8, 16)])
@@ -32,11 +35,16 @@ def test_every_pixel_is_written_for_sizes_off_the_workgroup_grid(gpu, size):
     w, h = size
     normal = np.zeros((h, w, 4), np.float32)
     normal[..., 2], normal[..., 3] = 1.0, 1.0
-    gbuffer = {"normal": normal, "uv": np.zeros((h, w, 2)), "uv_deriv": np.full((h, w, 4), 1e-3)}
+    gbuffer = {
+        "normal": normal,
+        "uv": np.zeros((h, w, 2)),
+        "uv_deriv": np.full((h, w, 4), 1e-3),
+        "depth": np.ones((h, w, 1)),
+    }
     style = vkhatch.HatchingStyle(paper=(0.2, 0.4, 0.6))
     with Renderer(size, context=gpu, style=style) as renderer:
         renderer.load_gbuffer(gbuffer)
-        renderer.set_view_lights(np.array([[0.0, 0.0, 1.0, 1.0]]))
+        renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, 1.0, 0, 0, 0, 0]]))
         picture = renderer.render()
     assert picture.shape == (h, w, 3)
     assert np.all(picture == np.round(np.array(style.paper) * 255).astype(np.uint8))

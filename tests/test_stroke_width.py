@@ -22,7 +22,7 @@ def plane_gbuffer(texels_per_pixel: float, texture_size: int) -> dict:
     uv = np.stack([(xs + 0.5) * step, (ys + 0.5) * step], axis=-1).astype(np.float32)
     deriv = np.zeros((SIZE, SIZE, 4), np.float32)
     deriv[..., 0], deriv[..., 3] = step, step
-    return {"normal": normal, "uv": uv, "uv_deriv": deriv}
+    return {"normal": normal, "uv": uv, "uv_deriv": deriv, "depth": np.ones(normal.shape[:2] + (1,), np.float32)}
 
 
 def vertical_ink_runs(picture: np.ndarray) -> np.ndarray:
@@ -40,7 +40,7 @@ def test_stroke_width_on_screen_is_constant_across_mip_levels(gpu, texels_per_pi
     style = HatchingStyle(applications=(Application(0.5, 1.0),), ambient=0.0)  # horizontal strokes only
     with Renderer((SIZE, SIZE), context=gpu, style=style) as renderer:
         renderer.load_gbuffer(plane_gbuffer(texels_per_pixel, style.texture_size))
-        renderer.set_view_lights(np.array([[0.0, 0.0, 1.0, 0.3]]))  # dark: all strokes drawn
+        renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, 0.3, 0, 0, 0, 0]]))  # dark: all strokes drawn
         picture = renderer.render()
     runs = vertical_ink_runs(picture)
     assert len(runs) > 200

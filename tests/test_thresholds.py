@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from vkhatch.errors import InputError
+from vkhatch.passes.params import Lighting
 from vkhatch.reference.hatching import hatch
 from vkhatch.style import DEFAULT_APPLICATIONS, Application, HatchingStyle
 from vkhatch.textures import make_stroke_texture
@@ -42,20 +43,24 @@ def _flat_gbuffer(size: int, normal) -> dict:
     uv = np.stack([(xs + 0.5) / size, (ys + 0.5) / size], axis=-1)
     deriv = np.zeros((size, size, 4), np.float32)
     deriv[..., 0], deriv[..., 3] = 1.0 / size, 1.0 / size
-    return {"normal": n, "uv": uv, "uv_deriv": deriv}
+    return {"normal": n, "uv": uv, "uv_deriv": deriv, "depth": np.ones((size, size, 1), np.float32)}
 
 
 def test_strokes_are_drawn_exactly_where_intensity_is_below_the_threshold():
+    """At texel centres the filtered texture is the texel itself: a stroke texel inks its
+    pixel exactly when intensity < start + t * (end - start) for its threshold t."""
     texture = make_stroke_texture(size=64, n_levels=2, seed=3)
-    style = HatchingStyle(texture_size=64, texture_levels=2, applications=(Application(0.2, 0.8),))
+    app = Application(0.2, 0.8)
+    style = HatchingStyle(texture_size=64, texture_levels=2, applications=(app,))
+    level = texture.levels[0]
+    stroke = level[..., 3] > 0
+    thresholds = app.threshold(level[..., 3] / 255.0)
     for intensity in (0.9, 0.8, 0.5, 0.2, 0.1):
-        g = _flat_gbuffer(64, (0, 0, 1))
-        lights = np.array([[0.0, 0.0, 1.0, intensity - style.ambient]])
-        color, lit, thresholds = hatch(g, texture, style, lights, return_intensity=True)
-        drawn = lit < thresholds[..., 0]
+        lighting = Lighting(np.array([[0.0, 0.0, 1.0, intensity - style.ambient, 0, 0, 0, 0]]))
+        color = hatch(_flat_gbuffer(64, (0, 0, 1)), texture, style, lighting)
         inked = np.any(color < 1.0, axis=2)
-        assert np.array_equal(inked, drawn & np.any(texture.levels[0][..., :3] < 255, axis=2))
-        if intensity >= 0.8:
-            assert not drawn.any()  # at or above the interval's end: no stroke
-        if intensity <= 0.2:
-            assert np.array_equal(inked, texture.levels[0][..., 3] > 0)  # below its start: every stroke
+        assert np.array_equal(inked, stroke & (intensity < thresholds))
+        if intensity >= app.end:
+            assert not inked.any()  # at or above the interval's end: no stroke
+        if intensity <= app.start:
+            assert np.array_equal(inked, stroke)  # below its start: every stroke

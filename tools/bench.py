@@ -199,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             check_no_raster(r, WARMUP_ITERATIONS + args.frames, "an accuracy frame")
             gbuffer = r.gbuffer_arrays()
             texture = next(p for p in r.passes if p.name == "hatching").texture
-            style, lights = r.style, r.view_lights
+            style, lighting = r.style, r.lighting
             # Each reference run is paired with a whole frame measured right before it, since the
             # machine's load drifts over the seconds a reference run takes.
             reference = np.zeros(0)
@@ -208,7 +208,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                 r.set_camera(r.camera)
                 paired_frames.append(wall_ms(r.render))
                 start = time.perf_counter()
-                reference = hatch(gbuffer, texture, style, lights)
+                reference = hatch(gbuffer, texture, style, lighting)
                 samples.reference.append((time.perf_counter() - start) * 1e3)
             device_name = r.ctx.device_name
         finally:

@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noqa: E402
 from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
 from vkhatch.presets import PRESETS, load_style_file  # noqa: E402
-from vkhatch.reference.lighting import lambert_intensity  # noqa: E402
+from vkhatch.reference.surface import lit_surface  # noqa: E402
 
 DOCS = ROOT / "docs"
 
@@ -41,11 +41,11 @@ def label_free_grid(pictures: list[np.ndarray], columns: int, gap: int = 8) -> n
 
 
 def plain_shading(renderer: Renderer) -> np.ndarray:
-    """Lambert shading of the renderer's G-buffer (the paper's Figure 5a), paper-white background."""
-    g = renderer.gbuffer_arrays()
-    normal = g["normal"].astype(np.float64)
-    shade = lambert_intensity(normal[..., :3], renderer.style.ambient, renderer.view_lights)
-    shade = np.where(normal[..., 3] > 0.5, shade, 1.0)
+    """Plain shading of the renderer's G-buffer (the paper's Figure 5a): intensity plus
+    highlight, from the float64 lighting twin; paper-white background."""
+    surface = lit_surface(renderer.gbuffer_arrays(), renderer.style, renderer.lighting)
+    shade = np.ones((renderer.height, renderer.width))
+    shade[surface.covered] = np.clip(surface.intensity + surface.highlight, 0.0, 1.0)
     return np.repeat(np.round(shade * 255).astype(np.uint8)[..., None], 3, axis=2)
 
 

@@ -38,6 +38,7 @@ CHANNELS = {
         Channel("uv", 1, "rg32f", "surface UV (mesh UVs, or the box-projection fallback)"),
         Channel("uv_deriv", 2, "rgba16f", "dUV/dx in xy, dUV/dy in zw, per pixel"),
         Channel("depth", 3, "r32f", "linear view depth in front of the camera; 0 = background"),
+        Channel("base_color", 4, "rgba8", "material colour x vertex colour x texture"),
     )
 }
 LOCATIONS = max(c.location for c in CHANNELS.values()) + 1

@@ -24,5 +24,8 @@ def plan_frame(style: HatchingStyle, extra_channels: Iterable[str] = ()) -> Plan
     (e.g. to capture a full G-buffer for snapshot tests)."""
     passes: tuple[type, ...] = (LookupHatchingPass,) if style.scheme == "lookup" else (HatchingPass,)
     extra = ordered_channels(extra_channels)
-    channels = ordered_channels({name for p in passes for name in p.reads} | set(extra))
+    wanted = {name for p in passes for name in p.reads} | set(extra)
+    if style.needs_base_color:
+        wanted.add("base_color")
+    channels = ordered_channels(wanted)
     return Plan(passes=passes, channels=channels, extra_channels=extra)

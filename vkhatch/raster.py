@@ -6,13 +6,14 @@ import numpy as np
 import vulkan as vk
 
 from vkhatch.gbuffer import GBuffer
-from vkhatch.gpu.commands import upload_buffer
+from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.graphics import GraphicsPipeline, RenderTarget, VertexAttribute
-from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image
-from vkhatch.gpu.pipelines import UNIFORM_BUFFER, Binding
+from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
+from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding
 from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData
 
-CAMERA_BYTES = 3 * 64  # model_view, projection, normal_matrix (std140 mat4s)
+CAMERA_BYTES = 3 * 64 + 16  # model_view, projection, normal_matrix (std140 mat4s), material colour
+WHITE = np.full((1, 1, 4), 255, np.uint8)
 
 
 class GBufferRaster:
@@ -38,17 +39,38 @@ class GBufferRaster:
                 VertexAttribute(0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
                 VertexAttribute(1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
                 VertexAttribute(2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
+                VertexAttribute(3, vk.VK_FORMAT_R32G32B32A32_SFLOAT, 32),
             ],
-            bindings=[Binding(0, UNIFORM_BUFFER)],
+            bindings=[Binding(0, UNIFORM_BUFFER), Binding(1, SAMPLED_IMAGE)],
         )
         self.camera_buffer = Buffer(ctx, CAMERA_BYTES, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
-        self.pipeline.descriptors.write({0: self.camera_buffer})
+        self.sampler = Sampler(ctx, linear=True)
+        self.texture: Image | None = None
+        self._set_texture(WHITE)
+        self.set_material_color((1.0, 1.0, 1.0))
+
+    def _set_texture(self, rgba: np.ndarray) -> bool:
+        """Upload the base-colour texture; True if its image was replaced (descriptors rewritten)."""
+        height, width = rgba.shape[:2]
+        replace = self.texture is None or (self.texture.width, self.texture.height) != (width, height)
+        if replace:
+            if self.texture is not None:
+                self.texture.close()
+            usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+            self.texture = Image(self.ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, usage)
+            self.pipeline.descriptors.write({0: self.camera_buffer, 1: (self.texture, self.sampler)})
+        upload_image(self.ctx, self.texture, [rgba], vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+        return replace
+
+    def set_material_color(self, color) -> None:
+        self.camera_buffer.write(np.array([*color, 1.0], dtype=np.float32), offset=3 * 64)
 
     def set_mesh(self, mesh: MeshData) -> bool:
-        """Upload the mesh; returns True when the vertex buffer was replaced (re-record needed)."""
+        """Upload the mesh and its texture; True when a buffer or image was replaced (re-record needed)."""
         data = mesh.vertices
-        replaced = self.vertex_buffer is None or self.vertex_buffer.size != data.nbytes
-        if replaced:
+        replaced = self._set_texture(mesh.texture if mesh.texture is not None else WHITE)
+        replaced |= self.vertex_buffer is None or self.vertex_buffer.size != data.nbytes
+        if self.vertex_buffer is None or self.vertex_buffer.size != data.nbytes:
             if self.vertex_buffer is not None:
                 self.vertex_buffer.close()
             self.vertex_buffer = Buffer(
@@ -66,7 +88,7 @@ class GBufferRaster:
         normal_matrix[:3, :3] = np.linalg.inv(view[:3, :3]).T
         # std140 mat4 is column-major: write each matrix transposed.
         block = np.concatenate([m.T.reshape(-1) for m in (view, projection, normal_matrix)]).astype(np.float32)
-        self.camera_buffer.write(block)
+        self.camera_buffer.write(block)  # the material colour after it is left as it is
         return view
 
     def record(self, cmd) -> None:
@@ -87,6 +109,7 @@ class GBufferRaster:
         self.target.end(cmd)
 
     def close(self) -> None:
-        for resource in (self.vertex_buffer, self.camera_buffer, self.pipeline, self.target, self.depth):
+        resources = (self.vertex_buffer, self.camera_buffer, self.texture, self.sampler, self.pipeline, self.target)
+        for resource in (*resources, self.depth):
             if resource is not None:
                 resource.close()

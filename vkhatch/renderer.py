@@ -8,6 +8,7 @@ compute passes on the G-buffer the renderer already has.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -30,9 +31,10 @@ from vkhatch.gpu.commands import (
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Buffer, Image
 from vkhatch.passes.base import OUTPUT_FORMAT
+from vkhatch.passes.params import Lighting
 from vkhatch.plan import Plan, plan_frame
 from vkhatch.raster import GBufferRaster
-from vkhatch.scene import Camera, Light, MeshData, fit_camera, load_mesh
+from vkhatch.scene import Camera, Light, Material, MeshData, fit_camera, load_mesh
 from vkhatch.style import HatchingStyle
 
 MeshSource = str | Path | trimesh.Trimesh | MeshData | None
@@ -101,7 +103,6 @@ class Renderer:
             self.close()
             raise
         self.mesh: MeshData | None = None
-        self.camera: Camera | None = None
         self._auto_camera = True
         self._view = np.eye(4)
         self.lights: tuple[Light, ...] = (Light(),)
@@ -122,7 +123,9 @@ class Renderer:
         self.output = self._keep(Image(ctx, w, h, OUTPUT_FORMAT, usage))
         self.readback = self._keep(Buffer(ctx, w * h * 4, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True))
         self._pass_instances: dict[type, object] = {}
-        self._view_lights = np.zeros((0, 4))
+        self.material = Material()
+        self.camera: Camera | None = None
+        self.lighting = Lighting()
         self.passes = self._passes_for(self.plan)
         self.queries = self._keep(TimestampQueries(ctx, 2 + 2 * MAX_PASSES + 2))
         self.fence = self._keep(Fence(ctx))
@@ -138,7 +141,7 @@ class Renderer:
         for cls in plan.passes:
             if cls not in self._pass_instances:
                 compute_pass = self._keep(cls(self.ctx, self.gbuffer, self.output, self.style))
-                compute_pass.set_lights(self._view_lights)
+                compute_pass.set_lighting(self.lighting)
                 self._pass_instances[cls] = compute_pass
             passes.append(self._pass_instances[cls])
         return passes
@@ -217,18 +220,33 @@ class Renderer:
         self.lights = as_lights(lights)
         self._upload_lights()
 
-    def _upload_lights(self) -> None:
-        rotation = self._view[:3, :3]
-        self._view_lights = np.array([(*(rotation @ np.asarray(lt.direction)), lt.intensity) for lt in self.lights])
-        for compute_pass in self.passes:
-            compute_pass.set_lights(self._view_lights)
+    def set_material(self, material: Material) -> None:
+        """Specular strength and shininess re-run only the compute passes; a new base colour
+        is part of the G-buffer, so it re-rasterizes when the style draws with base colours."""
+        if material.color != self.material.color:
+            self.raster.set_material_color(material.color)
+            if "base_color" in self.gbuffer.images:
+                self._gbuffer_valid = False
+        self.material = material
+        self._upload_lights()
 
-    def set_view_lights(self, lights: np.ndarray) -> None:
-        """Lights given directly in view space: (L, 4) directions toward the light and intensities
-        (how stored G-buffers carry theirs)."""
-        self._view_lights = np.asarray(lights, dtype=np.float64).reshape(-1, 4)
+    def _upload_lights(self) -> None:
+        lights = np.array([light.view_space(self._view) for light in self.lights]).reshape(-1, 8)
+        self.set_view_lighting(lights, self._view_tan())
+
+    def _view_tan(self) -> tuple[float, float]:
+        if self.camera is None:
+            return (1.0, 1.0)
+        tan_y = math.tan(math.radians(self.camera.fov_y_deg) / 2)
+        return (tan_y * self.width / self.height, tan_y)
+
+    def set_view_lighting(self, lights: np.ndarray, view_tan: Sequence[float] | None = None) -> None:
+        """Lights given directly in view space, (L, 8) as `Light.view_space` makes them, and
+        tan(fov/2) in x and y: how stored G-buffers carry their lighting."""
+        tan = tuple(view_tan) if view_tan is not None else self.lighting.view_tan
+        self.lighting = Lighting(lights=lights, material=self.material, view_tan=tan)
         for compute_pass in self.passes:
-            compute_pass.set_lights(self._view_lights)
+            compute_pass.set_lighting(self.lighting)
 
     def set_style(self, style: HatchingStyle) -> None:
         """Restyle: only the compute passes run again. Data changes (stroke looks, colours,
@@ -255,8 +273,8 @@ class Renderer:
 
     @property
     def view_lights(self) -> np.ndarray:
-        """The lights as the compute passes get them: view-space direction (xyz) and intensity (w)."""
-        return self._view_lights.copy()
+        """The lights as the compute passes get them: (L, 8), see `Light.view_space`."""
+        return self.lighting.lights.copy()
 
     def render(self, light: LightSpec | None = None, style: HatchingStyle | None = None) -> np.ndarray:
         """One frame as an (height, width, 3) uint8 RGB array."""
@@ -317,10 +335,13 @@ def render(
     style: HatchingStyle | None = None,
     camera: Camera | None = None,
     device: str | int | None = None,
+    material: Material | None = None,
 ) -> np.ndarray:
     """Render one picture: (height, width, 3) uint8 RGB. For many frames use a Renderer."""
     mesh_data = load_mesh(mesh)  # bad input fails before any device work
     with Renderer(size, style=style, device=device) as renderer:
+        if material is not None:
+            renderer.set_material(material)
         renderer.set_mesh(mesh_data)
         if camera is not None:
             renderer.set_camera(camera)

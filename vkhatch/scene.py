@@ -12,7 +12,7 @@ import trimesh
 
 from vkhatch.errors import InputError
 
-VERTEX_FLOATS = 8  # position xyz, normal xyz, uv
+VERTEX_FLOATS = 12  # position xyz, normal xyz, uv, colour rgba
 BOX_PROJECTION_REPEATS = 2.0
 
 
@@ -20,10 +20,12 @@ BOX_PROJECTION_REPEATS = 2.0
 class MeshData:
     """A triangle soup ready for the vertex buffer: 3 rows per face of (position, normal, uv)."""
 
-    vertices: np.ndarray  # (3 * faces, 8) float32
+    vertices: np.ndarray  # (3 * faces, 12) float32
     bounds: np.ndarray  # (2, 3) float64: min and max corner
     has_uv: bool  # False: the UVs are the fallback box projection
     name: str = "mesh"
+    texture: np.ndarray | None = None  # (H, W, 4) uint8 base-colour texture, sampled at the mesh UVs
+    has_colors: bool = False  # vertex or face colours were given (else the colour column is white)
 
     @property
     def face_count(self) -> int:
@@ -100,8 +102,46 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
     has_uv = uv is not None and len(uv) == len(vertices) and bool(np.isfinite(uv).all())
     corner_uv = np.asarray(uv, dtype=np.float64)[faces] if has_uv else box_projection_uv(corners, face_normals, bounds)
 
-    soup = np.concatenate([corners, normals, corner_uv], axis=2).reshape(-1, VERTEX_FLOATS)
-    return MeshData(vertices=np.ascontiguousarray(soup, dtype=np.float32), bounds=bounds, has_uv=has_uv, name=name)
+    corner_colors, has_colors = _corner_colors(mesh, faces)
+    texture = _base_color_texture(mesh) if has_uv else None
+    soup = np.concatenate([corners, normals, corner_uv, corner_colors], axis=2).reshape(-1, VERTEX_FLOATS)
+    return MeshData(
+        vertices=np.ascontiguousarray(soup, dtype=np.float32),
+        bounds=bounds,
+        has_uv=has_uv,
+        name=name,
+        texture=texture,
+        has_colors=has_colors,
+    )
+
+
+def _corner_colors(mesh: trimesh.Trimesh, faces: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Per-corner RGBA in [0, 1] from vertex or face colours; white when the mesh has none."""
+    visual = mesh.visual
+    white = np.ones((len(faces), 3, 4))
+    if getattr(visual, "kind", None) == "vertex":
+        colors = np.asarray(visual.vertex_colors, dtype=np.float64) / 255.0
+        if colors.shape == (len(mesh.vertices), 4):
+            return colors[faces], True
+    if getattr(visual, "kind", None) == "face":
+        colors = np.asarray(visual.face_colors, dtype=np.float64) / 255.0
+        if colors.shape == (len(faces), 4):
+            return np.repeat(colors[:, None, :], 3, axis=1), True
+    return white, False
+
+
+def _base_color_texture(mesh: trimesh.Trimesh) -> np.ndarray | None:
+    """The material's base-colour image as (H, W, 4) uint8, if trimesh loaded one."""
+    material = getattr(mesh.visual, "material", None)
+    image = getattr(material, "baseColorTexture", None) or getattr(material, "image", None)
+    if image is None:
+        return None
+    try:
+        rgba = np.asarray(image.convert("RGBA"), dtype=np.uint8)
+    except Exception:  # an image trimesh could not decode: render without it
+        return None
+    # Image rows run top to bottom; UV v runs bottom to top.
+    return np.ascontiguousarray(rgba[::-1]) if rgba.ndim == 3 and rgba.size else None
 
 
 def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> MeshData:
@@ -143,15 +183,59 @@ def _unit(v, what: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Light:
-    """A directional light. `direction` points from the surface toward the light, in world space."""
+    """A directional light (`direction` points from the surface toward the light, world
+    space) or, when `position` is given, a point light there. A point light with a
+    `range` fades as intensity / (1 + (distance / range)^2); without one it does not fade.
+    """
 
     direction: tuple[float, float, float] = (-0.55, 0.7, 0.45)
     intensity: float = 0.9
+    position: tuple[float, float, float] | None = None
+    range: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "direction", tuple(_unit(self.direction, "light direction")))
         if not (math.isfinite(self.intensity) and self.intensity >= 0):
             raise InputError(f"light intensity must be a finite number >= 0, got {self.intensity!r}")
+        if self.position is not None:
+            position = np.asarray(self.position, dtype=np.float64).reshape(-1)
+            if position.shape != (3,) or not np.isfinite(position).all():
+                raise InputError(f"light position must be three finite numbers, got {self.position!r}")
+            object.__setattr__(self, "position", tuple(float(v) for v in position))
+        if self.range is not None and not (math.isfinite(self.range) and self.range > 0):
+            raise InputError(f"light range must be a positive number, got {self.range!r}")
+
+    @property
+    def is_point(self) -> bool:
+        return self.position is not None
+
+    def view_space(self, view: np.ndarray) -> np.ndarray:
+        """The 8 floats the shaders read: xyz (direction or position, view space), intensity,
+        kind (0 directional, 1 point), 1 / range^2 (0: no fade), 0, 0."""
+        if self.is_point:
+            xyz = (view @ np.array([*self.position, 1.0]))[:3]
+            inverse_range2 = 0.0 if self.range is None else 1.0 / self.range**2
+            return np.array([*xyz, self.intensity, 1.0, inverse_range2, 0.0, 0.0])
+        xyz = view[:3, :3] @ np.asarray(self.direction)
+        return np.array([*xyz, self.intensity, 0.0, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class Material:
+    """The mesh's surface: base colour (times vertex colours and texture, if any) and a
+    Blinn-Phong specular term of strength `specular` and exponent `shininess`."""
+
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    specular: float = 0.0
+    shininess: float = 32.0
+
+    def __post_init__(self) -> None:
+        if len(self.color) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.color):
+            raise InputError(f"material colour must be three numbers in [0, 1], got {self.color!r}")
+        if not (math.isfinite(self.specular) and self.specular >= 0):
+            raise InputError(f"specular strength must be a finite number >= 0, got {self.specular!r}")
+        if not (math.isfinite(self.shininess) and 1.0 <= self.shininess <= 4096.0):
+            raise InputError(f"shininess must be in [1, 4096], got {self.shininess!r}")
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ MAX_APPLICATIONS = 8  # glsl/hatch.comp: MAX_APPLICATIONS
 MAX_STROKE_KINDS = 8  # single strokes one lookup style may mix
 FILTERS = ("exact", "hardware")
 SCHEMES = ("threshold", "lookup")
+SURFACES = ("paper", "base")
+STROKE_COLORS = ("ink", "shades")
 
 
 @dataclass(frozen=True)
@@ -62,6 +64,17 @@ class HatchingStyle:
     scheme: str = "threshold"
     strokes: tuple[str, ...] = ("long_pencil",)
     ink: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # Surface tone under the strokes: the paper colour, or the mesh's base colour
+    # (material x vertex colours x texture). Stroke colours: the texture's ink / `ink`, or
+    # darker and lighter shades of the surface tone (dark_shade x tone; tone mixed toward
+    # white by light_shade).
+    surface: str = "paper"
+    stroke_colors: str = "ink"
+    dark_shade: float = 0.3
+    light_shade: float = 0.7
+    dark_strokes: bool = True  # where intensity falls below the thresholds
+    light_strokes: bool = False  # where the specular highlight rises above one minus them
+    highlight: tuple[float, float, float] = (1.0, 1.0, 1.0)  # light-stroke colour, with stroke_colors "ink"
     applications: tuple[Application, ...] = DEFAULT_APPLICATIONS
     paper: tuple[float, float, float] = (1.0, 1.0, 1.0)
     ambient: float = 0.1
@@ -72,6 +85,11 @@ class HatchingStyle:
     coverage: float = 0.35  # fraction of the texture one application covers at its darkest
     seed: int = 0
     filter: str = "exact"  # "exact": hand-written trilinear (matches the reference); "hardware": the sampler
+
+    @property
+    def needs_base_color(self) -> bool:
+        """Whether the G-buffer must carry the base colour for this style."""
+        return self.surface == "base" or self.stroke_colors == "shades"
 
     def __post_init__(self) -> None:
         if not 1 <= len(self.applications) <= MAX_APPLICATIONS:
@@ -90,6 +108,16 @@ class HatchingStyle:
             )
         if len(self.ink) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.ink):
             raise InputError(f"ink colour must be three numbers in [0, 1], got {self.ink!r}")
+        if self.surface not in SURFACES:
+            raise InputError(f"surface must be one of {', '.join(SURFACES)}, got {self.surface!r}")
+        if self.stroke_colors not in STROKE_COLORS:
+            raise InputError(f"stroke_colors must be one of {', '.join(STROKE_COLORS)}, got {self.stroke_colors!r}")
+        for name in ("dark_shade", "light_shade"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+                raise InputError(f"{name} must be in [0, 1], got {value!r}")
+        if len(self.highlight) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.highlight):
+            raise InputError(f"highlight colour must be three numbers in [0, 1], got {self.highlight!r}")
         if self.filter not in FILTERS:
             raise InputError(f"filter must be one of {', '.join(FILTERS)}, got {self.filter!r}")
         from vkhatch.textures.stroke_texture import _validate  # the generator's own argument rules

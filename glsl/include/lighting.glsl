@@ -1,12 +1,38 @@
-// Lambert lighting of a view-space normal by directional lights, plus ambient.
-// Intensities are clamped to [0, 1]: the thresholds live in that range.
-// Twin: vkhatch/reference/lighting.py.
-#define MAX_LIGHTS 8
+// Blinn-Phong lighting of a view-space surface point by directional and point lights.
+//   intensity = clamp(ambient + sum_i I_i a_i max(n.l_i, 0), 0, 1)       -> dark strokes
+//   highlight = clamp(specular * sum_i I_i a_i max(n.h_i, 0)^shininess, 0, 1)  -> light strokes
+// where a_i = 1 / (1 + d^2 / range^2) for point lights with a range, else 1, and the
+// specular term counts only where n.l_i > 0. Values outside [0, 1] are clamped, never wrapped.
+// Needs include/params.glsl. Twin: vkhatch/reference/lighting.py.
 
-float lambert_intensity(vec3 n, float ambient, int light_count, vec4 lights[MAX_LIGHTS]) {
-    float intensity = ambient;
-    for (int i = 0; i < light_count; ++i) {
-        intensity += lights[i].w * max(dot(n, lights[i].xyz), 0.0);
+// View-space position of a pixel's surface from its linear depth.
+vec3 view_position(ivec2 pixel, ivec2 size, float depth) {
+    vec2 ndc = (vec2(pixel) + 0.5) / vec2(size) * 2.0 - 1.0;
+    return vec3(ndc.x * params.view.x * depth, -ndc.y * params.view.y * depth, -depth);
+}
+
+vec2 light_surface(vec3 n, vec3 p) {
+    vec3 to_eye = normalize(-p);
+    float diffuse = 0.0;
+    float specular = 0.0;
+    for (int i = 0; i < params.counts.x; ++i) {
+        vec4 a = params.lights[2 * i];
+        vec4 b = params.lights[2 * i + 1];
+        vec3 l = a.xyz;
+        float strength = a.w;
+        if (b.x > 0.5) {  // point light
+            vec3 to_light = a.xyz - p;
+            float d2 = dot(to_light, to_light);
+            l = to_light * inversesqrt(d2);
+            strength /= 1.0 + d2 * b.y;
+        }
+        float n_dot_l = dot(n, l);
+        if (n_dot_l <= 0.0) continue;
+        diffuse += strength * n_dot_l;
+        if (params.material.x > 0.0) {
+            vec3 h = normalize(l + to_eye);
+            specular += strength * pow(max(dot(n, h), 0.0), params.material.y);
+        }
     }
-    return clamp(intensity, 0.0, 1.0);
+    return vec2(clamp(params.settings.x + diffuse, 0.0, 1.0), clamp(params.material.x * specular, 0.0, 1.0));
 }

@@ -5,15 +5,13 @@ Benchmarks time the hatching pass against it over the same buffers.
 
 from __future__ import annotations
 
-from vkhatch.passes.base import ComputePass
-from vkhatch.passes.hatching import HatchingPass
+from vkhatch.passes.base import ComputePass, StrokePass
 
 
 class FloorPass(ComputePass):
     name = "floor"
     shader = "floor.comp.spv"
-    reads = HatchingPass.reads
-    output_binding = HatchingPass.output_binding
+    reads = StrokePass.reads
 
     def record(self, cmd) -> None:
         self.dispatch(cmd, self.pipeline())

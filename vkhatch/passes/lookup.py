@@ -17,11 +17,9 @@ from vkhatch.errors import InputError
 from vkhatch.gbuffer import GBuffer
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.context import GpuContext
-from vkhatch.gpu.memory import Buffer, Image, Sampler
-from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding
-from vkhatch.passes.base import ComputePass
-from vkhatch.passes.hatching import HatchingPass
-from vkhatch.passes.params import pack_params, params_vec4s, view_lights
+from vkhatch.gpu.memory import Image, Sampler
+from vkhatch.gpu.pipelines import SAMPLED_IMAGE, Binding
+from vkhatch.passes.base import StrokePass
 from vkhatch.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.textures import (
     SINGLE_STROKE_KINDS,
@@ -32,7 +30,7 @@ from vkhatch.textures import (
     single_stroke,
 )
 
-LOOKUP_BINDING, OUTPUT_BINDING, PARAMS_BINDING, INDEX_BINDING, SINGLES_BINDING = 3, 4, 5, 6, 7
+LOOKUP_BINDING, INDEX_BINDING, SINGLES_BINDING = 3, 6, 7
 SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
 READ_ONLY = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
 
@@ -77,15 +75,12 @@ def single_strokes_for(style: HatchingStyle) -> np.ndarray:
     return np.stack(images)
 
 
-class LookupHatchingPass(ComputePass):
+class LookupHatchingPass(StrokePass):
     name = "lookup_hatching"
     shader = "lookup_hatch.comp.spv"
-    reads = HatchingPass.reads
-    output_binding = OUTPUT_BINDING
 
     def __init__(self, ctx: GpuContext, gbuffer: GBuffer, output: Image, style: HatchingStyle) -> None:
-        super().__init__(ctx, gbuffer, output)
-        self.params = Buffer(ctx, params_vec4s(1) * 16, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
+        super().__init__(ctx, gbuffer, output, style)
         self.sampler = Sampler(ctx)  # texelFetch only: nearest, no filtering of float/uint formats
         height, width = SINGLE_STROKE_SHAPE
         self.singles_image = Image(ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, SAMPLED, layers=MAX_STROKE_KINDS)
@@ -93,19 +88,28 @@ class LookupHatchingPass(ComputePass):
         self.index_image: Image | None = None
         self.texture: StrokeLookupTexture | None = None
         self.singles: np.ndarray | None = None
-        self.style = style
-        self.lights = np.zeros((0, 4))
         self._upload_lookup(lookup_texture_for(style))
         self._upload_singles(style)
-        self._write_params()
+        self.write_params()
 
     def extra_bindings(self):
         return [
+            *super().extra_bindings(),
             Binding(LOOKUP_BINDING, SAMPLED_IMAGE),
-            Binding(PARAMS_BINDING, UNIFORM_BUFFER),
             Binding(INDEX_BINDING, SAMPLED_IMAGE),
             Binding(SINGLES_BINDING, SAMPLED_IMAGE),
         ]
+
+    def extra_resources(self) -> dict:
+        return {
+            **super().extra_resources(),
+            LOOKUP_BINDING: (self.lookup_image, self.sampler),
+            INDEX_BINDING: (self.index_image, self.sampler),
+            SINGLES_BINDING: (self.singles_image, self.sampler),
+        }
+
+    def texture_shape(self) -> tuple[int, int]:
+        return self.texture.size, len(self.texture.levels)
 
     def _upload_lookup(self, texture: StrokeLookupTexture) -> bool:
         """Upload the lookup and index textures; True if their images had to be replaced."""
@@ -115,14 +119,12 @@ class LookupHatchingPass(ComputePass):
             for old in (self.lookup_image, self.index_image):
                 if old is not None:
                     old.close()
-            levels = len(texture.levels)
-            size = texture.size
+            levels, size = len(texture.levels), texture.size
             self.lookup_image = Image(
                 self.ctx, size, size, vk.VK_FORMAT_R32G32B32A32_SFLOAT, SAMPLED, mip_levels=levels
             )
             self.index_image = Image(self.ctx, size, size, vk.VK_FORMAT_R8_UINT, SAMPLED, mip_levels=levels)
-            for pipeline in self._pipelines.values():
-                self._bind_extras(pipeline)
+            self.rebind()
         upload_image(self.ctx, self.lookup_image, texture.levels, READ_ONLY)
         upload_image(self.ctx, self.index_image, texture.index_levels, READ_ONLY)
         self.texture = texture
@@ -135,23 +137,6 @@ class LookupHatchingPass(ComputePass):
         upload_image(self.ctx, self.singles_image, [layers], READ_ONLY)
         self.singles = singles
 
-    def _bind_extras(self, pipeline) -> None:
-        pipeline.descriptors.write(
-            {
-                LOOKUP_BINDING: (self.lookup_image, self.sampler),
-                PARAMS_BINDING: self.params,
-                INDEX_BINDING: (self.index_image, self.sampler),
-                SINGLES_BINDING: (self.singles_image, self.sampler),
-            }
-        )
-
-    def current_pipeline(self):
-        fresh = () not in self._pipelines
-        pipeline = self.pipeline()
-        if fresh:
-            self._bind_extras(pipeline)
-        return pipeline
-
     def set_style(self, style: HatchingStyle) -> bool:
         """Apply a style; True only if an image had to be replaced (re-record needed)."""
         old, self.style = self.style, style
@@ -160,24 +145,14 @@ class LookupHatchingPass(ComputePass):
             rerecord = self._upload_lookup(lookup_texture_for(style))
         if style.strokes != old.strokes:
             self._upload_singles(style)
-        self._write_params()
+        self.write_params()
         return rerecord
 
-    def set_lights(self, lights: np.ndarray) -> None:
-        self.lights = view_lights(lights)
-        self._write_params()
-
-    def _write_params(self) -> None:
-        block = pack_params(
-            self.style, self.texture.size, len(self.texture.levels), self.lights, extra_rows=[self.style.ink]
-        )
-        self.params.write(block)
-
     def record(self, cmd) -> None:
-        self.dispatch(cmd, self.current_pipeline())
+        self.dispatch(cmd, self.pipeline())
 
     def close(self) -> None:
         super().close()
-        for resource in (self.params, self.sampler, self.singles_image, self.lookup_image, self.index_image):
+        for resource in (self.sampler, self.singles_image, self.lookup_image, self.index_image):
             if resource is not None:
                 resource.close()

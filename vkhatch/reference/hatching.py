@@ -1,11 +1,12 @@
-"""Twin of glsl/hatch.comp: lighting + thresholding, in float64."""
+"""Twin of glsl/hatch.comp: lighting + thresholding with dark and light strokes, in float64."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.reference.lighting import lambert_intensity
-from vkhatch.reference.sampling import stroke_lod, stroke_sample
+from vkhatch.passes.params import Lighting
+from vkhatch.reference.sampling import mix, stroke_lod, stroke_sample
+from vkhatch.reference.surface import lit_surface
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture
 
@@ -14,39 +15,50 @@ def hatch(
     gbuffer: dict[str, np.ndarray],
     texture: StrokeTexture,
     style: HatchingStyle,
-    lights: np.ndarray,
-    return_intensity: bool = False,
+    lighting: Lighting,
+    return_margin: bool = False,
 ):
     """The hatched picture as float64 RGB (H, W, 3) in [0, 1].
 
-    gbuffer: 'normal' (H, W, 4), 'uv' (H, W, 2), 'uv_deriv' (H, W, 4);
-    lights: (L, 4) view-space directions to the lights and intensities.
-    With `return_intensity`, also returns the intensity per pixel and the
-    thresholds (H, W, N) each application compared it against (NaN off the mesh).
+    gbuffer: 'normal' (H, W, 4), 'uv' (H, W, 2), 'uv_deriv' (H, W, 4), 'depth' (H, W, 1)
+    and, for styles that draw with base colours, 'base_color' (H, W, 4) uint8.
+    With `return_margin`, also the intensity (NaN off the mesh) and per pixel the smallest
+    distance of any threshold comparison from flipping (where float32 may decide otherwise).
     """
-    normal = gbuffer["normal"].astype(np.float64)
-    height, width = normal.shape[:2]
+    height, width = gbuffer["normal"].shape[:2]
     color = np.broadcast_to(np.asarray(style.paper, dtype=np.float64), (height, width, 3)).copy()
-    covered = normal[..., 3] > 0.5
-    intensity = np.full((height, width), np.nan)
-    thresholds = np.full((height, width, len(style.applications)), np.nan)
-
-    n = normal[covered, :3]
-    uv = gbuffer["uv"][covered, :2].astype(np.float64) * style.uv_scale
-    lod = stroke_lod(
-        gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale, texture.size, len(texture.levels)
-    )
-    lit = lambert_intensity(n, style.ambient, lights)
-    pixel_color = color[covered]
-    for k, app in enumerate(style.applications):
-        uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
-        stroke = stroke_sample(texture.levels, uv_k, lod)
+    surface = lit_surface(gbuffer, style, lighting)
+    lit, highlight = surface.intensity, surface.highlight
+    lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
+    pixel_color = surface.tone.copy()
+    margin = np.full(len(lit), np.inf)
+    for app in style.applications:
+        dark_here = np.full(len(lit), style.dark_strokes) & (lit < app.end)
+        light_here = np.full(len(lit), style.light_strokes) & (highlight > 1.0 - app.end)
+        active = dark_here | light_here
+        if not np.any(active):
+            continue
+        uv_k = (surface.uv[:, ::-1] if app.swap else surface.uv) + np.asarray(app.offset, dtype=np.float64)
+        stroke = np.ones((len(lit), 4))
+        stroke[active] = stroke_sample(texture.levels, uv_k[active], lod[active])
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
-        drawn = lit < threshold
-        pixel_color[drawn] *= stroke[drawn, :3]
-        thresholds[covered, k] = threshold
-    color[covered] = pixel_color
-    intensity[covered] = lit
-    if return_intensity:
-        return color, intensity, thresholds
+        coverage = 1.0 - stroke[:, :3].mean(axis=1)
+        dark = dark_here & (lit < threshold)
+        if style.stroke_colors == "shades":
+            factor = mix(1.0, style.dark_shade, coverage)[:, None]
+        else:
+            factor = stroke[:, :3]
+        pixel_color = np.where(dark[:, None], pixel_color * factor, pixel_color)
+        light = light_here & (highlight > 1.0 - threshold)
+        pixel_color = np.where(light[:, None], mix(pixel_color, surface.light_color, coverage[:, None]), pixel_color)
+        margin = np.minimum(margin, np.where(dark_here, np.abs(lit - threshold), np.inf))
+        margin = np.minimum(margin, np.where(light_here, np.abs(highlight - (1.0 - threshold)), np.inf))
+        margin = np.minimum(margin, np.minimum(np.abs(lit - app.end), np.abs(highlight - (1.0 - app.end))))
+    color[surface.covered] = pixel_color
+    if return_margin:
+        intensity = np.full((height, width), np.nan)
+        intensity[surface.covered] = lit
+        full_margin = np.full((height, width), np.inf)
+        full_margin[surface.covered] = margin
+        return color, intensity, full_margin
     return color

@@ -1,17 +1,42 @@
-"""Twin of glsl/include/lighting.glsl."""
+"""Twin of glsl/include/lighting.glsl: Blinn-Phong with directional and point lights."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from vkhatch.passes.params import Lighting
 
-def lambert_intensity(normals: np.ndarray, ambient: float, lights: np.ndarray) -> np.ndarray:
-    """ambient + sum_i w_i * max(n . l_i, 0), clamped to [0, 1].
 
-    normals: (..., 3) view-space unit normals; lights: (L, 4) view-space directions and intensities.
-    """
+def view_position(pixels: np.ndarray, size: tuple[int, int], depth: np.ndarray, view_tan) -> np.ndarray:
+    """View-space positions (N, 3) of pixels (N, 2) as (x, y) with linear depths (N,)."""
+    ndc = (pixels + 0.5) / np.asarray(size, dtype=np.float64) * 2.0 - 1.0
+    return np.stack([ndc[:, 0] * view_tan[0] * depth, -ndc[:, 1] * view_tan[1] * depth, -depth], axis=1)
+
+
+def light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, lighting: Lighting):
+    """(intensity, highlight) per point, each clamped to [0, 1]: what the dark and the
+    light strokes are thresholded against. normals, positions: (N, 3) view space."""
     n = np.asarray(normals, dtype=np.float64)
-    intensity = np.full(n.shape[:-1], float(ambient))
-    for light in np.asarray(lights, dtype=np.float64).reshape(-1, 4):
-        intensity += light[3] * np.maximum(n @ light[:3], 0.0)
-    return np.clip(intensity, 0.0, 1.0)
+    p = np.asarray(positions, dtype=np.float64)
+    to_eye = -p / np.linalg.norm(p, axis=1, keepdims=True)
+    diffuse = np.zeros(len(n))
+    specular = np.zeros(len(n))
+    strength_spec, shininess = lighting.material.specular, lighting.material.shininess
+    for light in lighting.lights:
+        strength = np.full(len(n), light[3])
+        if light[4] > 0.5:  # point light
+            to_light = light[:3] - p
+            d2 = np.sum(to_light * to_light, axis=1)
+            to_light_unit = to_light / np.sqrt(d2)[:, None]
+            strength = strength / (1.0 + d2 * light[5])
+        else:
+            to_light_unit = np.broadcast_to(light[:3], n.shape)
+        n_dot_l = np.sum(n * to_light_unit, axis=1)
+        lit = n_dot_l > 0
+        diffuse += np.where(lit, strength * n_dot_l, 0.0)
+        if strength_spec > 0:
+            h = to_light_unit + to_eye
+            h = h / np.linalg.norm(h, axis=1, keepdims=True)
+            spec = strength * np.maximum(np.sum(n * h, axis=1), 0.0) ** shininess
+            specular += np.where(lit, spec, 0.0)
+    return np.clip(ambient + diffuse, 0.0, 1.0), np.clip(strength_spec * specular, 0.0, 1.0)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.reference.lighting import lambert_intensity
+from vkhatch.passes.params import Lighting
 from vkhatch.reference.sampling import bilinear_level, mix, stroke_lod
+from vkhatch.reference.surface import lit_surface
 from vkhatch.style import HatchingStyle
 
 STENCIL_MIN = 0.99
@@ -30,20 +31,38 @@ def single_stroke(singles: np.ndarray, st: np.ndarray, kind: np.ndarray) -> np.n
     return mix(mix(corners[0], corners[1], fx), mix(corners[2], corners[3], fx), fy)
 
 
-def level_stroke(texture, singles, level: int, uv, intensity, start, end, ink, kinds) -> np.ndarray:
-    """What one application draws at one level: RGB, 1 where nothing is drawn."""
+def level_stroke(texture, singles, level: int, uv, lit, highlight, app, style: HatchingStyle):
+    """What one application draws at one level: (dark factor (N, 3), light coverage (N,),
+    decision margin (N,))."""
     levels = texture.levels[level].astype(np.float64)
     size = levels.shape[0]
     lookup = bilinear_level(levels, uv)
-    drawn = (lookup[:, 3] > STENCIL_MIN) & (intensity < start + lookup[:, 2] * (end - start))
-    out = np.ones((len(uv), 3))
+    stencil = lookup[:, 3] > STENCIL_MIN
+    threshold = app.start + lookup[:, 2] * (app.end - app.start)
+    dark = stencil & style.dark_strokes & (lit < threshold)
+    light = stencil & style.light_strokes & (highlight > 1.0 - threshold)
+    margin = np.abs(lookup[:, 3] - STENCIL_MIN)
+    if style.dark_strokes:
+        margin = np.minimum(margin, np.abs(lit - threshold))
+    if style.light_strokes:
+        margin = np.minimum(margin, np.abs(highlight - (1.0 - threshold)))
+    factor = np.ones((len(uv), 3))
+    coverage = np.zeros(len(uv))
+    drawn = dark | light
     if np.any(drawn):
         texel = np.floor((uv[drawn] - np.floor(uv[drawn])) * size).astype(np.int64) & (size - 1)
-        kind = np.minimum(texture.index_levels[level][texel[:, 1], texel[:, 0]].astype(np.int64), kinds - 1)
-        st = (lookup[drawn, :2] - 0.25) * 2.0
-        stroke = single_stroke(singles, st, kind)
-        out[drawn] = mix(np.ones(3), np.asarray(ink, dtype=np.float64), 1.0 - stroke)
-    return out
+        kind = np.minimum(
+            texture.index_levels[level][texel[:, 1], texel[:, 0]].astype(np.int64), len(style.strokes) - 1
+        )
+        stroke = single_stroke(singles, (lookup[drawn, :2] - 0.25) * 2.0, kind)
+        cov = 1.0 - stroke.mean(axis=1)
+        if style.stroke_colors == "shades":
+            dark_factor = mix(1.0, style.dark_shade, cov)[:, None] * np.ones(3)
+        else:
+            dark_factor = mix(np.ones(3), np.asarray(style.ink, dtype=np.float64), 1.0 - stroke)
+        factor[drawn] = np.where(dark[drawn][:, None], dark_factor, 1.0)
+        coverage[drawn] = np.where(light[drawn], cov, 0.0)
+    return factor, coverage, margin
 
 
 def lookup_hatch(
@@ -51,57 +70,50 @@ def lookup_hatch(
     texture,
     singles: np.ndarray,
     style: HatchingStyle,
-    lights: np.ndarray,
+    lighting: Lighting,
     return_margin: bool = False,
 ):
     """The stroke-lookup picture as float64 RGB (H, W, 3) in [0, 1].
 
     texture: a StrokeLookupTexture; singles: (K, H, W, 3) uint8 single strokes (kind k = layer k).
-    With `return_margin`, also the intensity (NaN off the mesh) and, per pixel, the
-    smallest distance of any comparison the shader makes (intensity vs threshold,
-    stencil vs STENCIL_MIN) from flipping: where it is tiny, float32 may decide otherwise.
+    With `return_margin`, also the intensity (NaN off the mesh) and per pixel the smallest
+    distance of any comparison the shader makes (intensity or highlight vs threshold,
+    stencil vs STENCIL_MIN) from flipping.
     """
-    normal = gbuffer["normal"].astype(np.float64)
-    height, width = normal.shape[:2]
+    height, width = gbuffer["normal"].shape[:2]
     color = np.broadcast_to(np.asarray(style.paper, dtype=np.float64), (height, width, 3)).copy()
-    covered = normal[..., 3] > 0.5
-    intensity = np.full((height, width), np.nan)
-    margin = np.full((height, width), np.inf)
-
-    lit = lambert_intensity(normal[covered, :3], style.ambient, lights)
-    uv = gbuffer["uv"][covered, :2].astype(np.float64) * style.uv_scale
-    lod = stroke_lod(
-        gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale, texture.size, len(texture.levels)
-    )
+    surface = lit_surface(gbuffer, style, lighting)
+    lit, highlight = surface.intensity, surface.highlight
+    lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
     level0 = np.floor(lod).astype(np.int64)
     level1 = np.minimum(level0 + 1, len(texture.levels) - 1)
-    t = (lod - level0)[:, None]
-    kinds = len(style.strokes)
-    pixel_color = color[covered]
-    pixel_margin = np.full(len(uv), np.inf)
+    t = lod - level0
+    pixel_color = surface.tone.copy()
+    margin = np.full(len(lit), np.inf)
     for app in style.applications:
-        active = lit < app.end
-        pixel_margin = np.minimum(pixel_margin, np.abs(lit - app.end))
-        uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
-        results = []
+        active = (style.dark_strokes & (lit < app.end)) | (style.light_strokes & (highlight > 1.0 - app.end))
+        margin = np.minimum(margin, np.minimum(np.abs(lit - app.end), np.abs(highlight - (1.0 - app.end))))
+        uv_k = (surface.uv[:, ::-1] if app.swap else surface.uv) + np.asarray(app.offset, dtype=np.float64)
+        per_level = []
         for level in (level0, level1):
-            result = np.ones((len(uv), 3))
+            factor, coverage = np.ones((len(lit), 3)), np.zeros(len(lit))
             for lvl in range(len(texture.levels)):
                 mask = active & (level == lvl)
                 if not np.any(mask):
                     continue
-                result[mask] = level_stroke(
-                    texture, singles, lvl, uv_k[mask], lit[mask], app.start, app.end, style.ink, kinds
-                )
-                lookup = bilinear_level(texture.levels[lvl].astype(np.float64), uv_k[mask])
-                threshold = app.start + lookup[:, 2] * (app.end - app.start)
-                near = np.minimum(np.abs(lookup[:, 3] - STENCIL_MIN), np.abs(lit[mask] - threshold))
-                pixel_margin[mask] = np.minimum(pixel_margin[mask], near)
-            results.append(result)
-        pixel_color *= np.where(active[:, None], mix(results[0], results[1], t), 1.0)
-    color[covered] = pixel_color
-    intensity[covered] = lit
-    margin[covered] = pixel_margin
+                f, c, m = level_stroke(texture, singles, lvl, uv_k[mask], lit[mask], highlight[mask], app, style)
+                factor[mask], coverage[mask] = f, c
+                margin[mask] = np.minimum(margin[mask], m)
+            per_level.append((factor, coverage))
+        factor = mix(per_level[0][0], per_level[1][0], t[:, None])
+        coverage = mix(per_level[0][1], per_level[1][1], t)
+        mixed = mix(pixel_color * factor, surface.light_color, coverage[:, None])
+        pixel_color = np.where(active[:, None], mixed, pixel_color)
+    color[surface.covered] = pixel_color
     if return_margin:
-        return color, intensity, margin
+        intensity = np.full((height, width), np.nan)
+        intensity[surface.covered] = lit
+        full_margin = np.full((height, width), np.inf)
+        full_margin[surface.covered] = margin
+        return color, intensity, full_margin
     return color

@@ -1,0 +1,51 @@
+"""What both hatching twins share: the lit surface of the covered pixels (glsl main())."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vkhatch.passes.params import Lighting
+from vkhatch.reference.lighting import light_surface, view_position
+from vkhatch.style import HatchingStyle
+
+
+@dataclass
+class Surface:
+    covered: np.ndarray  # (H, W) bool
+    intensity: np.ndarray  # (N,) for the covered pixels, in row-major order
+    highlight: np.ndarray  # (N,)
+    tone: np.ndarray  # (N, 3) surface colour under the strokes
+    light_color: np.ndarray  # (N, 3) colour of light strokes
+    uv: np.ndarray  # (N, 2) scaled UVs
+    uv_deriv: np.ndarray  # (N, 4) scaled derivatives
+
+
+def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: Lighting) -> Surface:
+    normal = gbuffer["normal"].astype(np.float64)
+    height, width = normal.shape[:2]
+    covered = normal[..., 3] > 0.5
+    rows, cols = np.nonzero(covered)
+    depth = gbuffer["depth"][..., 0].astype(np.float64)[covered]
+    positions = view_position(
+        np.stack([cols, rows], axis=1).astype(np.float64), (width, height), depth, lighting.view_tan
+    )
+    intensity, highlight = light_surface(normal[covered, :3], positions, style.ambient, lighting)
+    if style.surface == "base":
+        tone = gbuffer["base_color"][covered, :3].astype(np.float64) / 255.0
+    else:
+        tone = np.broadcast_to(np.asarray(style.paper, dtype=np.float64), (len(rows), 3)).copy()
+    if style.stroke_colors == "shades":
+        light_color = tone * (1.0 - style.light_shade) + style.light_shade
+    else:
+        light_color = np.broadcast_to(np.asarray(style.highlight, dtype=np.float64), tone.shape)
+    return Surface(
+        covered=covered,
+        intensity=intensity,
+        highlight=highlight,
+        tone=tone,
+        light_color=light_color,
+        uv=gbuffer["uv"][covered, :2].astype(np.float64) * style.uv_scale,
+        uv_deriv=gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale,
+    )
