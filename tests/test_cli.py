@@ -92,3 +92,34 @@ def test_user_stroke_image_and_style_file(tmp_path):
         assert result.returncode == 0, result.stderr
     picture = iio.imread(tmp_path / "out.png").astype(int)
     assert ((picture[..., 0] - picture[..., 2]) > 40).any()  # red ink from the style file
+
+
+def test_lights_background_specular_and_colour_options(tmp_path):
+    result = vkhatch(
+        "render", "-o", "out.png", "--size", "96x64", "--background", "0.6", "--specular", "0.9,30",
+        "--light", "-0.5,0.8,0.6", "--light", "point:3,4,5,0.5,20", "--color", "0.8,0.3,0.2", "--shades",
+        cwd=tmp_path,
+    )  # fmt: skip
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    picture = iio.imread(tmp_path / "out.png").astype(int)
+    assert (picture[0, 0] == 153).all()  # the page is the --background grey
+    assert ((picture[..., 0] - picture[..., 2]) > 40).mean() > 0.1  # the teapot takes the base colour
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--light", "point:1,2"], "--light must be"),
+        (["--light", "point:1,2,3,1,0"], "light range must be a positive number"),
+        (["--background", "2"], "--background must be r,g,b"),
+        (["--color", "red"], "--color must be r,g,b"),
+        (["--specular", "1,2,3"], "--specular must be strength"),
+        (["--specular", "1,0.5"], "shininess must be in"),
+    ],
+)
+def test_bad_lighting_options(tmp_path, args, message):
+    result = vkhatch("render", *args, "-o", "out.png", "--size", "32x32", cwd=tmp_path)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], result.stderr
+    assert not (tmp_path / "out.png").exists()

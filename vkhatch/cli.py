@@ -16,7 +16,7 @@ import numpy as np
 import vulkan as vk
 
 from vkhatch.errors import DeviceError, InputError, VkhatchError
-from vkhatch.scene import Light
+from vkhatch.scene import Light, Material
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
 EXIT_INPUT, EXIT_DEVICE = 2, 3
@@ -30,14 +30,45 @@ def parse_size_arg(text: str) -> tuple[int, int]:
 
 
 def parse_light_arg(text: str) -> Light:
-    """x,y,z or x,y,z,intensity (direction toward the light, world space)."""
+    """x,y,z[,intensity]: a directional light toward x,y,z (world space);
+    point:x,y,z[,intensity[,range]]: a point light at x,y,z."""
+    point = text.startswith("point:")
+    body = text[len("point:") :] if point else text
+    usage = "--light must be x,y,z[,intensity] or point:x,y,z[,intensity[,range]]"
+    try:
+        values = [float(v) for v in body.split(",")]
+    except ValueError:
+        raise InputError(f"{usage}, got {text!r}") from None
+    if len(values) < 3 or len(values) > (5 if point else 4):
+        raise InputError(f"{usage}, got {text!r}")
+    intensity = values[3] if len(values) > 3 else Light.intensity
+    if point:
+        return Light(position=tuple(values[:3]), intensity=intensity, range=values[4] if len(values) > 4 else None)
+    return Light(direction=tuple(values[:3]), intensity=intensity)
+
+
+def parse_color_arg(option: str, text: str) -> tuple[float, float, float]:
+    """r,g,b in [0, 1], or a grey level g."""
     try:
         values = [float(v) for v in text.split(",")]
     except ValueError:
-        raise InputError(f"--light must be x,y,z or x,y,z,intensity, got {text!r}") from None
-    if len(values) not in (3, 4):
-        raise InputError(f"--light must be x,y,z or x,y,z,intensity, got {text!r}")
-    return Light(direction=tuple(values[:3]), intensity=values[3] if len(values) == 4 else Light.intensity)
+        raise InputError(f"{option} must be r,g,b (or one grey value) in [0, 1], got {text!r}") from None
+    if len(values) == 1:
+        values *= 3
+    if len(values) != 3 or not all(0.0 <= v <= 1.0 for v in values):
+        raise InputError(f"{option} must be r,g,b (or one grey value) in [0, 1], got {text!r}")
+    return tuple(values)
+
+
+def parse_specular_arg(text: str) -> tuple[float, float]:
+    """strength[,shininess]"""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"--specular must be strength[,shininess], got {text!r}") from None
+    if len(values) not in (1, 2):
+        raise InputError(f"--specular must be strength[,shininess], got {text!r}")
+    return values[0], values[1] if len(values) == 2 else Material.shininess
 
 
 def write_image_atomically(path: Path, image: np.ndarray) -> None:
@@ -87,7 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument(
         "--light",
         action="append",
-        help="direction toward a directional light, x,y,z[,intensity] in world space (+y up); repeat for more",
+        help="a light: x,y,z[,intensity] toward a directional light, or point:x,y,z[,intensity[,range]] "
+        "(world space, +y up); repeat for more",
     )
     render.add_argument(
         "--style",
@@ -98,6 +130,17 @@ def build_parser() -> argparse.ArgumentParser:
         "--stroke",
         action="append",
         help="a single-stroke image (PNG) or built-in stroke name to draw with; repeat to mix (lookup styles)",
+    )
+    render.add_argument(
+        "--background", help="paper colour r,g,b (or one grey) in [0, 1]: the page and, unless --color, the surface"
+    )
+    render.add_argument(
+        "--specular",
+        help="specular strength[,shininess] (Blinn-Phong); highlights are drawn as light strokes",
+    )
+    render.add_argument("--color", help="the mesh's base colour r,g,b in [0, 1]; the surface takes it")
+    render.add_argument(
+        "--shades", action="store_true", help="stroke colours as darker / lighter shades of the base colour"
     )
     render.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
     render.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
@@ -129,9 +172,21 @@ def run_render(args: argparse.Namespace) -> None:
         changes["strokes"] = tuple(args.stroke)
         if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: start from the ink preset
             style = PRESETS["ink"]
+    material = Material()
+    if args.background is not None:
+        changes["paper"] = parse_color_arg("--background", args.background)
+    if args.specular is not None:
+        strength, shininess = parse_specular_arg(args.specular)
+        material = dataclasses.replace(material, specular=strength, shininess=shininess)
+        changes["light_strokes"] = strength > 0
+    if args.color is not None:
+        material = dataclasses.replace(material, color=parse_color_arg("--color", args.color))
+        changes["surface"] = "base"
+    if args.shades:
+        changes.update(surface="base", stroke_colors="shades")
     style = dataclasses.replace(style, **changes)
     mesh = load_mesh(args.mesh)
-    image = render(mesh, size=size, light=lights, style=style, device=args.device)
+    image = render(mesh, size=size, light=lights, style=style, device=args.device, material=material)
     write_image_atomically(output, image)
     print(f"wrote {output} ({size[0]}x{size[1]})")
     report_validation_messages()

@@ -140,8 +140,12 @@ def _base_color_texture(mesh: trimesh.Trimesh) -> np.ndarray | None:
         rgba = np.asarray(image.convert("RGBA"), dtype=np.uint8)
     except Exception:  # an image trimesh could not decode: render without it
         return None
+    if rgba.ndim != 3 or not rgba.size:
+        return None
+    if rgba.shape[0] * rgba.shape[1] <= 4 and np.all(rgba == rgba[0, 0]):
+        return None  # trimesh's placeholder for meshes without a material (a tiny grey image)
     # Image rows run top to bottom; UV v runs bottom to top.
-    return np.ascontiguousarray(rgba[::-1]) if rgba.ndim == 3 and rgba.size else None
+    return np.ascontiguousarray(rgba[::-1])
 
 
 def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> MeshData:

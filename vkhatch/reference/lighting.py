@@ -18,6 +18,11 @@ def light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, li
     light strokes are thresholded against. normals, positions: (N, 3) view space."""
     n = np.asarray(normals, dtype=np.float64)
     p = np.asarray(positions, dtype=np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):  # degenerate rows only matter where masked out
+        return _light_surface(n, p, ambient, lighting)
+
+
+def _light_surface(n: np.ndarray, p: np.ndarray, ambient: float, lighting: Lighting):
     to_eye = -p / np.linalg.norm(p, axis=1, keepdims=True)
     diffuse = np.zeros(len(n))
     specular = np.zeros(len(n))
