@@ -25,8 +25,16 @@ def test_only_the_channels_the_passes_read_are_rasterized(gpu):
     coloured = vkhatch.HatchingStyle(surface="base", stroke_colors="shades")
     with Renderer((64, 64), context=gpu, style=coloured) as renderer:
         assert "base_color" in renderer.gbuffer.images
-    with Renderer((64, 64), context=gpu) as plain, pytest.raises(InputError, match="base_color"):
-        plain.set_style(coloured)
+    with Renderer((64, 64), context=gpu) as renderer:  # switching to it adds the channel once
+        renderer.set_material(vkhatch.Material(color=(0.9, 0.2, 0.1)))
+        renderer.set_mesh(None)
+        plain = renderer.render()
+        red = renderer.render(style=coloured)
+        assert "base_color" in renderer.gbuffer.images and renderer.stats["raster_passes"] == 2
+        renderer.render(light=(1, 0, 1))
+        assert renderer.stats["raster_passes"] == 2
+    assert np.abs(plain[..., 0].astype(int) - plain[..., 2]).max() <= 2
+    assert (red[..., 0].astype(int) - red[..., 2] > 60).any()
 
 
 @pytest.mark.parametrize("size", [(1, 1), (9, 7), (33, 17), (8, 16)])

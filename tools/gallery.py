@@ -8,6 +8,7 @@ Every picture here is made by the public API; look at each one after changing it
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -22,6 +23,7 @@ from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noq
 from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
 from vkhatch.presets import PRESETS, load_style_file  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
+from vkhatch.scene import Material  # noqa: E402
 
 DOCS = ROOT / "docs"
 
@@ -111,6 +113,40 @@ def main() -> int:
         pictures.append(renderer.render(style=load_style_file(DOCS / "example_style.toml")))
         assert renderer.stats["raster_passes"] == 1  # every style ran on the same G-buffer
         save("styles.png", label_free_grid(pictures, columns=4))
+
+    # Hatching with specular highlights (the paper's Figure 5): plain shading, then three
+    # styles drawing dark strokes for shadow and light strokes for highlights on toned paper.
+    toned = (0.6, 0.59, 0.56)
+    with Renderer((360, 240)) as renderer:
+        renderer.set_material(Material(specular=0.9, shininess=28.0))
+        renderer.set_mesh(None)
+        renderer.set_lights([Light((-0.5, 0.7, 0.6), 0.9)])
+        styles = [
+            HatchingStyle(paper=toned, light_strokes=True),
+            dataclasses.replace(PRESETS["ink"], paper=toned, light_strokes=True),
+            dataclasses.replace(PRESETS["pencil"], paper=toned, light_strokes=True, ink=(0.1, 0.1, 0.12)),
+        ]
+        pictures = [renderer.render(style=style) for style in styles]
+        renderer.set_style(dataclasses.replace(styles[0], paper=(1.0, 1.0, 1.0)))
+        pictures.insert(0, plain_shading(renderer))
+        assert renderer.stats["raster_passes"] == 1
+        save("highlights.png", label_free_grid(pictures, columns=4))
+
+    # Stroke colours from the base colour: dark strokes a darker shade, light strokes a lighter
+    # one, of a material colour (teapot) and of vertex colours (sphere).
+    shades = HatchingStyle(surface="base", stroke_colors="shades", light_strokes=True)
+    with Renderer((360, 240), style=shades) as renderer:
+        renderer.set_material(Material(color=(0.85, 0.35, 0.2), specular=0.7, shininess=24.0))
+        renderer.set_mesh(None)
+        teapot = renderer.render()
+    with Renderer((240, 240), style=shades) as renderer:
+        sphere = trimesh.creation.icosphere(subdivisions=4)
+        v = sphere.vertices
+        rgb = np.stack([0.5 + 0.5 * v[:, 0], 0.45 + 0.3 * v[:, 1], 0.55 - 0.45 * v[:, 0]], axis=1)
+        sphere.visual.vertex_colors = np.c_[np.round(rgb * 255), np.full(len(v), 255)].astype(np.uint8)
+        renderer.set_material(Material(specular=0.5))
+        renderer.set_mesh(sphere)
+        save("colour.png", side_by_side([teapot, renderer.render(light=(0.6, 0.7, 0.5))]))
 
     # The stroke texture's mip levels, each generated with 2-texel strokes, shown at texel size.
     texture = stroke_texture_for(HatchingStyle(texture_size=256, texture_levels=5))

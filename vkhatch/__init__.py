@@ -9,7 +9,7 @@ the compute passes on the G-buffer it already has.
 
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.renderer import Renderer, render
-from vkhatch.scene import Camera, Light, fit_camera, load_mesh
+from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
 from vkhatch.style import Application, HatchingStyle
 
 __all__ = [
@@ -19,6 +19,7 @@ __all__ = [
     "HatchingStyle",
     "InputError",
     "Light",
+    "Material",
     "Renderer",
     "VkhatchError",
     "fit_camera",

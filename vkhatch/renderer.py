@@ -98,6 +98,9 @@ class Renderer:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
             self.style = style or HatchingStyle()
             self.plan: Plan = plan_frame(self.style, extra_channels)
+            self.material = Material()
+            self.camera: Camera | None = None
+            self.lighting = Lighting()
             self._setup()
         except BaseException:
             self.close()
@@ -123,9 +126,6 @@ class Renderer:
         self.output = self._keep(Image(ctx, w, h, OUTPUT_FORMAT, usage))
         self.readback = self._keep(Buffer(ctx, w * h * 4, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True))
         self._pass_instances: dict[type, object] = {}
-        self.material = Material()
-        self.camera: Camera | None = None
-        self.lighting = Lighting()
         self.passes = self._passes_for(self.plan)
         self.queries = self._keep(TimestampQueries(ctx, 2 + 2 * MAX_PASSES + 2))
         self.fence = self._keep(Fence(ctx))
@@ -251,11 +251,12 @@ class Renderer:
     def set_style(self, style: HatchingStyle) -> None:
         """Restyle: only the compute passes run again. Data changes (stroke looks, colours,
         intervals, seeds) reuse every Vulkan object; a scheme the renderer has not used yet
-        makes its pass once; a new stroke-texture size or filter variant re-records."""
+        makes its pass once; a new stroke-texture size or filter variant re-records; a style
+        that needs a G-buffer channel the renderer lacks rebuilds the G-buffer once."""
         plan = plan_frame(style, self.plan.extra_channels)
-        missing = set(plan.channels) - set(self.gbuffer.channels)
-        if missing:
-            raise InputError(f"style needs G-buffer channels this renderer lacks: {', '.join(sorted(missing))}")
+        if set(plan.channels) - set(self.gbuffer.channels):
+            self._rebuild(style, plan)  # e.g. the first style that draws with base colours
+            return
         rerecord = plan.passes != self.plan.passes
         self.style, self.plan = style, plan
         self.passes = self._passes_for(plan)
@@ -263,6 +264,24 @@ class Renderer:
             rerecord |= compute_pass.set_style(style)
         if rerecord:
             self._record_compute()
+
+    def _rebuild(self, style: HatchingStyle, plan: Plan) -> None:
+        """Re-create the G-buffer and everything over it for a plan that needs more channels
+        (once per new channel set, not per frame); the next frame rasterizes again."""
+        self.ctx.wait_idle()
+        for resource in reversed(self._resources):
+            resource.close()
+        self._resources.clear()
+        self.style, self.plan = style, plan
+        self._setup()
+        self.raster.set_material_color(self.material.color)
+        if self.mesh is not None:
+            self.raster.set_mesh(self.mesh)
+            self._record_raster()
+        if self.camera is not None:
+            self._apply_camera(self.camera)
+        self._upload_lights()
+        self._gbuffer_valid = False
 
     def load_gbuffer(self, arrays: dict[str, np.ndarray]) -> None:
         """Use stored G-buffer channels (e.g. a snapshot) instead of rasterizing a mesh."""
