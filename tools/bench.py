@@ -97,6 +97,7 @@ class Samples:
     compute_frame: list[float] = dataclasses.field(default_factory=list)
     reference: list[float] = dataclasses.field(default_factory=list)
     style_change: list[float] = dataclasses.field(default_factory=list)
+    lookup_frame: list[float] = dataclasses.field(default_factory=list)
     lookup_pass: list[float] = dataclasses.field(default_factory=list)
 
 
@@ -133,10 +134,13 @@ def measure_iteration(r: Renderer, floor: FloorBench, i: int, samples: Samples |
     style_change = wall_ms(lambda: r.render(style=PRESETS["ink"] if i % 2 else PRESETS["pencil"]))
     check_no_raster(r, raster_passes + 1, "a style change")
     lookup_pass = r.timings_ms["lookup_hatching"]
+    r.set_camera(r.camera)
+    lookup_frame = wall_ms(r.render)  # a whole frame in that style, rasterization included
     r.set_style(exact)
 
     if samples is not None:
         samples.style_change.append(style_change)
+        samples.lookup_frame.append(lookup_frame)
         samples.lookup_pass.append(lookup_pass)
         samples.whole_frame.append(frame)
         samples.raster.append(raster)
@@ -192,11 +196,12 @@ def main(argv: Sequence[str] | None = None) -> None:
 
             # Accuracy: both filters with the default light on the G-buffer the reference reads.
             r.set_style(dataclasses.replace(r.style, filter="exact"))
+            rasterized = r.stats["raster_passes"]
             images = {"exact": r.render(light=LIGHTS[0])}
             r.set_style(dataclasses.replace(r.style, filter="hardware"))
             images["hardware"] = r.render(light=LIGHTS[0])
             r.set_style(dataclasses.replace(r.style, filter="exact"))
-            check_no_raster(r, WARMUP_ITERATIONS + args.frames, "an accuracy frame")
+            check_no_raster(r, rasterized, "an accuracy frame")
             gbuffer = r.gbuffer_arrays()
             texture = next(p for p in r.passes if p.name == "hatching").texture
             style, lighting = r.style, r.lighting
@@ -231,6 +236,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         ("compute-only frame, light change (host wall clock)", samples.compute_frame),
         ("stroke-lookup pass, pencil/ink (GPU timestamps)", samples.lookup_pass),
         ("style change pencil <-> ink: upload + compute + readback (host wall clock)", samples.style_change),
+        ("whole frame in a stroke-lookup style (host wall clock)", samples.lookup_frame),
         ("NumPy reference, same G-buffer (host wall clock)", samples.reference),
     ]
     print("| measurement | median ms | IQR ms | min–max ms | n |")
@@ -243,14 +249,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     exact_ratio = statistics.median(h / f for h, f in zip(samples.hatching_exact, samples.floor, strict=True))
     hardware_ratio = statistics.median(h / f for h, f in zip(samples.hatching_hardware, samples.floor, strict=True))
     reference_ratio = statistics.median(ref / f for ref, f in zip(samples.reference, paired_frames, strict=True))
-    change_vs_frame = statistics.median(samples.style_change) / statistics.median(samples.whole_frame)
+    change_vs_frame = statistics.median(c / f for c, f in zip(samples.style_change, samples.lookup_frame, strict=True))
     change_vs_floor = statistics.median(c / f for c, f in zip(samples.style_change, samples.floor, strict=True))
     print("### Ratios (medians, same run)")
     print()
     print(f"- hatching(exact) / floor: {exact_ratio:.2f}x (median of per-iteration ratios)")
     print(f"- hatching(hardware) / floor: {hardware_ratio:.2f}x (median of per-iteration ratios)")
     print(f"- reference / whole frame: {reference_ratio:.1f}x (median of each run / a frame timed next to it)")
-    print(f"- style change / whole frame: {change_vs_frame:.2f}x (a restyle skips the raster pass)")
+    print(f"- style change / whole frame in that style: {change_vs_frame:.2f}x (a restyle skips the raster pass)")
     print(f"- style change / floor: {change_vs_floor:.2f}x (median of per-iteration ratios)")
     print()
     print(f"- goal \"hatching pass within {HATCHING_GOAL:g}x the floor\": "
