@@ -123,3 +123,17 @@ def test_bad_lighting_options(tmp_path, args, message):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
     assert not (tmp_path / "out.png").exists()
+
+
+def test_stroke_option_keeps_a_threshold_style_files_settings(tmp_path):
+    (tmp_path / "red.toml").write_text("paper = [1.0, 0.0, 0.0]\n")
+    result = vkhatch(
+        "render", "--style", "red.toml", "--stroke", "dotted", "-o", "out.png", "--size", "48x32", cwd=tmp_path
+    )
+    assert result.returncode == 0, result.stderr
+    assert tuple(iio.imread(tmp_path / "out.png")[0, 0]) == (255, 0, 0)
+
+
+def test_light_with_a_leading_decimal_point(tmp_path):
+    result = vkhatch("render", "--light", "-.5,1,1", "-o", "out.png", "--size", "32x32", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr

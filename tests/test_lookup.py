@@ -181,3 +181,45 @@ def test_threshold_and_lookup_schemes_switch_in_one_renderer(gpu):
         again = renderer.render(style=HatchingStyle())
         assert renderer.stats["raster_passes"] == 1
     assert np.array_equal(hatched, again) and not np.array_equal(hatched, inked)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("[[applications]]\nend = 1.0\n", "needs start and end"),
+        ('[[applications]]\nstart = 0.1\nend = 1.0\nswap = "false"\n', "swap must be true or false"),
+        ("seed = 1.7\n", "seed must be a whole number"),
+        ("scale = true\n", "scale must be a number"),
+        ("applications = 3\n", "array of tables"),
+        ('strokes = "dotted"\n', "strokes must be a list"),
+    ],
+)
+def test_style_file_values_are_checked_not_coerced(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(InputError, match=message) as info:
+        load_style_file(path)
+    assert str(info.value).count("style file") == 1
+
+
+def test_style_file_sets_lighting_and_colour_fields(tmp_path):
+    path = tmp_path / "lit.toml"
+    path.write_text(
+        'surface = "base"\nstroke_colors = "shades"\nlight_strokes = true\ndark_shade = 0.2\n'
+        "highlight = [1.0, 0.9, 0.8]\ntexture_size = 256\ntexture_levels = 4\n"
+    )
+    style = load_style_file(path)
+    assert (style.surface, style.stroke_colors, style.light_strokes, style.dark_shade) == ("base", "shades", True, 0.2)
+    assert style.highlight == (1.0, 0.9, 0.8) and (style.texture_size, style.texture_levels) == (256, 4)
+
+
+def test_a_failed_style_change_leaves_the_renderer_working(gpu):
+    with Renderer((48, 32), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        before = renderer.render()
+        created = dict(gpu.created)
+        bad = dataclasses.replace(PRESETS["ink"], strokes=("/nonexistent/stroke.png",), surface="base")
+        with pytest.raises(InputError, match="unknown stroke"):
+            renderer.set_style(bad)
+        assert renderer.style == HatchingStyle() and dict(gpu.created) == created
+        assert np.array_equal(renderer.render(), before)

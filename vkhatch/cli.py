@@ -101,7 +101,7 @@ def join_negative_values(argv: list[str]) -> list[str]:
     """`--light -1,0,1` would read as an option to argparse: pass it as `--light=-1,0,1`."""
     out: list[str] = []
     for arg in argv:
-        if out and out[-1] == "--light" and arg.startswith("-") and arg[1:2].isdigit():
+        if out and out[-1] == "--light" and arg.startswith("-") and (arg[1:2].isdigit() or arg[1:2] == "."):
             out[-1] = f"--light={arg}"
         else:
             out.append(arg)
@@ -170,8 +170,10 @@ def run_render(args: argparse.Namespace) -> None:
     style = style_named(args.style)
     if args.stroke:
         changes["strokes"] = tuple(args.stroke)
-        if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: start from the ink preset
-            style = PRESETS["ink"]
+        if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: switch only its settings
+            ink = PRESETS["ink"]
+            scheme_fields = ("scheme", "stroke_width", "texture_levels", "coverage")
+            style = dataclasses.replace(style, **{name: getattr(ink, name) for name in scheme_fields})
     material = Material()
     if args.background is not None:
         changes["paper"] = parse_color_arg("--background", args.background)

@@ -12,6 +12,15 @@ A style file (all keys optional):
     stroke_width = 3                  # texels on every mip level
     coverage = 0.3                    # fraction one application covers at its darkest
     filter = "exact"                  # threshold scheme only
+    texture_size = 512                # stroke texture edge (power of two) and mip level count
+    texture_levels = 5
+    surface = "base"                  # "paper" or "base" (the mesh's base colour)
+    stroke_colors = "shades"          # "ink" or "shades" (darker / lighter shades of the surface)
+    dark_shade = 0.3
+    light_shade = 0.7
+    dark_strokes = true
+    light_strokes = true              # highlights as light strokes
+    highlight = [1.0, 1.0, 1.0]       # light-stroke colour with stroke_colors = "ink"
 
     [[applications]]                  # replaces the preset's applications
     start = 0.5
@@ -42,10 +51,47 @@ PRESETS: dict[str, HatchingStyle] = {
     "dots": HatchingStyle(**_LOOKUP, strokes=("dotted",)),
 }
 
-FILE_KEYS = {
-    "base", "strokes", "ink", "paper", "ambient", "scale", "seed", "stroke_width", "coverage", "filter", "applications",
-}  # fmt: skip
+# Style-file key -> (HatchingStyle field, kind). Kinds are checked, not coerced.
+FILE_FIELDS = {
+    "ink": ("ink", "colour"),
+    "paper": ("paper", "colour"),
+    "highlight": ("highlight", "colour"),
+    "ambient": ("ambient", "number"),
+    "scale": ("uv_scale", "number"),
+    "stroke_width": ("stroke_width", "number"),
+    "coverage": ("coverage", "number"),
+    "dark_shade": ("dark_shade", "number"),
+    "light_shade": ("light_shade", "number"),
+    "seed": ("seed", "integer"),
+    "texture_size": ("texture_size", "integer"),
+    "texture_levels": ("texture_levels", "integer"),
+    "dark_strokes": ("dark_strokes", "boolean"),
+    "light_strokes": ("light_strokes", "boolean"),
+    "filter": ("filter", "text"),
+    "surface": ("surface", "text"),
+    "stroke_colors": ("stroke_colors", "text"),
+}
+FILE_KEYS = {"base", "strokes", "applications", *FILE_FIELDS}
 APPLICATION_KEYS = {"start", "end", "swap", "offset"}
+
+
+def _typed(key: str, value, kind: str):
+    """The value of one style-file key, checked for its kind (a one-line error if not)."""
+    is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if kind == "number" and is_number:
+        return float(value)
+    if kind == "integer" and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if kind == "boolean" and isinstance(value, bool):
+        return value
+    if kind == "text" and isinstance(value, str):
+        return value
+    if kind == "colour" and isinstance(value, list) and len(value) == 3:
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            return tuple(float(v) for v in value)
+    wanted = {"number": "a number", "integer": "a whole number", "boolean": "true or false", "text": "a string",
+              "colour": "three numbers [r, g, b]"}[kind]  # fmt: skip
+    raise InputError(f"{key} must be {wanted}, got {value!r}")
 
 
 def style_named(name: str) -> HatchingStyle:
@@ -77,28 +123,21 @@ def load_style_file(path: str | Path) -> HatchingStyle:
     changes: dict = {}
     try:
         if "strokes" in data:
-            changes["strokes"] = tuple(_stroke_entry(str(s), path.parent) for s in data["strokes"])
-        for key in ("ink", "paper"):
+            strokes = data["strokes"]
+            if not isinstance(strokes, list) or not all(isinstance(e, str) for e in strokes):
+                raise InputError(f"strokes must be a list of names or PNG paths, got {strokes!r}")
+            changes["strokes"] = tuple(_stroke_entry(e, path.parent) for e in strokes)
+        for key, (field, kind) in FILE_FIELDS.items():
             if key in data:
-                changes[key] = tuple(float(v) for v in data[key])
-        for key, field in (
-            ("ambient", "ambient"),
-            ("scale", "uv_scale"),
-            ("stroke_width", "stroke_width"),
-            ("coverage", "coverage"),
-        ):
-            if key in data:
-                changes[field] = float(data[key])
-        if "seed" in data:
-            changes["seed"] = int(data["seed"])
-        if "filter" in data:
-            changes["filter"] = str(data["filter"])
+                changes[field] = _typed(key, data[key], kind)
         if "applications" in data:
-            changes["applications"] = tuple(_application(entry, path) for entry in data["applications"])
-        style = dataclasses.replace(PRESETS[base_name], **changes)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"style file {str(path)!r}: {str(exc).splitlines()[0]}") from None
-    return style
+            entries = data["applications"]
+            if not isinstance(entries, list):
+                raise InputError("[[applications]] must be an array of tables")
+            changes["applications"] = tuple(_application(entry) for entry in entries)
+        return dataclasses.replace(PRESETS[base_name], **changes)
+    except InputError as exc:
+        raise InputError(f"style file {str(path)!r}: {exc}") from None
 
 
 def _stroke_entry(entry: str, folder: Path) -> str:
@@ -108,15 +147,21 @@ def _stroke_entry(entry: str, folder: Path) -> str:
     return entry
 
 
-def _application(entry: dict, path: Path) -> Application:
+def _application(entry) -> Application:
     if not isinstance(entry, dict):
-        raise InputError(f"style file {str(path)!r}: each [[applications]] entry must be a table")
+        raise InputError("each [[applications]] entry must be a table")
     unknown = set(entry) - APPLICATION_KEYS
     if unknown:
-        raise InputError(f"style file {str(path)!r}: unknown application keys: {', '.join(sorted(unknown))}")
+        raise InputError(f"unknown application keys: {', '.join(sorted(unknown))}")
+    missing = {"start", "end"} - set(entry)
+    if missing:
+        raise InputError(f"each [[applications]] entry needs start and end (missing {', '.join(sorted(missing))})")
+    offset = entry.get("offset", [0.0, 0.0])
+    if not (isinstance(offset, list) and len(offset) == 2 and all(isinstance(v, (int, float)) for v in offset)):
+        raise InputError(f"application offset must be two numbers, got {offset!r}")
     return Application(
-        start=float(entry["start"]),
-        end=float(entry["end"]),
-        swap=bool(entry.get("swap", False)),
-        offset=tuple(float(v) for v in entry.get("offset", (0.0, 0.0))),
+        start=_typed("start", entry["start"], "number"),
+        end=_typed("end", entry["end"], "number"),
+        swap=_typed("swap", entry.get("swap", False), "boolean"),
+        offset=(float(offset[0]), float(offset[1])),
     )

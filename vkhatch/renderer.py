@@ -31,6 +31,7 @@ from vkhatch.gpu.commands import (
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Buffer, Image
 from vkhatch.passes.base import OUTPUT_FORMAT
+from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
 from vkhatch.plan import Plan, plan_frame
 from vkhatch.raster import GBufferRaster
@@ -253,13 +254,15 @@ class Renderer:
         intervals, seeds) reuse every Vulkan object; a scheme the renderer has not used yet
         makes its pass once; a new stroke-texture size or filter variant re-records; a style
         that needs a G-buffer channel the renderer lacks rebuilds the G-buffer once."""
+        if style.scheme == "lookup":
+            single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
         plan = plan_frame(style, self.plan.extra_channels)
         if set(plan.channels) - set(self.gbuffer.channels):
             self._rebuild(style, plan)  # e.g. the first style that draws with base colours
             return
+        passes = self._passes_for(plan)  # may make a pass; nothing is changed yet if that fails
         rerecord = plan.passes != self.plan.passes
-        self.style, self.plan = style, plan
-        self.passes = self._passes_for(plan)
+        self.style, self.plan, self.passes = style, plan, passes
         for compute_pass in self.passes:
             rerecord |= compute_pass.set_style(style)
         if rerecord:
@@ -273,7 +276,13 @@ class Renderer:
             resource.close()
         self._resources.clear()
         self.style, self.plan = style, plan
-        self._setup()
+        try:
+            self._setup()
+        except BaseException:
+            for resource in reversed(self._resources):  # leave a closed renderer, not a broken one
+                resource.close()
+            self._resources.clear()
+            raise
         self.raster.set_material_color(self.material.color)
         if self.mesh is not None:
             self.raster.set_mesh(self.mesh)

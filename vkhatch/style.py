@@ -89,7 +89,7 @@ class HatchingStyle:
     @property
     def needs_base_color(self) -> bool:
         """Whether the G-buffer must carry the base colour for this style."""
-        return self.surface == "base" or self.stroke_colors == "shades"
+        return self.surface == "base"  # shades of the paper need no base colour
 
     def __post_init__(self) -> None:
         if not 1 <= len(self.applications) <= MAX_APPLICATIONS:
@@ -120,6 +120,8 @@ class HatchingStyle:
             raise InputError(f"highlight colour must be three numbers in [0, 1], got {self.highlight!r}")
         if self.filter not in FILTERS:
             raise InputError(f"filter must be one of {', '.join(FILTERS)}, got {self.filter!r}")
+        if self.filter == "hardware" and self.scheme == "lookup":
+            raise InputError("the hardware filter applies to the threshold scheme only (lookup styles filter by hand)")
         from vkhatch.textures.stroke_texture import _validate  # the generator's own argument rules
 
         try:

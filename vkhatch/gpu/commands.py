@@ -76,6 +76,8 @@ class CommandBuffer(GpuResource):
 def submit_and_wait(ctx: GpuContext, commands: Sequence[CommandBuffer], fence: Fence) -> None:
     """Submit recorded command buffers in order on the context's queue and wait for them."""
     for command in commands:
+        if command.closed:
+            raise DeviceError("internal error: submitting a command buffer that was released")
         if not command.recorded:
             raise DeviceError("internal error: submitting a command buffer that was never recorded")
     fence.reset()

@@ -102,6 +102,15 @@ class StrokePass(ComputePass):
         self.params = Buffer(ctx, params_vec4s() * 16, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
         self.style = style
         self.lighting = Lighting()
+        try:
+            self.prepare(style)
+        except BaseException:
+            self.close()  # release what the pass made before failing
+            raise
+        self.write_params()
+
+    def prepare(self, style: HatchingStyle) -> None:
+        """Make and fill the pass's textures for `style` (called once, from __init__)."""
 
     def extra_bindings(self) -> Sequence[Binding]:
         return [Binding(PARAMS_BINDING, UNIFORM_BUFFER)]

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import vulkan as vk
 
-from vkhatch.gbuffer import GBuffer
 from vkhatch.gpu.commands import upload_image
-from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, Binding
 from vkhatch.passes.base import StrokePass
@@ -35,13 +33,13 @@ class HatchingPass(StrokePass):
     name = "hatching"
     shader = "hatch.comp.spv"
 
-    def __init__(self, ctx: GpuContext, gbuffer: GBuffer, output: Image, style: HatchingStyle) -> None:
-        super().__init__(ctx, gbuffer, output, style)
-        self.sampler = Sampler(ctx, linear=True, max_lod=16.0)
-        self.texture_image: Image | None = None
-        self.texture: StrokeTexture | None = None
+    sampler: Sampler | None = None
+    texture_image: Image | None = None
+    texture: StrokeTexture | None = None
+
+    def prepare(self, style: HatchingStyle) -> None:
+        self.sampler = Sampler(self.ctx, linear=True, max_lod=16.0)
         self._upload_texture(stroke_texture_for(style))
-        self.write_params()
 
     def extra_bindings(self):
         return [*super().extra_bindings(), Binding(TEXTURE_BINDING, SAMPLED_IMAGE)]

@@ -14,9 +14,7 @@ import numpy as np
 import vulkan as vk
 
 from vkhatch.errors import InputError
-from vkhatch.gbuffer import GBuffer
 from vkhatch.gpu.commands import upload_image
-from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, Binding
 from vkhatch.passes.base import StrokePass
@@ -62,6 +60,15 @@ def _stroke_image(entry: str, mtime: float) -> np.ndarray:
     return single_stroke(entry) if entry in SINGLE_STROKE_KINDS else load_stroke_image(entry)
 
 
+def _mtime(entry: str) -> float:
+    path = Path(entry)
+    return path.stat().st_mtime if entry not in SINGLE_STROKE_KINDS and path.exists() else 0.0
+
+
+def strokes_key(style: HatchingStyle) -> tuple:
+    return tuple((entry, _mtime(entry)) for entry in style.strokes)
+
+
 def single_strokes_for(style: HatchingStyle) -> np.ndarray:
     """The style's single strokes as (kinds, H, W, 3) uint8: built-in kinds or PNG paths."""
     images = []
@@ -70,8 +77,7 @@ def single_strokes_for(style: HatchingStyle) -> np.ndarray:
             raise InputError(
                 f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"
             )
-        mtime = Path(entry).stat().st_mtime if entry not in SINGLE_STROKE_KINDS and Path(entry).exists() else 0.0
-        images.append(_stroke_image(entry, mtime))
+        images.append(_stroke_image(entry, _mtime(entry)))
     return np.stack(images)
 
 
@@ -79,18 +85,21 @@ class LookupHatchingPass(StrokePass):
     name = "lookup_hatching"
     shader = "lookup_hatch.comp.spv"
 
-    def __init__(self, ctx: GpuContext, gbuffer: GBuffer, output: Image, style: HatchingStyle) -> None:
-        super().__init__(ctx, gbuffer, output, style)
-        self.sampler = Sampler(ctx)  # texelFetch only: nearest, no filtering of float/uint formats
+    sampler: Sampler | None = None
+    singles_image: Image | None = None
+    lookup_image: Image | None = None
+    index_image: Image | None = None
+    texture: StrokeLookupTexture | None = None
+    singles: np.ndarray | None = None
+
+    def prepare(self, style: HatchingStyle) -> None:
+        self.sampler = Sampler(self.ctx)  # texelFetch only: nearest, no filtering of float/uint formats
         height, width = SINGLE_STROKE_SHAPE
-        self.singles_image = Image(ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, SAMPLED, layers=MAX_STROKE_KINDS)
-        self.lookup_image: Image | None = None
-        self.index_image: Image | None = None
-        self.texture: StrokeLookupTexture | None = None
-        self.singles: np.ndarray | None = None
-        self._upload_lookup(lookup_texture_for(style))
+        self.singles_image = Image(
+            self.ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, SAMPLED, layers=MAX_STROKE_KINDS
+        )
         self._upload_singles(style)
-        self.write_params()
+        self._upload_lookup(lookup_texture_for(style))
 
     def extra_bindings(self):
         return [
@@ -132,6 +141,7 @@ class LookupHatchingPass(StrokePass):
 
     def _upload_singles(self, style: HatchingStyle) -> None:
         singles = single_strokes_for(style)
+        self._singles_key = strokes_key(style)
         layers = np.full((MAX_STROKE_KINDS, *SINGLE_STROKE_SHAPE, 4), 255, np.uint8)
         layers[: len(singles), :, :, :3] = singles
         upload_image(self.ctx, self.singles_image, [layers], READ_ONLY)
@@ -143,7 +153,7 @@ class LookupHatchingPass(StrokePass):
         rerecord = False
         if lookup_texture_key(style) != lookup_texture_key(old):
             rerecord = self._upload_lookup(lookup_texture_for(style))
-        if style.strokes != old.strokes:
+        if strokes_key(style) != self._singles_key:  # other strokes, or a stroke image edited in place
             self._upload_singles(style)
         self.write_params()
         return rerecord
