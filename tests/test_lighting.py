@@ -109,3 +109,15 @@ def test_bad_lights_and_materials_are_refused():
         Material(shininess=0)
     with pytest.raises(InputError, match="colour"):
         Material(color=(2, 0, 0))
+
+
+def test_a_files_flat_material_colour_is_the_base_colour():
+    from vkhatch.scene import load_mesh
+
+    box = trimesh.creation.box()
+    red = trimesh.visual.material.SimpleMaterial(diffuse=[255, 0, 0, 255])
+    box.visual = trimesh.visual.TextureVisuals(uv=np.zeros((len(box.vertices), 2)), material=red)
+    mesh = load_mesh(box)
+    np.testing.assert_allclose(mesh.vertices[:, 8:12], np.tile([1.0, 0.0, 0.0, 1.0], (len(mesh.vertices), 1)))
+    plain = load_mesh(None)  # trimesh's grey placeholder material is not a colour
+    assert np.all(plain.vertices[:, 8:12] == 1.0) and plain.texture is None

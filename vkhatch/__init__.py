@@ -8,6 +8,7 @@ the compute passes on the G-buffer it already has.
 """
 
 from vkhatch.errors import DeviceError, InputError, VkhatchError
+from vkhatch.presets import PRESETS, load_style_file
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
 from vkhatch.style import Application, HatchingStyle
@@ -20,9 +21,11 @@ __all__ = [
     "InputError",
     "Light",
     "Material",
+    "PRESETS",
     "Renderer",
     "VkhatchError",
     "fit_camera",
     "load_mesh",
+    "load_style_file",
     "render",
 ]

@@ -103,6 +103,10 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
     corner_uv = np.asarray(uv, dtype=np.float64)[faces] if has_uv else box_projection_uv(corners, face_normals, bounds)
 
     corner_colors, has_colors = _corner_colors(mesh, faces)
+    material_color = _material_color(mesh)
+    if material_color is not None:
+        corner_colors = corner_colors * material_color
+        has_colors = True
     texture = _base_color_texture(mesh) if has_uv else None
     soup = np.concatenate([corners, normals, corner_uv, corner_colors], axis=2).reshape(-1, VERTEX_FLOATS)
     return MeshData(
@@ -130,6 +134,30 @@ def _corner_colors(mesh: trimesh.Trimesh, faces: np.ndarray) -> tuple[np.ndarray
     return white, False
 
 
+def _is_placeholder(material) -> bool:
+    """trimesh gives meshes without a material a grey placeholder (a tiny uniform image)."""
+    image = getattr(material, "image", None)
+    if image is None or image.size[0] * image.size[1] > 4:
+        return False
+    pixels = np.asarray(image.convert("RGBA"))
+    return bool(np.all(pixels == pixels[0, 0]))
+
+
+def _material_color(mesh: trimesh.Trimesh) -> np.ndarray | None:
+    """The file's flat material colour (OBJ Kd, glTF baseColorFactor) of an untextured
+    material, as RGBA in [0, 1]."""
+    material = getattr(mesh.visual, "material", None)
+    if material is None or _is_placeholder(material):
+        return None
+    if getattr(material, "image", None) is not None or getattr(material, "baseColorTexture", None) is not None:
+        return None  # textured: the texture carries the colour (trimesh defaults the factor to grey)
+    color = getattr(material, "main_color", None)
+    if color is None:
+        return None
+    rgba = np.asarray(color, dtype=np.float64).reshape(-1)[:4] / 255.0
+    return None if rgba.shape != (4,) or np.all(rgba == 1.0) else rgba
+
+
 def _base_color_texture(mesh: trimesh.Trimesh) -> np.ndarray | None:
     """The material's base-colour image as (H, W, 4) uint8, if trimesh loaded one."""
     material = getattr(mesh.visual, "material", None)
@@ -140,10 +168,8 @@ def _base_color_texture(mesh: trimesh.Trimesh) -> np.ndarray | None:
         rgba = np.asarray(image.convert("RGBA"), dtype=np.uint8)
     except Exception:  # an image trimesh could not decode: render without it
         return None
-    if rgba.ndim != 3 or not rgba.size:
+    if rgba.ndim != 3 or not rgba.size or _is_placeholder(material):
         return None
-    if rgba.shape[0] * rgba.shape[1] <= 4 and np.all(rgba == rgba[0, 0]):
-        return None  # trimesh's placeholder for meshes without a material (a tiny grey image)
     # Image rows run top to bottom; UV v runs bottom to top.
     return np.ascontiguousarray(rgba[::-1])
 
