@@ -14,7 +14,7 @@ import vulkan as vk
 
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import DEPTH_FORMAT, Image
-from vkhatch.gpu.pipelines import Binding, DescriptorSet, ShaderModule
+from vkhatch.gpu.pipelines import Binding, DescriptorSet, Pipeline, ShaderModule
 from vkhatch.gpu.resource import GpuResource
 
 COLOR_STAGE = vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
@@ -130,10 +130,8 @@ class RenderTarget(GpuResource):
         vk.vkDestroyRenderPass(device, self.render_pass, None)
 
 
-class GraphicsPipeline(GpuResource):
+class GraphicsPipeline(Pipeline):
     """Triangle-list pipeline with depth test, no culling (meshes come with either winding)."""
-
-    kind = "pipeline"
 
     def __init__(
         self,
@@ -213,12 +211,3 @@ class GraphicsPipeline(GpuResource):
             )
             self.handle = vk.vkCreateGraphicsPipelines(ctx.device, None, 1, [info], None)[0]
         super().__init__(ctx)
-
-    def close(self) -> None:
-        if not self._closed:
-            super().close()
-            self.descriptors.close()
-
-    def _release(self, device) -> None:
-        vk.vkDestroyPipeline(device, self.handle, None)
-        vk.vkDestroyPipelineLayout(device, self.layout, None)

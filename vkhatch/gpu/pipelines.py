@@ -146,10 +146,24 @@ def specialization_info(constants: Mapping[int, bool | int | float]):
     return vk.VkSpecializationInfo(pMapEntries=entries, dataSize=len(data), pData=vk.ffi.from_buffer(data)), data
 
 
-class ComputePipeline(GpuResource):
-    """One compute shader with its descriptor set; `dispatch` covers a width x height image."""
+class Pipeline(GpuResource):
+    """A pipeline with its layout and its own descriptor set (set up by subclasses)."""
 
     kind = "pipeline"
+    descriptors: DescriptorSet
+
+    def close(self) -> None:
+        if not self._closed:
+            super().close()
+            self.descriptors.close()
+
+    def _release(self, device) -> None:
+        vk.vkDestroyPipeline(device, self.handle, None)
+        vk.vkDestroyPipelineLayout(device, self.layout, None)
+
+
+class ComputePipeline(Pipeline):
+    """One compute shader with its descriptor set; `dispatch` covers a width x height image."""
 
     def __init__(
         self,
@@ -182,12 +196,3 @@ class ComputePipeline(GpuResource):
             cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.layout, 0, 1, [self.descriptors.handle], 0, None
         )
         vk.vkCmdDispatch(cmd, -(-width // WORKGROUP), -(-height // WORKGROUP), 1)
-
-    def close(self) -> None:
-        if not self._closed:
-            super().close()
-            self.descriptors.close()
-
-    def _release(self, device) -> None:
-        vk.vkDestroyPipeline(device, self.handle, None)
-        vk.vkDestroyPipelineLayout(device, self.layout, None)

@@ -119,8 +119,8 @@ class StrokePass(ComputePass):
         return {PARAMS_BINDING: self.params}
 
     def texture_shape(self) -> tuple[int, int]:
-        """(level-0 size, level count) of the stroke texture the shader reads."""
-        raise NotImplementedError
+        """(level-0 size, level count) of the stroke texture the shader reads (`self.texture`)."""
+        return self.texture.size, len(self.texture.levels)
 
     def set_lighting(self, lighting: Lighting) -> None:
         self.lighting = lighting

@@ -47,9 +47,6 @@ class HatchingPass(StrokePass):
     def extra_resources(self) -> dict:
         return {**super().extra_resources(), TEXTURE_BINDING: (self.texture_image, self.sampler)}
 
-    def texture_shape(self) -> tuple[int, int]:
-        return self.texture.size, len(self.texture.levels)
-
     def _upload_texture(self, texture: StrokeTexture) -> bool:
         """Upload a stroke texture; True if its image had to be replaced (descriptors rewritten)."""
         image = self.texture_image

@@ -117,9 +117,6 @@ class LookupHatchingPass(StrokePass):
             SINGLES_BINDING: (self.singles_image, self.sampler),
         }
 
-    def texture_shape(self) -> tuple[int, int]:
-        return self.texture.size, len(self.texture.levels)
-
     def _upload_lookup(self, texture: StrokeLookupTexture) -> bool:
         """Upload the lookup and index textures; True if their images had to be replaced."""
         image = self.lookup_image

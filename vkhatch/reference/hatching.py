@@ -6,7 +6,7 @@ import numpy as np
 
 from vkhatch.passes.params import Lighting
 from vkhatch.reference.sampling import mix, stroke_lod, stroke_sample
-from vkhatch.reference.surface import lit_surface
+from vkhatch.reference.surface import finish, lit_surface
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture
 
@@ -25,8 +25,6 @@ def hatch(
     With `return_margin`, also the intensity (NaN off the mesh) and per pixel the smallest
     distance of any threshold comparison from flipping (where float32 may decide otherwise).
     """
-    height, width = gbuffer["normal"].shape[:2]
-    color = np.broadcast_to(np.asarray(style.paper, dtype=np.float64), (height, width, 3)).copy()
     surface = lit_surface(gbuffer, style, lighting)
     lit, highlight = surface.intensity, surface.highlight
     lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
@@ -54,11 +52,4 @@ def hatch(
         margin = np.minimum(margin, np.where(dark_here, np.abs(lit - threshold), np.inf))
         margin = np.minimum(margin, np.where(light_here, np.abs(highlight - (1.0 - threshold)), np.inf))
         margin = np.minimum(margin, np.minimum(np.abs(lit - app.end), np.abs(highlight - (1.0 - app.end))))
-    color[surface.covered] = pixel_color
-    if return_margin:
-        intensity = np.full((height, width), np.nan)
-        intensity[surface.covered] = lit
-        full_margin = np.full((height, width), np.inf)
-        full_margin[surface.covered] = margin
-        return color, intensity, full_margin
-    return color
+    return finish(style.paper, surface, pixel_color, margin, return_margin)

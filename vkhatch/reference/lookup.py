@@ -6,7 +6,7 @@ import numpy as np
 
 from vkhatch.passes.params import Lighting
 from vkhatch.reference.sampling import bilinear_level, mix, stroke_lod
-from vkhatch.reference.surface import lit_surface
+from vkhatch.reference.surface import finish, lit_surface
 from vkhatch.style import HatchingStyle
 
 STENCIL_MIN = 0.99
@@ -80,8 +80,6 @@ def lookup_hatch(
     distance of any comparison the shader makes (intensity or highlight vs threshold,
     stencil vs STENCIL_MIN) from flipping.
     """
-    height, width = gbuffer["normal"].shape[:2]
-    color = np.broadcast_to(np.asarray(style.paper, dtype=np.float64), (height, width, 3)).copy()
     surface = lit_surface(gbuffer, style, lighting)
     lit, highlight = surface.intensity, surface.highlight
     lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
@@ -109,11 +107,4 @@ def lookup_hatch(
         coverage = mix(per_level[0][1], per_level[1][1], t)
         mixed = mix(pixel_color * factor, surface.light_color, coverage[:, None])
         pixel_color = np.where(active[:, None], mixed, pixel_color)
-    color[surface.covered] = pixel_color
-    if return_margin:
-        intensity = np.full((height, width), np.nan)
-        intensity[surface.covered] = lit
-        full_margin = np.full((height, width), np.inf)
-        full_margin[surface.covered] = margin
-        return color, intensity, full_margin
-    return color
+    return finish(style.paper, surface, pixel_color, margin, return_margin)

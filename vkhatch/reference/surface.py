@@ -49,3 +49,18 @@ def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: 
         uv=gbuffer["uv"][covered, :2].astype(np.float64) * style.uv_scale,
         uv_deriv=gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale,
     )
+
+
+def finish(paper, surface: Surface, pixel_color: np.ndarray, margin: np.ndarray, return_margin: bool):
+    """The whole picture: paper off the mesh, the shaded pixels on it; with `return_margin`,
+    also the intensity (NaN off the mesh) and the decision margins (inf off the mesh)."""
+    height, width = surface.covered.shape
+    color = np.broadcast_to(np.asarray(paper, dtype=np.float64), (height, width, 3)).copy()
+    color[surface.covered] = pixel_color
+    if not return_margin:
+        return color
+    intensity = np.full((height, width), np.nan)
+    intensity[surface.covered] = surface.intensity
+    full_margin = np.full((height, width), np.inf)
+    full_margin[surface.covered] = margin
+    return color, intensity, full_margin
