@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from test_stroke_texture import _nested_fraction
 
 from vkhatch.textures import StrokeLookupTexture, make_stroke_lookup_texture, make_stroke_texture
 from vkhatch.textures import stroke_lookup as sl
@@ -294,17 +295,6 @@ def test_bilinear_filtering_inside_the_band_sees_one_stroke(tex: StrokeLookupTex
 
 
 # -- nesting ---------------------------------------------------------------------------------------
-
-
-def _nested_fraction(fine: np.ndarray, coarse: np.ndarray, half: int) -> float:
-    """As in test_stroke_texture: the share of coarse stroke texels with an equal fine texel at the same place."""
-    size = fine.shape[0]
-    rows, cols = np.nonzero(coarse > 0)
-    found = np.zeros(rows.size, bool)
-    for dr in range(-half, 2 + half):
-        for dc in (0, 1):
-            found |= fine[(2 * rows + dr) % size, (2 * cols + dc) % size] == coarse[rows, cols]
-    return float(found.mean())
 
 
 def test_nesting_threshold_and_index(tex: StrokeLookupTexture):
