@@ -6,7 +6,7 @@ import numpy as np
 
 from vkhatch.passes.params import Lighting
 from vkhatch.reference.sampling import mix, stroke_lod, stroke_sample
-from vkhatch.reference.surface import finish, lit_surface
+from vkhatch.reference.surface import decision_margins, finish, lit_surface
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture
 
@@ -49,7 +49,5 @@ def hatch(
         pixel_color = np.where(dark[:, None], pixel_color * factor, pixel_color)
         light = light_here & (highlight > 1.0 - threshold)
         pixel_color = np.where(light[:, None], mix(pixel_color, surface.light_color, coverage[:, None]), pixel_color)
-        margin = np.minimum(margin, np.where(dark_here, np.abs(lit - threshold), np.inf))
-        margin = np.minimum(margin, np.where(light_here, np.abs(highlight - (1.0 - threshold)), np.inf))
-        margin = np.minimum(margin, np.minimum(np.abs(lit - app.end), np.abs(highlight - (1.0 - app.end))))
+        margin = np.minimum(margin, decision_margins(style, lit, highlight, app.end, threshold, dark_here, light_here))
     return finish(style.paper, surface, pixel_color, margin, return_margin)

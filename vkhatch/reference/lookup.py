@@ -6,7 +6,7 @@ import numpy as np
 
 from vkhatch.passes.params import Lighting
 from vkhatch.reference.sampling import bilinear_level, mix, stroke_lod
-from vkhatch.reference.surface import finish, lit_surface
+from vkhatch.reference.surface import decision_margins, finish, lit_surface
 from vkhatch.style import HatchingStyle
 
 STENCIL_MIN = 0.99
@@ -41,11 +41,11 @@ def level_stroke(texture, singles, level: int, uv, lit, highlight, app, style: H
     threshold = app.start + lookup[:, 2] * (app.end - app.start)
     dark = stencil & style.dark_strokes & (lit < threshold)
     light = stencil & style.light_strokes & (highlight > 1.0 - threshold)
-    margin = np.abs(lookup[:, 3] - STENCIL_MIN)
-    if style.dark_strokes:
-        margin = np.minimum(margin, np.abs(lit - threshold))
-    if style.light_strokes:
-        margin = np.minimum(margin, np.abs(highlight - (1.0 - threshold)))
+    everywhere = np.ones(len(uv), bool)
+    margin = np.minimum(
+        np.abs(lookup[:, 3] - STENCIL_MIN),
+        decision_margins(style, lit, highlight, app.end, threshold, everywhere, everywhere),
+    )
     factor = np.ones((len(uv), 3))
     coverage = np.zeros(len(uv))
     drawn = dark | light
@@ -90,7 +90,7 @@ def lookup_hatch(
     margin = np.full(len(lit), np.inf)
     for app in style.applications:
         active = (style.dark_strokes & (lit < app.end)) | (style.light_strokes & (highlight > 1.0 - app.end))
-        margin = np.minimum(margin, np.minimum(np.abs(lit - app.end), np.abs(highlight - (1.0 - app.end))))
+        margin = np.minimum(margin, decision_margins(style, lit, highlight, app.end, None, None, None))
         uv_k = (surface.uv[:, ::-1] if app.swap else surface.uv) + np.asarray(app.offset, dtype=np.float64)
         per_level = []
         for level in (level0, level1):

@@ -64,3 +64,27 @@ def finish(paper, surface: Surface, pixel_color: np.ndarray, margin: np.ndarray,
     full_margin = np.full((height, width), np.inf)
     full_margin[surface.covered] = margin
     return color, intensity, full_margin
+
+
+def _distance(value: np.ndarray, bound) -> np.ndarray:
+    """How far `highlight > bound` is from flipping. Against a bound of exactly 0 only the
+    sign matters, and float32 keeps it (the highlight is a product of positive terms)
+    unless the value underflows: so it is far unless tiny enough to flush to zero."""
+    bound = np.broadcast_to(np.asarray(bound, dtype=np.float64), np.shape(value))
+    distance = np.abs(value - bound)
+    sign_only = bound == 0.0
+    return np.where(sign_only, np.where((value == 0.0) | (value > 1e-30), np.inf, 0.0), distance)
+
+
+def decision_margins(style, lit, highlight, end, threshold, dark_here, light_here) -> np.ndarray:
+    """The smallest distance from flipping of the comparisons one application makes."""
+    margin = np.full(len(lit), np.inf)
+    if style.dark_strokes:
+        margin = np.minimum(margin, np.abs(lit - end))
+        if threshold is not None:
+            margin = np.minimum(margin, np.where(dark_here, np.abs(lit - threshold), np.inf))
+    if style.light_strokes:
+        margin = np.minimum(margin, _distance(highlight, 1.0 - end))
+        if threshold is not None:
+            margin = np.minimum(margin, np.where(light_here, _distance(highlight, 1.0 - threshold), np.inf))
+    return margin
