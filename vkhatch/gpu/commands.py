@@ -108,6 +108,11 @@ class TimestampQueries(GpuResource):
         flags = vk.VK_QUERY_RESULT_64_BIT | vk.VK_QUERY_RESULT_WAIT_BIT
         vk.vkGetQueryPoolResults(self.ctx.device, self.handle, first, count, 8 * count, self._data + first, 8, flags)
         ticks = np.frombuffer(vk.ffi.buffer(self._data + first, 8 * count), dtype=np.uint64).copy()
+        bits = self.ctx.timestamp_valid_bits
+        if bits == 0:  # the queue has no timestamps: timings are unknown, not zero
+            return np.full(count, np.nan)
+        if bits < 64:
+            ticks &= np.uint64((1 << bits) - 1)
         return ticks.astype(np.float64) * self.ctx.timestamp_period_ns
 
     def _release(self, device) -> None:
