@@ -86,6 +86,16 @@ class HatchingStyle:
     seed: int = 0
     filter: str = "exact"  # "exact": hand-written trilinear (matches the reference); "hardware": the sampler
 
+    def texture_params(self) -> dict:
+        """The stroke-texture generator's arguments; equal params give the same texture."""
+        return dict(
+            size=self.texture_size,
+            n_levels=self.texture_levels,
+            stroke_width=self.stroke_width,
+            seed=self.seed,
+            max_coverage=self.coverage,
+        )
+
     @property
     def needs_base_color(self) -> bool:
         """Whether the G-buffer must carry the base colour for this style."""

@@ -15,18 +15,8 @@ TEXTURE_BINDING = 3
 HARDWARE_FILTER_CONSTANT = 0
 
 
-def texture_key(style: HatchingStyle) -> tuple:
-    return (style.texture_size, style.texture_levels, style.stroke_width, style.seed, style.coverage)
-
-
 def stroke_texture_for(style: HatchingStyle) -> StrokeTexture:
-    return make_stroke_texture(
-        size=style.texture_size,
-        n_levels=style.texture_levels,
-        stroke_width=style.stroke_width,
-        seed=style.seed,
-        max_coverage=style.coverage,
-    )
+    return make_stroke_texture(**style.texture_params())
 
 
 class HatchingPass(StrokePass):
@@ -68,7 +58,7 @@ class HatchingPass(StrokePass):
         recorded command buffers must be re-recorded; plain data changes return False."""
         old, self.style = self.style, style
         rerecord = style.filter != old.filter
-        if texture_key(style) != texture_key(old):
+        if style.texture_params() != old.texture_params():
             rerecord |= self._upload_texture(stroke_texture_for(style))
         self.write_params()
         return rerecord

@@ -33,26 +33,12 @@ SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
 READ_ONLY = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
 
 
+def lookup_texture_params(style: HatchingStyle) -> dict:
+    return {**style.texture_params(), "kinds": len(style.strokes)}
+
+
 def lookup_texture_for(style: HatchingStyle) -> StrokeLookupTexture:
-    return make_stroke_lookup_texture(
-        size=style.texture_size,
-        n_levels=style.texture_levels,
-        stroke_width=style.stroke_width,
-        seed=style.seed,
-        max_coverage=style.coverage,
-        kinds=len(style.strokes),
-    )
-
-
-def lookup_texture_key(style: HatchingStyle) -> tuple:
-    return (
-        style.texture_size,
-        style.texture_levels,
-        style.stroke_width,
-        style.seed,
-        style.coverage,
-        len(style.strokes),
-    )
+    return make_stroke_lookup_texture(**lookup_texture_params(style))
 
 
 @lru_cache(maxsize=32)
@@ -148,7 +134,7 @@ class LookupHatchingPass(StrokePass):
         """Apply a style; True only if an image had to be replaced (re-record needed)."""
         old, self.style = self.style, style
         rerecord = False
-        if lookup_texture_key(style) != lookup_texture_key(old):
+        if lookup_texture_params(style) != lookup_texture_params(old):
             rerecord = self._upload_lookup(lookup_texture_for(style))
         if strokes_key(style) != self._singles_key:  # other strokes, or a stroke image edited in place
             self._upload_singles(style)

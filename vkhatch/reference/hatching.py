@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from vkhatch.passes.params import Lighting
-from vkhatch.reference.sampling import mix, stroke_lod, stroke_sample
+from vkhatch.reference.sampling import mix, stroke_lod, stroke_sample, unorm_levels
 from vkhatch.reference.surface import decision_margins, finish, lit_surface
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture
@@ -28,6 +28,7 @@ def hatch(
     surface = lit_surface(gbuffer, style, lighting)
     lit, highlight = surface.intensity, surface.highlight
     lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
+    levels = unorm_levels(texture.levels)
     pixel_color = surface.tone.copy()
     margin = np.full(len(lit), np.inf)
     for app in style.applications:
@@ -38,7 +39,7 @@ def hatch(
             continue
         uv_k = (surface.uv[:, ::-1] if app.swap else surface.uv) + np.asarray(app.offset, dtype=np.float64)
         stroke = np.ones((len(lit), 4))
-        stroke[active] = stroke_sample(texture.levels, uv_k[active], lod[active])
+        stroke[active] = stroke_sample(levels, uv_k[active], lod[active])
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         coverage = 1.0 - stroke[:, :3].mean(axis=1)
         dark = dark_here & (lit < threshold)

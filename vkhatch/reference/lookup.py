@@ -12,14 +12,13 @@ from vkhatch.style import HatchingStyle
 STENCIL_MIN = 0.99
 
 
-def single_stroke(singles: np.ndarray, st: np.ndarray, kind: np.ndarray) -> np.ndarray:
-    """Bilinear read of single strokes (K, H, W, 3) as x / 255 at lookups st (N, 2), white outside."""
-    _, height, width, _ = singles.shape
+def single_stroke(data: np.ndarray, st: np.ndarray, kind: np.ndarray) -> np.ndarray:
+    """Bilinear read of single strokes (K, H, W, 3), float64 in [0, 1], at lookups st (N, 2); white outside."""
+    _, height, width, _ = data.shape
     p = st * np.array([width, height]) - 0.5
     cell = np.floor(p)
     f = p - cell
     i = cell.astype(np.int64)
-    data = singles.astype(np.float64) / 255.0
     corners = []
     for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
         x, y = i[:, 0] + dx, i[:, 1] + dy
@@ -31,10 +30,10 @@ def single_stroke(singles: np.ndarray, st: np.ndarray, kind: np.ndarray) -> np.n
     return mix(mix(corners[0], corners[1], fx), mix(corners[2], corners[3], fx), fy)
 
 
-def level_stroke(texture, singles, level: int, uv, lit, highlight, app, style: HatchingStyle):
-    """What one application draws at one level: (dark factor (N, 3), light coverage (N,),
-    decision margin (N,))."""
-    levels = texture.levels[level].astype(np.float64)
+def level_stroke(levels, index, singles, uv, lit, highlight, app, style: HatchingStyle):
+    """What one application draws at one level (`levels`: its lookup texels in float64,
+    `index`: its index texels, `singles`: float64 single strokes): (dark factor (N, 3),
+    light coverage (N,), decision margin (N,))."""
     size = levels.shape[0]
     lookup = bilinear_level(levels, uv)
     stencil = lookup[:, 3] > STENCIL_MIN
@@ -51,9 +50,7 @@ def level_stroke(texture, singles, level: int, uv, lit, highlight, app, style: H
     drawn = dark | light
     if np.any(drawn):
         texel = np.floor((uv[drawn] - np.floor(uv[drawn])) * size).astype(np.int64) & (size - 1)
-        kind = np.minimum(
-            texture.index_levels[level][texel[:, 1], texel[:, 0]].astype(np.int64), len(style.strokes) - 1
-        )
+        kind = np.minimum(index[texel[:, 1], texel[:, 0]].astype(np.int64), len(style.strokes) - 1)
         stroke = single_stroke(singles, (lookup[drawn, :2] - 0.25) * 2.0, kind)
         cov = 1.0 - stroke.mean(axis=1)
         if style.stroke_colors == "shades":
@@ -86,6 +83,8 @@ def lookup_hatch(
     level0 = np.floor(lod).astype(np.int64)
     level1 = np.minimum(level0 + 1, len(texture.levels) - 1)
     t = lod - level0
+    levels = [level.astype(np.float64) for level in texture.levels]  # converted once per picture
+    strokes = singles.astype(np.float64) / 255.0
     pixel_color = surface.tone.copy()
     margin = np.full(len(lit), np.inf)
     for app in style.applications:
@@ -99,7 +98,9 @@ def lookup_hatch(
                 mask = active & (level == lvl)
                 if not np.any(mask):
                     continue
-                f, c, m = level_stroke(texture, singles, lvl, uv_k[mask], lit[mask], highlight[mask], app, style)
+                f, c, m = level_stroke(
+                    levels[lvl], texture.index_levels[lvl], strokes, uv_k[mask], lit[mask], highlight[mask], app, style
+                )
                 factor[mask], coverage[mask] = f, c
                 margin[mask] = np.minimum(margin[mask], m)
             per_level.append((factor, coverage))

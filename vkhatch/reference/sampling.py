@@ -50,9 +50,14 @@ def per_level(levels: Sequence[np.ndarray], uv: np.ndarray, level: np.ndarray, r
     return out if out is not None else np.zeros(uv.shape[:-1] + (4,))
 
 
-def stroke_sample(levels: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray) -> np.ndarray:
-    """Trilinear over uint8 levels (as x / 255): bilinear in the two levels around `lod`, mixed."""
-    floats = [level.astype(np.float64) / 255.0 for level in levels]
+def unorm_levels(levels: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """uint8 texel levels as the shader reads them (x / 255), in float64: convert once per picture."""
+    return [level.astype(np.float64) / 255.0 for level in levels]
+
+
+def stroke_sample(floats: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray) -> np.ndarray:
+    """Trilinear over float levels: bilinear in the two levels around `lod`, mixed."""
+    levels = floats
     level0 = np.floor(lod).astype(np.int64)
     level1 = np.minimum(level0 + 1, len(levels) - 1)
     t = (lod - level0)[..., None]
