@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -9,27 +10,63 @@ import pytest
 import vulkan as vk
 
 from vkhatch.errors import DeviceError
-from vkhatch.gpu import validation
+from vkhatch.gpu import drivers, validation
 from vkhatch.gpu.commands import CommandBuffer, Fence, submit_and_wait
 from vkhatch.gpu.context import GpuContext, list_devices
 from vkhatch.gpu.memory import Buffer
 from vkhatch.renderer import Renderer
 
 
-def test_default_device_is_lavapipe_or_named(gpu):
-    names = list_devices()
-    assert gpu.device_name in names
-    if any("llvmpipe" in n for n in names):
-        assert "llvmpipe" in gpu.device_name
+def test_default_device_is_the_newest_lavapipe(gpu):
+    devices = list_devices()
+    assert gpu.device_info in devices
+    lavapipes = [d for d in devices if d.driver_name == "llvmpipe"]
+    if lavapipes:
+        newest = max(d.mesa_version for d in lavapipes)
+        assert gpu.device_info.driver_name == "llvmpipe" and gpu.device_info.mesa_version == newest
 
 
-def test_device_by_name_index_and_environment(monkeypatch):
-    name = list_devices()[0]
-    with GpuContext(device=name[:5]) as by_name, GpuContext(device=0) as by_index:
-        assert by_name.device_name == by_index.device_name == name
+def test_the_private_lavapipe_is_mesa_25_and_the_default():
+    """tools/install_lavapipe.sh put Mesa >= 25 into the venv; vkhatch offers and picks it."""
+    if not drivers.private_driver_file().is_file():
+        pytest.skip("tools/install_lavapipe.sh found no Mesa >= 25 (backports unreachable): system lavapipe only")
+    if drivers.offered_driver_file() != drivers.private_driver_file():
+        pytest.skip(f"{drivers.DRIVER_FILE_ENV} chose another driver for this run")
+    devices = list_devices()
+    chosen = devices[drivers.default_device(devices)]
+    assert chosen.driver_name == "llvmpipe" and chosen.mesa_version >= (25, 0, 0), chosen
+
+
+def test_the_private_driver_is_added_not_substituted(monkeypatch):
+    """Offering the private lavapipe keeps every system device (a desktop's GPU stays visible)."""
+    monkeypatch.delenv(drivers.LOADER_ADD_ENV, raising=False)
+    monkeypatch.setenv(drivers.DRIVER_FILE_ENV, "system")
+    system = list_devices()
+    assert drivers.LOADER_ADD_ENV not in os.environ  # system only: nothing was offered
+    monkeypatch.delenv(drivers.DRIVER_FILE_ENV)
+    offered = list_devices()
+    extra = 1 if drivers.private_driver_file().is_file() else 0
+    assert len(offered) == len(system) + extra
+    assert [d.label for d in offered[: len(system)]] == [d.label for d in system]
+
+
+def test_a_missing_driver_file_is_a_one_line_error(monkeypatch, tmp_path):
+    monkeypatch.setenv(drivers.DRIVER_FILE_ENV, str(tmp_path / "nope.json"))
+    with pytest.raises(DeviceError, match="VKHATCH_DRIVER_FILE=.*is not a driver manifest file"):
+        list_devices()
+
+
+def test_device_by_name_driver_index_and_environment(monkeypatch):
+    first = list_devices()[0]
+    with GpuContext(device=first.name[:5]) as by_name, GpuContext(device=0) as by_index:
+        assert by_name.device_name == by_index.device_name == first.name
+        assert by_index.device_info == first
+    for device in list_devices():  # each driver can be chosen by its info ("Mesa 22.3.6 ...")
+        with GpuContext(device=device.driver_info) as by_driver:
+            assert by_driver.device_info.driver_info == device.driver_info
     monkeypatch.setenv("VKHATCH_DEVICE", "0")
     with GpuContext() as from_env:
-        assert from_env.device_name == name
+        assert from_env.device_info == first
 
 
 def test_unknown_device_is_a_one_line_error():

@@ -215,13 +215,13 @@ def main(argv: Sequence[str] | None = None) -> None:
                 start = time.perf_counter()
                 reference = hatch(gbuffer, texture, style, lighting)
                 samples.reference.append((time.perf_counter() - start) * 1e3)
-            device_name = r.ctx.device_name
+            device = r.ctx.device_info
         finally:
             floor.close()
 
     covered = gbuffer["normal"][..., 3] > 0.5
     date = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
-    print(f"## vkhatch benchmark: teapot {width}x{height} on {device_name}, {date}")
+    print(f"## vkhatch benchmark: teapot {width}x{height} on {device.name}, driver {device.driver_info}, {date}")
     print()
     print(f"{args.frames} measured iterations after {WARMUP_ITERATIONS} warm-up ones, "
           f"NumPy reference {args.reference_runs} runs; times in ms.")  # fmt: skip

@@ -2,7 +2,8 @@
 # Installs what vkhatch needs on Debian 12, skipping what is already there:
 #   Debian packages: Mesa lavapipe (CPU Vulkan) and the Vulkan loader, the Khronos
 #   validation layers (tests), glslang (shader build step), Python venv support;
-#   then a virtual environment in .venv with vkhatch installed editable plus its test tools.
+#   then a virtual environment in .venv with vkhatch installed editable plus its test tools,
+#   and lavapipe from Mesa >= 25 beside the system's (tools/install_lavapipe.sh).
 # Run as root (or with sudo available). Safe to run again: it only installs what is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,3 +32,4 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   .venv/bin/python -m pip install -q -e '.[test]'
   touch "$stamp"
 fi
+bash tools/install_lavapipe.sh

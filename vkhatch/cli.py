@@ -147,7 +147,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
     render.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
     render.add_argument("--device", default=None, help="Vulkan device index or part of its name (default: lavapipe)")
-    commands.add_parser("devices", help="list Vulkan devices")
+    commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     return parser
 
 
@@ -207,9 +207,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "devices":
             from vkhatch.gpu.context import list_devices
+            from vkhatch.gpu.drivers import default_device
 
-            for index, name in enumerate(list_devices()):
-                print(f"{index}: {name}")
+            devices = list_devices()
+            default = default_device(devices) if devices else None
+            for device in devices:
+                print(device.line() + ("  <- default" if device.index == default else ""))
         else:
             run_render(args)
     except InputError as exc:

@@ -1,8 +1,10 @@
 """The Vulkan instance, device and queue, plus the bookkeeping every resource shares.
 
 Device choice: an explicit `device=` argument, else the VKHATCH_DEVICE environment
-variable, else the first CPU device (Mesa lavapipe), else the first device.
-A choice is an index into the device list or a case-insensitive part of its name.
+variable, else the CPU device (Mesa lavapipe) with the newest driver, else the first device.
+A choice is an index into the device list or a case-insensitive part of its name or of its
+driver's name and info (e.g. "Mesa 22"). Before any instance is made, the lavapipe that
+tools/install_lavapipe.sh put in the environment is offered to the loader (gpu/drivers.py).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from typing import Protocol
 import vulkan as vk
 
 from vkhatch.errors import DeviceError
+from vkhatch.gpu import drivers
 from vkhatch.gpu import validation as val
 
 DEFAULT_FENCE_TIMEOUT_S = 60.0
@@ -23,21 +26,24 @@ class _Releasable(Protocol):
     def close(self) -> None: ...
 
 
-def _name(props) -> str:
-    name = props.deviceName
-    return name if isinstance(name, str) else vk.ffi.string(name).decode()
+API_VERSION = vk.VK_MAKE_VERSION(1, 2, 0)
 
 
-def list_devices() -> list[str]:
-    """Names of the Vulkan devices the loader sees, in enumeration order."""
+def _new_instance(info):
+    drivers.offer_drivers()
     try:
-        instance = vk.vkCreateInstance(vk.VkInstanceCreateInfo(), None)
+        return vk.vkCreateInstance(info, None)
     except vk.VkError as exc:
         raise DeviceError(
             f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?"
         ) from exc
+
+
+def list_devices() -> list[drivers.DeviceInfo]:
+    """The Vulkan devices the loader sees, in enumeration order, with their drivers."""
+    instance = _new_instance(vk.VkInstanceCreateInfo(pApplicationInfo=vk.VkApplicationInfo(apiVersion=API_VERSION)))
     try:
-        return [_name(vk.vkGetPhysicalDeviceProperties(pd)) for pd in vk.vkEnumeratePhysicalDevices(instance)]
+        return [drivers.describe(pd, i) for i, pd in enumerate(vk.vkEnumeratePhysicalDevices(instance))]
     finally:
         vk.vkDestroyInstance(instance, None)
 
@@ -91,21 +97,14 @@ class GpuContext:
             self._features = val.validation_features()
             self._features.pNext = vk.ffi.addressof(messenger_info)
             chained = self._features  # instance -> validation features -> messenger (creation-time messages)
-        app = vk.VkApplicationInfo(
-            pApplicationName="vkhatch", pEngineName="vkhatch", apiVersion=vk.VK_MAKE_VERSION(1, 2, 0)
-        )
+        app = vk.VkApplicationInfo(pApplicationName="vkhatch", pEngineName="vkhatch", apiVersion=API_VERSION)
         info = vk.VkInstanceCreateInfo(
             pNext=chained,
             pApplicationInfo=app,
             ppEnabledLayerNames=layers,
             ppEnabledExtensionNames=extensions,
         )
-        try:
-            self.instance = vk.vkCreateInstance(info, None)
-        except vk.VkError as exc:
-            raise DeviceError(
-                f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?"
-            ) from exc
+        self.instance = _new_instance(info)
         if validation:
             create = vk.vkGetInstanceProcAddr(self.instance, "vkCreateDebugUtilsMessengerEXT")
             self._destroy_messenger = vk.vkGetInstanceProcAddr(self.instance, "vkDestroyDebugUtilsMessengerEXT")
@@ -116,23 +115,24 @@ class GpuContext:
         devices = vk.vkEnumeratePhysicalDevices(self.instance)
         if not devices:
             raise DeviceError("no Vulkan device found (Debian: apt-get install mesa-vulkan-drivers for lavapipe)")
-        props = [vk.vkGetPhysicalDeviceProperties(pd) for pd in devices]
-        names = [_name(p) for p in props]
-        if choice is None or str(choice).strip() == "":
-            cpu = [i for i, p in enumerate(props) if p.deviceType == vk.VK_PHYSICAL_DEVICE_TYPE_CPU]
-            index = cpu[0] if cpu else 0
-        elif (isinstance(choice, int) or str(choice).strip().isdigit()) and 0 <= int(choice) < len(devices):
-            index = int(choice)
-        elif isinstance(choice, int):
-            raise DeviceError(f"device index {choice} out of range; devices: {', '.join(names)}")
+        infos = [drivers.describe(pd, i) for i, pd in enumerate(devices)]
+        listing = "; ".join(f"{d.index}: {d.label}" for d in infos)
+        text = str(choice).strip() if choice is not None else ""
+        if text == "":
+            index = drivers.default_device(infos)
+        elif (isinstance(choice, int) or text.isascii() and text.isdigit()) and 0 <= int(text) < len(devices):
+            index = int(text)
+        elif isinstance(choice, int) or text.isascii() and text.isdigit():
+            raise DeviceError(f"device index {choice} out of range; devices: {listing}")
         else:
-            matches = [i for i, n in enumerate(names) if str(choice).lower() in n.lower()]
+            matches = [d.index for d in infos if text.lower() in d.label.lower()]
             if not matches:
-                raise DeviceError(f"no Vulkan device matches {choice!r}; devices: {', '.join(names)}")
+                raise DeviceError(f"no Vulkan device matches {choice!r}; devices: {listing}")
             index = matches[0]
         self.physical_device = devices[index]
-        self.properties = props[index]
-        self.device_name = names[index]
+        self.device_info = infos[index]
+        self.properties = vk.vkGetPhysicalDeviceProperties(self.physical_device)
+        self.device_name = self.device_info.name
         self.limits = self.properties.limits
         self.memory_properties = vk.vkGetPhysicalDeviceMemoryProperties(self.physical_device)
         families = vk.vkGetPhysicalDeviceQueueFamilyProperties(self.physical_device)
