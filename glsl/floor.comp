@@ -1,18 +1,17 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Pass-through floor for benchmarks: reads every G-buffer channel the hatching
-// pass reads and writes the output image, doing no hatching. Its time is the
-// cost of moving the hatching pass's data; bindings match hatch.comp.
-#include "include/workgroup.glsl"
-#include "include/gbuffer_bindings.glsl"
+// Pass-through floor for benchmarks: reads every G-buffer channel the (fused) hatching
+// pass reads and writes the picture, doing no hatching. Its time is the cost of moving
+// the hatching pass's data, over the whole screen or over the covered tiles.
+#include "generated/floor.glsl"
 
 void main() {
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    if (any(greaterThanEqual(pixel, imageSize(out_color)))) return;
-    vec4 n = imageLoad(g_normal, pixel);
-    vec2 uv = imageLoad(g_uv, pixel).xy;
-    vec4 d = imageLoad(g_uv_deriv, pixel);
-    float depth = imageLoad(g_depth, pixel).r;
+    ivec2 pixel = pass_pixel();
+    if (any(greaterThanEqual(pixel, imageSize(color_image)))) return;
+    vec4 n = imageLoad(normal_image, pixel);
+    vec2 uv = imageLoad(uv_image, pixel).xy;
+    vec4 d = imageLoad(uv_deriv_image, pixel);
+    float depth = imageLoad(depth_image, pixel).r;
     // Every value read reaches the output, so the compiler cannot drop a load.
-    imageStore(out_color, pixel, vec4(n.xyz * 0.5 + 0.5, fract(uv.x + uv.y + d.x + d.y + d.z + d.w + depth)));
+    imageStore(color_image, pixel, vec4(n.xyz * 0.5 + 0.5, fract(uv.x + uv.y + d.x + d.y + d.z + d.w + depth)));
 }

@@ -12,17 +12,14 @@
 // its own (stencil, threshold, single-stroke read) and the two results are mixed,
 // so strokes that exist only on the finer level fade out instead of cutting off.
 // Twin: vkhatch/reference/lookup.py.
-#include "include/workgroup.glsl"
-#include "include/params.glsl"
+// lookup_texture: rgba32f, all levels; index_texture: r8ui, all levels;
+// single_strokes: rgba8, one layer per kind.
+#include "generated/lookup_hatch.glsl"
 #include "include/lighting.glsl"
+#include "include/surface_light.glsl"
 #include "include/level_sampling.glsl"
-#include "include/gbuffer_bindings.glsl"
 
-#define STENCIL_MIN 0.99  // the seed's a > 0.99: only texels whose four neighbours are all stroke
-
-layout(binding = 3) uniform sampler2D lookup_texture;     // rgba32f, all levels
-layout(binding = 6) uniform usampler2D index_texture;     // r8ui, all levels
-layout(binding = 7) uniform sampler2DArray single_strokes; // rgba8, one layer per kind
+bool has_flag(int flag) { return (params.flags & flag) != 0; }
 
 // A single stroke read bilinearly at lookup (s, t); white (no ink) outside [0, 1]^2.
 vec3 single_stroke(vec2 st, int kind) {
@@ -50,46 +47,41 @@ vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight
     bool light = has_flag(FLAG_LIGHT_STROKES) && highlight > 1.0 - threshold;
     if (!dark && !light) return vec4(1.0, 1.0, 1.0, 0.0);
     ivec2 texel = ivec2(floor(fract(uv) * float(size))) & (size - 1);
-    int kind = min(int(texelFetch(index_texture, texel, level).r), params.counts.z - 1);
+    int kind = min(int(texelFetch(index_texture, texel, level).r), params.stroke_kinds - 1);
     vec2 st = (lookup.rg - 0.25) * 2.0;  // stored in [0, 1], meaning [-0.5, 1.5]
     vec3 stroke = single_stroke(st, kind);
     float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
     vec3 factor = vec3(1.0);
     if (dark) {
-        factor = has_flag(FLAG_SHADES_OF_BASE) ? vec3(mix(1.0, params.material.z, coverage))
-                                                : mix(vec3(1.0), params.ink.rgb, vec3(1.0) - stroke);
+        factor = has_flag(FLAG_SHADES_OF_BASE) ? vec3(mix(1.0, params.dark_shade, coverage))
+                                                : mix(vec3(1.0), params.ink, vec3(1.0) - stroke);
     }
     return vec4(factor, light ? coverage : 0.0);
 }
 
 void main() {
-    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
-    ivec2 size = imageSize(out_color);
+    ivec2 pixel = pass_pixel();
+    ivec2 size = imageSize(color_image);
     if (any(greaterThanEqual(pixel, size))) return;
 
-    vec4 normal = imageLoad(g_normal, pixel);
-    vec3 color = params.paper.rgb;
-    if (normal.w > 0.5) {
-        vec3 position = view_position(pixel, size, imageLoad(g_depth, pixel).r);
-        vec2 lit = light_surface(normal.xyz, position);
-        float intensity = lit.x;
-        float highlight = lit.y;
-        vec3 surface = has_flag(FLAG_SURFACE_FROM_BASE) ? imageLoad(g_base_color, pixel).rgb : params.paper.rgb;
-        vec3 light_color = has_flag(FLAG_SHADES_OF_BASE) ? mix(surface, vec3(1.0), params.material.w)
-                                                          : params.highlight.rgb;
+    vec3 color = params.paper;
+    float intensity, highlight;
+    if (surface_light(pixel, size, intensity, highlight)) {
+        vec3 surface = has_flag(FLAG_SURFACE_FROM_BASE) ? imageLoad(base_color_image, pixel).rgb : params.paper;
+        vec3 light_color = has_flag(FLAG_SHADES_OF_BASE) ? mix(surface, vec3(1.0), params.light_shade)
+                                                          : params.highlight;
         bool dark = has_flag(FLAG_DARK_STROKES);
         bool light = has_flag(FLAG_LIGHT_STROKES);
         color = surface;
 
-        float scale = params.settings.y;
-        int texture_size = int(params.settings.z);
-        int levels = int(params.settings.w);
-        vec2 uv = imageLoad(g_uv, pixel).xy * scale;
-        float lod = stroke_lod(imageLoad(g_uv_deriv, pixel) * scale, float(texture_size), levels);
+        int texture_size = params.texture_size;
+        int levels = params.level_count;
+        vec2 uv = imageLoad(uv_image, pixel).xy * params.uv_scale;
+        float lod = stroke_lod(imageLoad(uv_deriv_image, pixel) * params.uv_scale, float(texture_size), levels);
         int level0 = int(floor(lod));
         int level1 = min(level0 + 1, levels - 1);
         float t = lod - float(level0);
-        for (int k = 0; k < params.counts.y; ++k) {
+        for (int k = 0; k < params.application_count; ++k) {
             float start = params.app_interval[k].x;
             float end = params.app_interval[k].y;
             if (!(dark && intensity < end) && !(light && highlight > 1.0 - end)) continue;
@@ -101,5 +93,5 @@ void main() {
             color = mix(color * mixed.rgb, light_color, mixed.a);
         }
     }
-    imageStore(out_color, pixel, vec4(color, 1.0));
+    imageStore(color_image, pixel, vec4(color, 1.0));
 }

@@ -27,7 +27,7 @@ def render_stored(gpu, scene, style):
     with Renderer(scene.size, context=gpu, style=style) as renderer:
         use_stored(renderer, stored)
         picture = renderer.render()
-        compute_pass = renderer.passes[0]
+        compute_pass = renderer.stroke_pass
         return stored, picture, compute_pass.texture, compute_pass.singles, renderer.lighting
 
 
@@ -101,7 +101,7 @@ def test_stencil_keeps_lookups_outside_strokes_from_sampling(gpu, tmp_path):
         PRESETS["ink"], strokes=(str(solid),), applications=(Application(0.5, 1.0),), texture_size=64, texture_levels=2
     )
     with Renderer((8, 8), context=gpu, style=style) as renderer:
-        texture = renderer.passes[0].texture
+        texture = renderer.stroke_pass.texture
     stencil = texture.levels[0][..., 3] > 0.5
     for offset in (0.0, 0.5):
         picture = _render_plane(gpu, style, _plane(64, 1.0, 64, offset), intensity=0.1)
@@ -141,7 +141,7 @@ def test_user_stroke_image_round_trips(gpu, tmp_path):
     iio.imwrite(path, rgba)
     style = dataclasses.replace(PRESETS["ink"], strokes=(str(path),))
     with Renderer((64, 48), context=gpu, style=style) as renderer:
-        np.testing.assert_array_equal(renderer.passes[0].singles[0], load_stroke_image(path))
+        np.testing.assert_array_equal(renderer.stroke_pass.singles[0], load_stroke_image(path))
         renderer.set_mesh(None)
         picture = renderer.render()
     assert (picture < 128).any()

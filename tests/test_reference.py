@@ -39,7 +39,7 @@ def gpu_and_reference(gpu, scene_name: str, style: HatchingStyle, lighting_overr
         if lighting_override is not None:
             renderer.set_view_lighting(lighting_override, stored["view_tan"])
         picture = renderer.render()
-        texture, lighting = renderer.passes[0].texture, renderer.lighting
+        texture, lighting = renderer.stroke_pass.texture, renderer.lighting
     reference, intensity, margin = hatch(stored, texture, style, lighting, return_margin=True)
     off = np.abs(picture.astype(np.int16) - np.round(reference * 255).astype(np.int16)).max(axis=2) > 1
     return picture, reference, intensity, off, margin < EPSILON

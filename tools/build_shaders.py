@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """The glslang build step: compile every shader in glsl/ to spirv/.
 
-    tools/build_shaders.py          compile glsl/*.{vert,frag,comp} to spirv/NAME.STAGE.spv
-    tools/build_shaders.py --check  exit non-zero, naming the file, if a committed .spv is
-                                    missing, stale or differs from what its source compiles to
+    tools/build_shaders.py          write glsl/generated/*.glsl from the Python declarations
+                                    (vkhatch/passes/interface.py), then compile
+                                    glsl/*.{vert,frag,comp} to spirv/NAME.STAGE.spv
+    tools/build_shaders.py --check  exit non-zero, naming the file, if a generated header or a
+                                    committed .spv is missing, stale or differs from what its
+                                    declarations / source give
 
 The glslang version is recorded in spirv/GLSLANG_VERSION, since its output depends
 on it; --check fails on a different version rather than reporting false differences.
@@ -21,6 +24,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 GLSL = ROOT / "glsl"
+GENERATED = GLSL / "generated"
 SPIRV = ROOT / "spirv"
 VERSION_FILE = SPIRV / "GLSLANG_VERSION"
 STAGES = (".vert", ".frag", ".comp")
@@ -54,7 +58,43 @@ def compile_one(source: Path, out: Path) -> None:
         )
 
 
+def generated_headers() -> dict[str, str]:
+    sys.path.insert(0, str(ROOT))  # the declarations of this checkout, not an installed copy
+    from vkhatch.passes.interface import generated_headers as headers
+
+    return headers()
+
+
+def write_headers() -> None:
+    GENERATED.mkdir(exist_ok=True)
+    headers = generated_headers()
+    for name, text in headers.items():
+        path = GENERATED / name
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
+            print(f"wrote glsl/generated/{name}")
+    for stale in sorted(p for p in GENERATED.glob("*.glsl") if p.name not in headers):
+        stale.unlink()
+        print(f"removed stale glsl/generated/{stale.name}")
+
+
+def check_headers() -> list[str]:
+    problems = []
+    headers = generated_headers()
+    for name, text in headers.items():
+        path = GENERATED / name
+        if not path.exists():
+            problems.append(f"glsl/generated/{name} is missing (run tools/build_shaders.py)")
+        elif path.read_text() != text:
+            problems.append(f"glsl/generated/{name} differs from what the Python declarations give")
+    problems += [
+        f"glsl/generated/{p.name} has no declaration" for p in sorted(GENERATED.glob("*.glsl")) if p.name not in headers
+    ]
+    return problems
+
+
 def build() -> int:
+    write_headers()
     SPIRV.mkdir(exist_ok=True)
     for source in sources():
         compile_one(source, SPIRV / spirv_name(source))
@@ -68,7 +108,7 @@ def build() -> int:
 
 
 def check() -> int:
-    problems = []
+    problems = check_headers()
     recorded = VERSION_FILE.read_text().strip() if VERSION_FILE.exists() else None
     current = glslang_version()
     if recorded != current:

@@ -1,31 +1,55 @@
-"""From a style to a frame plan: which compute passes run, hence which G-buffer
-channels are rasterized. Only what the style calls for is allocated and drawn."""
+"""From a style to a frame plan: which passes run, hence which G-buffer channels are
+rasterized. Only what the style (and any extra effect asked for) calls for is allocated,
+drawn and dispatched."""
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from vkhatch.gbuffer import ordered_channels
-from vkhatch.passes.hatching import HatchingPass
-from vkhatch.passes.lookup import LookupHatchingPass
+from vkhatch.gbuffer import CHANNELS, ordered_channels
+from vkhatch.passes import pass_class
 from vkhatch.style import HatchingStyle
+
+SCHEME_PASSES = {"threshold": "hatching", "lookup": "lookup_hatching"}
+# Lighting in a pass of its own (one "light" image any effect reads) or fused into the
+# hatching pass: tools/bench.py measures both; fused is the default where no other pass
+# reads the light image, since on lavapipe the extra pass and image cost more than they save.
+FUSE_LIGHTING_DEFAULT = True
 
 
 @dataclass(frozen=True)
 class Plan:
-    passes: tuple[type, ...]
-    channels: tuple[str, ...]  # union of what the passes read, plus extra_channels
+    passes: tuple[str, ...]  # registered pass names, in the order the planner lists them
+    channels: tuple[str, ...]  # union of the G-buffer channels they read, plus extra_channels
     extra_channels: tuple[str, ...] = ()
+    effects: tuple[str, ...] = ()  # extra registered passes asked for
+    fuse_lighting: bool = FUSE_LIGHTING_DEFAULT
+
+    def options(self, name: str) -> dict:
+        """Constructor options of one planned pass."""
+        return {"fused_lighting": self.fuse_lighting} if name in SCHEME_PASSES.values() else {}
 
 
-def plan_frame(style: HatchingStyle, extra_channels: Iterable[str] = ()) -> Plan:
-    """The passes a style needs, in order. `extra_channels` adds channels nobody reads
-    (e.g. to capture a full G-buffer for snapshot tests)."""
-    passes: tuple[type, ...] = (LookupHatchingPass,) if style.scheme == "lookup" else (HatchingPass,)
+def plan_frame(
+    style: HatchingStyle,
+    extra_channels: Iterable[str] = (),
+    effects: Iterable[str] = (),
+    fuse_lighting: bool | None = None,
+) -> Plan:
+    """The passes a style needs. `effects` adds registered passes by name (e.g. a post
+    effect); `extra_channels` adds channels nobody reads (e.g. to capture a full G-buffer
+    for snapshot tests); `fuse_lighting` overrides the default lighting arrangement."""
+    effects = tuple(effects)
+    for name in effects:
+        pass_class(name)  # unknown names fail here
+    fuse = FUSE_LIGHTING_DEFAULT if fuse_lighting is None else bool(fuse_lighting)
+    effect_pass = SCHEME_PASSES[style.scheme]
+    passes = ("paper", *(() if fuse else ("lighting",)), effect_pass, *effects)
     extra = ordered_channels(extra_channels)
-    wanted = {name for p in passes for name in p.reads} | set(extra)
-    if style.needs_base_color:
-        wanted.add("base_color")
-    channels = ordered_channels(wanted)
-    return Plan(passes=passes, channels=channels, extra_channels=extra)
+    plan = Plan(passes=passes, channels=(), extra_channels=extra, effects=effects, fuse_lighting=fuse)
+    wanted = set(extra) | set(pass_class("classify").reads_for(style))
+    for name in passes:
+        wanted |= {c for c in pass_class(name).reads_for(style, **plan.options(name)) if c in CHANNELS}
+    return Plan(passes=passes, channels=ordered_channels(wanted), extra_channels=extra, effects=effects,
+                fuse_lighting=fuse)  # fmt: skip

@@ -1,9 +1,9 @@
 """The renderer: set up once, then many frames with no Vulkan object created per frame.
 
-A frame is at most two recorded command buffers submitted together: the raster
-pass (only when the mesh or camera changed since the last frame) and the compute
-passes with the readback copy (always). Changing lights or style re-runs only the
-compute passes on the G-buffer the renderer already has.
+A frame is at most three recorded command buffers submitted together: the raster pass
+and the tile classification (only when the mesh or camera changed since the last frame),
+and the frame graph's compute passes with the readback copy (always). Changing lights or
+style re-runs only the compute passes on the G-buffer and tile lists the renderer has.
 """
 
 from __future__ import annotations
@@ -19,30 +19,21 @@ import vulkan as vk
 
 from vkhatch.errors import DeviceError, InputError
 from vkhatch.gbuffer import GBuffer
-from vkhatch.gpu.commands import (
-    CommandBuffer,
-    Fence,
-    TimestampQueries,
-    copy_image_to_buffer,
-    image_barrier,
-    memory_barrier,
-    submit_and_wait,
-)
+from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, download_image, submit_and_wait
 from vkhatch.gpu.context import GpuContext
-from vkhatch.gpu.memory import Buffer, Image
-from vkhatch.passes.base import OUTPUT_FORMAT
+from vkhatch.gpu.memory import FORMATS
+from vkhatch.graph import FrameGraph, TileLists
+from vkhatch.passes import pass_class
+from vkhatch.passes.base import ComputePass, FrameInputs
 from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
-from vkhatch.plan import Plan, plan_frame
+from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
 from vkhatch.raster import GBufferRaster
 from vkhatch.scene import Camera, Light, Material, MeshData, fit_camera, load_mesh
 from vkhatch.style import HatchingStyle
 
 MeshSource = str | Path | trimesh.Trimesh | MeshData | None
 LightSpec = Light | Sequence[float] | Iterable[Light | Sequence[float]]
-
-MAX_PASSES = 4  # timestamp queries are allocated for this many compute passes
-RASTER_QUERY = 0  # queries 0 and 1 time the raster pass; compute passes and readback follow
 
 
 def parse_size(size: Sequence[int], max_size: int | None = None) -> tuple[int, int]:
@@ -81,7 +72,11 @@ def _light_from_numbers(values: list) -> Light:
 
 
 class Renderer:
-    """Renders one image size. Reuse it for many frames; close it (or use `with`) when done."""
+    """Renders one image size. Reuse it for many frames; close it (or use `with`) when done.
+
+    `effects` adds registered passes (vkhatch.passes.register_pass) by name to every frame;
+    `fuse_lighting` chooses lighting fused into the hatching pass (the default) or a pass of
+    its own whose "light" image other passes can read."""
 
     def __init__(
         self,
@@ -91,6 +86,8 @@ class Renderer:
         validation: bool | None = None,
         context: GpuContext | None = None,
         extra_channels: Iterable[str] = (),
+        effects: Iterable[str] = (),
+        fuse_lighting: bool | None = None,
     ) -> None:
         self._owns_context = context is None
         self.ctx = context if context is not None else GpuContext(device=device, validation=validation)
@@ -98,7 +95,7 @@ class Renderer:
         try:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
             self.style = style or HatchingStyle()
-            self.plan: Plan = plan_frame(self.style, extra_channels)
+            self.plan: Plan = plan_frame(self.style, extra_channels, effects, fuse_lighting)
             self.material = Material()
             self.camera: Camera | None = None
             self.lighting = Lighting()
@@ -111,90 +108,66 @@ class Renderer:
         self._view = np.eye(4)
         self.lights: tuple[Light, ...] = (Light(),)
         self._gbuffer_valid = False
+        self._tiles_valid = False
         self.stats: Counter[str] = Counter()
         self.timings_ms: dict[str, float] = {}
+        self.dispatched: dict[str, int] = {}  # workgroups each pass of the last frame ran
         self._upload_lights()
 
     # -- set-up: every Vulkan object of the renderer is made here ------------------------------
 
     def _setup(self) -> None:
         ctx, w, h = self.ctx, self.width, self.height
-        self.gbuffer = GBuffer(ctx, w, h, self.plan.channels)
-        self._resources.append(self.gbuffer)
-        self.raster = GBufferRaster(self.gbuffer)
-        self._resources.append(self.raster)
-        usage = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
-        self.output = self._keep(Image(ctx, w, h, OUTPUT_FORMAT, usage))
-        self.readback = self._keep(Buffer(ctx, w * h * 4, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True))
-        self._pass_instances: dict[type, object] = {}
+        self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels))
+        self.raster = self._keep(GBufferRaster(self.gbuffer))
+        self.tiles = self._keep(TileLists(ctx, w, h))
+        self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles))
+        self._pass_instances: dict[tuple, ComputePass] = {}
         self.passes = self._passes_for(self.plan)
-        self.queries = self._keep(TimestampQueries(ctx, 2 + 2 * MAX_PASSES + 2))
+        self.graph.build(self.passes)
+        self.raster_queries = self._keep(TimestampQueries(ctx, 2))
         self.fence = self._keep(Fence(ctx))
         self.raster_cmd = self._keep(CommandBuffer(ctx))
-        self.compute_cmd = self._keep(CommandBuffer(ctx))
-        self._record_compute()
 
-    def _passes_for(self, plan: Plan) -> list:
-        """The plan's pass objects, each made the first time a style calls for it."""
-        if len(plan.passes) > MAX_PASSES:
-            raise InputError(f"at most {MAX_PASSES} compute passes per frame, the plan has {len(plan.passes)}")
+    def _passes_for(self, plan: Plan) -> list[ComputePass]:
+        """The plan's pass objects, each made the first time a plan calls for it."""
         passes = []
-        for cls in plan.passes:
-            if cls not in self._pass_instances:
-                compute_pass = self._keep(cls(self.ctx, self.gbuffer, self.output, self.style))
-                compute_pass.set_lighting(self.lighting)
-                self._pass_instances[cls] = compute_pass
-            passes.append(self._pass_instances[cls])
+        for name in plan.passes:
+            options = plan.options(name)
+            key = (name, tuple(sorted(options.items())))
+            if key not in self._pass_instances:
+                self._pass_instances[key] = self._keep(PassHandle(pass_class(name)(self.ctx, self.style, **options)))
+            passes.append(self._pass_instances[key].compute_pass)
         return passes
 
     def _keep(self, resource):
         self._resources.append(resource)
         return resource
 
+    @property
+    def stroke_pass(self) -> ComputePass:
+        """The pass that draws the style's strokes (hatching or stroke lookup)."""
+        return next(p for p in self.passes if p.name == SCHEME_PASSES[self.style.scheme])
+
     def _record_raster(self) -> None:
         with self.raster_cmd.record() as cmd:
-            self.queries.reset(cmd, RASTER_QUERY, 2)
-            self.queries.write(cmd, RASTER_QUERY)
+            self.raster_queries.reset(cmd, 0, 2)
+            self.raster_queries.write(cmd, 0)
             self.raster.record(cmd)
-            self.queries.write(cmd, RASTER_QUERY + 1)
+            self.raster_queries.write(cmd, 1)
 
-    def _record_compute(self) -> None:
-        compute = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT
-        transfer = vk.VK_PIPELINE_STAGE_TRANSFER_BIT
-        with self.compute_cmd.record() as cmd:
-            self.queries.reset(cmd, 2, self.queries.count - 2)
-            # The previous frame's readback copy is done reading the output image.
-            memory_barrier(cmd, transfer, compute, vk.VK_ACCESS_TRANSFER_READ_BIT, vk.VK_ACCESS_SHADER_WRITE_BIT)
-            image_barrier(
-                cmd, self.output, vk.VK_IMAGE_LAYOUT_UNDEFINED, vk.VK_IMAGE_LAYOUT_GENERAL,
-                transfer, compute, 0, vk.VK_ACCESS_SHADER_WRITE_BIT,
-            )  # fmt: skip
-            for i, compute_pass in enumerate(self.passes):
-                self.queries.write(cmd, 2 + 2 * i)
-                compute_pass.record(cmd)
-                self.queries.write(cmd, 3 + 2 * i)
-                memory_barrier(cmd, compute, compute | transfer, vk.VK_ACCESS_SHADER_WRITE_BIT,
-                               vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_TRANSFER_READ_BIT)  # fmt: skip
-            first = 2 + 2 * len(self.passes)
-            self.queries.write(cmd, first)
-            image_barrier(
-                cmd, self.output, vk.VK_IMAGE_LAYOUT_GENERAL, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                compute, transfer, vk.VK_ACCESS_SHADER_WRITE_BIT, vk.VK_ACCESS_TRANSFER_READ_BIT,
-            )  # fmt: skip
-            copy_image_to_buffer(cmd, self.output, self.readback)
-            self.queries.write(cmd, first + 1)
-            memory_barrier(
-                cmd,
-                transfer,
-                vk.VK_PIPELINE_STAGE_HOST_BIT,
-                vk.VK_ACCESS_TRANSFER_WRITE_BIT,
-                vk.VK_ACCESS_HOST_READ_BIT,
-            )
+    def _frame_inputs(self) -> FrameInputs:
+        return FrameInputs(style=self.style, lighting=self.lighting, width=self.width, height=self.height)
 
     # -- scene changes ----------------------------------------------------------------------
 
+    def _check_open(self) -> None:
+        if not self._resources:
+            raise DeviceError("this renderer is closed")
+
     def set_mesh(self, mesh: MeshSource) -> None:
         """Load a mesh (path, trimesh, MeshData, or None for the teapot); re-rasterizes next frame."""
+        self._check_open()
         self.mesh = load_mesh(mesh)
         if self.raster.set_mesh(self.mesh) or not self.raster_cmd.recorded:
             self._record_raster()
@@ -204,6 +177,7 @@ class Renderer:
 
     def set_camera(self, camera: Camera | None) -> None:
         """A fixed camera, or None to frame the mesh automatically."""
+        self._check_open()
         self._auto_camera = camera is None
         if camera is None and self.mesh is not None:
             camera = fit_camera(self.mesh, self.width / self.height)
@@ -218,12 +192,14 @@ class Renderer:
 
     def set_lights(self, lights: LightSpec) -> None:
         """Relight: only the compute passes run again."""
+        self._check_open()
         self.lights = as_lights(lights)
         self._upload_lights()
 
     def set_material(self, material: Material) -> None:
         """Specular strength and shininess re-run only the compute passes; a new base colour
         is part of the G-buffer, so it re-rasterizes when the style draws with base colours."""
+        self._check_open()
         if material.color != self.material.color:
             self.raster.set_material_color(material.color)
             if "base_color" in self.gbuffer.images:
@@ -244,29 +220,31 @@ class Renderer:
     def set_view_lighting(self, lights: np.ndarray, view_tan: Sequence[float] | None = None) -> None:
         """Lights given directly in view space, (L, 8) as `Light.view_space` makes them, and
         tan(fov/2) in x and y: how stored G-buffers carry their lighting."""
+        self._check_open()
         tan = tuple(view_tan) if view_tan is not None else self.lighting.view_tan
         self.lighting = Lighting(lights=lights, material=self.material, view_tan=tan)
-        for compute_pass in self.passes:
-            compute_pass.set_lighting(self.lighting)
+        self.graph.write_params(self._frame_inputs())
 
     def set_style(self, style: HatchingStyle) -> None:
         """Restyle: only the compute passes run again. Data changes (stroke looks, colours,
         intervals, seeds) reuse every Vulkan object; a scheme the renderer has not used yet
         makes its pass once; a new stroke-texture size or filter variant re-records; a style
         that needs a G-buffer channel the renderer lacks rebuilds the G-buffer once."""
+        self._check_open()
         if style.scheme == "lookup":
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
-        plan = plan_frame(style, self.plan.extra_channels)
+        plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting)
         if set(plan.channels) - set(self.gbuffer.channels):
             self._rebuild(style, plan)  # e.g. the first style that draws with base colours
             return
         passes = self._passes_for(plan)  # may make a pass; nothing is changed yet if that fails
-        rerecord = plan.passes != self.plan.passes
+        rebuild = plan.passes != self.plan.passes
         self.style, self.plan, self.passes = style, plan, passes
         for compute_pass in self.passes:
-            rerecord |= compute_pass.set_style(style)
-        if rerecord:
-            self._record_compute()
+            rebuild |= compute_pass.set_style(style)
+        if rebuild:
+            self.graph.build(self.passes)
+        self.graph.write_params(self._frame_inputs())
 
     def _rebuild(self, style: HatchingStyle, plan: Plan) -> None:
         """Re-create the G-buffer and everything over it for a plan that needs more channels
@@ -294,8 +272,10 @@ class Renderer:
 
     def load_gbuffer(self, arrays: dict[str, np.ndarray]) -> None:
         """Use stored G-buffer channels (e.g. a snapshot) instead of rasterizing a mesh."""
+        self._check_open()
         self.gbuffer.upload(arrays)
         self._gbuffer_valid = True
+        self._tiles_valid = False
 
     # -- frames -----------------------------------------------------------------------------
 
@@ -306,38 +286,48 @@ class Renderer:
 
     def render(self, light: LightSpec | None = None, style: HatchingStyle | None = None) -> np.ndarray:
         """One frame as an (height, width, 3) uint8 RGB array."""
-        if not self._resources:
-            raise DeviceError("this renderer is closed")
+        self._check_open()
         if style is not None:
             self.set_style(style)
         if light is not None:
             self.set_lights(light)
-        commands = [self.compute_cmd]
-        if not self._gbuffer_valid:
+        commands = [self.graph.command]
+        rasterized = not self._gbuffer_valid
+        if rasterized:
             if self.mesh is None:
                 raise InputError("nothing to render: call set_mesh() or load_gbuffer() first")
-            commands.insert(0, self.raster_cmd)
+            commands[:0] = [self.raster_cmd, self.graph.classify_command]
+        elif not self._tiles_valid:
+            commands.insert(0, self.graph.classify_command)
         submit_and_wait(self.ctx, commands, self.fence)
-        self._record_timings(rasterized=len(commands) == 2)
-        self._gbuffer_valid = True
+        self._record_timings(rasterized=rasterized, classified=len(commands) > 1)
+        self._gbuffer_valid = self._tiles_valid = True
         self.stats["frames"] += 1
-        rgba = self.readback.read(np.uint8).reshape(self.height, self.width, 4)
-        return np.ascontiguousarray(rgba[:, :, :3])
+        self.dispatched = self.graph.dispatched()
+        return self.graph.picture()
 
-    def _record_timings(self, rasterized: bool) -> None:
+    def _record_timings(self, rasterized: bool, classified: bool) -> None:
         if rasterized:
             self.stats["raster_passes"] += 1
-        stamps = self.queries.read_ns(2, 2 * len(self.passes) + 2)  # only the slots this frame wrote
-        timings = {p.name: float(stamps[2 * i + 1] - stamps[2 * i]) / 1e6 for i, p in enumerate(self.passes)}
-        timings["readback"] = float(stamps[-1] - stamps[-2]) / 1e6
+        timings = self.graph.timings_ms()
+        if classified:
+            timings["classify"] = self.graph.classify_ms()
         if rasterized:
-            start, end = self.queries.read_ns(RASTER_QUERY, 2)
+            start, end = self.raster_queries.read_ns(0, 2)
             timings["raster"] = float(end - start) / 1e6
         self.timings_ms = timings
 
     def gbuffer_arrays(self) -> dict[str, np.ndarray]:
         """Copies of the G-buffer channels of the last frame."""
+        self._check_open()
         return self.gbuffer.download()
+
+    def image_arrays(self, name: str) -> np.ndarray:
+        """A copy of an image of the last frame by name: a transient ("light") or the picture."""
+        self._check_open()
+        image = self.graph.images[name]
+        fmt = next(f for f in FORMATS.values() if f.vk_format == image.vk_format)
+        return download_image(self.ctx, image, vk.VK_IMAGE_LAYOUT_GENERAL, fmt.dtype, fmt.channels)
 
     # -- teardown ---------------------------------------------------------------------------
 
@@ -354,6 +344,16 @@ class Renderer:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+class PassHandle:
+    """Lets the renderer's resource list close a pass it made."""
+
+    def __init__(self, compute_pass: ComputePass) -> None:
+        self.compute_pass = compute_pass
+
+    def close(self) -> None:
+        self.compute_pass.close()
 
 
 def render(

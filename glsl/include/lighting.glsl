@@ -3,19 +3,20 @@
 //   highlight = clamp(specular * sum_i I_i a_i max(n.h_i, 0)^shininess, 0, 1)  -> light strokes
 // where a_i = 1 / (1 + d^2 / range^2) for point lights with a range, else 1, and the
 // specular term counts only where n.l_i > 0. Values outside [0, 1] are clamped, never wrapped.
-// Needs include/params.glsl. Twin: vkhatch/reference/lighting.py.
+// Needs a Params block with the LightingParams members (vkhatch/passes/params.py).
+// Twin: vkhatch/reference/lighting.py.
 
 // View-space position of a pixel's surface from its linear depth.
 vec3 view_position(ivec2 pixel, ivec2 size, float depth) {
     vec2 ndc = (vec2(pixel) + 0.5) / vec2(size) * 2.0 - 1.0;
-    return vec3(ndc.x * params.view.x * depth, -ndc.y * params.view.y * depth, -depth);
+    return vec3(ndc.x * params.view_tan.x * depth, -ndc.y * params.view_tan.y * depth, -depth);
 }
 
 vec2 light_surface(vec3 n, vec3 p) {
     vec3 to_eye = normalize(-p);
     float diffuse = 0.0;
     float specular = 0.0;
-    for (int i = 0; i < params.counts.x; ++i) {
+    for (int i = 0; i < params.light_count; ++i) {
         vec4 a = params.lights[2 * i];
         vec4 b = params.lights[2 * i + 1];
         vec3 l = a.xyz;
@@ -29,10 +30,10 @@ vec2 light_surface(vec3 n, vec3 p) {
         float n_dot_l = dot(n, l);
         if (n_dot_l <= 0.0) continue;
         diffuse += strength * n_dot_l;
-        if (params.material.x > 0.0) {
+        if (params.specular > 0.0) {
             vec3 h = normalize(l + to_eye);
-            specular += strength * pow(max(dot(n, h), 0.0), params.material.y);
+            specular += strength * pow(max(dot(n, h), 0.0), params.shininess);
         }
     }
-    return vec2(clamp(params.settings.x + diffuse, 0.0, 1.0), clamp(params.material.x * specular, 0.0, 1.0));
+    return vec2(clamp(params.ambient + diffuse, 0.0, 1.0), clamp(params.specular * specular, 0.0, 1.0));
 }

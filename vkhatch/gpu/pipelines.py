@@ -25,6 +25,7 @@ WORKGROUP = 8
 STORAGE_IMAGE = vk.VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
 SAMPLED_IMAGE = vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
 UNIFORM_BUFFER = vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
+STORAGE_BUFFER = vk.VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
 
 
 def spirv_dir() -> Path:
@@ -190,9 +191,18 @@ class ComputePipeline(Pipeline):
             )[0]
         super().__init__(ctx)
 
-    def dispatch(self, cmd, width: int, height: int) -> None:
+    def bind(self, cmd) -> None:
         vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.handle)
         vk.vkCmdBindDescriptorSets(
             cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, self.layout, 0, 1, [self.descriptors.handle], 0, None
         )
+
+    def dispatch(self, cmd, width: int, height: int) -> None:
+        """One workgroup per WORKGROUP x WORKGROUP tile of a width x height image."""
+        self.bind(cmd)
         vk.vkCmdDispatch(cmd, -(-width // WORKGROUP), -(-height // WORKGROUP), 1)
+
+    def dispatch_indirect(self, cmd, args: Buffer, offset: int = 0) -> None:
+        """As many workgroups as the VkDispatchIndirectCommand at `offset` in `args` says."""
+        self.bind(cmd)
+        vk.vkCmdDispatchIndirect(cmd, args.handle, offset)

@@ -1,135 +1,163 @@
-"""What every compute pass shares: its channel bindings and how it is dispatched."""
+"""The one pass interface every compute pass plugs in through.
+
+A pass declares, as class attributes:
+
+- `images`: every storage image its shader binds, by name, with format and access. Names
+  are G-buffer channels ("normal", "uv", ...), images other passes write ("light"), or
+  the picture ("color"). `reads()` / `writes()` say which of them the current variant
+  really uses; the graph binds a 1x1 placeholder to the others (never touched).
+- `textures`: sampled images the pass owns (its stroke textures), by name and sampler type.
+- `buffers`: storage buffers (the tile list the pass runs over, by default).
+- `Params`: a dataclass of `uniform(...)` fields (vkhatch/gpu/std140.py), packed to std140.
+- `constants`: specialization constants (its shader variants), by name.
+- `tiles`: which tiles it is dispatched over: "covered" (tiles with mesh pixels),
+  "background" (tiles without), or "all" (a full-screen grid).
+- `twin`: the float64 twin in vkhatch/reference/, as "module:function".
+
+From these, tools/build_shaders.py writes glsl/generated/<shader>.glsl: the bindings, the
+uniform block with named members, the constants and `pass_pixel()`. Binding numbers are
+given there and nowhere else: 0 = tile list, 1 = params, then images, textures, buffers
+in declaration order. A new pass is its own files (shader, pass module, twin, tests) plus
+`@register_pass`; the graph (vkhatch/graph.py) does the rest.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-import vulkan as vk
-
-from vkhatch.gbuffer import CHANNELS, GBuffer
-from vkhatch.gpu.commands import upload_image
+from vkhatch.gbuffer import CHANNELS
 from vkhatch.gpu.context import GpuContext
-from vkhatch.gpu.memory import FORMATS, Buffer, Image
-from vkhatch.gpu.pipelines import STORAGE_IMAGE, UNIFORM_BUFFER, Binding, ComputePipeline
-from vkhatch.passes.params import PARAMS_BINDING, Lighting, pack_params, params_vec4s
-from vkhatch.style import HatchingStyle
+from vkhatch.gpu.memory import Image, Sampler
+from vkhatch.gpu.std140 import layout_of
 
-# glsl/include/gbuffer_bindings.glsl
-CHANNEL_BINDINGS = {"normal": 0, "uv": 1, "uv_deriv": 2, "depth": 8, "base_color": 9}
-OUTPUT_BINDING = 4
-OUTPUT_FORMAT = vk.VK_FORMAT_R8G8B8A8_UNORM
+TILES_BINDING, PARAMS_BINDING, FIRST_RESOURCE_BINDING = 0, 1, 2
+OUTPUT = "color"  # the image the frame reads back
+TILE_KINDS = ("covered", "background", "all")
+
+
+@dataclass(frozen=True)
+class ImageSlot:
+    name: str
+    format: str  # key of vkhatch.gpu.memory.FORMATS
+    access: str = "read"  # "read", "write" or "read_write"
+
+    @property
+    def glsl_name(self) -> str:
+        return f"{self.name}_image"
+
+
+def channel(name: str) -> ImageSlot:
+    """A G-buffer channel read by a pass."""
+    return ImageSlot(name, CHANNELS[name].format, "read")
+
+
+@dataclass(frozen=True)
+class TextureSlot:
+    name: str  # the GLSL identifier, e.g. "stroke_texture"
+    sampler: str = "sampler2D"  # "sampler2D", "usampler2D", "sampler2DArray"
+
+
+@dataclass(frozen=True)
+class BufferSlot:
+    name: str
+    members: str  # GLSL members of the std430 block, e.g. "uvec4 tile_count; uint tile_list[];"
+    access: str = "read"  # "read" or "read_write"
+
+
+@dataclass(frozen=True)
+class Constant:
+    name: str
+    glsl: str  # "bool", "int" or "float"
+    default: bool | int | float = False
+
+
+TILE_LIST = BufferSlot("tiles", "uvec4 tile_count; uint tile_list[];")
+TILED_CONSTANT_ID = 0  # constant_id of TILED; a pass's own constants follow
+
+
+@dataclass(frozen=True)
+class FrameInputs:
+    """What a pass's parameters are made from, frame by frame."""
+
+    style: object  # HatchingStyle
+    lighting: object  # vkhatch.passes.params.Lighting
+    width: int
+    height: int
 
 
 class ComputePass:
-    """A compute shader over the G-buffer. Channels bind at CHANNEL_BINDINGS; `reads` must be
-    allocated, `optional_reads` get a 1x1 placeholder when the plan left them out (the
-    shader then never reads them). Pipelines are made once per set of specialization constants.
-    """
-
     name: ClassVar[str]
-    shader: ClassVar[str]
-    reads: ClassVar[tuple[str, ...]]
-    optional_reads: ClassVar[tuple[str, ...]] = ()
+    shader: ClassVar[str]  # stem: glsl/<shader>.comp, spirv/<shader>.comp.spv, glsl/generated/<shader>.glsl
+    images: ClassVar[tuple[ImageSlot, ...]] = ()
+    textures: ClassVar[tuple[TextureSlot, ...]] = ()
+    buffers: ClassVar[tuple[BufferSlot, ...]] = (TILE_LIST,)
+    constants: ClassVar[tuple[Constant, ...]] = ()
+    Params: ClassVar[type | None] = None
+    tiles: ClassVar[str] = "covered"
+    twin: ClassVar[str] = ""
+    order: ClassVar[int] = 0  # ties between passes that modify the same image in place
 
-    def __init__(self, ctx: GpuContext, gbuffer: GBuffer, output: Image) -> None:
-        missing = set(self.reads) - set(gbuffer.channels)
-        if missing:
-            raise ValueError(f"{self.name} pass reads G-buffer channels that were not allocated: {sorted(missing)}")
-        self.ctx, self.gbuffer, self.output = ctx, gbuffer, output
-        self._pipelines: dict[tuple, ComputePipeline] = {}
-        self._placeholders: dict[str, Image] = {}
-        for name in self.optional_reads:
-            if name not in gbuffer.images:
-                fmt = FORMATS[CHANNELS[name].format]
-                image = Image(
-                    ctx, 1, 1, fmt.vk_format, vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-                )
-                upload_image(ctx, image, [np.zeros((1, 1, fmt.channels), fmt.dtype)], vk.VK_IMAGE_LAYOUT_GENERAL)
-                self._placeholders[name] = image
+    def __init__(self, ctx: GpuContext, style) -> None:
+        self.ctx = ctx
+        self.style = style
 
-    def extra_bindings(self) -> Sequence[Binding]:
-        return ()
+    # -- what the graph asks -----------------------------------------------------------------
 
-    def extra_resources(self) -> dict:
+    @classmethod
+    def reads_for(cls, style, **options) -> tuple[str, ...]:
+        """What the pass reads for a style and its options (the planner asks before it exists)."""
+        return tuple(s.name for s in cls.images if s.access in ("read", "read_write"))
+
+    def reads(self) -> tuple[str, ...]:
+        return self.reads_for(self.style, **self.options())
+
+    def options(self) -> dict:
+        """The constructor options that shape the pass (beyond ctx and style)."""
         return {}
 
-    def channel_image(self, name: str) -> Image:
-        return self.gbuffer.images.get(name) or self._placeholders[name]
+    def writes(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.images if s.access in ("write", "read_write"))
 
-    def pipeline(self, constants: Mapping[int, bool | int | float] | None = None) -> ComputePipeline:
-        """The pipeline for one set of specialization constants, created on first use only."""
-        key = tuple(sorted((constants or {}).items()))
-        if key not in self._pipelines:
-            channels = (*self.reads, *self.optional_reads)
-            bindings = [Binding(CHANNEL_BINDINGS[name], STORAGE_IMAGE) for name in channels]
-            bindings += [*self.extra_bindings(), Binding(OUTPUT_BINDING, STORAGE_IMAGE)]
-            pipeline = ComputePipeline(self.ctx, self.shader, bindings, constants)
-            resources = {CHANNEL_BINDINGS[name]: self.channel_image(name) for name in channels}
-            resources[OUTPUT_BINDING] = self.output
-            pipeline.descriptors.write({**resources, **self.extra_resources()})
-            self._pipelines[key] = pipeline
-        return self._pipelines[key]
+    def variant(self) -> dict[str, bool | int | float]:
+        """Specialization constants by name (defaults for any left out)."""
+        return {}
 
-    def rebind(self) -> None:
-        """Point every pipeline made so far at the current extra resources (after replacing one)."""
-        for pipeline in self._pipelines.values():
-            pipeline.descriptors.write(self.extra_resources())
+    def params(self, frame: FrameInputs):
+        """The Params instance for a frame (None if the pass has no Params)."""
+        return None
 
-    def dispatch(self, cmd, pipeline: ComputePipeline) -> None:
-        pipeline.dispatch(cmd, self.output.width, self.output.height)
+    def texture_resources(self) -> Mapping[str, tuple[Image, Sampler]]:
+        return {}
 
-    def record(self, cmd) -> None:
-        raise NotImplementedError
-
-    def close(self) -> None:
-        for pipeline in self._pipelines.values():
-            pipeline.close()
-        self._pipelines.clear()
-        for image in self._placeholders.values():
-            image.close()
-
-
-class StrokePass(ComputePass):
-    """A hatching pass: lit by `Lighting`, drawn in a `HatchingStyle`, parameters in Params."""
-
-    reads = ("normal", "uv", "uv_deriv", "depth")
-    optional_reads = ("base_color",)
-
-    def __init__(self, ctx: GpuContext, gbuffer: GBuffer, output: Image, style: HatchingStyle) -> None:
-        super().__init__(ctx, gbuffer, output)
-        self.params = Buffer(ctx, params_vec4s() * 16, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
+    def set_style(self, style) -> bool:
+        """Apply a style; True if a texture image was replaced or the variant changed
+        (the graph then rewrites descriptors and re-records)."""
         self.style = style
-        self.lighting = Lighting()
-        try:
-            self.prepare(style)
-        except BaseException:
-            self.close()  # release what the pass made before failing
-            raise
-        self.write_params()
-
-    def prepare(self, style: HatchingStyle) -> None:
-        """Make and fill the pass's textures for `style` (called once, from __init__)."""
-
-    def extra_bindings(self) -> Sequence[Binding]:
-        return [Binding(PARAMS_BINDING, UNIFORM_BUFFER)]
-
-    def extra_resources(self) -> dict:
-        return {PARAMS_BINDING: self.params}
-
-    def texture_shape(self) -> tuple[int, int]:
-        """(level-0 size, level count) of the stroke texture the shader reads (`self.texture`)."""
-        return self.texture.size, len(self.texture.levels)
-
-    def set_lighting(self, lighting: Lighting) -> None:
-        self.lighting = lighting
-        self.write_params()
-
-    def write_params(self) -> None:
-        size, levels = self.texture_shape()
-        self.params.write(pack_params(self.style, self.lighting, size, levels))
+        return False
 
     def close(self) -> None:
-        super().close()
-        self.params.close()
+        """Release what the pass made (textures, samplers)."""
+
+    # -- the generated interface ---------------------------------------------------------------
+
+    @classmethod
+    def bindings(cls) -> dict[str, int]:
+        """Binding number of every resource by name (tiles, params, images, textures, buffers)."""
+        numbers = {TILE_LIST.name: TILES_BINDING} if TILE_LIST in cls.buffers else {}
+        if cls.Params is not None:
+            numbers["params"] = PARAMS_BINDING
+        next_binding = FIRST_RESOURCE_BINDING
+        for slot in (*cls.images, *cls.textures, *(b for b in cls.buffers if b is not TILE_LIST)):
+            numbers[slot.name] = next_binding
+            next_binding += 1
+        return numbers
+
+    @classmethod
+    def constant_ids(cls) -> dict[str, int]:
+        return {c.name: TILED_CONSTANT_ID + 1 + i for i, c in enumerate(cls.constants)}
+
+    @classmethod
+    def params_size(cls) -> int:
+        return layout_of(cls.Params).size if cls.Params is not None else 0

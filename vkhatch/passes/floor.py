@@ -1,17 +1,32 @@
-"""The pass-through floor: the hatching pass's reads and write, without the hatching.
+"""The pass-through floor: the fused hatching pass's reads and write, without the hatching.
 
-Benchmarks time the hatching pass against it over the same buffers.
+Benchmarks time the passes against it over the same buffers, over the whole screen
+(tiles="all") or over the covered tiles only (tiles="covered").
 """
 
 from __future__ import annotations
 
-from vkhatch.passes.base import ComputePass, StrokePass
+from vkhatch.passes import register_pass
+from vkhatch.passes.base import OUTPUT, ComputePass, ImageSlot, channel
 
 
+@register_pass
 class FloorPass(ComputePass):
     name = "floor"
-    shader = "floor.comp.spv"
-    reads = StrokePass.reads
+    shader = "floor"
+    images = (
+        channel("normal"),
+        channel("uv"),
+        channel("uv_deriv"),
+        channel("depth"),
+        ImageSlot(OUTPUT, "rgba8", "write"),
+    )
+    tiles = "all"
+    twin = "vkhatch.reference.tiles:floor_pass"
 
-    def record(self, cmd) -> None:
-        self.dispatch(cmd, self.pipeline())
+    def __init__(self, ctx, style, tiles: str = "all") -> None:
+        super().__init__(ctx, style)
+        self.tiles = tiles
+
+    def options(self) -> dict:
+        return {}

@@ -1,4 +1,4 @@
-"""Lighting + thresholding pass (glsl/hatch.comp); twin: vkhatch/reference/hatching.py."""
+"""Thresholding pass (glsl/hatch.comp); twin: vkhatch/reference/hatching.py."""
 
 from __future__ import annotations
 
@@ -6,39 +6,48 @@ import vulkan as vk
 
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.memory import Image, Sampler
-from vkhatch.gpu.pipelines import SAMPLED_IMAGE, Binding
-from vkhatch.passes.base import StrokePass
+from vkhatch.passes import register_pass
+from vkhatch.passes.base import Constant, TextureSlot
+from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture, make_stroke_texture
 
-TEXTURE_BINDING = 3
-HARDWARE_FILTER_CONSTANT = 0
+HARDWARE_FILTER = Constant("HARDWARE_FILTER", "bool", False)
 
 
 def stroke_texture_for(style: HatchingStyle) -> StrokeTexture:
     return make_stroke_texture(**style.texture_params())
 
 
+@register_pass
 class HatchingPass(StrokePass):
     name = "hatching"
-    shader = "hatch.comp.spv"
+    shader = "hatch"
+    textures = (TextureSlot("stroke_texture", "sampler2D"),)
+    constants = (FUSED_LIGHTING, HARDWARE_FILTER)
+    twin = "vkhatch.reference.hatching:hatch"
 
     sampler: Sampler | None = None
     texture_image: Image | None = None
     texture: StrokeTexture | None = None
 
-    def prepare(self, style: HatchingStyle) -> None:
-        self.sampler = Sampler(self.ctx, linear=True, max_lod=16.0)
-        self._upload_texture(stroke_texture_for(style))
+    def __init__(self, ctx, style: HatchingStyle, fused_lighting: bool = False) -> None:
+        super().__init__(ctx, style, fused_lighting)
+        try:
+            self.sampler = Sampler(ctx, linear=True, max_lod=16.0)
+            self._upload_texture(stroke_texture_for(style))
+        except BaseException:
+            self.close()
+            raise
 
-    def extra_bindings(self):
-        return [*super().extra_bindings(), Binding(TEXTURE_BINDING, SAMPLED_IMAGE)]
+    def variant(self) -> dict:
+        return {**super().variant(), HARDWARE_FILTER.name: self.style.filter == "hardware"}
 
-    def extra_resources(self) -> dict:
-        return {**super().extra_resources(), TEXTURE_BINDING: (self.texture_image, self.sampler)}
+    def texture_resources(self) -> dict:
+        return {"stroke_texture": (self.texture_image, self.sampler)}
 
     def _upload_texture(self, texture: StrokeTexture) -> bool:
-        """Upload a stroke texture; True if its image had to be replaced (descriptors rewritten)."""
+        """Upload a stroke texture; True if its image had to be replaced."""
         image = self.texture_image
         replace = image is None or image.width != texture.size or image.mip_levels != len(texture.levels)
         if replace:
@@ -48,26 +57,18 @@ class HatchingPass(StrokePass):
                 self.ctx, texture.size, texture.size, vk.VK_FORMAT_R8G8B8A8_UNORM,
                 vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT, mip_levels=len(texture.levels),
             )  # fmt: skip
-            self.rebind()
         upload_image(self.ctx, self.texture_image, texture.levels, vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
         self.texture = texture
         return replace
 
     def set_style(self, style: HatchingStyle) -> bool:
-        """Apply a style. Returns True if descriptors or the pipeline variant changed, so
-        recorded command buffers must be re-recorded; plain data changes return False."""
         old, self.style = self.style, style
-        rerecord = style.filter != old.filter
+        rerecord = style.filter != old.filter or (style.surface == "base") != (old.surface == "base")
         if style.texture_params() != old.texture_params():
             rerecord |= self._upload_texture(stroke_texture_for(style))
-        self.write_params()
         return rerecord
 
-    def record(self, cmd) -> None:
-        self.dispatch(cmd, self.pipeline({HARDWARE_FILTER_CONSTANT: self.style.filter == "hardware"}))
-
     def close(self) -> None:
-        super().close()
         for resource in (self.sampler, self.texture_image):
             if resource is not None:
                 resource.close()

@@ -16,8 +16,9 @@ import vulkan as vk
 from vkhatch.errors import InputError
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.memory import Image, Sampler
-from vkhatch.gpu.pipelines import SAMPLED_IMAGE, Binding
-from vkhatch.passes.base import StrokePass
+from vkhatch.passes import register_pass
+from vkhatch.passes.base import TextureSlot
+from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
 from vkhatch.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.textures import (
     SINGLE_STROKE_KINDS,
@@ -28,7 +29,6 @@ from vkhatch.textures import (
     single_stroke,
 )
 
-LOOKUP_BINDING, INDEX_BINDING, SINGLES_BINDING = 3, 6, 7
 SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
 READ_ONLY = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
 
@@ -67,9 +67,17 @@ def single_strokes_for(style: HatchingStyle) -> np.ndarray:
     return np.stack(images)
 
 
+@register_pass
 class LookupHatchingPass(StrokePass):
     name = "lookup_hatching"
-    shader = "lookup_hatch.comp.spv"
+    shader = "lookup_hatch"
+    textures = (
+        TextureSlot("lookup_texture", "sampler2D"),
+        TextureSlot("index_texture", "usampler2D"),
+        TextureSlot("single_strokes", "sampler2DArray"),
+    )
+    constants = (FUSED_LIGHTING,)
+    twin = "vkhatch.reference.lookup:lookup_hatch"
 
     sampler: Sampler | None = None
     singles_image: Image | None = None
@@ -78,29 +86,25 @@ class LookupHatchingPass(StrokePass):
     texture: StrokeLookupTexture | None = None
     singles: np.ndarray | None = None
 
-    def prepare(self, style: HatchingStyle) -> None:
-        self.sampler = Sampler(self.ctx)  # texelFetch only: nearest, no filtering of float/uint formats
-        height, width = SINGLE_STROKE_SHAPE
-        self.singles_image = Image(
-            self.ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, SAMPLED, layers=MAX_STROKE_KINDS
-        )
-        self._upload_singles(style)
-        self._upload_lookup(lookup_texture_for(style))
+    def __init__(self, ctx, style: HatchingStyle, fused_lighting: bool = False) -> None:
+        super().__init__(ctx, style, fused_lighting)
+        try:
+            self.sampler = Sampler(ctx)  # texelFetch only: nearest, no filtering of float/uint formats
+            height, width = SINGLE_STROKE_SHAPE
+            self.singles_image = Image(
+                ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, SAMPLED, layers=MAX_STROKE_KINDS
+            )
+            self._upload_singles(style)
+            self._upload_lookup(lookup_texture_for(style))
+        except BaseException:
+            self.close()
+            raise
 
-    def extra_bindings(self):
-        return [
-            *super().extra_bindings(),
-            Binding(LOOKUP_BINDING, SAMPLED_IMAGE),
-            Binding(INDEX_BINDING, SAMPLED_IMAGE),
-            Binding(SINGLES_BINDING, SAMPLED_IMAGE),
-        ]
-
-    def extra_resources(self) -> dict:
+    def texture_resources(self) -> dict:
         return {
-            **super().extra_resources(),
-            LOOKUP_BINDING: (self.lookup_image, self.sampler),
-            INDEX_BINDING: (self.index_image, self.sampler),
-            SINGLES_BINDING: (self.singles_image, self.sampler),
+            "lookup_texture": (self.lookup_image, self.sampler),
+            "index_texture": (self.index_image, self.sampler),
+            "single_strokes": (self.singles_image, self.sampler),
         }
 
     def _upload_lookup(self, texture: StrokeLookupTexture) -> bool:
@@ -116,7 +120,6 @@ class LookupHatchingPass(StrokePass):
                 self.ctx, size, size, vk.VK_FORMAT_R32G32B32A32_SFLOAT, SAMPLED, mip_levels=levels
             )
             self.index_image = Image(self.ctx, size, size, vk.VK_FORMAT_R8_UINT, SAMPLED, mip_levels=levels)
-            self.rebind()
         upload_image(self.ctx, self.lookup_image, texture.levels, READ_ONLY)
         upload_image(self.ctx, self.index_image, texture.index_levels, READ_ONLY)
         self.texture = texture
@@ -133,19 +136,14 @@ class LookupHatchingPass(StrokePass):
     def set_style(self, style: HatchingStyle) -> bool:
         """Apply a style; True only if an image had to be replaced (re-record needed)."""
         old, self.style = self.style, style
-        rerecord = False
+        rerecord = (style.surface == "base") != (old.surface == "base")
         if lookup_texture_params(style) != lookup_texture_params(old):
-            rerecord = self._upload_lookup(lookup_texture_for(style))
+            rerecord |= self._upload_lookup(lookup_texture_for(style))
         if strokes_key(style) != self._singles_key:  # other strokes, or a stroke image edited in place
             self._upload_singles(style)
-        self.write_params()
         return rerecord
 
-    def record(self, cmd) -> None:
-        self.dispatch(cmd, self.pipeline())
-
     def close(self) -> None:
-        super().close()
         for resource in (self.sampler, self.singles_image, self.lookup_image, self.index_image):
             if resource is not None:
                 resource.close()

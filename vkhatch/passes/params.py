@@ -1,4 +1,5 @@
-"""The std140 `Params` uniform block both hatching shaders read (glsl/include/params.glsl)."""
+"""The passes' parameters as typed dataclasses (std140 uniform blocks, vkhatch/gpu/std140.py),
+and the host-side `Lighting` they are made from."""
 
 from __future__ import annotations
 
@@ -7,13 +8,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from vkhatch.errors import InputError
+from vkhatch.gpu.std140 import uniform
 from vkhatch.scene import Material
 from vkhatch.style import MAX_APPLICATIONS, HatchingStyle
 
 MAX_LIGHTS = 8
-PARAMS_BINDING = 5
-HEADER_ROWS = 7  # paper, settings, counts, material, highlight, view, ink
-LIGHT_ROWS = 2  # per light
+NO_SURFACE = -1.0  # the light image's intensity where no mesh is (real intensities are in [0, 1])
 
 FLAG_SURFACE_FROM_BASE, FLAG_SHADES_OF_BASE, FLAG_DARK_STROKES, FLAG_LIGHT_STROKES = 1, 2, 4, 8
 
@@ -35,8 +35,47 @@ class Lighting:
         object.__setattr__(self, "lights", lights)
 
 
-def params_vec4s() -> int:
-    return HEADER_ROWS + LIGHT_ROWS * MAX_LIGHTS + 2 * MAX_APPLICATIONS
+@dataclass(frozen=True)
+class LightingParams:
+    """Blinn-Phong over the G-buffer (glsl/include/lighting.glsl)."""
+
+    view_tan: tuple = uniform("vec2", (1.0, 1.0), doc="tan of half the field of view in x and y")
+    ambient: float = uniform("float", 0.1)
+    specular: float = uniform("float", 0.0, doc="specular strength")
+    shininess: float = uniform("float", 32.0)
+    light_count: int = uniform("int", 0)
+    lights: np.ndarray = uniform("vec4", count=2 * MAX_LIGHTS, doc="per light: (xyz, intensity), (kind, 1/range^2)")
+
+
+def lighting_params(style: HatchingStyle, lighting: Lighting) -> dict:
+    material = lighting.material
+    return dict(
+        view_tan=lighting.view_tan,
+        ambient=style.ambient,
+        specular=material.specular,
+        shininess=material.shininess,
+        light_count=len(lighting.lights),
+        lights=lighting.lights.reshape(-1, 4),
+    )
+
+
+@dataclass(frozen=True)
+class StrokeParams(LightingParams):
+    """What both hatching schemes read; the lighting members serve their fused variant."""
+
+    paper: tuple = uniform("vec3", (1.0, 1.0, 1.0), doc="the page, and the surface tone unless from base colour")
+    uv_scale: float = uniform("float", 1.0, doc="stroke-texture repeats per unit of UV")
+    ink: tuple = uniform("vec3", (0.0, 0.0, 0.0), doc="ink of single strokes (stroke lookup)")
+    texture_size: int = uniform("int", 512, doc="stroke texture level 0, texels")
+    highlight: tuple = uniform("vec3", (1.0, 1.0, 1.0), doc="colour of light strokes unless shades of base")
+    level_count: int = uniform("int", 1)
+    dark_shade: float = uniform("float", 0.3)
+    light_shade: float = uniform("float", 0.7)
+    flags: int = uniform("int", 0, doc="FLAG_* bits")
+    application_count: int = uniform("int", 0)
+    stroke_kinds: int = uniform("int", 1, doc="single strokes a lookup style mixes")
+    app_transform: np.ndarray = uniform("vec4", count=MAX_APPLICATIONS, doc="xy: offset, z: 1 = swap u and v")
+    app_interval: np.ndarray = uniform("vec4", count=MAX_APPLICATIONS, doc="x: start, y: end")
 
 
 def style_flags(style: HatchingStyle) -> int:
@@ -47,22 +86,21 @@ def style_flags(style: HatchingStyle) -> int:
     return flags
 
 
-def pack_params(style: HatchingStyle, lighting: Lighting, texture_size: int, level_count: int) -> np.ndarray:
-    """The block as float32 words (the counts row bit-cast as int32)."""
-    block = np.zeros((params_vec4s(), 4), dtype=np.float32)
-    material = lighting.material
-    block[0, :3] = style.paper
-    block[1] = (style.ambient, style.uv_scale, texture_size, level_count)
-    block[2].view(np.int32)[:] = (len(lighting.lights), len(style.applications), len(style.strokes), style_flags(style))
-    block[3] = (material.specular, material.shininess, style.dark_shade, style.light_shade)
-    block[4, :3] = style.highlight
-    block[5, :2] = lighting.view_tan
-    block[6, :3] = style.ink
-    first_light = HEADER_ROWS
-    block[first_light : first_light + LIGHT_ROWS * len(lighting.lights)] = lighting.lights.reshape(-1, 4)
-    first_transform = first_light + LIGHT_ROWS * MAX_LIGHTS
-    first_interval = first_transform + MAX_APPLICATIONS
-    for k, app in enumerate(style.applications):
-        block[first_transform + k] = (app.offset[0], app.offset[1], 1.0 if app.swap else 0.0, 0.0)
-        block[first_interval + k, :2] = (app.start, app.end)
-    return block.reshape(-1)
+def stroke_params(style: HatchingStyle, lighting: Lighting, texture_size: int, level_count: int) -> StrokeParams:
+    apps = style.applications
+    return StrokeParams(
+        **lighting_params(style, lighting),
+        paper=style.paper,
+        uv_scale=style.uv_scale,
+        ink=style.ink,
+        texture_size=texture_size,
+        highlight=style.highlight,
+        level_count=level_count,
+        dark_shade=style.dark_shade,
+        light_shade=style.light_shade,
+        flags=style_flags(style),
+        application_count=len(apps),
+        stroke_kinds=len(style.strokes),
+        app_transform=np.array([(a.offset[0], a.offset[1], 1.0 if a.swap else 0.0, 0.0) for a in apps]),
+        app_interval=np.array([(a.start, a.end, 0.0, 0.0) for a in apps]),
+    )

@@ -45,3 +45,19 @@ def _light_surface(n: np.ndarray, p: np.ndarray, ambient: float, lighting: Light
             spec = strength * np.maximum(np.sum(n * h, axis=1), 0.0) ** shininess
             specular += np.where(lit, spec, 0.0)
     return np.clip(ambient + diffuse, 0.0, 1.0), np.clip(strength_spec * specular, 0.0, 1.0)
+
+
+def light_image(gbuffer: dict[str, np.ndarray], ambient: float, lighting: Lighting) -> np.ndarray:
+    """Twin of glsl/lighting.comp: (H, W, 2) intensity and highlight, NO_SURFACE off the mesh."""
+    from vkhatch.passes.params import NO_SURFACE
+
+    normal = gbuffer["normal"].astype(np.float64)
+    height, width = normal.shape[:2]
+    covered = normal[..., 3] > 0.5
+    rows, cols = np.nonzero(covered)
+    depth = gbuffer["depth"][..., 0].astype(np.float64)[covered]
+    pixels = np.stack([cols, rows], axis=1).astype(np.float64)
+    positions = view_position(pixels, (width, height), depth, lighting.view_tan)
+    out = np.full((height, width, 2), NO_SURFACE)
+    out[covered] = np.stack(light_surface(normal[covered, :3], positions, ambient, lighting), axis=1)
+    return out

@@ -8,8 +8,7 @@ from vkhatch.passes.params import Lighting
 from vkhatch.reference.sampling import bilinear_level, mix, stroke_lod
 from vkhatch.reference.surface import decision_margins, finish, lit_surface
 from vkhatch.style import HatchingStyle
-
-STENCIL_MIN = 0.99
+from vkhatch.textures.stroke_lookup import STENCIL_MIN
 
 
 def single_stroke(data: np.ndarray, st: np.ndarray, kind: np.ndarray) -> np.ndarray:

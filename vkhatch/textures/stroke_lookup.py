@@ -54,6 +54,8 @@ from vkhatch.textures import stroke_texture as _st
 
 __all__ = ["LOOKUP_GAP", "StrokeLookupTexture", "make_stroke_lookup_texture"]
 
+#: A lookup counts only where the filtered stencil exceeds this (the seed's a > 0.99).
+STENCIL_MIN = 0.99
 #: Empty texels in the stencil margin around a stroke's nominal band.
 MARGIN = 1
 #: Texels between two strokes' nominal bands: margin, one texel of stencil 0, margin.

@@ -1,0 +1,23 @@
+"""Lighting pass (glsl/lighting.comp): intensity and highlight of every covered pixel,
+written once into the "light" image for every effect that reads it.
+Twin: vkhatch/reference/lighting.py (light_image)."""
+
+from __future__ import annotations
+
+from vkhatch.passes import register_pass
+from vkhatch.passes.base import ComputePass, FrameInputs, ImageSlot, channel
+from vkhatch.passes.params import LightingParams, lighting_params
+
+LIGHT = ImageSlot("light", "rg32f", "write")  # x: intensity, y: highlight; NO_SURFACE off the mesh
+
+
+@register_pass
+class LightingPass(ComputePass):
+    name = "lighting"
+    shader = "lighting"
+    images = (channel("normal"), channel("depth"), LIGHT)
+    Params = LightingParams
+    twin = "vkhatch.reference.lighting:light_image"
+
+    def params(self, frame: FrameInputs) -> LightingParams:
+        return LightingParams(**lighting_params(frame.style, frame.lighting))

@@ -1,0 +1,50 @@
+"""What both hatching schemes share: their images, the fused-lighting variant, StrokeParams."""
+
+from __future__ import annotations
+
+from vkhatch.passes.base import OUTPUT, ComputePass, Constant, FrameInputs, ImageSlot, channel
+from vkhatch.passes.lighting import LIGHT
+from vkhatch.passes.params import StrokeParams, stroke_params
+
+FUSED_LIGHTING = Constant("FUSED_LIGHTING", "bool", False)
+
+
+class StrokePass(ComputePass):
+    """A hatching pass: reads the lighting pass's image (or, fused, lights the G-buffer
+    itself), the UVs and their derivatives, the base colour when the style draws on it;
+    writes the picture over the covered tiles."""
+
+    images = (
+        ImageSlot(LIGHT.name, LIGHT.format, "read"),
+        channel("normal"),
+        channel("depth"),
+        channel("uv"),
+        channel("uv_deriv"),
+        channel("base_color"),
+        ImageSlot(OUTPUT, "rgba8", "write"),
+    )
+    Params = StrokeParams
+
+    def __init__(self, ctx, style, fused_lighting: bool = False) -> None:
+        super().__init__(ctx, style)
+        self.fused_lighting = fused_lighting
+
+    @classmethod
+    def reads_for(cls, style, fused_lighting: bool = False) -> tuple[str, ...]:
+        lit = ("normal", "depth") if fused_lighting else ("light",)
+        base = ("base_color",) if style.surface == "base" else ()
+        return (*lit, "uv", "uv_deriv", *base)
+
+    def options(self) -> dict:
+        return {"fused_lighting": self.fused_lighting}
+
+    def variant(self) -> dict:
+        return {FUSED_LIGHTING.name: self.fused_lighting}
+
+    def texture_shape(self) -> tuple[int, int]:
+        """(level-0 size, level count) of the stroke texture the shader reads (`self.texture`)."""
+        return self.texture.size, len(self.texture.levels)
+
+    def params(self, frame: FrameInputs) -> StrokeParams:
+        size, levels = self.texture_shape()
+        return stroke_params(frame.style, frame.lighting, size, levels)

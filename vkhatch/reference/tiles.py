@@ -1,0 +1,51 @@
+"""Twins of the tile passes: classification (glsl/classify.comp), paper (glsl/paper.comp)
+and the pass-through floor (glsl/floor.comp)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vkhatch.gpu.pipelines import WORKGROUP
+
+
+def tile_grid(width: int, height: int, tile: int = WORKGROUP) -> tuple[int, int]:
+    return -(-width // tile), -(-height // tile)
+
+
+def classify_tiles(normal: np.ndarray, tile: int = WORKGROUP) -> tuple[set[tuple[int, int]], set[tuple[int, int]]]:
+    """(covered, background): the (x, y) tiles with and without a pixel whose normal.w > 0.5."""
+    height, width = normal.shape[:2]
+    columns, rows = tile_grid(width, height, tile)
+    padded = np.zeros((rows * tile, columns * tile), bool)
+    padded[:height, :width] = normal[..., 3] > 0.5
+    any_covered = padded.reshape(rows, tile, columns, tile).any(axis=(1, 3))
+    covered = {(int(x), int(y)) for y, x in zip(*np.nonzero(any_covered), strict=True)}
+    everything = {(x, y) for y in range(rows) for x in range(columns)}
+    return covered, everything - covered
+
+
+def tile_mask(tiles: set[tuple[int, int]], width: int, height: int, tile: int = WORKGROUP) -> np.ndarray:
+    """(H, W) bool: the pixels of the given tiles."""
+    columns, rows = tile_grid(width, height, tile)
+    grid = np.zeros((rows, columns), bool)
+    for x, y in tiles:
+        grid[y, x] = True
+    return np.kron(grid, np.ones((tile, tile), bool))[:height, :width]
+
+
+def paper_tiles(background: set[tuple[int, int]], width: int, height: int, paper) -> tuple[np.ndarray, np.ndarray]:
+    """(mask, colour): the pixels the paper pass writes and what it writes there (float64 RGB)."""
+    mask = tile_mask(background, width, height)
+    color = np.zeros((height, width, 3))
+    color[mask] = np.asarray(paper, dtype=np.float64)
+    return mask, color
+
+
+def floor_pass(gbuffer: dict[str, np.ndarray]) -> np.ndarray:
+    """The floor's RGBA in float64: normal * 0.5 + 0.5 and the fraction of the sum of what it read."""
+    normal = gbuffer["normal"].astype(np.float64)
+    uv = gbuffer["uv"].astype(np.float64)
+    d = gbuffer["uv_deriv"].astype(np.float64)
+    depth = gbuffer["depth"][..., 0].astype(np.float64)
+    total = uv[..., 0] + uv[..., 1] + d.sum(axis=-1) + depth
+    return np.concatenate([normal[..., :3] * 0.5 + 0.5, (total - np.floor(total))[..., None]], axis=-1)
