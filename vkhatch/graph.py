@@ -51,6 +51,7 @@ COMPUTE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT
 TRANSFER = vk.VK_PIPELINE_STAGE_TRANSFER_BIT
 INDIRECT = vk.VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT
 SHADER_RW = vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_SHADER_WRITE_BIT
+WRITES = vk.VK_ACCESS_SHADER_WRITE_BIT | vk.VK_ACCESS_TRANSFER_WRITE_BIT  # compute passes and clears
 IMAGE_USAGE = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
 
 
@@ -109,13 +110,16 @@ class Node:
 def order_passes(passes: Sequence[ComputePass]) -> list[ComputePass]:
     """The passes that contribute to the picture, each after the passes it reads from."""
     passes = list(passes)
-    needed = {OUTPUT}
-    kept: list[ComputePass] = []
-    for p in reversed(passes):  # keep a pass only if something later (or the readback) reads what it writes
-        if needed & set(p.writes()):
-            kept.append(p)
-            needed |= set(p.reads())
-    kept.reverse()
+    needed, kept_ids = {OUTPUT}, set()
+    changed = True
+    while changed:  # keep a pass only if the readback, or a kept pass, reads what it writes
+        changed = False
+        for p in passes:
+            if id(p) not in kept_ids and needed & set(p.writes()):
+                kept_ids.add(id(p))
+                needed |= set(p.reads())
+                changed = True
+    kept = [p for p in passes if id(p) in kept_ids]
     rank = {id(p): (p.order, i) for i, p in enumerate(kept)}
 
     def before(a: ComputePass, b: ComputePass) -> bool:
@@ -174,7 +178,7 @@ class FrameGraph:
                     self.ctx, p.params_size(), vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True
                 )
             node = Node(p, self._params.get(id(p)))
-            node.pipeline = self._pipeline_for(node)
+            node.pipeline = self._pipeline_for(node) if p.kind == "compute" else None
             self.nodes.append(node)
         count = 2 * len(self.nodes) + 2
         if self.queries is None or self.queries.count < count:
@@ -267,8 +271,15 @@ class FrameGraph:
 
     # -- recording ----------------------------------------------------------------------------
 
-    def _dispatch(self, cmd, p: ComputePass, pipeline: ComputePipeline) -> None:
-        if p.tiles == "all":
+    def _dispatch(self, cmd, p: ComputePass, pipeline: ComputePipeline | None) -> None:
+        if p.kind == "clear":
+            (name,) = p.writes()
+            image = self.image(name)
+            color = vk.VkClearColorValue(float32=list(p.clear_color()))
+            vk.vkCmdClearColorImage(
+                cmd, image.handle, vk.VK_IMAGE_LAYOUT_GENERAL, color, 1, [image.subresource_range()]
+            )
+        elif p.tiles == "all":
             pipeline.dispatch(cmd, self.width, self.height)
         else:
             pipeline.dispatch_indirect(cmd, self.tiles.list_for(p.tiles))
@@ -286,7 +297,8 @@ class FrameGraph:
                 vk.vkCmdUpdateBuffer(cmd, buffer.handle, 0, vk.ffi.sizeof(args), args)
             memory_barrier(cmd, TRANSFER, COMPUTE, vk.VK_ACCESS_TRANSFER_WRITE_BIT, SHADER_RW)
             self.classify_queries.write(cmd, 0)
-            self.classify_pipeline.dispatch(cmd, self.width, self.height)
+            # One invocation per tile: a grid of tiles over the tile grid.
+            self.classify_pipeline.dispatch(cmd, self.tiles.columns, self.tiles.rows)
             self.classify_queries.write(cmd, 1)
             memory_barrier(cmd, COMPUTE, COMPUTE | INDIRECT, vk.VK_ACCESS_SHADER_WRITE_BIT,
                            vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT)  # fmt: skip
@@ -297,17 +309,18 @@ class FrameGraph:
             self.queries.reset(cmd, 0, self.queries.count)
             # The previous frame's readback copy is done reading the picture; transients and the
             # picture are written whole each frame, so their old contents are discarded.
-            memory_barrier(cmd, TRANSFER | COMPUTE, COMPUTE, vk.VK_ACCESS_TRANSFER_READ_BIT | SHADER_RW, SHADER_RW)
+            memory_barrier(cmd, TRANSFER | COMPUTE, COMPUTE | TRANSFER, vk.VK_ACCESS_TRANSFER_READ_BIT | SHADER_RW,
+                           SHADER_RW | WRITES)  # fmt: skip
             for image in self.images.values():
                 image_barrier(cmd, image, vk.VK_IMAGE_LAYOUT_UNDEFINED, vk.VK_IMAGE_LAYOUT_GENERAL,
-                              TRANSFER | COMPUTE, COMPUTE, 0, SHADER_RW)  # fmt: skip
+                              TRANSFER | COMPUTE, COMPUTE | TRANSFER, 0, SHADER_RW | WRITES)  # fmt: skip
             written: set[str] = set()
             read: set[str] = set()
             for i, node in enumerate(self.nodes):
                 p = node.compute_pass
                 touches = set(p.reads()) | set(p.writes())
                 if touches & written or set(p.writes()) & read:
-                    memory_barrier(cmd, COMPUTE, COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT, SHADER_RW)
+                    memory_barrier(cmd, COMPUTE | TRANSFER, COMPUTE | TRANSFER, WRITES, SHADER_RW | WRITES)
                 self.queries.write(cmd, 2 * i)
                 self._dispatch(cmd, p, node.pipeline)
                 self.queries.write(cmd, 2 * i + 1)
@@ -315,7 +328,7 @@ class FrameGraph:
                 read |= set(p.reads())
             last = 2 * len(self.nodes)
             image_barrier(cmd, output, vk.VK_IMAGE_LAYOUT_GENERAL, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                          COMPUTE, TRANSFER, vk.VK_ACCESS_SHADER_WRITE_BIT, vk.VK_ACCESS_TRANSFER_READ_BIT)  # fmt: skip
+                          COMPUTE | TRANSFER, TRANSFER, WRITES, vk.VK_ACCESS_TRANSFER_READ_BIT)  # fmt: skip
             self.queries.write(cmd, last)
             copy_image_to_buffer(cmd, output, self.readback)
             self.queries.write(cmd, last + 1)
@@ -346,7 +359,7 @@ class FrameGraph:
 
     def dispatched(self) -> dict[str, int]:
         """Workgroups (tiles) each pass of the frame runs."""
-        return {n.name: self.tiles.count(n.compute_pass.tiles) for n in self.nodes}
+        return {n.name: self.tiles.count(n.compute_pass.tiles) if n.pipeline else 0 for n in self.nodes}
 
     def picture(self) -> np.ndarray:
         """The last frame's picture as (height, width, 3) uint8, copied channel by channel

@@ -15,6 +15,9 @@ vec4 stroke_sample(vec2 uv, float lod, int base_size, int level_count) {
     int level1 = min(level0 + 1, level_count - 1);
     float t = lod - float(level0);
     vec4 fine = bilinear_level(stroke_texture, uv, level0, base_size >> level0);
+    // At a clamped level of detail (magnified, or past the coarsest level) t is exactly 0
+    // and mix() returns `fine` exactly: the coarse level's reads can be skipped.
+    if (t == 0.0) return fine;
     vec4 coarse = bilinear_level(stroke_texture, uv, level1, base_size >> level1);
     return mix(fine, coarse, t);
 }

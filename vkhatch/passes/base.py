@@ -13,6 +13,8 @@ A pass declares, as class attributes:
 - `tiles`: which tiles it is dispatched over: "covered" (tiles with mesh pixels),
   "background" (tiles without), or "all" (a full-screen grid).
 - `twin`: the float64 twin in vkhatch/reference/, as "module:function".
+- `kind`: "compute", or "clear" for a pass that only clears the image it writes to
+  `clear_color()` (the paper).
 
 From these, tools/build_shaders.py writes glsl/generated/<shader>.glsl: the bindings, the
 uniform block with named members, the constants and `pass_pixel()`. Binding numbers are
@@ -97,6 +99,7 @@ class ComputePass:
     Params: ClassVar[type | None] = None
     tiles: ClassVar[str] = "covered"
     twin: ClassVar[str] = ""
+    kind: ClassVar[str] = "compute"  # or "clear": no shader, the graph clears the image it writes
     order: ClassVar[int] = 0  # ties between passes that modify the same image in place
 
     def __init__(self, ctx: GpuContext, style) -> None:
@@ -136,6 +139,10 @@ class ComputePass:
         (the graph then rewrites descriptors and re-records)."""
         self.style = style
         return False
+
+    def clear_color(self) -> tuple[float, float, float, float]:
+        """The colour a "clear" pass clears its image to (recorded into the command buffer)."""
+        raise NotImplementedError
 
     def close(self) -> None:
         """Release what the pass made (textures, samplers)."""

@@ -118,5 +118,7 @@ def generated_headers() -> dict[str, str]:
 
     headers = {"constants.glsl": constants_header()}
     for cls in registered_passes(builtin_only=True).values():
+        if cls.kind != "compute":
+            continue
         headers[f"{cls.shader}.glsl"] = pass_header(cls)
     return headers

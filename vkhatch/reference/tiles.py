@@ -1,4 +1,4 @@
-"""Twins of the tile passes: classification (glsl/classify.comp), paper (glsl/paper.comp)
+"""Twins of the tile passes: classification (glsl/classify.comp), paper (a clear)
 and the pass-through floor (glsl/floor.comp)."""
 
 from __future__ import annotations
@@ -33,12 +33,9 @@ def tile_mask(tiles: set[tuple[int, int]], width: int, height: int, tile: int = 
     return np.kron(grid, np.ones((tile, tile), bool))[:height, :width]
 
 
-def paper_tiles(background: set[tuple[int, int]], width: int, height: int, paper) -> tuple[np.ndarray, np.ndarray]:
-    """(mask, colour): the pixels the paper pass writes and what it writes there (float64 RGB)."""
-    mask = tile_mask(background, width, height)
-    color = np.zeros((height, width, 3))
-    color[mask] = np.asarray(paper, dtype=np.float64)
-    return mask, color
+def paper_image(width: int, height: int, paper) -> np.ndarray:
+    """The picture after the paper pass: the paper colour everywhere (float64 RGB)."""
+    return np.broadcast_to(np.asarray(paper, dtype=np.float64), (height, width, 3)).copy()
 
 
 def floor_pass(gbuffer: dict[str, np.ndarray]) -> np.ndarray:
