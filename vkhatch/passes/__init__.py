@@ -6,6 +6,9 @@ orders, binds, dispatches and times them. Registering a pass is all it takes to 
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
+
 from vkhatch.passes.base import ComputePass
 
 _REGISTRY: dict[str, type[ComputePass]] = {}
@@ -24,9 +27,15 @@ def unregister_pass(name: str) -> None:
     _REGISTRY.pop(name, None)
 
 
+def _load_builtin_passes() -> None:
+    """Import every module of this package: each registers the passes it defines."""
+    for module in pkgutil.iter_modules(__path__):
+        importlib.import_module(f"{__name__}.{module.name}")
+
+
 def registered_passes(builtin_only: bool = False) -> dict[str, type[ComputePass]]:
-    """Every registered pass by name, the built-in ones (this package's modules) loaded first."""
-    from vkhatch.passes import classify, floor, hatching, lighting, lookup, paper  # noqa: F401  (they register)
+    """Every registered pass by name; the built-in ones (this package's modules) load first."""
+    _load_builtin_passes()
 
     if builtin_only:
         return {n: c for n, c in _REGISTRY.items() if c.__module__.startswith("vkhatch.passes.")}
