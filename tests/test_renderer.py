@@ -119,3 +119,40 @@ def test_impossible_sizes_are_refused(gpu):
     for size in [(0, 10), (10, -1), (gpu.max_image_size + 1, 8), (1.5, 2), ("a", 3)]:
         with pytest.raises(InputError):
             Renderer(size, context=gpu)
+
+
+def test_every_method_of_a_closed_renderer_raises_the_same_clean_error(gpu):
+    renderer = Renderer((32, 32), context=gpu)
+    renderer.set_mesh(None)
+    renderer.render()
+    arrays = renderer.gbuffer_arrays()
+    renderer.close()
+    renderer.close()  # idempotent
+    calls = {
+        "render": lambda: renderer.render(),
+        "set_mesh": lambda: renderer.set_mesh(None),
+        "set_style": lambda: renderer.set_style(vkhatch.HatchingStyle(seed=3)),
+        "set_lights": lambda: renderer.set_lights((1, 1, 1)),
+        "set_camera": lambda: renderer.set_camera(None),
+        "set_material": lambda: renderer.set_material(vkhatch.Material(specular=0.5)),
+        "set_view_lighting": lambda: renderer.set_view_lighting(np.zeros((1, 8))),
+        "load_gbuffer": lambda: renderer.load_gbuffer(arrays),
+        "gbuffer_arrays": lambda: renderer.gbuffer_arrays(),
+        "image_arrays": lambda: renderer.image_arrays("color"),
+    }
+    for name, call in calls.items():
+        with pytest.raises(vkhatch.DeviceError, match="^this renderer is closed$"):
+            call()
+        print(f"{name}: refused")
+
+
+def test_a_refused_light_change_leaves_the_renderer_as_it_was(gpu):
+    with Renderer((32, 32), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        before = renderer.render()
+        with pytest.raises(InputError, match="at most 8 lights, got 9"):
+            renderer.set_lights([vkhatch.Light()] * 9)
+        renderer.set_material(vkhatch.Material(specular=0.0))  # raised "at most 8 lights" when lights were stored first
+        renderer.set_camera(None)
+        assert len(renderer.lights) == 1
+        assert np.array_equal(renderer.render(), before)

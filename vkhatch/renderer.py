@@ -193,7 +193,9 @@ class Renderer:
     def set_lights(self, lights: LightSpec) -> None:
         """Relight: only the compute passes run again."""
         self._check_open()
-        self.lights = as_lights(lights)
+        lights = as_lights(lights)
+        self._lighting_for(lights)  # refused (e.g. too many lights) before anything is stored
+        self.lights = lights
         self._upload_lights()
 
     def set_material(self, material: Material) -> None:
@@ -207,9 +209,13 @@ class Renderer:
         self.material = material
         self._upload_lights()
 
+    def _lighting_for(self, lights: Sequence[Light]) -> Lighting:
+        view_lights = np.array([light.view_space(self._view) for light in lights]).reshape(-1, 8)
+        return Lighting(lights=view_lights, material=self.material, view_tan=self._view_tan())
+
     def _upload_lights(self) -> None:
-        lights = np.array([light.view_space(self._view) for light in self.lights]).reshape(-1, 8)
-        self.set_view_lighting(lights, self._view_tan())
+        self.lighting = self._lighting_for(self.lights)
+        self.graph.write_params(self._frame_inputs())
 
     def _view_tan(self) -> tuple[float, float]:
         if self.camera is None:
