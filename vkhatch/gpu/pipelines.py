@@ -11,6 +11,8 @@ import struct
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
+from importlib.resources import files
+from importlib.resources.abc import Traversable
 from pathlib import Path
 
 import vulkan as vk
@@ -27,19 +29,19 @@ SAMPLED_IMAGE = vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
 UNIFORM_BUFFER = vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER
 
 
-def spirv_dir() -> Path:
+def spirv_dir() -> Traversable:
     """spirv/ beside the package in a checkout, else the copy installed as vkhatch._spirv."""
     checkout = Path(__file__).resolve().parents[2] / "spirv"
-    if checkout.is_dir():
+    if (checkout / "GLSLANG_VERSION").is_file():
         return checkout
-    from importlib.resources import files
-
-    return Path(str(files("vkhatch._spirv")))
+    # vkhatch._spirv has no __init__.py: a namespace package, for which files() gives a
+    # MultiplexedPath whose str() is no path. Use it only as a Traversable.
+    return files("vkhatch._spirv")
 
 
 @cache
 def load_spirv(name: str) -> bytes:
-    path = spirv_dir() / name
+    path = spirv_dir().joinpath(name)
     try:
         code = path.read_bytes()
     except FileNotFoundError as exc:
