@@ -50,5 +50,6 @@ def hatch(
         pixel_color = np.where(dark[:, None], pixel_color * factor, pixel_color)
         light = light_here & (highlight > 1.0 - threshold)
         pixel_color = np.where(light[:, None], mix(pixel_color, surface.light_color, coverage[:, None]), pixel_color)
-        margin = np.minimum(margin, decision_margins(style, lit, highlight, app.end, threshold, dark_here, light_here))
+        margins = decision_margins(style, *surface.unclamped, app.end, threshold, dark_here, light_here)
+        margin = np.minimum(margin, margins)
     return finish(style.paper, surface, pixel_color, margin, return_margin)

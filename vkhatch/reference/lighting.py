@@ -16,6 +16,13 @@ def view_position(pixels: np.ndarray, size: tuple[int, int], depth: np.ndarray, 
 def light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, lighting: Lighting):
     """(intensity, highlight) per point, each clamped to [0, 1]: what the dark and the
     light strokes are thresholded against. normals, positions: (N, 3) view space."""
+    intensity, highlight = unclamped_light_surface(normals, positions, ambient, lighting)
+    return np.clip(intensity, 0.0, 1.0), np.clip(highlight, 0.0, 1.0)
+
+
+def unclamped_light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, lighting: Lighting):
+    """(intensity, highlight) before clamping: how far a comparison is from flipping is
+    measured on these (an intensity clamped to 1 against an interval end of 1 is no tie)."""
     n = np.asarray(normals, dtype=np.float64)
     p = np.asarray(positions, dtype=np.float64)
     with np.errstate(invalid="ignore", divide="ignore"):  # degenerate rows only matter where masked out
@@ -44,4 +51,4 @@ def _light_surface(n: np.ndarray, p: np.ndarray, ambient: float, lighting: Light
             h = h / np.linalg.norm(h, axis=1, keepdims=True)
             spec = strength * np.maximum(np.sum(n * h, axis=1), 0.0) ** shininess
             specular += np.where(lit, spec, 0.0)
-    return np.clip(ambient + diffuse, 0.0, 1.0), np.clip(strength_spec * specular, 0.0, 1.0)
+    return ambient + diffuse, strength_spec * specular

@@ -30,10 +30,11 @@ def single_stroke(data: np.ndarray, st: np.ndarray, kind: np.ndarray) -> np.ndar
     return mix(mix(corners[0], corners[1], fx), mix(corners[2], corners[3], fx), fy)
 
 
-def level_stroke(levels, index, singles, uv, lit, highlight, app, style: HatchingStyle):
+def level_stroke(levels, index, singles, uv, lit, highlight, unclamped, app, style: HatchingStyle):
     """What one application draws at one level (`levels`: its lookup texels in float64,
-    `index`: its index texels, `singles`: float64 single strokes): (dark factor (N, 3),
-    light coverage (N,), decision margin (N,))."""
+    `index`: its index texels, `singles`: float64 single strokes; `unclamped`: intensity and
+    highlight before clamping, for the margins): (dark factor (N, 3), light coverage (N,),
+    decision margin (N,))."""
     size = levels.shape[0]
     lookup = bilinear_level(levels, uv)
     stencil = lookup[:, 3] > STENCIL_MIN
@@ -43,7 +44,7 @@ def level_stroke(levels, index, singles, uv, lit, highlight, app, style: Hatchin
     everywhere = np.ones(len(uv), bool)
     margin = np.minimum(
         np.abs(lookup[:, 3] - STENCIL_MIN),
-        decision_margins(style, lit, highlight, app.end, threshold, everywhere, everywhere),
+        decision_margins(style, *unclamped, app.end, threshold, everywhere, everywhere),
     )
     factor = np.ones((len(uv), 3))
     coverage = np.zeros(len(uv))
@@ -89,7 +90,7 @@ def lookup_hatch(
     margin = np.full(len(lit), np.inf)
     for app in style.applications:
         active = (style.dark_strokes & (lit < app.end)) | (style.light_strokes & (highlight > 1.0 - app.end))
-        margin = np.minimum(margin, decision_margins(style, lit, highlight, app.end, None, None, None))
+        margin = np.minimum(margin, decision_margins(style, *surface.unclamped, app.end, None, None, None))
         uv_k = (surface.uv[:, ::-1] if app.swap else surface.uv) + np.asarray(app.offset, dtype=np.float64)
         per_level = []
         for level in (level0, level1):
@@ -98,9 +99,11 @@ def lookup_hatch(
                 mask = active & (level == lvl)
                 if not np.any(mask):
                     continue
+                unclamped = tuple(v[mask] for v in surface.unclamped)
                 f, c, m = level_stroke(
-                    levels[lvl], texture.index_levels[lvl], strokes, uv_k[mask], lit[mask], highlight[mask], app, style
-                )
+                    levels[lvl], texture.index_levels[lvl], strokes, uv_k[mask], lit[mask], highlight[mask],
+                    unclamped, app, style,
+                )  # fmt: skip
                 factor[mask], coverage[mask] = f, c
                 margin[mask] = np.minimum(margin[mask], m)
             per_level.append((factor, coverage))

@@ -7,15 +7,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from vkhatch.passes.params import Lighting
-from vkhatch.reference.lighting import light_surface, view_position
+from vkhatch.reference.lighting import unclamped_light_surface, view_position
 from vkhatch.style import HatchingStyle
 
 
 @dataclass
 class Surface:
     covered: np.ndarray  # (H, W) bool
-    intensity: np.ndarray  # (N,) for the covered pixels, in row-major order
-    highlight: np.ndarray  # (N,)
+    intensity: np.ndarray  # (N,) for the covered pixels, in row-major order, clamped to [0, 1]
+    highlight: np.ndarray  # (N,) clamped to [0, 1]
+    unclamped: tuple[np.ndarray, np.ndarray]  # intensity and highlight before clamping: for decision margins
     tone: np.ndarray  # (N, 3) surface colour under the strokes
     light_color: np.ndarray  # (N, 3) colour of light strokes
     uv: np.ndarray  # (N, 2) scaled UVs
@@ -31,7 +32,8 @@ def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: 
     positions = view_position(
         np.stack([cols, rows], axis=1).astype(np.float64), (width, height), depth, lighting.view_tan
     )
-    intensity, highlight = light_surface(normal[covered, :3], positions, style.ambient, lighting)
+    unclamped = unclamped_light_surface(normal[covered, :3], positions, style.ambient, lighting)
+    intensity, highlight = (np.clip(v, 0.0, 1.0) for v in unclamped)
     if style.surface == "base":
         tone = gbuffer["base_color"][covered, :3].astype(np.float64) / 255.0
     else:
@@ -44,6 +46,7 @@ def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: 
         covered=covered,
         intensity=intensity,
         highlight=highlight,
+        unclamped=unclamped,
         tone=tone,
         light_color=light_color,
         uv=gbuffer["uv"][covered, :2].astype(np.float64) * style.uv_scale,
@@ -77,7 +80,10 @@ def _distance(value: np.ndarray, bound) -> np.ndarray:
 
 
 def decision_margins(style, lit, highlight, end, threshold, dark_here, light_here) -> np.ndarray:
-    """The smallest distance from flipping of the comparisons one application makes."""
+    """The smallest distance from flipping of the comparisons one application makes.
+    lit, highlight: the values before clamping (Surface.unclamped): a bound b lies in [0, 1],
+    where clamping changes no decision (clamp(x) < b exactly when x < b for b > 0, and
+    clamp(x) > b exactly when x > b for b < 1; the other two never hold in either precision)."""
     margin = np.full(len(lit), np.inf)
     if style.dark_strokes:
         margin = np.minimum(margin, np.abs(lit - end))
