@@ -1,4 +1,8 @@
-"""Stroke styles switched at run time: the stroke-lookup pass, its presets and style files."""
+"""Stroke styles switched at run time: the stroke-lookup pass, its presets and style files.
+
+The lookup pass is held to its float64 twin with the exact-filter tolerance of
+tests/reference_bounds.py: at most 2 % of the pixels excused as ties (a comparison decided
+by less than EPSILON), at most 0.5 % differing at all, none differing away from a tie."""
 
 from __future__ import annotations
 
@@ -8,6 +12,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 from conftest import DATA, assert_matches_snapshot
+from reference_bounds import check_exact
 from snapshot_scenes import SCENES, TONED, use_stored
 
 from vkhatch.errors import InputError
@@ -19,7 +24,6 @@ from vkhatch.style import Application, HatchingStyle
 from vkhatch.textures import load_stroke_image
 
 LOOKUP_PRESETS = [name for name, style in PRESETS.items() if style.scheme == "lookup"]
-EPSILON = 1e-4  # float32 shader vs float64 reference: decisions closer than this may flip
 
 
 def render_stored(gpu, scene, style):
@@ -44,12 +48,8 @@ LOOKUP_CASES += [
 def test_lookup_pass_matches_reference(gpu, preset, scene, changes):
     style = dataclasses.replace(PRESETS[preset], **(changes or {}))
     stored, picture, texture, singles, lighting = render_stored(gpu, scene, style)
-    reference, intensity, margin = lookup_hatch(stored, texture, singles, style, lighting, return_margin=True)
-    expected = np.round(reference * 255).astype(np.int16)
-    off = np.abs(picture.astype(np.int16) - expected).max(axis=2) > 1
-    near = margin < EPSILON
-    print(f"{scene.name}/{preset}: {near.mean():.4%} of pixels near a decision, {off.mean():.4%} differ")
-    assert not np.any(off & ~near), f"{np.count_nonzero(off & ~near)} pixels differ away from any decision"
+    reference, _, margin = lookup_hatch(stored, texture, singles, style, lighting, return_margin=True)
+    check_exact(f"{scene.name}/{preset}", picture, reference, margin)
 
 
 @pytest.mark.parametrize("preset", LOOKUP_PRESETS)

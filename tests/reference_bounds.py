@@ -1,0 +1,49 @@
+"""How a GPU pass is held to its float64 twin (tests/test_reference.py, tests/test_lookup.py).
+
+Exact filter: a pixel may differ from the twin's picture by more than one 8-bit level only
+where one of the comparisons the shader makes (intensity or highlight against a threshold
+or an interval end, stencil against 0.99) is decided by less than EPSILON, since float32
+and float64 rounding may decide it differently there. Those pixels are excused as ties,
+but boundedly:
+
+- at most MAX_TIES of the pixels may be near a decision (the cases here need at most
+  0.55 %: the icosphere in pencil shades of its base colour);
+- at most MAX_OFF of the pixels may differ by more than one level at all (none do on the
+  stored scenes).
+
+So a twin whose decision margins are all zero, or whose picture is wrong everywhere,
+cannot pass by excusing every pixel; tests/test_broken_twin.py runs these tests with such
+twins and expects them to fail.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+EPSILON = 1e-4  # float32 shader vs float64 reference: decisions closer than this may flip
+MAX_TIES = 0.02
+MAX_OFF = 0.005
+
+
+def differing(picture: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """(H, W) bool: pixels more than one 8-bit level from the twin's float picture in any channel."""
+    expected = np.round(reference * 255).astype(np.int16)
+    return np.abs(picture.astype(np.int16) - expected).max(axis=2) > 1
+
+
+def check_exact(label: str, picture: np.ndarray, reference: np.ndarray, margin: np.ndarray) -> None:
+    """Assert the exact-filter tolerance above; prints the fractions it measured."""
+    off, near = differing(picture, reference), margin < EPSILON
+    print(
+        f"{label}: {near.mean():.4%} of pixels within {EPSILON:g} of a decision (bound {MAX_TIES:.0%}); "
+        f"{off.mean():.4%} differ from the reference (bound {MAX_OFF:.1%}), "
+        f"{np.mean(off & ~near):.4%} of them away from a decision"
+    )
+    problems = []
+    if off.mean() > MAX_OFF:
+        problems.append(f"{off.mean():.3%} of pixels differ from the reference (at most {MAX_OFF:.1%} may)")
+    if near.mean() > MAX_TIES:
+        problems.append(f"{near.mean():.3%} of pixels excused as ties (at most {MAX_TIES:.0%} may be)")
+    if np.any(off & ~near):
+        problems.append(f"{np.count_nonzero(off & ~near)} pixels differ from the reference away from any decision")
+    assert not problems, f"{label}: " + "; ".join(problems)

@@ -1,0 +1,77 @@
+"""The GPU-vs-reference tests can fail: run two of them (one thresholding, one stroke-lookup
+case) in a subprocess with a deliberately broken float64 twin patched in, and expect both to
+fail with the bound that catches it. A run with the plugin but an intact twin passes, so the
+failures are the twins' doing. Compare tests/test_gpu.py, which proves the validation canary.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+TESTS = Path(__file__).resolve().parent
+ROOT = TESTS.parent
+
+# Loaded with -p before the test modules import the twins, so their `from ... import hatch`
+# gets the broken one. BROKEN_TWIN picks the breakage.
+PLUGIN = """
+import dataclasses
+import os
+
+import numpy as np
+
+import vkhatch.reference.hatching as hatching
+import vkhatch.reference.lookup as lookup
+from vkhatch.style import HatchingStyle
+
+KIND = os.environ["BROKEN_TWIN"]
+
+
+def shifted(style):
+    apps = tuple(dataclasses.replace(a, start=a.start + 0.02) for a in style.applications)
+    return dataclasses.replace(style, applications=apps)
+
+
+def broken(twin):
+    def run(*args, **kwargs):
+        if KIND == "shifted_threshold":  # every threshold start + t (end - start) moves up
+            args = [shifted(a) if isinstance(a, HatchingStyle) else a for a in args]
+        picture, intensity, margin = twin(*args, **kwargs)
+        if KIND in ("zero_margins", "halved"):  # every pixel looks like a tie
+            margin = np.zeros_like(margin)
+        if KIND == "halved":
+            picture = picture * 0.5
+        return picture, intensity, margin
+
+    return run
+
+
+hatching.hatch = broken(hatching.hatch)
+lookup.lookup_hatch = broken(lookup.lookup_hatch)
+"""
+
+CASES = "exact-teapot_side-hatch or ink-teapot_side-x"  # light and dark strokes, both schemes
+
+TWINS = [
+    ("intact", None),
+    ("zero_margins", "*pixels excused as ties (at most 2% may be)*"),
+    ("halved", "*pixels differ from the reference (at most 0.5% may)*"),
+    ("shifted_threshold", "*pixels differ from the reference away from any decision*"),
+]
+
+
+@pytest.mark.parametrize("twin, message", TWINS, ids=[t for t, _ in TWINS])
+def test_a_broken_twin_fails_the_reference_tests(pytester, monkeypatch, twin, message):
+    pytester.makepyfile(broken_twin=PLUGIN)
+    monkeypatch.setenv("BROKEN_TWIN", twin)
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))  # this checkout's vkhatch, whatever is installed
+    result = pytester.runpytest_subprocess(
+        str(TESTS / "test_reference.py"), str(TESTS / "test_lookup.py"),
+        "-p", "broken_twin", "-p", "no:cacheprovider", "-q", "-k", CASES,
+    )  # fmt: skip
+    if message is None:
+        result.assert_outcomes(passed=2)
+        return
+    result.assert_outcomes(failed=2)
+    result.stdout.fnmatch_lines([f"*teapot_side/hatch/exact: {message}", f"*teapot_side/ink: {message}"])
