@@ -2,17 +2,24 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import imageio.v3 as iio
 import numpy as np
 import pytest
 
+ROOT = Path(__file__).resolve().parents[1]
 
-def vkhatch(*args: str, cwd):
+
+def vkhatch(*args: str, cwd, env: dict[str, str] | None = None):
+    # From another cwd, `-m vkhatch` would import whichever vkhatch the venv installed
+    # (an editable install may point at another checkout): run this checkout's.
+    environment = {**os.environ, "PYTHONPATH": str(ROOT), **(env or {})}
     return subprocess.run(
-        [sys.executable, "-m", "vkhatch", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+        [sys.executable, "-m", "vkhatch", *args], capture_output=True, text=True, cwd=cwd, env=environment, timeout=120
     )
 
 
