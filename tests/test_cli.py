@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -144,3 +145,15 @@ def test_stroke_option_keeps_a_threshold_style_files_settings(tmp_path):
 def test_light_with_a_leading_decimal_point(tmp_path):
     result = vkhatch("render", "--light", "-.5,1,1", "-o", "out.png", "--size", "32x32", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
+
+
+def test_no_vulkan_driver_is_a_one_line_device_error(tmp_path):
+    """The loader finds no driver: exit 3, the hint, and the result code by its Vulkan name."""
+    nowhere = str(tmp_path / "no_driver.json")
+    result = vkhatch("devices", cwd=tmp_path, env={"VK_DRIVER_FILES": nowhere, "VK_ICD_FILENAMES": nowhere})
+    assert result.returncode == 3
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and re.fullmatch(
+        r"vkhatch: device error: cannot create a Vulkan instance \(VK_ERROR_[A-Z_]+\): is a Vulkan driver installed\?",
+        lines[0],
+    ), result.stderr

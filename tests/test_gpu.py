@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -141,3 +142,16 @@ def test_the_fixture_fails_a_test_that_triggers_validation(pytester):
     result.assert_outcomes(passed=1, errors=1)  # the canary fails it at teardown
     assert result.ret != 0
     result.stdout.fnmatch_lines(["Vulkan validation reported:", "*VUID-vkDestroyBuffer-buffer-parameter*"])
+
+
+def test_a_failing_vulkan_call_is_a_device_error_naming_it():
+    """A buffer far beyond the device's memory: the call that refuses it is named, with its
+    result code, in one line (no validation here: the layer would report the size first)."""
+    with GpuContext(validation=False) as ctx:
+        heap = max(ctx.memory_properties.memoryHeaps[i].size for i in range(ctx.memory_properties.memoryHeapCount))
+        with pytest.raises(DeviceError) as info:
+            Buffer(ctx, 1024 * heap, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT)
+        assert re.fullmatch(
+            r"(vkCreateBuffer|vkAllocateMemory) failed: VK_ERROR_OUT_OF_(DEVICE|HOST)_MEMORY", str(info.value)
+        )
+        assert ctx.live_resources == 0  # the half-made buffer was released

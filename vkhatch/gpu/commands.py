@@ -8,9 +8,9 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 
 import numpy as np
-import vulkan as vk
 
 from vkhatch.errors import DeviceError
+from vkhatch.gpu import vk
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Buffer, Image
 from vkhatch.gpu.resource import GpuResource
@@ -33,9 +33,11 @@ class Fence(GpuResource):
         except vk.VkTimeout as exc:
             self.ctx.stalled = True  # close() must not wait for this work without a limit
             raise DeviceError(f"GPU work did not finish within {self.ctx.fence_timeout_s:g} s") from exc
-        except vk.VkErrorDeviceLost as exc:
-            self.ctx.stalled = True
-            raise DeviceError("the Vulkan device was lost while rendering") from exc
+        except vk.VulkanCallError as exc:
+            if exc.result == "VK_ERROR_DEVICE_LOST":
+                self.ctx.stalled = True
+                raise DeviceError("the Vulkan device was lost while rendering") from exc
+            raise
         self.ctx.stalled = False
 
     def reset(self) -> None:

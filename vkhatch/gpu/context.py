@@ -11,10 +11,9 @@ import os
 from collections import Counter
 from typing import Protocol
 
-import vulkan as vk
-
 from vkhatch.errors import DeviceError
 from vkhatch.gpu import validation as val
+from vkhatch.gpu import vk
 
 DEFAULT_FENCE_TIMEOUT_S = 60.0
 
@@ -32,10 +31,8 @@ def list_devices() -> list[str]:
     """Names of the Vulkan devices the loader sees, in enumeration order."""
     try:
         instance = vk.vkCreateInstance(vk.VkInstanceCreateInfo(), None)
-    except vk.VkError as exc:
-        raise DeviceError(
-            f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?"
-        ) from exc
+    except vk.VulkanCallError as exc:
+        raise DeviceError(f"cannot create a Vulkan instance ({exc.result}): is a Vulkan driver installed?") from exc
     try:
         return [_name(vk.vkGetPhysicalDeviceProperties(pd)) for pd in vk.vkEnumeratePhysicalDevices(instance)]
     finally:
@@ -102,10 +99,8 @@ class GpuContext:
         )
         try:
             self.instance = vk.vkCreateInstance(info, None)
-        except vk.VkError as exc:
-            raise DeviceError(
-                f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?"
-            ) from exc
+        except vk.VulkanCallError as exc:
+            raise DeviceError(f"cannot create a Vulkan instance ({exc.result}): is a Vulkan driver installed?") from exc
         if validation:
             create = vk.vkGetInstanceProcAddr(self.instance, "vkCreateDebugUtilsMessengerEXT")
             self._destroy_messenger = vk.vkGetInstanceProcAddr(self.instance, "vkDestroyDebugUtilsMessengerEXT")

@@ -10,8 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import vulkan as vk
-
+from vkhatch.gpu import vk
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import DEPTH_FORMAT, Image
 from vkhatch.gpu.pipelines import Binding, DescriptorSet, Pipeline, ShaderModule

@@ -10,8 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import vulkan as vk
 
+from vkhatch.gpu import vk
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.resource import GpuResource
 

@@ -15,9 +15,8 @@ from importlib.resources import files
 from importlib.resources.abc import Traversable
 from pathlib import Path
 
-import vulkan as vk
-
 from vkhatch.errors import DeviceError
+from vkhatch.gpu import vk
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.gpu.resource import GpuResource

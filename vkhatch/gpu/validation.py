@@ -11,7 +11,7 @@ import os
 import threading
 from dataclasses import dataclass, field
 
-import vulkan as vk
+from vkhatch.gpu import vk
 
 VALIDATION_LAYER = "VK_LAYER_KHRONOS_validation"
 
