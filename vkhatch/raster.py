@@ -17,7 +17,10 @@ WHITE = np.full((1, 1, 4), 255, np.uint8)
 
 
 class GBufferRaster:
-    """Owns the depth buffer, render pass, pipeline, camera uniforms and vertex buffer."""
+    """Owns the depth buffer, render pass, pipelines, camera uniforms and vertex buffer.
+
+    Two pipeline variants, each made the first time a mesh calls for it: back faces
+    culled for closed meshes (MeshData.closed), nothing culled for open ones."""
 
     def __init__(self, gbuffer: GBuffer) -> None:
         ctx = gbuffer.ctx
@@ -29,25 +32,41 @@ class GBufferRaster:
             vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
         )  # fmt: skip
         self.target = RenderTarget(ctx, gbuffer.by_location(), self.depth)
-        self.pipeline = GraphicsPipeline(
-            ctx,
-            self.target,
-            "gbuffer.vert.spv",
-            "gbuffer.frag.spv",
-            vertex_stride=4 * VERTEX_FLOATS,
-            attributes=[
-                VertexAttribute(0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
-                VertexAttribute(1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
-                VertexAttribute(2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
-                VertexAttribute(3, vk.VK_FORMAT_R32G32B32A32_SFLOAT, 32),
-            ],
-            bindings=[Binding(0, UNIFORM_BUFFER), Binding(1, SAMPLED_IMAGE)],
-        )
         self.camera_buffer = Buffer(ctx, CAMERA_BYTES, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
         self.sampler = Sampler(ctx, linear=True)
         self.texture: Image | None = None
+        self.pipelines: dict[bool, GraphicsPipeline] = {}  # by cull_back
+        self.pipeline = self._pipeline(cull_back=False)
         self._set_texture(WHITE)
         self.set_material_color((1.0, 1.0, 1.0))
+
+    def _pipeline(self, cull_back: bool) -> GraphicsPipeline:
+        """The pipeline variant, made (with its descriptors written) the first time it is asked for."""
+        if cull_back not in self.pipelines:
+            pipeline = GraphicsPipeline(
+                self.ctx,
+                self.target,
+                "gbuffer.vert.spv",
+                "gbuffer.frag.spv",
+                vertex_stride=4 * VERTEX_FLOATS,
+                attributes=[
+                    VertexAttribute(0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
+                    VertexAttribute(1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
+                    VertexAttribute(2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
+                    VertexAttribute(3, vk.VK_FORMAT_R32G32B32A32_SFLOAT, 32),
+                ],
+                bindings=[Binding(0, UNIFORM_BUFFER), Binding(1, SAMPLED_IMAGE)],
+                cull_back=cull_back,
+            )
+            self.pipelines[cull_back] = pipeline
+            if self.texture is not None:
+                pipeline.descriptors.write({0: self.camera_buffer, 1: (self.texture, self.sampler)})
+        return self.pipelines[cull_back]
+
+    @property
+    def cull_mode(self) -> int:
+        """The cull mode of the pipeline the raster pass records (VK_CULL_MODE_*)."""
+        return self.pipeline.cull_mode
 
     def _set_texture(self, rgba: np.ndarray) -> bool:
         """Upload the base-colour texture; True if its image was replaced (descriptors rewritten)."""
@@ -58,7 +77,8 @@ class GBufferRaster:
                 self.texture.close()
             usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
             self.texture = Image(self.ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, usage)
-            self.pipeline.descriptors.write({0: self.camera_buffer, 1: (self.texture, self.sampler)})
+            for pipeline in self.pipelines.values():
+                pipeline.descriptors.write({0: self.camera_buffer, 1: (self.texture, self.sampler)})
         upload_image(self.ctx, self.texture, [rgba], vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
         return replace
 
@@ -69,6 +89,9 @@ class GBufferRaster:
         """Upload the mesh and its texture; True when a buffer or image was replaced (re-record needed)."""
         data = mesh.vertices
         replaced = self._set_texture(mesh.texture if mesh.texture is not None else WHITE)
+        pipeline = self._pipeline(cull_back=mesh.closed)  # back faces of a closed mesh are hidden
+        replaced |= pipeline is not self.pipeline
+        self.pipeline = pipeline
         replaced |= self.vertex_buffer is None or self.vertex_buffer.size != data.nbytes
         if self.vertex_buffer is None or self.vertex_buffer.size != data.nbytes:
             if self.vertex_buffer is not None:
@@ -109,7 +132,14 @@ class GBufferRaster:
         self.target.end(cmd)
 
     def close(self) -> None:
-        resources = (self.vertex_buffer, self.camera_buffer, self.texture, self.sampler, self.pipeline, self.target)
+        resources = (
+            self.vertex_buffer,
+            self.camera_buffer,
+            self.texture,
+            self.sampler,
+            *self.pipelines.values(),
+            self.target,
+        )
         for resource in (*resources, self.depth):
             if resource is not None:
                 resource.close()

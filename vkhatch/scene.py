@@ -26,6 +26,9 @@ class MeshData:
     name: str = "mesh"
     texture: np.ndarray | None = None  # (H, W, 4) uint8 base-colour texture, sampled at the mesh UVs
     has_colors: bool = False  # vertex or face colours were given (else the colour column is white)
+    # Watertight and consistently wound, every body turned outward: its back faces are
+    # hidden from any camera outside it, so the raster pass culls them.
+    closed: bool = False
 
     @property
     def face_count(self) -> int:
@@ -84,10 +87,11 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
         raise InputError(f"mesh {name!r} has {too_large} vertices beyond the float32 range the GPU uses")
     if faces.min() < 0 or faces.max() >= len(vertices):
         raise InputError(f"mesh {name!r} has face indices outside its {len(vertices)} vertices")
-    corners = vertices[faces]  # (F, 3, 3)
     bounds = np.stack([vertices.min(axis=0), vertices.max(axis=0)])
     if not np.any(bounds[1] - bounds[0] > 0):
         raise InputError(f"mesh {name!r} is a single point")
+    faces, closed = orient_closed(vertices, faces)
+    corners = vertices[faces]  # (F, 3, 3)
 
     face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     lengths = np.linalg.norm(face_normals, axis=1, keepdims=True)
@@ -116,7 +120,45 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
         name=name,
         texture=texture,
         has_colors=has_colors,
+        closed=closed,
     )
+
+
+def orient_closed(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, bool]:
+    """(faces, closed): whether the mesh is watertight and consistently wound once coincident
+    vertices are merged (files split them at UV and normal seams), and if so its faces with
+    each connected body turned outward (positive signed volume). Open meshes come back as
+    they are."""
+    shape = trimesh.Trimesh(vertices, faces, process=True, validate=False)  # merges coincident vertices
+    if len(shape.faces) != len(faces) or not (shape.is_watertight and shape.is_winding_consistent):
+        return faces, False
+    body = _bodies(np.asarray(shape.faces), len(shape.vertices))
+    corners = np.asarray(shape.vertices)[shape.faces]
+    volume = np.bincount(body, weights=np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])))
+    scale = float(np.max(vertices.max(axis=0) - vertices.min(axis=0))) ** 3
+    if np.any(np.abs(volume[np.unique(body)]) <= 1e-9 * scale):
+        return faces, False  # a flat body has no outside to turn to
+    inward = volume[body] < 0
+    oriented = faces.copy()
+    oriented[inward] = faces[inward][:, ::-1]
+    return oriented, True
+
+
+def _bodies(faces: np.ndarray, vertex_count: int) -> np.ndarray:
+    """The connected body of each face, labelled by one of its vertices: hook and compress
+    in numpy (trimesh's own needs scipy or networkx). About 0.1 s for 300k faces."""
+    labels = np.arange(vertex_count)
+    a, b = faces.ravel(), np.roll(faces, -1, axis=1).ravel()  # the three edges of every face
+    while True:
+        roots_a, roots_b = labels[a], labels[b]
+        joined = labels.copy()
+        np.minimum.at(joined, roots_a, roots_b)  # hook each root onto the lower root across an edge
+        np.minimum.at(joined, roots_b, roots_a)
+        while not np.array_equal(joined[joined], joined):
+            joined = joined[joined]  # compress: every vertex points at its root
+        if np.array_equal(joined, labels):
+            return labels[faces[:, 0]]
+        labels = joined
 
 
 def _corner_colors(mesh: trimesh.Trimesh, faces: np.ndarray) -> tuple[np.ndarray, bool]:

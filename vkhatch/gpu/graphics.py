@@ -130,7 +130,9 @@ class RenderTarget(GpuResource):
 
 
 class GraphicsPipeline(Pipeline):
-    """Triangle-list pipeline with depth test, no culling (meshes come with either winding)."""
+    """Triangle-list pipeline with depth test. `cull_back` culls clockwise triangles: for
+    closed meshes wound outward (counter-clockwise seen from outside); open meshes come with
+    either winding and are drawn from both sides."""
 
     def __init__(
         self,
@@ -141,7 +143,9 @@ class GraphicsPipeline(Pipeline):
         vertex_stride: int,
         attributes: Sequence[VertexAttribute],
         bindings: Sequence[Binding],
+        cull_back: bool = False,
     ) -> None:
+        self.cull_mode = vk.VK_CULL_MODE_BACK_BIT if cull_back else vk.VK_CULL_MODE_NONE
         self.descriptors = DescriptorSet(ctx, bindings, vk.VK_SHADER_STAGE_VERTEX_BIT | vk.VK_SHADER_STAGE_FRAGMENT_BIT)
         self.layout = vk.vkCreatePipelineLayout(
             ctx.device, vk.VkPipelineLayoutCreateInfo(pSetLayouts=[self.descriptors.layout]), None
@@ -191,7 +195,9 @@ class GraphicsPipeline(Pipeline):
                 pViewportState=vk.VkPipelineViewportStateCreateInfo(pViewports=[viewport], pScissors=[scissor]),
                 pRasterizationState=vk.VkPipelineRasterizationStateCreateInfo(
                     polygonMode=vk.VK_POLYGON_MODE_FILL,
-                    cullMode=vk.VK_CULL_MODE_NONE,
+                    cullMode=self.cull_mode,
+                    # The projection flips y, so a triangle counter-clockwise seen from the
+                    # camera is counter-clockwise in framebuffer coordinates too.
                     frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE,
                     lineWidth=1.0,
                 ),
