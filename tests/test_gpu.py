@@ -79,6 +79,29 @@ def test_buffer_read_is_a_copy_that_outlives_the_mapping(gpu):
     np.testing.assert_array_equal(data, np.arange(16, dtype=np.float32))
 
 
+def test_read_rgb_is_a_fresh_contiguous_copy(gpu):
+    rgba = np.random.default_rng(1).integers(0, 256, (5, 7, 4), dtype=np.uint8)
+    buffer = Buffer(gpu, rgba.nbytes, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True)
+    buffer.write(rgba)
+    first, second = buffer.read_rgb(7, 5), buffer.read_rgb(7, 5)
+    buffer.close()
+    assert first.shape == (5, 7, 3) and first.dtype == np.uint8
+    assert first.flags.c_contiguous and first.flags.owndata
+    np.testing.assert_array_equal(first, rgba[..., :3])
+    first[:] = 0
+    np.testing.assert_array_equal(second, rgba[..., :3])  # each call its own array
+    with pytest.raises(ValueError, match="overruns"):
+        Buffer(gpu, 16, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True).read_rgb(3, 2)
+
+
+def test_frames_are_fresh_arrays(gpu):
+    with Renderer((40, 30), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        first, second = renderer.render(), renderer.render()
+    assert first.shape == (30, 40, 3) and first.flags.c_contiguous
+    assert np.array_equal(first, second) and not np.shares_memory(first, second)
+
+
 def test_resources_released_exactly_once(gpu):
     before = gpu.live_resources
     renderer = Renderer((64, 48), context=gpu)

@@ -321,8 +321,7 @@ class Renderer:
         self._record_timings(rasterized=len(commands) == 2)
         self._gbuffer_valid = True
         self.stats["frames"] += 1
-        rgba = self.readback.read(np.uint8).reshape(self.height, self.width, 4)
-        return np.ascontiguousarray(rgba[:, :, :3])
+        return self.readback.read_rgb(self.width, self.height)  # a fresh array: callers keep frames
 
     def _record_timings(self, rasterized: bool) -> None:
         if rasterized:
