@@ -2,17 +2,25 @@
 
 from __future__ import annotations
 
+import os
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import imageio.v3 as iio
 import numpy as np
 import pytest
 
+ROOT = Path(__file__).resolve().parents[1]
 
-def vkhatch(*args: str, cwd):
+
+def vkhatch(*args: str, cwd, env: dict[str, str] | None = None):
+    # From another cwd, `-m vkhatch` would import whichever vkhatch the venv installed
+    # (an editable install may point at another checkout): run this checkout's.
+    environment = {**os.environ, "PYTHONPATH": str(ROOT), **(env or {})}
     return subprocess.run(
-        [sys.executable, "-m", "vkhatch", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+        [sys.executable, "-m", "vkhatch", *args], capture_output=True, text=True, cwd=cwd, env=environment, timeout=120
     )
 
 
@@ -137,3 +145,15 @@ def test_stroke_option_keeps_a_threshold_style_files_settings(tmp_path):
 def test_light_with_a_leading_decimal_point(tmp_path):
     result = vkhatch("render", "--light", "-.5,1,1", "-o", "out.png", "--size", "32x32", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
+
+
+def test_no_vulkan_driver_is_a_one_line_device_error(tmp_path):
+    """The loader finds no driver: exit 3, the hint, and the result code by its Vulkan name."""
+    nowhere = str(tmp_path / "no_driver.json")
+    result = vkhatch("devices", cwd=tmp_path, env={"VK_DRIVER_FILES": nowhere, "VK_ICD_FILENAMES": nowhere})
+    assert result.returncode == 3
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and re.fullmatch(
+        r"vkhatch: device error: cannot create a Vulkan instance \(VK_ERROR_[A-Z_]+\): is a Vulkan driver installed\?",
+        lines[0],
+    ), result.stderr

@@ -362,13 +362,8 @@ class FrameGraph:
         return {n.name: self.tiles.count(n.compute_pass.tiles) if n.pipeline else 0 for n in self.nodes}
 
     def picture(self) -> np.ndarray:
-        """The last frame's picture as (height, width, 3) uint8, copied channel by channel
-        (a strided copy of the RGBA readback costs about four times as much)."""
-        rgba = self.readback.read(np.uint8).reshape(self.height, self.width, 4)
-        rgb = np.empty((self.height, self.width, 3), np.uint8)
-        for c in range(3):
-            rgb[..., c] = rgba[..., c]
-        return rgb
+        """The last frame's picture as a fresh (height, width, 3) uint8 array (callers keep frames)."""
+        return self.readback.read_rgb(self.width, self.height)
 
     def close(self) -> None:
         for pipeline in self._pipelines.values():

@@ -13,10 +13,8 @@ import os
 from collections import Counter
 from typing import Protocol
 
-import vulkan as vk
-
 from vkhatch.errors import DeviceError
-from vkhatch.gpu import drivers
+from vkhatch.gpu import drivers, vk
 from vkhatch.gpu import validation as val
 
 DEFAULT_FENCE_TIMEOUT_S = 60.0
@@ -33,10 +31,8 @@ def _new_instance(info):
     drivers.offer_drivers()
     try:
         return vk.vkCreateInstance(info, None)
-    except vk.VkError as exc:
-        raise DeviceError(
-            f"cannot create a Vulkan instance ({type(exc).__name__}): is a Vulkan driver installed?"
-        ) from exc
+    except vk.VulkanCallError as exc:
+        raise DeviceError(f"cannot create a Vulkan instance ({exc.result}): is a Vulkan driver installed?") from exc
 
 
 def list_devices() -> list[drivers.DeviceInfo]:
