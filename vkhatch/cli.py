@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -22,11 +24,15 @@ IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
 EXIT_INPUT, EXIT_DEVICE = 2, 3
 
 
+SIZE_PATTERN = re.compile(r"\s*(-?[0-9]+)\s*x\s*(-?[0-9]+)\s*", re.ASCII)
+
+
 def parse_size_arg(text: str) -> tuple[int, int]:
-    parts = text.lower().replace("×", "x").split("x")
-    if len(parts) != 2 or not all(p.strip().lstrip("-").isdigit() for p in parts):
+    """WIDTHxHEIGHT in ASCII digits ('²' and other Unicode digits are refused, not crashed on)."""
+    found = SIZE_PATTERN.fullmatch(text.lower().replace("×", "x"))
+    if not found:
         raise InputError(f"--size must look like 1920x1080, got {text!r}")
-    return int(parts[0]), int(parts[1])
+    return int(found.group(1)), int(found.group(2))
 
 
 def parse_light_arg(text: str) -> Light:
@@ -72,22 +78,26 @@ def parse_specular_arg(text: str) -> tuple[float, float]:
 
 
 def write_image_atomically(path: Path, image: np.ndarray) -> None:
-    """Write through a temporary file in the same folder, so a failure leaves no partial file."""
+    """Write through a temporary file in the same folder, so a failure leaves no partial file.
+    A failure names `path`, not the temporary file."""
     import imageio.v3 as iio
 
     if path.is_dir():
         raise InputError(f"output {str(path)!r} is a folder")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
+    tmp: str | None = None
     try:
-        iio.imwrite(tmp, image)
+        fd, tmp = tempfile.mkstemp(prefix=".vkhatch-", suffix=path.suffix, dir=path.parent)  # short: any name fits
+        os.close(fd)
+        iio.imwrite(tmp, image, extension=path.suffix.lower())
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a picture gets the usual mode
         os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    except OSError as exc:
+        raise InputError(f"cannot write output {str(path)!r}: {exc.strerror or exc}") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            Path(tmp).unlink()
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -148,7 +158,44 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
     render.add_argument("--device", default=None, help="Vulkan device index or part of its name (default: lavapipe)")
     commands.add_parser("devices", help="list Vulkan devices")
+    commands.add_parser("formats", help="list the mesh formats this installation reads")
     return parser
+
+
+def print_formats() -> None:
+    """Each mesh format trimesh has a loader for: readable here, or the package it needs."""
+    from vkhatch.scene import mesh_formats
+
+    for name, package in mesh_formats().items():
+        print(f"{name:8} {'reads' if package is None else f'needs package {package} (not installed)'}")
+
+
+def check_strokes(style) -> None:
+    """A lookup style's stroke images are read now, so a bad one fails before any device work."""
+    from vkhatch.textures import SINGLE_STROKE_KINDS, load_stroke_image
+
+    if style.scheme != "lookup":
+        return
+    for entry in style.strokes:
+        if entry in SINGLE_STROKE_KINDS:
+            continue
+        if not Path(entry).exists():
+            raise InputError(
+                f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"
+            )
+        load_stroke_image(entry)
+
+
+def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int]) -> str | None:
+    """One line saying why, when the picture is the bare page and the mesh explains it
+    (degenerate faces, nothing in view, too small); None otherwise."""
+    from vkhatch.scene import empty_picture_reason, fit_camera
+
+    paper = np.round(np.asarray(style.paper) * 255.0)
+    if np.abs(image.astype(np.float64) - paper).max() > 1.0:
+        return None  # something was drawn
+    reason = empty_picture_reason(mesh, fit_camera(mesh, size[0] / size[1]), size)  # the framing render() uses
+    return None if reason is None else f"the picture is empty: {reason}"
 
 
 def run_render(args: argparse.Namespace) -> None:
@@ -187,11 +234,14 @@ def run_render(args: argparse.Namespace) -> None:
     if args.shades:
         changes.update(surface="base", stroke_colors="shades")
     style = dataclasses.replace(style, **changes)
+    check_strokes(style)
     mesh = load_mesh(args.mesh)
     image = render(mesh, size=size, light=lights, style=style, device=args.device, material=material)
+    warning = empty_picture_warning(image, style, mesh, size)
     write_image_atomically(output, image)
+    if warning:
+        print(f"vkhatch: warning: {warning}", file=sys.stderr)
     print(f"wrote {output} ({size[0]}x{size[1]})")
-    report_validation_messages()
 
 
 def report_validation_messages() -> None:
@@ -202,14 +252,31 @@ def report_validation_messages() -> None:
         print(f"vkhatch: validation: {message}", file=sys.stderr)
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Python warnings (numpy's, the stroke generator's) as one line each, not two with source."""
+    print(f"vkhatch: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line_warning
+        try:
+            return run_command(args)
+        finally:
+            report_validation_messages()  # after a failure too: what the layer saw may explain it
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Run one subcommand; bad input and device failures become one line and an exit status."""
     try:
         if args.command == "devices":
             from vkhatch.gpu.context import list_devices
 
             for index, name in enumerate(list_devices()):
                 print(f"{index}: {name}")
+        elif args.command == "formats":
+            print_formats()
         else:
             run_render(args)
     except InputError as exc:

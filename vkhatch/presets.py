@@ -32,6 +32,7 @@ A style file (all keys optional):
 from __future__ import annotations
 
 import dataclasses
+import os
 import tomllib
 from pathlib import Path
 
@@ -104,10 +105,30 @@ def style_named(name: str) -> HatchingStyle:
     raise InputError(f"unknown style {name!r}: presets are {', '.join(PRESETS)}, or give a .toml style file")
 
 
+def as_style(value: object, argument: str = "style") -> HatchingStyle:
+    """What users pass as a style: a HatchingStyle, a preset name, a style-file path (str or
+    Path), or None for the default. Anything else is an InputError naming `argument`."""
+    if value is None:
+        return PRESETS["hatch"]
+    if isinstance(value, HatchingStyle):
+        return value
+    if isinstance(value, (str, os.PathLike)):
+        try:
+            return style_named(os.fsdecode(value))
+        except InputError as exc:
+            raise InputError(f"{argument}: {exc}") from None
+    raise InputError(
+        f"{argument} must be a HatchingStyle, a preset name ({', '.join(PRESETS)}) or a .toml style file path, "
+        f"got {type(value).__name__} {value!r}"
+    )
+
+
 def load_style_file(path: str | Path) -> HatchingStyle:
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text())
+    except RecursionError:
+        raise InputError(f"style file {str(path)!r} is nested too deeply to read") from None
     except FileNotFoundError:
         raise InputError(f"style file {str(path)!r} does not exist") from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -118,7 +139,7 @@ def load_style_file(path: str | Path) -> HatchingStyle:
     if unknown:
         raise InputError(f"style file {str(path)!r} has unknown keys: {', '.join(sorted(unknown))}")
     base_name = data.get("base", "hatch")
-    if base_name not in PRESETS:
+    if not isinstance(base_name, str) or base_name not in PRESETS:
         raise InputError(f"style file {str(path)!r}: unknown base preset {base_name!r} ({', '.join(PRESETS)})")
     changes: dict = {}
     try:

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import os
+import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
+from vkhatch.checks import colour, real, vector
 from vkhatch.errors import InputError
 
 VERTEX_FLOATS = 12  # position xyz, normal xyz, uv, colour rgba
@@ -57,16 +62,23 @@ def box_projection_uv(corners: np.ndarray, face_normals: np.ndarray, bounds: np.
     return np.take_along_axis(local, keep[:, None, :], axis=2)
 
 
-def _vertex_normals(mesh: trimesh.Trimesh) -> np.ndarray:
-    """The mesh's vertex normals (from the file, or computed by trimesh). Without scipy,
-    trimesh logs a traceback before falling back to a dense method: keep that quiet."""
+@contextlib.contextmanager
+def _quiet_trimesh():
+    """trimesh logs warnings (and, without scipy, a traceback) while loading; its logger has
+    no handler, so Python would print them on stderr. vkhatch reports problems itself."""
     log = logging.getLogger("trimesh")
     level = log.level
-    log.setLevel(logging.ERROR)
+    log.setLevel(logging.CRITICAL + 1)
     try:
-        return np.asarray(mesh.vertex_normals, dtype=np.float64)
+        yield
     finally:
         log.setLevel(level)
+
+
+def _vertex_normals(mesh: trimesh.Trimesh) -> np.ndarray:
+    """The mesh's vertex normals (from the file, or computed by trimesh)."""
+    with _quiet_trimesh(), np.errstate(all="ignore"):  # broken normals are replaced by face normals
+        return np.asarray(mesh.vertex_normals, dtype=np.float64)
 
 
 def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
@@ -174,6 +186,61 @@ def _base_color_texture(mesh: trimesh.Trimesh) -> np.ndarray | None:
     return np.ascontiguousarray(rgba[::-1])
 
 
+# Python modules that trimesh's optional loaders import -> the pip package providing each.
+PACKAGE_OF_MODULE = {"collada": "pycollada", "charset_normalizer": "charset-normalizer", "cv2": "opencv-python"}
+# Extensions trimesh reads that hold no triangles, with what to say.
+NOT_MESH_FORMATS = {"xyz": "holds points, not triangles"}
+COMPOUND_SUFFIXES = ("tar.gz", "tar.bz2")
+
+
+def _package_of(exc: ImportError) -> str:
+    """The pip package whose absence an ImportError reports."""
+    named = re.search(r"No module named '([^'.]+)", str(exc))  # trimesh re-raises without .name
+    module = exc.name or (named.group(1) if named else None)
+    if module:
+        module = module.split(".")[0]
+        return PACKAGE_OF_MODULE.get(module, module)
+    found = re.search(r"pip install (\S+?)`?$", str(exc))  # e.g. trimesh's "missing `pip install pycollada`"
+    return found.group(1) if found else "an optional package"
+
+
+def mesh_formats() -> dict[str, str | None]:
+    """Every file extension trimesh has a mesh loader for -> None where it works here, else the
+    package it needs (not installed)."""
+    from trimesh.exchange import load as loaders
+
+    formats: dict[str, str | None] = {}
+    for name, loader in {**loaders.mesh_loaders, **loaders.compressed_loaders}.items():
+        if name == "stl_ascii" or name in NOT_MESH_FORMATS:  # an internal name; point clouds
+            continue
+        formats[name] = None
+        if isinstance(loader, trimesh.exceptions.ExceptionWrapper):
+            try:
+                loader()  # a loader whose import failed re-raises that ImportError when called
+            except ImportError as exc:
+                formats[name] = _package_of(exc)
+            except Exception:
+                formats[name] = "an optional package"
+    return dict(sorted(formats.items()))
+
+
+def mesh_format(path: Path) -> str:
+    """The format trimesh picks for a file name: its extension, lowercase, without the dot."""
+    name = path.name.lower()
+    for compound in COMPOUND_SUFFIXES:
+        if name.endswith("." + compound):
+            return compound
+    return path.suffix.lower().lstrip(".")
+
+
+def _reason(exc: BaseException) -> str:
+    """A parser's exception as a short clause."""
+    text = str(exc).strip().splitlines()[0].strip() if str(exc).strip() else ""
+    if not text or isinstance(exc, (KeyError, IndexError, AttributeError, TypeError, OSError)):
+        text = f"{type(exc).__name__}: {text}".rstrip(": ")
+    return text if len(text) <= 100 else text[:97] + "..."
+
+
 def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> MeshData:
     """A path to any file trimesh reads, a trimesh mesh, or None for the embedded Utah teapot."""
     if isinstance(source, MeshData):
@@ -186,29 +253,49 @@ def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> 
         return prepare_mesh(source)
     if isinstance(source, trimesh.Scene):
         return prepare_mesh(source.to_mesh() if hasattr(source, "to_mesh") else source.dump(concatenate=True))
+    if not isinstance(source, (str, os.PathLike)):
+        raise InputError(f"mesh must be a file path, a trimesh mesh or None (the teapot), got {type(source).__name__}")
     path = Path(source)
     if not path.exists():
         raise InputError(f"mesh file {str(path)!r} does not exist")
     if not path.is_file():
         raise InputError(f"mesh path {str(path)!r} is not a file")
+    fmt = mesh_format(path)
+    formats = mesh_formats()
+    if fmt in NOT_MESH_FORMATS:
+        raise InputError(f"cannot read mesh {str(path)!r}: format {fmt.upper()} {NOT_MESH_FORMATS[fmt]}")
+    if fmt not in formats:
+        what = f"unknown format .{fmt}" if fmt else "no file extension to tell its format"
+        raise InputError(f"cannot read mesh {str(path)!r}: {what} (`vkhatch formats` lists those it reads)")
+    if formats[fmt] is not None:
+        raise InputError(f"cannot read mesh {str(path)!r}: format {fmt.upper()} needs package {formats[fmt]}")
+    if path.stat().st_size == 0:
+        raise InputError(f"cannot read mesh {str(path)!r}: the file is empty")
     try:
-        loaded = trimesh.load(path, force="mesh", process=False)
+        with _quiet_trimesh(), warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")  # parsers warn about what they skip; the checks below decide
+            loaded = trimesh.load(path, force="mesh", process=False)
+    except ImportError as exc:
+        raise InputError(
+            f"cannot read mesh {str(path)!r}: format {fmt.upper()} needs package {_package_of(exc)}"
+        ) from None
+    except MemoryError:
+        raise InputError(f"cannot read mesh {str(path)!r}: not enough memory to load it") from None
     except Exception as exc:  # trimesh raises many kinds; all mean the same to the user
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise InputError(f"cannot read mesh {str(path)!r}: {reason}") from None
+        raise InputError(f"cannot read mesh {str(path)!r}: not a valid {fmt.upper()} file ({_reason(exc)})") from None
     if not isinstance(loaded, trimesh.Trimesh):
         raise InputError(f"cannot read mesh {str(path)!r}: no triangles found")
     return prepare_mesh(loaded, name=path.name)
 
 
 def _unit(v, what: str) -> np.ndarray:
-    a = np.asarray(v, dtype=np.float64).reshape(-1)
-    if a.shape != (3,) or not np.isfinite(a).all():
-        raise InputError(f"{what} must be three finite numbers, got {v!r}")
-    n = np.linalg.norm(a)
-    if n == 0:
+    """Three finite numbers, not all zero, scaled to length 1 (without overflow for huge ones)."""
+    a = np.array(vector(what, v), dtype=np.float64)
+    largest = float(np.max(np.abs(a)))
+    if largest == 0:
         raise InputError(f"{what} must not be the zero vector")
-    return a / n
+    a /= largest
+    return a / np.linalg.norm(a)
 
 
 @dataclass(frozen=True)
@@ -224,16 +311,18 @@ class Light:
     range: float | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "direction", tuple(_unit(self.direction, "light direction")))
-        if not (math.isfinite(self.intensity) and self.intensity >= 0):
+        object.__setattr__(self, "direction", tuple(float(c) for c in _unit(self.direction, "light direction")))
+        intensity = real("light intensity", self.intensity)
+        if not (math.isfinite(intensity) and intensity >= 0):
             raise InputError(f"light intensity must be a finite number >= 0, got {self.intensity!r}")
+        object.__setattr__(self, "intensity", intensity)
         if self.position is not None:
-            position = np.asarray(self.position, dtype=np.float64).reshape(-1)
-            if position.shape != (3,) or not np.isfinite(position).all():
-                raise InputError(f"light position must be three finite numbers, got {self.position!r}")
-            object.__setattr__(self, "position", tuple(float(v) for v in position))
-        if self.range is not None and not (math.isfinite(self.range) and self.range > 0):
-            raise InputError(f"light range must be a positive number, got {self.range!r}")
+            object.__setattr__(self, "position", vector("light position", self.position))
+        if self.range is not None:
+            light_range = real("light range", self.range)
+            if not (math.isfinite(light_range) and light_range > 0):
+                raise InputError(f"light range must be a positive number, got {self.range!r}")
+            object.__setattr__(self, "range", light_range)
 
     @property
     def is_point(self) -> bool:
@@ -260,12 +349,24 @@ class Material:
     shininess: float = 32.0
 
     def __post_init__(self) -> None:
-        if len(self.color) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.color):
-            raise InputError(f"material colour must be three numbers in [0, 1], got {self.color!r}")
-        if not (math.isfinite(self.specular) and self.specular >= 0):
+        object.__setattr__(self, "color", colour("material colour", self.color))
+        specular = real("specular strength", self.specular)
+        if not (math.isfinite(specular) and specular >= 0):
             raise InputError(f"specular strength must be a finite number >= 0, got {self.specular!r}")
-        if not (math.isfinite(self.shininess) and 1.0 <= self.shininess <= 4096.0):
+        shininess = real("shininess", self.shininess)
+        if not (math.isfinite(shininess) and 1.0 <= shininess <= 4096.0):
             raise InputError(f"shininess must be in [1, 4096], got {self.shininess!r}")
+        object.__setattr__(self, "specular", specular)
+        object.__setattr__(self, "shininess", shininess)
+
+
+def as_material(value: object, argument: str = "material") -> Material:
+    """A Material, or None for the default one; anything else is refused naming `argument`."""
+    if value is None:
+        return Material()
+    if isinstance(value, Material):
+        return value
+    raise InputError(f"{argument} must be a vkhatch.Material, got {type(value).__name__} {value!r}")
 
 
 @dataclass(frozen=True)
@@ -279,9 +380,29 @@ class Camera:
     near: float = 0.1
     far: float = 100.0
 
+    def __post_init__(self) -> None:
+        for name in ("eye", "target", "up"):
+            object.__setattr__(self, name, vector(f"camera {name}", getattr(self, name)))
+        fov = real("camera fov_y_deg", self.fov_y_deg)
+        if not 0.0 < fov < 180.0:  # NaN fails too
+            raise InputError(f"camera fov_y_deg must be between 0 and 180 degrees (exclusive), got {self.fov_y_deg!r}")
+        near = real("camera near", self.near)
+        if not (math.isfinite(near) and near > 0):
+            raise InputError(f"camera near must be a positive number, got {self.near!r}")
+        far = real("camera far", self.far)
+        if not (math.isfinite(far) and far > near):
+            raise InputError(f"camera far must be a finite number greater than near ({near:g}), got {self.far!r}")
+        object.__setattr__(self, "fov_y_deg", fov)
+        object.__setattr__(self, "near", near)
+        object.__setattr__(self, "far", far)
+        self.view_matrix()  # eye at the target, or up along the view: refused now, not at render time
+
     def view_matrix(self) -> np.ndarray:
         eye = np.asarray(self.eye, dtype=np.float64)
-        forward = _unit(np.asarray(self.target, dtype=np.float64) - eye, "camera direction")
+        if np.array_equal(eye, np.asarray(self.target, dtype=np.float64)):
+            raise InputError(f"camera eye and target must be different points, both are {self.eye!r}")
+        with np.errstate(over="ignore"):  # an overflow is refused by _unit as not finite
+            forward = _unit(np.asarray(self.target, dtype=np.float64) - eye, "camera direction")
         right = np.cross(forward, _unit(self.up, "camera up"))
         if np.linalg.norm(right) < 1e-9:
             raise InputError("camera up vector is parallel to the viewing direction")
@@ -336,3 +457,32 @@ def fit_camera(
         near=max(distance - 1.5 * radius, distance * 1e-3),
         far=distance + 1.5 * radius,
     )
+
+
+def empty_picture_reason(mesh: MeshData, camera: Camera, size: tuple[int, int]) -> str | None:
+    """Why `camera` would see no pixel of `mesh` at `size`, if the mesh alone explains it:
+    every face degenerate, every face outside the view, or all of them together smaller than
+    a pixel. None when some face may cover a pixel. Conservative (on the CPU, from the
+    vertices): a None does not promise a covered pixel."""
+    corners = mesh.vertices[:, :3].astype(np.float64).reshape(-1, 3, 3)
+    doubled_area = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
+    faces = len(corners)
+    if not np.any(doubled_area > 0):
+        return f"all {faces} faces of mesh {mesh.name!r} are degenerate (zero area)"
+    width, height = size
+    mvp = camera.projection_matrix(width / height) @ camera.view_matrix()
+    clip = np.concatenate([corners, np.ones((faces, 3, 1))], axis=2) @ mvp.T  # (F, 3, 4)
+    x, y, z, w = clip[..., 0], clip[..., 1], clip[..., 2], clip[..., 3]
+    # A face is out of view when its three corners are beyond the same clip plane (Vulkan depth: 0 <= z <= w).
+    beyond = (x > w, x < -w, y > w, y < -w, z < 0, z > w)
+    visible = (doubled_area > 0) & ~np.any([plane.all(axis=1) for plane in beyond], axis=0)
+    if not visible.any():
+        return f"mesh {mesh.name!r} is entirely outside the camera's view"
+    if not (w[visible] > 0).all():
+        return None  # a face reaching behind the camera: no cheap bound on its size
+    pixels = (clip[visible, :, :2] / w[visible, :, None] + 1.0) * 0.5 * np.array([width, height])
+    edge1, edge2 = pixels[:, 1] - pixels[:, 0], pixels[:, 2] - pixels[:, 0]
+    area = float(np.abs(edge1[:, 0] * edge2[:, 1] - edge1[:, 1] * edge2[:, 0]).sum() / 2)
+    if area < 1.0:
+        return f"mesh {mesh.name!r} is too small to cover a pixel ({area:.2g} square pixels at {width}x{height})"
+    return None

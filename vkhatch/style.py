@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from vkhatch.checks import choice, colour, finite, flag, integer, real, vector
 from vkhatch.errors import InputError
+from vkhatch.textures.stroke_texture import MAX_TEXTURE_SIZE, MIN_TEXTURE_SIZE
 
 MAX_APPLICATIONS = 8  # glsl/hatch.comp: MAX_APPLICATIONS
 MAX_STROKE_KINDS = 8  # single strokes one lookup style may mix
@@ -31,10 +33,13 @@ class Application:
     offset: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.start) and math.isfinite(self.end) and 0.0 <= self.start < self.end <= 1.0):
+        start, end = real("application start", self.start), real("application end", self.end)
+        if not (math.isfinite(start) and math.isfinite(end) and 0.0 <= start < end <= 1.0):
             raise InputError(f"application interval must satisfy 0 <= start < end <= 1, got [{self.start}, {self.end}]")
-        if len(self.offset) != 2 or not all(math.isfinite(v) for v in self.offset):
-            raise InputError(f"application offset must be two finite numbers, got {self.offset!r}")
+        object.__setattr__(self, "start", start)
+        object.__setattr__(self, "end", end)
+        object.__setattr__(self, "swap", flag("application swap", self.swap))
+        object.__setattr__(self, "offset", vector("application offset", self.offset, 2))
 
     def threshold(self, t: float) -> float:
         """The intensity below which a stroke of threshold t is drawn (stays in [start, end]).
@@ -102,39 +107,72 @@ class HatchingStyle:
         return self.surface == "base"  # shades of the paper need no base colour
 
     def __post_init__(self) -> None:
+        set_ = object.__setattr__  # frozen: normalized values (floats, tuples) are stored once, here
+        applications = self.applications
+        if isinstance(applications, (Application, dict)):
+            applications = (applications,)
+        if not isinstance(applications, (tuple, list)):
+            raise InputError(f"applications must be a list of Application, got {applications!r}")
+        set_(self, "applications", tuple(as_application(a, f"applications[{i}]") for i, a in enumerate(applications)))
         if not 1 <= len(self.applications) <= MAX_APPLICATIONS:
             raise InputError(f"a style needs 1 to {MAX_APPLICATIONS} applications, got {len(self.applications)}")
-        if len(self.paper) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.paper):
-            raise InputError(f"paper colour must be three numbers in [0, 1], got {self.paper!r}")
-        if not (math.isfinite(self.ambient) and 0.0 <= self.ambient <= 1.0):
-            raise InputError(f"ambient must be in [0, 1], got {self.ambient!r}")
-        if not (math.isfinite(self.uv_scale) and self.uv_scale > 0):
+        for name in ("paper", "ink", "highlight"):
+            set_(self, name, colour(f"{name} colour", getattr(self, name)))
+        set_(self, "ambient", finite("ambient", self.ambient, 0.0, 1.0))
+        uv_scale = real("uv_scale", self.uv_scale)
+        if not (math.isfinite(uv_scale) and uv_scale > 0):
             raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")
-        if self.scheme not in SCHEMES:
-            raise InputError(f"scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
-        if not 1 <= len(self.strokes) <= MAX_STROKE_KINDS or not all(isinstance(k, str) and k for k in self.strokes):
+        set_(self, "uv_scale", uv_scale)
+        choice("scheme", self.scheme, SCHEMES)
+        strokes = (self.strokes,) if isinstance(self.strokes, str) else self.strokes
+        if not isinstance(strokes, (tuple, list)) or not 1 <= len(strokes) <= MAX_STROKE_KINDS:
+            strokes = None
+        if strokes is None or not all(isinstance(k, str) and k for k in strokes):
             raise InputError(
                 f"a style needs 1 to {MAX_STROKE_KINDS} single strokes (names or PNG paths), got {self.strokes!r}"
             )
-        if len(self.ink) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.ink):
-            raise InputError(f"ink colour must be three numbers in [0, 1], got {self.ink!r}")
-        if self.surface not in SURFACES:
-            raise InputError(f"surface must be one of {', '.join(SURFACES)}, got {self.surface!r}")
-        if self.stroke_colors not in STROKE_COLORS:
-            raise InputError(f"stroke_colors must be one of {', '.join(STROKE_COLORS)}, got {self.stroke_colors!r}")
+        set_(self, "strokes", tuple(strokes))
+        choice("surface", self.surface, SURFACES)
+        choice("stroke_colors", self.stroke_colors, STROKE_COLORS)
         for name in ("dark_shade", "light_shade"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and 0.0 <= value <= 1.0):
-                raise InputError(f"{name} must be in [0, 1], got {value!r}")
-        if len(self.highlight) != 3 or not all(math.isfinite(c) and 0.0 <= c <= 1.0 for c in self.highlight):
-            raise InputError(f"highlight colour must be three numbers in [0, 1], got {self.highlight!r}")
-        if self.filter not in FILTERS:
-            raise InputError(f"filter must be one of {', '.join(FILTERS)}, got {self.filter!r}")
+            set_(self, name, finite(name, getattr(self, name), 0.0, 1.0))
+        for name in ("dark_strokes", "light_strokes"):
+            set_(self, name, flag(name, getattr(self, name)))
+        choice("filter", self.filter, FILTERS)
         if self.filter == "hardware" and self.scheme == "lookup":
             raise InputError("the hardware filter applies to the threshold scheme only (lookup styles filter by hand)")
+        size, levels = integer("texture_size", self.texture_size), integer("texture_levels", self.texture_levels)
+        if not MIN_TEXTURE_SIZE <= size <= MAX_TEXTURE_SIZE or size & (size - 1):
+            raise InputError(
+                f"texture_size must be a power of two from {MIN_TEXTURE_SIZE} to {MAX_TEXTURE_SIZE}, got {size}"
+            )
+        most_levels = (size // MIN_TEXTURE_SIZE).bit_length()  # the coarsest level keeps 16 texels
+        if not 1 <= levels <= most_levels:
+            raise InputError(f"texture_levels must be 1 to {most_levels} for texture_size {size}, got {levels}")
+        set_(self, "texture_size", size)
+        set_(self, "texture_levels", levels)
+        set_(self, "stroke_width", real("stroke_width", self.stroke_width))
+        set_(self, "coverage", real("coverage", self.coverage))
+        set_(self, "seed", integer("seed", self.seed))
         from vkhatch.textures.stroke_texture import _validate  # the generator's own argument rules
 
         try:
             _validate(self.texture_size, self.texture_levels, self.stroke_width, self.seed, self.coverage)
         except ValueError as exc:
-            raise InputError(f"style: {exc}") from None
+            raise InputError(f"style: {str(exc).replace('max_coverage', 'coverage')}") from None
+
+
+def as_application(value: object, argument: str = "application") -> Application:
+    """An Application, a (start, end[, swap[, offset]]) tuple or list, or a dict of those fields."""
+    if isinstance(value, Application):
+        return value
+    if isinstance(value, dict):
+        unknown = set(value) - {"start", "end", "swap", "offset"}
+        missing = {"start", "end"} - set(value)
+        if not unknown and not missing:
+            return Application(**value)
+    elif isinstance(value, (tuple, list)) and 2 <= len(value) <= 4:
+        return Application(*value)
+    raise InputError(
+        f"{argument} must be an Application, a (start, end[, swap[, offset]]) tuple or a dict of those, got {value!r}"
+    )

@@ -37,6 +37,10 @@ import numpy as np
 
 __all__ = ["StrokePath", "StrokeTexture", "make_stroke_texture"]
 
+#: Texture edge bounds: the generator's time grows about 5x per doubling (a 2048 texture
+#: takes about 8 s on a 2-core machine, 4096 about 40 s), so larger ones are refused.
+MIN_TEXTURE_SIZE = 16
+MAX_TEXTURE_SIZE = 2048
 #: Tone steps M: thresholds fall into M equal bands, one per step.
 TONE_STEPS = 32
 #: Stroke length range, in units of the texture edge.
@@ -181,8 +185,8 @@ def _validate(
 ) -> tuple[int, int, float, int, float]:
     """Normalize the arguments, raising a one-line ValueError naming a bad one."""
     size = _as_int("size", size)
-    if size < 16 or size & (size - 1):
-        raise ValueError(f"size must be a power of two >= 16, got {size}")
+    if not MIN_TEXTURE_SIZE <= size <= MAX_TEXTURE_SIZE or size & (size - 1):
+        raise ValueError(f"size must be a power of two from {MIN_TEXTURE_SIZE} to {MAX_TEXTURE_SIZE}, got {size}")
     n_levels = _as_int("n_levels", n_levels)
     if n_levels < 1:
         raise ValueError(f"n_levels must be >= 1, got {n_levels}")
