@@ -2,18 +2,17 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
+from pathlib import Path
 
 import imageio.v3 as iio
 import numpy as np
 import pytest
+from cli_harness import run_in_process, run_subprocess
 
 
 def vkhatch(*args: str, cwd):
-    return subprocess.run(
-        [sys.executable, "-m", "vkhatch", *args], capture_output=True, text=True, cwd=cwd, timeout=120
-    )
+    """The command as a real process, importing this checkout's vkhatch."""
+    return run_subprocess(list(args), cwd)
 
 
 def test_render_default_teapot(tmp_path):
@@ -137,3 +136,96 @@ def test_stroke_option_keeps_a_threshold_style_files_settings(tmp_path):
 def test_light_with_a_leading_decimal_point(tmp_path):
     result = vkhatch("render", "--light", "-.5,1,1", "-o", "out.png", "--size", "32x32", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
+
+
+def test_formats_lists_what_reads_and_what_needs_a_package(tmp_path, monkeypatch):
+    from trimesh.exceptions import ExceptionWrapper
+    from trimesh.exchange import load as loaders
+
+    result = run_in_process(["formats"], tmp_path)
+    assert result.returncode == 0 and result.stderr == ""
+    rows = dict(line.split(None, 1) for line in result.stdout.splitlines())
+    for name in ("obj", "ply", "stl", "off", "glb", "gltf", "3mf"):
+        assert rows[name] == "reads", rows
+    assert "stl_ascii" not in rows and "xyz" not in rows  # an internal name; points only
+    # A loader whose optional import failed is listed with the package it needs.
+    monkeypatch.setitem(
+        loaders.mesh_loaders, "3mf", ExceptionWrapper(ModuleNotFoundError("No module named 'networkx'"))
+    )
+    rows = dict(line.split(None, 1) for line in run_in_process(["formats"], tmp_path).stdout.splitlines())
+    assert rows["3mf"] == "needs package networkx (not installed)"
+
+
+def test_a_unicode_digit_in_the_size_is_one_line(tmp_path):
+    result = run_in_process(["render", "--size", "²x2", "-o", str(tmp_path / "out.png")], tmp_path)
+    assert (result.returncode, result.crash) == (2, "")
+    assert result.stderr == "vkhatch: error: --size must look like 1920x1080, got '²x2'\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_unwritable_output_names_the_path_given(tmp_path):
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        candidates = [folder / "out.png", Path("/sys/vkhatch-test.png")]  # root writes anywhere but /sys
+        out = next((p for p in candidates if p.parent.is_dir() and not _writable(p.parent)), None)
+        if out is None:
+            pytest.skip("no unwritable folder here")
+        result = run_in_process(["render", "--size", "16x16", "-o", str(out)], tmp_path)
+    finally:
+        folder.chmod(0o700)
+    assert (result.returncode, result.crash) == (2, "")
+    assert result.stderr == f"vkhatch: error: cannot write output {str(out)!r}: Permission denied\n"
+
+
+def _writable(folder) -> bool:
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
+
+
+def test_validation_messages_are_reported_when_the_render_fails(tmp_path):
+    from vkhatch.gpu import validation
+
+    log_id, log = validation.register_log()  # stands in for a context whose layer reported something
+    log.messages.append(validation.ValidationMessage("error", "VUID-test-0001", "injected by the test"))
+    try:
+        result = run_in_process(["render", str(tmp_path / "nope.obj"), "-o", str(tmp_path / "out.png")], tmp_path)
+    finally:
+        validation.unregister_log(log_id)
+    assert result.returncode == 2
+    lines = result.stderr.splitlines()
+    assert lines[0].startswith("vkhatch: error: mesh file") and "does not exist" in lines[0]
+    assert lines[1:] == ["vkhatch: validation: [error] VUID-test-0001: injected by the test"]
+
+
+def test_an_empty_picture_gets_one_warning_and_is_written(tmp_path):
+    (tmp_path / "flat.obj").write_text("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 2\n")
+    result = vkhatch("render", "flat.obj", "-o", "out.png", "--size", "32x24", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == (
+        "vkhatch: warning: the picture is empty: all 2 faces of mesh 'flat.obj' are degenerate (zero area)\n"
+    )
+    picture = iio.imread(tmp_path / "out.png")
+    assert picture.shape == (24, 32, 3) and (picture == 255).all()
+
+
+def test_a_mesh_smaller_than_a_pixel_gets_a_warning(tmp_path):
+    # Two slivers far apart: framed together, each is far thinner than a pixel.
+    (tmp_path / "slivers.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 0 0.000001 0\nv 1 1 1\nv 1.00001 1 1\nv 1 1.00001 1\nf 1 2 3\nf 4 5 6\n"
+    )
+    result = run_in_process(["render", "slivers.obj", "-o", "out.png", "--size", "64x48"], tmp_path)
+    assert (result.returncode, result.crash) == (0, "")
+    assert result.stderr.startswith("vkhatch: warning: the picture is empty: mesh 'slivers.obj' is too small")
+    assert result.stderr.count("\n") == 1 and (tmp_path / "out.png").exists()
+
+
+def test_a_normal_picture_gets_no_warning(tmp_path):
+    result = run_in_process(["render", "-o", "out.png", "--size", "32x24"], tmp_path)
+    assert (result.returncode, result.stderr) == (0, "")

@@ -32,7 +32,10 @@ def parse_size_arg(text: str) -> tuple[int, int]:
     found = SIZE_PATTERN.fullmatch(text.lower().replace("×", "x"))
     if not found:
         raise InputError(f"--size must look like 1920x1080, got {text!r}")
-    return int(found.group(1)), int(found.group(2))
+    width, height = int(found.group(1)), int(found.group(2))
+    if width <= 0 or height <= 0:  # the device limit is checked when the renderer has a device
+        raise InputError(f"image size must be positive, got {width}x{height}")
+    return width, height
 
 
 def parse_light_arg(text: str) -> Light:

@@ -43,6 +43,9 @@ __all__ = ["SINGLE_STROKE_KINDS", "SINGLE_STROKE_SHAPE", "load_stroke_image", "s
 
 #: Rows (across the stroke, ``t``) x columns (along it, ``s``).
 SINGLE_STROKE_SHAPE = (32, 128)
+#: A user's stroke image is resampled to SINGLE_STROKE_SHAPE; a larger side than this is refused
+#: (resampling weights grow with the side, and huge images are more likely a mistake or a bomb).
+MAX_STROKE_IMAGE_SIDE = 4096
 #: The built-in strokes, in index order.
 SINGLE_STROKE_KINDS = ("short_pencil", "long_pencil", "tapered_ink", "dry_brush", "dotted", "charcoal")
 
@@ -210,6 +213,7 @@ def load_stroke_image(path: str | Path) -> np.ndarray:
     empty image or one with more than 4 channels.
     """
     import imageio.v3 as iio
+    from PIL import Image
 
     path = Path(path)
     if not path.exists():
@@ -221,6 +225,12 @@ def load_stroke_image(path: str | Path) -> np.ndarray:
             raise InputError(f"stroke image {path}: empty file")
         with warnings.catch_warnings():  # imageio's fallback plugins warn of their own deprecation
             warnings.simplefilter("ignore", DeprecationWarning)
+            warnings.simplefilter("error", Image.DecompressionBombWarning)  # refused below, not printed
+            shape = iio.improps(path, index=0).shape  # before decoding: a huge image is refused unread
+            if len(shape) >= 2 and max(shape[:2]) > MAX_STROKE_IMAGE_SIDE:
+                raise InputError(
+                    f"stroke image {path}: {shape[1]}x{shape[0]} pixels, at most {MAX_STROKE_IMAGE_SIDE} per side"
+                )
             image = np.asarray(iio.imread(path, index=0))
     except InputError:
         raise
