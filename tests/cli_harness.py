@@ -58,7 +58,9 @@ def run_in_process(args: list[str], cwd: Path) -> CliResult:
         contextlib.redirect_stderr(err),
         warnings.catch_warnings(record=True) as caught,
     ):
-        warnings.simplefilter("default")
+        warnings.resetwarnings()  # Python's own defaults, as a process starts with (not pytest's)
+        for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
+            warnings.simplefilter("ignore", category)
         try:
             code = main(list(args))
         except SystemExit as exc:
