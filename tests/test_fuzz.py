@@ -177,10 +177,12 @@ STYLE_TEXTS = {
 
 def style_cases() -> list[Case]:
     rng = np.random.default_rng(7)
+    named = {"strokes-unknown": "crayon", "strokes-missing-png": "gone.png"}  # checked when first drawn with
     cases = [
-        Case(f"style-{label}", {"bad.toml": text.encode()}, ("--style", "bad.toml", MISSING_MESH), mention="bad.toml")
+        Case(f"style-{label}", {"bad.toml": text.encode()}, ("--style", "bad.toml", MISSING_MESH),
+             mention=named.get(label, "bad.toml"))
         for label, text in STYLE_TEXTS.items()
-    ]
+    ]  # fmt: skip
     extra = {
         "random-bytes": {"bad.toml": rng.bytes(300)},
         "latin-1": {"bad.toml": "ink = [1, 0, 0] # caf\xe9\n".encode("latin-1")},

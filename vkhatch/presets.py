@@ -162,19 +162,9 @@ def load_style_file(path: str | Path) -> HatchingStyle:
 
 
 def _stroke_entry(entry: str, folder: Path) -> str:
-    """Built-in names stay names; anything that looks like a file is resolved next to the style
-    file and must exist (its pixels are read when a renderer first draws with it)."""
-    from vkhatch.textures import SINGLE_STROKE_KINDS
-
+    """Built-in names stay names; anything that looks like a file is resolved next to the style file."""
     if entry.lower().endswith(".png") or "/" in entry:
-        path = (folder / entry).resolve()
-        if not path.is_file():
-            raise InputError(f"stroke image {str(path)!r} does not exist")
-        return str(path)
-    if entry not in SINGLE_STROKE_KINDS:
-        raise InputError(
-            f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"
-        )
+        return str((folder / entry).resolve())
     return entry
 
 
