@@ -187,6 +187,7 @@ def test_as_style_accepts_presets_style_files_and_styles(tmp_path):
         (3, "style must be a HatchingStyle, a preset name (hatch, pencil, ink, charcoal, brush, dots)"),
         (["ink"], "got list ['ink']"),
         ({"base": "ink"}, "got dict"),
+        ("a\0.toml", "cannot read style file 'a\\x00.toml': embedded null byte"),
     ],
 )
 def test_as_style_refuses_anything_else_naming_the_argument(value, message, tmp_path, monkeypatch):

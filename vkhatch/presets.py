@@ -135,6 +135,8 @@ def load_style_file(path: str | Path) -> HatchingStyle:
         raise InputError(f"cannot read style file {str(path)!r}: {exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"style file {str(path)!r} is not valid TOML: {exc}") from None
+    except ValueError as exc:  # a path with a NUL byte (from the API; argv cannot hold one)
+        raise InputError(f"cannot read style file {str(path)!r}: {exc}") from None
     unknown = set(data) - FILE_KEYS
     if unknown:
         raise InputError(f"style file {str(path)!r} has unknown keys: {', '.join(sorted(unknown))}")
