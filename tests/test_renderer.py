@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import trimesh
@@ -156,3 +158,38 @@ def test_a_refused_light_change_leaves_the_renderer_as_it_was(gpu):
         renderer.set_camera(None)
         assert len(renderer.lights) == 1
         assert np.array_equal(renderer.render(), before)
+
+
+def test_the_api_takes_a_preset_name_or_a_style_file_wherever_a_style_goes(gpu, tmp_path):
+    style_file = tmp_path / "mine.toml"
+    style_file.write_text('base = "ink"\nseed = 3\n')
+    with Renderer((48, 32), context=gpu, style="pencil") as renderer:
+        assert renderer.style == vkhatch.PRESETS["pencil"]
+        renderer.set_mesh(None)
+        renderer.render(style="ink")
+        assert renderer.style == vkhatch.PRESETS["ink"]
+        renderer.set_style(style_file)
+        assert renderer.style.seed == 3 and renderer.style.scheme == "lookup"
+        for bad in (3, ["ink"], "no-such-preset"):
+            with pytest.raises(InputError, match="^style"):
+                renderer.set_style(bad)
+        with pytest.raises(InputError, match="^material must be a vkhatch.Material"):
+            renderer.set_material("red")
+        assert renderer.style.seed == 3  # refused changes change nothing
+    with pytest.raises(InputError, match="^style"):
+        vkhatch.render(style=42, size=(16, 16))
+    with pytest.raises(InputError, match="^material must be"):
+        vkhatch.render(material="red", size=(16, 16))
+    assert vkhatch.render(style="pencil", size=(48, 32)).shape == (32, 48, 3)
+
+
+def test_a_mesh_texture_over_the_device_limit_is_refused_before_any_upload(gpu):
+    mesh = trimesh.creation.box()
+    data = load_mesh(mesh)
+    limit = gpu.max_image_size
+    wide = dataclasses.replace(data, texture=np.zeros((1, limit + 1, 4), np.uint8))
+    with Renderer((32, 32), context=gpu) as renderer:
+        created = gpu.created["image"]
+        with pytest.raises(InputError, match=rf"texture is {limit + 1}x1 pixels, over the device limit of {limit}"):
+            renderer.set_mesh(wide)
+        assert gpu.created["image"] == created and renderer.mesh is None

@@ -8,7 +8,7 @@ the compute passes on the G-buffer it already has.
 """
 
 from vkhatch.errors import DeviceError, InputError, VkhatchError
-from vkhatch.presets import PRESETS, load_style_file
+from vkhatch.presets import PRESETS, as_style, load_style_file
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
 from vkhatch.style import Application, HatchingStyle
@@ -24,6 +24,7 @@ __all__ = [
     "PRESETS",
     "Renderer",
     "VkhatchError",
+    "as_style",
     "fit_camera",
     "load_mesh",
     "load_style_file",

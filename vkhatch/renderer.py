@@ -28,8 +28,9 @@ from vkhatch.passes.base import ComputePass, FrameInputs
 from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
 from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
+from vkhatch.presets import as_style
 from vkhatch.raster import GBufferRaster
-from vkhatch.scene import Camera, Light, Material, MeshData, fit_camera, load_mesh
+from vkhatch.scene import Camera, Light, Material, MeshData, as_material, fit_camera, load_mesh
 from vkhatch.style import HatchingStyle
 
 MeshSource = str | Path | trimesh.Trimesh | MeshData | None
@@ -94,7 +95,7 @@ class Renderer:
         self._resources: list = []
         try:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
-            self.style = style or HatchingStyle()
+            self.style = as_style(style)
             self.plan: Plan = plan_frame(self.style, extra_channels, effects, fuse_lighting)
             self.material = Material()
             self.camera: Camera | None = None
@@ -168,7 +169,14 @@ class Renderer:
     def set_mesh(self, mesh: MeshSource) -> None:
         """Load a mesh (path, trimesh, MeshData, or None for the teapot); re-rasterizes next frame."""
         self._check_open()
-        self.mesh = load_mesh(mesh)
+        mesh_data = load_mesh(mesh)
+        if mesh_data.texture is not None and max(mesh_data.texture.shape[:2]) > self.ctx.max_image_size:
+            height, width = mesh_data.texture.shape[:2]
+            raise InputError(
+                f"the mesh's texture is {width}x{height} pixels, over the device limit of "
+                f"{self.ctx.max_image_size} pixels per side"
+            )
+        self.mesh = mesh_data
         if self.raster.set_mesh(self.mesh) or not self.raster_cmd.recorded:
             self._record_raster()
         if self._auto_camera:
@@ -202,6 +210,7 @@ class Renderer:
         """Specular strength and shininess re-run only the compute passes; a new base colour
         is part of the G-buffer, so it re-rasterizes when the style draws with base colours."""
         self._check_open()
+        material = as_material(material)
         if material.color != self.material.color:
             self.raster.set_material_color(material.color)
             if "base_color" in self.gbuffer.images:
@@ -231,12 +240,13 @@ class Renderer:
         self.lighting = Lighting(lights=lights, material=self.material, view_tan=tan)
         self.graph.write_params(self._frame_inputs())
 
-    def set_style(self, style: HatchingStyle) -> None:
+    def set_style(self, style: HatchingStyle | str | Path) -> None:
         """Restyle: only the compute passes run again. Data changes (stroke looks, colours,
         intervals, seeds) reuse every Vulkan object; a scheme the renderer has not used yet
         makes its pass once; a new stroke-texture size or filter variant re-records; a style
         that needs a G-buffer channel the renderer lacks rebuilds the G-buffer once."""
         self._check_open()
+        style = as_style(style)
         if style.scheme == "lookup":
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
         plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting)
@@ -290,7 +300,7 @@ class Renderer:
         """The lights as the compute passes get them: (L, 8), see `Light.view_space`."""
         return self.lighting.lights.copy()
 
-    def render(self, light: LightSpec | None = None, style: HatchingStyle | None = None) -> np.ndarray:
+    def render(self, light: LightSpec | None = None, style: HatchingStyle | str | Path | None = None) -> np.ndarray:
         """One frame as an (height, width, 3) uint8 RGB array."""
         self._check_open()
         if style is not None:
@@ -366,17 +376,25 @@ def render(
     mesh: MeshSource = None,
     size: Sequence[int] = (1024, 768),
     light: LightSpec | None = None,
-    style: HatchingStyle | None = None,
+    style: HatchingStyle | str | Path | None = None,
     camera: Camera | None = None,
     device: str | int | None = None,
     material: Material | None = None,
 ) -> np.ndarray:
-    """Render one picture: (height, width, 3) uint8 RGB. For many frames use a Renderer."""
-    mesh_data = load_mesh(mesh)  # bad input fails before any device work
+    """Render one picture: (height, width, 3) uint8 RGB. For many frames use a Renderer.
+
+    `style` is a HatchingStyle, a preset name ("pencil") or a style-file path."""
+    # Bad input fails here, before any device work.
+    mesh_data = load_mesh(mesh)
+    style = as_style(style)
+    material = as_material(material)
+    lights = as_lights(light) if light is not None else None
+    if camera is not None and not isinstance(camera, Camera):
+        raise InputError(f"camera must be a vkhatch.Camera, got {type(camera).__name__} {camera!r}")
+    parse_size(size)
     with Renderer(size, style=style, device=device) as renderer:
-        if material is not None:
-            renderer.set_material(material)
+        renderer.set_material(material)
         renderer.set_mesh(mesh_data)
         if camera is not None:
             renderer.set_camera(camera)
-        return renderer.render(light=light)
+        return renderer.render(light=lights)
