@@ -101,6 +101,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f"| {count} | {kb / 1024:.1f} | {(kb - points[0][1]) / 1024:+.1f} |")
     print()
     print(f"growth per frame (least-squares slope): {growth_per_frame_kb(points):+.2f} KiB")
+    if len(points) > 2:  # a one-time step (allocator pools reaching their working size) is no leak
+        later = points[1:]
+        print(f"from frame {later[0][0]} on: {(later[-1][1] - later[0][1]) / 1024:+.1f} MiB, "
+              f"slope {growth_per_frame_kb(later):+.2f} KiB per frame")  # fmt: skip
 
 
 if __name__ == "__main__":

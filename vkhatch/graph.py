@@ -250,8 +250,13 @@ class FrameGraph:
             resources[numbers["params"]] = self._params[id(p)]
         if TILE_LIST.name in numbers:
             resources[numbers[TILE_LIST.name]] = self.tiles.list_for("covered" if p.tiles == "all" else p.tiles)
+        owned = p.buffer_resources()
         for slot in p.buffers:
-            if slot is not TILE_LIST:
+            if slot is TILE_LIST:
+                continue
+            if slot.name in owned:
+                resources[numbers[slot.name]] = owned[slot.name]
+            else:  # the classification pass's tile lists
                 resources[numbers[slot.name]] = getattr(self.tiles, slot.name.removesuffix("_tiles"))
         pipeline.descriptors.write(resources)
 

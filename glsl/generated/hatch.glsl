@@ -49,3 +49,4 @@ layout(binding = 6, rgba16f) uniform readonly image2D uv_deriv_image;
 layout(binding = 7, rgba8) uniform readonly image2D base_color_image;
 layout(binding = 8, rgba8) uniform writeonly image2D color_image;
 layout(binding = 9) uniform sampler2D stroke_texture;
+layout(std430, binding = 10) readonly buffer StrokeTexels { uint texels[]; } stroke_texels;

@@ -134,6 +134,10 @@ class ComputePass:
     def texture_resources(self) -> Mapping[str, tuple[Image, Sampler]]:
         return {}
 
+    def buffer_resources(self) -> Mapping[str, object]:
+        """Storage buffers the pass owns, by the names of its `buffers` slots."""
+        return {}
+
     def set_style(self, style) -> bool:
         """Apply a style; True if a texture image was replaced or the variant changed
         (the graph then rewrites descriptors and re-records)."""

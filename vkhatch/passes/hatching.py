@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import numpy as np
 import vulkan as vk
 
-from vkhatch.gpu.commands import upload_image
-from vkhatch.gpu.memory import Image, Sampler
+from vkhatch.gpu.commands import upload_buffer, upload_image
+from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.passes import register_pass
-from vkhatch.passes.base import Constant, TextureSlot
+from vkhatch.passes.base import TILE_LIST, BufferSlot, Constant, TextureSlot
 from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture, make_stroke_texture
@@ -24,12 +25,16 @@ class HatchingPass(StrokePass):
     name = "hatching"
     shader = "hatch"
     textures = (TextureSlot("stroke_texture", "sampler2D"),)
+    # The exact filter reads texels from a storage buffer (packed rgba8, every level):
+    # on lavapipe a buffer load costs less than a texelFetch through the sampler.
+    buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"))
     constants = (FUSED_LIGHTING, HARDWARE_FILTER)
     twin = "vkhatch.reference.hatching:hatch"
 
     sampler: Sampler | None = None
     texture_image: Image | None = None
     texture: StrokeTexture | None = None
+    texel_buffer: Buffer | None = None
 
     def __init__(self, ctx, style: HatchingStyle, fused_lighting: bool = False) -> None:
         super().__init__(ctx, style, fused_lighting)
@@ -46,6 +51,9 @@ class HatchingPass(StrokePass):
     def texture_resources(self) -> dict:
         return {"stroke_texture": (self.texture_image, self.sampler)}
 
+    def buffer_resources(self) -> dict:
+        return {"stroke_texels": self.texel_buffer}
+
     def _upload_texture(self, texture: StrokeTexture) -> bool:
         """Upload a stroke texture; True if its image had to be replaced."""
         image = self.texture_image
@@ -58,6 +66,14 @@ class HatchingPass(StrokePass):
                 vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT, mip_levels=len(texture.levels),
             )  # fmt: skip
         upload_image(self.ctx, self.texture_image, texture.levels, vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+        texels = np.concatenate([np.ascontiguousarray(level).reshape(-1) for level in texture.levels]).view(np.uint32)
+        if self.texel_buffer is None or self.texel_buffer.size != texels.nbytes:
+            if self.texel_buffer is not None:
+                self.texel_buffer.close()
+            usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
+            self.texel_buffer = Buffer(self.ctx, texels.nbytes, usage)
+            replace = True
+        upload_buffer(self.ctx, self.texel_buffer, texels)
         self.texture = texture
         return replace
 
@@ -69,6 +85,6 @@ class HatchingPass(StrokePass):
         return rerecord
 
     def close(self) -> None:
-        for resource in (self.sampler, self.texture_image):
+        for resource in (self.sampler, self.texture_image, self.texel_buffer):
             if resource is not None:
                 resource.close()
