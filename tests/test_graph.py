@@ -198,7 +198,8 @@ def test_the_lighting_pass_matches_its_twin(gpu, scene_name):
         use_stored(renderer, stored)
         renderer.render()
         assert [p.name for p in renderer.passes] == ["paper", "lighting", "hatching"]
-        gpu_light = renderer.image_arrays("light").astype(np.float64)
+        with np.errstate(invalid="ignore"):  # background tiles are never written: any bits, NaNs too
+            gpu_light = renderer.image_arrays("light").astype(np.float64)
         lighting = renderer.lighting
     covered = stored["normal"][..., 3] > 0.5
     twin = light_image(stored, style.ambient, lighting)

@@ -193,3 +193,34 @@ def test_a_mesh_texture_over_the_device_limit_is_refused_before_any_upload(gpu):
         with pytest.raises(InputError, match=rf"texture is {limit + 1}x1 pixels, over the device limit of {limit}"):
             renderer.set_mesh(wide)
         assert gpu.created["image"] == created and renderer.mesh is None
+
+
+def test_bad_arguments_to_renderer_methods_are_input_errors_naming_them(gpu):
+    with Renderer((16, 16), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        calls = {
+            "camera must be a vkhatch.Camera": lambda: renderer.set_camera("front"),
+            "view-space lights must be \\(L, 8\\)": lambda: renderer.set_view_lighting(np.zeros(5)),
+            "view-space lights must be finite": lambda: renderer.set_view_lighting(np.full((1, 8), np.nan)),
+            "view_tan must be two positive numbers": lambda: renderer.set_view_lighting(np.zeros((1, 8)), (0, 1)),
+            "light must be a Light": lambda: renderer.render(light="abc"),
+            "a light is \\(x, y, z\\)": lambda: renderer.set_lights([(1, 2)]),
+        }
+        for message, call in calls.items():
+            with pytest.raises(InputError, match=message):
+                call()
+        assert renderer.render().shape == (16, 16, 3)  # and the renderer still works
+
+
+def test_frames_create_no_vulkan_object(gpu):
+    """Relit, re-rasterized and restyled (data only) frames reuse every object."""
+    with Renderer((48, 32), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        renderer.render()
+        renderer.render(style=vkhatch.HatchingStyle(seed=1))
+        before = dict(gpu.created)
+        for i in range(5):
+            renderer.render(light=(i - 2, 1, 1))
+            renderer.set_camera(None)
+            renderer.render(style=vkhatch.HatchingStyle(seed=1, ambient=0.1 + 0.05 * i))
+        assert dict(gpu.created) == before

@@ -2,16 +2,15 @@
 
 Resident memory is measured after a warm-up (first frames fill caches and allocator pools),
 then over SOAK_FRAMES relit frames and SOAK_RASTER_FRAMES re-rasterized ones. The bound,
-MAX_GROWTH_MB, is about 1/20 of what Mesa 22.3.6's lavapipe leaked over the same frames
-(measured: +272 KiB per relit frame, +447 KiB per rasterized one at 320x180; Mesa 25.0.7:
-+0.0 to +0.05 KiB), so the test fails on the old driver's leak: there it is an expected failure.
+MAX_GROWTH_MB, is about 1/20 of what Mesa 22.3.6's lavapipe leaked over the same frames with
+the renderer before the frame graph (measured: +272 KiB per relit frame, +447 KiB per
+rasterized one at 320x180; this test failed there, as an expected failure). Since the frame
+graph, neither driver leaks: Mesa 25.0.7 +0.0 to +0.05 KiB per frame, Mesa 22.3.6 +0.07 KiB.
 """
 
 from __future__ import annotations
 
 import resource
-
-import pytest
 
 from vkhatch import Light
 from vkhatch.renderer import Renderer
@@ -28,14 +27,7 @@ def rss_mb() -> float:
         return int(statm.read().split()[1]) * resource.getpagesize() / 2**20
 
 
-def old_lavapipe(gpu) -> bool:
-    info = gpu.device_info
-    return info.driver_name == "llvmpipe" and info.mesa_version is not None and info.mesa_version < (25,)
-
-
-def test_memory_stays_flat_over_hundreds_of_frames(gpu, request):
-    if old_lavapipe(gpu):
-        request.applymarker(pytest.mark.xfail(reason="Mesa < 25 lavapipe leaks per submission", strict=True))
+def test_memory_stays_flat_over_hundreds_of_frames(gpu):
     with Renderer((160, 120), context=gpu) as renderer:
         renderer.set_mesh(None)
         for i in range(WARMUP_FRAMES):

@@ -58,6 +58,8 @@ def as_lights(spec: LightSpec | None) -> tuple[Light, ...]:
         return (Light(),)
     if isinstance(spec, Light):
         return (spec,)
+    if isinstance(spec, (str, bytes)) or not isinstance(spec, Iterable):
+        raise InputError(f"light must be a Light, a direction (x, y, z) or a list of them, got {spec!r}")
     items = list(spec)
     if len(items) in (3, 4) and all(isinstance(v, (int, float, np.number)) for v in items):
         return (_light_from_numbers(items),)
@@ -186,6 +188,8 @@ class Renderer:
     def set_camera(self, camera: Camera | None) -> None:
         """A fixed camera, or None to frame the mesh automatically."""
         self._check_open()
+        if camera is not None and not isinstance(camera, Camera):
+            raise InputError(f"camera must be a vkhatch.Camera or None, got {type(camera).__name__} {camera!r}")
         self._auto_camera = camera is None
         if camera is None and self.mesh is not None:
             camera = fit_camera(self.mesh, self.width / self.height)

@@ -29,10 +29,24 @@ class Lighting:
     view_tan: tuple[float, float] = (1.0, 1.0)
 
     def __post_init__(self) -> None:
-        lights = np.asarray(self.lights, dtype=np.float64).reshape(-1, 8)
+        try:
+            lights = np.asarray(self.lights, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError(f"view-space lights must be numbers, (L, 8), got {self.lights!r}") from None
+        if lights.size % 8:
+            raise InputError(
+                f"view-space lights must be (L, 8) as Light.view_space gives them, got shape {lights.shape}"
+            )
+        lights = lights.reshape(-1, 8)
         if len(lights) > MAX_LIGHTS:
             raise InputError(f"at most {MAX_LIGHTS} lights, got {len(lights)}")
+        if not np.isfinite(lights).all():
+            raise InputError("view-space lights must be finite numbers")
+        tan = tuple(float(v) for v in self.view_tan)
+        if len(tan) != 2 or not all(np.isfinite(v) and v > 0 for v in tan):
+            raise InputError(f"view_tan must be two positive numbers, got {self.view_tan!r}")
         object.__setattr__(self, "lights", lights)
+        object.__setattr__(self, "view_tan", tan)
 
 
 @dataclass(frozen=True)
