@@ -2,14 +2,13 @@
 #extension GL_GOOGLE_include_directive : require
 // G-buffer raster pass, fragment stage: one output per channel. The render pass
 // attaches only the channels the planned compute passes read; the rest are unused.
-#include "include/gbuffer_layout.glsl"
+#include "generated/gbuffer_layout.glsl"
+#include "generated/gbuffer_camera.glsl"
 
 layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec2 v_uv;
 layout(location = 2) in vec3 v_position;
 layout(location = 3) in vec4 v_color;
-
-layout(binding = 1) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white
 
 layout(location = GBUFFER_NORMAL) out vec4 out_normal;
 layout(location = GBUFFER_UV) out vec2 out_uv;

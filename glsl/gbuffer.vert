@@ -1,12 +1,7 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // G-buffer raster pass, vertex stage: transform to view and clip space.
-
-layout(std140, binding = 0) uniform Camera {
-    mat4 model_view;
-    mat4 projection;
-    mat4 normal_matrix;  // inverse transpose of model_view (upper 3x3 used)
-    vec4 material_color;
-} camera;
+#include "generated/gbuffer_camera.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;

@@ -297,3 +297,18 @@ def test_the_shader_sees_the_declared_bindings_and_offsets(name, tmp_path):
         offsets = {m.name: m.offset for m in layout_of(cls.Params).members}
         seen = dict(re.findall(r"^Params\.(\w+): offset (\d+)", out, re.M))
         assert seen and all(int(offset) == offsets[member] for member, offset in seen.items()), seen
+
+
+@needs_glslang
+def test_the_raster_shaders_see_the_declared_camera_block(tmp_path):
+    from vkhatch.raster import CAMERA_BINDING, CameraParams
+
+    out = subprocess.run(
+        [GLSLANG, "-V", "-q", "--target-env", "vulkan1.2", "-I" + str(ROOT / "glsl"), "-o", str(tmp_path / "x.spv"),
+         str(ROOT / "glsl" / "gbuffer.vert")],
+        capture_output=True, text=True, check=True,
+    ).stdout  # fmt: skip
+    seen = dict(re.findall(r"^Camera\.(\w+): offset (\d+)", out, re.M))
+    offsets = {m.name: m.offset for m in layout_of(CameraParams).members}
+    assert seen and all(int(offset) == offsets[name] for name, offset in seen.items()), seen
+    assert re.search(rf"^Camera: offset -1, type ffffffff, .*?binding {CAMERA_BINDING}\b", out, re.M)

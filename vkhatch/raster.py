@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
+
 import numpy as np
 import vulkan as vk
 
@@ -10,9 +13,23 @@ from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.graphics import GraphicsPipeline, RenderTarget, VertexAttribute
 from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding
+from vkhatch.gpu.std140 import layout_of, pack, uniform
 from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData
 
-CAMERA_BYTES = 3 * 64 + 16  # model_view, projection, normal_matrix (std140 mat4s), material colour
+CAMERA_BINDING, BASE_TEXTURE_BINDING = 0, 1
+IDENTITY = tuple(tuple(row) for row in np.eye(4))
+
+
+@dataclass(frozen=True)
+class CameraParams:
+    """The raster pass's uniform block (glsl/generated/gbuffer_camera.glsl)."""
+
+    model_view: np.ndarray = uniform("mat4", IDENTITY)
+    projection: np.ndarray = uniform("mat4", IDENTITY)
+    normal_matrix: np.ndarray = uniform("mat4", IDENTITY, doc="inverse transpose of model_view (upper 3x3 used)")
+    material_color: tuple = uniform("vec4", (1.0, 1.0, 1.0, 1.0))
+
+
 WHITE = np.full((1, 1, 4), 255, np.uint8)
 
 
@@ -32,7 +49,8 @@ class GBufferRaster:
             vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
         )  # fmt: skip
         self.target = RenderTarget(ctx, gbuffer.by_location(), self.depth)
-        self.camera_buffer = Buffer(ctx, CAMERA_BYTES, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
+        self.camera_params = CameraParams()
+        self.camera_buffer = Buffer(ctx, layout_of(CameraParams).size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
         self.sampler = Sampler(ctx, linear=True)
         self.texture: Image | None = None
         self.pipelines: dict[bool, GraphicsPipeline] = {}  # by cull_back
@@ -55,12 +73,14 @@ class GBufferRaster:
                     VertexAttribute(2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
                     VertexAttribute(3, vk.VK_FORMAT_R32G32B32A32_SFLOAT, 32),
                 ],
-                bindings=[Binding(0, UNIFORM_BUFFER), Binding(1, SAMPLED_IMAGE)],
+                bindings=[Binding(CAMERA_BINDING, UNIFORM_BUFFER), Binding(BASE_TEXTURE_BINDING, SAMPLED_IMAGE)],
                 cull_back=cull_back,
             )
             self.pipelines[cull_back] = pipeline
             if self.texture is not None:
-                pipeline.descriptors.write({0: self.camera_buffer, 1: (self.texture, self.sampler)})
+                pipeline.descriptors.write(
+                    {CAMERA_BINDING: self.camera_buffer, BASE_TEXTURE_BINDING: (self.texture, self.sampler)}
+                )
         return self.pipelines[cull_back]
 
     @property
@@ -78,12 +98,18 @@ class GBufferRaster:
             usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
             self.texture = Image(self.ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, usage)
             for pipeline in self.pipelines.values():
-                pipeline.descriptors.write({0: self.camera_buffer, 1: (self.texture, self.sampler)})
+                pipeline.descriptors.write(
+                    {CAMERA_BINDING: self.camera_buffer, BASE_TEXTURE_BINDING: (self.texture, self.sampler)}
+                )
         upload_image(self.ctx, self.texture, [rgba], vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
         return replace
 
+    def _write_camera(self, **changes) -> None:
+        self.camera_params = dataclasses.replace(self.camera_params, **changes)
+        self.camera_buffer.write(pack(self.camera_params))
+
     def set_material_color(self, color) -> None:
-        self.camera_buffer.write(np.array([*color, 1.0], dtype=np.float32), offset=3 * 64)
+        self._write_camera(material_color=(*color, 1.0))
 
     def set_mesh(self, mesh: MeshData) -> bool:
         """Upload the mesh and its texture; True when a buffer or image was replaced (re-record needed)."""
@@ -109,9 +135,7 @@ class GBufferRaster:
         projection = camera.projection_matrix(self.gbuffer.width / self.gbuffer.height)
         normal_matrix = np.eye(4)
         normal_matrix[:3, :3] = np.linalg.inv(view[:3, :3]).T
-        # std140 mat4 is column-major: write each matrix transposed.
-        block = np.concatenate([m.T.reshape(-1) for m in (view, projection, normal_matrix)]).astype(np.float32)
-        self.camera_buffer.write(block)  # the material colour after it is left as it is
+        self._write_camera(model_view=view, projection=projection, normal_matrix=normal_matrix)
         return view
 
     def record(self, cmd) -> None:

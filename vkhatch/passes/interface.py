@@ -112,11 +112,28 @@ def pass_header(cls: type[ComputePass]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def gbuffer_headers() -> dict[str, str]:
+    """The raster pass's interface: G-buffer output locations (vkhatch/gbuffer.py CHANNELS)
+    and its uniform block and texture binding (vkhatch/raster.py)."""
+    from vkhatch.gbuffer import CHANNELS
+    from vkhatch.raster import BASE_TEXTURE_BINDING, CAMERA_BINDING, CameraParams
+
+    layout = [GENERATED_NOTE.format(source="vkhatch/gbuffer.py: CHANNELS").rstrip()]
+    for c in CHANNELS.values():
+        layout.append(f"#define GBUFFER_{c.name.upper()} {c.location}  // {c.format}: {c.meaning}")
+    camera = [
+        GENERATED_NOTE.format(source="vkhatch/raster.py: CameraParams").rstrip(),
+        layout_of(CameraParams).glsl("Camera", CAMERA_BINDING, "camera"),
+        f"layout(binding = {BASE_TEXTURE_BINDING}) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white",
+    ]
+    return {"gbuffer_layout.glsl": "\n".join(layout) + "\n", "gbuffer_camera.glsl": "\n".join(camera) + "\n"}
+
+
 def generated_headers() -> dict[str, str]:
-    """File name (under glsl/generated/) -> text, for every registered pass."""
+    """File name (under glsl/generated/) -> text, for every registered pass and the raster pass."""
     from vkhatch.passes import registered_passes
 
-    headers = {"constants.glsl": constants_header()}
+    headers = {"constants.glsl": constants_header(), **gbuffer_headers()}
     for cls in registered_passes(builtin_only=True).values():
         if cls.kind != "compute":
             continue
