@@ -244,3 +244,18 @@ def test_a_mesh_smaller_than_a_pixel_gets_a_warning(tmp_path):
 def test_a_normal_picture_gets_no_warning(tmp_path):
     result = run_in_process(["render", "-o", "out.png", "--size", "32x24"], tmp_path)
     assert (result.returncode, result.stderr) == (0, "")
+
+
+def test_ink_draws_outlines_by_default_and_no_outline_removes_them(tmp_path):
+    pictures = {}
+    for flag in ("", "--no-outline", "--outline"):
+        name = f"out{flag or '-default'}.png"
+        result = run_in_process(
+            ["render", "--style", "ink", *([flag] if flag else []), "-o", name, "--size", "96x64"], tmp_path
+        )
+        assert (result.returncode, result.stderr) == (0, ""), result.stderr
+        pictures[flag] = iio.imread(tmp_path / name)
+    assert np.array_equal(pictures[""], pictures["--outline"])
+    darker = pictures[""].astype(int).sum(axis=-1) < pictures["--no-outline"].astype(int).sum(axis=-1) - 30
+    assert darker.sum() > 50  # the lines
+    assert not (pictures["--no-outline"].astype(int) < pictures[""].astype(int) - 2).any()  # lines only add ink

@@ -172,7 +172,7 @@ def test_as_style_accepts_presets_style_files_and_styles(tmp_path):
     path = tmp_path / "blue.toml"
     path.write_text('base = "ink"\nink = [0.0, 0.0, 0.6]\n')
     assert as_style("pencil") is PRESETS["pencil"]
-    assert as_style(None) == HatchingStyle()
+    assert as_style(None) is PRESETS["hatch"]  # the default: hatching with outlines
     assert as_style(str(path)) == as_style(path) == load_style_file(path)
     assert as_style(path).ink == (0.0, 0.0, 0.6)
     style = HatchingStyle(seed=3)

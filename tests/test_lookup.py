@@ -20,7 +20,7 @@ from vkhatch.gbuffer import load_gbuffer
 from vkhatch.presets import PRESETS, load_style_file, style_named
 from vkhatch.reference.lookup import lookup_hatch
 from vkhatch.renderer import Renderer
-from vkhatch.style import Application, HatchingStyle
+from vkhatch.style import Application
 from vkhatch.textures import load_stroke_image
 
 LOOKUP_PRESETS = [name for name, style in PRESETS.items() if style.scheme == "lookup"]
@@ -46,7 +46,8 @@ LOOKUP_CASES += [
     "preset, scene, changes", LOOKUP_CASES, ids=[f"{p}-{s.name}-{'x' if c else ''}" for p, s, c in LOOKUP_CASES]
 )
 def test_lookup_pass_matches_reference(gpu, preset, scene, changes):
-    style = dataclasses.replace(PRESETS[preset], **(changes or {}))
+    # The stroke-lookup pass alone: outlines are a pass of their own (tests/test_outline.py).
+    style = dataclasses.replace(PRESETS[preset], **(changes or {}), outline=False)
     stored, picture, texture, singles, lighting = render_stored(gpu, scene, style)
     reference, _, margin = lookup_hatch(stored, texture, singles, style, lighting, return_margin=True)
     check_exact(f"{scene.name}/{preset}", picture, reference, margin)
@@ -59,12 +60,14 @@ def test_preset_snapshots(gpu, preset, update_snapshots):
 
 
 def test_style_change_reruns_only_compute_passes(gpu):
-    with Renderer((96, 72), context=gpu, style=PRESETS["pencil"]) as renderer:
+    # Stroke looks only (outlines, a pass of their own, are made the first time a style asks for them).
+    styles = {name: dataclasses.replace(PRESETS[name], outline=False) for name in ["pencil", "ink", "charcoal", "dots"]}
+    with Renderer((96, 72), context=gpu, style=styles["pencil"]) as renderer:
         renderer.set_mesh(None)
         pictures = [renderer.render()]
         created = dict(gpu.created)
         for name in ["ink", "charcoal", "dots", "pencil"]:
-            pictures.append(renderer.render(style=PRESETS[name]))
+            pictures.append(renderer.render(style=styles[name]))
         assert renderer.stats["raster_passes"] == 1
         assert gpu.created["pipeline"] == created["pipeline"], "a style change rebuilt a pipeline"
         assert gpu.created["image"] == created["image"], "a style change made a new image"
@@ -178,7 +181,7 @@ def test_threshold_and_lookup_schemes_switch_in_one_renderer(gpu):
         renderer.set_mesh(None)
         hatched = renderer.render()
         inked = renderer.render(style=PRESETS["ink"])
-        again = renderer.render(style=HatchingStyle())
+        again = renderer.render(style=PRESETS["hatch"])
         assert renderer.stats["raster_passes"] == 1
     assert np.array_equal(hatched, again) and not np.array_equal(hatched, inked)
 
@@ -221,5 +224,5 @@ def test_a_failed_style_change_leaves_the_renderer_working(gpu):
         bad = dataclasses.replace(PRESETS["ink"], strokes=("/nonexistent/stroke.png",), surface="base")
         with pytest.raises(InputError, match="unknown stroke"):
             renderer.set_style(bad)
-        assert renderer.style == HatchingStyle() and dict(gpu.created) == created
+        assert renderer.style == PRESETS["hatch"] and dict(gpu.created) == created
         assert np.array_equal(renderer.render(), before)

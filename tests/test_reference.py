@@ -34,6 +34,9 @@ CASES = [(scene, style) for scene, styles in SNAPSHOT_STYLES.items() for style i
 
 
 def gpu_and_reference(gpu, scene_name: str, style: HatchingStyle, lighting_override=None):
+    """The thresholding pass alone against its twin (outlines, a pass of their own, are off:
+    tests/test_outline.py holds them to theirs)."""
+    style = dataclasses.replace(style, outline=False)
     scene = BY_NAME[scene_name]
     stored = load_gbuffer(DATA / f"gbuffer_{scene.name}.npz")
     with Renderer(scene.size, context=gpu, style=style) as renderer:

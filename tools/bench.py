@@ -23,7 +23,7 @@ from datetime import UTC, datetime
 
 import numpy as np
 
-from vkhatch import Camera, Light, Renderer
+from vkhatch import Camera, HatchingStyle, Light, Renderer
 from vkhatch.gpu.commands import Fence, submit_and_wait
 from vkhatch.graph import FrameGraph
 from vkhatch.passes.base import FrameInputs
@@ -94,7 +94,7 @@ def relight(r: Renderer, i: int) -> float:
     return frame
 
 
-def measure_iteration(r: Renderer, split: Renderer, empty: Renderer, floors: dict, i: int, s) -> None:
+def measure_iteration(r: Renderer, split: Renderer, empty: Renderer, lined: Renderer, floors: dict, i: int, s) -> None:
     """One of each measurement, appended to s (a defaultdict(list))."""
     exact = dataclasses.replace(r.style, filter="exact")
     hardware = dataclasses.replace(r.style, filter="hardware")
@@ -120,17 +120,21 @@ def measure_iteration(r: Renderer, split: Renderer, empty: Renderer, floors: dic
     s["lighting pass"].append(split.timings_ms["lighting"])
     s["hatching pass reading the light image"].append(split.timings_ms["hatching"])
 
+    # The default style: hatching with outlines (one more pass over the covered tiles).
+    s["light change, hatch preset with outlines"].append(relight(lined, i))
+    s["outline pass"].append(lined.timings_ms["outline"])
+
     # A view with no mesh pixel: every tile gets the paper, nothing else runs.
     s["empty view: whole frame"].append(rasterize(empty))
     s["empty view: light change"].append(relight(empty, i))
 
     # A style change between two stroke-lookup presets (new single strokes and lookup texture
     # uploaded into the existing images, then compute + readback); it must not rasterize.
-    r.set_style(PRESETS["pencil"] if i % 2 else PRESETS["ink"])
+    # Both without outlines: a change of stroke look only.
+    pencil, ink = (dataclasses.replace(PRESETS[name], outline=False) for name in ("pencil", "ink"))
+    r.set_style(pencil if i % 2 else ink)
     r.render()
-    s["style change pencil <-> ink"].append(
-        wall_ms(lambda: r.render(style=PRESETS["ink"] if i % 2 else PRESETS["pencil"]))
-    )
+    s["style change pencil <-> ink"].append(wall_ms(lambda: r.render(style=ink if i % 2 else pencil)))
     if "raster" in r.timings_ms:
         raise RuntimeError("a style change rasterized the mesh again")
     s["stroke-lookup pass"].append(r.timings_ms["lookup_hatching"])
@@ -172,9 +176,11 @@ ROWS = [  # (sample key, how it was timed)
     ("lighting pass", "GPU"),
     ("hatching pass reading the light image", "GPU"),
     ("stroke-lookup pass", "GPU"),
+    ("outline pass", "GPU"),
     ("whole frame", "host"),
     ("light change", "host"),
     ("light change, lighting pass of its own", "host"),
+    ("light change, hatch preset with outlines", "host"),
     ("empty view: whole frame", "host"),
     ("empty view: light change", "host"),
     ("style change pencil <-> ink", "host"),
@@ -197,22 +203,24 @@ def main(argv: Sequence[str] | None = None) -> None:
 
     s: dict[str, list[float]] = defaultdict(list)
     with (
-        Renderer(size, device=args.device, validation=False) as r,
-        Renderer(size, context=r.ctx, fuse_lighting=False) as split,
-        Renderer(size, context=r.ctx) as empty,
+        # The bare thresholding scheme (no outlines): the goals are about the hatching pass.
+        Renderer(size, style=HatchingStyle(), device=args.device, validation=False) as r,
+        Renderer(size, style=HatchingStyle(), context=r.ctx, fuse_lighting=False) as split,
+        Renderer(size, style=HatchingStyle(), context=r.ctx) as empty,
+        Renderer(size, style=PRESETS["hatch"], context=r.ctx) as lined,  # the default: with outlines
     ):
-        for renderer in (r, split, empty):
+        for renderer in (r, split, empty, lined):
             renderer.set_mesh(None)
         camera = r.camera
         empty.set_camera(Camera(eye=camera.eye, target=tuple(2 * np.asarray(camera.eye) - camera.target)))
-        for renderer in (r, split, empty):
+        for renderer in (r, split, empty, lined):
             renderer.render()
         floors = {kind: FloorBench(r, kind) for kind in ("all", "covered")}
         try:
             for i in range(WARMUP_ITERATIONS):
-                measure_iteration(r, split, empty, floors, i, defaultdict(list))
+                measure_iteration(r, split, empty, lined, floors, i, defaultdict(list))
             for i in range(args.frames):
-                measure_iteration(r, split, empty, floors, i, s)
+                measure_iteration(r, split, empty, lined, floors, i, s)
 
             # Accuracy: both filters with the default light on the G-buffer the reference reads.
             images = {"exact": r.render(light=LIGHTS[0])}

@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noqa: E402
+from vkhatch.data.knot import torus_knot  # noqa: E402
 from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
 from vkhatch.presets import PRESETS, load_style_file  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
@@ -147,6 +148,21 @@ def main() -> int:
         renderer.set_material(Material(specular=0.5))
         renderer.set_mesh(sphere)
         save("colour.png", side_by_side([teapot, renderer.render(light=(0.6, 0.7, 0.5))]))
+
+    # Outlines: every preset with them (top) and without (bottom), on one G-buffer; then the
+    # teapot and a torus knot (someone else's UVs: u along the knot, v around it) in ink.
+    with Renderer((240, 160)) as renderer:
+        renderer.set_mesh(None)
+        rows = [[renderer.render(style=dataclasses.replace(PRESETS[name], outline=on)) for name in PRESETS]
+                for on in (True, False)]  # fmt: skip
+        assert renderer.stats["raster_passes"] == 1
+        save("outlines.png", label_free_grid(rows[0] + rows[1], columns=len(PRESETS)))
+    with Renderer((420, 300), style="ink") as renderer:
+        renderer.set_mesh(None)
+        teapot = renderer.render(light=(-0.6, 0.7, 0.6))
+        renderer.set_mesh(torus_knot())
+        knot = renderer.render(light=(0.5, 1.0, 1.0))
+        save("outlined.png", side_by_side([teapot, knot]))
 
     # The stroke texture's mip levels, each generated with 2-texel strokes, shown at texel size.
     texture = stroke_texture_for(HatchingStyle(texture_size=256, texture_levels=5))

@@ -159,6 +159,13 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
     render.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
     render.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
+    render.add_argument(
+        "--outline",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="draw silhouette and crease lines (default: as the style says; hatch and ink do)",
+    )
+    render.add_argument("--outline-width", type=float, default=None, help="line width in pixels at 1080p (default 3)")
     render.add_argument("--device", default=None, help="Vulkan device index or part of its name (default: lavapipe)")
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     commands.add_parser("formats", help="list the mesh formats this installation reads")
@@ -215,7 +222,10 @@ def run_render(args: argparse.Namespace) -> None:
         raise InputError(f"output folder {str(output.parent)!r} does not exist")
     size = parse_size_arg(args.size)
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
-    options = (("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter))
+    options = (
+        ("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter),
+        ("outline", args.outline), ("outline_width", args.outline_width),
+    )  # fmt: skip
     changes = {key: value for key, value in options if value is not None}
     style = style_named(args.style)
     if args.stroke:

@@ -45,7 +45,8 @@ def plan_frame(
         pass_class(name)  # unknown names fail here
     fuse = FUSE_LIGHTING_DEFAULT if fuse_lighting is None else bool(fuse_lighting)
     effect_pass = SCHEME_PASSES[style.scheme]
-    passes = ("paper", *(() if fuse else ("lighting",)), effect_pass, *effects)
+    outline = ("outline",) if style.outline else ()
+    passes = ("paper", *(() if fuse else ("lighting",)), effect_pass, *outline, *effects)
     extra = ordered_channels(extra_channels)
     plan = Plan(passes=passes, channels=(), extra_channels=extra, effects=effects, fuse_lighting=fuse)
     wanted = set(extra) | set(pass_class("classify").reads_for(style))

@@ -44,9 +44,9 @@ from vkhatch.style import Application, HatchingStyle
 _LOOKUP = dict(scheme="lookup", stroke_width=3.0, coverage=0.3, texture_levels=5)
 
 PRESETS: dict[str, HatchingStyle] = {
-    "hatch": HatchingStyle(),
+    "hatch": HatchingStyle(outline=True),
     "pencil": HatchingStyle(**_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.22, 0.22, 0.25)),
-    "ink": HatchingStyle(**_LOOKUP, strokes=("tapered_ink",)),
+    "ink": HatchingStyle(**_LOOKUP, strokes=("tapered_ink",), outline=True),
     "charcoal": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)),
     "brush": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)),
     "dots": HatchingStyle(**_LOOKUP, strokes=("dotted",)),
@@ -71,6 +71,10 @@ FILE_FIELDS = {
     "filter": ("filter", "text"),
     "surface": ("surface", "text"),
     "stroke_colors": ("stroke_colors", "text"),
+    "outline": ("outline", "boolean"),
+    "outline_width": ("outline_width", "number"),
+    "crease_angle": ("crease_angle", "number"),
+    "outline_wobble": ("outline_wobble", "number"),
 }
 FILE_KEYS = {"base", "strokes", "applications", *FILE_FIELDS}
 APPLICATION_KEYS = {"start", "end", "swap", "offset"}

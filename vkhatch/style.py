@@ -9,7 +9,8 @@ from vkhatch.checks import choice, colour, finite, flag, integer, real, vector
 from vkhatch.errors import InputError
 from vkhatch.textures.stroke_texture import MAX_TEXTURE_SIZE, MIN_TEXTURE_SIZE
 
-MAX_APPLICATIONS = 8  # glsl/hatch.comp: MAX_APPLICATIONS
+MAX_APPLICATIONS = 8
+MAX_OUTLINE_WIDTH = 64.0  # pixels at 1080p (lines are capped at MAX_LINE_PIXELS on screen)
 MAX_STROKE_KINDS = 8  # single strokes one lookup style may mix
 FILTERS = ("exact", "hardware")
 SCHEMES = ("threshold", "lookup")
@@ -90,6 +91,13 @@ class HatchingStyle:
     coverage: float = 0.35  # fraction of the texture one application covers at its darkest
     seed: int = 0
     filter: str = "exact"  # "exact": hand-written trilinear (matches the reference); "hardware": the sampler
+    # Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
+    # turns by more than crease_angle; lines outline_width pixels wide at 1080p (scaled with
+    # the image height), thinner on lit sides, varied by outline_wobble (0: even lines).
+    outline: bool = False
+    outline_width: float = 3.0
+    crease_angle: float = 60.0  # degrees
+    outline_wobble: float = 0.0
 
     def texture_params(self) -> dict:
         """The stroke-texture generator's arguments; equal params give the same texture."""
@@ -119,6 +127,10 @@ class HatchingStyle:
         for name in ("paper", "ink", "highlight"):
             set_(self, name, colour(f"{name} colour", getattr(self, name)))
         set_(self, "ambient", finite("ambient", self.ambient, 0.0, 1.0))
+        set_(self, "outline", flag("outline", self.outline))
+        set_(self, "outline_width", finite("outline_width", self.outline_width, 0.25, MAX_OUTLINE_WIDTH))
+        set_(self, "crease_angle", finite("crease_angle", self.crease_angle, 1.0, 179.0))
+        set_(self, "outline_wobble", finite("outline_wobble", self.outline_wobble, 0.0, 1.0))
         uv_scale = real("uv_scale", self.uv_scale)
         if not (math.isfinite(uv_scale) and uv_scale > 0):
             raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")

@@ -1,0 +1,106 @@
+"""Outline pass (glsl/outline.comp): ink lines along silhouettes and creases, drawn in
+place over the picture, over the covered tiles. Twin: vkhatch/reference/outline.py.
+
+In image space, after Saito and Takahashi's G-buffer edges: for each mesh pixel the pass
+walks up to `reach` pixels along 8 directions and stops at the first edge between two
+consecutive pixels of the walk:
+- a silhouette where the next pixel is background or farther by more than DEPTH_JUMP
+  (relative to the depth, so near and far objects are treated alike): the line lies on the
+  near side, `width` pixels wide;
+- a crease where the normals' angle exceeds `crease_angle`: the line is centred on it.
+A pixel whose centre lies at distance d from the edge is covered clamp(w - d + 0.5, 0, 1)
+(w/2 for creases): antialiased, and exact in width. The width scales with the image height
+(`outline_width` is in pixels at 1080p), is thinner on lit sides (times 1 - LIT_THINNING x
+intensity), and with `outline_wobble` varies and shifts with value noise of the surface's
+UVs, so the wobble stays on the surface when the camera moves.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from vkhatch.gpu.std140 import uniform
+from vkhatch.passes import register_pass
+from vkhatch.passes.base import OUTPUT, ComputePass, FrameInputs, ImageSlot, channel
+from vkhatch.passes.params import (
+    FLAG_SHADES_OF_BASE,
+    FLAG_SURFACE_FROM_BASE,
+    LightingParams,
+    lighting_params,
+    style_flags,
+)
+
+REFERENCE_HEIGHT = 1080  # outline_width is given in pixels at this image height
+DEPTH_JUMP = 0.05  # a neighbour this much farther (relative to the depth) is across a silhouette
+LIT_THINNING = 0.5  # lines at intensity 1 are this much thinner than at intensity 0
+NOISE_PER_REPEAT = 6.0  # wobble: noise cells per stroke-texture repeat
+MAX_LINE_PIXELS = 16.0  # widest line on screen: the pass searches about this far around each pixel
+
+
+@dataclass(frozen=True)
+class OutlineParams(LightingParams):
+    width: float = uniform("float", 2.0, doc="line width in pixels at this image height")
+    cos_crease: float = uniform("float", 0.5, doc="cos of the crease angle")
+    depth_jump: float = uniform("float", DEPTH_JUMP)
+    wobble: float = uniform("float", 0.0)
+    reach: int = uniform("int", 3, doc="pixels searched along each direction")
+    flags: int = uniform("int", 0, doc="FLAG_* bits (surface and shades of base)")
+    lit_thinning: float = uniform("float", LIT_THINNING)
+    noise_scale: float = uniform("float", NOISE_PER_REPEAT, doc="noise cells per unit of UV")
+    ink: tuple = uniform("vec3", (0.0, 0.0, 0.0), doc="line colour unless shades of base")
+    dark_shade: float = uniform("float", 0.3)
+    paper: tuple = uniform("vec3", (1.0, 1.0, 1.0), doc="surface tone unless from base colour")
+
+
+def line_width(style, height: int) -> float:
+    """The line width in pixels at an image height (capped at MAX_LINE_PIXELS)."""
+    return min(style.outline_width * height / REFERENCE_HEIGHT, MAX_LINE_PIXELS)
+
+
+def reach(width: float, wobble: float) -> int:
+    """How far to search: the widest a line gets (noise widens it by up to `wobble` and
+    shifts it by up to wobble / 2 widths), plus the half pixel of antialiasing."""
+    widest = width * (1.0 + 1.5 * wobble)
+    return max(1, math.ceil(widest + 0.5))
+
+
+@register_pass
+class OutlinePass(ComputePass):
+    name = "outline"
+    shader = "outline"
+    images = (
+        channel("normal"),
+        channel("depth"),
+        channel("uv"),
+        channel("base_color"),
+        ImageSlot(OUTPUT, "rgba8", "read_write"),
+    )
+    Params = OutlineParams
+    order = 10  # over the strokes
+    twin = "vkhatch.reference.outline:outline"
+
+    @classmethod
+    def reads_for(cls, style, **options) -> tuple[str, ...]:
+        base = ("base_color",) if style.surface == "base" else ()
+        return ("normal", "depth", "uv", *base, OUTPUT)
+
+    def set_style(self, style) -> bool:
+        old, self.style = self.style, style
+        return (style.surface == "base") != (old.surface == "base")
+
+    def params(self, frame: FrameInputs) -> OutlineParams:
+        style = frame.style
+        width = line_width(style, frame.height)
+        return OutlineParams(
+            **lighting_params(style, frame.lighting),
+            width=width,
+            cos_crease=math.cos(math.radians(style.crease_angle)),
+            wobble=style.outline_wobble,
+            reach=reach(width, style.outline_wobble),
+            flags=style_flags(style) & (FLAG_SURFACE_FROM_BASE | FLAG_SHADES_OF_BASE),
+            noise_scale=NOISE_PER_REPEAT * style.uv_scale,
+            ink=style.ink,
+            dark_shade=style.dark_shade,
+            paper=style.paper,
+        )
