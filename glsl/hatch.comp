@@ -32,7 +32,8 @@ void main() {
         bool light = has_flag(FLAG_LIGHT_STROKES);
         color = surface;
 
-        vec2 uv = imageLoad(uv_image, pixel).xy * params.uv_scale;
+        // Reduced to one repeat before the offsets are added: float32 keeps the pattern at large UVs.
+        vec2 uv = fract(imageLoad(uv_image, pixel).xy * params.uv_scale);
         // Swapping and translating the coordinates keeps the derivative lengths,
         // so one level of detail serves every application.
         float lod = stroke_lod(imageLoad(uv_deriv_image, pixel) * params.uv_scale, float(params.texture_size),

@@ -76,7 +76,8 @@ void main() {
 
         int texture_size = params.texture_size;
         int levels = params.level_count;
-        vec2 uv = imageLoad(uv_image, pixel).xy * params.uv_scale;
+        // Reduced to one repeat before the offsets are added: float32 keeps the pattern at large UVs.
+        vec2 uv = fract(imageLoad(uv_image, pixel).xy * params.uv_scale);
         float lod = stroke_lod(imageLoad(uv_deriv_image, pixel) * params.uv_scale, float(texture_size), levels);
         int level0 = int(floor(lod));
         int level1 = min(level0 + 1, levels - 1);

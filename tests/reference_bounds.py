@@ -31,19 +31,28 @@ def differing(picture: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return np.abs(picture.astype(np.int16) - expected).max(axis=2) > 1
 
 
-def check_exact(label: str, picture: np.ndarray, reference: np.ndarray, margin: np.ndarray) -> None:
-    """Assert the exact-filter tolerance above; prints the fractions it measured."""
+def check_exact(
+    label: str,
+    picture: np.ndarray,
+    reference: np.ndarray,
+    margin: np.ndarray,
+    max_ties: float = MAX_TIES,
+    max_off: float = MAX_OFF,
+) -> None:
+    """Assert the exact-filter tolerance above; prints the fractions it measured. A case
+    built to sit on a decision (tests/test_hard_cases.py) may excuse more ties (`max_ties`),
+    never more differing pixels."""
     off, near = differing(picture, reference), margin < EPSILON
     print(
-        f"{label}: {near.mean():.4%} of pixels within {EPSILON:g} of a decision (bound {MAX_TIES:.0%}); "
-        f"{off.mean():.4%} differ from the reference (bound {MAX_OFF:.1%}), "
+        f"{label}: {near.mean():.4%} of pixels within {EPSILON:g} of a decision (bound {max_ties:.0%}); "
+        f"{off.mean():.4%} differ from the reference (bound {max_off:.1%}), "
         f"{np.mean(off & ~near):.4%} of them away from a decision"
     )
     problems = []
-    if off.mean() > MAX_OFF:
-        problems.append(f"{off.mean():.3%} of pixels differ from the reference (at most {MAX_OFF:.1%} may)")
-    if near.mean() > MAX_TIES:
-        problems.append(f"{near.mean():.3%} of pixels excused as ties (at most {MAX_TIES:.0%} may be)")
+    if off.mean() > max_off:
+        problems.append(f"{off.mean():.3%} of pixels differ from the reference (at most {max_off:.1%} may)")
+    if near.mean() > max_ties:
+        problems.append(f"{near.mean():.3%} of pixels excused as ties (at most {max_ties:.0%} may be)")
     if np.any(off & ~near):
         problems.append(f"{np.count_nonzero(off & ~near)} pixels differ from the reference away from any decision")
     assert not problems, f"{label}: " + "; ".join(problems)

@@ -50,6 +50,8 @@ class GBufferRaster:
         )  # fmt: skip
         self.target = RenderTarget(ctx, gbuffer.by_location(), self.depth)
         self.camera_params = CameraParams()
+        self.origin = np.zeros(3)
+        self._view = np.eye(4)
         self.camera_buffer = Buffer(ctx, layout_of(CameraParams).size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
         self.sampler = Sampler(ctx, linear=True)
         self.texture: Image | None = None
@@ -127,16 +129,27 @@ class GBufferRaster:
             )
         upload_buffer(self.ctx, self.vertex_buffer, data)
         self.vertex_count = len(data)
+        if not np.array_equal(mesh.origin, self.origin):
+            self.origin = np.asarray(mesh.origin, dtype=np.float64)
+            self._write_camera(model_view=self._model_view())
         return replaced
 
     def set_camera(self, camera: Camera) -> np.ndarray:
         """Write the camera uniforms; returns the view matrix (lights go to view space with it)."""
         view = camera.view_matrix()
         projection = camera.projection_matrix(self.gbuffer.width / self.gbuffer.height)
+        self._view = view
         normal_matrix = np.eye(4)
         normal_matrix[:3, :3] = np.linalg.inv(view[:3, :3]).T
-        self._write_camera(model_view=view, projection=projection, normal_matrix=normal_matrix)
+        self._write_camera(model_view=self._model_view(), projection=projection, normal_matrix=normal_matrix)
         return view
+
+    def _model_view(self) -> np.ndarray:
+        """The view matrix times the mesh's re-centring translation, in float64 (the mesh's
+        float32 positions are measured from its origin)."""
+        translate = np.eye(4)
+        translate[:3, 3] = self.origin
+        return self._view @ translate
 
     def record(self, cmd) -> None:
         self.target.begin(cmd)

@@ -8,7 +8,7 @@ import math
 import os
 import re
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +34,10 @@ class MeshData:
     # Watertight and consistently wound, every body turned outward: its back faces are
     # hidden from any camera outside it, so the raster pass culls them.
     closed: bool = False
+    # Where the vertex positions are measured from (world = position + origin), in float64:
+    # a mesh far from the world origin is re-centred before the float32 upload (the raster
+    # pass puts the origin back into its model-view matrix, computed in float64).
+    origin: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @property
     def face_count(self) -> int:
@@ -42,6 +46,11 @@ class MeshData:
     @property
     def center(self) -> np.ndarray:
         return self.bounds.mean(axis=0)
+
+    @property
+    def world_positions(self) -> np.ndarray:
+        """The vertex positions in world space, float64 (the soup stores them from `origin`)."""
+        return self.vertices[:, :3].astype(np.float64) + self.origin
 
     @property
     def radius(self) -> float:
@@ -102,7 +111,8 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
     bounds = np.stack([vertices.min(axis=0), vertices.max(axis=0)])
     if not np.any(bounds[1] - bounds[0] > 0):
         raise InputError(f"mesh {name!r} is a single point")
-    faces, closed = orient_closed(vertices, faces)
+    origin = recentring_origin(bounds)
+    faces, closed = orient_closed(vertices - origin, faces)  # merging vertices rounds them: near 0
     corners = vertices[faces]  # (F, 3, 3)
 
     face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
@@ -124,7 +134,8 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
         corner_colors = corner_colors * material_color
         has_colors = True
     texture = _base_color_texture(mesh) if has_uv else None
-    soup = np.concatenate([corners, normals, corner_uv, corner_colors], axis=2).reshape(-1, VERTEX_FLOATS)
+    corner_uv = corner_uv - uv_shift(corner_uv)
+    soup = np.concatenate([corners - origin, normals, corner_uv, corner_colors], axis=2).reshape(-1, VERTEX_FLOATS)
     return MeshData(
         vertices=np.ascontiguousarray(soup, dtype=np.float32),
         bounds=bounds,
@@ -133,7 +144,29 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
         texture=texture,
         has_colors=has_colors,
         closed=closed,
+        origin=origin,
     )
+
+
+# Re-centring (float64, before the float32 upload): float32 keeps about 7 digits, so a mesh
+# far from the world origin, or UVs far from 0, lose their detail on the GPU. Meshes whose
+# centre lies farther than RECENTRE_RADII radii from the origin are re-centred on it;
+# UVs whose median is at least UV_RECENTRE_AT are shifted by a whole number (which keeps the
+# stroke pattern wherever the stroke texture repeats a whole number of times per UV unit).
+RECENTRE_RADII = 1.0
+UV_RECENTRE_AT = 64.0
+
+
+def recentring_origin(bounds: np.ndarray) -> np.ndarray:
+    center = bounds.mean(axis=0)
+    radius = float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
+    return center if np.linalg.norm(center) > RECENTRE_RADII * max(radius, 1e-30) else np.zeros(3)
+
+
+def uv_shift(corner_uv: np.ndarray) -> np.ndarray:
+    """A whole-number shift bringing the UVs' median near 0, or 0 where they are near already."""
+    median = np.median(corner_uv.reshape(-1, 2), axis=0)
+    return np.where(np.abs(median) >= UV_RECENTRE_AT, np.floor(median), 0.0)
 
 
 def orient_closed(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -485,7 +518,7 @@ def fit_camera(
     right = np.cross(-toward_camera, [0.0, 1.0, 0.0])
     right /= np.linalg.norm(right)
     up = np.cross(right, -toward_camera)
-    points = mesh.vertices[:, :3].astype(np.float64) - center
+    points = mesh.world_positions - center
     x, y, z = points @ right, points @ up, points @ toward_camera
     tan_y = math.tan(math.radians(fov_y_deg) / 2) * margin
     tan_x = tan_y * aspect
@@ -506,7 +539,7 @@ def empty_picture_reason(mesh: MeshData, camera: Camera, size: tuple[int, int]) 
     every face degenerate, every face outside the view, or all of them together smaller than
     a pixel. None when some face may cover a pixel. Conservative (on the CPU, from the
     vertices): a None does not promise a covered pixel."""
-    corners = mesh.vertices[:, :3].astype(np.float64).reshape(-1, 3, 3)
+    corners = mesh.world_positions.reshape(-1, 3, 3)
     doubled_area = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1)
     faces = len(corners)
     if not np.any(doubled_area > 0):

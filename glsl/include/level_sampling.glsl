@@ -17,6 +17,12 @@ vec4 bilinear_level(sampler2D tex, vec2 uv, int level, int size) {
 // Level of detail from the UV derivatives of one pixel, in level-0 texels.
 float stroke_lod(vec4 uv_deriv, float texture_size, int level_count) {
     vec4 d = uv_deriv * texture_size;
-    float rho = max(length(d.xy), length(d.zw));
-    return clamp(log2(rho), 0.0, float(level_count - 1));
+    float along_x = length(d.xy);
+    float along_y = length(d.zw);
+    if (isnan(along_x) || isnan(along_y)) return 0.0;  // max() of a NaN is undefined: say it
+    float lod = log2(max(along_x, along_y));
+    // NaN (broken derivatives) and -inf (zero ones) pick level 0, +inf the coarsest level:
+    // written out, since clamp() of a NaN is undefined.
+    if (!(lod > 0.0)) return 0.0;
+    return min(lod, float(level_count - 1));
 }

@@ -3,6 +3,8 @@
 //   highlight = clamp(specular * sum_i I_i a_i max(n.h_i, 0)^shininess, 0, 1)  -> light strokes
 // where a_i = 1 / (1 + d^2 / range^2) for point lights with a range, else 1, and the
 // specular term counts only where n.l_i > 0. Values outside [0, 1] are clamped, never wrapped.
+// A NaN n.l or n.h (a broken normal, a pixel at depth 0 or infinity), or a NaN term (a light
+// of strength 0 times an infinite n.l), adds nothing.
 // Needs a Params block with the LightingParams members (vkhatch/passes/params.py).
 // Twin: vkhatch/reference/lighting.py.
 
@@ -28,11 +30,14 @@ vec2 light_surface(vec3 n, vec3 p) {
             strength /= 1.0 + d2 * b.y;
         }
         float n_dot_l = dot(n, l);
-        if (n_dot_l <= 0.0) continue;
-        diffuse += strength * n_dot_l;
+        if (!(n_dot_l > 0.0)) continue;  // unlit, or NaN (a broken normal or position): no light
+        float lit = strength * n_dot_l;  // NaN for a light of strength 0 on an infinite n.l
+        if (lit > 0.0) diffuse += lit;
         if (params.specular > 0.0) {
             vec3 h = normalize(l + to_eye);
-            specular += strength * pow(max(dot(n, h), 0.0), params.shininess);
+            float n_dot_h = dot(n, h);  // NaN where the position is not finite (depth 0 or inf)
+            float shine = strength * pow(n_dot_h, params.shininess);
+            if (n_dot_h > 0.0 && shine > 0.0) specular += shine;
         }
     }
     return vec2(clamp(params.ambient + diffuse, 0.0, 1.0), clamp(params.specular * specular, 0.0, 1.0));

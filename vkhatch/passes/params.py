@@ -45,8 +45,13 @@ class Lighting:
         tan = tuple(float(v) for v in self.view_tan)
         if len(tan) != 2 or not all(np.isfinite(v) and v > 0 for v in tan):
             raise InputError(f"view_tan must be two positive numbers, got {self.view_tan!r}")
-        object.__setattr__(self, "lights", lights)
-        object.__setattr__(self, "view_tan", tan)
+        # The passes get float32, and GPUs (lavapipe too) flush float32 denormals to zero:
+        # keep the values they see, so the float64 twins light alike (a light of strength
+        # 1e-104, or at z = 1e-45, is 0 there).
+        seen = lights.astype(np.float32)
+        seen[np.abs(seen) < np.finfo(np.float32).tiny] = 0.0
+        object.__setattr__(self, "lights", seen.astype(np.float64))
+        object.__setattr__(self, "view_tan", tuple(float(np.float32(v)) for v in tan))
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,8 @@ from vkhatch.passes.params import Lighting
 def view_position(pixels: np.ndarray, size: tuple[int, int], depth: np.ndarray, view_tan) -> np.ndarray:
     """View-space positions (N, 3) of pixels (N, 2) as (x, y) with linear depths (N,)."""
     ndc = (pixels + 0.5) / np.asarray(size, dtype=np.float64) * 2.0 - 1.0
-    return np.stack([ndc[:, 0] * view_tan[0] * depth, -ndc[:, 1] * view_tan[1] * depth, -depth], axis=1)
+    with np.errstate(invalid="ignore"):  # depth inf at the image centre: 0 * inf is NaN, as in GLSL
+        return np.stack([ndc[:, 0] * view_tan[0] * depth, -ndc[:, 1] * view_tan[1] * depth, -depth], axis=1)
 
 
 def light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, lighting: Lighting):
@@ -45,12 +46,14 @@ def _light_surface(n: np.ndarray, p: np.ndarray, ambient: float, lighting: Light
             to_light_unit = np.broadcast_to(light[:3], n.shape)
         n_dot_l = np.sum(n * to_light_unit, axis=1)
         lit = n_dot_l > 0
-        diffuse += np.where(lit, strength * n_dot_l, 0.0)
+        term = strength * n_dot_l
+        diffuse += np.where(lit & (term > 0), term, 0.0)  # as the shader: a NaN term adds nothing
         if strength_spec > 0:
             h = to_light_unit + to_eye
             h = h / np.linalg.norm(h, axis=1, keepdims=True)
-            spec = strength * np.maximum(np.sum(n * h, axis=1), 0.0) ** shininess
-            specular += np.where(lit, spec, 0.0)
+            n_dot_h = np.sum(n * h, axis=1)
+            spec = strength * np.where(n_dot_h > 0.0, n_dot_h, 0.0) ** shininess
+            specular += np.where(lit & (n_dot_h > 0.0) & (spec > 0.0), spec, 0.0)  # NaN n.h or term: nothing
     return ambient + diffuse, strength_spec * specular
 
 

@@ -44,6 +44,11 @@ def value_noise(p: np.ndarray) -> np.ndarray:
 def edge_distances(gbuffer: dict[str, np.ndarray], cos_crease: float, steps: int):
     """Per pixel: distance to the nearest silhouette and crease (NO_EDGE where none within
     `steps`), and the smallest margin of any comparison made (relative for depths)."""
+    with np.errstate(invalid="ignore", over="ignore"):  # inf / NaN G-buffers compare false, as in GLSL
+        return _edge_distances(gbuffer, cos_crease, steps)
+
+
+def _edge_distances(gbuffer: dict[str, np.ndarray], cos_crease: float, steps: int):
     normal = gbuffer["normal"].astype(np.float64)
     depth = gbuffer["depth"][..., 0].astype(np.float64)
     height, width = depth.shape

@@ -11,9 +11,15 @@ import numpy as np
 def stroke_lod(uv_deriv: np.ndarray, texture_size: int, level_count: int) -> np.ndarray:
     """Level of detail from per-pixel UV derivatives (..., 4), in level-0 texels."""
     d = np.asarray(uv_deriv, dtype=np.float64) * texture_size
-    rho = np.maximum(np.hypot(d[..., 0], d[..., 1]), np.hypot(d[..., 2], d[..., 3]))
-    with np.errstate(divide="ignore"):
-        return np.clip(np.log2(rho), 0.0, level_count - 1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # GLSL length() is sqrt(x^2 + y^2): NaN if either is NaN (np.hypot would give inf
+        # for NaN and inf together).
+        along_x = np.sqrt(d[..., 0] ** 2 + d[..., 1] ** 2)
+        along_y = np.sqrt(d[..., 2] ** 2 + d[..., 3] ** 2)
+        lod = np.log2(np.maximum(along_x, along_y))
+    # As the shader: a NaN length, and -inf (zero derivatives), pick level 0; +inf the coarsest.
+    broken = np.isnan(along_x) | np.isnan(along_y)
+    return np.where(~broken & (lod > 0.0), np.minimum(lod, level_count - 1), 0.0)
 
 
 def mix(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -27,7 +33,9 @@ def bilinear_level(texels: np.ndarray, uv: np.ndarray) -> np.ndarray:
     p = (uv - np.floor(uv)) * size - 0.5
     cell = np.floor(p)
     f = p - cell
-    i = cell.astype(np.int64)
+    # A NaN UV has no texel: read texel 0 (what ivec2(NaN) gives on lavapipe); its weights
+    # are NaN, so every comparison made with the result is false, in the shader as here.
+    i = np.where(np.isfinite(cell), cell, 0.0).astype(np.int64)
     x0, y0 = i[:, 0] & (size - 1), i[:, 1] & (size - 1)
     x1, y1 = (i[:, 0] + 1) & (size - 1), (i[:, 1] + 1) & (size - 1)
     fx, fy = f[:, :1], f[:, 1:]

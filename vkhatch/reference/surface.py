@@ -23,6 +23,13 @@ class Surface:
     uv_deriv: np.ndarray  # (N, 4) scaled derivatives
 
 
+def reduced_uv(uv: np.ndarray, scale: float) -> np.ndarray:
+    """fract(uv * scale) as the shaders compute it: the product in float32 (as the GPU
+    rounds it), then reduced to one repeat (exactly)."""
+    product = (np.asarray(uv, np.float32) * np.float32(scale)).astype(np.float64)
+    return product - np.floor(product)
+
+
 def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: Lighting) -> Surface:
     normal = gbuffer["normal"].astype(np.float64)
     height, width = normal.shape[:2]
@@ -49,7 +56,7 @@ def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: 
         unclamped=unclamped,
         tone=tone,
         light_color=light_color,
-        uv=gbuffer["uv"][covered, :2].astype(np.float64) * style.uv_scale,
+        uv=reduced_uv(gbuffer["uv"][covered, :2], style.uv_scale),
         uv_deriv=gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale,
     )
 
