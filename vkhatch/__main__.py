@@ -2,4 +2,5 @@ import sys
 
 from vkhatch.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":  # not when a spawned worker process (vkhatch batch) imports this module
+    sys.exit(main())

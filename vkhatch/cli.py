@@ -1,27 +1,34 @@
 """`vkhatch render [MESH] -o out.png --size 1920x1080 --light x,y,z`
+`vkhatch turntable [MESH] -o spin.mp4 --frames 120 --fps 30 --orbit camera|light`
+`vkhatch batch INPUT... -o OUTDIR [--workers N] [--ray [ADDRESS]] [--force]`
 
 Bad input ends with one line on stderr naming the problem, exit status 2, and no
-output file (pictures are written to a temporary file and renamed into place).
+output file (pictures and videos are written to a temporary file and renamed into place);
+3 for a device failure; 130 when interrupted (Ctrl-C or SIGTERM; no output is left).
+`batch` exits 1 when some files failed (each reported, the others rendered).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import re
 import sys
 import tempfile
+import threading
 import warnings
 from pathlib import Path
 
 import numpy as np
 import vulkan as vk
 
+from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.scene import Light, Material
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
-EXIT_INPUT, EXIT_DEVICE = 2, 3
+EXIT_SOME_FAILED, EXIT_INPUT, EXIT_DEVICE, EXIT_INTERRUPTED = 1, 2, 3, 130
 
 
 SIZE_PATTERN = re.compile(r"\s*(-?[0-9]+)\s*x\s*(-?[0-9]+)\s*", re.ASCII)
@@ -121,6 +128,42 @@ def join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+def add_look_options(parser: argparse.ArgumentParser) -> None:
+    """The options that choose how a picture looks (render, turntable and batch share them)."""
+    parser.add_argument(
+        "--light",
+        action="append",
+        help="a light: x,y,z[,intensity] toward a directional light, or point:x,y,z[,intensity[,range]] "
+        "(world space, +y up); repeat for more",
+    )
+    parser.add_argument(
+        "--style",
+        default="hatch",
+        help="a preset (hatch, pencil, ink, charcoal, brush, dots) or a .toml style file (default: hatch)",
+    )
+    parser.add_argument(
+        "--stroke",
+        action="append",
+        help="a single-stroke image (PNG) or built-in stroke name to draw with; repeat to mix (lookup styles)",
+    )
+    parser.add_argument(
+        "--background", help="paper colour r,g,b (or one grey) in [0, 1]: the page and, unless --color, the surface"
+    )
+    parser.add_argument(
+        "--specular",
+        help="specular strength[,shininess] (Blinn-Phong); highlights are drawn as light strokes",
+    )
+    parser.add_argument("--color", help="the mesh's base colour r,g,b in [0, 1]; the surface takes it")
+    parser.add_argument(
+        "--shades", action="store_true", help="stroke colours as darker / lighter shades of the base colour"
+    )
+    parser.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
+    parser.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
+    parser.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
+    parser.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
+    parser.add_argument("--device", default=None, help="Vulkan device index or part of its name (default: lavapipe)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="vkhatch", description="Pen-and-ink hatching of 3D meshes on Vulkan.")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
@@ -128,38 +171,42 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("mesh", nargs="?", help="any mesh file trimesh reads (default: the Utah teapot)")
     render.add_argument("-o", "--output", default="teapot.png", help="picture to write (default: teapot.png)")
     render.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
-    render.add_argument(
-        "--light",
-        action="append",
-        help="a light: x,y,z[,intensity] toward a directional light, or point:x,y,z[,intensity[,range]] "
-        "(world space, +y up); repeat for more",
+    add_look_options(render)
+    turntable = commands.add_parser("turntable", help="render a camera or light orbit to MP4, GIF or PNG frames")
+    turntable.add_argument("mesh", nargs="?", help="any mesh file trimesh reads (default: the Utah teapot)")
+    turntable.add_argument(
+        "-o", "--output", default="turntable.mp4", help="spin.mp4, spin.gif, or a folder for numbered PNG frames"
     )
-    render.add_argument(
-        "--style",
-        default="hatch",
-        help="a preset (hatch, pencil, ink, charcoal, brush, dots) or a .toml style file (default: hatch)",
+    turntable.add_argument("--size", default="960x540", help="WIDTHxHEIGHT in pixels (default: 960x540)")
+    turntable.add_argument("--frames", type=int, default=120, help="number of frames (default: 120)")
+    turntable.add_argument("--fps", type=float, default=30.0, help="frames per second (default: 30)")
+    turntable.add_argument(
+        "--orbit",
+        choices=ORBITS,
+        default="camera",
+        help="camera: the camera circles the mesh, the lights go with it (a turntable); "
+        "light: the lights circle the mesh, only the compute passes re-run (default: camera)",
     )
-    render.add_argument(
-        "--stroke",
-        action="append",
-        help="a single-stroke image (PNG) or built-in stroke name to draw with; repeat to mix (lookup styles)",
+    turntable.add_argument("--degrees", type=float, default=360.0, help="how far the orbit turns (default: 360)")
+    turntable.add_argument("--elevation", type=float, default=22.0, help="camera elevation in degrees (default: 22)")
+    turntable.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
+    add_look_options(turntable)
+    batch = commands.add_parser("batch", help="render every mesh file of files, folders and globs to OUTDIR")
+    batch.add_argument("inputs", nargs="+", metavar="INPUT", help="mesh files, folders (searched recursively), globs")
+    batch.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="folder for the pictures and manifest")
+    batch.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
+    batch.add_argument("--workers", type=int, default=None, help="worker processes (default: 1; with --ray: the CPUs)")
+    batch.add_argument(
+        "--ray",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="ADDRESS",
+        help="run as Ray tasks: on a local Ray runtime, or the cluster at ADDRESS (needs vkhatch[ray])",
     )
-    render.add_argument(
-        "--background", help="paper colour r,g,b (or one grey) in [0, 1]: the page and, unless --color, the surface"
-    )
-    render.add_argument(
-        "--specular",
-        help="specular strength[,shininess] (Blinn-Phong); highlights are drawn as light strokes",
-    )
-    render.add_argument("--color", help="the mesh's base colour r,g,b in [0, 1]; the surface takes it")
-    render.add_argument(
-        "--shades", action="store_true", help="stroke colours as darker / lighter shades of the base colour"
-    )
-    render.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
-    render.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
-    render.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
-    render.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
-    render.add_argument("--device", default=None, help="Vulkan device index or part of its name (default: lavapipe)")
+    batch.add_argument("--force", action="store_true", help="render again even where a complete picture exists")
+    batch.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
+    add_look_options(batch)
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     commands.add_parser("formats", help="list the mesh formats this installation reads")
     return parser
@@ -201,19 +248,12 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int])
     return None if reason is None else f"the picture is empty: {reason}"
 
 
-def run_render(args: argparse.Namespace) -> None:
+def look_from_args(args: argparse.Namespace):
+    """The style, material and lights the look options ask for (checked, before any device work)."""
     import dataclasses
 
     from vkhatch.presets import PRESETS, style_named
-    from vkhatch.renderer import render
-    from vkhatch.scene import load_mesh
 
-    output = Path(args.output)
-    if output.suffix.lower() not in IMAGE_SUFFIXES:
-        raise InputError(f"output {str(output)!r} must end in one of {', '.join(sorted(IMAGE_SUFFIXES))}")
-    if not output.parent.is_dir():
-        raise InputError(f"output folder {str(output.parent)!r} does not exist")
-    size = parse_size_arg(args.size)
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
     options = (("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter))
     changes = {key: value for key, value in options if value is not None}
@@ -238,6 +278,20 @@ def run_render(args: argparse.Namespace) -> None:
         changes.update(surface="base", stroke_colors="shades")
     style = dataclasses.replace(style, **changes)
     check_strokes(style)
+    return style, material, lights
+
+
+def run_render(args: argparse.Namespace) -> None:
+    from vkhatch.renderer import render
+    from vkhatch.scene import load_mesh
+
+    output = Path(args.output)
+    if output.suffix.lower() not in IMAGE_SUFFIXES:
+        raise InputError(f"output {str(output)!r} must end in one of {', '.join(sorted(IMAGE_SUFFIXES))}")
+    if not output.parent.is_dir():
+        raise InputError(f"output folder {str(output.parent)!r} does not exist")
+    size = parse_size_arg(args.size)
+    style, material, lights = look_from_args(args)
     mesh = load_mesh(args.mesh)
     image = render(mesh, size=size, light=lights, style=style, device=args.device, material=material)
     warning = empty_picture_warning(image, style, mesh, size)
@@ -245,6 +299,103 @@ def run_render(args: argparse.Namespace) -> None:
     if warning:
         print(f"vkhatch: warning: {warning}", file=sys.stderr)
     print(f"wrote {output} ({size[0]}x{size[1]})")
+
+
+def run_turntable(args: argparse.Namespace) -> None:
+    import math
+
+    from vkhatch.animation import check_output, orbit, run_turntable
+    from vkhatch.renderer import Renderer
+    from vkhatch.scene import load_mesh
+
+    output, kind = check_output(args.output)
+    size = parse_size_arg(args.size)
+    if args.frames < 1 or args.frames > 100_000:
+        raise InputError(f"--frames must be from 1 to 100000, got {args.frames}")
+    if not (math.isfinite(args.fps) and 0 < args.fps <= 240):
+        raise InputError(f"--fps must be a number in (0, 240], got {args.fps:g}")
+    for option, value in (("--degrees", args.degrees), ("--elevation", args.elevation)):
+        if not math.isfinite(value):
+            raise InputError(f"{option} must be a finite number, got {value:g}")
+    if not -89.0 <= args.elevation <= 89.0:
+        raise InputError(f"--elevation must be in [-89, 89] degrees, got {args.elevation:g}")
+    style, material, lights = look_from_args(args)
+    mesh = load_mesh(args.mesh)
+    frames = orbit(mesh, size, args.frames, args.orbit, lights, args.degrees, args.elevation)
+    with Renderer(size, style=style, device=args.device) as renderer:
+        renderer.set_material(material)
+        renderer.set_mesh(mesh)
+        result = run_turntable(renderer, frames, output, args.fps, progress=False if args.quiet else None)
+    if not args.quiet:
+        what = "PNG frames" if kind == "folder" else kind.upper()
+        print(
+            f"wrote {output} ({what}, {result.frames} frames, {size[0]}x{size[1]}, {args.fps:g} fps) in "
+            f"{result.wall_s:.1f} s: rendering {result.render_s:.1f} s, encoding {result.encode_s:.1f} s alongside"
+        )
+
+
+def looks_like_path(text: str) -> bool:
+    return bool(text) and (Path(text).exists() or any(c in text for c in "*?["))
+
+
+def run_batch(args: argparse.Namespace) -> int:
+    from vkhatch.batch import MANIFEST, BatchSettings, collect_jobs, validation_lines, write_manifest
+    from vkhatch.batch import run_batch as run_jobs
+
+    inputs = list(args.inputs)
+    address = args.ray
+    if address is not None and looks_like_path(address):  # `--ray meshes/ -o out`: a path, not an address
+        inputs.insert(0, address)
+        address = ""
+    size = parse_size_arg(args.size)
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise InputError(f"--workers must be from 1 to 256, got {args.workers}")
+    style, material, lights = look_from_args(args)
+    jobs = collect_jobs(inputs, args.output)
+    outdir = Path(args.output)
+    try:
+        outdir.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot make output folder {str(outdir)!r}: {exc.strerror or exc}") from None
+    settings = BatchSettings(
+        size=size, style=style, material=material, lights=tuple(lights) if lights else None, device=args.device
+    )
+    from vkhatch.animation import progress_bar
+
+    bar = progress_bar(len(jobs), "batch", enabled=False if args.quiet else None, unit="file")
+
+    def report(record: dict) -> None:
+        bar.update(1)
+        if record["status"] == "failed":
+            bar.write(f"vkhatch: error: {record['input']}: {record['error']} (skipped)", file=sys.stderr)
+        for line in validation_lines(record):
+            bar.write(f"vkhatch: validation: {line}", file=sys.stderr)
+
+    summary = None
+    try:
+        summary = run_jobs(
+            jobs,
+            settings,
+            workers=args.workers or 1,
+            force=args.force,
+            ray=address is not None,
+            ray_address=address or None,
+            on_record=report,
+        )
+    finally:
+        bar.close()
+    write_manifest(outdir / MANIFEST, summary.records)
+    if summary.stopped:
+        print(f"vkhatch: device error: {summary.stopped}", file=sys.stderr)
+    if not args.quiet:
+        rate = summary.rendered / summary.wall_s if summary.wall_s > 0 else 0.0
+        print(
+            f"{summary.rendered} rendered, {summary.skipped} skipped (complete), {summary.failed} failed of "
+            f"{len(jobs)} files in {summary.wall_s:.1f} s ({rate:.1f} pictures/s); manifest {outdir / MANIFEST}"
+        )
+    if summary.stopped:
+        return EXIT_DEVICE
+    return EXIT_SOME_FAILED if summary.failed else 0
 
 
 def report_validation_messages() -> None:
@@ -270,6 +421,25 @@ def main(argv: list[str] | None = None) -> int:
             report_validation_messages()  # after a failure too: what the layer saw may explain it
 
 
+@contextlib.contextmanager
+def interrupt_on_sigterm():
+    """SIGTERM interrupts like Ctrl-C, so temporary outputs are removed either way."""
+    import signal
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def run_command(args: argparse.Namespace) -> int:
     """Run one subcommand; bad input and device failures become one line and an exit status."""
     try:
@@ -283,8 +453,17 @@ def run_command(args: argparse.Namespace) -> int:
                 print(device.line() + ("  <- default" if device.index == default else ""))
         elif args.command == "formats":
             print_formats()
+        elif args.command == "turntable":
+            with interrupt_on_sigterm():
+                run_turntable(args)
+        elif args.command == "batch":
+            with interrupt_on_sigterm():
+                return run_batch(args)
         else:
             run_render(args)
+    except KeyboardInterrupt:
+        print("vkhatch: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except InputError as exc:
         print(f"vkhatch: error: {exc}", file=sys.stderr)
         return EXIT_INPUT

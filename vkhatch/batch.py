@@ -1,0 +1,394 @@
+"""Batch rendering: every mesh file of some inputs rendered once, to OUTDIR/NAME.png.
+
+    from vkhatch.batch import BatchSettings, collect_jobs, run_batch
+    jobs = collect_jobs(["meshes/", "more/*.ply"], "out")
+    summary = run_batch(jobs, BatchSettings(size=(512, 512)), workers=2)   # or ray=True
+
+Each worker process (a local pool started with the spawn method, or Ray worker processes)
+holds one Renderer for all the files it is given; a file that fails is reported in its
+record and skipped, the others go on. Outputs that are already there and complete are
+skipped unless `force`. `write_manifest` writes one JSON line per input: input, output,
+status ("ok", "skipped", "failed"), error, time.
+"""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import signal
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from vkhatch.errors import DeviceError, InputError, VkhatchError
+from vkhatch.scene import Light, Material
+from vkhatch.style import HatchingStyle
+
+MANIFEST = "manifest.jsonl"
+GLOB_CHARS = set("*?[")
+
+
+@dataclass(frozen=True)
+class BatchSettings:
+    """What every picture of a batch shares; sent to the workers (it pickles)."""
+
+    size: tuple[int, int] = (1920, 1080)
+    style: HatchingStyle = field(default_factory=HatchingStyle)
+    material: Material = field(default_factory=Material)
+    lights: tuple[Light, ...] | None = None
+    device: str | int | None = None
+
+
+@dataclass(frozen=True)
+class Job:
+    input: str
+    output: str
+
+
+# -- inputs -------------------------------------------------------------------------------------
+
+
+def _mesh_suffixes() -> set[str]:
+    from vkhatch.scene import mesh_formats
+
+    return {f".{name}" for name in mesh_formats()}
+
+
+def _scan_folder(folder: Path, suffixes: set[str]) -> list[Path]:
+    return sorted(p for p in folder.rglob("*") if p.is_file() and p.suffix.lower() in suffixes)
+
+
+def collect_jobs(inputs: Sequence[str | os.PathLike], outdir: str | os.PathLike) -> list[Job]:
+    """Files (rendered whatever their suffix: a file that is no mesh is reported as failed),
+    folders (every file with a mesh format's suffix, recursively; outputs keep the relative
+    folders) and globs. An input that names nothing is refused; so is a batch of no files.
+    Two inputs that would share an output name get the input's suffix in theirs (a.ply.png)."""
+    outdir = Path(outdir)
+    if outdir.exists() and not outdir.is_dir():
+        raise InputError(f"output {str(outdir)!r} is a file, not a folder")
+    if not outdir.exists() and not outdir.parent.is_dir():
+        raise InputError(f"output folder {str(outdir.parent)!r} does not exist")
+    suffixes = _mesh_suffixes()
+    found: list[tuple[Path, Path]] = []  # (input, output relative to outdir)
+    for entry in inputs:
+        text = os.fspath(entry)
+        path = Path(text)
+        if path.is_dir():
+            found += [(p, p.relative_to(path).with_suffix(".png")) for p in _scan_folder(path, suffixes)]
+        elif path.is_file():
+            found.append((path, Path(path.name).with_suffix(".png")))
+        elif GLOB_CHARS & set(text) and (matches := sorted(glob.glob(text, recursive=True))):
+            for match in map(Path, matches):
+                if match.is_dir():
+                    found += [(p, p.relative_to(match).with_suffix(".png")) for p in _scan_folder(match, suffixes)]
+                elif match.is_file():
+                    found.append((match, Path(match.name).with_suffix(".png")))
+        else:
+            what = "matches no file" if GLOB_CHARS & set(text) else "does not exist"
+            raise InputError(f"input {text!r} {what}")
+    jobs: list[Job] = []
+    seen_inputs: set[Path] = set()
+    taken: set[Path] = set()
+    for source, relative in found:
+        resolved = source.resolve()
+        if resolved in seen_inputs:
+            continue
+        seen_inputs.add(resolved)
+        output = relative
+        if output in taken:
+            output = relative.with_name(f"{source.name}.png")
+        counter = 2
+        while output in taken:
+            output = relative.with_name(f"{relative.stem}-{counter}.png")
+            counter += 1
+        taken.add(output)
+        jobs.append(Job(str(source), str(outdir / output)))
+    if not jobs:
+        raise InputError(f"no mesh files in {', '.join(repr(os.fspath(i)) for i in inputs)}")
+    return jobs
+
+
+def is_complete(output: str | os.PathLike, size: tuple[int, int]) -> bool:
+    """The output is a whole PNG (every chunk's checksum holds) of the batch's size. Outputs
+    are renamed into place only when written, so a partial one means something else wrote it."""
+    from PIL import Image
+
+    try:
+        with Image.open(output) as image:
+            if image.format != "PNG" or image.size != tuple(size):
+                return False
+            image.verify()
+        return True
+    except Exception:  # noqa: BLE001 - anything unreadable is incomplete
+        return False
+
+
+# -- the worker side: one renderer per process, reused for every file -----------------------------
+
+_worker: dict = {}
+
+
+def _ignore_interrupts() -> None:
+    """Pool workers: Ctrl-C is the parent's to handle (it stops the pool)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _renderer_for(settings: BatchSettings):
+    """This process's renderer, made on its first file (or when the batch settings change)."""
+    from vkhatch.renderer import Renderer
+
+    if _worker.get("settings") != settings or _worker.get("renderer") is None:
+        close_worker_renderer()
+        renderer = Renderer(settings.size, style=settings.style, device=settings.device)
+        renderer.set_material(settings.material)
+        _worker.update(settings=settings, renderer=renderer)
+    return _worker["renderer"]
+
+
+def close_worker_renderer() -> None:
+    renderer = _worker.pop("renderer", None)
+    _worker.pop("settings", None)
+    if renderer is not None:
+        renderer.close()
+
+
+def render_job(job: Job, settings: BatchSettings) -> dict:
+    """Render one file; never raises: the record says what happened. `fatal` is set when no
+    renderer could be made (no device): the batch stops then."""
+    import vulkan as vk
+
+    from vkhatch.cli import write_image_atomically
+    from vkhatch.gpu import validation
+    from vkhatch.scene import load_mesh
+
+    start = time.perf_counter()
+    record = {"input": job.input, "output": job.output, "status": "ok", "error": None}
+    try:
+        renderer = _renderer_for(settings)
+    except Exception as exc:  # noqa: BLE001
+        record.update(status="failed", error=f"device error: {_describe(exc)}", fatal=True)
+    else:
+        try:
+            mesh = load_mesh(job.input)
+            renderer.set_mesh(mesh)
+            renderer.set_lights(settings.lights if settings.lights is not None else (Light(),))
+            picture = renderer.render()
+            Path(job.output).parent.mkdir(parents=True, exist_ok=True)
+            write_image_atomically(Path(job.output), picture)
+        except Exception as exc:  # noqa: BLE001 - one failing file is reported and skipped
+            kind = "device error" if isinstance(exc, (DeviceError, vk.VkError)) else "error"
+            record.update(status="failed", error=f"{kind}: {_describe(exc)}")
+            if kind == "device error":
+                close_worker_renderer()  # the next file gets a fresh renderer
+    record["time"] = round(time.perf_counter() - start, 4)
+    record["validation"] = [str(m) for m in validation.take_all()]
+    record["pid"] = os.getpid()
+    return record
+
+
+def _describe(exc: BaseException) -> str:
+    if isinstance(exc, VkhatchError):
+        return str(exc)
+    if isinstance(exc, OSError):
+        return f"{exc.strerror or exc}: {exc.filename or ''}".rstrip(": ")
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return f"{type(exc).__name__}: {text}".rstrip(": ")
+
+
+# -- the parent side ------------------------------------------------------------------------------
+
+
+@dataclass
+class BatchSummary:
+    records: list[dict]  # in input order, one per job
+    wall_s: float
+    stopped: str | None = None  # why the batch stopped early (a device error), if it did
+
+    def count(self, status: str) -> int:
+        return sum(r["status"] == status for r in self.records)
+
+    @property
+    def rendered(self) -> int:
+        return self.count("ok")
+
+    @property
+    def failed(self) -> int:
+        return self.count("failed")
+
+    @property
+    def skipped(self) -> int:
+        return self.count("skipped")
+
+
+def _run_here(jobs: list[Job], settings: BatchSettings) -> Iterator[dict]:
+    try:
+        for job in jobs:
+            yield render_job(job, settings)
+    finally:
+        close_worker_renderer()
+
+
+def _run_pool(jobs: list[Job], settings: BatchSettings, workers: int) -> Iterator[dict]:
+    """A local pool of spawned processes (fork would copy a Vulkan instance's state). A worker
+    that dies (a crash in the driver) fails the files it held; a fresh pool takes the rest."""
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    pending = list(reversed(jobs))
+    context = multiprocessing.get_context("spawn")
+    while pending:
+        pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_ignore_interrupts)
+        running: dict = {}
+        try:
+            while pending or running:
+                while pending and len(running) < 2 * workers:  # a small window: a crash loses few files
+                    job = pending.pop()
+                    running[pool.submit(render_job, job, settings)] = job
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in done:
+                    job = running.pop(future)
+                    try:
+                        yield future.result()
+                    except BrokenProcessPool:
+                        raise
+                    except Exception as exc:  # noqa: BLE001
+                        yield _failed(job, f"error: {_describe(exc)}")
+        except BrokenProcessPool:
+            for job in running.values():
+                yield _failed(job, "error: the worker process rendering it died")
+            continue
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+        return
+
+
+def _failed(job: Job, error: str) -> dict:
+    return {"input": job.input, "output": job.output, "status": "failed", "error": error, "time": 0.0}
+
+
+def _run_ray(jobs: list[Job], settings: BatchSettings, workers: int | None, address: str | None) -> Iterator[dict]:
+    """Ray tasks, at most `workers` in flight (default: the cluster's CPUs). Ray reuses its
+    worker processes across tasks, and each keeps its renderer in a module global."""
+    try:
+        import ray
+    except ImportError:
+        raise InputError("--ray needs the package ray: pip install 'vkhatch[ray]'") from None
+    import logging
+
+    started = False
+    if not ray.is_initialized():
+        options = dict(logging_level=logging.WARNING, log_to_driver=False)
+        if address is None and "RAY_ADDRESS" not in os.environ:
+            # A runtime of our own on this machine: its workers import the vkhatch this process does.
+            checkout = str(Path(__file__).resolve().parents[1])
+            path = os.pathsep.join(p for p in (checkout, os.environ.get("PYTHONPATH", "")) if p)
+            options.update(
+                num_cpus=workers or os.cpu_count(),
+                include_dashboard=False,
+                runtime_env={"env_vars": {"PYTHONPATH": path}},
+            )
+        elif address is not None:
+            options["address"] = address
+        try:
+            ray.init(**options)
+        except Exception as exc:  # noqa: BLE001 - unreachable cluster, bad address
+            raise DeviceError(f"cannot start or reach Ray ({address or 'local'}): {_describe(exc)}") from None
+        started = True
+    try:
+        limit = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        task = ray.remote(num_cpus=1, max_retries=0)(render_job)
+        shared = ray.put(settings)
+        pending = list(reversed(jobs))
+        running: dict = {}
+        while pending or running:
+            while pending and len(running) < limit:
+                job = pending.pop()
+                running[task.remote(job, shared)] = job
+            done, _ = ray.wait(list(running), num_returns=1)
+            for ref in done:
+                job = running.pop(ref)
+                try:
+                    yield ray.get(ref)
+                except Exception as exc:  # noqa: BLE001 - a worker that died
+                    yield _failed(job, f"error: the Ray task failed ({type(exc).__name__})")
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def run_batch(
+    jobs: Sequence[Job],
+    settings: BatchSettings,
+    workers: int = 1,
+    force: bool = False,
+    ray: bool = False,
+    ray_address: str | None = None,
+    on_record: Callable[[dict], None] | None = None,
+) -> BatchSummary:
+    """Render `jobs`: in this process (`workers=1`), in a local pool of `workers` processes,
+    or as Ray tasks (`ray=True`; `ray_address` for a cluster, else a local runtime or the
+    one already initialized). `on_record` sees each record as it arrives (skips first)."""
+    start = time.perf_counter()
+    jobs = list(jobs)
+    records: dict[int, dict] = {}
+    todo: list[Job] = []
+    for index, job in enumerate(jobs):
+        if not force and is_complete(job.output, settings.size):
+            records[index] = {"input": job.input, "output": job.output, "status": "skipped", "error": None, "time": 0.0}
+            if on_record is not None:
+                on_record(records[index])
+        else:
+            todo.append(job)
+    index_of = {id(job): i for i, job in enumerate(jobs)}
+    by_key = {(job.input, job.output): index_of[id(job)] for job in todo}
+    stopped = None
+    if todo:
+        if ray:
+            results = _run_ray(todo, settings, workers, ray_address)
+        elif workers > 1:
+            results = _run_pool(todo, settings, min(workers, len(todo)))
+        else:
+            results = _run_here(todo, settings)
+        try:
+            for record in results:
+                records[by_key[(record["input"], record["output"])]] = record
+                if on_record is not None:
+                    on_record(record)
+                if record.get("fatal"):
+                    stopped = record["error"]
+                    break
+        finally:
+            if hasattr(results, "close"):
+                results.close()
+    ordered = [records[i] for i in sorted(records)]
+    return BatchSummary(ordered, time.perf_counter() - start, stopped)
+
+
+def manifest_lines(records: Iterable[dict]) -> list[str]:
+    keys = ("input", "output", "status", "error", "time")
+    return [json.dumps({key: record.get(key) for key in keys}) for record in records]
+
+
+def write_manifest(path: str | os.PathLike, records: Iterable[dict]) -> None:
+    """JSON lines, written to a temporary file and renamed into place."""
+    path = Path(path)
+    text = "".join(line + "\n" for line in manifest_lines(records))
+    fd, tmp = tempfile.mkstemp(prefix=".vkhatch-", suffix=".jsonl", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as handle:
+            handle.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def validation_lines(record: dict) -> list[str]:
+    return list(record.get("validation") or [])
