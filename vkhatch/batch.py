@@ -145,6 +145,7 @@ def _renderer_for(settings: BatchSettings):
         renderer = Renderer(settings.size, style=settings.style, device=settings.device)
         renderer.set_material(settings.material)
         _worker.update(settings=settings, renderer=renderer)
+        _worker["made"] = _worker.get("made", 0) + 1
     return _worker["renderer"]
 
 
@@ -179,13 +180,14 @@ def render_job(job: Job, settings: BatchSettings) -> dict:
             Path(job.output).parent.mkdir(parents=True, exist_ok=True)
             write_image_atomically(Path(job.output), picture)
         except Exception as exc:  # noqa: BLE001 - one failing file is reported and skipped
-            kind = "device error" if isinstance(exc, (DeviceError, vk.VkError)) else "error"
-            record.update(status="failed", error=f"{kind}: {_describe(exc)}")
-            if kind == "device error":
+            device = isinstance(exc, (DeviceError, vk.VkError))
+            record.update(status="failed", error=("device error: " if device else "") + _describe(exc))
+            if device:
                 close_worker_renderer()  # the next file gets a fresh renderer
     record["time"] = round(time.perf_counter() - start, 4)
     record["validation"] = [str(m) for m in validation.take_all()]
     record["pid"] = os.getpid()
+    record["renderers_made"] = _worker.get("made", 0)  # in this process so far: 1 for a whole batch
     return record
 
 
@@ -256,10 +258,10 @@ def _run_pool(jobs: list[Job], settings: BatchSettings, workers: int) -> Iterato
                     except BrokenProcessPool:
                         raise
                     except Exception as exc:  # noqa: BLE001
-                        yield _failed(job, f"error: {_describe(exc)}")
+                        yield _failed(job, _describe(exc))
         except BrokenProcessPool:
             for job in running.values():
-                yield _failed(job, "error: the worker process rendering it died")
+                yield _failed(job, "the worker process rendering it died")
             continue
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
@@ -273,6 +275,11 @@ def _failed(job: Job, error: str) -> dict:
 def _run_ray(jobs: list[Job], settings: BatchSettings, workers: int | None, address: str | None) -> Iterator[dict]:
     """Ray tasks, at most `workers` in flight (default: the cluster's CPUs). Ray reuses its
     worker processes across tasks, and each keeps its renderer in a module global."""
+    local = address is None and "RAY_ADDRESS" not in os.environ
+    if local:
+        # A runtime of our own, on this machine only: Ray would otherwise take the address of
+        # a network interface for its node; on loopback its processes talk over 127.0.0.1.
+        os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
     try:
         import ray
     except ImportError:
@@ -282,8 +289,11 @@ def _run_ray(jobs: list[Job], settings: BatchSettings, workers: int | None, addr
     started = False
     if not ray.is_initialized():
         options = dict(logging_level=logging.WARNING, log_to_driver=False)
-        if address is None and "RAY_ADDRESS" not in os.environ:
-            # A runtime of our own on this machine: its workers import the vkhatch this process does.
+        if local:
+            from ray._private import ray_constants
+
+            ray_constants.ENABLE_RAY_CLUSTER = os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] not in ("0", "false")
+            # Its workers import the vkhatch this process does.
             checkout = str(Path(__file__).resolve().parents[1])
             path = os.pathsep.join(p for p in (checkout, os.environ.get("PYTHONPATH", "")) if p)
             options.update(
@@ -314,7 +324,7 @@ def _run_ray(jobs: list[Job], settings: BatchSettings, workers: int | None, addr
                 try:
                     yield ray.get(ref)
                 except Exception as exc:  # noqa: BLE001 - a worker that died
-                    yield _failed(job, f"error: the Ray task failed ({type(exc).__name__})")
+                    yield _failed(job, f"the Ray task failed ({type(exc).__name__})")
     finally:
         if started:
             ray.shutdown()
@@ -343,19 +353,23 @@ def run_batch(
                 on_record(records[index])
         else:
             todo.append(job)
+    # Ray workers get absolute paths (a worker's folder need not be this one); records name the jobs as given.
     index_of = {id(job): i for i, job in enumerate(jobs)}
-    by_key = {(job.input, job.output): index_of[id(job)] for job in todo}
+    sent = [Job(os.path.abspath(job.input), os.path.abspath(job.output)) for job in todo] if ray else todo
+    by_key = {(s.input, s.output): index_of[id(job)] for s, job in zip(sent, todo, strict=True)}
     stopped = None
     if todo:
         if ray:
-            results = _run_ray(todo, settings, workers, ray_address)
+            results = _run_ray(sent, settings, workers, ray_address)
         elif workers > 1:
-            results = _run_pool(todo, settings, min(workers, len(todo)))
+            results = _run_pool(sent, settings, min(workers, len(sent)))
         else:
-            results = _run_here(todo, settings)
+            results = _run_here(sent, settings)
         try:
             for record in results:
-                records[by_key[(record["input"], record["output"])]] = record
+                index = by_key[(record["input"], record["output"])]
+                record.update(input=jobs[index].input, output=jobs[index].output)
+                records[index] = record
                 if on_record is not None:
                     on_record(record)
                 if record.get("fatal"):

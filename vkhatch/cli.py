@@ -367,7 +367,9 @@ def run_batch(args: argparse.Namespace) -> int:
     def report(record: dict) -> None:
         bar.update(1)
         if record["status"] == "failed":
-            bar.write(f"vkhatch: error: {record['input']}: {record['error']} (skipped)", file=sys.stderr)
+            error = record["error"]
+            named = error if record["input"] in error else f"{record['input']}: {error}"
+            bar.write(f"vkhatch: error: {named} (skipped)", file=sys.stderr)
         for line in validation_lines(record):
             bar.write(f"vkhatch: validation: {line}", file=sys.stderr)
 
