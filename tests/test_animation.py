@@ -1,0 +1,266 @@
+"""Turntables: orbits, the writers (MP4, GIF, PNG frames), the writer thread, the CLI's
+bad input, interruption and progress bar."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import pty
+import select
+import signal
+import struct
+import subprocess
+import sys
+import termios
+import threading
+import time
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+from cli_harness import run_in_process, subprocess_env
+
+from vkhatch import Renderer, load_mesh
+from vkhatch.animation import AsyncWriter, FrameWriter, orbit, orbit_frames, turntable
+from vkhatch.errors import InputError
+
+SIZE = (64, 48)
+
+
+@pytest.fixture(scope="module")
+def teapot():
+    return load_mesh(None)
+
+
+def test_light_orbit_reruns_only_compute_passes(gpu, teapot):
+    frames = orbit(teapot, SIZE, 6, kind="light")
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_mesh(teapot)
+        pictures = list(orbit_frames(renderer, frames))
+        assert renderer.stats["raster_passes"] == 1  # the first frame's G-buffer serves them all
+        assert renderer.stats["frames"] == 6
+    assert all(not np.array_equal(a, b) for a, b in zip(pictures, pictures[1:], strict=False))  # the light moved
+
+
+def test_camera_orbit_keeps_the_mesh_in_frame_at_one_distance(gpu, teapot):
+    frames = orbit(teapot, SIZE, 8, kind="camera")
+    distances = {round(float(np.linalg.norm(np.subtract(f.camera.eye, f.camera.target))), 9) for f in frames}
+    assert len(distances) == 1
+    assert [f.angle for f in frames] == [i * 45.0 for i in range(8)]  # a full turn loops
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_mesh(teapot)
+        pictures = list(orbit_frames(renderer, frames))
+        assert renderer.stats["raster_passes"] == 8
+    for picture in pictures:
+        border = np.concatenate([picture[0], picture[-1], picture[:, 0], picture[:, -1]])
+        assert (border == 255).all(), "the mesh touches the frame's edge"
+        assert (picture < 128).mean() > 0.02  # and is drawn
+
+
+def test_partial_orbit_ends_on_its_angle(teapot):
+    assert [f.angle for f in orbit(teapot, SIZE, 5, degrees=90)] == [0.0, 22.5, 45.0, 67.5, 90.0]
+    with pytest.raises(InputError, match="frames"):
+        orbit(teapot, SIZE, 0)
+    with pytest.raises(InputError, match="orbit"):
+        orbit(teapot, SIZE, 3, kind="zoom")
+
+
+@pytest.fixture(scope="module")
+def api_pictures():
+    """The pictures the CLI's default turntable at 64x48 should write (6 frames)."""
+    return turntable(None, None, frames=6, size=SIZE).pictures
+
+
+def test_cli_turntable_writes_mp4_gif_and_frames(tmp_path, api_pictures):
+    import imageio_ffmpeg
+
+    for name in ("spin.mp4", "spin.gif", "frames"):
+        result = run_in_process(["turntable", "-o", name, "--frames", "6", "--size", "64x48"], tmp_path)
+        assert result.returncode == 0, result.stderr + result.crash
+        assert result.stderr == ""  # not a terminal: no progress bar
+        assert result.stdout.startswith(f"wrote {name} (")
+    reader = imageio_ffmpeg.read_frames(str(tmp_path / "spin.mp4"))
+    meta = next(reader)
+    decoded = [np.frombuffer(f, np.uint8).reshape(48, 64, 3) for f in reader]
+    assert meta["size"] == SIZE and meta["fps"] == 30 and len(decoded) == 6
+    for frame, picture in zip(decoded, api_pictures, strict=True):  # lossy, but the same pictures
+        assert np.abs(frame.astype(int) - picture).mean() < 12
+    gif = iio.imread(tmp_path / "spin.gif", index=None)
+    gif = gif if gif.ndim == 4 else np.repeat(gif[..., None], 3, axis=3)
+    assert gif.shape == (6, 48, 64, 3)
+    assert all(np.array_equal(g, p) for g, p in zip(gif, api_pictures, strict=True))  # grey levels: lossless
+    names = sorted(p.name for p in (tmp_path / "frames").iterdir())
+    assert names == [f"frame_{i:04d}.png" for i in range(6)]
+    for name, picture in zip(names, api_pictures, strict=True):
+        assert np.array_equal(iio.imread(tmp_path / "frames" / name), picture)
+    # An earlier run's frames are replaced whole; nothing temporary is left beside them.
+    result = run_in_process(["turntable", "-o", "frames", "--frames", "3", "--size", "64x48", "--quiet"], tmp_path)
+    assert result.returncode == 0 and result.stdout == ""
+    assert len(list((tmp_path / "frames").iterdir())) == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frames", "spin.gif", "spin.mp4"]
+
+
+def test_odd_sizes_make_an_mp4(tmp_path):
+    import imageio_ffmpeg
+
+    result = run_in_process(
+        ["turntable", "-o", "odd.mp4", "--frames", "2", "--size", "33x21", "--orbit", "light"], tmp_path
+    )
+    assert result.returncode == 0, result.stderr
+    meta = next(imageio_ffmpeg.read_frames(str(tmp_path / "odd.mp4")))
+    assert meta["size"] == (34, 22)  # H.264 4:2:0 needs even sides: the last row and column repeat
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["-o", "spin.avi"], "must end in .mp4 or .gif"),
+        (["-o", "missing/spin.mp4"], "does not exist"),
+        (["-o", "taken.mp4"], "is a folder"),
+        (["-o", "busy"], "holds files other than"),
+        (["--frames", "0"], "--frames"),
+        (["--fps", "0"], "--fps"),
+        (["--fps", "nan"], "--fps"),
+        (["--elevation", "95"], "--elevation"),
+        (["--orbit", "zoom"], "invalid choice"),
+        (["--size", "0x10"], "image size"),
+        (["nosuch.obj"], "does not exist"),
+    ],
+)
+def test_turntable_bad_input_is_one_line_and_leaves_nothing(tmp_path, args, message):
+    (tmp_path / "taken.mp4").mkdir()
+    (tmp_path / "busy").mkdir()
+    (tmp_path / "busy" / "notes.txt").write_text("mine")
+    before = sorted(tmp_path.rglob("*"))
+    argv = ["turntable", "--frames", "2", "--size", "64x48", *args]
+    if "-o" not in args:
+        argv += ["-o", "spin.mp4"]
+    result = run_in_process(argv, tmp_path)
+    assert result.returncode == 2, result.stderr + result.crash
+    assert len(result.stderr.splitlines()) == 1 and message in result.stderr, result.stderr
+    assert sorted(tmp_path.rglob("*")) == before
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_an_interrupted_turntable_leaves_no_video(tmp_path, signum):
+    """Stopped while frames are being encoded: exit 130, nothing under the final name, and
+    the temporary file is gone too."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vkhatch", "turntable", "-o", "spin.mp4", "--frames", "3000", "--size", "64x48"],
+        cwd=tmp_path,
+        env=subprocess_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    deadline = time.monotonic() + 60
+    while not list(tmp_path.glob(".vkhatch-*.mp4")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)  # a few frames in
+    assert process.poll() is None, "the turntable ended before it could be interrupted"
+    process.send_signal(signum)
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert err.decode().strip().splitlines()[-1] == "vkhatch: interrupted"
+    assert list(tmp_path.iterdir()) == []
+
+
+def _read_pty(fd: int, process: subprocess.Popen) -> str:
+    chunks = []
+    while True:
+        ready, _, _ = select.select([fd], [], [], 0.2)
+        if ready:
+            try:
+                data = os.read(fd, 65536)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append(data)
+        elif process.poll() is not None:
+            break
+    return b"".join(chunks).decode("utf-8", "replace")
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_progress_bar_only_on_a_terminal(tmp_path, quiet):
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a terminal 100 columns wide
+    args = ["turntable", "-o", "spin.gif", "--frames", "20", "--size", "64x48"] + (["--quiet"] if quiet else [])
+    process = subprocess.Popen(
+        [sys.executable, "-m", "vkhatch", *args],
+        cwd=tmp_path,
+        env=subprocess_env(),
+        stdout=subprocess.PIPE,
+        stderr=slave,
+    )
+    os.close(slave)
+    err = _read_pty(master, process)
+    out = process.communicate(timeout=60)[0].decode()
+    os.close(master)
+    assert process.returncode == 0, err
+    if quiet:
+        assert err == "" and out == ""
+    else:
+        assert "/20 [" in err and "frame/s" in err, err  # tqdm's bar on the terminal (cleared at the end)
+        assert out.startswith("wrote spin.gif")
+
+
+class SlowWriter(FrameWriter):
+    def __init__(self, delay: float, gate: threading.Event | None = None, fail_at: int | None = None) -> None:
+        super().__init__(Path("unused"), 30.0)
+        self.delay, self.gate, self.fail_at = delay, gate, fail_at
+        self.committed = self.aborted = False
+
+    def write(self, frame) -> None:
+        if self.gate is not None:
+            self.gate.wait(10)
+        if self.fail_at is not None and self.frames == self.fail_at:
+            raise OSError(28, "No space left on device")
+        time.sleep(self.delay)
+        self.frames += 1
+
+    def commit(self) -> None:
+        self.committed = True
+
+    def abort(self) -> None:
+        self.aborted = True
+
+
+def test_encoding_overlaps_rendering():
+    """Ten frames that take 40 ms to render and 40 ms to encode: 0.8 s one after the other,
+    about 0.44 s overlapped."""
+    writer = SlowWriter(0.04)
+    sink = AsyncWriter(writer)
+    start = time.perf_counter()
+    for _ in range(10):
+        time.sleep(0.04)  # "rendering"
+        sink.put(np.zeros((2, 2, 3), np.uint8))
+    sink.close()
+    elapsed = time.perf_counter() - start
+    assert writer.frames == 10 and writer.committed
+    assert elapsed < 0.65, f"{elapsed:.2f} s: encoding did not overlap rendering"
+    assert sink.busy_s >= 0.38
+
+
+def test_the_queue_is_bounded_and_writer_errors_reach_the_renderer():
+    gate = threading.Event()
+    sink = AsyncWriter(SlowWriter(0.0, gate=gate), depth=3)
+    put = []
+    producer = threading.Thread(target=lambda: [put.append(sink.put(np.zeros(1))) for _ in range(10)], daemon=True)
+    producer.start()
+    time.sleep(0.4)
+    assert len(put) <= 3 + 1  # the queue's depth, plus the frame the writer holds
+    gate.set()
+    producer.join(10)
+    sink.close()
+    assert len(put) == 10
+
+    writer = SlowWriter(0.0, fail_at=2)
+    sink = AsyncWriter(writer, depth=2)
+    with pytest.raises(InputError, match="No space left on device"):
+        for _ in range(50):
+            sink.put(np.zeros(1))
+            time.sleep(0.01)
+    sink.abort()
+    assert writer.aborted and not writer.committed
