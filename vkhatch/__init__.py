@@ -4,9 +4,11 @@
     picture = vkhatch.render("bunny.obj", size=(800, 600), light=(1, 1, 1))
 
 For many frames, keep a `vkhatch.Renderer`: changing lights or style re-runs only
-the compute passes on the G-buffer it already has.
+the compute passes on the G-buffer it already has. `vkhatch.turntable` renders a camera
+or light orbit to MP4, GIF or PNG frames; `vkhatch.batch` renders many files.
 """
 
+from vkhatch.animation import turntable
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.presets import PRESETS, as_style, load_style_file
 from vkhatch.renderer import Renderer, render
@@ -29,4 +31,5 @@ __all__ = [
     "load_mesh",
     "load_style_file",
     "render",
+    "turntable",
 ]

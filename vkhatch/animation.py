@@ -263,7 +263,7 @@ class Mp4Writer(VideoFile):
                 quality=self.quality,
                 macro_block_size=1,
                 ffmpeg_log_level="error",
-                output_params=["-movflags", "+faststart"],
+                output_params=["-preset", "veryfast", "-movflags", "+faststart"],  # medium took 2x longer here
             )
             self._encoder.send(None)  # start ffmpeg
         self._encoder.send(np.ascontiguousarray(frame))
