@@ -152,6 +152,8 @@ def test_an_interrupted_turntable_leaves_no_video(tmp_path, signum):
         env=subprocess_env(),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
+        # A shell's background job inherits SIGINT ignored, and Python then keeps it ignored.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 60
     while not list(tmp_path.glob(".vkhatch-*.mp4")) and time.monotonic() < deadline:

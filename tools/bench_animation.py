@@ -45,6 +45,7 @@ from vkhatch.reference.lighting import view_position  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
 
 BOX = 8
+CONTROL = "control: stripes fixed to the surface"
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -58,6 +59,26 @@ def plain_shading(renderer: Renderer) -> np.ndarray:
     shade = np.ones((renderer.height, renderer.width))
     shade[surface.covered] = np.clip(surface.intensity + surface.highlight, 0.0, 1.0)
     return np.round(shade * 255.0)
+
+
+def stripes_period(renderer: Renderer, pixels: float = 6.0) -> float:
+    """Stripes across u that are `pixels` wide (median over the mesh) in this frame, as
+    cycles per unit of u."""
+    gbuffer = renderer.gbuffer_arrays()
+    covered = gbuffer["normal"][..., 3] > 0.5
+    deriv = gbuffer["uv_deriv"][covered].astype(np.float64)
+    return 1.0 / (pixels * float(np.median(np.hypot(deriv[:, 0], deriv[:, 2]))))
+
+
+def attached_stripes(renderer: Renderer, cycles: float) -> np.ndarray:
+    """The control: black and white stripes fixed to the surface (a function of the mesh's u),
+    point-sampled at each pixel as the strokes are; paper off the mesh."""
+    gbuffer = renderer.gbuffer_arrays()
+    covered = gbuffer["normal"][..., 3] > 0.5
+    u = gbuffer["uv"][..., 0].astype(np.float64)
+    picture = np.full(covered.shape, 255.0)
+    picture[covered] = np.where(np.sin(2 * np.pi * cycles * u[covered]) > 0, 255.0, 0.0)
+    return picture
 
 
 def grey(picture: np.ndarray) -> np.ndarray:
@@ -158,8 +179,10 @@ def flicker(size: tuple[int, int], frames: int) -> tuple[str, list[str]]:
         renderer.set_mesh(mesh)
         for motion, sequence in motions(mesh, size, frames).items():
             styles: dict[str, list[np.ndarray]] = {name: [] for name in PRESETS}
+            styles[CONTROL] = []
             shading: list[np.ndarray] = []
             views: list[View] = []
+            cycles = None
             for camera, lights in sequence:
                 renderer.set_camera(camera)
                 renderer.set_lights(lights)
@@ -167,6 +190,8 @@ def flicker(size: tuple[int, int], frames: int) -> tuple[str, list[str]]:
                     styles[name].append(grey(renderer.render(style=style)))
                 shading.append(plain_shading(renderer))  # the G-buffer and lights of this frame
                 views.append(view_of(renderer))
+                cycles = cycles or stripes_period(renderer)
+                styles[CONTROL].append(attached_stripes(renderer, cycles))
             shade = {key: statistics.median(d) for key, d in differences(shading, views).items()}
             rows.append(
                 f"| {motion} | plain shading | " + " | ".join(f"{v:.2f} | 1.00x" for v in shade.values()) + " |"
@@ -182,12 +207,13 @@ def speeds(size: tuple[int, int], frames: int, steps=(0.125, 0.5, 2.0)) -> list[
     """Tracked tone change per frame pair at several orbit speeds: a change that does not
     shrink with the step is per-frame resampling of the strokes, not motion."""
     mesh = load_mesh(None)
-    table: dict[str, list[str]] = {"plain shading": [], **{name: [] for name in PRESETS}}
+    table: dict[str, list[str]] = {"plain shading": [], **{name: [] for name in PRESETS}, CONTROL: []}
     with Renderer(size) as renderer:
         renderer.set_mesh(mesh)
         for step in steps:
-            styles: dict[str, list[np.ndarray]] = {name: [] for name in PRESETS}
+            styles: dict[str, list[np.ndarray]] = {name: [] for name in [*PRESETS, CONTROL]}
             shading, views = [], []
+            cycles = None
             for frame in orbit(mesh, size, frames, "camera", degrees=step * (frames - 1)):
                 renderer.set_camera(frame.camera)
                 renderer.set_lights(frame.lights)
@@ -195,6 +221,8 @@ def speeds(size: tuple[int, int], frames: int, steps=(0.125, 0.5, 2.0)) -> list[
                     styles[name].append(grey(renderer.render(style=style)))
                 shading.append(plain_shading(renderer))
                 views.append(view_of(renderer))
+                cycles = cycles or stripes_period(renderer)
+                styles[CONTROL].append(attached_stripes(renderer, cycles))
             shade = statistics.median(differences(shading, views)["tracked tone"])
             table["plain shading"].append(f"{shade:.2f}")
             for name, pictures in styles.items():
