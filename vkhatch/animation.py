@@ -85,7 +85,9 @@ def orbit_cameras(
     distance: the nearest at which every vertex stays in frame from every angle of the orbit."""
     aspect = size[0] / size[1]
     angles = orbit_angles(frames, degrees)
-    samples = np.concatenate([angles, np.linspace(0.0, float(degrees), 73)])  # between frames too
+    samples = np.linspace(0.0, float(degrees), 73)  # every 5 degrees of a full turn: between frames too
+    if len(angles) <= 360:
+        samples = np.concatenate([samples, angles])  # (beyond that the frames are closer than the samples)
     fitted = [fit_camera(mesh, aspect, azimuth_deg + a, elevation_deg, fov_y_deg) for a in samples]
     center = np.asarray(fitted[0].target)
     distance = max(float(np.linalg.norm(np.asarray(c.eye) - center)) for c in fitted)
@@ -451,6 +453,15 @@ def progress_bar(total: int, description: str, enabled: bool | None = None, unit
     return tqdm(total=total, desc=description, unit=unit, disable=not enabled, file=sys.stderr, leave=False)
 
 
+def settle(renderer) -> None:
+    """After an interrupt inside `render()` a frame may still be executing: wait for the device
+    before the renderer is closed, so that it frees no command buffer still in use."""
+    try:
+        renderer.ctx.wait_idle()
+    except Exception:  # noqa: BLE001 - closing goes on whatever the device says
+        pass
+
+
 def run_turntable(
     renderer,
     frames: Sequence[OrbitFrame],
@@ -484,6 +495,7 @@ def run_turntable(
     except BaseException:
         if writer is not None:
             writer.abort()
+        settle(renderer)
         raise
     return TurntableResult(
         path=Path(output) if output is not None else None,

@@ -150,9 +150,12 @@ def _renderer_for(settings: BatchSettings):
 
 
 def close_worker_renderer() -> None:
+    from vkhatch.animation import settle
+
     renderer = _worker.pop("renderer", None)
     _worker.pop("settings", None)
     if renderer is not None:
+        settle(renderer)  # an interrupted frame may still be executing
         renderer.close()
 
 
