@@ -352,7 +352,11 @@ class Renderer:
     # -- teardown ---------------------------------------------------------------------------
 
     def close(self) -> None:
-        """Release every Vulkan object of this renderer (and its context if it made one)."""
+        """Release every Vulkan object of this renderer (and its context if it made one).
+        Work still in flight (a frame interrupted by a signal) is waited for first; a device
+        whose work timed out is abandoned by the context instead."""
+        if self._resources and not self.ctx.stalled:
+            self.ctx.wait_idle()
         for resource in reversed(self._resources):
             resource.close()
         self._resources.clear()
