@@ -373,3 +373,20 @@ def test_deterministic_and_fast() -> None:
 def test_rejects_bad_subdivisions() -> None:
     with pytest.raises(ValueError):
         teapot(0)
+
+
+def test_a_files_own_vertex_normals_are_kept(tmp_path):
+    """An OBJ's vn lines reach the G-buffer's vertex layout; trimesh would recompute them."""
+    from scipy.spatial import cKDTree
+
+    from vkhatch.scene import load_mesh
+
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    normals = sphere.vertex_normals * np.array([-1.0, 1.0, 1.0])  # not what trimesh would compute
+    trimesh.Trimesh(sphere.vertices, sphere.faces, vertex_normals=normals, process=False).export(
+        tmp_path / "odd.obj", include_normals=True
+    )
+    data = load_mesh(tmp_path / "odd.obj")
+    positions, kept = data.world_positions, data.vertices[:, 3:6].astype(np.float64)
+    expected = normals[cKDTree(sphere.vertices).query(positions)[1]]
+    assert np.abs(kept - expected).max() < 1e-5

@@ -87,6 +87,14 @@ def _quiet_trimesh():
         log.setLevel(level)
 
 
+def _scene_mesh(scene: trimesh.Scene) -> trimesh.Trimesh | None:
+    """A scene's triangle meshes in world space, as one mesh (empty if it has none)."""
+    if not any(isinstance(g, trimesh.Trimesh) for g in scene.geometry.values()):
+        return trimesh.Trimesh()  # refused below as "has no triangles"
+    mesh = scene.to_mesh() if hasattr(scene, "to_mesh") else scene.dump(concatenate=True)
+    return mesh if isinstance(mesh, trimesh.Trimesh) else None
+
+
 def _vertex_normals(mesh: trimesh.Trimesh) -> np.ndarray:
     """The mesh's vertex normals (from the file, or computed by trimesh)."""
     with _quiet_trimesh(), np.errstate(all="ignore"):  # broken normals are replaced by face normals
@@ -349,7 +357,11 @@ def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> 
     try:
         with _quiet_trimesh(), warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")  # parsers warn about what they skip; the checks below decide
-            loaded = trimesh.load(path, force="mesh", process=False)
+            # Not force="mesh": that path concatenates through a scene and drops the normals the
+            # file gives (an OBJ's vn); a scene is concatenated here instead.
+            loaded = trimesh.load(path, process=False)
+            if isinstance(loaded, trimesh.Scene):
+                loaded = _scene_mesh(loaded)
     except ImportError as exc:
         raise InputError(
             f"cannot read mesh {str(path)!r}: format {fmt.upper()} needs package {_package_of(exc)}"
