@@ -259,3 +259,17 @@ def test_ink_draws_outlines_by_default_and_no_outline_removes_them(tmp_path):
     darker = pictures[""].astype(int).sum(axis=-1) < pictures["--no-outline"].astype(int).sum(axis=-1) - 30
     assert darker.sum() > 50  # the lines
     assert not (pictures["--no-outline"].astype(int) < pictures[""].astype(int) - 2).any()  # lines only add ink
+
+
+def test_camera_from_the_command_line(tmp_path):
+    framed = run_in_process(["render", "-o", "framed.png", "--size", "64x48"], tmp_path)
+    above = run_in_process(["render", "--camera", "0,30,0.01,0,0,0,20", "-o", "above.png", "--size", "64x48"], tmp_path)
+    eye_only = run_in_process(["render", "--camera", "8,5,8", "-o", "eye.png", "--size", "64x48"], tmp_path)
+    for result in (framed, above, eye_only):
+        assert (result.returncode, result.stderr) == (0, ""), result.stderr
+    pictures = [iio.imread(tmp_path / name) for name in ("framed.png", "above.png", "eye.png")]
+    assert all((p < 128).any() for p in pictures)  # the teapot is in each
+    assert not np.array_equal(pictures[0], pictures[1]) and not np.array_equal(pictures[0], pictures[2])
+    for bad in ("1,2", "1,2,3,4", "a,b,c", "0,0,0,0,0,0"):  # the last: eye == target
+        result = run_in_process(["render", "--camera", bad, "-o", "bad.png", "--size", "16x16"], tmp_path)
+        assert result.returncode == 2 and result.stderr.count("\n") == 1 and not (tmp_path / "bad.png").exists()

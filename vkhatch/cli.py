@@ -25,7 +25,7 @@ import vulkan as vk
 
 from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
-from vkhatch.scene import Light, Material
+from vkhatch.scene import Camera, Light, Material
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
 EXIT_SOME_FAILED, EXIT_INPUT, EXIT_DEVICE, EXIT_INTERRUPTED = 1, 2, 3, 130
@@ -180,6 +180,12 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("mesh", nargs="?", help="any mesh file trimesh reads (default: the Utah teapot)")
     render.add_argument("-o", "--output", default="teapot.png", help="picture to write (default: teapot.png)")
     render.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
+    render.add_argument(
+        "--camera",
+        help="eye_x,eye_y,eye_z[,target_x,target_y,target_z[,fov]]: a fixed camera (world space, +y up; "
+        "the target defaults to the mesh's centre, the vertical field of view to 35 degrees); "
+        "default: frame the whole mesh",
+    )
     add_look_options(render)
     turntable = commands.add_parser("turntable", help="render a camera or light orbit to MP4, GIF or PNG frames")
     turntable.add_argument("mesh", nargs="?", help="any mesh file trimesh reads (default: the Utah teapot)")
@@ -245,7 +251,7 @@ def check_strokes(style) -> None:
         load_stroke_image(entry)
 
 
-def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int]) -> str | None:
+def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int], camera=None) -> str | None:
     """One line saying why, when the picture is the bare page and the mesh explains it
     (degenerate faces, nothing in view, too small); None otherwise."""
     from vkhatch.scene import empty_picture_reason, fit_camera
@@ -253,7 +259,8 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int])
     paper = np.round(np.asarray(style.paper) * 255.0)
     if np.abs(image.astype(np.float64) - paper).max() > 1.0:
         return None  # something was drawn
-    reason = empty_picture_reason(mesh, fit_camera(mesh, size[0] / size[1]), size)  # the framing render() uses
+    camera = camera or fit_camera(mesh, size[0] / size[1])  # the framing render() uses without --camera
+    reason = empty_picture_reason(mesh, camera, size)
     return None if reason is None else f"the picture is empty: {reason}"
 
 
@@ -293,6 +300,23 @@ def look_from_args(args: argparse.Namespace):
     return style, material, lights
 
 
+def parse_camera_arg(text: str, mesh) -> Camera:
+    """eye[,target[,fov]] as 3, 6 or 7 numbers; near and far fitted around the mesh."""
+    usage = "--camera must be eye_x,eye_y,eye_z[,target_x,target_y,target_z[,fov]]"
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{usage}, got {text!r}") from None
+    if len(values) not in (3, 6, 7):
+        raise InputError(f"{usage}, got {text!r}")
+    eye = tuple(values[:3])
+    target = tuple(values[3:6]) if len(values) >= 6 else tuple(float(v) for v in mesh.center)
+    fov = values[6] if len(values) == 7 else Camera.fov_y_deg
+    distance = float(np.linalg.norm(np.asarray(target) - np.asarray(eye)))
+    reach = distance + 2.0 * mesh.radius + float(np.linalg.norm(np.asarray(target) - mesh.center))
+    return Camera(eye=eye, target=target, fov_y_deg=fov, near=max(reach * 1e-4, 1e-4), far=reach * 1.01 + 1e-3)
+
+
 def run_render(args: argparse.Namespace) -> None:
     from vkhatch.renderer import render
     from vkhatch.scene import load_mesh
@@ -305,8 +329,9 @@ def run_render(args: argparse.Namespace) -> None:
     size = parse_size_arg(args.size)
     style, material, lights = look_from_args(args)
     mesh = load_mesh(args.mesh)
-    image = render(mesh, size=size, light=lights, style=style, device=args.device, material=material)
-    warning = empty_picture_warning(image, style, mesh, size)
+    camera = parse_camera_arg(args.camera, mesh) if args.camera else None
+    image = render(mesh, size=size, light=lights, style=style, camera=camera, device=args.device, material=material)
+    warning = empty_picture_warning(image, style, mesh, size, camera)
     write_image_atomically(output, image)
     if warning:
         print(f"vkhatch: warning: {warning}", file=sys.stderr)
