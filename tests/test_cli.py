@@ -273,3 +273,24 @@ def test_camera_from_the_command_line(tmp_path):
     for bad in ("1,2", "1,2,3,4", "a,b,c", "0,0,0,0,0,0"):  # the last: eye == target
         result = run_in_process(["render", "--camera", bad, "-o", "bad.png", "--size", "16x16"], tmp_path)
         assert result.returncode == 2 and result.stderr.count("\n") == 1 and not (tmp_path / "bad.png").exists()
+
+
+def test_plan_prints_what_a_frame_runs_and_allocates_without_a_device(tmp_path):
+    import json
+
+    nowhere = str(tmp_path / "no_driver.json")  # no Vulkan driver at all: the plan needs none
+    env = {"VK_DRIVER_FILES": nowhere, "VK_ICD_FILENAMES": nowhere}
+    result = vkhatch("plan", "--style", "ink", "--size", "640x360", "--json", cwd=tmp_path, env=env)
+    assert result.returncode == 0, result.stderr
+    rows = [json.loads(line) for line in result.stdout.splitlines()]
+    passes = [r["name"] for r in rows if r["kind"] == "pass"]
+    assert passes == ["paper", "lookup_hatching", "outline"]
+    channels = {r["name"]: r["bytes"] for r in rows if r["kind"] == "channel"}
+    assert channels == {"normal": 640 * 360 * 8, "uv": 640 * 360 * 8, "uv_deriv": 640 * 360 * 8, "depth": 640 * 360 * 4}
+    left_out = {r["name"] for r in rows if r["kind"] == "left out"}
+    assert {"base_color", "lighting pass", "hatching"} <= left_out
+    shades = run_in_process(["plan", "--style", "pencil", "--json"], tmp_path)
+    rows = [json.loads(line) for line in shades.stdout.splitlines()]
+    assert "outline" in {r["name"] for r in rows if r["kind"] == "left out"}
+    table = run_in_process(["plan"], tmp_path)
+    assert table.returncode == 0 and "outline" in table.stdout and "total" in table.stdout

@@ -222,9 +222,37 @@ def build_parser() -> argparse.ArgumentParser:
     batch.add_argument("--force", action="store_true", help="render again even where a complete picture exists")
     batch.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
     add_look_options(batch)
+    plan = commands.add_parser("plan", help="print what a frame would run and allocate, without rendering")
+    plan.add_argument("--style", default="hatch", help="a preset or a .toml style file (default: hatch)")
+    plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
+    plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     commands.add_parser("formats", help="list the mesh formats this installation reads")
     return parser
+
+
+def print_plan(args: argparse.Namespace) -> None:
+    """The frame plan for a style at a size: passes, allocations with their bytes, what is
+    left out and why. Makes no Vulkan object."""
+    import json
+
+    from vkhatch.plan import explain, plan_frame
+    from vkhatch.presets import style_named
+
+    size = parse_size_arg(args.size)
+    style = style_named(args.style)
+    rows = explain(plan_frame(style), style, size)
+    if args.json:
+        for row in rows:
+            print(json.dumps({"kind": row.kind, "name": row.name, "detail": row.detail, "bytes": row.bytes}))
+        return
+    print(f"plan: style {args.style!r} at {size[0]}x{size[1]}")
+    print(f"{'kind':9} {'name':18} {'bytes':>12}  detail")
+    for row in rows:
+        size_text = f"{row.bytes:,}" if row.bytes else ""
+        print(f"{row.kind:9} {row.name:18} {size_text:>12}  {row.detail}")
+    total = sum(row.bytes for row in rows)
+    print(f"{'total':9} {'':18} {total:>12,}  bytes allocated at this size (stroke textures not counted)")
 
 
 def print_formats() -> None:
@@ -482,7 +510,9 @@ def interrupt_on_sigterm():
 def run_command(args: argparse.Namespace) -> int:
     """Run one subcommand; bad input and device failures become one line and an exit status."""
     try:
-        if args.command == "devices":
+        if args.command == "plan":
+            print_plan(args)
+        elif args.command == "devices":
             from vkhatch.gpu.context import list_devices
             from vkhatch.gpu.drivers import default_device
 

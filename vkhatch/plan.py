@@ -54,3 +54,59 @@ def plan_frame(
         wanted |= {c for c in pass_class(name).reads_for(style, **plan.options(name)) if c in CHANNELS}
     return Plan(passes=passes, channels=ordered_channels(wanted), extra_channels=extra, effects=effects,
                 fuse_lighting=fuse)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PlanRow:
+    kind: str  # "pass", "channel", "image", "left out"
+    name: str
+    detail: str
+    bytes: int = 0
+
+
+def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[PlanRow]:
+    """What a frame of `plan` runs and allocates at `size`, and what it leaves out and why,
+    without making any Vulkan object (the planner's answer to "only what is called for")."""
+    from vkhatch.gpu.memory import FORMATS
+    from vkhatch.gpu.pipelines import WORKGROUP
+
+    width, height = size
+    pixels = width * height
+    rows = []
+    for name in plan.passes:
+        cls = pass_class(name)
+        options = plan.options(name)
+        variant = ", ".join(f"{k}={v}" for k, v in options.items())
+        if name == "hatching":
+            variant = ", ".join(filter(None, [variant, f"filter={style.filter}"]))
+        where = "a clear of the picture" if cls.kind == "clear" else f"over the {cls.tiles} tiles"
+        reads = ", ".join(cls.reads_for(style, **options)) or "nothing"
+        rows.append(PlanRow("pass", name, f"{where}; reads {reads}" + (f"; {variant}" if variant else "")))
+    for name in plan.channels:
+        fmt = CHANNELS[name].format
+        rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
+    written: dict[str, str] = {}
+    for name in plan.passes:
+        cls = pass_class(name)
+        for slot in cls.images:
+            if slot.access in ("write", "read_write") and slot.name not in CHANNELS:
+                written.setdefault(slot.name, slot.format)
+    read = {r for name in plan.passes for r in pass_class(name).reads_for(style, **plan.options(name))}
+    for name, fmt in written.items():
+        if name == "color" or name in read:
+            rows.append(PlanRow("image", name, f"{fmt}, written by the frame", pixels * FORMATS[fmt].texel_bytes))
+    tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
+    rows.append(PlanRow("image", "tile lists", f"covered and background, {tiles} tiles each", 2 * (16 + 4 * tiles)))
+    rows.append(PlanRow("image", "readback", "rgba8, host-visible", pixels * 4))
+    if "base_color" not in plan.channels:
+        rows.append(PlanRow("left out", "base_color", "no style draws on the base colour (surface = paper)"))
+    if "outline" not in plan.passes:
+        rows.append(PlanRow("left out", "outline", "the style has outline = false"))
+    if "lighting" not in plan.passes:
+        rows.append(PlanRow("left out", "lighting pass", "fused into the hatching pass: no other pass reads light"))
+    other = {v for v in SCHEME_PASSES.values()} - set(plan.passes)
+    for name in sorted(other):
+        rows.append(PlanRow("left out", name, f"the style's scheme is {style.scheme!r}"))
+    if style.filter != "hardware" and style.scheme == "threshold":
+        rows.append(PlanRow("left out", "sampler filtering", "filter = exact: texels from a buffer, filtered by hand"))
+    return rows
