@@ -137,7 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument(
         "--style",
         default="hatch",
-        help="a preset (hatch, pencil, ink, charcoal, brush, dots) or a .toml style file (default: hatch)",
+        help="a preset (hatch, pencil, ink, charcoal, brush, dots, pointillism, mosaic, oil) or a .toml style file "
+        "(default: hatch)",
     )
     render.add_argument(
         "--stroke",
@@ -166,6 +167,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="draw silhouette and crease lines (default: as the style says; hatch and ink do)",
     )
     render.add_argument("--outline-width", type=float, default=None, help="line width in pixels at 1080p (default 3)")
+    render.add_argument(
+        "--brush-text", default=None, help="paint with a word brush: uni-coloured strokes in the form of TEXT"
+    )
+    render.add_argument(
+        "--brush-scale", type=float, default=None, help="brush-texture repeats per mesh UV unit (brush styles)"
+    )
     render.add_argument("--device", default=None, help="Vulkan device index or part of its name (default: lavapipe)")
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     commands.add_parser("formats", help="list the mesh formats this installation reads")
@@ -211,7 +218,8 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int])
 def run_render(args: argparse.Namespace) -> None:
     import dataclasses
 
-    from vkhatch.presets import PRESETS, style_named
+    from vkhatch.passes.brush import brush_texture_for
+    from vkhatch.presets import PRESETS, style_named, with_brush_text
     from vkhatch.renderer import render
     from vkhatch.scene import load_mesh
 
@@ -247,7 +255,15 @@ def run_render(args: argparse.Namespace) -> None:
     if args.shades:
         changes.update(surface="base", stroke_colors="shades")
     style = dataclasses.replace(style, **changes)
+    if args.brush_text is not None:
+        style = with_brush_text(style, args.brush_text)
+    if args.brush_scale is not None:
+        if style.brush is None:
+            raise InputError("--brush-scale needs a brush style (pointillism, mosaic, oil, or --brush-text)")
+        style = dataclasses.replace(style, brush=dataclasses.replace(style.brush, scale=args.brush_scale))
     check_strokes(style)
+    if style.brush is not None:
+        brush_texture_for(style)  # a bad brush image fails before any device work
     mesh = load_mesh(args.mesh)
     image = render(mesh, size=size, light=lights, style=style, device=args.device, material=material)
     warning = empty_picture_warning(image, style, mesh, size)

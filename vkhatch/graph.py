@@ -33,7 +33,7 @@ from vkhatch.gpu.commands import (
     upload_image,
 )
 from vkhatch.gpu.context import GpuContext
-from vkhatch.gpu.memory import FORMATS, Buffer, Image
+from vkhatch.gpu.memory import FORMATS, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import (
     SAMPLED_IMAGE,
     STORAGE_BUFFER,
@@ -44,7 +44,7 @@ from vkhatch.gpu.pipelines import (
     ComputePipeline,
 )
 from vkhatch.gpu.std140 import pack
-from vkhatch.passes.base import OUTPUT, TILE_LIST, TILED_CONSTANT_ID, ComputePass, FrameInputs
+from vkhatch.passes.base import OUTPUT, SCENE, TILE_LIST, TILED_CONSTANT_ID, ComputePass, FrameInputs
 from vkhatch.passes.classify import ClassifyPass
 
 COMPUTE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT
@@ -153,6 +153,8 @@ class FrameGraph:
         self._placeholders: dict[str, Image] = {}
         self._params: dict[int, Buffer] = {}  # by id(pass)
         self._pipelines: dict[tuple, ComputePipeline] = {}
+        self.scene_textures: dict[str, tuple[Image, Sampler]] = {}  # provided by the renderer, by name
+        self._passes: list[ComputePass] = []
         self.queries: TimestampQueries | None = None
         self.readback = Buffer(ctx, self.width * self.height * 4, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True)
         self.command = CommandBuffer(ctx)
@@ -170,6 +172,7 @@ class FrameGraph:
         when the set of passes, a variant or a texture image changes)."""
         ordered = order_passes(passes)
         self._check_reads(ordered)
+        self._passes = list(passes)
         self._allocate_transients(ordered)
         self.nodes = []
         for p in ordered:
@@ -186,6 +189,18 @@ class FrameGraph:
                 self.queries.close()
             self.queries = TimestampQueries(self.ctx, count)
         self._record_frame()
+
+    def set_scene_texture(self, name: str, image: Image, sampler: Sampler) -> bool:
+        """Provide (or replace) a scene texture passes may bind by name (TextureSlot owner
+        SCENE). If a pass of the frame binds it and it changed, its descriptors are rewritten
+        and the frame re-recorded; True then."""
+        if self.scene_textures.get(name) == (image, sampler):
+            return False
+        self.scene_textures[name] = (image, sampler)
+        bound = any(s.owner == SCENE and s.name == name for n in self.nodes for s in n.compute_pass.textures)
+        if bound:
+            self.build(self._passes)
+        return bound
 
     def _check_reads(self, ordered: list[ComputePass]) -> None:
         written: set[str] = set()
@@ -245,7 +260,12 @@ class FrameGraph:
             )
         textures = p.texture_resources()
         for slot in p.textures:
-            resources[numbers[slot.name]] = textures[slot.name]
+            if slot.owner == SCENE:
+                if slot.name not in self.scene_textures:
+                    raise DeviceError(f"pass {p.name!r} binds the scene texture {slot.name!r}, which nobody provides")
+                resources[numbers[slot.name]] = self.scene_textures[slot.name]
+            else:
+                resources[numbers[slot.name]] = textures[slot.name]
         if "params" in numbers:
             resources[numbers["params"]] = self._params[id(p)]
         if TILE_LIST.name in numbers:

@@ -44,9 +44,11 @@ def plan_frame(
     for name in effects:
         pass_class(name)  # unknown names fail here
     fuse = FUSE_LIGHTING_DEFAULT if fuse_lighting is None else bool(fuse_lighting)
-    effect_pass = SCHEME_PASSES[style.scheme]
+    hatching = (SCHEME_PASSES[style.scheme],) if style.draws_hatching else ()
+    brush = ("brush",) if style.brush is not None else ()
     outline = ("outline",) if style.outline else ()
-    passes = ("paper", *(() if fuse else ("lighting",)), effect_pass, *outline, *effects)
+    lighting = () if fuse or not hatching else ("lighting",)
+    passes = ("paper", *lighting, *hatching, *brush, *outline, *effects)
     extra = ordered_channels(extra_channels)
     plan = Plan(passes=passes, channels=(), extra_channels=extra, effects=effects, fuse_lighting=fuse)
     wanted = set(extra) | set(pass_class("classify").reads_for(style))

@@ -27,6 +27,23 @@ A style file (all keys optional):
     end = 1.0
     swap = false
     offset = [0.0, 0.0]
+
+    [brush]                           # uni-coloured strokes (over the base preset's brush, if any)
+    shapes = ["dot", "my_brush.png"]  # built-in brushes (dot, tile, oil, daub) or PNGs
+    text = "vkhatch"                  # or a word brush
+    sizes = [1.0, 0.6]                # relative sizes of offset_scale
+    offset_scale = [0.08, 0.08]       # the brushes' maximal relative width and height
+    scale = 4.0                       # brush-texture repeats per mesh UV unit
+    layout = "scatter"                # or "grid"
+    coverage = 0.6
+    overlap = 0.2
+    angle = 0.0                       # largest rotation, degrees
+    colors = "auto"                   # "texture", "screen" or "auto"
+    light = 0.5                       # 0: unlit colours, 1: shaded at the anchor
+    tone = false                      # strokes only where the anchor is darker than their threshold
+    jitter = 0.1                      # per-stroke colour variation
+    ground = "paper"                  # or "surface": the surface's own colour between strokes
+    hatching = false                  # draw the style's hatching under the paint
 """
 
 from __future__ import annotations
@@ -37,7 +54,7 @@ import tomllib
 from pathlib import Path
 
 from vkhatch.errors import InputError
-from vkhatch.style import Application, HatchingStyle
+from vkhatch.style import Application, BrushStyle, HatchingStyle
 
 # Lookup strokes are wider (3-4 texels) so the single stroke's shape shows; the coarsest
 # level must stay at least 8 stroke widths wide, hence 5 levels (512 down to 32).
@@ -50,7 +67,59 @@ PRESETS: dict[str, HatchingStyle] = {
     "charcoal": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)),
     "brush": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)),
     "dots": HatchingStyle(**_LOOKUP, strokes=("dotted",)),
+    # Uni-coloured strokes (glsl/brush.comp) painting the mesh without hatching: round dots
+    # at two sizes, square tiles on a jittered grid with grout in the paper colour, long
+    # oil strokes at three sizes with the surface showing between them.
+    "pointillism": HatchingStyle(
+        brush=BrushStyle(
+            shapes=("dot",),
+            sizes=(1.0, 0.7),
+            offset_scale=(0.06, 0.06),
+            scale=2.0,
+            coverage=0.62,
+            overlap=0.15,
+            light=0.6,
+            jitter=0.12,
+        ),
+    ),  # fmt: skip
+    "mosaic": HatchingStyle(
+        paper=(0.86, 0.85, 0.82),
+        brush=BrushStyle(
+            shapes=("tile",),
+            sizes=(1.0, 0.5),
+            offset_scale=(0.1, 0.1),
+            scale=1.5,
+            layout="grid",
+            angle=6.0,
+            light=0.5,
+            jitter=0.06,
+        ),
+    ),  # fmt: skip
+    "oil": HatchingStyle(
+        brush=BrushStyle(
+            shapes=("oil", "oil", "daub"),
+            sizes=(1.0, 0.6, 0.35),
+            offset_scale=(0.16, 0.16),
+            scale=1.2,
+            coverage=0.97,
+            overlap=0.6,
+            angle=35.0,
+            light=0.8,
+            jitter=0.05,
+            ground="surface",
+        ),
+    ),  # fmt: skip
 }
+# --brush-text WORD: a word brush (the seed's Figure 8b) at three sizes, over whatever brush
+# settings the style has (pointillism's if it has none).
+WORD_BRUSH = dict(sizes=(1.0, 0.7, 0.45), offset_scale=(0.3, 0.3), scale=1.0, coverage=0.75, overlap=0.3, angle=0.0)
+
+
+def with_brush_text(style: HatchingStyle, text: str) -> HatchingStyle:
+    """The style painting with a word brush."""
+    brush = style.brush if style.brush is not None else PRESETS["pointillism"].brush
+    return dataclasses.replace(style, brush=dataclasses.replace(brush, text=text, layout="scatter", **WORD_BRUSH))
+
 
 # Style-file key -> (HatchingStyle field, kind). Kinds are checked, not coerced.
 FILE_FIELDS = {
@@ -76,8 +145,29 @@ FILE_FIELDS = {
     "crease_angle": ("crease_angle", "number"),
     "outline_wobble": ("outline_wobble", "number"),
 }
-FILE_KEYS = {"base", "strokes", "applications", *FILE_FIELDS}
+FILE_KEYS = {"base", "strokes", "applications", "brush", *FILE_FIELDS}
 APPLICATION_KEYS = {"start", "end", "swap", "offset"}
+# [brush] table key -> (BrushStyle field, kind); "shapes" are names or PNGs relative to the file.
+BRUSH_FIELDS = {
+    "text": ("text", "text"),
+    "sizes": ("sizes", "numbers"),
+    "offset_scale": ("offset_scale", "pair"),
+    "scale": ("scale", "number"),
+    "layout": ("layout", "text"),
+    "coverage": ("coverage", "number"),
+    "overlap": ("overlap", "number"),
+    "angle": ("angle", "number"),
+    "colors": ("colors", "text"),
+    "light": ("light", "number"),
+    "tone": ("tone", "boolean"),
+    "jitter": ("jitter", "number"),
+    "ground": ("ground", "text"),
+    "hatching": ("hatching", "boolean"),
+    "texture_size": ("texture_size", "integer"),
+    "texture_levels": ("texture_levels", "integer"),
+    "seed": ("seed", "integer"),
+}
+BRUSH_KEYS = {"shapes", *BRUSH_FIELDS}
 
 
 def _typed(key: str, value, kind: str):
@@ -91,11 +181,13 @@ def _typed(key: str, value, kind: str):
         return value
     if kind == "text" and isinstance(value, str):
         return value
-    if kind == "colour" and isinstance(value, list) and len(value) == 3:
+    lengths = {"colour": (3,), "pair": (2,), "numbers": range(1, 5)}
+    if kind in lengths and isinstance(value, list) and len(value) in lengths[kind]:
         if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
             return tuple(float(v) for v in value)
     wanted = {"number": "a number", "integer": "a whole number", "boolean": "true or false", "text": "a string",
-              "colour": "three numbers [r, g, b]"}[kind]  # fmt: skip
+              "colour": "three numbers [r, g, b]", "pair": "two numbers [x, y]",
+              "numbers": "a list of 1 to 4 numbers"}[kind]  # fmt: skip
     raise InputError(f"{key} must be {wanted}, got {value!r}")
 
 
@@ -162,6 +254,8 @@ def load_style_file(path: str | Path) -> HatchingStyle:
             if not isinstance(entries, list):
                 raise InputError("[[applications]] must be an array of tables")
             changes["applications"] = tuple(_application(entry) for entry in entries)
+        if "brush" in data:
+            changes["brush"] = _brush(data["brush"], PRESETS[base_name].brush, path.parent)
         return dataclasses.replace(PRESETS[base_name], **changes)
     except InputError as exc:
         raise InputError(f"style file {str(path)!r}: {exc}") from None
@@ -172,6 +266,25 @@ def _stroke_entry(entry: str, folder: Path) -> str:
     if entry.lower().endswith(".png") or "/" in entry:
         return str((folder / entry).resolve())
     return entry
+
+
+def _brush(table, base: BrushStyle | None, folder: Path) -> BrushStyle:
+    """A [brush] table over the base preset's brush (or the defaults)."""
+    if not isinstance(table, dict):
+        raise InputError("brush must be a [brush] table")
+    unknown = set(table) - BRUSH_KEYS
+    if unknown:
+        raise InputError(f"unknown brush keys: {', '.join(sorted(unknown))}")
+    changes: dict = {}
+    if "shapes" in table:
+        shapes = table["shapes"]
+        if not isinstance(shapes, list) or not all(isinstance(e, str) for e in shapes):
+            raise InputError(f"brush shapes must be a list of names or PNG paths, got {shapes!r}")
+        changes["shapes"] = tuple(_stroke_entry(e, folder) for e in shapes)
+    for key, (field, kind) in BRUSH_FIELDS.items():
+        if key in table:
+            changes[field] = _typed(f"brush {key}", table[key], kind)
+    return dataclasses.replace(base if base is not None else BrushStyle(), **changes)
 
 
 def _application(entry) -> Application:

@@ -24,7 +24,8 @@ from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.graph import FrameGraph, TileLists
 from vkhatch.passes import pass_class
-from vkhatch.passes.base import ComputePass, FrameInputs
+from vkhatch.passes.base import MESH_TEXTURE, ComputePass, FrameInputs
+from vkhatch.passes.brush import brush_texture_for
 from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
 from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
@@ -125,6 +126,7 @@ class Renderer:
         self.raster = self._keep(GBufferRaster(self.gbuffer))
         self.tiles = self._keep(TileLists(ctx, w, h))
         self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles))
+        self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
         self._pass_instances: dict[tuple, ComputePass] = {}
         self.passes = self._passes_for(self.plan)
         self.graph.build(self.passes)
@@ -132,14 +134,16 @@ class Renderer:
         self.fence = self._keep(Fence(ctx))
         self.raster_cmd = self._keep(CommandBuffer(ctx))
 
-    def _passes_for(self, plan: Plan) -> list[ComputePass]:
-        """The plan's pass objects, each made the first time a plan calls for it."""
+    def _passes_for(self, plan: Plan, style: HatchingStyle | None = None) -> list[ComputePass]:
+        """The plan's pass objects, each made (for `style`, by default the renderer's) the
+        first time a plan calls for it."""
+        style = self.style if style is None else style
         passes = []
         for name in plan.passes:
             options = plan.options(name)
             key = (name, tuple(sorted(options.items())))
             if key not in self._pass_instances:
-                self._pass_instances[key] = self._keep(PassHandle(pass_class(name)(self.ctx, self.style, **options)))
+                self._pass_instances[key] = self._keep(PassHandle(pass_class(name)(self.ctx, style, **options)))
             passes.append(self._pass_instances[key].compute_pass)
         return passes
 
@@ -148,9 +152,10 @@ class Renderer:
         return resource
 
     @property
-    def stroke_pass(self) -> ComputePass:
-        """The pass that draws the style's strokes (hatching or stroke lookup)."""
-        return next(p for p in self.passes if p.name == SCHEME_PASSES[self.style.scheme])
+    def stroke_pass(self) -> ComputePass | None:
+        """The pass that draws the style's strokes (hatching or stroke lookup); None when a
+        brush style paints without hatching."""
+        return next((p for p in self.passes if p.name == SCHEME_PASSES[self.style.scheme]), None)
 
     def _record_raster(self) -> None:
         with self.raster_cmd.record() as cmd:
@@ -160,7 +165,10 @@ class Renderer:
             self.raster_queries.write(cmd, 1)
 
     def _frame_inputs(self) -> FrameInputs:
-        return FrameInputs(style=self.style, lighting=self.lighting, width=self.width, height=self.height)
+        textured = self.mesh is not None and self.mesh.texture is not None
+        return FrameInputs(
+            style=self.style, lighting=self.lighting, width=self.width, height=self.height, mesh_textured=textured
+        )
 
     # -- scene changes ----------------------------------------------------------------------
 
@@ -181,8 +189,11 @@ class Renderer:
         self.mesh = mesh_data
         if self.raster.set_mesh(self.mesh) or not self.raster_cmd.recorded:
             self._record_raster()
+        # Passes that sample the mesh's texture (owner SCENE) are rebound if it was replaced.
+        self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
         if self._auto_camera:
             self._apply_camera(fit_camera(self.mesh, self.width / self.height))
+        self.graph.write_params(self._frame_inputs())  # e.g. whether the mesh has a texture
         self._gbuffer_valid = False
 
     def set_camera(self, camera: Camera | None) -> None:
@@ -253,11 +264,13 @@ class Renderer:
         style = as_style(style)
         if style.scheme == "lookup":
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
+        if style.brush is not None:
+            brush_texture_for(style)  # so does a bad brush (the texture is cached for the pass)
         plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting)
         if set(plan.channels) - set(self.gbuffer.channels):
             self._rebuild(style, plan)  # e.g. the first style that draws with base colours
             return
-        passes = self._passes_for(plan)  # may make a pass; nothing is changed yet if that fails
+        passes = self._passes_for(plan, style)  # may make a pass; nothing is changed yet if that fails
         rebuild = plan.passes != self.plan.passes
         self.style, self.plan, self.passes = style, plan, passes
         for compute_pass in self.passes:
@@ -284,6 +297,7 @@ class Renderer:
         self.raster.set_material_color(self.material.color)
         if self.mesh is not None:
             self.raster.set_mesh(self.mesh)
+            self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
             self._record_raster()
         if self.camera is not None:
             self._apply_camera(self.camera)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -16,6 +17,8 @@ FILTERS = ("exact", "hardware")
 SCHEMES = ("threshold", "lookup")
 SURFACES = ("paper", "base")
 STROKE_COLORS = ("ink", "shades")
+BRUSH_COLORS = ("auto", "texture", "screen")
+BRUSH_GROUNDS = ("paper", "surface")
 
 
 @dataclass(frozen=True)
@@ -46,6 +49,121 @@ class Application:
         """The intensity below which a stroke of threshold t is drawn (stays in [start, end]).
         Elementwise on numpy arrays too (the reference passes them)."""
         return self.start + t * (self.end - self.start)
+
+
+@dataclass(frozen=True)
+class BrushStyle:
+    """Uni-coloured strokes from an offset brush texture (Buchin & Walther, "Stroke Colors &
+    Pointillism"; glsl/brush.comp, vkhatch/textures/brush_texture.py).
+
+    Every texel of a stroke reads the base colour at the stroke's anchor,
+    ``newTex = Tex + (offset_texture(Tex * scale).xy - 0.5) * offset_scale / scale``, so
+    each stroke is one colour however the base colour varies under it.
+
+    - `shapes`: brushes (built-in "dot", "tile", "oil", "daub", or PNG paths); each stroke
+      draws one. `text`: a word brush instead (the word rendered with Pillow's font).
+    - `sizes`: relative sizes in (0, 1] of `offset_scale`, the brushes' maximal relative
+      width and height (in repeats of the brush texture); `scale`: brush-texture repeats per
+      unit of mesh UV (the seed's `scale`).
+    - `layout` "scatter" (random points, up to `coverage`, each stroke at most `overlap`
+      under earlier ones) or "grid" (a jittered grid: mosaics); `angle`: largest rotation.
+    - `colors`: "texture" (the seed's: the mesh's own texture at newTex x the material
+      colour: colours stay on the surface), "screen" (the lit base colour at the anchor's
+      pixel: vertex colours, lighting) or "auto" (texture when the mesh has one).
+    - `light`: 0 paints the colour as it is, 1 shades it by the light at the anchor
+      (intensity, plus the highlight); `tone`: a stroke is painted only where the intensity
+      at its anchor is below its threshold (fewer strokes where lit); `jitter`: each stroke's
+      colour varied at random by up to +-jitter/2 per channel.
+    - `ground`: what shows between strokes: the paper (or the hatching) or the surface's own
+      colour, unquantized; `hatching`: draw the style's hatching too and multiply the paint
+      onto it (otherwise the brush pass alone paints the mesh).
+    """
+
+    shapes: tuple[str, ...] = ("dot",)
+    text: str = ""
+    sizes: tuple[float, ...] = (1.0,)
+    offset_scale: tuple[float, float] = (0.08, 0.08)
+    scale: float = 4.0
+    layout: str = "scatter"
+    coverage: float = 0.6
+    overlap: float = 0.2
+    angle: float = 0.0
+    colors: str = "auto"
+    light: float = 0.0
+    tone: bool = False
+    jitter: float = 0.0
+    ground: str = "paper"
+    hatching: bool = False
+    texture_size: int = 512
+    texture_levels: int = 5
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        from vkhatch.textures.brush_texture import _validate
+        from vkhatch.textures.brushes import check_text
+
+        set_ = object.__setattr__
+        shapes = (self.shapes,) if isinstance(self.shapes, str) else self.shapes
+        if not isinstance(shapes, (tuple, list)) or not 1 <= len(shapes) <= MAX_STROKE_KINDS:
+            shapes = None
+        if shapes is None or not all(isinstance(k, str) and k and not k.startswith("text:") for k in shapes):
+            raise InputError(f"a brush needs 1 to {MAX_STROKE_KINDS} shapes (names or PNG paths), got {self.shapes!r}")
+        set_(self, "shapes", tuple(shapes))
+        if self.text != "":
+            check_text(self.text)
+        sizes = (self.sizes,) if isinstance(self.sizes, (int, float)) else self.sizes
+        args = _validate(self.texture_size, self.texture_levels, sizes, self.offset_scale, self.layout,
+                         self.coverage, self.overlap, self.angle, self.seed)  # fmt: skip
+        for name, value in zip(
+            ("texture_size", "texture_levels", "sizes", "offset_scale", "layout", "coverage", "overlap", "angle",
+             "seed"), args, strict=True
+        ):  # fmt: skip
+            set_(self, name, value)
+        scale = real("brush scale", self.scale)
+        if not (math.isfinite(scale) and scale > 0):
+            raise InputError(f"brush scale must be a positive number, got {self.scale!r}")
+        set_(self, "scale", scale)
+        choice("brush colors", self.colors, BRUSH_COLORS)
+        choice("brush ground", self.ground, BRUSH_GROUNDS)
+        set_(self, "light", finite("brush light", self.light, 0.0, 1.0))
+        set_(self, "jitter", finite("brush jitter", self.jitter, 0.0, 1.0))
+        set_(self, "tone", flag("brush tone", self.tone))
+        set_(self, "hatching", flag("brush hatching", self.hatching))
+
+    @property
+    def brush_entries(self) -> tuple[str, ...]:
+        """What the texture generator is given: the shapes, or the word brush."""
+        return (f"text:{self.text}",) if self.text else self.shapes
+
+    def texture_params(self) -> dict:
+        """The brush-texture generator's arguments; equal params give the same texture."""
+        return dict(
+            shapes=self.brush_entries,
+            sizes=self.sizes,
+            offset_scale=self.offset_scale,
+            size=self.texture_size,
+            n_levels=self.texture_levels,
+            layout=self.layout,
+            coverage=self.coverage,
+            overlap=self.overlap,
+            angle=self.angle,
+            seed=self.seed,
+        )
+
+    @property
+    def needs_base_color(self) -> bool:
+        """Screen-space colours (and "auto", for meshes without a texture) read the G-buffer's base colour."""
+        return self.colors != "texture"
+
+
+def as_brush(value: object) -> BrushStyle | None:
+    if value is None or isinstance(value, BrushStyle):
+        return value
+    if isinstance(value, dict):
+        unknown = set(value) - {f.name for f in dataclasses.fields(BrushStyle)}
+        if not unknown:
+            return BrushStyle(**value)
+    raise InputError(f"brush must be a BrushStyle, a dict of its fields or None, got {value!r}")
 
 
 # Light tones: one layer of horizontal strokes; mid tones add a vertical layer (cross-hatching);
@@ -98,6 +216,9 @@ class HatchingStyle:
     outline_width: float = 3.0
     crease_angle: float = 60.0  # degrees
     outline_wobble: float = 0.0
+    # Uni-coloured strokes (glsl/brush.comp): None draws none; a BrushStyle paints the mesh
+    # with them, alone or over the hatching (BrushStyle.hatching).
+    brush: BrushStyle | None = None
 
     def texture_params(self) -> dict:
         """The stroke-texture generator's arguments; equal params give the same texture."""
@@ -112,7 +233,14 @@ class HatchingStyle:
     @property
     def needs_base_color(self) -> bool:
         """Whether the G-buffer must carry the base colour for this style."""
+        if self.brush is not None and self.brush.needs_base_color:
+            return True
         return self.surface == "base"  # shades of the paper need no base colour
+
+    @property
+    def draws_hatching(self) -> bool:
+        """Whether the scheme's hatching pass runs (a brush style paints alone unless it asks for it)."""
+        return self.brush is None or self.brush.hatching
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: normalized values (floats, tuples) are stored once, here
@@ -131,6 +259,7 @@ class HatchingStyle:
         set_(self, "outline_width", finite("outline_width", self.outline_width, 0.25, MAX_OUTLINE_WIDTH))
         set_(self, "crease_angle", finite("crease_angle", self.crease_angle, 1.0, 179.0))
         set_(self, "outline_wobble", finite("outline_wobble", self.outline_wobble, 0.0, 1.0))
+        set_(self, "brush", as_brush(self.brush))
         uv_scale = real("uv_scale", self.uv_scale)
         if not (math.isfinite(uv_scale) and uv_scale > 0):
             raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")

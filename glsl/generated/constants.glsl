@@ -9,3 +9,5 @@ const int FLAG_SURFACE_FROM_BASE = 1;  // surface tone = the base colour (else p
 const int FLAG_SHADES_OF_BASE = 2;  // strokes = darker / lighter shades of the surface
 const int FLAG_DARK_STROKES = 4;  // strokes where intensity falls below a threshold
 const int FLAG_LIGHT_STROKES = 8;  // strokes where the highlight rises above 1 - threshold
+const int SOURCE_TEXTURE = 0;  // brush colours: the mesh's texture at newTex
+const int SOURCE_SCREEN = 1;  // brush colours: the base colour at the anchor's pixel

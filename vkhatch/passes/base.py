@@ -6,7 +6,11 @@ A pass declares, as class attributes:
   are G-buffer channels ("normal", "uv", ...), images other passes write ("light"), or
   the picture ("color"). `reads()` / `writes()` say which of them the current variant
   really uses; the graph binds a 1x1 placeholder to the others (never touched).
-- `textures`: sampled images the pass owns (its stroke textures), by name and sampler type.
+- `textures`: sampled images, by name and sampler type: ones the pass owns (its stroke
+  textures, from `texture_resources()`), or, with `owner=SCENE`, ones the scene has and
+  the renderer provides to the graph by name (`FrameGraph.set_scene_texture`; e.g.
+  "mesh_texture", the mesh's own texture the raster pass samples). A scene texture that is
+  replaced (a new mesh with a texture of another size) is rebound by the graph.
 - `buffers`: storage buffers (the tile list the pass runs over, by default).
 - `Params`: a dataclass of `uniform(...)` fields (vkhatch/gpu/std140.py), packed to std140.
 - `constants`: specialization constants (its shader variants), by name.
@@ -55,10 +59,15 @@ def channel(name: str) -> ImageSlot:
     return ImageSlot(name, CHANNELS[name].format, "read")
 
 
+PASS, SCENE = "pass", "scene"  # who provides a texture: the pass itself, or the scene (through the renderer)
+MESH_TEXTURE = "mesh_texture"  # the scene texture of the mesh's own base-colour texture (1x1 white without one)
+
+
 @dataclass(frozen=True)
 class TextureSlot:
     name: str  # the GLSL identifier, e.g. "stroke_texture"
     sampler: str = "sampler2D"  # "sampler2D", "usampler2D", "sampler2DArray"
+    owner: str = PASS  # PASS: from texture_resources(); SCENE: from the graph's scene textures
 
 
 @dataclass(frozen=True)
@@ -87,6 +96,7 @@ class FrameInputs:
     lighting: object  # vkhatch.passes.params.Lighting
     width: int
     height: int
+    mesh_textured: bool = False  # the mesh has a texture of its own (the "mesh_texture" scene texture)
 
 
 class ComputePass:
@@ -132,6 +142,7 @@ class ComputePass:
         return None
 
     def texture_resources(self) -> Mapping[str, tuple[Image, Sampler]]:
+        """The textures the pass owns (slots with owner PASS), by name."""
         return {}
 
     def buffer_resources(self) -> Mapping[str, object]:
