@@ -1,0 +1,230 @@
+"""Twin of glsl/brush.comp: uni-coloured strokes from an offset brush texture, in float64.
+
+Besides the picture it can return, per pixel, how far the shader's decisions are from
+flipping (the margin, for the bounded-tie check of tests/reference_bounds.py) and which
+stroke painted it (for the colour-constancy tests). Decisions and their margins:
+
+- the texel under ``Tex * scale`` (a texel boundary between two different strokes, or a
+  stroke and a gap): float32 rounds ``Tex * scale`` by up to an ulp, so these margins are
+  scaled to TIE units: a margin of TIE (1e-4) is TIE_ULPS float32 ulps of the coordinate;
+- the level (``lod`` against ``k + 0.5``, where the two levels hold different strokes);
+- the anchor's pixel (``pixel + J^-1 offset`` against pixel boundaries, the reach limit),
+  where the colour or the light is read there;
+- with `tone`, the anchor's intensity against the stroke's threshold.
+A decision that cannot change the picture (both sides the same stroke) has no margin.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vkhatch.passes.brush import MAX_ANCHOR_REACH, SOURCE_SCREEN, colour_source
+from vkhatch.passes.params import Lighting
+from vkhatch.reference.lighting import unclamped_light_surface, view_position
+from vkhatch.reference.outline import lattice_value
+from vkhatch.reference.sampling import stroke_lod
+from vkhatch.textures.brush_texture import BrushTexture
+
+TIE = 1e-4  # the tests' tie threshold (tests/reference_bounds.py EPSILON)
+TIE_ULPS = 4.0  # float32 ulps of the brush coordinate a texel decision may be off by
+WHITE = np.full((1, 1, 4), 255, np.uint8)
+
+
+def mesh_color(texture: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """Bilinear, wrapping read of the mesh's texture (H, W, 4 uint8) at uv (N, 2): (N, 3)."""
+    height, width = texture.shape[:2]
+    texels = texture[..., :3].astype(np.float64) / 255.0
+    p = (uv - np.floor(uv)) * np.array([width, height]) - 0.5
+    cell = np.floor(p)
+    f = p - cell
+    i = cell.astype(np.int64)
+    x0, x1 = i[:, 0] % width, (i[:, 0] + 1) % width
+    y0, y1 = i[:, 1] % height, (i[:, 1] + 1) % height
+    fx, fy = f[:, :1], f[:, 1:]
+    top = texels[y0, x0] * (1 - fx) + texels[y0, x1] * fx
+    bottom = texels[y1, x0] * (1 - fx) + texels[y1, x1] * fx
+    return top * (1 - fy) + bottom * fy
+
+
+def _ulp32(x: np.ndarray) -> np.ndarray:
+    return np.spacing(np.maximum(np.abs(x), 1.0).astype(np.float32)).astype(np.float64)
+
+
+def _texel_margin(ids: np.ndarray, texel: np.ndarray, p: np.ndarray, s: int) -> np.ndarray:
+    """Distance (texels) of p to the nearest boundary across which the stroke changes (inf if none)."""
+    frac = p - np.floor(p)
+    step = np.where(frac < 0.5, -1, 1)
+    dist = np.minimum(frac, 1.0 - frac)
+    own = ids[texel[:, 1], texel[:, 0]]
+    nx = (texel[:, 0] + step[:, 0]) & (s - 1)
+    ny = (texel[:, 1] + step[:, 1]) & (s - 1)
+    margin = np.full(len(p), np.inf)
+    margin = np.where(ids[texel[:, 1], nx] != own, np.minimum(margin, dist[:, 0]), margin)
+    margin = np.where(ids[ny, texel[:, 0]] != own, np.minimum(margin, dist[:, 1]), margin)
+    return np.where(ids[ny, nx] != own, np.minimum(margin, dist.max(axis=1)), margin)
+
+
+def _shade(base: np.ndarray, intensity: np.ndarray, highlight: np.ndarray, light: float) -> np.ndarray:
+    lit = np.clip(base, 0.0, 1.0) * (1.0 + (np.clip(intensity, 0, 1) - 1.0) * light)[:, None]
+    return np.clip(lit + light * np.clip(highlight, 0, 1)[:, None], 0.0, 1.0)
+
+
+def brush_lookup(texture: BrushTexture, uv: np.ndarray, deriv: np.ndarray, scale: float) -> dict:
+    """The shader's brush-texture lookup at UVs (N, 2) with derivatives (N, 4): the level
+    (the nearest to the level of detail), the texel under Tex * scale, its values and
+    stroke id, and the seed's offset as written,
+        offset = (offset_texture(Tex * scale).xy - 0.5) * offset_scale / scale,
+    the lookup continued linearly inside the stroke from the texel's centre (its value
+    there is the texel's). Also the texel and level margins (module docstring)."""
+    os_ = np.asarray(texture.offset_scale, np.float64)
+    size, levels = texture.size, len(texture.levels)
+    n = len(uv)
+    lod = stroke_lod(deriv * scale, size, levels)
+    level = np.minimum(np.floor(lod + 0.5).astype(np.int64), levels - 1)
+    t = uv * scale
+    f = t - np.floor(t)
+    texel = np.zeros((n, 2), np.int64)
+    values = np.zeros((n, 4))
+    ids = np.full(n, -1, np.int64)
+    margin = np.full(n, np.inf)
+    for lv in range(levels):
+        m = level == lv
+        if not m.any():
+            continue
+        s = size >> lv
+        p = f[m] * s
+        texel[m] = np.floor(p).astype(np.int64) & (s - 1)
+        values[m] = texture.levels[lv][texel[m, 1], texel[m, 0]]
+        ids[m] = texture.ids[lv][texel[m, 1], texel[m, 0]]
+        tol = TIE_ULPS * _ulp32(t[m]).max(axis=1) * s
+        margin[m] = np.minimum(margin[m], TIE * _texel_margin(texture.ids[lv], texel[m], p, s) / tol)
+
+    def stroke_at(lv_array: np.ndarray) -> np.ndarray:
+        out = np.full(n, -1, np.int64)
+        for lv in range(levels):
+            m = lv_array == lv
+            s = size >> lv
+            q = np.floor(f[m] * s).astype(np.int64) & (s - 1)
+            out[m] = texture.ids[lv][q[:, 1], q[:, 0]]
+        return out
+
+    # The level decision matters where the two levels around lod give different strokes.
+    lo = np.floor(lod).astype(np.int64)
+    hi = np.minimum(lo + 1, levels - 1)
+    differs = (hi != lo) & (stroke_at(lo) != stroke_at(hi))
+    margin = np.where(differs, np.minimum(margin, np.abs(lod - lo - 0.5)), margin)
+    centre = (texel + 0.5) / (size >> level).astype(np.float64)[:, None]
+    lookup = values[:, :2] - (f - centre) / os_
+    offset = (lookup - 0.5) * os_ / scale
+    return {"level": level, "texel": texel, "values": values, "ids": ids, "offset": offset, "centre": centre,
+            "margin": margin}  # fmt: skip
+
+
+def brush(
+    gbuffer: dict[str, np.ndarray],
+    picture: np.ndarray,
+    texture: BrushTexture,
+    style,
+    lighting: Lighting,
+    mesh_texture: np.ndarray | None = None,
+    return_margin: bool = False,
+    return_strokes: bool = False,
+):
+    """The picture (float64 RGB in [0, 1], what the passes before wrote) with the brush pass
+    drawn over it. `mesh_texture`: the mesh's own texture (None: the 1x1 white the raster
+    pass binds without one; "auto" colours then come from the screen). Returns the picture,
+    plus the margins (H, W; inf where no decision) with `return_margin`, plus with
+    `return_strokes` a dict: "id" (H, W) the stroke of each painted pixel (-1 elsewhere) and
+    "tile" (H, W, 2) the repeat of the brush texture its anchor lies in (with the id, a
+    stroke on the surface)."""
+    b = style.brush
+    tex = WHITE if mesh_texture is None else np.asarray(mesh_texture)
+    source = colour_source(b, mesh_texture is not None)
+    os_ = np.asarray(texture.offset_scale, np.float64)
+    size = texture.size
+    normal = gbuffer["normal"].astype(np.float64)
+    height, width = normal.shape[:2]
+    covered = normal[..., 3] > 0.5
+    rows, cols = np.nonzero(covered)
+    uv = gbuffer["uv"][covered][:, :2].astype(np.float64)
+    deriv = gbuffer["uv_deriv"][covered].astype(np.float64)
+    depth = gbuffer["depth"][..., 0].astype(np.float64)
+
+    look = brush_lookup(texture, uv, deriv, b.scale)
+    level, texel, values, ids, offset, centre = (
+        look[k] for k in ("level", "texel", "values", "ids", "offset", "centre")
+    )
+    margin = look["margin"]
+    in_stroke = values[:, 3] > 0.5
+    new_tex = uv + offset
+
+    # The anchor's pixel: pixel + J^-1 offset.
+    d = deriv
+    det = d[:, 0] * d[:, 3] - d[:, 2] * d[:, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dp = np.stack([d[:, 3] * offset[:, 0] - d[:, 2] * offset[:, 1], d[:, 0] * offset[:, 1] - d[:, 1] * offset[:, 0]],
+                      axis=1) / det[:, None]  # fmt: skip
+        reach = np.abs(dp).max(axis=1)
+        trusted = (np.abs(det) >= 1e-30) & (reach <= MAX_ANCHOR_REACH)
+    step = np.floor(np.where(trusted[:, None], dp, 0.0) + 0.5).astype(np.int64)
+    qx, qy = cols + step[:, 0], rows + step[:, 1]
+    inside = trusted & (qx >= 0) & (qx < width) & (qy >= 0) & (qy < height)
+    qx, qy = np.where(inside, qx, cols), np.where(inside, qy, rows)
+    on_mesh = normal[qy, qx, 3] > 0.5
+    qx, qy = np.where(on_mesh, qx, cols), np.where(on_mesh, qy, rows)
+    uses_anchor_pixel = source == SOURCE_SCREEN or b.light > 0.0 or b.tone
+    if uses_anchor_pixel:
+        frac = dp + 0.5 - np.floor(dp + 0.5)
+        pixel_margin = np.minimum(frac, 1.0 - frac).min(axis=1)
+        anchor_margin = np.where(trusted, np.minimum(pixel_margin, np.abs(reach - MAX_ANCHOR_REACH)), np.inf)
+        margin = np.where(in_stroke, np.minimum(margin, anchor_margin), margin)
+
+    def lit(px, py):
+        positions = view_position(np.stack([px, py], 1).astype(np.float64), (width, height), depth[py, px],
+                                  lighting.view_tan)  # fmt: skip
+        return unclamped_light_surface(normal[py, px, :3], positions, style.ambient, lighting)
+
+    intensity, highlight = lit(qx, qy)
+    painted = in_stroke.copy()
+    if b.tone:
+        painted &= np.clip(intensity, 0, 1) < values[:, 2]
+        margin = np.where(in_stroke, np.minimum(margin, np.abs(intensity - values[:, 2])), margin)
+
+    base_color = gbuffer["base_color"].astype(np.float64) / 255.0 if source == SOURCE_SCREEN else None
+    material = np.asarray(lighting.material.color, np.float64)
+    if source == SOURCE_SCREEN:
+        base = base_color[qy, qx, :3]
+    else:
+        base = material * mesh_color(tex, new_tex)
+    if b.jitter > 0.0:
+        a = centre + (values[:, :2] - 0.5) * os_
+        a = a - np.floor(a)
+        j = np.floor(a * size).astype(np.int64) & (size - 1)
+        noise = np.stack([lattice_value(j[:, 0] + dx, j[:, 1] + dy) for dx, dy in ((0, 0), (7717, 3371), (15434, 6742))],
+                         axis=1)  # fmt: skip
+        base = base + b.jitter * (noise - 0.5)
+    paint = _shade(base, intensity, highlight, b.light)
+
+    out = np.asarray(picture, np.float64).copy()
+    before = out[rows, cols]
+    result = before.copy()
+    result[painted] = paint[painted] * (before[painted] if b.hatching else 1.0)
+    if b.ground == "surface":
+        ground = ~painted
+        own = base_color[rows, cols, :3] if source == SOURCE_SCREEN else material * mesh_color(tex, uv)
+        gi, gh = lit(cols, rows)
+        ground_paint = _shade(own, gi, gh, b.light)
+        result[ground] = ground_paint[ground] * (before[ground] if b.hatching else 1.0)
+    out[rows, cols] = result
+    extras = []
+    if return_margin:
+        full = np.full((height, width), np.inf)
+        full[rows, cols] = margin
+        extras.append(full)
+    if return_strokes:
+        stroke = np.full((height, width), -1, np.int64)
+        stroke[rows[painted], cols[painted]] = ids[painted]
+        tile = np.zeros((height, width, 2), np.int64)
+        tile[rows, cols] = np.floor(new_tex * b.scale).astype(np.int64)
+        extras.append({"id": stroke, "tile": tile})
+    return (out, *extras) if extras else out
