@@ -43,18 +43,36 @@ vec3 mesh_color(vec2 uv) {
     return params.material * mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
 }
 
-// The pixel of a stroke's anchor: pixel + J^-1 offset, J the pixel's UV derivatives (exact
-// where the UVs are affine in screen space); the pixel itself where J is degenerate, the
-// anchor too far, outside the image or off the mesh.
-ivec2 anchor_pixel(ivec2 pixel, ivec2 size, vec2 offset, vec4 d) {
-    float det = d.x * d.w - d.z * d.y;
-    if (abs(det) < 1e-30) return pixel;
-    vec2 dp = vec2(d.w * offset.x - d.z * offset.y, d.x * offset.y - d.y * offset.x) / det;
-    if (!(max(abs(dp.x), abs(dp.y)) <= params.max_reach)) return pixel;
-    ivec2 q = pixel + ivec2(floor(dp + 0.5));
-    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) return pixel;
-    if (imageLoad(normal_image, q).w <= 0.5) return pixel;
-    return q;
+// The pixel of a stroke's anchor: the pixel whose UV is nearest to newTex, found by Newton
+// steps on the G-buffer (q += J(q)^-1 (newTex - uv(q)), J the UV derivatives at q), from the
+// pixel itself. Every pixel of a stroke converges to the same pixel (one step suffices where
+// the UVs are affine in screen space); two pixels stepping to each other settle on the first
+// in row order. The pixel itself where a step is degenerate, reaches too far, leaves the
+// image or the mesh, or the steps do not settle (the anchor is hidden).
+ivec2 anchor_pixel(ivec2 pixel, ivec2 size, vec2 new_tex) {
+    ivec2 q = pixel;
+    ivec2 previous = ivec2(-1);
+    vec2 uv = imageLoad(uv_image, pixel).xy;
+    vec4 d = imageLoad(uv_deriv_image, pixel);
+    for (int k = 0; k < ANCHOR_STEPS; ++k) {
+        float det = d.x * d.w - d.z * d.y;
+        if (abs(det) < 1e-30) return pixel;
+        vec2 o = new_tex - uv;
+        vec2 dp = vec2(d.w * o.x - d.z * o.y, d.x * o.y - d.y * o.x) / det;
+        if (!(max(abs(dp.x), abs(dp.y)) <= params.max_reach)) return pixel;
+        ivec2 step = ivec2(floor(dp + 0.5));
+        if (step == ivec2(0)) return q;  // settled
+        if (q + step == previous) {  // between two pixels (the anchor near their border): the first in row order
+            return (q.y < previous.y || (q.y == previous.y && q.x < previous.x)) ? q : previous;
+        }
+        previous = q;
+        q += step;
+        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) return pixel;
+        if (imageLoad(normal_image, q).w <= 0.5) return pixel;
+        uv = imageLoad(uv_image, q).xy;
+        d = imageLoad(uv_deriv_image, q);
+    }
+    return pixel;
 }
 
 vec2 lit_at(ivec2 q, ivec2 size) {
@@ -90,7 +108,7 @@ void main() {
         vec2 lookup = brush.xy - (f - centre) / params.offset_scale;  // continued linearly inside the stroke
         vec2 offset = (lookup - 0.5) * params.offset_scale / params.scale;
         vec2 new_tex = uv + offset;
-        ivec2 anchor = anchor_pixel(pixel, size, offset, deriv);
+        ivec2 anchor = anchor_pixel(pixel, size, new_tex);
         vec2 lit = lit_at(anchor, size);
         if (params.tone == 0 || lit.x < brush.b) {
             vec3 base = params.source == SOURCE_SCREEN ? imageLoad(base_color_image, anchor).rgb : mesh_color(new_tex);

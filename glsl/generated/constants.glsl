@@ -11,3 +11,4 @@ const int FLAG_DARK_STROKES = 4;  // strokes where intensity falls below a thres
 const int FLAG_LIGHT_STROKES = 8;  // strokes where the highlight rises above 1 - threshold
 const int SOURCE_TEXTURE = 0;  // brush colours: the mesh's texture at newTex
 const int SOURCE_SCREEN = 1;  // brush colours: the base colour at the anchor's pixel
+const int ANCHOR_STEPS = 4;  // Newton steps toward a brush stroke's anchor pixel

@@ -16,7 +16,8 @@ Per mesh pixel, over the covered tiles:
    pixel of the stroke, to float32 rounding;
 3. the colour is read once at the anchor: the mesh's own texture at newTex times the
    material colour ("texture": colours stay on the surface), or the base colour of the
-   anchor's pixel (``pixel + J^-1 * offset``, J the pixel's UV derivatives; "screen");
+   anchor's pixel (the pixel whose UV is nearest to newTex, by Newton steps
+   ``q += J(q)^-1 (newTex - uv(q))`` on the G-buffer's UVs and their derivatives J; "screen");
    with `light`, shaded by the lighting at the anchor's pixel; with `jitter`, varied by a
    hash of the anchor's texel; with `tone`, painted only where the intensity there is below
    the stroke's threshold;
@@ -53,6 +54,7 @@ from vkhatch.textures.brush_texture import BrushTexture, make_brush_texture
 
 SOURCE_TEXTURE, SOURCE_SCREEN = 0, 1
 MAX_ANCHOR_REACH = 128.0  # pixels: an anchor estimated farther from its pixel is not trusted (own pixel)
+ANCHOR_STEPS = 4  # Newton steps toward the anchor's pixel (then it must have settled)
 
 
 @dataclass(frozen=True)

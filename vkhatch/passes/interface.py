@@ -14,7 +14,7 @@ from vkhatch.gpu.memory import FORMATS
 from vkhatch.gpu.pipelines import WORKGROUP
 from vkhatch.gpu.std140 import layout_of
 from vkhatch.passes.base import PARAMS_BINDING, TILE_LIST, TILED_CONSTANT_ID, TILES_BINDING, ComputePass
-from vkhatch.passes.brush import SOURCE_SCREEN, SOURCE_TEXTURE
+from vkhatch.passes.brush import ANCHOR_STEPS, SOURCE_SCREEN, SOURCE_TEXTURE
 from vkhatch.passes.params import (
     FLAG_DARK_STROKES,
     FLAG_LIGHT_STROKES,
@@ -41,6 +41,7 @@ CONSTANTS: dict[str, tuple[str, object, str]] = {
     "FLAG_LIGHT_STROKES": ("int", FLAG_LIGHT_STROKES, "strokes where the highlight rises above 1 - threshold"),
     "SOURCE_TEXTURE": ("int", SOURCE_TEXTURE, "brush colours: the mesh's texture at newTex"),
     "SOURCE_SCREEN": ("int", SOURCE_SCREEN, "brush colours: the base colour at the anchor's pixel"),
+    "ANCHOR_STEPS": ("int", ANCHOR_STEPS, "Newton steps toward a brush stroke's anchor pixel"),
 }
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.passes.brush import MAX_ANCHOR_REACH, SOURCE_SCREEN, colour_source
+from vkhatch.passes.brush import ANCHOR_STEPS, MAX_ANCHOR_REACH, SOURCE_SCREEN, colour_source
 from vkhatch.passes.params import Lighting
 from vkhatch.reference.lighting import unclamped_light_surface, view_position
 from vkhatch.reference.outline import lattice_value
@@ -120,6 +120,57 @@ def brush_lookup(texture: BrushTexture, uv: np.ndarray, deriv: np.ndarray, scale
             "margin": margin}  # fmt: skip
 
 
+def anchor_pixels(gbuffer: dict[str, np.ndarray], rows: np.ndarray, cols: np.ndarray, new_tex: np.ndarray):
+    """Twin of the shader's anchor_pixel(): Newton steps q += J(q)^-1 (newTex - uv(q)) from
+    each pixel (rows, cols) to the pixel whose UV is nearest to its newTex (of two pixels
+    stepping to each other, the first in row order); the pixel itself where a step fails or
+    the steps do not settle. Returns (x, y, margin): the margin is the
+    smallest distance of any step's rounding (or reach test) from flipping, in pixels."""
+    normal, uv_all = gbuffer["normal"], gbuffer["uv"][..., :2].astype(np.float64)
+    deriv_all = gbuffer["uv_deriv"].astype(np.float64)
+    height, width = normal.shape[:2]
+    n = len(rows)
+    qx, qy = cols.copy(), rows.copy()
+    px, py = np.full(n, -1), np.full(n, -1)  # the previous pixel
+    result_x, result_y = cols.copy(), rows.copy()
+    active = np.ones(n, bool)
+    margin = np.full(n, np.inf)
+    for _ in range(ANCHOR_STEPS):
+        idx = np.nonzero(active)[0]
+        if not len(idx):
+            break
+        d = deriv_all[qy[idx], qx[idx]]
+        o = new_tex[idx] - uv_all[qy[idx], qx[idx]]
+        det = d[:, 0] * d[:, 3] - d[:, 2] * d[:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dp = (
+                np.stack([d[:, 3] * o[:, 0] - d[:, 2] * o[:, 1], d[:, 0] * o[:, 1] - d[:, 1] * o[:, 0]], 1)
+                / det[:, None]
+            )
+            reach = np.abs(dp).max(axis=1)
+            ok = (np.abs(det) >= 1e-30) & (reach <= MAX_ANCHOR_REACH)
+        frac = np.where(ok[:, None], dp + 0.5 - np.floor(np.where(ok[:, None], dp, 0.0) + 0.5), 0.5)
+        step_margin = np.minimum(np.minimum(frac, 1.0 - frac).min(axis=1), np.abs(reach - MAX_ANCHOR_REACH))
+        margin[idx] = np.minimum(margin[idx], np.where(np.isfinite(step_margin), step_margin, np.inf))
+        step = np.floor(np.where(ok[:, None], dp, 0.0) + 0.5).astype(np.int64)
+        settled = ok & (step == 0).all(axis=1)
+        result_x[idx[settled]], result_y[idx[settled]] = qx[idx[settled]], qy[idx[settled]]
+        nx, ny = qx[idx] + step[:, 0], qy[idx] + step[:, 1]
+        back = ok & ~settled & (nx == px[idx]) & (ny == py[idx])  # two pixels stepping to each other
+        first = (qy[idx] < py[idx]) | ((qy[idx] == py[idx]) & (qx[idx] < px[idx]))
+        result_x[idx[back]] = np.where(first, qx[idx], px[idx])[back]
+        result_y[idx[back]] = np.where(first, qy[idx], py[idx])[back]
+        settled |= back
+        inside = (nx >= 0) & (nx < width) & (ny >= 0) & (ny < height)
+        on_mesh = np.zeros(len(idx), bool)
+        on_mesh[inside] = normal[ny[inside], nx[inside], 3] > 0.5
+        moving = ok & ~settled & on_mesh
+        px[idx[moving]], py[idx[moving]] = qx[idx[moving]], qy[idx[moving]]
+        qx[idx[moving]], qy[idx[moving]] = nx[moving], ny[moving]
+        active[idx[~moving]] = False  # settled, or failed (then the pixel itself)
+    return result_x, result_y, margin
+
+
 def brush(
     gbuffer: dict[str, np.ndarray],
     picture: np.ndarray,
@@ -158,25 +209,8 @@ def brush(
     in_stroke = values[:, 3] > 0.5
     new_tex = uv + offset
 
-    # The anchor's pixel: pixel + J^-1 offset.
-    d = deriv
-    det = d[:, 0] * d[:, 3] - d[:, 2] * d[:, 1]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dp = np.stack([d[:, 3] * offset[:, 0] - d[:, 2] * offset[:, 1], d[:, 0] * offset[:, 1] - d[:, 1] * offset[:, 0]],
-                      axis=1) / det[:, None]  # fmt: skip
-        reach = np.abs(dp).max(axis=1)
-        trusted = (np.abs(det) >= 1e-30) & (reach <= MAX_ANCHOR_REACH)
-    step = np.floor(np.where(trusted[:, None], dp, 0.0) + 0.5).astype(np.int64)
-    qx, qy = cols + step[:, 0], rows + step[:, 1]
-    inside = trusted & (qx >= 0) & (qx < width) & (qy >= 0) & (qy < height)
-    qx, qy = np.where(inside, qx, cols), np.where(inside, qy, rows)
-    on_mesh = normal[qy, qx, 3] > 0.5
-    qx, qy = np.where(on_mesh, qx, cols), np.where(on_mesh, qy, rows)
-    uses_anchor_pixel = source == SOURCE_SCREEN or b.light > 0.0 or b.tone
-    if uses_anchor_pixel:
-        frac = dp + 0.5 - np.floor(dp + 0.5)
-        pixel_margin = np.minimum(frac, 1.0 - frac).min(axis=1)
-        anchor_margin = np.where(trusted, np.minimum(pixel_margin, np.abs(reach - MAX_ANCHOR_REACH)), np.inf)
+    qx, qy, anchor_margin = anchor_pixels(gbuffer, rows, cols, new_tex)
+    if source == SOURCE_SCREEN or b.light > 0.0 or b.tone:  # the anchor's pixel is read
         margin = np.where(in_stroke, np.minimum(margin, anchor_margin), margin)
 
     def lit(px, py):
