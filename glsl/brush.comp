@@ -43,34 +43,63 @@ vec3 mesh_color(vec2 uv) {
     return params.material * mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
 }
 
-// The pixel of a stroke's anchor: the pixel whose UV is nearest to newTex, found by Newton
-// steps on the G-buffer (q += J(q)^-1 (newTex - uv(q)), J the UV derivatives at q), from the
-// pixel itself. Every pixel of a stroke converges to the same pixel (one step suffices where
-// the UVs are affine in screen space); two pixels stepping to each other settle on the first
-// in row order. The pixel itself where a step is degenerate, reaches too far, leaves the
-// image or the mesh, or the steps do not settle (the anchor is hidden).
+bool on_mesh(ivec2 q, ivec2 size) {
+    return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, size)) && imageLoad(normal_image, q).w > 0.5;
+}
+
+bool first_in_rows(ivec2 a, ivec2 b) { return a.y < b.y || (a.y == b.y && a.x < b.x); }
+
+// The step from q toward the pixel of newTex, J(q)^-1 (newTex - uv(q)), J the UV derivatives
+// at q; false where J is degenerate or the step reaches too far.
+bool step_toward(ivec2 q, vec2 new_tex, out vec2 dp) {
+    vec4 d = imageLoad(uv_deriv_image, q);
+    float det = d.x * d.w - d.z * d.y;
+    dp = vec2(0.0);
+    if (abs(det) < 1e-30) return false;
+    vec2 o = new_tex - imageLoad(uv_image, q).xy;
+    dp = vec2(d.w * o.x - d.z * o.y, d.x * o.y - d.y * o.x) / det;
+    return max(abs(dp.x), abs(dp.y)) <= params.max_reach;
+}
+
+// The pixel of a stroke's anchor: the pixel whose UV is nearest to newTex, by Newton steps
+// on the G-buffer from the pixel itself. Every pixel of a stroke converges to the same pixel
+// (one step suffices where the UVs are affine in screen space). Near the border of pixels
+// several may settle (each by its own derivatives): then, of the 2x2 around the anchor, the
+// one whose own step is shortest, ties by row order; two pixels stepping to each other: the
+// first in row order.
+// The pixel itself where a step is degenerate, reaches too far, leaves the image or the
+// mesh, or the steps do not settle (the anchor is hidden or out of view).
 ivec2 anchor_pixel(ivec2 pixel, ivec2 size, vec2 new_tex) {
     ivec2 q = pixel;
     ivec2 previous = ivec2(-1);
-    vec2 uv = imageLoad(uv_image, pixel).xy;
-    vec4 d = imageLoad(uv_deriv_image, pixel);
     for (int k = 0; k < ANCHOR_STEPS; ++k) {
-        float det = d.x * d.w - d.z * d.y;
-        if (abs(det) < 1e-30) return pixel;
-        vec2 o = new_tex - uv;
-        vec2 dp = vec2(d.w * o.x - d.z * o.y, d.x * o.y - d.y * o.x) / det;
-        if (!(max(abs(dp.x), abs(dp.y)) <= params.max_reach)) return pixel;
+        vec2 dp;
+        if (!step_toward(q, new_tex, dp)) return pixel;
         ivec2 step = ivec2(floor(dp + 0.5));
-        if (step == ivec2(0)) return q;  // settled
-        if (q + step == previous) {  // between two pixels (the anchor near their border): the first in row order
-            return (q.y < previous.y || (q.y == previous.y && q.x < previous.x)) ? q : previous;
+        if (step == ivec2(0)) {
+            // Settled. Pixels near the anchor may settle too (each by its own derivatives):
+            // of the 2x2 pixels around the anchor, the settling one with the shortest own
+            // step, ties by row order.
+            ivec2 block = q + ivec2(floor(dp));
+            ivec2 best = q;
+            float shortest = max(abs(dp.x), abs(dp.y));
+            for (int j = 0; j < 4; ++j) {
+                ivec2 b = block + ivec2(j & 1, j >> 1);
+                vec2 db;
+                if (b == q || !on_mesh(b, size) || !step_toward(b, new_tex, db)) continue;
+                if (ivec2(floor(db + 0.5)) != ivec2(0)) continue;
+                float length = max(abs(db.x), abs(db.y));
+                if (length < shortest || (length == shortest && first_in_rows(b, best))) {
+                    best = b;
+                    shortest = length;
+                }
+            }
+            return best;
         }
+        if (q + step == previous) return first_in_rows(q, previous) ? q : previous;
         previous = q;
         q += step;
-        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) return pixel;
-        if (imageLoad(normal_image, q).w <= 0.5) return pixel;
-        uv = imageLoad(uv_image, q).xy;
-        d = imageLoad(uv_deriv_image, q);
+        if (!on_mesh(q, size)) return pixel;
     }
     return pixel;
 }

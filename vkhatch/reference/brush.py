@@ -122,13 +122,41 @@ def brush_lookup(texture: BrushTexture, uv: np.ndarray, deriv: np.ndarray, scale
 
 def anchor_pixels(gbuffer: dict[str, np.ndarray], rows: np.ndarray, cols: np.ndarray, new_tex: np.ndarray):
     """Twin of the shader's anchor_pixel(): Newton steps q += J(q)^-1 (newTex - uv(q)) from
-    each pixel (rows, cols) to the pixel whose UV is nearest to its newTex (of two pixels
-    stepping to each other, the first in row order); the pixel itself where a step fails or
-    the steps do not settle. Returns (x, y, margin): the margin is the
-    smallest distance of any step's rounding (or reach test) from flipping, in pixels."""
+    each pixel (rows, cols) to the pixel whose UV is nearest to its newTex; of the settling
+    pixels of the 2x2 around the anchor, the one whose own step is shortest (ties by row
+    order); of two pixels stepping
+    to each other the first in row order; the pixel itself where a step fails or the steps
+    do not settle. Returns (x, y, margin): the margin is the smallest distance of any
+    rounding, reach test or comparison from flipping, in pixels."""
     normal, uv_all = gbuffer["normal"], gbuffer["uv"][..., :2].astype(np.float64)
     deriv_all = gbuffer["uv_deriv"].astype(np.float64)
     height, width = normal.shape[:2]
+
+    def on_mesh(x, y):
+        inside = (x >= 0) & (x < width) & (y >= 0) & (y < height)
+        out = np.zeros(len(x), bool)
+        out[inside] = normal[y[inside], x[inside], 3] > 0.5
+        return out
+
+    def step_toward(x, y, target):
+        d = deriv_all[y, x]
+        o = target - uv_all[y, x]
+        det = d[:, 0] * d[:, 3] - d[:, 2] * d[:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dp = (
+                np.stack([d[:, 3] * o[:, 0] - d[:, 2] * o[:, 1], d[:, 0] * o[:, 1] - d[:, 1] * o[:, 0]], 1)
+                / det[:, None]
+            )
+            reach = np.abs(dp).max(axis=1)
+            ok = (np.abs(det) >= 1e-30) & (reach <= MAX_ANCHOR_REACH)
+        dp = np.where(ok[:, None], dp, 0.0)
+        frac = dp + 0.5 - np.floor(dp + 0.5)
+        margin = np.minimum(np.minimum(frac, 1.0 - frac).min(axis=1), np.abs(reach - MAX_ANCHOR_REACH))
+        return dp, ok, np.where(np.isfinite(margin), margin, np.inf)
+
+    def first_in_rows(ax, ay, bx, by):
+        return (ay < by) | ((ay == by) & (ax < bx))
+
     n = len(rows)
     qx, qy = cols.copy(), rows.copy()
     px, py = np.full(n, -1), np.full(n, -1)  # the previous pixel
@@ -139,34 +167,42 @@ def anchor_pixels(gbuffer: dict[str, np.ndarray], rows: np.ndarray, cols: np.nda
         idx = np.nonzero(active)[0]
         if not len(idx):
             break
-        d = deriv_all[qy[idx], qx[idx]]
-        o = new_tex[idx] - uv_all[qy[idx], qx[idx]]
-        det = d[:, 0] * d[:, 3] - d[:, 2] * d[:, 1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            dp = (
-                np.stack([d[:, 3] * o[:, 0] - d[:, 2] * o[:, 1], d[:, 0] * o[:, 1] - d[:, 1] * o[:, 0]], 1)
-                / det[:, None]
-            )
-            reach = np.abs(dp).max(axis=1)
-            ok = (np.abs(det) >= 1e-30) & (reach <= MAX_ANCHOR_REACH)
-        frac = np.where(ok[:, None], dp + 0.5 - np.floor(np.where(ok[:, None], dp, 0.0) + 0.5), 0.5)
-        step_margin = np.minimum(np.minimum(frac, 1.0 - frac).min(axis=1), np.abs(reach - MAX_ANCHOR_REACH))
-        margin[idx] = np.minimum(margin[idx], np.where(np.isfinite(step_margin), step_margin, np.inf))
-        step = np.floor(np.where(ok[:, None], dp, 0.0) + 0.5).astype(np.int64)
+        x, y, target = qx[idx], qy[idx], new_tex[idx]
+        dp, ok, m = step_toward(x, y, target)
+        margin[idx] = np.minimum(margin[idx], m)
+        step = np.floor(dp + 0.5).astype(np.int64)
         settled = ok & (step == 0).all(axis=1)
-        result_x[idx[settled]], result_y[idx[settled]] = qx[idx[settled]], qy[idx[settled]]
-        nx, ny = qx[idx] + step[:, 0], qy[idx] + step[:, 1]
-        back = ok & ~settled & (nx == px[idx]) & (ny == py[idx])  # two pixels stepping to each other
-        first = (qy[idx] < py[idx]) | ((qy[idx] == py[idx]) & (qx[idx] < px[idx]))
-        result_x[idx[back]] = np.where(first, qx[idx], px[idx])[back]
-        result_y[idx[back]] = np.where(first, qy[idx], py[idx])[back]
-        settled |= back
-        inside = (nx >= 0) & (nx < width) & (ny >= 0) & (ny < height)
-        on_mesh = np.zeros(len(idx), bool)
-        on_mesh[inside] = normal[ny[inside], nx[inside], 3] > 0.5
-        moving = ok & ~settled & on_mesh
-        px[idx[moving]], py[idx[moving]] = qx[idx[moving]], qy[idx[moving]]
-        qx[idx[moving]], qy[idx[moving]] = nx[moving], ny[moving]
+        # Settled: of the 2x2 pixels around the anchor, the settling one with the shortest own step.
+        chosen_x, chosen_y = x.copy(), y.copy()
+        shortest = np.abs(dp).max(axis=1)
+        block = np.floor(dp).astype(np.int64)
+        for j in range(4):
+            bx, by = x + block[:, 0] + (j & 1), y + block[:, 1] + (j >> 1)
+            c = np.nonzero(settled & ((bx != x) | (by != y)) & on_mesh(bx, by))[0]
+            if not len(c):
+                continue
+            db, ok_b, m_b = step_toward(bx[c], by[c], target[c])
+            also = ok_b & (np.floor(db + 0.5) == 0).all(axis=1)
+            length = np.abs(db).max(axis=1)
+            margin[idx[c]] = np.minimum(
+                margin[idx[c]], np.where(also, np.minimum(m_b, np.abs(length - shortest[c])), m_b)
+            )
+            wins = also & (
+                (length < shortest[c])
+                | ((length == shortest[c]) & first_in_rows(bx[c], by[c], chosen_x[c], chosen_y[c]))
+            )
+            w = c[wins]
+            chosen_x[w], chosen_y[w], shortest[w] = bx[w], by[w], length[wins]
+        result_x[idx[settled]], result_y[idx[settled]] = chosen_x[settled], chosen_y[settled]
+        # Two pixels stepping to each other: the first in row order.
+        sx, sy = x + step[:, 0], y + step[:, 1]
+        back = ok & ~settled & (sx == px[idx]) & (sy == py[idx])
+        first = first_in_rows(x, y, px[idx], py[idx])
+        result_x[idx[back]] = np.where(first, x, px[idx])[back]
+        result_y[idx[back]] = np.where(first, y, py[idx])[back]
+        moving = ok & ~settled & ~back & on_mesh(sx, sy)
+        px[idx[moving]], py[idx[moving]] = x[moving], y[moving]
+        qx[idx[moving]], qy[idx[moving]] = sx[moving], sy[moving]
         active[idx[~moving]] = False  # settled, or failed (then the pixel itself)
     return result_x, result_y, margin
 
