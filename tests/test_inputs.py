@@ -184,7 +184,10 @@ def test_as_style_accepts_presets_style_files_and_styles(tmp_path):
     [
         ("nope", "style: unknown style 'nope'"),
         ("missing.toml", "style: style file 'missing.toml' does not exist"),
-        (3, "style must be a HatchingStyle, a preset name (hatch, pencil, ink, charcoal, brush, dots)"),
+        (
+            3,
+            "style must be a HatchingStyle, a preset name (hatch, pencil, ink, charcoal, brush, dots, pointillism, mosaic, oil)",
+        ),
         (["ink"], "got list ['ink']"),
         ({"base": "ink"}, "got dict"),
         ("a\0.toml", "cannot read style file 'a\\x00.toml': embedded null byte"),
