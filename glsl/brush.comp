@@ -137,8 +137,10 @@ void main() {
         vec2 lookup = brush.xy - (f - centre) / params.offset_scale;  // continued linearly inside the stroke
         vec2 offset = (lookup - 0.5) * params.offset_scale / params.scale;
         vec2 new_tex = uv + offset;
-        ivec2 anchor = anchor_pixel(pixel, size, new_tex);
-        vec2 lit = lit_at(anchor, size);
+        // The anchor's pixel only where it is read: screen colours, light or tone.
+        bool at_anchor = params.source == SOURCE_SCREEN || params.light > 0.0 || params.tone != 0;
+        ivec2 anchor = at_anchor ? anchor_pixel(pixel, size, new_tex) : pixel;
+        vec2 lit = at_anchor ? lit_at(anchor, size) : vec2(1.0, 0.0);
         if (params.tone == 0 || lit.x < brush.b) {
             vec3 base = params.source == SOURCE_SCREEN ? imageLoad(base_color_image, anchor).rgb : mesh_color(new_tex);
             if (params.jitter > 0.0) {  // by the anchor's level-0 texel: the same on every level

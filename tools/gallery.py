@@ -21,18 +21,29 @@ sys.path.insert(0, str(ROOT))
 
 from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noqa: E402
 from vkhatch.data.knot import torus_knot  # noqa: E402
+from vkhatch.data.painted import painted_teapot  # noqa: E402
+from vkhatch.passes.brush import brush_texture_for  # noqa: E402
 from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
-from vkhatch.presets import PRESETS, load_style_file  # noqa: E402
+from vkhatch.presets import PRESETS, load_style_file, with_brush_text  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
 from vkhatch.scene import Material  # noqa: E402
 
 DOCS = ROOT / "docs"
+HATCHING_PRESETS = [name for name, style in PRESETS.items() if style.brush is None]  # the brush ones have their own
 
 
-def save(name: str, picture: np.ndarray) -> None:
-    """Greyscale when the picture has no colour: a quarter of the bytes."""
+def save(name: str, picture: np.ndarray, palette: bool = False) -> None:
+    """Greyscale when the picture has no colour: a quarter of the bytes. `palette`: 256
+    colours, dithered (for the many-coloured brush pictures: about half the bytes)."""
     grey = picture[..., 0] if np.all(picture == picture[..., :1]) else picture
-    iio.imwrite(DOCS / name, grey, optimize=True)
+    if palette and grey.ndim == 3:
+        from PIL import Image
+
+        image = Image.fromarray(grey)
+        colours = image.quantize(256, method=Image.Quantize.MEDIANCUT)  # the palette; then dithered to it
+        image.quantize(palette=colours, dither=Image.Dither.FLOYDSTEINBERG).save(DOCS / name, optimize=True)
+    else:
+        iio.imwrite(DOCS / name, grey, optimize=True)
     print(f"docs/{name}: {picture.shape[1]}x{picture.shape[0]}, {(DOCS / name).stat().st_size // 1024} KiB")
 
 
@@ -67,6 +78,69 @@ def side_by_side(pictures: list[np.ndarray], gap: int = 8) -> np.ndarray:
     height = max(p.shape[0] for p in pictures)
     padded = [np.pad(p, ((0, height - p.shape[0]), (0, gap), (0, 0)), constant_values=255) for p in pictures]
     return np.concatenate(padded, axis=1)[:, :-gap]
+
+
+def plain_colour(renderer: Renderer) -> np.ndarray:
+    """The base colour lit (intensity plus highlight), from the G-buffer by the lighting twin."""
+    surface = lit_surface(renderer.gbuffer_arrays(), HatchingStyle(surface="base"), renderer.lighting)
+    out = np.ones((renderer.height, renderer.width, 3))
+    out[surface.covered] = np.clip(surface.tone * surface.intensity[:, None] + surface.highlight[:, None], 0, 1)
+    return np.round(out * 255).astype(np.uint8)
+
+
+def crop_to(pictures: list[np.ndarray], covered: np.ndarray, pad: int = 6) -> list[np.ndarray]:
+    """The pictures cut to the box around the mesh (plus `pad` pixels)."""
+    ys, xs = np.nonzero(covered)
+    y0, x0 = max(ys.min() - pad, 0), max(xs.min() - pad, 0)
+    return [p[y0 : ys.max() + pad + 1, x0 : xs.max() + pad + 1] for p in pictures]
+
+
+def brush_scaled(style: HatchingStyle, factor: float) -> HatchingStyle:
+    return dataclasses.replace(style, brush=dataclasses.replace(style.brush, scale=style.brush.scale * factor))
+
+
+def brush_pictures() -> None:
+    """The seed's Figures 7 and 8 with a textured object of our own: the painted teapot
+    (vkhatch/data/painted.py) plain, with a word brush, and in pointillism at two scales;
+    then mosaic, oil, dots over hatching, dots by tone; screen-space colours of vertex
+    colours; the offset textures."""
+    pointillism = PRESETS["pointillism"]
+    with Renderer((560, 400), style=pointillism) as renderer:
+        renderer.set_mesh(painted_teapot())
+        renderer.set_lights([Light((-0.6, 0.8, 0.7))])
+        word = renderer.render(style=with_brush_text(pointillism, "vkhatch"))
+        coarse = renderer.render(style=brush_scaled(pointillism, 0.5))
+        fine = renderer.render(style=pointillism)
+        plain = plain_colour(renderer)
+        covered = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
+        mosaic = renderer.render(style=brush_scaled(PRESETS["mosaic"], 0.7))
+        oil = renderer.render(style=brush_scaled(PRESETS["oil"], 0.7))
+        over_hatching = dataclasses.replace(
+            PRESETS["hatch"], brush=dataclasses.replace(pointillism.brush, hatching=True, light=0.0, coverage=0.85)
+        )
+        hatched = renderer.render(style=over_hatching)
+        toned = renderer.render(style=brush_scaled(dataclasses.replace(pointillism, brush=dataclasses.replace(
+            pointillism.brush, tone=True, light=0.3, coverage=0.9, overlap=0.5)), 0.7))  # fmt: skip
+        assert renderer.stats["raster_passes"] == 1  # every brush on the same G-buffer
+    save("pointillism.png", label_free_grid(crop_to([plain, word, coarse, fine], covered), columns=2), palette=True)
+    save("paintings.png", label_free_grid(crop_to([mosaic, oil, hatched, toned], covered), columns=2), palette=True)
+    with Renderer((300, 300), style=brush_scaled(pointillism, 0.5)) as renderer:
+        sphere = trimesh.creation.icosphere(subdivisions=4)  # vertex colours, no UVs: screen-space colours
+        v = sphere.vertices
+        rgb = np.stack([0.5 + 0.5 * v[:, 0], 0.45 + 0.3 * v[:, 1], 0.55 - 0.45 * v[:, 0]], axis=1)
+        sphere.visual.vertex_colors = np.c_[np.round(rgb * 255), np.full(len(v), 255)].astype(np.uint8)
+        renderer.set_mesh(sphere)
+        screen = renderer.render(light=(0.6, 0.7, 0.5))
+        screen_covered = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
+        (screen,) = crop_to([screen], screen_covered)
+    save("screen_colours.png", screen, palette=True)
+    # Figure 7: the offset textures' R channel (offset along u), black to white across each
+    # stroke; a smaller stroke spans a smaller interval. A 192-texel corner of level 0 each.
+    tiles = []
+    for style in (pointillism, PRESETS["mosaic"], with_brush_text(pointillism, "vkhatch")):
+        level = brush_texture_for(style).levels[0]
+        tiles.append(np.repeat(np.round(level[:192, :192, :1] * 255).astype(np.uint8), 3, axis=2)[::-1])
+    save("brush_offsets.png", side_by_side(tiles))
 
 
 def main() -> int:
@@ -108,7 +182,7 @@ def main() -> int:
         renderer.set_mesh(None)
         pictures = [renderer.render()]
         pictures.insert(0, plain_shading(renderer))
-        for name in PRESETS:
+        for name in HATCHING_PRESETS:
             if name != "hatch":
                 pictures.append(renderer.render(style=PRESETS[name]))
         pictures.append(renderer.render(style=load_style_file(DOCS / "example_style.toml")))
@@ -153,16 +227,18 @@ def main() -> int:
     # teapot and a torus knot (someone else's UVs: u along the knot, v around it) in ink.
     with Renderer((240, 160)) as renderer:
         renderer.set_mesh(None)
-        rows = [[renderer.render(style=dataclasses.replace(PRESETS[name], outline=on)) for name in PRESETS]
+        rows = [[renderer.render(style=dataclasses.replace(PRESETS[name], outline=on)) for name in HATCHING_PRESETS]
                 for on in (True, False)]  # fmt: skip
         assert renderer.stats["raster_passes"] == 1
-        save("outlines.png", label_free_grid(rows[0] + rows[1], columns=len(PRESETS)))
+        save("outlines.png", label_free_grid(rows[0] + rows[1], columns=len(HATCHING_PRESETS)))
     with Renderer((420, 300), style="ink") as renderer:
         renderer.set_mesh(None)
         teapot = renderer.render(light=(-0.6, 0.7, 0.6))
         renderer.set_mesh(torus_knot())
         knot = renderer.render(light=(0.5, 1.0, 1.0))
         save("outlined.png", side_by_side([teapot, knot]))
+
+    brush_pictures()
 
     # The stroke texture's mip levels, each generated with 2-texel strokes, shown at texel size.
     texture = stroke_texture_for(HatchingStyle(texture_size=256, texture_levels=5))

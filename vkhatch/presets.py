@@ -68,20 +68,20 @@ PRESETS: dict[str, HatchingStyle] = {
     "brush": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)),
     "dots": HatchingStyle(**_LOOKUP, strokes=("dotted",)),
     # Uni-coloured strokes (glsl/brush.comp) painting the mesh without hatching: round dots
-    # at two sizes, square tiles on a jittered grid with grout in the paper colour, long
+    # at three sizes, square tiles on a jittered grid with grout in the paper colour, long
     # oil strokes at three sizes with the surface showing between them.
     "pointillism": HatchingStyle(
         brush=BrushStyle(
             shapes=("dot",),
-            sizes=(1.0, 0.7),
+            sizes=(1.0, 0.7, 0.45),
             offset_scale=(0.06, 0.06),
             scale=2.0,
-            coverage=0.62,
-            overlap=0.15,
+            coverage=0.78,
+            overlap=0.3,
             light=0.6,
             jitter=0.12,
         ),
-    ),  # fmt: skip
+    ),
     "mosaic": HatchingStyle(
         paper=(0.86, 0.85, 0.82),
         brush=BrushStyle(
@@ -94,25 +94,25 @@ PRESETS: dict[str, HatchingStyle] = {
             light=0.5,
             jitter=0.06,
         ),
-    ),  # fmt: skip
+    ),
     "oil": HatchingStyle(
         brush=BrushStyle(
-            shapes=("oil", "oil", "daub"),
-            sizes=(1.0, 0.6, 0.35),
+            shapes=("oil",),
+            sizes=(1.0, 0.7, 0.45),
             offset_scale=(0.16, 0.16),
             scale=1.2,
-            coverage=0.97,
-            overlap=0.6,
+            coverage=0.95,
+            overlap=0.4,
             angle=35.0,
             light=0.8,
-            jitter=0.05,
+            jitter=0.12,
             ground="surface",
         ),
-    ),  # fmt: skip
+    ),
 }
-# --brush-text WORD: a word brush (the seed's Figure 8b) at three sizes, over whatever brush
+# --brush-text WORD: a word brush (the seed's Figure 8b) at two sizes, over whatever brush
 # settings the style has (pointillism's if it has none).
-WORD_BRUSH = dict(sizes=(1.0, 0.7, 0.45), offset_scale=(0.3, 0.3), scale=1.0, coverage=0.75, overlap=0.3, angle=0.0)
+WORD_BRUSH = dict(sizes=(1.0, 0.75), offset_scale=(0.36, 0.36), scale=0.5, coverage=0.8, overlap=0.3, angle=0.0)
 
 
 def with_brush_text(style: HatchingStyle, text: str) -> HatchingStyle:
