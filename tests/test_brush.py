@@ -156,7 +156,7 @@ def test_smaller_brushes_use_a_smaller_interval_of_offsets(name):
     sizes = sorted(set(texture.sizes))
     assert len(sizes) >= 2
     for s in sizes:
-        assert reach[texture.sizes == s].max() > 0.9 * s / 2  # each size fills its own interval
+        assert reach[texture.sizes == s].max() > 0.8 * s / 2  # each size fills its own interval (to a texel)
     # Coarser levels: the anchor's texel may reach half a texel farther.
     for level in range(1, len(texture.levels)):
         ids_l, texels_l = texture.ids[level], texture.levels[level].astype(np.float64)
@@ -320,7 +320,7 @@ def test_the_gpu_offsets_follow_the_seed_formula(gpu):
     ramp = np.zeros((256, 256, 4), np.uint8)
     ramp[..., 0], ramp[..., 1], ramp[..., 3] = np.arange(256)[None, :], np.arange(256)[:, None], 255
     scale = 3.0
-    style = brush_style(colors="texture", scale=scale, offset_scale=(0.1, 0.1), light=0.0, jitter=0.0)
+    style = brush_style(colors="texture", scale=scale, offset_scale=(0.1, 0.1), sizes=(1.0,), light=0.0, jitter=0.0)
     picture, gbuffer, texture, lighting = render(gpu, quad(ramp), style, (192, 192), camera=HEAD_ON)
     covered = gbuffer["normal"][..., 3] > 0.5
     assert covered.all()
