@@ -11,10 +11,11 @@ from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.presets import PRESETS, as_style, load_style_file
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
-from vkhatch.style import Application, HatchingStyle
+from vkhatch.style import Application, BrushStyle, HatchingStyle
 
 __all__ = [
     "Application",
+    "BrushStyle",
     "Camera",
     "DeviceError",
     "HatchingStyle",

@@ -7,7 +7,9 @@ Given pass instances (vkhatch/passes/), the graph
 - allocates the intermediate images some later pass reads, in the formats their writers
   declare, plus the picture ("color"); binds a 1x1 placeholder to every binding the
   current variant does not use,
-- makes one pipeline per pass variant (specialization constants) and binds its resources,
+- makes one pipeline per pass variant (specialization constants) and binds its resources:
+  its own textures and buffers, G-buffer channels and transients, and scene textures the
+  renderer provides by name (`set_scene_texture`: the mesh's texture), rebound when replaced,
 - records one command buffer per frame shape, once: barriers where a pass touches what an
   earlier one wrote or read, each pass dispatched over its own tiles (indirectly, from the
   tile lists the classification pass writes after rasterization), a timestamp before and
