@@ -558,3 +558,22 @@ def test_the_cli_paints_with_the_presets_and_a_word_brush(tmp_path):
     assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "x.png").exists()
     result = run_in_process(["render", "--brush-text", "a" * 40, "-o", "x.png"], tmp_path)
     assert result.returncode == 2 and "at most 32 characters" in result.stderr
+
+
+def test_the_cli_paints_a_textured_mesh_file_with_its_own_texture(tmp_path):
+    """A GLB with a texture: the brush styles take their colours from it ("auto")."""
+    from PIL import Image
+
+    from vkhatch.data.painted import uv_sphere
+
+    sphere = uv_sphere(48, 24)
+    sphere.visual = trimesh.visual.TextureVisuals(
+        uv=sphere.visual.uv, image=Image.fromarray(painted_texture(128)[::-1])
+    )
+    sphere.export(tmp_path / "painted.glb")
+    for args in (["--style", "pointillism"], ["--style", "oil"], ["--brush-text", "vkhatch"]):
+        result = run_in_process(["render", "painted.glb", *args, "-o", "out.png", "--size", "128x96"], tmp_path)
+        assert result.returncode == 0 and result.stderr == "", (args, result.stderr, result.crash)
+        picture = iio.imread(tmp_path / "out.png").astype(np.int32)
+        saturation = picture.max(axis=-1) - picture.min(axis=-1)
+        assert (saturation > 60).mean() > 0.1, args  # the texture's colours, not a grey teapot
