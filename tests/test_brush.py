@@ -18,7 +18,7 @@ from reference_bounds import check_exact
 from vkhatch.data.painted import painted_sphere, painted_teapot, painted_texture
 from vkhatch.errors import DeviceError, InputError
 from vkhatch.passes.brush import brush_texture_for
-from vkhatch.plan import plan_frame
+from vkhatch.plan import explain, plan_frame
 from vkhatch.presets import PRESETS, load_style_file, with_brush_text
 from vkhatch.reference.brush import TIE, brush, brush_lookup, mesh_color
 from vkhatch.renderer import Renderer
@@ -308,6 +308,13 @@ def test_the_planner_adds_the_brush_pass_and_the_base_colour_only_where_called_f
     assert "base_color" in plan_frame(brush_style(colors="screen")).channels
     combined = plan_frame(dataclasses.replace(brush_style(hatching=True), outline=True))
     assert combined.passes == ("paper", "hatching", "brush", "outline")
+    # `vkhatch plan` says why (vkhatch.plan.explain).
+    rows = {(r.kind, r.name): r.detail for r in explain(textured, brush_style(colors="texture"), (64, 48))}
+    assert ("pass", "brush") in rows and "without hatching" in rows[("left out", "hatching")]
+    assert "mesh's texture" in rows[("left out", "base_color")]
+    assert ("left out", "brush") in {
+        (r.kind, r.name) for r in explain(plan_frame(PRESETS["hatch"]), PRESETS["hatch"], (64, 48))
+    }
 
 
 # -- the pass on the GPU ----------------------------------------------------------------------------

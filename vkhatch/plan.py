@@ -101,14 +101,25 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
     rows.append(PlanRow("image", "tile lists", f"covered and background, {tiles} tiles each", 2 * (16 + 4 * tiles)))
     rows.append(PlanRow("image", "readback", "rgba8, host-visible", pixels * 4))
     if "base_color" not in plan.channels:
-        rows.append(PlanRow("left out", "base_color", "no style draws on the base colour (surface = paper)"))
+        why = "no style draws on the base colour (surface = paper)"
+        if style.brush is not None:
+            why = "brush colours from the mesh's texture (colors = 'texture') and surface = paper"
+        rows.append(PlanRow("left out", "base_color", why))
     if "outline" not in plan.passes:
         rows.append(PlanRow("left out", "outline", "the style has outline = false"))
+    if "brush" not in plan.passes:
+        rows.append(PlanRow("left out", "brush", "the style has no brush"))
     if "lighting" not in plan.passes:
-        rows.append(PlanRow("left out", "lighting pass", "fused into the hatching pass: no other pass reads light"))
+        why = "fused into the hatching pass: no other pass reads light"
+        if not style.draws_hatching:
+            why = "no hatching pass: the brush pass lights what it reads itself"
+        rows.append(PlanRow("left out", "lighting pass", why))
     other = {v for v in SCHEME_PASSES.values()} - set(plan.passes)
     for name in sorted(other):
-        rows.append(PlanRow("left out", name, f"the style's scheme is {style.scheme!r}"))
-    if style.filter != "hardware" and style.scheme == "threshold":
+        why = f"the style's scheme is {style.scheme!r}"
+        if not style.draws_hatching:
+            why = "the brush paints without hatching (brush hatching = false)"
+        rows.append(PlanRow("left out", name, why))
+    if style.filter != "hardware" and style.scheme == "threshold" and style.draws_hatching:
         rows.append(PlanRow("left out", "sampler filtering", "filter = exact: texels from a buffer, filtered by hand"))
     return rows
