@@ -139,7 +139,8 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--style",
         default="hatch",
-        help="a preset (hatch, pencil, ink, charcoal, brush, dots) or a .toml style file (default: hatch)",
+        help="a preset (hatch, pencil, ink, charcoal, brush, dots, pointillism, mosaic, oil) or a .toml style file "
+        "(default: hatch)",
     )
     parser.add_argument(
         "--stroke",
@@ -168,6 +169,12 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
         help="draw silhouette and crease lines (default: as the style says; hatch and ink do)",
     )
     parser.add_argument("--outline-width", type=float, default=None, help="line width in pixels at 1080p (default 3)")
+    parser.add_argument(
+        "--brush-text", default=None, help="paint with a word brush: uni-coloured strokes in the form of TEXT"
+    )
+    parser.add_argument(
+        "--brush-scale", type=float, default=None, help="brush-texture repeats per mesh UV unit (brush styles)"
+    )
     parser.add_argument(
         "--device", default=None, help="Vulkan device index or part of its name or driver (default: newest lavapipe)"
     )
@@ -296,7 +303,8 @@ def look_from_args(args: argparse.Namespace):
     """The style, material and lights the look options ask for (checked, before any device work)."""
     import dataclasses
 
-    from vkhatch.presets import PRESETS, style_named
+    from vkhatch.passes.brush import brush_texture_for
+    from vkhatch.presets import PRESETS, style_named, with_brush_text
 
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
     options = (
@@ -324,7 +332,15 @@ def look_from_args(args: argparse.Namespace):
     if args.shades:
         changes.update(surface="base", stroke_colors="shades")
     style = dataclasses.replace(style, **changes)
+    if args.brush_text is not None:
+        style = with_brush_text(style, args.brush_text)
+    if args.brush_scale is not None:
+        if style.brush is None:
+            raise InputError("--brush-scale needs a brush style (pointillism, mosaic, oil, or --brush-text)")
+        style = dataclasses.replace(style, brush=dataclasses.replace(style.brush, scale=args.brush_scale))
     check_strokes(style)
+    if style.brush is not None:
+        brush_texture_for(style)  # a bad brush image fails before any device work
     return style, material, lights
 
 

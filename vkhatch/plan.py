@@ -44,9 +44,11 @@ def plan_frame(
     for name in effects:
         pass_class(name)  # unknown names fail here
     fuse = FUSE_LIGHTING_DEFAULT if fuse_lighting is None else bool(fuse_lighting)
-    effect_pass = SCHEME_PASSES[style.scheme]
+    hatching = (SCHEME_PASSES[style.scheme],) if style.draws_hatching else ()
+    brush = ("brush",) if style.brush is not None else ()
     outline = ("outline",) if style.outline else ()
-    passes = ("paper", *(() if fuse else ("lighting",)), effect_pass, *outline, *effects)
+    lighting = () if fuse or not hatching else ("lighting",)
+    passes = ("paper", *lighting, *hatching, *brush, *outline, *effects)
     extra = ordered_channels(extra_channels)
     plan = Plan(passes=passes, channels=(), extra_channels=extra, effects=effects, fuse_lighting=fuse)
     wanted = set(extra) | set(pass_class("classify").reads_for(style))
@@ -99,14 +101,25 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
     rows.append(PlanRow("image", "tile lists", f"covered and background, {tiles} tiles each", 2 * (16 + 4 * tiles)))
     rows.append(PlanRow("image", "readback", "rgba8, host-visible", pixels * 4))
     if "base_color" not in plan.channels:
-        rows.append(PlanRow("left out", "base_color", "no style draws on the base colour (surface = paper)"))
+        why = "no style draws on the base colour (surface = paper)"
+        if style.brush is not None:
+            why = "brush colours from the mesh's texture (colors = 'texture') and surface = paper"
+        rows.append(PlanRow("left out", "base_color", why))
     if "outline" not in plan.passes:
         rows.append(PlanRow("left out", "outline", "the style has outline = false"))
+    if "brush" not in plan.passes:
+        rows.append(PlanRow("left out", "brush", "the style has no brush"))
     if "lighting" not in plan.passes:
-        rows.append(PlanRow("left out", "lighting pass", "fused into the hatching pass: no other pass reads light"))
+        why = "fused into the hatching pass: no other pass reads light"
+        if not style.draws_hatching:
+            why = "no hatching pass: the brush pass lights what it reads itself"
+        rows.append(PlanRow("left out", "lighting pass", why))
     other = {v for v in SCHEME_PASSES.values()} - set(plan.passes)
     for name in sorted(other):
-        rows.append(PlanRow("left out", name, f"the style's scheme is {style.scheme!r}"))
-    if style.filter != "hardware" and style.scheme == "threshold":
+        why = f"the style's scheme is {style.scheme!r}"
+        if not style.draws_hatching:
+            why = "the brush paints without hatching (brush hatching = false)"
+        rows.append(PlanRow("left out", name, why))
+    if style.filter != "hardware" and style.scheme == "threshold" and style.draws_hatching:
         rows.append(PlanRow("left out", "sampler filtering", "filter = exact: texels from a buffer, filtered by hand"))
     return rows
