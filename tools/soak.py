@@ -18,6 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from vkhatch import Light, Renderer
+from vkhatch.cli import parse_size_arg
 from vkhatch.presets import PRESETS
 
 WARMUP_FRAMES = 50
@@ -31,14 +32,6 @@ def rss_kb() -> int:
     import resource
 
     return pages * resource.getpagesize() // 1024
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must look like 640x360, got {text!r}") from None
-    return width, height
 
 
 def frame_action(renderer: Renderer, mode: str):
@@ -81,7 +74,7 @@ def growth_per_frame_kb(points: Sequence[tuple[int, int]]) -> float:
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=5000)
-    parser.add_argument("--size", type=parse_size, default=(640, 360))
+    parser.add_argument("--size", type=parse_size_arg, default=(640, 360))  # the CLI's --size rules
     parser.add_argument("--mode", choices=("light", "camera", "style"), default="light")
     parser.add_argument("--device", default=None)
     parser.add_argument("--checkpoints", type=int, default=10)

@@ -114,7 +114,7 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
         if not style.draws_hatching:
             why = "no hatching pass: the brush pass lights what it reads itself"
         rows.append(PlanRow("left out", "lighting pass", why))
-    other = {v for v in SCHEME_PASSES.values()} - set(plan.passes)
+    other = set(SCHEME_PASSES.values()) - set(plan.passes)
     for name in sorted(other):
         why = f"the style's scheme is {style.scheme!r}"
         if not style.draws_hatching:

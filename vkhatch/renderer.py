@@ -143,8 +143,8 @@ class Renderer:
             options = plan.options(name)
             key = (name, tuple(sorted(options.items())))
             if key not in self._pass_instances:
-                self._pass_instances[key] = self._keep(PassHandle(pass_class(name)(self.ctx, style, **options)))
-            passes.append(self._pass_instances[key].compute_pass)
+                self._pass_instances[key] = self._keep(pass_class(name)(self.ctx, style, **options))
+            passes.append(self._pass_instances[key])
         return passes
 
     def _keep(self, resource):
@@ -217,9 +217,9 @@ class Renderer:
         """Relight: only the compute passes run again."""
         self._check_open()
         lights = as_lights(lights)
-        self._lighting_for(lights)  # refused (e.g. too many lights) before anything is stored
-        self.lights = lights
-        self._upload_lights()
+        lighting = self._lighting_for(lights)  # refused (e.g. too many lights) before anything is stored
+        self.lights, self.lighting = lights, lighting
+        self.graph.write_params(self._frame_inputs())
 
     def set_material(self, material: Material) -> None:
         """Specular strength and shininess re-run only the compute passes; a new base colour
@@ -382,16 +382,6 @@ class Renderer:
 
     def __exit__(self, *exc) -> None:
         self.close()
-
-
-class PassHandle:
-    """Lets the renderer's resource list close a pass it made."""
-
-    def __init__(self, compute_pass: ComputePass) -> None:
-        self.compute_pass = compute_pass
-
-    def close(self) -> None:
-        self.compute_pass.close()
 
 
 def render(

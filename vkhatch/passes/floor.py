@@ -26,7 +26,4 @@ class FloorPass(ComputePass):
 
     def __init__(self, ctx, style, tiles: str = "all") -> None:
         super().__init__(ctx, style)
-        self.tiles = tiles
-
-    def options(self) -> dict:
-        return {}
+        self.tiles = tiles  # which tiles it runs over; it reads the same whatever they are
