@@ -1,0 +1,124 @@
+"""Scenes: several objects, each a mesh with a transform, a material and a style of its
+own, under shared lights and one camera (issue 8). The single-mesh API is the one-object
+scene (`Scene.single`).
+
+Objects may share a MeshData (instances): the raster pass uploads each distinct mesh once
+and draws it once per object with that object's transform.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vkhatch.checks import colour
+from vkhatch.errors import InputError
+from vkhatch.presets import as_style
+from vkhatch.scene import Camera, Light, Material, MeshData, as_material, load_mesh
+from vkhatch.style import HatchingStyle
+
+MAX_OBJECTS = 4096  # object ids are stored in the G-buffer's object-id channel
+
+
+def as_transform(value: object, argument: str = "transform") -> np.ndarray:
+    """A 4x4 affine matrix (float64, last row 0 0 0 1, invertible, finite); None is identity."""
+    if value is None:
+        return np.eye(4)
+    try:
+        matrix = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{argument} must be a 4x4 matrix of numbers, got {value!r}") from None
+    if matrix.shape != (4, 4):
+        raise InputError(f"{argument} must be a 4x4 matrix, got shape {matrix.shape}")
+    if not np.isfinite(matrix).all():
+        raise InputError(f"{argument} has a non-finite entry")
+    if not np.allclose(matrix[3], (0, 0, 0, 1)):
+        raise InputError(f"{argument} must be affine (last row 0 0 0 1), got {matrix[3].tolist()}")
+    if abs(np.linalg.det(matrix[:3, :3])) < 1e-12:
+        raise InputError(f"{argument} is singular (it flattens the object)")
+    return matrix
+
+
+@dataclass(frozen=True, eq=False)
+class SceneObject:
+    """One object of a scene: `mesh` drawn at `transform` (object -> world) in `style`."""
+
+    mesh: MeshData
+    transform: np.ndarray = field(default_factory=lambda: np.eye(4))
+    style: HatchingStyle = field(default_factory=HatchingStyle)
+    material: Material = field(default_factory=Material)
+    name: str = "object"
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        if not isinstance(self.mesh, MeshData):
+            set_(self, "mesh", load_mesh(self.mesh))
+        set_(self, "transform", as_transform(self.transform, f"transform of object {self.name!r}"))
+        set_(self, "style", as_style(self.style, f"style of object {self.name!r}"))
+        set_(self, "material", as_material(self.material, f"material of object {self.name!r}"))
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError(f"an object's name must be a non-empty string, got {self.name!r}")
+
+    @property
+    def world_bounds(self) -> np.ndarray:
+        """(2, 3) float64: the axis-aligned box around the transformed mesh bounds."""
+        lo, hi = self.mesh.bounds
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        world = corners @ self.transform.T
+        return np.array([world[:, :3].min(axis=0), world[:, :3].max(axis=0)])
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """Objects, lights, a camera (None: frame every object) and the paper colour (None:
+    each style's own paper; a colour: one sheet for the whole picture)."""
+
+    objects: tuple[SceneObject, ...]
+    lights: tuple[Light, ...] = (Light(),)
+    camera: Camera | None = None
+    paper: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        objects = tuple(self.objects) if isinstance(self.objects, Iterable) else None
+        if not objects or not all(isinstance(o, SceneObject) for o in objects):
+            raise InputError(f"a scene needs 1 to {MAX_OBJECTS} SceneObjects, got {self.objects!r}")
+        if len(objects) > MAX_OBJECTS:
+            raise InputError(f"a scene holds at most {MAX_OBJECTS} objects, got {len(objects)}")
+        object.__setattr__(self, "objects", objects)
+        lights = tuple(self.lights)
+        if not all(isinstance(light, Light) for light in lights):
+            raise InputError(f"scene lights must be vkhatch.Light objects, got {self.lights!r}")
+        object.__setattr__(self, "lights", lights)
+        if self.camera is not None and not isinstance(self.camera, Camera):
+            raise InputError(f"scene camera must be a vkhatch.Camera or None, got {self.camera!r}")
+        if self.paper is not None:
+            object.__setattr__(self, "paper", colour("scene paper colour", self.paper))
+
+    @classmethod
+    def single(
+        cls,
+        mesh: object,
+        style: object = None,
+        material: Material | None = None,
+        lights: Iterable[Light] = (Light(),),
+        camera: Camera | None = None,
+    ) -> Scene:
+        """The one-object scene the single-mesh API renders."""
+        obj = SceneObject(mesh=load_mesh(mesh), style=as_style(style), material=as_material(material))
+        return cls(objects=(obj,), lights=tuple(lights), camera=camera)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """(2, 3): the world box around every object."""
+        boxes = np.array([o.world_bounds for o in self.objects])
+        return np.array([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+
+    @property
+    def styles(self) -> tuple[HatchingStyle, ...]:
+        """The distinct styles, in the order objects first use them."""
+        seen: dict[HatchingStyle, None] = {}
+        for o in self.objects:
+            seen.setdefault(o.style, None)
+        return tuple(seen)
