@@ -55,18 +55,39 @@ from pathlib import Path
 
 from vkhatch.errors import InputError
 from vkhatch.style import Application, BrushStyle, HatchingStyle
+from vkhatch.tone import stroke_darkening, toned_style
 
 # Lookup strokes are wider (3-4 texels) so the single stroke's shape shows; the coarsest
 # level must stay at least 8 stroke widths wide, hence 5 levels (512 down to 32).
-_LOOKUP = dict(scheme="lookup", stroke_width=3.0, coverage=0.3, texture_levels=5)
+_LOOKUP = dict(scheme="lookup", stroke_width=3.0, texture_levels=5)
+#: Goals for the darkest tone (issue 11): dark styles and light ones.
+DARK_GOAL, LIGHT_GOAL = 0.15, 0.35
+#: Most coverage a lookup texture reaches on all its levels with its 3-texel stencil gap
+#: (the coarsest 32-texel level fills least), by stroke width.
+LOOKUP_MOST = {3.0: 0.32, 4.0: 0.38}
+
+
+def _toned(goal: float, n: int = 4, **fields) -> HatchingStyle:
+    """A preset built to its tone (vkhatch.tone.toned_style): `n` applications on the
+    intervals of the tone target and the coverage they need to reach the `goal` floor, or,
+    for a lookup style whose strokes cannot reach it, the darkest floor the most coverage
+    allows (the style then declares that lighter floor; the README and tests/test_tone.py
+    report it against the goal)."""
+    style = HatchingStyle(**fields)
+    floor = goal
+    if style.scheme == "lookup":
+        most = LOOKUP_MOST[style.stroke_width]
+        floor = max(goal, round((1.0 - most * stroke_darkening(style)) ** n + 0.005, 2))
+    return toned_style(style, n, floor)
+
 
 PRESETS: dict[str, HatchingStyle] = {
-    "hatch": HatchingStyle(outline=True),
-    "pencil": HatchingStyle(**_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.22, 0.22, 0.25)),
-    "ink": HatchingStyle(**_LOOKUP, strokes=("tapered_ink",), outline=True),
-    "charcoal": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)),
-    "brush": HatchingStyle(**{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)),
-    "dots": HatchingStyle(**_LOOKUP, strokes=("dotted",)),
+    "hatch": _toned(DARK_GOAL - 0.03, outline=True),
+    "pencil": _toned(LIGHT_GOAL, 8, **_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.22, 0.22, 0.25)),
+    "ink": _toned(DARK_GOAL, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("tapered_ink",), outline=True),
+    "charcoal": _toned(DARK_GOAL, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)),
+    "brush": _toned(LIGHT_GOAL, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)),
+    "dots": _toned(LIGHT_GOAL, 8, **_LOOKUP, strokes=("dotted",)),
     # Uni-coloured strokes (glsl/brush.comp) painting the mesh without hatching: round dots
     # at three sizes, square tiles on a jittered grid with grout in the paper colour, long
     # oil strokes at three sizes with the surface showing between them.

@@ -6,6 +6,8 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from vkhatch.checks import choice, colour, finite, flag, integer, real, vector
 from vkhatch.errors import InputError
 from vkhatch.textures.stroke_texture import MAX_TEXTURE_SIZE, MIN_TEXTURE_SIZE
@@ -166,14 +168,41 @@ def as_brush(value: object) -> BrushStyle | None:
     raise InputError(f"brush must be a BrushStyle, a dict of its fields or None, got {value!r}")
 
 
-# Light tones: one layer of horizontal strokes; mid tones add a vertical layer (cross-hatching);
-# dark tones add a second, shifted layer in each direction.
-DEFAULT_APPLICATIONS = (
-    Application(0.75, 1.0),
-    Application(0.5, 0.75, swap=True),
-    Application(0.25, 0.5, offset=(0.37, 0.61)),
-    Application(0.0, 0.25, swap=True, offset=(0.71, 0.23)),
-)
+# Offsets of the applications tone_applications makes: every layer of strokes in a direction
+# shifted against the others, so their strokes fall independently of one another.
+TONE_OFFSETS = (
+    (0.0, 0.0), (0.0, 0.0), (0.37, 0.61), (0.71, 0.23), (0.13, 0.47), (0.53, 0.89), (0.29, 0.17), (0.83, 0.41),
+)  # fmt: skip
+
+
+def tone_intervals(n: int, floor: float, curve: str | float = "linear") -> tuple[tuple[float, float], ...]:
+    """Intensity intervals (start, end), lightest first, of `n` applications that each darken
+    by the same factor r = floor ** (1 / n): application k ends where the target tone
+    floor + (1 - floor) * g(I) is r ** k. With strokes that cover each interval's texels
+    linearly in the threshold, every application then takes the tone linearly from r ** k
+    to r ** (k + 1) (layers falling independently multiply), so the tone follows the target:
+    on the intervals' ends exactly, in between linearly (exactly for a linear target)."""
+    tones = floor ** (np.arange(n + 1) / n)
+    g = (tones - floor) / (1.0 - floor)
+    ends = g if curve == "linear" else g ** (1.0 / float(curve))
+    ends[0], ends[-1] = 1.0, 0.0
+    return tuple((float(ends[k + 1]), float(ends[k])) for k in range(n))
+
+
+def tone_applications(n: int, floor: float, curve: str | float = "linear") -> tuple[Application, ...]:
+    """`n` applications on `tone_intervals`, alternately horizontal and vertical (light tones:
+    one layer of horizontal strokes; then cross-hatching; dark tones add shifted layers)."""
+    if not 1 <= n <= MAX_APPLICATIONS:
+        raise InputError(f"a style needs 1 to {MAX_APPLICATIONS} applications, got {n}")
+    return tuple(
+        Application(start, end, swap=bool(k % 2), offset=TONE_OFFSETS[k])
+        for k, (start, end) in enumerate(tone_intervals(n, floor, curve))
+    )
+
+
+#: The default tone target's darkest tone (the thresholding scheme's four layers reach it).
+DEFAULT_TONE_FLOOR = 0.12
+DEFAULT_APPLICATIONS = tone_applications(4, DEFAULT_TONE_FLOOR)
 
 
 @dataclass(frozen=True)
@@ -206,7 +235,7 @@ class HatchingStyle:
     texture_size: int = 512
     texture_levels: int = 6  # 512 down to 16 texels
     stroke_width: float = 2.0  # texels, on every mip level, hence roughly pixels on screen
-    coverage: float = 0.35  # fraction of the texture one application covers at its darkest
+    coverage: float = 0.48  # fraction of the texture one application covers at its darkest (tone.needed_coverage)
     seed: int = 0
     filter: str = "exact"  # "exact": hand-written trilinear (matches the reference); "hardware": the sampler
     # Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
@@ -219,6 +248,10 @@ class HatchingStyle:
     # Uni-coloured strokes (glsl/brush.comp): None draws none; a BrushStyle paints the mesh
     # with them, alone or over the hatching (BrushStyle.hatching).
     brush: BrushStyle | None = None
+    # The tone the hatching should draw at intensity I (vkhatch/tone.py measures it):
+    # tone_floor + (1 - tone_floor) * g(I), g(I) = I ("linear") or I ** tone_curve (a gamma).
+    tone_curve: str | float = "linear"
+    tone_floor: float = DEFAULT_TONE_FLOOR
 
     def texture_params(self) -> dict:
         """The stroke-texture generator's arguments; equal params give the same texture."""
@@ -260,6 +293,11 @@ class HatchingStyle:
         set_(self, "crease_angle", finite("crease_angle", self.crease_angle, 1.0, 179.0))
         set_(self, "outline_wobble", finite("outline_wobble", self.outline_wobble, 0.0, 1.0))
         set_(self, "brush", as_brush(self.brush))
+        set_(self, "tone_floor", finite("tone_floor", self.tone_floor, 0.0, 0.9))
+        if self.tone_curve != "linear":
+            if isinstance(self.tone_curve, str):
+                raise InputError(f'tone_curve must be "linear" or a gamma number, got {self.tone_curve!r}')
+            set_(self, "tone_curve", finite("tone_curve", self.tone_curve, 0.2, 5.0))
         uv_scale = real("uv_scale", self.uv_scale)
         if not (math.isfinite(uv_scale) and uv_scale > 0):
             raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")

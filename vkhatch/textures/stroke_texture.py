@@ -74,6 +74,11 @@ SPREAD = 0.5
 #: Probability that a stroke is pushed to an end of its free stretch rather
 #: than placed at random in it (fewer unusable pockets between stroke ends).
 FLUSH = 0.5
+#: Stroke ends are counted in this many column bins per level; of ``END_CHOICES``
+#: placements of a stroke in its free stretch, the one whose ends fall in the least
+#: crowded bins wins (ends spread evenly instead of lining up).
+END_BINS = 32
+END_CHOICES = 4
 #: How far (fraction of a level's texels) one stroke may overshoot its tone
 #: step's coverage target: lets coarse levels keep long strokes while the
 #: tone stays within this of the other levels.
@@ -235,7 +240,7 @@ def _as_float(name: str, value: object) -> float:
 @functools.lru_cache(maxsize=16)
 def _make_cached(size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float) -> StrokeTexture:
     """Cached core of :func:`make_stroke_texture` (arguments already normalized)."""
-    builder = _Builder(size, n_levels, stroke_width, seed, max_coverage)
+    builder = _Builder(size, n_levels, stroke_width, seed, max_coverage, weigh_ink=True)
     builder.build()
     for lv, achieved in enumerate(builder.coverage()):
         if achieved < max_coverage - 0.02:
@@ -260,6 +265,15 @@ class _Builder:
     and ``overshoot=OVERSHOOT``; the stroke-lookup texture a wider gap (room
     for its stencil margins) and a larger overshoot (see :meth:`_try_add`).
 
+    Tone steps are measured on the generated texels: with ``weigh_ink`` (the
+    prioritized texture) a stroke texel darkens by ``1 - ink / 255``, so a step
+    is complete when the level's darkening reaches its share of
+    ``max_coverage`` times the mean darkening of the ink range; without it (the
+    lookup texture, whose ink comes from the single strokes at run time) every
+    stroke texel counts as one. A stroke's threshold is the tone it completes:
+    ``t = 1 - (darkening after it) / (darkening of the full level)``, kept in its
+    step's band.
+
     Positions are shared by all levels through the level-0 column
     coordinate: a stroke is a centre line ``v(x)`` (normalized v) over an
     interval ``(lo, hi)`` of ``x``, the offset in level-0 texels of a column
@@ -276,8 +290,12 @@ class _Builder:
         max_coverage: float,
         gap: int = 1,
         overshoot: float = OVERSHOOT,
+        weigh_ink: bool = False,
     ) -> None:
         self.size = size
+        self.weigh_ink = weigh_ink
+        # Mean darkening of a stroke texel (the ink is drawn uniformly from INK_RANGE).
+        self.mean_darkening = 1.0 - (INK_RANGE[0] + INK_RANGE[1]) / 2 / 255 if weigh_ink else 1.0
         self.gap = gap
         self.overshoot = overshoot
         self.strokes: list[_StrokeRecord] = []
@@ -291,6 +309,8 @@ class _Builder:
         self.ids = [np.full((s, s), -1, np.int32) for s in self.sizes]
         self.blocked = [np.zeros((s, s), bool) for s in self.sizes]
         self.band_count = [np.zeros(TONE_STEPS + 1, np.int64) for _ in self.sizes]
+        self.band_tone = [np.zeros(TONE_STEPS + 1) for _ in self.sizes]  # darkening per step
+        self.ends = [np.zeros(END_BINS, np.int64) for _ in self.sizes]  # stroke ends per column bin
         self.n_strokes = 0
         # Smooth slope field over v: two harmonics with random weights/phases.
         self.field = self.rng.uniform(-1, 1, 2), self.rng.uniform(0, 2 * np.pi, 2)
@@ -318,11 +338,12 @@ class _Builder:
                 # Stop within half a shortest stroke of the target, so the
                 # error is balanced (one stroke is a few percent of a coarse
                 # level).
-                target = m / TONE_STEPS * self.max_coverage * texels
-                slack = 0.5 * self.rows * min_len / (1 << lv)
+                full = self.max_coverage * self.mean_darkening * texels
+                target = m / TONE_STEPS * full
+                slack = 0.5 * self.rows * min_len / (1 << lv) * self.mean_darkening
                 failures = added = 0
-                while (have := self.band_count[lv][: m + 1].sum()) < target - slack:
-                    if self._try_add(lv, m, target - have, min_len):
+                while (have := self.band_tone[lv][: m + 1].sum()) < target - slack:
+                    if self._try_add(lv, m, target - have, min_len, full):
                         failures = 0
                         added += 1
                     else:
@@ -413,6 +434,15 @@ class _Builder:
         start = np.ceil(v * s_l - self.rows / 2 - 0.5).astype(np.int64)
         return x, v, start, cols
 
+    def _end_bin(self, x: float) -> int:
+        """Column bin of a stroke end at level-0 offset ``x`` (wrapped)."""
+        return int((x % self.size) * END_BINS // self.size) % END_BINS
+
+    def _end_crowding(self, lv: int, anchor: float, lo: float, length: float) -> int:
+        """Ends already in the bins this stroke's two ends would fall in, over its levels."""
+        bins = (self._end_bin(anchor + lo), self._end_bin(anchor + lo + length))
+        return sum(int(self.ends[level][b]) for level in range(lv + 1) for b in bins)
+
     def _trim_hooks(
         self, path: tuple[np.ndarray, np.ndarray, np.ndarray], lo: float, hi: float, min_len: float
     ) -> tuple[float, float]:
@@ -438,15 +468,16 @@ class _Builder:
             hi = float(xs[change[-1]]) + 0.25
         return lo, hi
 
-    def _try_add(self, lv: int, m: int, need: float, min_len: float) -> bool:
+    def _try_add(self, lv: int, m: int, need: float, min_len: float, full: float) -> bool:
         """Try one random stroke of step ``m`` at level ``lv`` (and all finer levels).
 
         A random column of the level is picked and the stroke's rows there are
         put into a free vertical gap. Along the centre line, the free stretch
         around that column bounds the stroke, which is trimmed to fit; a
         stretch shorter than ``min_len`` rejects the candidate. The length is
-        also capped so that the stroke covers at most ``need`` (texels still
-        missing at this level for step ``m``) plus ``overshoot`` of the level,
+        also capped so that the stroke darkens at most ``need`` (darkening still
+        missing at this level for step ``m``; ``full``: the whole level's) plus
+        ``overshoot`` of the level,
         which keeps a coarse level's tone close to the finer levels'. Returns
         whether a stroke was added.
         """
@@ -485,8 +516,10 @@ class _Builder:
             float(rng.uniform(0.0, 2 * np.pi)),
         )
         anchor = (col + 0.5) * scale
+        ink = int(rng.integers(INK_RANGE[0], INK_RANGE[1] + 1))
+        darkening = 1.0 - ink / 255.0 if self.weigh_ink else 1.0
         wanted = float(rng.uniform(MIN_LENGTH, MAX_LENGTH)) * size
-        allowed = need + self.overshoot * s_l * s_l  # texels this stroke may cover here
+        allowed = (need + self.overshoot * s_l * s_l * self.mean_darkening) / darkening  # texels here
         wanted = min(wanted, max(min_len, allowed / n * scale))
 
         # Free stretch (bl, br) around x = 0, over this level and all finer ones.
@@ -511,18 +544,22 @@ class _Builder:
         # lo = bl + 0.25 + k/2 with lo < 0 < lo + length <= br - 0.25.
         k_lo = max(0, math.floor(2 * (-length - bl - 0.25)) + 1)
         k_hi = min(math.floor(2 * (br - bl - 0.5 - length)), math.ceil(2 * (-bl - 0.25)) - 1)
-        if rng.random() < FLUSH:
-            k = k_lo if rng.random() < 0.5 else k_hi
-        else:
-            k = int(rng.integers(k_lo, k_hi + 1))
+        choices = []
+        for _ in range(END_CHOICES):
+            if rng.random() < FLUSH:
+                choices.append(k_lo if rng.random() < 0.5 else k_hi)
+            else:
+                choices.append(int(rng.integers(k_lo, k_hi + 1)))
+        k = min(choices, key=lambda c: self._end_crowding(lv, anchor, bl + 0.25 + c / 2, length))
         lo = bl + 0.25 + k / 2
         hi = lo + length
         for path in paths:  # finest first: the coarse levels' cuts are the larger
             lo, hi = self._trim_hooks(path, lo, hi, min_len)
 
-        t = 1.0 - (m - 1 + rng.random()) / TONE_STEPS
+        covered = paths[lv][1][(paths[lv][0] > lo) & (paths[lv][0] < hi)].size
+        reached = self.band_tone[lv].sum() + covered * darkening
+        t = min(1.0 - (m - 1) / TONE_STEPS, max(1.0 - m / TONE_STEPS, 1.0 - reached / full))
         alpha = min(255, max(1, round(t * 255)))
-        ink = int(rng.integers(INK_RANGE[0], INK_RANGE[1] + 1))
         sid = self.n_strokes
         self.n_strokes += 1
         self.strokes.append(_StrokeRecord(sid, lv, anchor, curve, lo, hi, alpha, ink))
@@ -535,6 +572,9 @@ class _Builder:
             self.ink[level][r, c] = ink
             self.ids[level][r, c] = sid
             self.band_count[level][m] += r.size
+            self.band_tone[level][m] += r.size * darkening
+            for end in (lo, hi):
+                self.ends[level][self._end_bin(anchor + end)] += 1
             s_l = self.sizes[level]
             # Dilate by ``gap`` texels: every (dr, dc) in reach x reach at once.
             self.blocked[level][(r[..., None, None] + reach[:, None]) % s_l, (c[..., None, None] + reach) % s_l] = True

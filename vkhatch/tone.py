@@ -1,0 +1,187 @@
+"""Tone fidelity: how dark the hatching draws a surface of known intensity.
+
+On a camera-facing plane (a synthetic G-buffer: constant normal, UVs ramping at exactly
+`density` level-0 texels per pixel) lit by one light along the normal with ambient 0, the
+intensity is the light's strength I. The *tone* is the mean output luminance over whole
+texture tiles divided by the paper's luminance; a style's target is
+``tone_floor + (1 - tone_floor) * g(I)`` with ``g(I) = I`` (``tone_curve = "linear"``) or
+``I ** gamma`` (a number). Used by tests/test_tone.py, tools/tone_figure.py and the README.
+
+Whole tiles: a tile spans ``texture_size / density`` pixels; where that is more than
+`MAX_EDGE`, the plane is a mosaic of square blocks (each an exact ramp at the density)
+whose UV origins are spread evenly over the tile, so a stratified sample of it is measured.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from vkhatch.style import HatchingStyle, tone_applications
+
+__all__ = [
+    "DENSITIES",
+    "INTENSITIES",
+    "ToneReport",
+    "measure_tones",
+    "needed_coverage",
+    "stroke_darkening",
+    "toned_style",
+    "plane_gbuffer",
+    "target_tone",
+    "tone_report",
+]
+
+#: Level-0 texels per pixel the tone is measured at.
+DENSITIES = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
+#: Intensities measured: 0, 0.05, ..., 1.
+INTENSITIES = np.linspace(0.0, 1.0, 21)
+#: Largest edge (pixels) of the measured plane; denser tiles are sampled by blocks.
+MAX_EDGE = 256
+#: Block edge (pixels) of the mosaic.
+BLOCK = 32
+#: Rec. 709 luminance weights.
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+
+
+def target_tone(style: HatchingStyle, intensity: np.ndarray | float) -> np.ndarray:
+    """The tone the style declares for intensity I: floor + (1 - floor) * g(I)."""
+    i = np.clip(np.asarray(intensity, dtype=np.float64), 0.0, 1.0)
+    g = i if style.tone_curve == "linear" else i ** float(style.tone_curve)
+    return style.tone_floor + (1.0 - style.tone_floor) * g
+
+
+def stroke_darkening(style: HatchingStyle) -> float:
+    """Mean darkening (1 - luminance factor) of a stroke texel at full coverage: the
+    prioritized texture's ink range, or the style's single strokes in its ink colour over
+    their whole band (the lookup scheme)."""
+    if style.scheme == "threshold":
+        from vkhatch.textures.stroke_texture import INK_RANGE
+
+        return 1.0 - (INK_RANGE[0] + INK_RANGE[1]) / 2 / 255
+    from vkhatch.textures import load_stroke_image, single_stroke
+    from vkhatch.textures.single_strokes import SINGLE_STROKE_KINDS
+
+    ink = 1.0 - np.asarray(style.ink, dtype=np.float64)
+    darkening = []
+    for entry in style.strokes:
+        image = single_stroke(entry) if entry in SINGLE_STROKE_KINDS else load_stroke_image(entry)
+        darkening.append(float((((1.0 - image.astype(np.float64) / 255.0) * ink) @ LUMINANCE).mean()))
+    return float(np.mean(darkening))
+
+
+def needed_coverage(style: HatchingStyle, n: int | None = None, floor: float | None = None) -> float:
+    """The coverage each of `n` applications (default: the style's) needs so that their
+    product reaches `floor` (default: the style's tone_floor): 1 - coverage * darkening is
+    floor ** (1 / n)."""
+    n = len(style.applications) if n is None else n
+    floor = style.tone_floor if floor is None else floor
+    return (1.0 - floor ** (1.0 / n)) / stroke_darkening(style)
+
+
+def toned_style(style: HatchingStyle, n: int, floor: float | None = None, curve: str | float | None = None):
+    """The style with `n` applications on the intervals of its tone target and the coverage
+    they need (vkhatch.style.tone_intervals), rounded to 0.01."""
+    floor = style.tone_floor if floor is None else floor
+    curve = style.tone_curve if curve is None else curve
+    toned = dataclasses.replace(
+        style, tone_floor=floor, tone_curve=curve, applications=tone_applications(n, floor, curve)
+    )
+    return dataclasses.replace(toned, coverage=round(needed_coverage(toned), 2))
+
+
+def plane_gbuffer(texture_size: int, uv_scale: float, density: float, max_edge: int = MAX_EDGE) -> dict:
+    """A camera-facing plane at `density` level-0 texels per pixel over whole tiles (see the
+    module docstring): G-buffer channels for `Renderer.load_gbuffer`."""
+    tile = texture_size / density  # pixels per tile
+    step = density / (texture_size * uv_scale)  # UV per pixel
+    if tile <= max_edge:
+        edge = int(math.ceil(max_edge / tile) * tile) if tile < max_edge else int(tile)
+        edge = max(edge, 8)
+        ys, xs = np.mgrid[0:edge, 0:edge].astype(np.float64)
+        u, v = (xs + 0.5) * step, (ys + 0.5) * step
+    else:
+        edge = max_edge
+        blocks = edge // BLOCK
+        ys, xs = np.mgrid[0:edge, 0:edge].astype(np.float64)
+        by, bx = ys // BLOCK, xs // BLOCK
+        origin = 1.0 / (blocks * uv_scale)  # block origins spread evenly over the tile
+        u = bx * origin + (xs - bx * BLOCK + 0.5) * step
+        v = by * origin + (ys - by * BLOCK + 0.5) * step
+    normal = np.zeros((edge, edge, 4), np.float32)
+    normal[..., 2] = normal[..., 3] = 1.0
+    deriv = np.zeros((edge, edge, 4), np.float32)
+    deriv[..., 0] = deriv[..., 3] = step
+    return {
+        "normal": normal,
+        "uv": np.stack([u, v], axis=-1).astype(np.float32),
+        "uv_deriv": deriv,
+        "depth": np.ones((edge, edge, 1), np.float32),
+    }
+
+
+def _measured_style(style: HatchingStyle) -> HatchingStyle:
+    """The style as measured: ambient 0 (the light alone sets the intensity), no outlines."""
+    return dataclasses.replace(style, ambient=0.0, outline=False)
+
+
+def measure_tones(
+    style: HatchingStyle,
+    densities=DENSITIES,
+    intensities=INTENSITIES,
+    context=None,
+    max_edge: int = MAX_EDGE,
+) -> np.ndarray:
+    """Measured tone, (len(densities), len(intensities)): one renderer per density, one
+    frame per intensity (relighting re-runs the compute passes only)."""
+    from vkhatch.renderer import Renderer
+
+    style = _measured_style(style)
+    paper = float(np.dot(style.paper, LUMINANCE))
+    out = np.zeros((len(densities), len(intensities)))
+    for row, density in enumerate(densities):
+        gbuffer = plane_gbuffer(style.texture_size, style.uv_scale, density, max_edge)
+        edge = gbuffer["normal"].shape[0]
+        with Renderer((edge, edge), context=context, style=style) as renderer:
+            renderer.load_gbuffer(gbuffer)
+            for col, intensity in enumerate(intensities):
+                renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
+                picture = renderer.render().astype(np.float64) / 255.0
+                out[row, col] = float(np.tensordot(picture, LUMINANCE, axes=([-1], [0])).mean()) / paper
+    return out
+
+
+@dataclass(frozen=True)
+class ToneReport:
+    """Measured tones against the style's target: errors per density, over all intensities."""
+
+    densities: tuple[float, ...]
+    intensities: np.ndarray
+    measured: np.ndarray  # (densities, intensities)
+    target: np.ndarray  # (intensities,)
+
+    @property
+    def mae(self) -> np.ndarray:
+        return np.abs(self.measured - self.target).mean(axis=1)
+
+    @property
+    def max_error(self) -> np.ndarray:
+        return np.abs(self.measured - self.target).max(axis=1)
+
+    @property
+    def darkest(self) -> np.ndarray:
+        return self.measured.min(axis=1)
+
+    @property
+    def monotone(self) -> np.ndarray:
+        """Per density: tone never falls as the intensity rises (by more than 8-bit rounding)."""
+        return (np.diff(self.measured, axis=1) >= -1.0 / 255).all(axis=1)
+
+
+def tone_report(style: HatchingStyle, densities=DENSITIES, intensities=INTENSITIES, context=None) -> ToneReport:
+    """Measure the style at every density and compare with its target curve."""
+    measured = measure_tones(style, densities, intensities, context)
+    return ToneReport(tuple(densities), np.asarray(intensities), measured, target_tone(style, intensities))
