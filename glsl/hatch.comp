@@ -38,6 +38,13 @@ void main() {
         // so one level of detail serves every application.
         float lod = stroke_lod(imageLoad(uv_deriv_image, pixel) * params.uv_scale, float(params.texture_size),
                                params.level_count);
+        // The two levels around the level of detail are thresholded each on its own and
+        // the results mixed (as the lookup pass does): a stroke only the finer level holds
+        // fades out; mixing its threshold with the paper's 0 before thresholding would thin
+        // it and lighten the tone between levels (by up to 0.1, issue 11).
+        int level0 = int(floor(lod));
+        int level1 = min(level0 + 1, params.level_count - 1);
+        float t = lod - float(level0);
         for (int k = 0; k < params.application_count; ++k) {
             float start = params.app_interval[k].x;
             float end = params.app_interval[k].y;
@@ -48,15 +55,26 @@ void main() {
             if (!dark_here && !light_here) continue;
             vec4 transform = params.app_transform[k];
             vec2 uv_k = (transform.z > 0.5 ? uv.yx : uv) + transform.xy;
-            vec4 stroke = stroke_sample(uv_k, lod, params.texture_size, params.level_count);
-            float threshold = start + stroke.a * (end - start);
-            float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
-            if (dark_here && intensity < threshold) {
-                color *= shades ? vec3(mix(1.0, params.dark_shade, coverage)) : stroke.rgb;
+            vec3 factor[2];
+            float cover[2];
+            for (int j = 0; j < 2; ++j) {
+                // At a whole level of detail t is exactly 0: the coarser level is not read.
+                if (j == 1 && t == 0.0) {
+                    factor[1] = factor[0];
+                    cover[1] = cover[0];
+                    break;
+                }
+                vec4 stroke = stroke_sample(uv_k, float(j == 0 ? level0 : level1), params.texture_size,
+                                            params.level_count);
+                float threshold = start + stroke.a * (end - start);
+                float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
+                factor[j] = vec3(1.0);
+                if (dark_here && intensity < threshold) {
+                    factor[j] = shades ? vec3(mix(1.0, params.dark_shade, coverage)) : stroke.rgb;
+                }
+                cover[j] = light_here && highlight > 1.0 - threshold ? coverage : 0.0;
             }
-            if (light_here && highlight > 1.0 - threshold) {
-                color = mix(color, light_color, coverage);
-            }
+            color = mix(color * mix(factor[0], factor[1], t), light_color, mix(cover[0], cover[1], t));
         }
     }
     imageStore(color_image, pixel, vec4(color, 1.0));

@@ -12,6 +12,9 @@ A style file (all keys optional):
     stroke_width = 3                  # texels on every mip level
     coverage = 0.3                    # fraction one application covers at its darkest
     filter = "exact"                  # threshold scheme only
+    tone_floor = 0.2                  # the darkest tone; with tone_curve (a gamma, or "linear"),
+    tone_curve = 1.5                  # the target tone_floor + (1 - tone_floor) * I ** gamma: the
+                                      # applications and coverage are rebuilt for it
     texture_size = 512                # stroke texture edge (power of two) and mip level count
     texture_levels = 5
     surface = "base"                  # "paper" or "base" (the mesh's base colour)
@@ -165,6 +168,8 @@ FILE_FIELDS = {
     "outline_width": ("outline_width", "number"),
     "crease_angle": ("crease_angle", "number"),
     "outline_wobble": ("outline_wobble", "number"),
+    "tone_floor": ("tone_floor", "number"),
+    "tone_curve": ("tone_curve", "curve"),
 }
 FILE_KEYS = {"base", "strokes", "applications", "brush", *FILE_FIELDS}
 APPLICATION_KEYS = {"start", "end", "swap", "offset"}
@@ -202,13 +207,15 @@ def _typed(key: str, value, kind: str):
         return value
     if kind == "text" and isinstance(value, str):
         return value
+    if kind == "curve" and (value == "linear" or is_number):
+        return value if value == "linear" else float(value)
     lengths = {"colour": (3,), "pair": (2,), "numbers": range(1, 5)}
     if kind in lengths and isinstance(value, list) and len(value) in lengths[kind]:
         if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
             return tuple(float(v) for v in value)
     wanted = {"number": "a number", "integer": "a whole number", "boolean": "true or false", "text": "a string",
               "colour": "three numbers [r, g, b]", "pair": "two numbers [x, y]",
-              "numbers": "a list of 1 to 4 numbers"}[kind]  # fmt: skip
+              "numbers": "a list of 1 to 4 numbers", "curve": '"linear" or a gamma number'}[kind]  # fmt: skip
     raise InputError(f"{key} must be {wanted}, got {value!r}")
 
 
@@ -277,7 +284,12 @@ def load_style_file(path: str | Path) -> HatchingStyle:
             changes["applications"] = tuple(_application(entry) for entry in entries)
         if "brush" in data:
             changes["brush"] = _brush(data["brush"], PRESETS[base_name].brush, path.parent)
-        return dataclasses.replace(PRESETS[base_name], **changes)
+        style = dataclasses.replace(PRESETS[base_name], **changes)
+        if {"tone_floor", "tone_curve"} & set(data) and "applications" not in data and style.draws_hatching:
+            # A new tone target: the base's number of applications, rebuilt for it.
+            toned = toned_style(style, len(style.applications))
+            style = toned if "coverage" not in data else dataclasses.replace(toned, coverage=style.coverage)
+        return style
     except InputError as exc:
         raise InputError(f"style file {str(path)!r}: {exc}") from None
 

@@ -7,9 +7,11 @@ texture tiles divided by the paper's luminance; a style's target is
 ``tone_floor + (1 - tone_floor) * g(I)`` with ``g(I) = I`` (``tone_curve = "linear"``) or
 ``I ** gamma`` (a number). Used by tests/test_tone.py, tools/tone_figure.py and the README.
 
-Whole tiles: a tile spans ``texture_size / density`` pixels; where that is more than
-`MAX_EDGE`, the plane is a mosaic of square blocks (each an exact ramp at the density)
-whose UV origins are spread evenly over the tile, so a stratified sample of it is measured.
+Whole tiles: a tile spans ``texture_size / density`` pixels; the plane (`MAX_EDGE` pixels
+a side) holds a whole number of them where it can (2 to 16 texels per pixel for a
+512-texel texture), otherwise it is a mosaic of square blocks, each an exact ramp at the
+density, whose UV origins are spread evenly over one tile: a stratified sample of it
+(1/4 of the tile's texels at 1 texel per pixel, 1/16 at 0.5).
 """
 
 from __future__ import annotations
@@ -84,33 +86,39 @@ def needed_coverage(style: HatchingStyle, n: int | None = None, floor: float | N
 
 def toned_style(style: HatchingStyle, n: int, floor: float | None = None, curve: str | float | None = None):
     """The style with `n` applications on the intervals of its tone target and the coverage
-    they need (vkhatch.style.tone_intervals), rounded to 0.01."""
+    they need (vkhatch.style.tone_intervals), rounded to 0.01 (at most 0.8, the generator's
+    bound: a floor the strokes cannot reach stays unreached, and the generator warns)."""
     floor = style.tone_floor if floor is None else floor
     curve = style.tone_curve if curve is None else curve
     toned = dataclasses.replace(
         style, tone_floor=floor, tone_curve=curve, applications=tone_applications(n, floor, curve)
     )
-    return dataclasses.replace(toned, coverage=round(needed_coverage(toned), 2))
+    return dataclasses.replace(toned, coverage=min(0.8, round(needed_coverage(toned), 2)))
 
 
-def plane_gbuffer(texture_size: int, uv_scale: float, density: float, max_edge: int = MAX_EDGE) -> dict:
-    """A camera-facing plane at `density` level-0 texels per pixel over whole tiles (see the
-    module docstring): G-buffer channels for `Renderer.load_gbuffer`."""
+def plane_gbuffer(texture_size: int, uv_scale: float, density: float, edge: int = MAX_EDGE) -> dict:
+    """An `edge`-pixel camera-facing plane at `density` level-0 texels per pixel: G-buffer
+    channels for `Renderer.load_gbuffer`. It is a mosaic of `BLOCK`-pixel ramps, each at the
+    density, whose origins cover whole tiles where a whole number of tiles fits the edge and
+    are otherwise spread evenly over one tile (see the module docstring). Each block is
+    shifted by its own fraction of a texel of the level sampled, so the pixels meet the
+    texels at every phase, as on a mesh (pixel centres on texel centres would draw each
+    stroke's texels unfiltered: darker than anywhere else)."""
     tile = texture_size / density  # pixels per tile
     step = density / (texture_size * uv_scale)  # UV per pixel
-    if tile <= max_edge:
-        edge = int(math.ceil(max_edge / tile) * tile) if tile < max_edge else int(tile)
-        edge = max(edge, 8)
-        ys, xs = np.mgrid[0:edge, 0:edge].astype(np.float64)
-        u, v = (xs + 0.5) * step, (ys + 0.5) * step
+    ys, xs = np.mgrid[0:edge, 0:edge].astype(np.float64)
+    blocks = edge // BLOCK
+    by, bx = ys // BLOCK, xs // BLOCK
+    if edge % tile == 0:
+        origin = BLOCK * step  # contiguous: the blocks cover edge / tile tiles a side
     else:
-        edge = max_edge
-        blocks = edge // BLOCK
-        ys, xs = np.mgrid[0:edge, 0:edge].astype(np.float64)
-        by, bx = ys // BLOCK, xs // BLOCK
         origin = 1.0 / (blocks * uv_scale)  # block origins spread evenly over the tile
-        u = bx * origin + (xs - bx * BLOCK + 0.5) * step
-        v = by * origin + (ys - by * BLOCK + 0.5) * step
+    index = by * blocks + bx
+    texel = max(1.0, 2.0 ** math.floor(math.log2(density))) / (texture_size * uv_scale)  # of the level sampled
+    phase_u = (index * 0.6180339887) % 1.0 * texel
+    phase_v = (index * 0.7548776662 + 0.5) % 1.0 * texel
+    u = bx * origin + phase_u + (xs - bx * BLOCK + 0.5) * step
+    v = by * origin + phase_v + (ys - by * BLOCK + 0.5) * step
     normal = np.zeros((edge, edge, 4), np.float32)
     normal[..., 2] = normal[..., 3] = 1.0
     deriv = np.zeros((edge, edge, 4), np.float32)
@@ -133,20 +141,18 @@ def measure_tones(
     densities=DENSITIES,
     intensities=INTENSITIES,
     context=None,
-    max_edge: int = MAX_EDGE,
+    edge: int = MAX_EDGE,
 ) -> np.ndarray:
-    """Measured tone, (len(densities), len(intensities)): one renderer per density, one
-    frame per intensity (relighting re-runs the compute passes only)."""
+    """Measured tone, (len(densities), len(intensities)): one renderer, one G-buffer per
+    density, one frame per intensity (relighting re-runs the compute passes only)."""
     from vkhatch.renderer import Renderer
 
     style = _measured_style(style)
     paper = float(np.dot(style.paper, LUMINANCE))
     out = np.zeros((len(densities), len(intensities)))
-    for row, density in enumerate(densities):
-        gbuffer = plane_gbuffer(style.texture_size, style.uv_scale, density, max_edge)
-        edge = gbuffer["normal"].shape[0]
-        with Renderer((edge, edge), context=context, style=style) as renderer:
-            renderer.load_gbuffer(gbuffer)
+    with Renderer((edge, edge), context=context, style=style) as renderer:
+        for row, density in enumerate(densities):
+            renderer.load_gbuffer(plane_gbuffer(style.texture_size, style.uv_scale, density, edge))
             for col, intensity in enumerate(intensities):
                 renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
                 picture = renderer.render().astype(np.float64) / 255.0

@@ -28,6 +28,9 @@ def hatch(
     surface = lit_surface(gbuffer, style, lighting)
     lit, highlight = surface.intensity, surface.highlight
     lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
+    level0 = np.floor(lod)
+    level1 = np.minimum(level0 + 1, len(texture.levels) - 1)
+    t = lod - level0
     levels = unorm_levels(texture.levels)
     pixel_color = surface.tone.copy()
     margin = np.full(len(lit), np.inf)
@@ -37,19 +40,29 @@ def hatch(
         active = dark_here | light_here
         if not np.any(active):
             continue
+        margin = np.minimum(margin, decision_margins(style, *surface.unclamped, app.end, None, None, None))
         uv_k = (surface.uv[:, ::-1] if app.swap else surface.uv) + np.asarray(app.offset, dtype=np.float64)
-        stroke = np.ones((len(lit), 4))
-        stroke[active] = stroke_sample(levels, uv_k[active], lod[active])
-        threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
-        coverage = 1.0 - stroke[:, :3].mean(axis=1)
-        dark = dark_here & (lit < threshold)
-        if style.stroke_colors == "shades":
-            factor = mix(1.0, style.dark_shade, coverage)[:, None]
-        else:
-            factor = stroke[:, :3]
-        pixel_color = np.where(dark[:, None], pixel_color * factor, pixel_color)
-        light = light_here & (highlight > 1.0 - threshold)
-        pixel_color = np.where(light[:, None], mix(pixel_color, surface.light_color, coverage[:, None]), pixel_color)
-        margins = decision_margins(style, *surface.unclamped, app.end, threshold, dark_here, light_here)
-        margin = np.minimum(margin, margins)
+        # Each of the two levels thresholded on its own, the results mixed (glsl/hatch.comp).
+        per_level = []
+        for level, read in ((level0, active), (level1, active & (t > 0.0))):
+            stroke = np.ones((len(lit), 4))
+            stroke[read] = stroke_sample(levels, uv_k[read], level[read])
+            threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
+            coverage = 1.0 - stroke[:, :3].mean(axis=1)
+            dark = dark_here & (lit < threshold)
+            if style.stroke_colors == "shades":
+                factor = mix(1.0, style.dark_shade, coverage)[:, None] * np.ones(3)
+            else:
+                factor = stroke[:, :3]
+            factor = np.where(dark[:, None], factor, 1.0)
+            cover = np.where(light_here & (highlight > 1.0 - threshold), coverage, 0.0)
+            margins = decision_margins(
+                style, *surface.unclamped, app.end, threshold, dark_here & read, light_here & read
+            )
+            margin = np.minimum(margin, margins)
+            per_level.append((factor, cover))
+        factor = np.where((t > 0.0)[:, None], mix(per_level[0][0], per_level[1][0], t[:, None]), per_level[0][0])
+        cover = np.where(t > 0.0, mix(per_level[0][1], per_level[1][1], t), per_level[0][1])
+        mixed = mix(pixel_color * factor, surface.light_color, cover[:, None])
+        pixel_color = np.where(active[:, None], mixed, pixel_color)
     return finish(style.paper, surface, pixel_color, margin, return_margin)

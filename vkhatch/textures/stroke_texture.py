@@ -89,6 +89,28 @@ OVERSHOOT = 0.01
 END_RUN = 4
 
 
+def filtered_share(s: np.ndarray, width: int) -> np.ndarray:
+    """Share of a level's darkening held by strokes of threshold above ``s`` such that,
+    filtered bilinearly, the thresholding darkens linearly: ``1 - s`` of the full level.
+
+    Sampled at any phase, a ``width``-texel stroke of threshold ``t`` reads its threshold
+    as ``t * w`` with ``w`` its trapezoid profile across the stroke (1 over ``width - 1``
+    texels, falling to 0 over one texel on each side) and its ink as the same mix with the
+    paper; at ``s < t`` it is drawn where ``w > s / t`` and darkens ``1 - (s / t)^2 / width``
+    of what it darkens unfiltered. Thresholds whose density is
+    ``p(s) = (1 - c (1 - s^(k+1))) / a`` (``a = 1 - 1 / width``, ``k = 2 / (width - 1)``,
+    ``c = 2 / (width a (k + 1))``) make the filtered darkening ``1 - s`` exactly; this is
+    ``P(s) = integral of p from s to 1`` (``P(0) = 1``). Width 1 (no flat top) keeps ``1 - s``.
+    """
+    s = np.asarray(s, dtype=np.float64)
+    if width < 2:
+        return 1.0 - s
+    a = 1.0 - 1.0 / width
+    k = 2.0 / (width - 1)
+    c = 2.0 / (width * a * (k + 1))
+    return ((1.0 - c) * (1.0 - s) + c * (1.0 - s ** (k + 2)) / (k + 2)) / a
+
+
 @dataclass(frozen=True, eq=False)
 class StrokePath:
     """One stroke as the builder rasterized it on one level (see :meth:`_Builder.paths`).
@@ -271,8 +293,10 @@ class _Builder:
     ``max_coverage`` times the mean darkening of the ink range; without it (the
     lookup texture, whose ink comes from the single strokes at run time) every
     stroke texel counts as one. A stroke's threshold is the tone it completes:
-    ``t = 1 - (darkening after it) / (darkening of the full level)``, kept in its
-    step's band.
+    with ``x = (darkening after it) / (darkening of the full level)``, ``t = 1 - x``
+    (lookup), or for the prioritized texture, whose thresholds the pass filters
+    bilinearly, the ``t`` with ``filtered_share(t) = x`` (the filtered tone is then
+    linear in the threshold); kept in its step's band.
 
     Positions are shared by all levels through the level-0 column
     coordinate: a stroke is a centre line ``v(x)`` (normalized v) over an
@@ -296,6 +320,10 @@ class _Builder:
         self.weigh_ink = weigh_ink
         # Mean darkening of a stroke texel (the ink is drawn uniformly from INK_RANGE).
         self.mean_darkening = 1.0 - (INK_RANGE[0] + INK_RANGE[1]) / 2 / 255 if weigh_ink else 1.0
+        # Threshold of the stroke completing share x of a level's darkening: t(x) on a grid.
+        grid = np.linspace(0.0, 1.0, 4097)
+        share = filtered_share(grid, max(1, math.floor(stroke_width + 0.5))) if weigh_ink else 1.0 - grid
+        self._share, self._grid = share[::-1].copy(), grid[::-1].copy()
         self.gap = gap
         self.overshoot = overshoot
         self.strokes: list[_StrokeRecord] = []
@@ -434,6 +462,10 @@ class _Builder:
         start = np.ceil(v * s_l - self.rows / 2 - 0.5).astype(np.int64)
         return x, v, start, cols
 
+    def _threshold_of(self, x: float) -> float:
+        """The threshold of the stroke that completes share ``x`` of a level's darkening."""
+        return float(np.interp(x, self._share, self._grid))
+
     def _end_bin(self, x: float) -> int:
         """Column bin of a stroke end at level-0 offset ``x`` (wrapped)."""
         return int((x % self.size) * END_BINS // self.size) % END_BINS
@@ -558,7 +590,8 @@ class _Builder:
 
         covered = paths[lv][1][(paths[lv][0] > lo) & (paths[lv][0] < hi)].size
         reached = self.band_tone[lv].sum() + covered * darkening
-        t = min(1.0 - (m - 1) / TONE_STEPS, max(1.0 - m / TONE_STEPS, 1.0 - reached / full))
+        band = self._threshold_of(m / TONE_STEPS), self._threshold_of((m - 1) / TONE_STEPS)
+        t = min(band[1], max(band[0], self._threshold_of(reached / full)))
         alpha = min(255, max(1, round(t * 255)))
         sid = self.n_strokes
         self.n_strokes += 1
