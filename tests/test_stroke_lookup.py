@@ -126,10 +126,10 @@ def test_deterministic_and_cached():
 
 
 def test_builder_defaults_are_the_prioritized_texture():
-    """The builder's new parameters default to the prioritized texture's layout (gap 1), and its
+    """The builder with gap 1 and weighed ink is the prioritized texture's layout, and its
     per-level stroke paths rasterize to exactly its strokes."""
     texture = make_stroke_texture(size=128, n_levels=3, seed=5)
-    builder = st._Builder(128, 3, 2.0, 5, 0.45, gap=1, overshoot=st.OVERSHOOT)
+    builder = st._Builder(128, 3, 2.0, 5, 0.45, gap=1, overshoot=st.OVERSHOOT, weigh_ink=True)
     builder.build()
     for lv, level in enumerate(texture.levels):
         np.testing.assert_array_equal(builder.alpha[lv], level[..., 3])

@@ -22,7 +22,7 @@ def tex() -> StrokeTexture:
 @pytest.fixture(scope="module")
 def builder() -> st._Builder:
     """The generator's internals for the default texture: per-level stroke ids."""
-    b = st._Builder(256, 4, 2.0, 0, 0.45)
+    b = st._Builder(256, 4, 2.0, 0, 0.45, weigh_ink=True)
     b.build()
     return b
 
@@ -195,7 +195,7 @@ def test_coverage_tone_curve(tex: StrokeTexture):
     assert (cov[:, -1] == 0).all()
     assert (np.abs(cov[:, 0] - 0.45) < 0.05).all(), cov[:, 0]
     assert (np.abs(cov - cov[0]).max(axis=1) < 0.04).all()
-    assert (np.abs(cov - 0.45 * (1 - S_GRID)).max(axis=1) < 0.08).all()
+    assert (np.abs(cov - 0.45 * st.filtered_share(S_GRID, 2)).max(axis=1) < 0.05).all()
 
 
 @pytest.mark.parametrize(
@@ -207,7 +207,7 @@ def test_coverage_other_seeds_and_tones(size: int, n_levels: int, seed: int, max
     cov = coverage_curves(texture)
     assert (np.abs(cov[:, 0] - max_coverage) < 0.05).all()
     assert (np.abs(cov - cov[0]).max(axis=1) < 0.04).all()
-    assert (np.abs(cov - max_coverage * (1 - S_GRID)).max(axis=1) < 0.08).all()
+    assert (np.abs(cov - max_coverage * st.filtered_share(S_GRID, 2)).max(axis=1) < 0.05).all()
 
 
 def test_unreachable_coverage_warns():

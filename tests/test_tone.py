@@ -131,23 +131,25 @@ def test_intervals_split_the_tone_geometrically():
 
 # -- stroke ends ---------------------------------------------------------------------------------
 
-#: Columns and rows are counted in bands of 1/16 of a level, on levels with at least this
-#: many stroke ends (10 per band: fewer, and counting noise alone exceeds twice the mean).
-MIN_ENDS = 160
-BANDS = 16
+#: Columns and rows are counted in bands (16 a level, fewer where there are under 10 ends
+#: per band: counting noise alone then exceeds twice the mean), on levels with at least
+#: MIN_ENDS stroke ends.
+MIN_ENDS = 40
 
 
 def _end_counts(builder: st._Builder, level: int) -> tuple[np.ndarray, np.ndarray]:
     size = builder.sizes[level]
-    cols, rows = np.zeros(BANDS), np.zeros(BANDS)
-    for path in builder.paths(level):
+    paths = builder.paths(level)
+    bands = int(np.clip(2 * len(paths) // 10, 4, 16))
+    cols, rows = np.zeros(bands), np.zeros(bands)
+    for path in paths:
         for j in (0, -1):
-            cols[path.cols[j] * BANDS // size] += 1
-            rows[(int(path.top[j]) + path.width // 2) % size * BANDS // size] += 1
+            cols[path.cols[j] * bands // size] += 1
+            rows[(int(path.top[j]) + path.width // 2) % size * bands // size] += 1
     return cols, rows
 
 
-@pytest.mark.parametrize("scheme", ["hatch", "ink"])
+@pytest.mark.parametrize("scheme", ["hatch", "ink", "pencil"])
 def test_stroke_ends_are_spread_evenly(scheme):
     style = PRESETS[scheme]
     gap, overshoot = (1, st.OVERSHOOT) if style.scheme == "threshold" else (LOOKUP_GAP, LOOKUP_OVERSHOOT)

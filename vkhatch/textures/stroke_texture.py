@@ -78,7 +78,7 @@ FLUSH = 0.5
 #: placements of a stroke in its free stretch, the one whose ends fall in the least
 #: crowded bins wins (ends spread evenly instead of lining up).
 END_BINS = 32
-END_CHOICES = 4
+END_CHOICES = 16
 #: How far (fraction of a level's texels) one stroke may overshoot its tone
 #: step's coverage target: lets coarse levels keep long strokes while the
 #: tone stays within this of the other levels.
