@@ -41,6 +41,8 @@ __all__ = ["StrokePath", "StrokeTexture", "make_stroke_texture"]
 #: takes about 8 s on a 2-core machine, 4096 about 40 s), so larger ones are refused.
 MIN_TEXTURE_SIZE = 16
 MAX_TEXTURE_SIZE = 2048
+#: Narrowest level (texels) whose coverage falling short of max_coverage is warned about.
+WARN_FROM = 64
 #: Tone steps M: thresholds fall into M equal bands, one per step.
 TONE_STEPS = 32
 #: Stroke length range, in units of the texture edge.
@@ -265,7 +267,9 @@ def _make_cached(size: int, n_levels: int, stroke_width: float, seed: int, max_c
     builder = _Builder(size, n_levels, stroke_width, seed, max_coverage, weigh_ink=True)
     builder.build()
     for lv, achieved in enumerate(builder.coverage()):
-        if achieved < max_coverage - 0.02:
+        # Levels under WARN_FROM texels (but level 0) are exempt: their few strokes jam first,
+        # and they serve only surfaces seen at 16 or more texels per pixel.
+        if achieved < max_coverage - 0.02 and (lv == 0 or builder.sizes[lv] >= WARN_FROM):
             warnings.warn(
                 f"stroke texture level {lv} is full at coverage {achieved:.3f} "
                 f"(max_coverage {max_coverage:.3f}); use thinner gaps: a larger "

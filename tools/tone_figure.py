@@ -1,0 +1,81 @@
+"""Tone ramps of every hatching preset: docs/tone.png (target against measured) and the table.
+
+    .venv/bin/python tools/tone_figure.py [--out docs/tone.png]
+
+Measures each preset that hatches with vkhatch.tone (a lit plane at 0.5 to 16 texels per
+pixel, 21 intensities) and prints, per preset, the worst over the densities of the mean
+absolute error, the largest error and the darkest tone, as a Markdown table (the README's).
+Needs matplotlib (`pip install -e '.[tools]'`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from vkhatch.gpu.context import GpuContext
+from vkhatch.presets import DARK_GOAL, LIGHT_GOAL, PRESETS
+from vkhatch.tone import tone_report
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "tone.png")
+    args = parser.parse_args()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [name for name, style in PRESETS.items() if style.draws_hatching]
+    with GpuContext() as ctx, warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # full coarse levels: what the tone shows
+        reports = {name: tone_report(PRESETS[name], context=ctx) for name in names}
+
+    cols = 3
+    rows = -(-len(names) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.6 * rows), sharex=True, sharey=True)
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(reports[names[0]].densities)))
+    for ax, name in zip(axes.flat, names, strict=False):
+        report = reports[name]
+        ax.plot(report.intensities, report.target, "k--", lw=2, label="target")
+        for colour, density, tones in zip(colours, report.densities, report.measured, strict=True):
+            ax.plot(report.intensities, tones, color=colour, lw=1, label=f"{density:g} texels/px")
+        goal = DARK_GOAL if name in ("hatch", "ink", "charcoal") else LIGHT_GOAL
+        ax.axhline(goal, color="tab:red", lw=0.8, ls=":", label="darkest goal")
+        ax.set_title(f"{name}: MAE {report.mae.max():.3f}, darkest {report.darkest.max():.2f}")
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1.02)
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(names) :]:
+        ax.axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("intensity I")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("tone (luminance / paper)")
+    axes.flat[0].legend(fontsize=7, loc="upper left")
+    fig.suptitle("Hatched tone on a lit plane: target (dashed) against measured, per density")
+    fig.tight_layout()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.out, dpi=80)
+    print(f"wrote {args.out}")
+
+    print("| preset | target floor | applications | MAE (worst density) | max error | darkest tone | goal |")
+    print("|---|---|---|---|---|---|---|")
+    for name in names:
+        report, style = reports[name], PRESETS[name]
+        goal = DARK_GOAL if name in ("hatch", "ink", "charcoal") else LIGHT_GOAL
+        darkest = report.darkest.max()
+        print(
+            f"| `{name}` | {style.tone_floor:.2f} | {len(style.applications)} | {report.mae.max():.3f} | "
+            f"{report.max_error.max():.3f} | {darkest:.2f} | {goal:.2f} {'met' if darkest <= goal else 'missed'} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
