@@ -27,6 +27,10 @@ from vkhatch.tone import DENSITIES, INTENSITIES, measure_tones, needed_coverage,
 TONED = [name for name, style in PRESETS.items() if style.draws_hatching]
 GOALS = {name: DARK_GOAL if name in ("hatch", "ink", "charcoal") else LIGHT_GOAL for name in TONED}
 MAE, MAX_ERROR, LOD_STEP = 0.03, 0.08, 0.03
+#: Largest plane measured here (pixels): whole tiles from 1 texel per pixel on; at 0.5 a
+#: stratified quarter of the tile (its sampling error is about 0.01; tools/tone_figure.py
+#: measures the whole tile there too).
+PLANE = 512
 #: Darkest tone measured where a preset misses its goal (the lookup scheme's stencil gap
 #: caps the coverage of its strokes, and these single strokes leave much of their band white).
 SHORT_OF_GOAL = {"pencil": 0.72, "ink": 0.19, "charcoal": 0.40, "brush": 0.37, "dots": 0.61}
@@ -36,7 +40,7 @@ SHORT_OF_GOAL = {"pencil": 0.72, "ink": 0.19, "charcoal": 0.40, "brush": 0.37, "
 def reports(gpu):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # coarse levels full: what the tone shows
-        return {name: tone_report(PRESETS[name], context=gpu) for name in TONED}
+        return {name: tone_report(PRESETS[name], context=gpu, most=PLANE) for name in TONED}
 
 
 def _print(name, report):

@@ -7,11 +7,12 @@ texture tiles divided by the paper's luminance; a style's target is
 ``tone_floor + (1 - tone_floor) * g(I)`` with ``g(I) = I`` (``tone_curve = "linear"``) or
 ``I ** gamma`` (a number). Used by tests/test_tone.py, tools/tone_figure.py and the README.
 
-Whole tiles: a tile spans ``texture_size / density`` pixels; the plane (`MAX_EDGE` pixels
-a side) holds a whole number of them where it can (2 to 16 texels per pixel for a
-512-texel texture), otherwise it is a mosaic of square blocks, each an exact ramp at the
-density, whose UV origins are spread evenly over one tile: a stratified sample of it
-(1/4 of the tile's texels at 1 texel per pixel, 1/16 at 0.5).
+Whole tiles: a tile spans ``texture_size / density`` pixels; the plane is one tile (at 0.5
+and 1 texel per pixel for a 512-texel texture: 1024 and 512 pixels a side) or 256 pixels
+holding a whole number of tiles. It is a mosaic of square blocks, each an exact ramp at
+the density shifted by its own fraction of a texel (see `plane_gbuffer`); a plane too small
+for whole tiles (a fixed `edge`, or beyond `MAX_EDGE`) spreads its blocks' origins evenly
+over one tile: a stratified sample of it.
 """
 
 from __future__ import annotations
@@ -41,8 +42,10 @@ __all__ = [
 DENSITIES = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
 #: Intensities measured: 0, 0.05, ..., 1.
 INTENSITIES = np.linspace(0.0, 1.0, 21)
-#: Largest edge (pixels) of the measured plane; denser tiles are sampled by blocks.
-MAX_EDGE = 256
+#: Edge (pixels) of the measured plane: a whole tile, but at least MIN_EDGE (whole tiles
+#: a whole number of times) and at most MAX_EDGE (beyond, blocks sample one tile).
+MIN_EDGE = 256
+MAX_EDGE = 1024
 #: Block edge (pixels) of the mosaic.
 BLOCK = 32
 #: Rec. 709 luminance weights.
@@ -136,27 +139,39 @@ def _measured_style(style: HatchingStyle) -> HatchingStyle:
     return dataclasses.replace(style, ambient=0.0, outline=False)
 
 
+def plane_edge(texture_size: int, density: float, most: int = MAX_EDGE) -> int:
+    """The plane's edge: one whole tile where it fits in `most` pixels, else `most`."""
+    return int(min(most, max(MIN_EDGE, texture_size / density)))
+
+
 def measure_tones(
     style: HatchingStyle,
     densities=DENSITIES,
     intensities=INTENSITIES,
     context=None,
-    edge: int = MAX_EDGE,
+    edge: int | None = None,
+    most: int = MAX_EDGE,
 ) -> np.ndarray:
-    """Measured tone, (len(densities), len(intensities)): one renderer, one G-buffer per
-    density, one frame per intensity (relighting re-runs the compute passes only)."""
+    """Measured tone, (len(densities), len(intensities)): one renderer per plane size, one
+    G-buffer per density, one frame per intensity (relighting re-runs the compute passes
+    only). `edge`: a fixed plane size instead of whole tiles (`plane_edge`); `most`: the
+    largest plane (smaller is faster, and samples the sparser densities' tiles)."""
     from vkhatch.renderer import Renderer
 
     style = _measured_style(style)
     paper = float(np.dot(style.paper, LUMINANCE))
     out = np.zeros((len(densities), len(intensities)))
-    with Renderer((edge, edge), context=context, style=style) as renderer:
-        for row, density in enumerate(densities):
-            renderer.load_gbuffer(plane_gbuffer(style.texture_size, style.uv_scale, density, edge))
-            for col, intensity in enumerate(intensities):
-                renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
-                picture = renderer.render().astype(np.float64) / 255.0
-                out[row, col] = float(np.tensordot(picture, LUMINANCE, axes=([-1], [0])).mean()) / paper
+    edges = [edge or plane_edge(style.texture_size, density, most) for density in densities]
+    for size in sorted(set(edges)):
+        with Renderer((size, size), context=context, style=style) as renderer:
+            for row, density in enumerate(densities):
+                if edges[row] != size:
+                    continue
+                renderer.load_gbuffer(plane_gbuffer(style.texture_size, style.uv_scale, density, size))
+                for col, intensity in enumerate(intensities):
+                    renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
+                    picture = renderer.render().astype(np.float64) / 255.0
+                    out[row, col] = float(np.tensordot(picture, LUMINANCE, axes=([-1], [0])).mean()) / paper
     return out
 
 
@@ -187,7 +202,9 @@ class ToneReport:
         return (np.diff(self.measured, axis=1) >= -1.0 / 255).all(axis=1)
 
 
-def tone_report(style: HatchingStyle, densities=DENSITIES, intensities=INTENSITIES, context=None) -> ToneReport:
+def tone_report(
+    style: HatchingStyle, densities=DENSITIES, intensities=INTENSITIES, context=None, most: int = MAX_EDGE
+) -> ToneReport:
     """Measure the style at every density and compare with its target curve."""
-    measured = measure_tones(style, densities, intensities, context)
+    measured = measure_tones(style, densities, intensities, context, most=most)
     return ToneReport(tuple(densities), np.asarray(intensities), measured, target_tone(style, intensities))
