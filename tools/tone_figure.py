@@ -48,7 +48,7 @@ def main() -> None:
             ax.plot(report.intensities, tones, color=colour, lw=1, label=f"{density:g} texels/px")
         goal = DARK_GOAL if name in ("hatch", "ink", "charcoal") else LIGHT_GOAL
         ax.axhline(goal, color="tab:red", lw=0.8, ls=":", label="darkest goal")
-        ax.set_title(f"{name}: MAE {report.mae.max():.3f}, darkest {report.darkest.max():.2f}")
+        ax.set_title(f"{name}: MAE {report.mae.max():.3f}, darkest {report.darkest.max():.3f}")
         ax.set_xlim(0, 1)
         ax.set_ylim(0, 1.02)
         ax.grid(alpha=0.3)
@@ -73,7 +73,7 @@ def main() -> None:
         darkest = report.darkest.max()
         print(
             f"| `{name}` | {style.tone_floor:.2f} | {len(style.applications)} | {report.mae.max():.3f} | "
-            f"{report.max_error.max():.3f} | {darkest:.2f} | {goal:.2f} {'met' if darkest <= goal else 'missed'} |"
+            f"{report.max_error.max():.3f} | {darkest:.3f} | {goal:.2f} {'met' if darkest <= goal else 'missed'} |"
         )
 
 
