@@ -67,7 +67,7 @@ _LOOKUP = dict(scheme="lookup", stroke_width=3.0, texture_levels=5)
 DARK_GOAL, LIGHT_GOAL = 0.15, 0.35
 #: Most coverage a lookup texture reaches on all its levels with its 3-texel stencil gap
 #: (the coarsest 32-texel level fills least), by stroke width.
-LOOKUP_MOST = {3.0: 0.32, 4.0: 0.38}
+LOOKUP_MOST = {3.0: 0.32, 4.0: 0.40}
 
 
 def _toned(goal: float, n: int = 4, **fields) -> HatchingStyle:
@@ -80,8 +80,8 @@ def _toned(goal: float, n: int = 4, **fields) -> HatchingStyle:
     floor = goal
     if style.scheme == "lookup":
         most = LOOKUP_MOST[style.stroke_width]
-        floor = max(goal, round((1.0 - most * stroke_darkening(style)) ** n + 0.005, 2))
-    return toned_style(style, n, floor)
+        floor = max(goal, (1.0 - most * stroke_darkening(style)) ** n + 0.005)
+    return toned_style(style, n, round(floor, 2))
 
 
 PRESETS: dict[str, HatchingStyle] = {
@@ -89,7 +89,9 @@ PRESETS: dict[str, HatchingStyle] = {
     "pencil": _toned(LIGHT_GOAL, 8, **_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.22, 0.22, 0.25)),
     "ink": _toned(DARK_GOAL, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("tapered_ink",), outline=True),
     "charcoal": _toned(DARK_GOAL, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)),
-    "brush": _toned(LIGHT_GOAL, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)),
+    "brush": _toned(
+        LIGHT_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)
+    ),
     "dots": _toned(LIGHT_GOAL, 8, **_LOOKUP, strokes=("dotted",)),
     # Uni-coloured strokes (glsl/brush.comp) painting the mesh without hatching: round dots
     # at three sizes, square tiles on a jittered grid with grout in the paper colour, long
