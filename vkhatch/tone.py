@@ -87,7 +87,9 @@ def needed_coverage(style: HatchingStyle, n: int | None = None, floor: float | N
     return (1.0 - floor ** (1.0 / n)) / stroke_darkening(style)
 
 
-def toned_style(style: HatchingStyle, n: int, floor: float | None = None, curve: str | float | None = None):
+def toned_style(
+    style: HatchingStyle, n: int, floor: float | None = None, curve: str | float | None = None
+) -> HatchingStyle:
     """The style with `n` applications on the intervals of its tone target and the coverage
     they need (vkhatch.style.tone_intervals), rounded to 0.01 (at most 0.8, the generator's
     bound: a floor the strokes cannot reach stays unreached, and the generator warns)."""
