@@ -153,7 +153,7 @@ def _end_counts(builder: st._Builder, level: int) -> tuple[np.ndarray, np.ndarra
     return cols, rows
 
 
-@pytest.mark.parametrize("scheme", ["hatch", "ink", "pencil"])
+@pytest.mark.parametrize("scheme", TONED)
 def test_stroke_ends_are_spread_evenly(scheme):
     style = PRESETS[scheme]
     gap, overshoot = (1, st.OVERSHOOT) if style.scheme == "threshold" else (LOOKUP_GAP, LOOKUP_OVERSHOOT)

@@ -81,6 +81,9 @@ FLUSH = 0.5
 #: crowded bins wins (ends spread evenly instead of lining up).
 END_BINS = 32
 END_CHOICES = 16
+#: A stroke whose end would fall in a bin already holding this many times the mean is
+#: rejected (where the free stretches leave no choice, ends otherwise line up at walls).
+END_CROWD = 1.6
 #: How far (fraction of a level's texels) one stroke may overshoot its tone
 #: step's coverage target: lets coarse levels keep long strokes while the
 #: tone stays within this of the other levels.
@@ -479,6 +482,13 @@ class _Builder:
         bins = (self._end_bin(anchor + lo), self._end_bin(anchor + lo + length))
         return sum(int(self.ends[level][b]) for level in range(lv + 1) for b in bins)
 
+    def _crowded(self, lv: int, anchor: float, lo: float, length: float) -> bool:
+        """Whether an end would fall in a column bin of level ``lv`` holding ``END_CROWD``
+        times the mean number of ends per bin (and at least 4)."""
+        ends = self.ends[lv]
+        limit = max(4.0, END_CROWD * ends.sum() / END_BINS)
+        return any(ends[self._end_bin(anchor + x)] >= limit for x in (lo, lo + length))
+
     def _trim_hooks(
         self, path: tuple[np.ndarray, np.ndarray, np.ndarray], lo: float, hi: float, min_len: float
     ) -> tuple[float, float]:
@@ -587,6 +597,8 @@ class _Builder:
             else:
                 choices.append(int(rng.integers(k_lo, k_hi + 1)))
         k = min(choices, key=lambda c: self._end_crowding(lv, anchor, bl + 0.25 + c / 2, length))
+        if self._crowded(lv, anchor, bl + 0.25 + k / 2, length):
+            return False  # both ends' columns already hold their share: try elsewhere
         lo = bl + 0.25 + k / 2
         hi = lo + length
         for path in paths:  # finest first: the coarse levels' cuts are the larger
