@@ -82,7 +82,8 @@ FLUSH = 0.5
 END_BINS = 32
 END_CHOICES = 16
 #: A stroke whose end would fall in a bin already holding this many times the mean is
-#: rejected (where the free stretches leave no choice, ends otherwise line up at walls).
+#: rejected (where the free stretches leave no choice, ends otherwise line up at walls),
+#: unless its tone step has failed MAX_FAILURES / 4 times in a row (a level nearly full).
 END_CROWD = 1.6
 #: How far (fraction of a level's texels) one stroke may overshoot its tone
 #: step's coverage target: lets coarse levels keep long strokes while the
@@ -378,7 +379,8 @@ class _Builder:
                 slack = 0.5 * self.rows * min_len / (1 << lv) * self.mean_darkening
                 failures = added = 0
                 while (have := self.band_tone[lv][: m + 1].sum()) < target - slack:
-                    if self._try_add(lv, m, target - have, min_len, full):
+                    # Crowded stroke ends are refused until the step struggles to place strokes.
+                    if self._try_add(lv, m, target - have, min_len, full, failures < MAX_FAILURES // 4):
                         failures = 0
                         added += 1
                     else:
@@ -514,7 +516,7 @@ class _Builder:
             hi = float(xs[change[-1]]) + 0.25
         return lo, hi
 
-    def _try_add(self, lv: int, m: int, need: float, min_len: float, full: float) -> bool:
+    def _try_add(self, lv: int, m: int, need: float, min_len: float, full: float, spread: bool = True) -> bool:
         """Try one random stroke of step ``m`` at level ``lv`` (and all finer levels).
 
         A random column of the level is picked and the stroke's rows there are
@@ -597,7 +599,7 @@ class _Builder:
             else:
                 choices.append(int(rng.integers(k_lo, k_hi + 1)))
         k = min(choices, key=lambda c: self._end_crowding(lv, anchor, bl + 0.25 + c / 2, length))
-        if self._crowded(lv, anchor, bl + 0.25 + k / 2, length):
+        if spread and self._crowded(lv, anchor, bl + 0.25 + k / 2, length):
             return False  # both ends' columns already hold their share: try elsewhere
         lo = bl + 0.25 + k / 2
         hi = lo + length
