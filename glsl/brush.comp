@@ -117,7 +117,7 @@ vec3 shade(vec3 base, vec2 lit) {
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
-    if (any(greaterThanEqual(pixel, size))) return;
+    if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
     if (imageLoad(normal_image, pixel).w <= 0.5) return;
 
     vec2 uv = imageLoad(uv_image, pixel).xy;

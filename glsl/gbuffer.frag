@@ -15,6 +15,7 @@ layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
 layout(location = GBUFFER_DEPTH) out float out_depth;
 layout(location = GBUFFER_BASE_COLOR) out vec4 out_base_color;
+layout(location = GBUFFER_OBJECT_ID) out float out_object_id;
 
 void main() {
     // Meshes come with either winding: orient the shading normal to the side of the
@@ -32,4 +33,5 @@ void main() {
     out_uv_deriv = vec4(dFdx(v_uv), dFdy(v_uv));
     out_depth = -v_position.z;
     out_base_color = v_color * texture(base_texture, v_uv);
+    out_object_id = camera.object_id;
 }

@@ -20,7 +20,7 @@ bool has_flag(int flag) { return (params.flags & flag) != 0; }
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
-    if (any(greaterThanEqual(pixel, size))) return;
+    if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
 
     vec3 color = params.paper;
     float intensity, highlight;

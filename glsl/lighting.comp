@@ -9,7 +9,7 @@
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(light_image);
-    if (any(greaterThanEqual(pixel, size))) return;
+    if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
 
     vec4 normal = imageLoad(normal_image, pixel);
     vec2 lit = vec2(NO_SURFACE);

@@ -62,7 +62,7 @@ vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
-    if (any(greaterThanEqual(pixel, size))) return;
+    if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
 
     vec3 color = params.paper;
     float intensity, highlight;

@@ -17,7 +17,7 @@ const float NO_EDGE = 1e9;
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
-    if (any(greaterThanEqual(pixel, size))) return;
+    if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
     vec4 normal = imageLoad(normal_image, pixel);
     if (normal.w <= 0.5) return;
     float depth = imageLoad(depth_image, pixel).r;

@@ -13,6 +13,8 @@ from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.presets import PRESETS, as_style, load_style_file
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
+from vkhatch.scene_model import Scene, SceneObject
+from vkhatch.scene_plan import ScenePlan, explain_scene, plan_scene
 from vkhatch.style import Application, BrushStyle, HatchingStyle
 
 __all__ = [
@@ -26,11 +28,16 @@ __all__ = [
     "Material",
     "PRESETS",
     "Renderer",
+    "Scene",
+    "SceneObject",
+    "ScenePlan",
     "VkhatchError",
     "as_style",
+    "explain_scene",
     "fit_camera",
     "load_mesh",
     "load_style_file",
+    "plan_scene",
     "render",
     "turntable",
 ]

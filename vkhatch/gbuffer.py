@@ -39,6 +39,7 @@ CHANNELS = {
         Channel("uv_deriv", 2, "rgba16f", "dUV/dx in xy, dUV/dy in zw, per pixel"),
         Channel("depth", 3, "r32f", "linear view depth in front of the camera; 0 = background"),
         Channel("base_color", 4, "rgba8", "material colour x vertex colour x texture"),
+        Channel("object_id", 5, "r32f", "scene object index + 1 (exact in float32); 0 = background"),
     )
 }
 LOCATIONS = max(c.location for c in CHANNELS.values()) + 1

@@ -18,7 +18,7 @@ Given pass instances (vkhatch/passes/), the graph
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,11 +43,22 @@ from vkhatch.gpu.pipelines import (
     UNIFORM_BUFFER,
     WORKGROUP,
     Binding,
+    BufferRange,
     ComputePipeline,
 )
 from vkhatch.gpu.std140 import pack
-from vkhatch.passes.base import OUTPUT, SCENE, TILE_LIST, TILED_CONSTANT_ID, ComputePass, FrameInputs
+from vkhatch.passes.base import (
+    GROUP,
+    OUTPUT,
+    SCENE,
+    TILE_LIST,
+    TILED_CONSTANT_ID,
+    ComputePass,
+    FrameInputs,
+    group_list_words,
+)
 from vkhatch.passes.classify import ClassifyPass
+from vkhatch.scene_model import MAX_OBJECTS
 
 COMPUTE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT
 TRANSFER = vk.VK_PIPELINE_STAGE_TRANSFER_BIT
@@ -59,41 +70,82 @@ IMAGE_USAGE = vk.VK_IMAGE_USAGE_STORAGE_BIT | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
 
 class TileLists:
     """The covered and background tile lists: each a VkDispatchIndirectCommand (x = tile
-    count) followed by the tiles, packed x | y << 16. Host-visible, so counts can be read."""
+    count) followed by the tiles, packed x | y << 16. Host-visible, so counts can be read.
+
+    Scenes add `object_groups` (object id -> group, id 0 = background) and `group_tiles`:
+    one list per group laid out the same way, group g's at word g * group_list_words."""
+
+    USAGE = (
+        vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+        | vk.VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT
+        | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
+    )
 
     def __init__(self, ctx: GpuContext, width: int, height: int) -> None:
+        self.ctx = ctx
         self.columns, self.rows = -(-width // WORKGROUP), -(-height // WORKGROUP)
         size = 16 + 4 * self.columns * self.rows
-        usage = (
-            vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
-            | vk.VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT
-            | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
-        )
-        self.covered = Buffer(ctx, size, usage, host=True)
-        self.background = Buffer(ctx, size, usage, host=True)
+        self.covered = Buffer(ctx, size, self.USAGE, host=True)
+        self.background = Buffer(ctx, size, self.USAGE, host=True)
+        self.object_groups = Buffer(ctx, 4 * (MAX_OBJECTS + 1), vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, host=True)
+        self.object_groups.write(np.full(MAX_OBJECTS + 1, 0xFFFFFFFF, np.uint32))
+        self.group_capacity = 0
+        self.group = Buffer(ctx, 16, self.USAGE, host=True)  # grown by ensure_groups
 
     @property
     def total(self) -> int:
         return self.columns * self.rows
 
-    def list_for(self, kind: str) -> Buffer:
+    @property
+    def group_stride(self) -> int:
+        """Bytes between two groups' lists in `group`."""
+        return 4 * group_list_words(self.total)
+
+    def ensure_groups(self, count: int) -> bool:
+        """Room for `count` group lists; True when the buffer was replaced (rebind it)."""
+        if count <= self.group_capacity:
+            return False
+        self.group.close()
+        self.group_capacity = max(count, 2 * self.group_capacity)
+        self.group = Buffer(self.ctx, self.group_stride * self.group_capacity, self.USAGE, host=True)
+        return True
+
+    def set_object_groups(self, groups: Sequence[int]) -> None:
+        """Object i (stored as id i + 1) belongs to group groups[i]."""
+        table = np.full(MAX_OBJECTS + 1, 0xFFFFFFFF, np.uint32)
+        table[1 : 1 + len(groups)] = groups
+        self.object_groups.write(table)
+
+    def list_for(self, kind: str, group: int | None = None) -> Buffer | BufferRange:
+        if group is not None:
+            return BufferRange(self.group, group * self.group_stride, self.group_stride)
         return self.covered if kind == "covered" else self.background
 
-    def count(self, kind: str) -> int:
-        if kind == "all":
-            return self.total
-        return int(self.list_for(kind).read(np.uint32, count=1)[0])
+    def buffer(self, name: str) -> Buffer:
+        """A buffer the classification pass writes or reads, by its slot name."""
+        return {"covered_tiles": self.covered, "background_tiles": self.background,
+                "group_tiles": self.group, "object_groups": self.object_groups}[name]  # fmt: skip
 
-    def tiles(self, kind: str) -> set[tuple[int, int]]:
+    def count(self, kind: str, group: int | None = None) -> int:
+        if kind == "all" and group is None:
+            return self.total
+        where = self.list_for(kind, group)
+        offset = where.offset if isinstance(where, BufferRange) else 0
+        buffer = where.buffer if isinstance(where, BufferRange) else where
+        return int(buffer.read(np.uint32, count=1, offset=offset)[0])
+
+    def tiles(self, kind: str, group: int | None = None) -> set[tuple[int, int]]:
         """The tiles of one list as (x, y) (for tests)."""
-        buffer = self.list_for(kind)
-        count = self.count(kind)
-        packed = buffer.read(np.uint32, count=count, offset=16)
+        where = self.list_for(kind, group)
+        offset = where.offset if isinstance(where, BufferRange) else 0
+        buffer = where.buffer if isinstance(where, BufferRange) else where
+        count = self.count(kind, group)
+        packed = buffer.read(np.uint32, count=count, offset=offset + 16)
         return {(int(p & 0xFFFF), int(p >> 16)) for p in packed}
 
     def close(self) -> None:
-        self.covered.close()
-        self.background.close()
+        for buffer in (self.covered, self.background, self.object_groups, self.group):
+            buffer.close()
 
 
 @dataclass
@@ -106,7 +158,7 @@ class Node:
 
     @property
     def name(self) -> str:
-        return self.compute_pass.name
+        return self.compute_pass.label
 
 
 def order_passes(passes: Sequence[ComputePass]) -> list[ComputePass]:
@@ -192,6 +244,22 @@ class FrameGraph:
             self.queries = TimestampQueries(self.ctx, count)
         self._record_frame()
 
+    def set_group_count(self, count: int) -> None:
+        """Classify into `count` group lists (0: the covered and background lists only);
+        re-makes the classification pipeline and rebinds the passes when it changes."""
+        if count == self.classify.group_count and count <= self.tiles.group_capacity:
+            return
+        replaced = self.tiles.ensure_groups(count)
+        self.classify_pipeline.close()
+        self.classify = ClassifyPass(self.ctx, None, group_count=count)
+        ids = self.classify.constant_ids()
+        self.classify_pipeline = self._make_pipeline(
+            self.classify, {ids[k]: v for k, v in self.classify.variant().items()}
+        )
+        self._record_classify()
+        if replaced and self._passes:
+            self.build(self._passes)
+
     def set_scene_texture(self, name: str, image: Image, sampler: Sampler) -> bool:
         """Provide (or replace) a scene texture passes may bind by name (TextureSlot owner
         SCENE). If a pass of the frame binds it and it changed, its descriptors are rewritten
@@ -271,15 +339,16 @@ class FrameGraph:
         if "params" in numbers:
             resources[numbers["params"]] = self._params[id(p)]
         if TILE_LIST.name in numbers:
-            resources[numbers[TILE_LIST.name]] = self.tiles.list_for("covered" if p.tiles == "all" else p.tiles)
+            kind = "covered" if p.tiles == "all" else p.tiles
+            resources[numbers[TILE_LIST.name]] = self.tiles.list_for(kind, p.group)
         owned = p.buffer_resources()
         for slot in p.buffers:
             if slot is TILE_LIST:
                 continue
             if slot.name in owned:
                 resources[numbers[slot.name]] = owned[slot.name]
-            else:  # the classification pass's tile lists
-                resources[numbers[slot.name]] = getattr(self.tiles, slot.name.removesuffix("_tiles"))
+            else:  # the classification pass's tile lists and the object -> group table
+                resources[numbers[slot.name]] = self.tiles.buffer(slot.name)
         pipeline.descriptors.write(resources)
 
     def _pipeline_for(self, node: Node) -> ComputePipeline:
@@ -287,6 +356,8 @@ class FrameGraph:
         ids = p.constant_ids()
         constants = {ids[name]: value for name, value in p.variant().items()}
         constants[TILED_CONSTANT_ID] = p.tiles != "all"
+        if p.group is not None:
+            constants[ids[GROUP.name]] = p.group
         key = (id(p), tuple(sorted(constants.items())), tuple(sorted(p.reads())))
         pipeline = self._pipelines.get(key)
         if pipeline is None:
@@ -309,7 +380,11 @@ class FrameGraph:
         elif p.tiles == "all":
             pipeline.dispatch(cmd, self.width, self.height)
         else:
-            pipeline.dispatch_indirect(cmd, self.tiles.list_for(p.tiles))
+            where = self.tiles.list_for(p.tiles, p.group)
+            if isinstance(where, BufferRange):
+                pipeline.dispatch_indirect(cmd, where.buffer, where.offset)
+            else:
+                pipeline.dispatch_indirect(cmd, where)
 
     def _record_classify(self) -> None:
         """Reset the tile lists and classify the G-buffer's tiles (after each rasterization)."""
@@ -322,6 +397,9 @@ class FrameGraph:
                            vk.VK_ACCESS_TRANSFER_WRITE_BIT)  # fmt: skip
             for buffer in (self.tiles.covered, self.tiles.background):
                 vk.vkCmdUpdateBuffer(cmd, buffer.handle, 0, vk.ffi.sizeof(args), args)
+            for group in range(self.classify.group_count):
+                offset = group * self.tiles.group_stride
+                vk.vkCmdUpdateBuffer(cmd, self.tiles.group.handle, offset, vk.ffi.sizeof(args), args)
             memory_barrier(cmd, TRANSFER, COMPUTE, vk.VK_ACCESS_TRANSFER_WRITE_BIT, SHADER_RW)
             self.classify_queries.write(cmd, 0)
             # One invocation per tile: a grid of tiles over the tile grid.
@@ -367,11 +445,13 @@ class FrameGraph:
 
     # -- frames -------------------------------------------------------------------------------
 
-    def write_params(self, frame: FrameInputs) -> None:
-        """Pack every pass's parameters for a frame (after a light, style or camera change)."""
+    def write_params(self, frame: FrameInputs | Callable[[ComputePass], FrameInputs]) -> None:
+        """Pack every pass's parameters for a frame (after a light, style or camera change);
+        `frame` may be a function giving each pass its inputs (a scene's groups)."""
         for node in self.nodes:
             if node.params is not None:
-                node.params.write(pack(node.compute_pass.params(frame)))
+                inputs = frame(node.compute_pass) if callable(frame) else frame
+                node.params.write(pack(node.compute_pass.params(inputs)))
 
     def timings_ms(self) -> dict[str, float]:
         """GPU time of every pass of the last frame, and of the readback copy."""
@@ -386,7 +466,10 @@ class FrameGraph:
 
     def dispatched(self) -> dict[str, int]:
         """Workgroups (tiles) each pass of the frame runs."""
-        return {n.name: self.tiles.count(n.compute_pass.tiles) if n.pipeline else 0 for n in self.nodes}
+        return {
+            n.name: self.tiles.count(n.compute_pass.tiles, n.compute_pass.group) if n.pipeline else 0
+            for n in self.nodes
+        }
 
     def picture(self) -> np.ndarray:
         """The last frame's picture as a fresh (height, width, 3) uint8 array (callers keep frames)."""

@@ -1,8 +1,16 @@
-"""The G-buffer pass: rasterize the mesh once into the channels the compute passes read."""
+"""The G-buffer pass: rasterize every object of the scene once into the channels the
+compute passes read.
+
+Each distinct MeshData is uploaded once (instances share its vertex buffer and texture);
+each object is drawn with its own uniform block (model-view and normal matrices composed in
+float64 from its transform and the mesh's re-centring origin, material colour, object id)
+and its own descriptor set (its uniforms and its mesh's base-colour texture).
+"""
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -12,58 +20,117 @@ from vkhatch.gbuffer import GBuffer
 from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.graphics import GraphicsPipeline, RenderTarget, VertexAttribute
 from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
-from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding
+from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, DescriptorSet
 from vkhatch.gpu.std140 import layout_of, pack, uniform
 from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData
 
 CAMERA_BINDING, BASE_TEXTURE_BINDING = 0, 1
 IDENTITY = tuple(tuple(row) for row in np.eye(4))
+BINDINGS = (Binding(CAMERA_BINDING, UNIFORM_BUFFER), Binding(BASE_TEXTURE_BINDING, SAMPLED_IMAGE))
+STAGES = vk.VK_SHADER_STAGE_VERTEX_BIT | vk.VK_SHADER_STAGE_FRAGMENT_BIT
 
 
 @dataclass(frozen=True)
 class CameraParams:
-    """The raster pass's uniform block (glsl/generated/gbuffer_camera.glsl)."""
+    """The raster pass's uniform block, one per object (glsl/generated/gbuffer_camera.glsl)."""
 
     model_view: np.ndarray = uniform("mat4", IDENTITY)
     projection: np.ndarray = uniform("mat4", IDENTITY)
     normal_matrix: np.ndarray = uniform("mat4", IDENTITY, doc="inverse transpose of model_view (upper 3x3 used)")
     material_color: tuple = uniform("vec4", (1.0, 1.0, 1.0, 1.0))
+    object_id: float = uniform("float", 1.0, doc="written to the object_id channel: object index + 1")
+
+
+@dataclass(frozen=True, eq=False)
+class DrawItem:
+    """One object as the raster pass draws it."""
+
+    mesh: MeshData
+    transform: np.ndarray  # object -> world, 4x4 float64
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    object_id: int = 1  # object index + 1
 
 
 WHITE = np.full((1, 1, 4), 255, np.uint8)
 
 
-class GBufferRaster:
-    """Owns the depth buffer, render pass, pipelines, camera uniforms and vertex buffer.
+class _MeshSlot:
+    """A mesh's vertex buffer and texture on the device."""
 
-    Two pipeline variants, each made the first time a mesh calls for it: back faces
-    culled for closed meshes (MeshData.closed), nothing culled for open ones."""
+    def __init__(self, ctx, mesh: MeshData) -> None:
+        self.mesh = mesh  # held so that id(mesh) stays this mesh's
+        data = mesh.vertices
+        self.vertex_count = len(data)
+        self.vertex_buffer = Buffer(
+            ctx, data.nbytes, vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
+        )
+        upload_buffer(ctx, self.vertex_buffer, data)
+        self.texture: Image | None = None
+        if mesh.texture is not None:
+            self.texture = _texture(ctx, mesh.texture)
+
+    def close(self) -> None:
+        self.vertex_buffer.close()
+        if self.texture is not None:
+            self.texture.close()
+
+
+def _texture(ctx, rgba: np.ndarray) -> Image:
+    height, width = rgba.shape[:2]
+    usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+    image = Image(ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, usage)
+    upload_image(ctx, image, [rgba], vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+    return image
+
+
+class _ObjectSlot:
+    """One drawn object's uniform buffer and descriptor set."""
+
+    def __init__(self, ctx) -> None:
+        self.buffer = Buffer(ctx, layout_of(CameraParams).size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
+        self.descriptors = DescriptorSet(ctx, BINDINGS, STAGES)
+        self.texture: Image | None = None
+        self.item: DrawItem | None = None
+        self.mesh: _MeshSlot | None = None
+
+    def close(self) -> None:
+        self.descriptors.close()
+        self.buffer.close()
+
+
+class GBufferRaster:
+    """Owns the depth buffer, render pass, pipelines, the uploaded meshes and one uniform
+    block and descriptor set per object.
+
+    Two pipeline variants, each made the first time an object calls for it: back faces
+    culled for closed meshes (MeshData.closed) under a transform that keeps their winding,
+    nothing culled for open or mirrored ones."""
 
     def __init__(self, gbuffer: GBuffer) -> None:
         ctx = gbuffer.ctx
         self.ctx, self.gbuffer = ctx, gbuffer
-        self.vertex_buffer: Buffer | None = None
-        self.vertex_count = 0
         self.depth = Image(
             ctx, gbuffer.width, gbuffer.height, DEPTH_FORMAT,
             vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
         )  # fmt: skip
         self.target = RenderTarget(ctx, gbuffer.by_location(), self.depth)
         self.camera_params = CameraParams()
-        self.origin = np.zeros(3)
         self._view = np.eye(4)
-        self.camera_buffer = Buffer(ctx, layout_of(CameraParams).size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
+        self._projection = np.eye(4)
         self.sampler = Sampler(ctx, linear=True)
-        self.texture: Image | None = None
+        self.white = _texture(ctx, WHITE)
         self.pipelines: dict[bool, GraphicsPipeline] = {}  # by cull_back
         self.pipeline = self._pipeline(cull_back=False)
-        self._set_texture(WHITE)
-        self.set_material_color((1.0, 1.0, 1.0))
+        self.meshes: dict[int, _MeshSlot] = {}  # by id(MeshData)
+        self.slots: list[_ObjectSlot] = []
+        self.items: list[DrawItem] = []
+        self._single_color: tuple = (1.0, 1.0, 1.0)
+        self.stats = {"mesh_uploads": 0}
 
     def _pipeline(self, cull_back: bool) -> GraphicsPipeline:
-        """The pipeline variant, made (with its descriptors written) the first time it is asked for."""
+        """The pipeline variant, made the first time it is asked for."""
         if cull_back not in self.pipelines:
-            pipeline = GraphicsPipeline(
+            self.pipelines[cull_back] = GraphicsPipeline(
                 self.ctx,
                 self.target,
                 "gbuffer.vert.spv",
@@ -75,108 +142,121 @@ class GBufferRaster:
                     VertexAttribute(2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
                     VertexAttribute(3, vk.VK_FORMAT_R32G32B32A32_SFLOAT, 32),
                 ],
-                bindings=[Binding(CAMERA_BINDING, UNIFORM_BUFFER), Binding(BASE_TEXTURE_BINDING, SAMPLED_IMAGE)],
+                bindings=list(BINDINGS),
                 cull_back=cull_back,
             )
-            self.pipelines[cull_back] = pipeline
-            if self.texture is not None:
-                pipeline.descriptors.write(
-                    {CAMERA_BINDING: self.camera_buffer, BASE_TEXTURE_BINDING: (self.texture, self.sampler)}
-                )
         return self.pipelines[cull_back]
 
     @property
     def cull_mode(self) -> int:
-        """The cull mode of the pipeline the raster pass records (VK_CULL_MODE_*)."""
+        """The cull mode of the first object's pipeline (VK_CULL_MODE_*)."""
         return self.pipeline.cull_mode
 
-    def _set_texture(self, rgba: np.ndarray) -> bool:
-        """Upload the base-colour texture; True if its image was replaced (descriptors rewritten)."""
-        height, width = rgba.shape[:2]
-        replace = self.texture is None or (self.texture.width, self.texture.height) != (width, height)
-        if replace:
-            if self.texture is not None:
-                self.texture.close()
-            usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-            self.texture = Image(self.ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, usage)
-            for pipeline in self.pipelines.values():
-                pipeline.descriptors.write(
-                    {CAMERA_BINDING: self.camera_buffer, BASE_TEXTURE_BINDING: (self.texture, self.sampler)}
-                )
-        upload_image(self.ctx, self.texture, [rgba], vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
-        return replace
-
-    def _write_camera(self, **changes) -> None:
-        self.camera_params = dataclasses.replace(self.camera_params, **changes)
-        self.camera_buffer.write(pack(self.camera_params))
+    @property
+    def texture(self) -> Image:
+        """The first object's base-colour texture (1x1 white without one): the scene texture
+        "mesh_texture" the brush pass samples."""
+        if self.slots and self.slots[0].mesh.texture is not None:
+            return self.slots[0].mesh.texture
+        return self.white
 
     def set_material_color(self, color) -> None:
-        self._write_camera(material_color=(*color, 1.0))
+        """The one object's material colour (the single-mesh API)."""
+        self._single_color = tuple(color)
+        if len(self.items) == 1:
+            self.items[0] = dataclasses.replace(self.items[0], color=self._single_color)
+            self._write_object(0)
 
     def set_mesh(self, mesh: MeshData) -> bool:
-        """Upload the mesh and its texture; True when a buffer or image was replaced (re-record needed)."""
-        data = mesh.vertices
-        replaced = self._set_texture(mesh.texture if mesh.texture is not None else WHITE)
-        pipeline = self._pipeline(cull_back=mesh.closed)  # back faces of a closed mesh are hidden
-        replaced |= pipeline is not self.pipeline
-        self.pipeline = pipeline
-        replaced |= self.vertex_buffer is None or self.vertex_buffer.size != data.nbytes
-        if self.vertex_buffer is None or self.vertex_buffer.size != data.nbytes:
-            if self.vertex_buffer is not None:
-                self.vertex_buffer.close()
-            self.vertex_buffer = Buffer(
-                self.ctx, data.nbytes, vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
-            )
-        upload_buffer(self.ctx, self.vertex_buffer, data)
-        self.vertex_count = len(data)
-        if not np.array_equal(mesh.origin, self.origin):
-            self.origin = np.asarray(mesh.origin, dtype=np.float64)
-            self._write_camera(model_view=self._model_view())
-        return replaced
+        """The one-object scene: `mesh` untransformed. True when the recorded draws changed."""
+        return self.set_objects([DrawItem(mesh, np.eye(4), self._single_color, 1)])
+
+    def set_objects(self, items: Sequence[DrawItem]) -> bool:
+        """Upload what is new (meshes by identity) and write every object's uniforms; True
+        when the recorded draws changed (re-record needed)."""
+        items = list(items)
+        changed = len(items) != len(self.items)
+        wanted = {id(item.mesh): item.mesh for item in items}
+        for key in [k for k in self.meshes if k not in wanted]:
+            self.meshes.pop(key).close()
+            changed = True
+        for key, mesh in wanted.items():
+            if key not in self.meshes:
+                self.meshes[key] = _MeshSlot(self.ctx, mesh)
+                self.stats["mesh_uploads"] += 1
+                changed = True
+        while len(self.slots) < len(items):
+            self.slots.append(_ObjectSlot(self.ctx))
+        while len(self.slots) > len(items):
+            self.slots.pop().close()
+        old = self.items
+        self.items = items
+        for i, item in enumerate(items):
+            slot = self.slots[i]
+            mesh = self.meshes[id(item.mesh)]
+            if slot.mesh is not mesh:
+                texture = mesh.texture if mesh.texture is not None else self.white
+                slot.descriptors.write({CAMERA_BINDING: slot.buffer, BASE_TEXTURE_BINDING: (texture, self.sampler)})
+                slot.mesh = mesh
+                changed = True
+            if i >= len(old) or self._cull_back(old[i]) != self._cull_back(item):
+                changed = True
+            self._write_object(i)
+        if items:
+            self.pipeline = self._pipeline(self._cull_back(items[0]))
+        return changed
+
+    @staticmethod
+    def _cull_back(item: DrawItem) -> bool:
+        # A mirroring transform turns the winding around: draw such an object from both sides.
+        return bool(item.mesh.closed and np.linalg.det(item.transform[:3, :3]) > 0)
 
     def set_camera(self, camera: Camera) -> np.ndarray:
-        """Write the camera uniforms; returns the view matrix (lights go to view space with it)."""
-        view = camera.view_matrix()
-        projection = camera.projection_matrix(self.gbuffer.width / self.gbuffer.height)
-        self._view = view
-        normal_matrix = np.eye(4)
-        normal_matrix[:3, :3] = np.linalg.inv(view[:3, :3]).T
-        self._write_camera(model_view=self._model_view(), projection=projection, normal_matrix=normal_matrix)
-        return view
+        """Write every object's uniforms for a camera; returns the view matrix (lights go to
+        view space with it)."""
+        self._view = camera.view_matrix()
+        self._projection = camera.projection_matrix(self.gbuffer.width / self.gbuffer.height)
+        for i in range(len(self.items)):
+            self._write_object(i)
+        return self._view
 
-    def _model_view(self) -> np.ndarray:
-        """The view matrix times the mesh's re-centring translation, in float64 (the mesh's
-        float32 positions are measured from its origin)."""
+    def _write_object(self, index: int) -> None:
+        item = self.items[index]
+        model_view = self._view @ item.transform
+        normal_matrix = np.eye(4)
+        normal_matrix[:3, :3] = np.linalg.inv(model_view[:3, :3]).T
+        # The mesh's float32 positions are measured from its origin: put it back in float64.
         translate = np.eye(4)
-        translate[:3, 3] = self.origin
-        return self._view @ translate
+        translate[:3, 3] = item.mesh.origin
+        params = CameraParams(
+            model_view=model_view @ translate,
+            projection=self._projection,
+            normal_matrix=normal_matrix,
+            material_color=(*item.color, 1.0),
+            object_id=float(item.object_id),
+        )
+        if index == 0:
+            self.camera_params = params
+        self.slots[index].buffer.write(pack(params))
 
     def record(self, cmd) -> None:
         self.target.begin(cmd)
-        vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, self.pipeline.handle)
-        vk.vkCmdBindDescriptorSets(
-            cmd,
-            vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-            self.pipeline.layout,
-            0,
-            1,
-            [self.pipeline.descriptors.handle],
-            0,
-            None,
-        )
-        vk.vkCmdBindVertexBuffers(cmd, 0, 1, [self.vertex_buffer.handle], [0])
-        vk.vkCmdDraw(cmd, self.vertex_count, 1, 0, 0)
+        for item, slot in zip(self.items, self.slots, strict=True):
+            pipeline = self._pipeline(self._cull_back(item))
+            vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.handle)
+            vk.vkCmdBindDescriptorSets(
+                cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.layout, 0, 1, [slot.descriptors.handle], 0, None
+            )
+            vk.vkCmdBindVertexBuffers(cmd, 0, 1, [slot.mesh.vertex_buffer.handle], [0])
+            vk.vkCmdDraw(cmd, slot.mesh.vertex_count, 1, 0, 0)
         self.target.end(cmd)
 
     def close(self) -> None:
-        resources = (
-            self.vertex_buffer,
-            self.camera_buffer,
-            self.texture,
-            self.sampler,
-            *self.pipelines.values(),
-            self.target,
-        )
-        for resource in (*resources, self.depth):
-            if resource is not None:
-                resource.close()
+        for slot in self.slots:
+            slot.close()
+        for mesh in self.meshes.values():
+            mesh.close()
+        self.slots.clear()
+        self.meshes.clear()
+        for resource in (self.white, self.sampler, *self.pipelines.values(), self.target, self.depth):
+            resource.close()

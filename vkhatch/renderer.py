@@ -8,9 +8,10 @@ style re-runs only the compute passes on the G-buffer and tile lists the rendere
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -30,8 +31,10 @@ from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
 from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
 from vkhatch.presets import as_style
-from vkhatch.raster import GBufferRaster
+from vkhatch.raster import DrawItem, GBufferRaster
 from vkhatch.scene import Camera, Light, Material, MeshData, as_material, fit_camera, load_mesh
+from vkhatch.scene_model import Scene, SceneObject
+from vkhatch.scene_plan import ScenePlan, plan_scene
 from vkhatch.style import HatchingStyle
 
 MeshSource = str | Path | trimesh.Trimesh | MeshData | None
@@ -93,6 +96,7 @@ class Renderer:
         effects: Iterable[str] = (),
         fuse_lighting: bool | None = None,
     ) -> None:
+        self.stats: Counter[str] = Counter()
         self._owns_context = context is None
         self.ctx = context if context is not None else GpuContext(device=device, validation=validation)
         self._resources: list = []
@@ -108,12 +112,13 @@ class Renderer:
             self.close()
             raise
         self.mesh: MeshData | None = None
+        self.scene: Scene | None = None  # set by set_scene; None: the single-mesh API
+        self.scene_plan: ScenePlan | None = None
         self._auto_camera = True
         self._view = np.eye(4)
         self.lights: tuple[Light, ...] = (Light(),)
         self._gbuffer_valid = False
         self._tiles_valid = False
-        self.stats: Counter[str] = Counter()
         self.timings_ms: dict[str, float] = {}
         self.dispatched: dict[str, int] = {}  # workgroups each pass of the last frame ran
         self._upload_lights()
@@ -128,22 +133,28 @@ class Renderer:
         self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles))
         self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
         self._pass_instances: dict[tuple, ComputePass] = {}
+        self._classified_groups: tuple | None = None
         self.passes = self._passes_for(self.plan)
         self.graph.build(self.passes)
         self.raster_queries = self._keep(TimestampQueries(ctx, 2))
         self.fence = self._keep(Fence(ctx))
         self.raster_cmd = self._keep(CommandBuffer(ctx))
 
-    def _passes_for(self, plan: Plan, style: HatchingStyle | None = None) -> list[ComputePass]:
+    def _passes_for(
+        self, plan: Plan, style: HatchingStyle | None = None, group: int | None = None
+    ) -> list[ComputePass]:
         """The plan's pass objects, each made (for `style`, by default the renderer's) the
-        first time a plan calls for it."""
+        first time a plan calls for it (per scene group: `group`)."""
         style = self.style if style is None else style
         passes = []
         for name in plan.passes:
             options = plan.options(name)
-            key = (name, tuple(sorted(options.items())))
+            key = (name, tuple(sorted(options.items())), group)
             if key not in self._pass_instances:
-                self._pass_instances[key] = self._keep(pass_class(name)(self.ctx, style, **options))
+                instance = pass_class(name)(self.ctx, style, **options)
+                instance.group = group
+                self._pass_instances[key] = self._keep(instance)
+                self.stats["passes_made"] += 1
             passes.append(self._pass_instances[key])
         return passes
 
@@ -164,7 +175,9 @@ class Renderer:
             self.raster.record(cmd)
             self.raster_queries.write(cmd, 1)
 
-    def _frame_inputs(self) -> FrameInputs:
+    def _frame_inputs(self) -> FrameInputs | Callable[[ComputePass], FrameInputs]:
+        if self.scene_plan is not None:
+            return self._scene_inputs
         textured = self.mesh is not None and self.mesh.texture is not None
         return FrameInputs(
             style=self.style, lighting=self.lighting, width=self.width, height=self.height, mesh_textured=textured
@@ -176,16 +189,21 @@ class Renderer:
         if not self._resources:
             raise DeviceError("this renderer is closed")
 
-    def set_mesh(self, mesh: MeshSource) -> None:
-        """Load a mesh (path, trimesh, MeshData, or None for the teapot); re-rasterizes next frame."""
-        self._check_open()
-        mesh_data = load_mesh(mesh)
+    def _check_texture(self, mesh_data: MeshData) -> None:
         if mesh_data.texture is not None and max(mesh_data.texture.shape[:2]) > self.ctx.max_image_size:
             height, width = mesh_data.texture.shape[:2]
             raise InputError(
                 f"the mesh's texture is {width}x{height} pixels, over the device limit of "
                 f"{self.ctx.max_image_size} pixels per side"
             )
+
+    def set_mesh(self, mesh: MeshSource) -> None:
+        """Load a mesh (path, trimesh, MeshData, or None for the teapot); re-rasterizes next frame.
+        After a scene this is the one-object scene again."""
+        self._check_open()
+        mesh_data = load_mesh(mesh)
+        self._check_texture(mesh_data)
+        self._leave_scene()
         self.mesh = mesh_data
         if self.raster.set_mesh(self.mesh) or not self.raster_cmd.recorded:
             self._record_raster()
@@ -201,6 +219,9 @@ class Renderer:
         self._check_open()
         if camera is not None and not isinstance(camera, Camera):
             raise InputError(f"camera must be a vkhatch.Camera or None, got {type(camera).__name__} {camera!r}")
+        if self.scene is not None:
+            self.set_scene(dataclasses.replace(self.scene, camera=camera))
+            return
         self._auto_camera = camera is None
         if camera is None and self.mesh is not None:
             camera = fit_camera(self.mesh, self.width / self.height)
@@ -219,6 +240,8 @@ class Renderer:
         lights = as_lights(lights)
         lighting = self._lighting_for(lights)  # refused (e.g. too many lights) before anything is stored
         self.lights, self.lighting = lights, lighting
+        if self.scene is not None:
+            self.scene = dataclasses.replace(self.scene, lights=lights)
         self.graph.write_params(self._frame_inputs())
 
     def set_material(self, material: Material) -> None:
@@ -226,6 +249,11 @@ class Renderer:
         is part of the G-buffer, so it re-rasterizes when the style draws with base colours."""
         self._check_open()
         material = as_material(material)
+        if self.scene is not None:  # every object of the scene
+            objects = tuple(dataclasses.replace(o, material=material) for o in self.scene.objects)
+            self.material = material
+            self.set_scene(dataclasses.replace(self.scene, objects=objects))
+            return
         if material.color != self.material.color:
             self.raster.set_material_color(material.color)
             if "base_color" in self.gbuffer.images:
@@ -262,6 +290,10 @@ class Renderer:
         that needs a G-buffer channel the renderer lacks rebuilds the G-buffer once."""
         self._check_open()
         style = as_style(style)
+        if self.scene is not None:  # every object of the scene
+            objects = tuple(dataclasses.replace(o, style=style) for o in self.scene.objects)
+            self.set_scene(dataclasses.replace(self.scene, objects=objects))
+            return
         if style.scheme == "lookup":
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
         if style.brush is not None:
@@ -278,6 +310,144 @@ class Renderer:
         if rebuild:
             self.graph.build(self.passes)
         self.graph.write_params(self._frame_inputs())
+
+    # -- scenes -----------------------------------------------------------------------------
+
+    def set_scene(self, scene: Scene) -> None:
+        """Draw a scene: several objects, each in its own style, in one frame.
+
+        What runs again follows from what changed since the last scene (README, Scenes):
+        styles or specular terms only: the compute passes (and the classification when the
+        objects' groups changed), no rasterization; objects' meshes, transforms, colours or
+        the camera: rasterization too. A style no group had before makes only its passes."""
+        self._check_open()
+        if not isinstance(scene, Scene):
+            raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__} {scene!r}")
+        for obj in scene.objects:  # refused before anything changes
+            self._check_texture(obj.mesh)
+            if obj.style.scheme == "lookup":
+                single_strokes_for(obj.style)
+            if obj.style.brush is not None:
+                brush_texture_for(obj.style)
+        lights = as_lights(scene.lights)
+        plan = plan_scene(scene, (self.width, self.height), self.plan.extra_channels, self.plan.effects,
+                          self.plan.fuse_lighting)  # fmt: skip
+        self._lighting_for(lights)  # e.g. nine lights: refused here
+        first = plan.groups[0] if plan.groups else None
+        style = first.style if first is not None else scene.objects[0].style
+        base = dataclasses.replace(first.plan if first is not None else self.plan, channels=plan.channels)
+        old = self.scene_plan
+        if set(plan.channels) - set(self.gbuffer.channels):
+            self.scene = self.scene_plan = old = None
+            self._rebuild(style, base)  # e.g. the first scene with several groups (object ids)
+        self.scene, self.scene_plan, self.style, self.plan = scene, plan, style, base
+        self.lights = lights
+        # Geometry: what the raster pass draws.
+        items = [
+            DrawItem(scene.objects[i].mesh, scene.objects[i].transform, scene.objects[i].material.color, i + 1)
+            for i in plan.drawn
+        ]
+        self._record_raster_for(items)
+        self.mesh = scene.objects[0].mesh
+        self._auto_camera = scene.camera is None
+        geometry = self._geometry_key(scene, plan)
+        if old is None or geometry != self._geometry_key(old.scene, old):
+            self._gbuffer_valid = False
+        # Groups: which pass instances draw which objects.
+        grouped = plan.grouped
+        self.graph.set_group_count(len(plan.groups) if grouped else 0)
+        table = tuple(plan.group_of(i) if plan.group_of(i) is not None else 0xFFFFFFFF
+                      for i in range(len(scene.objects)))  # fmt: skip
+        if (grouped, table) != self._classified_groups:
+            self.tiles.set_object_groups(table)
+            self._classified_groups = (grouped, table)
+            self._tiles_valid = False
+        passes = self._passes_for(dataclasses.replace(base, passes=("paper",)), style)
+        for group in plan.groups:
+            group_plan = dataclasses.replace(group.plan, passes=tuple(n for n in group.plan.passes if n != "paper"))
+            passes += self._passes_for(group_plan, group.style, group.index if grouped else None)
+        rebuild = [id(p) for p in passes] != [id(p) for p in self.passes]
+        for compute_pass in passes:
+            group_style = style if compute_pass.name == "paper" else plan.groups[compute_pass.group or 0].style
+            rebuild |= compute_pass.set_style(group_style)
+        self.passes = passes
+        if rebuild:
+            self.graph.build(self.passes)
+        self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
+        self._apply_camera(plan.camera)  # writes every pass's parameters
+
+    @staticmethod
+    def _geometry_key(scene: Scene, plan: ScenePlan) -> tuple:
+        """What the G-buffer depends on: the drawn objects' meshes, transforms and colours, and the camera."""
+        objects = tuple(
+            (id(scene.objects[i].mesh), scene.objects[i].transform.tobytes(), scene.objects[i].material.color)
+            for i in plan.drawn
+        )
+        camera = plan.camera
+        return objects, (camera.eye, camera.target, camera.up, camera.fov_y_deg, camera.near, camera.far)
+
+    def _record_raster_for(self, items: list[DrawItem]) -> None:
+        if items and (self.raster.set_objects(items) or not self.raster_cmd.recorded):
+            self._record_raster()
+
+    def set_object_style(self, which: int | str, style: HatchingStyle | str | Path) -> None:
+        """Restyle one object of the scene (by index or name): only compute passes run again."""
+        self.set_scene(self._replace_object(which, style=as_style(style)))
+
+    def set_object_transform(self, which: int | str, transform) -> None:
+        """Move one object of the scene: the next frame re-rasterizes."""
+        self.set_scene(self._replace_object(which, transform=transform))
+
+    def add_object(self, obj: SceneObject) -> None:
+        """Add an object to the scene: re-rasterizes; a style new to the scene makes only its passes."""
+        if self.scene is None:
+            raise InputError("add_object needs a scene: call set_scene() first")
+        self.set_scene(dataclasses.replace(self.scene, objects=(*self.scene.objects, obj)))
+
+    def _replace_object(self, which: int | str, **changes) -> Scene:
+        if self.scene is None:
+            raise InputError("this renderer has no scene: call set_scene() first")
+        objects = list(self.scene.objects)
+        names = [o.name for o in objects]
+        if isinstance(which, str):
+            if which not in names:
+                raise InputError(f"the scene has no object named {which!r}; it has {', '.join(names)}")
+            index = names.index(which)
+        elif isinstance(which, int) and -len(objects) <= which < len(objects):
+            index = which % len(objects)
+        else:
+            raise InputError(f"object must be a name or an index below {len(objects)}, got {which!r}")
+        old = objects[index]
+        fields = {"mesh": old.mesh, "transform": old.transform, "style": old.style, "material": old.material,
+                  "name": old.name, **changes}  # fmt: skip
+        objects[index] = SceneObject(**fields)
+        return dataclasses.replace(self.scene, objects=tuple(objects))
+
+    def _scene_inputs(self, compute_pass: ComputePass) -> FrameInputs:
+        """A pass's inputs in a scene frame: its group's style and material terms."""
+        plan = self.scene_plan
+        group = plan.groups[compute_pass.group or 0] if plan.groups else None
+        if group is None or compute_pass.name == "paper":
+            style = self.style
+            material = self.lighting.material
+        else:
+            style, material = group.style, group.material
+        textured = group is not None and any(plan.scene.objects[i].mesh.texture is not None for i in group.objects)
+        lighting = Lighting(lights=self.lighting.lights, material=material, view_tan=self.lighting.view_tan)
+        return FrameInputs(style=style, lighting=lighting, width=self.width, height=self.height, mesh_textured=textured)
+
+    def _leave_scene(self) -> None:
+        """Back to the single-mesh API: one object, ungrouped passes."""
+        if self.scene is None:
+            return
+        self.scene, self.scene_plan = None, None
+        self.graph.set_group_count(0)
+        self._classified_groups = None
+        self._tiles_valid = False
+        self.passes = self._passes_for(self.plan)
+        for compute_pass in self.passes:
+            compute_pass.set_style(self.style)
+        self.graph.build(self.passes)
 
     def _rebuild(self, style: HatchingStyle, plan: Plan) -> None:
         """Re-create the G-buffer and everything over it for a plan that needs more channels
@@ -328,7 +498,7 @@ class Renderer:
         commands = [self.graph.command]
         rasterized = not self._gbuffer_valid
         if rasterized:
-            if self.mesh is None:
+            if self.mesh is None and self.scene is None:
                 raise InputError("nothing to render: call set_mesh() or load_gbuffer() first")
             commands[:0] = [self.raster_cmd, self.graph.classify_command]
         elif not self._tiles_valid:

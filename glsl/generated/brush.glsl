@@ -4,6 +4,7 @@
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 // true: one workgroup per entry of tile_list (indirect dispatch); false: a full-screen grid
 layout(constant_id = 0) const bool TILED = false;
+layout(constant_id = 1) const int GROUP = -1;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -44,5 +45,15 @@ layout(binding = 4, rg32f) uniform readonly image2D uv_image;
 layout(binding = 5, rgba16f) uniform readonly image2D uv_deriv_image;
 layout(binding = 6, rgba8) uniform readonly image2D base_color_image;
 layout(binding = 7, rgba8) uniform image2D color_image;
-layout(binding = 8) uniform sampler2D mesh_texture;
-layout(std430, binding = 9) readonly buffer BrushTexels { vec4 texels[]; } brush_texels;
+layout(binding = 8, r32f) uniform readonly image2D object_id_image;
+layout(binding = 9) uniform sampler2D mesh_texture;
+layout(std430, binding = 10) readonly buffer BrushTexels { vec4 texels[]; } brush_texels;
+layout(std430, binding = 11) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+
+// Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
+// the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).
+bool pass_in_group(ivec2 pixel) {
+    if (GROUP < 0) return true;
+    uint id = uint(imageLoad(object_id_image, pixel).x + 0.5);
+    return id > 0u && object_groups.group_of[id] == uint(GROUP);
+}

@@ -12,3 +12,5 @@ const int FLAG_LIGHT_STROKES = 8;  // strokes where the highlight rises above 1 
 const int SOURCE_TEXTURE = 0;  // brush colours: the mesh's texture at newTex
 const int SOURCE_SCREEN = 1;  // brush colours: the base colour at the anchor's pixel
 const int ANCHOR_STEPS = 4;  // Newton steps toward a brush stroke's anchor pixel
+const int MAX_GROUPS = 32;  // object groups (distinct styles and materials) one scene frame draws
+const uint GROUP_LIST_ALIGN = 64u;  // words: each group's tile list starts on this boundary

@@ -4,3 +4,4 @@
 #define GBUFFER_UV_DERIV 2  // rgba16f: dUV/dx in xy, dUV/dy in zw, per pixel
 #define GBUFFER_DEPTH 3  // r32f: linear view depth in front of the camera; 0 = background
 #define GBUFFER_BASE_COLOR 4  // rgba8: material colour x vertex colour x texture
+#define GBUFFER_OBJECT_ID 5  // r32f: scene object index + 1 (exact in float32); 0 = background

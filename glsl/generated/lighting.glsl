@@ -4,6 +4,7 @@
 layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 // true: one workgroup per entry of tile_list (indirect dispatch); false: a full-screen grid
 layout(constant_id = 0) const bool TILED = false;
+layout(constant_id = 1) const int GROUP = -1;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -29,3 +30,13 @@ layout(std140, binding = 1) uniform Params {
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
 layout(binding = 3, r32f) uniform readonly image2D depth_image;
 layout(binding = 4, rg32f) uniform writeonly image2D light_image;
+layout(binding = 5, r32f) uniform readonly image2D object_id_image;
+layout(std430, binding = 6) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+
+// Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
+// the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).
+bool pass_in_group(ivec2 pixel) {
+    if (GROUP < 0) return true;
+    uint id = uint(imageLoad(object_id_image, pixel).x + 0.5);
+    return id > 0u && object_groups.group_of[id] == uint(GROUP);
+}

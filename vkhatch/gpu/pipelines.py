@@ -67,6 +67,19 @@ class ShaderModule(GpuResource):
 
 
 @dataclass(frozen=True)
+class BufferRange:
+    """A part of a buffer bound as a storage or uniform buffer (offset and size in bytes)."""
+
+    buffer: Buffer
+    offset: int
+    size: int
+
+    @property
+    def handle(self):
+        return self.buffer.handle
+
+
+@dataclass(frozen=True)
 class Binding:
     binding: int
     descriptor_type: int
@@ -107,8 +120,8 @@ class DescriptorSet(GpuResource):
         )[0]
         super().__init__(ctx)
 
-    def write(self, resources: Mapping[int, Image | Buffer | tuple[Image, Sampler]]) -> None:
-        """Point bindings at resources: a storage image, a (image, sampler) pair, or a uniform buffer."""
+    def write(self, resources: Mapping[int, Image | Buffer | BufferRange | tuple[Image, Sampler]]) -> None:
+        """Point bindings at resources: a storage image, a (image, sampler) pair, or a buffer (or part of one)."""
         writes = []
         for binding, resource in resources.items():
             kind = self.bindings[binding].descriptor_type
@@ -127,7 +140,10 @@ class DescriptorSet(GpuResource):
                     )
                 ]
             else:
-                info["pBufferInfo"] = [vk.VkDescriptorBufferInfo(buffer=resource.handle, offset=0, range=resource.size)]
+                offset = resource.offset if isinstance(resource, BufferRange) else 0
+                info["pBufferInfo"] = [
+                    vk.VkDescriptorBufferInfo(buffer=resource.handle, offset=offset, range=resource.size)
+                ]
             writes.append(vk.VkWriteDescriptorSet(**info))
         vk.vkUpdateDescriptorSets(self.ctx.device, len(writes), writes, 0, None)
 

@@ -87,6 +87,21 @@ class Constant:
 TILE_LIST = BufferSlot("tiles", "uvec4 tile_count; uint tile_list[];")
 TILED_CONSTANT_ID = 0  # constant_id of TILED; a pass's own constants follow
 
+# Scenes: a pass instance may draw one group of objects (those sharing a style and material
+# terms). Grouped passes declare these slots and the GROUP constant (-1: every pixel; g >= 0:
+# only pixels whose object is in group g, looked up in object_groups by the object_id channel).
+OBJECT_ID = "object_id"
+GROUP_SLOTS = (ImageSlot(OBJECT_ID, "r32f", "read"),)
+OBJECT_GROUPS = BufferSlot("object_groups", "uint group_of[];", "read")
+GROUP = Constant("GROUP", "int", -1)
+MAX_GROUPS = 32  # bits of the classification's per-tile group mask
+GROUP_LIST_ALIGN = 64  # words (256 bytes, the largest minStorageBufferOffsetAlignment Vulkan allows)
+
+
+def group_list_words(tile_count: int) -> int:
+    """Words of one group's tile list (header + tiles), rounded up to GROUP_LIST_ALIGN."""
+    return -(-(4 + tile_count) // GROUP_LIST_ALIGN) * GROUP_LIST_ALIGN
+
 
 @dataclass(frozen=True)
 class FrameInputs:
@@ -112,19 +127,33 @@ class ComputePass:
     kind: ClassVar[str] = "compute"  # or "clear": no shader, the graph clears the image it writes
     order: ClassVar[int] = 0  # ties between passes that modify the same image in place
 
+    group: int | None = None  # the scene group this instance draws (None: every covered pixel)
+
     def __init__(self, ctx: GpuContext, style) -> None:
         self.ctx = ctx
         self.style = style
+
+    @classmethod
+    def grouped(cls) -> bool:
+        """Whether the pass can be restricted to one group of a scene's objects."""
+        return GROUP in cls.constants
+
+    @property
+    def label(self) -> str:
+        """The pass's name in timings and dispatch counts: `name`, or `name:g` for group g."""
+        return self.name if self.group is None else f"{self.name}:{self.group}"
 
     # -- what the graph asks -----------------------------------------------------------------
 
     @classmethod
     def reads_for(cls, style, **options) -> tuple[str, ...]:
-        """What the pass reads for a style and its options (the planner asks before it exists)."""
-        return tuple(s.name for s in cls.images if s.access in ("read", "read_write"))
+        """What the pass reads for a style and its options (the planner asks before it exists;
+        the object ids only a grouped instance reads are not among them)."""
+        return tuple(s.name for s in cls.images if s.access in ("read", "read_write") and s.name != OBJECT_ID)
 
     def reads(self) -> tuple[str, ...]:
-        return self.reads_for(self.style, **self.options())
+        own = self.reads_for(self.style, **self.options())
+        return (*own, OBJECT_ID) if self.group is not None else own
 
     def options(self) -> dict:
         """The constructor options that shape the pass (beyond ctx and style)."""

@@ -38,7 +38,10 @@ from vkhatch.gpu.memory import Buffer
 from vkhatch.gpu.std140 import uniform
 from vkhatch.passes import register_pass
 from vkhatch.passes.base import (
+    GROUP,
+    GROUP_SLOTS,
     MESH_TEXTURE,
+    OBJECT_GROUPS,
     OUTPUT,
     SCENE,
     TILE_LIST,
@@ -97,10 +100,12 @@ class BrushPass(ComputePass):
         channel("uv_deriv"),
         channel("base_color"),
         ImageSlot(OUTPUT, "rgba8", "read_write"),
+        *GROUP_SLOTS,
     )
     textures = (TextureSlot(MESH_TEXTURE, "sampler2D", owner=SCENE),)
     # Every level's texels, float32 RGBA: offsets must not be quantized or filtered.
-    buffers = (TILE_LIST, BufferSlot("brush_texels", "vec4 texels[];", "read"))
+    buffers = (TILE_LIST, BufferSlot("brush_texels", "vec4 texels[];", "read"), OBJECT_GROUPS)
+    constants = (GROUP,)
     Params = BrushParams
     order = 5  # over the hatching, under the outlines
     twin = "vkhatch.reference.brush:brush"

@@ -8,7 +8,7 @@ import vulkan as vk
 from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.passes import register_pass
-from vkhatch.passes.base import TILE_LIST, BufferSlot, Constant, TextureSlot
+from vkhatch.passes.base import GROUP, OBJECT_GROUPS, TILE_LIST, BufferSlot, Constant, TextureSlot
 from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture, make_stroke_texture
@@ -27,8 +27,8 @@ class HatchingPass(StrokePass):
     textures = (TextureSlot("stroke_texture", "sampler2D"),)
     # The exact filter reads texels from a storage buffer (packed rgba8, every level):
     # on lavapipe a buffer load costs less than a texelFetch through the sampler.
-    buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"))
-    constants = (FUSED_LIGHTING, HARDWARE_FILTER)
+    buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"), OBJECT_GROUPS)
+    constants = (FUSED_LIGHTING, HARDWARE_FILTER, GROUP)
     twin = "vkhatch.reference.hatching:hatch"
 
     sampler: Sampler | None = None

@@ -13,7 +13,15 @@ from __future__ import annotations
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.gpu.pipelines import WORKGROUP
 from vkhatch.gpu.std140 import layout_of
-from vkhatch.passes.base import PARAMS_BINDING, TILE_LIST, TILED_CONSTANT_ID, TILES_BINDING, ComputePass
+from vkhatch.passes.base import (
+    GROUP_LIST_ALIGN,
+    MAX_GROUPS,
+    PARAMS_BINDING,
+    TILE_LIST,
+    TILED_CONSTANT_ID,
+    TILES_BINDING,
+    ComputePass,
+)
 from vkhatch.passes.brush import ANCHOR_STEPS, SOURCE_SCREEN, SOURCE_TEXTURE
 from vkhatch.passes.params import (
     FLAG_DARK_STROKES,
@@ -42,6 +50,8 @@ CONSTANTS: dict[str, tuple[str, object, str]] = {
     "SOURCE_TEXTURE": ("int", SOURCE_TEXTURE, "brush colours: the mesh's texture at newTex"),
     "SOURCE_SCREEN": ("int", SOURCE_SCREEN, "brush colours: the base colour at the anchor's pixel"),
     "ANCHOR_STEPS": ("int", ANCHOR_STEPS, "Newton steps toward a brush stroke's anchor pixel"),
+    "MAX_GROUPS": ("int", MAX_GROUPS, "object groups (distinct styles and materials) one scene frame draws"),
+    "GROUP_LIST_ALIGN": ("uint", GROUP_LIST_ALIGN, "words: each group's tile list starts on this boundary"),
 }
 
 
@@ -113,6 +123,17 @@ def pass_header(cls: type[ComputePass]) -> str:
         lines.append(
             f"layout(std430, binding = {numbers[slot.name]}) {qualifier}buffer {block} {{ {slot.members} }} {slot.name};"
         )
+    if cls.grouped():
+        lines += [
+            "",
+            "// Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only",
+            "// the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).",
+            "bool pass_in_group(ivec2 pixel) {",
+            "    if (GROUP < 0) return true;",
+            "    uint id = uint(imageLoad(object_id_image, pixel).x + 0.5);",
+            "    return id > 0u && object_groups.group_of[id] == uint(GROUP);",
+            "}",
+        ]
     return "\n".join(lines) + "\n"
 
 

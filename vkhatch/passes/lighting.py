@@ -5,7 +5,16 @@ Twin: vkhatch/reference/lighting.py (light_image)."""
 from __future__ import annotations
 
 from vkhatch.passes import register_pass
-from vkhatch.passes.base import ComputePass, FrameInputs, ImageSlot, channel
+from vkhatch.passes.base import (
+    GROUP,
+    GROUP_SLOTS,
+    OBJECT_GROUPS,
+    TILE_LIST,
+    ComputePass,
+    FrameInputs,
+    ImageSlot,
+    channel,
+)
 from vkhatch.passes.params import LightingParams, lighting_params
 
 LIGHT = ImageSlot("light", "rg32f", "write")  # x: intensity, y: highlight; NO_SURFACE off the mesh
@@ -15,7 +24,9 @@ LIGHT = ImageSlot("light", "rg32f", "write")  # x: intensity, y: highlight; NO_S
 class LightingPass(ComputePass):
     name = "lighting"
     shader = "lighting"
-    images = (channel("normal"), channel("depth"), LIGHT)
+    images = (channel("normal"), channel("depth"), LIGHT, *GROUP_SLOTS)
+    buffers = (TILE_LIST, OBJECT_GROUPS)
+    constants = (GROUP,)
     Params = LightingParams
     twin = "vkhatch.reference.lighting:light_image"
 

@@ -17,7 +17,7 @@ from vkhatch.errors import InputError
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.memory import Image, Sampler
 from vkhatch.passes import register_pass
-from vkhatch.passes.base import TextureSlot
+from vkhatch.passes.base import GROUP, OBJECT_GROUPS, TILE_LIST, TextureSlot
 from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
 from vkhatch.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.textures import (
@@ -76,7 +76,8 @@ class LookupHatchingPass(StrokePass):
         TextureSlot("index_texture", "usampler2D"),
         TextureSlot("single_strokes", "sampler2DArray"),
     )
-    constants = (FUSED_LIGHTING,)
+    buffers = (TILE_LIST, OBJECT_GROUPS)
+    constants = (FUSED_LIGHTING, GROUP)
     twin = "vkhatch.reference.lookup:lookup_hatch"
 
     sampler: Sampler | None = None

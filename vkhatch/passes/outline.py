@@ -22,7 +22,17 @@ from dataclasses import dataclass
 
 from vkhatch.gpu.std140 import uniform
 from vkhatch.passes import register_pass
-from vkhatch.passes.base import OUTPUT, ComputePass, FrameInputs, ImageSlot, channel
+from vkhatch.passes.base import (
+    GROUP,
+    GROUP_SLOTS,
+    OBJECT_GROUPS,
+    OUTPUT,
+    TILE_LIST,
+    ComputePass,
+    FrameInputs,
+    ImageSlot,
+    channel,
+)
 from vkhatch.passes.params import (
     FLAG_SHADES_OF_BASE,
     FLAG_SURFACE_FROM_BASE,
@@ -75,7 +85,10 @@ class OutlinePass(ComputePass):
         channel("uv"),
         channel("base_color"),
         ImageSlot(OUTPUT, "rgba8", "read_write"),
+        *GROUP_SLOTS,
     )
+    buffers = (TILE_LIST, OBJECT_GROUPS)
+    constants = (GROUP,)
     Params = OutlineParams
     order = 10  # over the strokes
     twin = "vkhatch.reference.outline:outline"

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from vkhatch.passes.base import OUTPUT, ComputePass, Constant, FrameInputs, ImageSlot, channel
+from vkhatch.passes.base import GROUP_SLOTS, OUTPUT, ComputePass, Constant, FrameInputs, ImageSlot, channel
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
 
@@ -22,6 +22,7 @@ class StrokePass(ComputePass):
         channel("uv_deriv"),
         channel("base_color"),
         ImageSlot(OUTPUT, "rgba8", "write"),
+        *GROUP_SLOTS,
     )
     Params = StrokeParams
 

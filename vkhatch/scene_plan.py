@@ -1,0 +1,221 @@
+"""The scene planner: from a Scene to what one frame runs (issue 8).
+
+Objects are grouped by what their pixels need from the compute passes: the style and the
+material's specular terms (the colour is rasterized into the G-buffer, so objects that
+differ only in colour share a group). Each group gets its own instances of its style's
+passes (`vkhatch.plan.plan_frame`), dispatched over the tiles holding that group's pixels
+only; the channels are the union of what the groups read, plus `object_id` when there is
+more than one group. Objects entirely outside the view frustum are left out of the raster
+pass and of the grouping (an effect no visible object uses is not planned).
+
+`plan_scene` makes no Vulkan object: `vkhatch plan` prints `explain_scene`'s rows.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+from vkhatch.errors import InputError
+from vkhatch.gbuffer import CHANNELS, ordered_channels
+from vkhatch.passes.base import MAX_GROUPS, OBJECT_ID, group_list_words
+from vkhatch.plan import SCHEME_PASSES, Plan, PlanRow, explain, plan_frame
+from vkhatch.scene import Camera, Material, fit_camera
+from vkhatch.scene_model import Scene, SceneObject
+from vkhatch.style import HatchingStyle
+
+
+@dataclass(frozen=True, eq=False)
+class ObjectGroup:
+    """Objects drawn by one set of pass instances."""
+
+    index: int
+    style: HatchingStyle  # with the scene's paper, when it has one
+    material: Material  # the group's specular terms (its objects' colours may differ)
+    objects: tuple[int, ...]  # indices into scene.objects
+    plan: Plan  # the style's passes and the channels they read
+
+
+@dataclass(frozen=True, eq=False)
+class ScenePlan:
+    scene: Scene
+    size: tuple[int, int]
+    camera: Camera  # the scene's, or the one that frames every object
+    groups: tuple[ObjectGroup, ...]
+    drawn: tuple[int, ...]  # indices of the objects the raster pass draws
+    left_out: tuple[tuple[str, str], ...]  # (object name, why)
+    channels: tuple[str, ...]
+    paper: tuple[float, float, float]
+
+    @property
+    def grouped(self) -> bool:
+        """Several groups: passes are restricted to their group's pixels by the object ids."""
+        return len(self.groups) > 1
+
+    def group_of(self, object_index: int) -> int | None:
+        for group in self.groups:
+            if object_index in group.objects:
+                return group.index
+        return None
+
+    @property
+    def passes(self) -> tuple[tuple[str, int], ...]:
+        """(pass name, group index) of every effect pass, the paper clear once (group 0)."""
+        rows = [("paper", 0)]
+        for group in self.groups:
+            rows += [(name, group.index) for name in group.plan.passes if name != "paper"]
+        return tuple(rows)
+
+    @property
+    def variants(self) -> dict[str, bool]:
+        """What the frame's shader code is specialized for (the union over the groups)."""
+        return {
+            "highlights": any(g.material.specular > 0 or g.style.light_strokes for g in self.groups),
+            "base_color": "base_color" in self.channels,
+            "lookup_textures": any(g.style.scheme == "lookup" and g.style.draws_hatching for g in self.groups),
+            "object_ids": OBJECT_ID in self.channels,
+        }
+
+
+def group_key(obj: SceneObject) -> tuple:
+    """What decides an object's group: its style and the material terms its passes read."""
+    return (obj.style, obj.material.specular, obj.material.shininess)
+
+
+def fit_scene_camera(scene: Scene, aspect: float) -> Camera:
+    """The default camera (as `fit_camera` for one mesh) framing every vertex of every object."""
+    points = np.concatenate([world_positions(o) for o in scene.objects])
+    bounds = scene.bounds
+    framing = _Points(world_positions=points, center=bounds.mean(axis=0),
+                      radius=float(np.linalg.norm(bounds[1] - bounds[0]) / 2))  # fmt: skip
+    return fit_camera(framing, aspect)
+
+
+@dataclass(frozen=True)
+class _Points:
+    """What fit_camera reads of a mesh."""
+
+    world_positions: np.ndarray
+    center: np.ndarray
+    radius: float
+
+
+def world_positions(obj: SceneObject) -> np.ndarray:
+    """The object's vertex positions in world space, float64."""
+    return obj.mesh.world_positions @ obj.transform[:3, :3].T + obj.transform[:3, 3]
+
+
+def outside_view(obj: SceneObject, camera: Camera, aspect: float) -> bool:
+    """True when the object's world box lies entirely beyond one plane of the view frustum."""
+    lo, hi = obj.mesh.bounds
+    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    mvp = camera.projection_matrix(aspect) @ camera.view_matrix() @ obj.transform
+    clip = corners @ mvp.T
+    x, y, z, w = clip.T
+    return any(plane.all() for plane in (x > w, x < -w, y > w, y < -w, z < 0, z > w))
+
+
+def plan_scene(
+    scene: Scene,
+    size: tuple[int, int],
+    extra_channels: Iterable[str] = (),
+    effects: Iterable[str] = (),
+    fuse_lighting: bool | None = None,
+) -> ScenePlan:
+    """Decide a frame of `scene` at `size` (width, height) without touching a device."""
+    if not isinstance(scene, Scene):
+        raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__}")
+    width, height = (int(v) for v in size)
+    if width <= 0 or height <= 0:
+        raise InputError(f"image size must be positive, got {width}x{height}")
+    aspect = width / height
+    camera = scene.camera if scene.camera is not None else fit_scene_camera(scene, aspect)
+    drawn, left_out = [], []
+    for i, obj in enumerate(scene.objects):
+        if outside_view(obj, camera, aspect):
+            left_out.append((obj.name, "entirely outside the camera's view"))
+        else:
+            drawn.append(i)
+    keys: dict[tuple, list[int]] = {}
+    for i in drawn:
+        keys.setdefault(group_key(scene.objects[i]), []).append(i)
+    if len(keys) > MAX_GROUPS:
+        raise InputError(
+            f"a scene frame draws at most {MAX_GROUPS} distinct styles and materials, this one has {len(keys)}"
+        )
+    paper = scene.paper if scene.paper is not None else scene.objects[(drawn or [0])[0]].style.paper
+    groups = []
+    for index, ((style, specular, shininess), members) in enumerate(keys.items()):
+        if scene.paper is not None:
+            style = dataclasses.replace(style, paper=scene.paper)
+        plan = plan_frame(style, extra_channels, effects, fuse_lighting)
+        material = Material(specular=specular, shininess=shininess)
+        groups.append(ObjectGroup(index, style, material, tuple(members), plan))
+    wanted = set(ordered_channels(extra_channels))
+    for group in groups:
+        wanted |= set(group.plan.channels)
+    if not groups:
+        wanted |= set(plan_frame(scene.objects[0].style, extra_channels, effects, fuse_lighting).channels)
+    if len(groups) > 1:
+        wanted.add(OBJECT_ID)
+    return ScenePlan(
+        scene=scene, size=(width, height), camera=camera, groups=tuple(groups), drawn=tuple(drawn),
+        left_out=tuple(left_out), channels=ordered_channels(wanted), paper=tuple(paper),
+    )  # fmt: skip
+
+
+def explain_scene(plan: ScenePlan) -> list[PlanRow]:
+    """The plan as rows (like `vkhatch.plan.explain`): passes per group, allocations with
+    their bytes, the variants, and what was left out and why."""
+    from vkhatch.gpu.memory import FORMATS
+    from vkhatch.gpu.pipelines import WORKGROUP
+
+    width, height = plan.size
+    pixels = width * height
+    scene = plan.scene
+    rows = [PlanRow("pass", "paper", "a clear of the picture, once")]
+    for group in plan.groups:
+        names = ", ".join(scene.objects[i].name for i in group.objects)
+        where = f"group {group.index} ({names})" if plan.grouped else names
+        for row in explain(group.plan, group.style, plan.size):
+            if row.kind == "pass" and row.name != "paper":
+                tiles = f"over the tiles of {where}" if plan.grouped else row.detail.split(";")[0]
+                rest = row.detail.split(";", 1)[1] if ";" in row.detail else ""
+                label = f"{row.name}:{group.index}" if plan.grouped else row.name
+                rows.append(PlanRow("pass", label, f"{tiles};{rest}" if rest else tiles))
+    for name in plan.channels:
+        fmt = CHANNELS[name].format
+        rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
+    light_read = any("lighting" in g.plan.passes for g in plan.groups)
+    if light_read:
+        rows.append(PlanRow("image", "light", "rg32f, written by the frame", pixels * FORMATS["rg32f"].texel_bytes))
+    rows.append(PlanRow("image", "color", "rgba8, written by the frame", pixels * 4))
+    tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
+    rows.append(PlanRow("image", "tile lists", f"covered and background, {tiles} tiles each", 2 * (16 + 4 * tiles)))
+    if plan.grouped:
+        size = 4 * group_list_words(tiles) * len(plan.groups)
+        rows.append(PlanRow("image", "group tile lists", f"{len(plan.groups)} groups, {tiles} tiles each", size))
+    rows.append(PlanRow("image", "readback", "rgba8, host-visible", pixels * 4))
+    for name, on in plan.variants.items():
+        rows.append(PlanRow("variant", name, "on" if on else "off"))
+    for name, why in plan.left_out:
+        rows.append(PlanRow("left out", f"object {name}", why))
+    if not plan.grouped:
+        rows.append(PlanRow("left out", "object_id", "one group: every pass draws every covered pixel"))
+    if "base_color" not in plan.channels:
+        rows.append(PlanRow("left out", "base_color", "no group's style draws on the base colour"))
+    planned = {name for name, _ in plan.passes}
+    for name in ("outline", "brush", *SCHEME_PASSES.values()):
+        if name not in planned:
+            rows.append(PlanRow("left out", name, "no visible object's style calls for it"))
+    if not plan.variants["highlights"]:
+        rows.append(PlanRow("left out", "highlights", "no material has specular and no style draws light strokes"))
+    return rows
+
+
+def plan_bytes(plan: ScenePlan) -> int:
+    """What the frame allocates, in bytes (the rows' sum)."""
+    return sum(row.bytes for row in explain_scene(plan))
