@@ -46,3 +46,22 @@ def floor_pass(gbuffer: dict[str, np.ndarray]) -> np.ndarray:
     depth = gbuffer["depth"][..., 0].astype(np.float64)
     total = uv[..., 0] + uv[..., 1] + d.sum(axis=-1) + depth
     return np.concatenate([normal[..., :3] * 0.5 + 0.5, (total - np.floor(total))[..., None]], axis=-1)
+
+
+def classify_group_tiles(
+    normal: np.ndarray, object_id: np.ndarray, object_groups: dict[int, int], tile: int = WORKGROUP
+) -> dict[int, set[tuple[int, int]]]:
+    """Group -> the (x, y) tiles holding a covered pixel of an object in that group (object
+    ids as the G-buffer stores them: index + 1; a tile is in every group's list it has a pixel of)."""
+    height, width = normal.shape[:2]
+    columns, rows = tile_grid(width, height, tile)
+    ids = np.rint(object_id[..., 0]).astype(np.int64)
+    covered = normal[..., 3] > 0.5
+    out: dict[int, set[tuple[int, int]]] = {}
+    for group in sorted(set(object_groups.values())):
+        members = [i for i, g in object_groups.items() if g == group]
+        padded = np.zeros((rows * tile, columns * tile), bool)
+        padded[:height, :width] = covered & np.isin(ids, members)
+        grid = padded.reshape(rows, tile, columns, tile).any(axis=(1, 3))
+        out[group] = {(int(x), int(y)) for y, x in zip(*np.nonzero(grid), strict=True)}
+    return out

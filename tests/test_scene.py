@@ -1,0 +1,226 @@
+"""Scenes: several objects in their own styles in one frame, the planner, incremental frames."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+from scipy import ndimage
+
+import vkhatch
+from vkhatch import InputError, Material, Scene, SceneObject, explain_scene, load_mesh, plan_scene
+from vkhatch.plan import plan_frame
+from vkhatch.reference.tiles import classify_group_tiles, classify_tiles
+from vkhatch.renderer import Renderer
+
+SIZE = (160, 96)
+
+
+def moved(x: float, scale: float = 1.0, y: float = 0.0) -> np.ndarray:
+    matrix = np.eye(4)
+    matrix[:3, :3] *= scale
+    matrix[0, 3], matrix[1, 3] = x, y
+    return matrix
+
+
+@pytest.fixture(scope="module")
+def meshes():
+    return load_mesh(None), load_mesh(trimesh.creation.icosphere(3, 1.0))
+
+
+def three_styles(meshes) -> Scene:
+    teapot, ball = meshes
+    return Scene(
+        (
+            SceneObject(teapot, moved(-2.0), "hatch", name="teapot"),
+            SceneObject(ball, moved(0.9, 1.3), "ink", name="ball"),
+            SceneObject(teapot, moved(3.2, 0.7), "pencil", name="small"),
+        )
+    )
+
+
+def test_three_styles_in_one_frame_match_each_object_alone(gpu, meshes):
+    scene = three_styles(meshes)
+    camera = plan_scene(scene, SIZE).camera
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene)
+        picture = renderer.render()
+        ids = np.rint(renderer.gbuffer_arrays()["object_id"][..., 0]).astype(int)
+        alone = []
+        for obj in scene.objects:
+            renderer.set_scene(Scene((obj,), camera=camera))
+            alone.append(renderer.render())
+        renderer.set_scene(Scene(scene.objects, camera=camera))
+        renderer.set_style("hatch")  # every object in one style
+        all_hatch = renderer.render()
+    covered = ids > 0
+    # Pixels near another object's pixels may differ (outlines and brushes look at neighbours).
+    excused_total = differ_total = 0
+    for index, single in enumerate(alone):
+        mine = ids == index + 1
+        assert mine.sum() > 100, f"object {index} covers too few pixels to test"
+        others = covered & ~mine
+        near = ndimage.binary_dilation(others, iterations=4) & mine
+        differ = np.any(picture != single, axis=-1) & mine
+        assert not (differ & ~near).any(), f"object {index}: pixels away from the others differ"
+        excused_total += near.sum()
+        differ_total += differ.sum()
+        # Each object's own style shows: ink and pencil are not the hatch preset.
+        changed = np.any(picture != all_hatch, axis=-1)[mine].mean()
+        assert changed > 0.2 if index else changed == 0, (index, changed)
+    # A 4-pixel band along the objects' mutual borders at this small size; few of them differ.
+    print(f"near another object: {excused_total / covered.sum():.1%}, differing: {differ_total / covered.sum():.1%}")
+    assert excused_total / covered.sum() < 0.15 and differ_total / covered.sum() < 0.05
+    assert (picture[~covered] == 255).all()  # the hatch paper is white everywhere off the objects
+
+
+def test_a_one_object_scene_renders_as_the_single_mesh_api(gpu, meshes):
+    teapot, _ = meshes
+    with Renderer(SIZE, context=gpu, style="ink") as renderer:
+        renderer.set_mesh(teapot)
+        single = renderer.render()
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(Scene.single(teapot, style="ink"))
+        scene = renderer.render()
+        assert "object_id" not in renderer.gbuffer.images  # one group: no object ids
+    np.testing.assert_array_equal(scene, single)
+
+
+def test_plans_for_several_scenes(meshes):
+    teapot, ball = meshes
+    width, height = SIZE
+    one = plan_scene(Scene.single(teapot, style="pencil"), SIZE)
+    assert one.channels == plan_frame(vkhatch.as_style("pencil")).channels
+    assert not one.grouped and [n for n, _ in one.passes] == list(plan_frame(vkhatch.as_style("pencil")).passes)
+
+    three = plan_scene(three_styles(meshes), SIZE)
+    assert three.channels == ("normal", "uv", "uv_deriv", "depth", "object_id")
+    assert [g.style.scheme for g in three.groups] == ["threshold", "lookup", "lookup"]
+    assert three.passes == (
+        ("paper", 0), ("hatching", 0), ("outline", 0), ("lookup_hatching", 1), ("outline", 1),
+        ("lookup_hatching", 2),
+    )  # fmt: skip
+    rows = {(r.kind, r.name): r for r in explain_scene(three)}
+    assert rows[("channel", "object_id")].bytes == width * height * 4
+    assert rows[("channel", "normal")].bytes == width * height * 8
+    assert rows[("variant", "lookup_textures")].detail == "on"
+    assert rows[("variant", "highlights")].detail == "off"
+    assert ("left out", "base_color") in rows and ("left out", "brush") in rows
+    assert ("pass", "outline:2") not in rows  # pencil draws no outline
+
+    # A base-colour style adds the channel; a shiny material turns highlights on; an object
+    # behind the camera is left out with its reason, and so is the effect only it used.
+    far = np.eye(4)
+    far[2, 3] = 1e4
+    camera = vkhatch.Camera(eye=(0, 0, 12), target=(0, 0, 0))
+    mixed = Scene(
+        (
+            SceneObject(ball, np.eye(4), vkhatch.HatchingStyle(surface="base"), Material(specular=0.5), name="shiny"),
+            SceneObject(ball, moved(3.0), "hatch", name="plain"),
+            SceneObject(ball, far, "brush", name="behind"),
+        ),
+        camera=camera,
+    )
+    plan = plan_scene(mixed, SIZE)
+    assert "base_color" in plan.channels and plan.variants["highlights"]
+    assert plan.left_out == (("behind", "entirely outside the camera's view"),)
+    assert plan.drawn == (0, 1) and len(plan.groups) == 2
+    rows = {(r.kind, r.name): r.detail for r in explain_scene(plan)}
+    assert rows[("left out", "object behind")] == "entirely outside the camera's view"
+    assert "brush" not in {n for n, _ in plan.passes} and ("left out", "brush") in rows
+
+
+def test_an_effect_used_by_one_small_object_costs_only_its_tiles(gpu, meshes):
+    teapot, ball = meshes
+    scene = Scene(
+        (
+            SceneObject(teapot, np.eye(4), "hatch", name="big"),
+            SceneObject(ball, moved(4.0, 0.3, 1.0), "pencil", name="small"),
+        )
+    )
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene)
+        renderer.render()
+        gbuffer = renderer.gbuffer_arrays()
+        groups = classify_group_tiles(gbuffer["normal"], gbuffer["object_id"], {1: 0, 2: 1})
+        covered = renderer.tiles.count("covered")
+        assert renderer.tiles.tiles("covered", 1) == groups[1]
+        assert renderer.tiles.tiles("covered", 0) == groups[0]
+        # A twin that ignored the object ids (every covered tile for every group) is caught.
+        assert renderer.tiles.tiles("covered", 1) != classify_tiles(gbuffer["normal"])[0]
+        dispatched = renderer.dispatched
+    assert dispatched["lookup_hatching:1"] == len(groups[1]) > 0
+    assert dispatched["hatching:0"] == len(groups[0])
+    assert dispatched["lookup_hatching:1"] < 0.1 * covered
+    print(f"pencil over {dispatched['lookup_hatching:1']} of {covered} covered tiles")
+
+
+def test_incremental_frames(gpu, meshes):
+    teapot, ball = meshes
+    scene = Scene(
+        (
+            SceneObject(teapot, moved(-1.5), "hatch", name="a"),
+            SceneObject(ball, moved(1.5), "ink", name="b"),
+        )
+    )
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene)
+        first = renderer.render()
+        assert renderer.stats["raster_passes"] == 1
+        # Restyling one object: compute passes only; the groups are the same, no classification.
+        renderer.set_object_style("b", "charcoal")
+        restyled = renderer.render()
+        assert renderer.stats["raster_passes"] == 1 and "classify" not in renderer.timings_ms
+        assert (restyled != first).any()
+        # A style that regroups the objects (both hatch): classification again, no raster.
+        renderer.set_object_style("b", "hatch")
+        renderer.render()
+        assert renderer.stats["raster_passes"] == 1 and "classify" in renderer.timings_ms
+        renderer.set_object_style("b", "ink")
+        renderer.render()
+        # Relighting: compute passes only.
+        renderer.set_lights([(-1.0, 1.0, 0.5)])
+        renderer.render()
+        assert renderer.stats["raster_passes"] == 1
+        # Moving an object, or the camera: rasterized again.
+        renderer.set_object_transform("b", moved(1.8))
+        renderer.render()
+        assert renderer.stats["raster_passes"] == 2
+        renderer.set_camera(vkhatch.Camera(eye=(0.0, 2.0, 14.0), target=(0.0, 0.0, 0.0)))
+        renderer.render()
+        assert renderer.stats["raster_passes"] == 3
+        # An object with a style the scene has not seen: only that style's passes are made.
+        made = renderer.stats["passes_made"]
+        renderer.add_object(SceneObject(ball, moved(0.0, 0.5, 2.0), "pencil", name="c"))
+        renderer.render()
+        assert renderer.stats["passes_made"] == made + len(plan_frame(vkhatch.as_style("pencil")).passes) - 1
+        assert renderer.stats["raster_passes"] == 4
+
+
+def test_instances_share_one_mesh(gpu, meshes):
+    _, ball = meshes
+    scene = Scene(tuple(SceneObject(ball, moved(2.5 * i - 2.5), "hatch", name=f"ball{i}") for i in range(3)))
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene)
+        renderer.render()
+        assert len(renderer.raster.meshes) == 1 and renderer.raster.stats["mesh_uploads"] == 1
+        assert len(renderer.raster.slots) == 3
+        covered = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
+    labels, count = ndimage.label(covered)
+    assert count == 3  # three separate balls
+
+
+def test_bad_scenes_are_refused_in_one_line(gpu, meshes):
+    _, ball = meshes
+    flat = np.diag([1.0, 0.0, 1.0, 1.0])
+    with pytest.raises(InputError, match="singular") as error:
+        SceneObject(ball, flat, name="flat")
+    assert "\n" not in str(error.value) and "'flat'" in str(error.value)
+    with pytest.raises(InputError, match="Scene"):
+        Scene(())
+    with Renderer(SIZE, context=gpu) as renderer:
+        with pytest.raises(InputError, match="vkhatch.Scene"):
+            renderer.set_scene("scene.toml")
+        with pytest.raises(InputError, match="no object named"):
+            renderer.set_scene(Scene.single(ball))
+            renderer.set_object_style("nobody", "ink")
