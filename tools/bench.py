@@ -2,7 +2,8 @@
 """Benchmark the teapot through the frame graph, in one process: raster, classification,
 lighting (fused into the hatching pass, and as a pass of its own), hatching with both
 filters, stroke lookup, the pass-through floor over the whole screen and over the covered
-tiles, readback, whole and compute-only frames, an empty view, and the NumPy reference.
+tiles, readback, whole and compute-only frames, an empty view, the NumPy reference, and a
+three-object scene in three styles against each object alone, and the scene planner.
 
     .venv/bin/python tools/bench.py [--size 1920x1080] [--frames 15] [--device NAME] [--reference-runs 3]
 
@@ -22,8 +23,9 @@ from collections.abc import Callable, Sequence
 from datetime import UTC, datetime
 
 import numpy as np
+import trimesh
 
-from vkhatch import Camera, HatchingStyle, Light, Renderer
+from vkhatch import Camera, HatchingStyle, Light, Renderer, Scene, SceneObject, load_mesh, plan_scene
 from vkhatch.gpu.commands import Fence, submit_and_wait
 from vkhatch.graph import FrameGraph
 from vkhatch.passes.base import FrameInputs
@@ -142,6 +144,82 @@ def measure_iteration(r: Renderer, split: Renderer, empty: Renderer, lined: Rend
     r.set_style(exact)
 
 
+STROKE_PASSES = ("hatching", "lookup_hatching")
+
+
+def scene_objects() -> tuple[SceneObject, ...]:
+    """Three objects in three styles (without outlines: the stroke passes are measured)."""
+    teapot, ball = load_mesh(None), load_mesh(trimesh.creation.icosphere(4, 1.0))
+    styles = [dataclasses.replace(PRESETS[name], outline=False) for name in ("hatch", "ink", "pencil")]
+    places = [(-2.0, 0.0, 1.0), (0.9, 0.0, 1.3), (3.2, 0.0, 0.7)]
+    objects = []
+    for (x, y, scale), style, mesh, name in zip(
+        places, styles, (teapot, ball, teapot), ("teapot", "ball", "small"), strict=True
+    ):
+        transform = np.diag([scale, scale, scale, 1.0])
+        transform[:2, 3] = (x, y)
+        objects.append(SceneObject(mesh, transform, style, name=name))
+    return tuple(objects)
+
+
+def stroke_ms(r: Renderer) -> float:
+    return sum(ms for name, ms in r.timings_ms.items() if name.split(":")[0] in STROKE_PASSES)
+
+
+def stroke_tiles(r: Renderer) -> int:
+    return sum(n for name, n in r.dispatched.items() if name.split(":")[0] in STROKE_PASSES)
+
+
+def scene_bench(r: Renderer, frames: int) -> dict[str, list[float]]:
+    """The scene's stroke passes (one per group, each over its group's tiles) against each
+    object rendered alone from the same camera, paired per iteration; and plan_scene."""
+    size = (r.width, r.height)
+    scene = Scene(scene_objects())
+    camera = plan_scene(scene, size).camera
+    s: dict[str, list[float]] = defaultdict(list)
+    renderers = [Renderer(size, context=r.ctx) for _ in range(4)]
+    try:
+        renderers[0].set_scene(Scene(scene.objects, camera=camera))
+        for alone, obj in zip(renderers[1:], scene.objects, strict=True):
+            alone.set_scene(Scene((obj,), camera=camera))
+        for renderer in renderers:
+            renderer.render()  # rasterize and classify once
+        for i in range(WARMUP_ITERATIONS + frames):
+            keep = i >= WARMUP_ITERATIONS
+            frame = relight(renderers[0], i)
+            alone_ms = []
+            for alone in renderers[1:]:
+                relight(alone, i)
+                alone_ms.append(stroke_ms(alone))
+            s2 = s if keep else defaultdict(list)
+            s2["scene: light change"].append(frame)
+            s2["scene: stroke passes"].append(stroke_ms(renderers[0]))
+            s2["scene: stroke tiles"].append(stroke_tiles(renderers[0]))
+            s2["alone: stroke passes, summed"].append(sum(alone_ms))
+            s2["alone: stroke tiles, summed"].append(sum(stroke_tiles(a) for a in renderers[1:]))
+            s2["plan_scene"].append(wall_ms(lambda: plan_scene(scene, size)))
+    finally:
+        for renderer in renderers:
+            renderer.close()
+    return s
+
+
+def print_scene_rows(s: dict[str, list[float]], tiles_total: int) -> None:
+    print("### A three-object scene (hatch, ink, pencil; no outlines)")
+    print()
+    print("| measurement | median | IQR | min–max | n |")
+    print("|---|---:|---:|---:|---:|")
+    for name in s:
+        print(f"| {name} | {' | '.join(spread(s[name]))} | {len(s[name])} |")
+    print()
+    print(f"- scene stroke passes / each object alone, summed: "
+          f"{ratio(s, 'scene: stroke passes', 'alone: stroke passes, summed'):.2f}x over "
+          f"{statistics.median(s['scene: stroke tiles']):.0f} tiles against "
+          f"{statistics.median(s['alone: stroke tiles, summed']):.0f} (of {tiles_total} in the frame; "
+          f"three full-screen passes would run {3 * tiles_total})")  # fmt: skip
+    print()
+
+
 def mismatch(image: np.ndarray, reference: np.ndarray, covered: np.ndarray) -> tuple[float, float, int]:
     """Fractions of all and of mesh pixels whose 8-bit RGB is off by more than 1, and the largest difference."""
     diff = np.abs(image.astype(np.int32) - np.round(reference * 255).astype(np.int32)).max(axis=2)
@@ -238,6 +316,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                 s["NumPy reference, same G-buffer"].append((time.perf_counter() - start) * 1e3)
             device = r.ctx.device_info
             empty_tiles = empty.dispatched
+            scene_rows = scene_bench(r, args.frames)
         finally:
             for floor in floors.values():
                 floor.close()
@@ -296,6 +375,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(f"- style change / whole frame in that style: "
           f"{ratio(s, 'style change pencil <-> ink', 'whole frame in a stroke-lookup style'):.2f}x")  # fmt: skip
     print()
+    print_scene_rows(scene_rows, tiles_total)
     print("### Accuracy vs time")
     print()
     print("Pixels whose 8-bit RGB differs from the float64 reference (np.round(ref * 255)) by more than 1.")
