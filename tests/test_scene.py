@@ -224,3 +224,44 @@ def test_bad_scenes_are_refused_in_one_line(gpu, meshes):
         with pytest.raises(InputError, match="no object named"):
             renderer.set_scene(Scene.single(ball))
             renderer.set_object_style("nobody", "ink")
+
+
+def test_a_scene_with_no_object_in_view_draws_the_bare_paper(gpu, meshes):
+    _, ball = meshes
+    behind = np.eye(4)
+    behind[2, 3] = 50.0
+    camera = vkhatch.Camera(eye=(0.0, 0.0, 10.0), target=(0.0, 0.0, 0.0))
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(Scene((SceneObject(ball, np.eye(4), "hatch", name="ball"),), camera=camera))
+        assert (renderer.render() < 255).any()
+        renderer.set_scene(Scene((SceneObject(ball, behind, "hatch", name="ball"),), camera=camera))
+        assert renderer.scene_plan.drawn == () and renderer.scene_plan.left_out[0][0] == "ball"
+        picture = renderer.render()
+        assert (picture == 255).all() and renderer.tiles.count("covered") == 0
+
+
+def test_each_brush_group_paints_from_its_own_mesh_texture(gpu):
+    from PIL import Image
+
+    from vkhatch.data.painted import uv_sphere
+
+    def painted(rgb) -> vkhatch.scene.MeshData:
+        sphere = uv_sphere(32, 16)
+        image = Image.fromarray(np.broadcast_to(np.array(rgb, np.uint8), (16, 16, 3)).copy())
+        sphere.visual = trimesh.visual.TextureVisuals(uv=sphere.visual.uv, image=image)
+        return load_mesh(sphere)
+
+    red, blue = painted((220, 30, 30)), painted((30, 30, 220))
+    scene = Scene(
+        (
+            SceneObject(red, moved(-1.2), "mosaic", name="red"),
+            SceneObject(blue, moved(1.2), "mosaic", name="blue"),
+        )
+    )
+    assert len(plan_scene(scene, SIZE).groups) == 2  # one style, two textures: two groups
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene)
+        picture = renderer.render().astype(int)
+        ids = np.rint(renderer.gbuffer_arrays()["object_id"][..., 0]).astype(int)
+    redness = picture[..., 0] - picture[..., 2]
+    assert np.median(redness[ids == 1]) > 60 and np.median(redness[ids == 2]) < -60

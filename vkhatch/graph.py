@@ -260,14 +260,20 @@ class FrameGraph:
         if replaced and self._passes:
             self.build(self._passes)
 
-    def set_scene_texture(self, name: str, image: Image, sampler: Sampler) -> bool:
+    def set_scene_texture(self, name: str, image: Image, sampler: Sampler, group: int | None = None) -> bool:
         """Provide (or replace) a scene texture passes may bind by name (TextureSlot owner
-        SCENE). If a pass of the frame binds it and it changed, its descriptors are rewritten
-        and the frame re-recorded; True then."""
-        if self.scene_textures.get(name) == (image, sampler):
+        SCENE); with `group`, only for that scene group's passes (others get the plain name's).
+        If a pass of the frame binds it and it changed, its descriptors are rewritten and the
+        frame re-recorded; True then."""
+        key = name if group is None else (name, group)
+        if self.scene_textures.get(key) == (image, sampler):
             return False
-        self.scene_textures[name] = (image, sampler)
-        bound = any(s.owner == SCENE and s.name == name for n in self.nodes for s in n.compute_pass.textures)
+        self.scene_textures[key] = (image, sampler)
+        bound = any(
+            s.owner == SCENE and s.name == name and (group is None or n.compute_pass.group == group)
+            for n in self.nodes
+            for s in n.compute_pass.textures
+        )
         if bound:
             self.build(self._passes)
         return bound
@@ -331,9 +337,10 @@ class FrameGraph:
         textures = p.texture_resources()
         for slot in p.textures:
             if slot.owner == SCENE:
-                if slot.name not in self.scene_textures:
+                key = (slot.name, p.group) if (slot.name, p.group) in self.scene_textures else slot.name
+                if key not in self.scene_textures:
                     raise DeviceError(f"pass {p.name!r} binds the scene texture {slot.name!r}, which nobody provides")
-                resources[numbers[slot.name]] = self.scene_textures[slot.name]
+                resources[numbers[slot.name]] = self.scene_textures[key]
             else:
                 resources[numbers[slot.name]] = textures[slot.name]
         if "params" in numbers:

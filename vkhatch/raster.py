@@ -160,6 +160,11 @@ class GBufferRaster:
             return self.slots[0].mesh.texture
         return self.white
 
+    def texture_of(self, mesh: MeshData) -> Image:
+        """The uploaded base-colour texture of a drawn mesh (1x1 white without one)."""
+        slot = self.meshes[id(mesh)]
+        return slot.texture if slot.texture is not None else self.white
+
     def set_material_color(self, color) -> None:
         """The one object's material colour (the single-mesh API)."""
         self._single_color = tuple(color)

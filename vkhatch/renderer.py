@@ -374,6 +374,9 @@ class Renderer:
         if rebuild:
             self.graph.build(self.passes)
         self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
+        for group in plan.groups if grouped else ():  # each group's brush samples its own mesh's texture
+            texture = self.raster.texture_of(scene.objects[group.objects[0]].mesh)
+            self.graph.set_scene_texture(MESH_TEXTURE, texture, self.raster.sampler, group.index)
         self._apply_camera(plan.camera)  # writes every pass's parameters
 
     @staticmethod
@@ -387,8 +390,8 @@ class Renderer:
         return objects, (camera.eye, camera.target, camera.up, camera.fov_y_deg, camera.near, camera.far)
 
     def _record_raster_for(self, items: list[DrawItem]) -> None:
-        if items and (self.raster.set_objects(items) or not self.raster_cmd.recorded):
-            self._record_raster()
+        if self.raster.set_objects(items) or not self.raster_cmd.recorded:
+            self._record_raster()  # no object in view: a render pass that only clears
 
     def set_object_style(self, which: int | str, style: HatchingStyle | str | Path) -> None:
         """Restyle one object of the scene (by index or name): only compute passes run again."""

@@ -2,7 +2,7 @@
 
 Objects are grouped by what their pixels need from the compute passes: the style and the
 material's specular terms (the colour is rasterized into the G-buffer, so objects that
-differ only in colour share a group). Each group gets its own instances of its style's
+differ only in colour share a group), and for brush styles the mesh's own texture. Each group gets its own instances of its style's
 passes (`vkhatch.plan.plan_frame`), dispatched over the tiles holding that group's pixels
 only; the channels are the union of what the groups read, plus `object_id` when there is
 more than one group. Objects entirely outside the view frustum are left out of the raster
@@ -81,8 +81,10 @@ class ScenePlan:
 
 
 def group_key(obj: SceneObject) -> tuple:
-    """What decides an object's group: its style and the material terms its passes read."""
-    return (obj.style, obj.material.specular, obj.material.shininess)
+    """What decides an object's group: its style and the material terms its passes read, and
+    for a brush style the mesh's own texture (the brush pass samples one per group)."""
+    texture = id(obj.mesh.texture) if obj.style.brush is not None and obj.mesh.texture is not None else None
+    return (obj.style, obj.material.specular, obj.material.shininess, texture)
 
 
 def fit_scene_camera(scene: Scene, aspect: float) -> Camera:
@@ -148,7 +150,7 @@ def plan_scene(
         )
     paper = scene.paper if scene.paper is not None else scene.objects[(drawn or [0])[0]].style.paper
     groups = []
-    for index, ((style, specular, shininess), members) in enumerate(keys.items()):
+    for index, ((style, specular, shininess, _), members) in enumerate(keys.items()):
         if scene.paper is not None:
             style = dataclasses.replace(style, paper=scene.paper)
         plan = plan_frame(style, extra_channels, effects, fuse_lighting)
