@@ -197,6 +197,35 @@ def test_incremental_frames(gpu, meshes):
         assert renderer.stats["raster_passes"] == 4
 
 
+def test_highlight_code_only_where_a_material_has_specular(gpu, meshes):
+    teapot, ball = meshes
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_mesh(ball)
+        default = renderer.style
+        dull = renderer.render()
+        assert not renderer.stroke_pass.specular  # the default material: no specular code
+        renderer.set_material(Material(specular=0.9, shininess=8))
+        toned = vkhatch.HatchingStyle(paper=(0.5, 0.5, 0.5), light_strokes=True, dark_strokes=False)
+        shiny = renderer.render(style=toned)
+        assert renderer.stroke_pass.specular and (shiny > 130).any()  # light strokes on the grey paper
+        renderer.set_material(Material())
+        renderer.set_style(default)
+        np.testing.assert_array_equal(renderer.render(), dull)
+        assert not renderer.stroke_pass.specular
+        # In a scene each group's passes get their own material's variant.
+        renderer.set_scene(
+            Scene(
+                (
+                    SceneObject(teapot, moved(-1.5), "hatch", Material(specular=0.7), name="shiny"),
+                    SceneObject(ball, moved(1.5), "hatch", name="dull"),
+                )
+            )
+        )
+        renderer.render()
+        lit = {p.label: p.specular for p in renderer.passes if p.name != "paper"}
+    assert lit == {"hatching:0": True, "outline:0": True, "hatching:1": False, "outline:1": False}
+
+
 def test_instances_share_one_mesh(gpu, meshes):
     _, ball = meshes
     scene = Scene(tuple(SceneObject(ball, moved(2.5 * i - 2.5), "hatch", name=f"ball{i}") for i in range(3)))

@@ -51,6 +51,7 @@ from vkhatch.passes.base import (
     GROUP,
     OUTPUT,
     SCENE,
+    SPECULAR,
     TILE_LIST,
     TILED_CONSTANT_ID,
     ComputePass,
@@ -365,6 +366,8 @@ class FrameGraph:
         constants[TILED_CONSTANT_ID] = p.tiles != "all"
         if p.group is not None:
             constants[ids[GROUP.name]] = p.group
+        if SPECULAR in p.constants:
+            constants[ids[SPECULAR.name]] = p.specular
         key = (id(p), tuple(sorted(constants.items())), tuple(sorted(p.reads())))
         pipeline = self._pipelines.get(key)
         if pipeline is None:

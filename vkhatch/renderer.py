@@ -135,6 +135,7 @@ class Renderer:
         self._pass_instances: dict[tuple, ComputePass] = {}
         self._classified_groups: tuple | None = None
         self.passes = self._passes_for(self.plan)
+        self._apply_specular(self.passes)
         self.graph.build(self.passes)
         self.raster_queries = self._keep(TimestampQueries(ctx, 2))
         self.fence = self._keep(Fence(ctx))
@@ -157,6 +158,21 @@ class Renderer:
                 self.stats["passes_made"] += 1
             passes.append(self._pass_instances[key])
         return passes
+
+    def _apply_specular(self, passes: Sequence[ComputePass]) -> bool:
+        """Give every lit pass the SPECULAR variant its objects' material calls for (no
+        specular: the highlight code is left out); True when a variant changed (rebuild)."""
+        plan = getattr(self, "scene_plan", None)
+        changed = False
+        for p in passes:
+            if plan is not None and plan.groups:
+                material = plan.groups[p.group or 0].material
+            else:
+                material = self.material
+            want = material.specular > 0
+            changed |= p.specular != want
+            p.specular = want
+        return changed
 
     def _keep(self, resource):
         self._resources.append(resource)
@@ -259,6 +275,8 @@ class Renderer:
             if "base_color" in self.gbuffer.images:
                 self._gbuffer_valid = False
         self.material = material
+        if self._apply_specular(self.passes):  # specular turned on or off: another variant
+            self.graph.build(self.passes)
         self._upload_lights()
 
     def _lighting_for(self, lights: Sequence[Light]) -> Lighting:
@@ -307,6 +325,7 @@ class Renderer:
         self.style, self.plan, self.passes = style, plan, passes
         for compute_pass in self.passes:
             rebuild |= compute_pass.set_style(style)
+        rebuild |= self._apply_specular(self.passes)
         if rebuild:
             self.graph.build(self.passes)
         self.graph.write_params(self._frame_inputs())
@@ -370,6 +389,7 @@ class Renderer:
         for compute_pass in passes:
             group_style = style if compute_pass.name == "paper" else plan.groups[compute_pass.group or 0].style
             rebuild |= compute_pass.set_style(group_style)
+        rebuild |= self._apply_specular(passes)
         self.passes = passes
         if rebuild:
             self.graph.build(self.passes)
@@ -450,6 +470,7 @@ class Renderer:
         self.passes = self._passes_for(self.plan)
         for compute_pass in self.passes:
             compute_pass.set_style(self.style)
+        self._apply_specular(self.passes)
         self.graph.build(self.passes)
 
     def _rebuild(self, style: HatchingStyle, plan: Plan) -> None:

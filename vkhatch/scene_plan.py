@@ -73,7 +73,7 @@ class ScenePlan:
     def variants(self) -> dict[str, bool]:
         """What the frame's shader code is specialized for (the union over the groups)."""
         return {
-            "highlights": any(g.material.specular > 0 or g.style.light_strokes for g in self.groups),
+            "highlights": any(g.material.specular > 0 for g in self.groups),  # the SPECULAR constant
             "base_color": "base_color" in self.channels,
             "lookup_textures": any(g.style.scheme == "lookup" and g.style.draws_hatching for g in self.groups),
             "object_ids": OBJECT_ID in self.channels,
@@ -214,7 +214,7 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
         if name not in planned:
             rows.append(PlanRow("left out", name, "no visible object's style calls for it"))
     if not plan.variants["highlights"]:
-        rows.append(PlanRow("left out", "highlights", "no material has specular and no style draws light strokes"))
+        rows.append(PlanRow("left out", "highlights", "no material has specular: SPECULAR = false in every lit pass"))
     return rows
 
 

@@ -7,6 +7,7 @@ layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const bool FUSED_LIGHTING = false;
 layout(constant_id = 2) const bool HARDWARE_FILTER = false;
 layout(constant_id = 3) const int GROUP = -1;
+layout(constant_id = 4) const bool SPECULAR = true;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 

@@ -5,7 +5,8 @@
 // specular term counts only where n.l_i > 0. Values outside [0, 1] are clamped, never wrapped.
 // A NaN n.l or n.h (a broken normal, a pixel at depth 0 or infinity), or a NaN term (a light
 // of strength 0 times an infinite n.l), adds nothing.
-// Needs a Params block with the LightingParams members (vkhatch/passes/params.py).
+// Needs a Params block with the LightingParams members (vkhatch/passes/params.py) and the
+// SPECULAR specialization constant.
 // Twin: vkhatch/reference/lighting.py.
 
 // View-space position of a pixel's surface from its linear depth.
@@ -33,7 +34,7 @@ vec2 light_surface(vec3 n, vec3 p) {
         if (!(n_dot_l > 0.0)) continue;  // unlit, or NaN (a broken normal or position): no light
         float lit = strength * n_dot_l;  // NaN for a light of strength 0 on an infinite n.l
         if (lit > 0.0) diffuse += lit;
-        if (params.specular > 0.0) {
+        if (SPECULAR && params.specular > 0.0) {  // SPECULAR false: the code is left out
             vec3 h = normalize(l + to_eye);
             float n_dot_h = dot(n, h);  // NaN where the position is not finite (depth 0 or inf)
             float shine = strength * pow(n_dot_h, params.shininess);

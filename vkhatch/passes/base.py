@@ -94,6 +94,9 @@ OBJECT_ID = "object_id"
 GROUP_SLOTS = (ImageSlot(OBJECT_ID, "r32f", "read"),)
 OBJECT_GROUPS = BufferSlot("object_groups", "uint group_of[];", "read")
 GROUP = Constant("GROUP", "int", -1)
+# Passes that light the surface (include/lighting.glsl): false leaves the specular code out
+# (no material of the pass's objects has specular; the highlight is 0 either way).
+SPECULAR = Constant("SPECULAR", "bool", True)
 MAX_GROUPS = 32  # bits of the classification's per-tile group mask
 GROUP_LIST_ALIGN = 64  # words (256 bytes, the largest minStorageBufferOffsetAlignment Vulkan allows)
 
@@ -128,6 +131,7 @@ class ComputePass:
     order: ClassVar[int] = 0  # ties between passes that modify the same image in place
 
     group: int | None = None  # the scene group this instance draws (None: every covered pixel)
+    specular: bool = True  # the SPECULAR variant, for passes that declare it (set by the renderer)
 
     def __init__(self, ctx: GpuContext, style) -> None:
         self.ctx = ctx

@@ -44,6 +44,7 @@ from vkhatch.passes.base import (
     OBJECT_GROUPS,
     OUTPUT,
     SCENE,
+    SPECULAR,
     TILE_LIST,
     BufferSlot,
     ComputePass,
@@ -105,7 +106,7 @@ class BrushPass(ComputePass):
     textures = (TextureSlot(MESH_TEXTURE, "sampler2D", owner=SCENE),)
     # Every level's texels, float32 RGBA: offsets must not be quantized or filtered.
     buffers = (TILE_LIST, BufferSlot("brush_texels", "vec4 texels[];", "read"), OBJECT_GROUPS)
-    constants = (GROUP,)
+    constants = (GROUP, SPECULAR)
     Params = BrushParams
     order = 5  # over the hatching, under the outlines
     twin = "vkhatch.reference.brush:brush"

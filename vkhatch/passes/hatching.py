@@ -8,7 +8,7 @@ import vulkan as vk
 from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.passes import register_pass
-from vkhatch.passes.base import GROUP, OBJECT_GROUPS, TILE_LIST, BufferSlot, Constant, TextureSlot
+from vkhatch.passes.base import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, BufferSlot, Constant, TextureSlot
 from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture, make_stroke_texture
@@ -28,7 +28,7 @@ class HatchingPass(StrokePass):
     # The exact filter reads texels from a storage buffer (packed rgba8, every level):
     # on lavapipe a buffer load costs less than a texelFetch through the sampler.
     buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"), OBJECT_GROUPS)
-    constants = (FUSED_LIGHTING, HARDWARE_FILTER, GROUP)
+    constants = (FUSED_LIGHTING, HARDWARE_FILTER, GROUP, SPECULAR)
     twin = "vkhatch.reference.hatching:hatch"
 
     sampler: Sampler | None = None

@@ -9,6 +9,7 @@ from vkhatch.passes.base import (
     GROUP,
     GROUP_SLOTS,
     OBJECT_GROUPS,
+    SPECULAR,
     TILE_LIST,
     ComputePass,
     FrameInputs,
@@ -26,7 +27,7 @@ class LightingPass(ComputePass):
     shader = "lighting"
     images = (channel("normal"), channel("depth"), LIGHT, *GROUP_SLOTS)
     buffers = (TILE_LIST, OBJECT_GROUPS)
-    constants = (GROUP,)
+    constants = (GROUP, SPECULAR)
     Params = LightingParams
     twin = "vkhatch.reference.lighting:light_image"
 

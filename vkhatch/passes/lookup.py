@@ -17,7 +17,7 @@ from vkhatch.errors import InputError
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.memory import Image, Sampler
 from vkhatch.passes import register_pass
-from vkhatch.passes.base import GROUP, OBJECT_GROUPS, TILE_LIST, TextureSlot
+from vkhatch.passes.base import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, TextureSlot
 from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
 from vkhatch.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.textures import (
@@ -77,7 +77,7 @@ class LookupHatchingPass(StrokePass):
         TextureSlot("single_strokes", "sampler2DArray"),
     )
     buffers = (TILE_LIST, OBJECT_GROUPS)
-    constants = (FUSED_LIGHTING, GROUP)
+    constants = (FUSED_LIGHTING, GROUP, SPECULAR)
     twin = "vkhatch.reference.lookup:lookup_hatch"
 
     sampler: Sampler | None = None

@@ -27,6 +27,7 @@ from vkhatch.passes.base import (
     GROUP_SLOTS,
     OBJECT_GROUPS,
     OUTPUT,
+    SPECULAR,
     TILE_LIST,
     ComputePass,
     FrameInputs,
@@ -88,7 +89,7 @@ class OutlinePass(ComputePass):
         *GROUP_SLOTS,
     )
     buffers = (TILE_LIST, OBJECT_GROUPS)
-    constants = (GROUP,)
+    constants = (GROUP, SPECULAR)
     Params = OutlineParams
     order = 10  # over the strokes
     twin = "vkhatch.reference.outline:outline"
