@@ -294,3 +294,46 @@ def test_each_brush_group_paints_from_its_own_mesh_texture(gpu):
         ids = np.rint(renderer.gbuffer_arrays()["object_id"][..., 0]).astype(int)
     redness = picture[..., 0] - picture[..., 2]
     assert np.median(redness[ids == 1]) > 60 and np.median(redness[ids == 2]) < -60
+
+
+def test_far_objects_render_as_near_ones(gpu, meshes):
+    """Transforms compose with the view in float64: a scene moved to x = 1e9 (camera too)
+    draws the same picture as at the origin."""
+    _, ball = meshes
+    shift = 1e9
+
+    def scene(offset: float) -> Scene:
+        objects = (
+            SceneObject(ball, moved(offset - 1.2), "hatch", name="left"),
+            SceneObject(ball, moved(offset + 1.2), "ink", name="right"),
+        )
+        return Scene(objects, camera=vkhatch.Camera(eye=(offset, 1.0, 8.0), target=(offset, 0.0, 0.0)))
+
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene(0.0))
+        near = renderer.render()
+        renderer.set_scene(scene(shift))
+        far = renderer.render()
+    assert (near < 255).any()
+    assert np.mean(np.any(near != far, axis=-1)) < 0.002
+
+
+def test_the_single_mesh_api_after_a_scene(gpu, meshes):
+    teapot, ball = meshes
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_mesh(teapot)
+        before = renderer.render()
+        renderer.set_scene(three_styles(meshes))
+        renderer.render()
+        renderer.set_mesh(teapot)
+        assert renderer.scene is None
+        np.testing.assert_array_equal(renderer.render(), before)
+
+
+def test_too_many_groups_are_refused(meshes):
+    _, ball = meshes
+    objects = tuple(SceneObject(ball, moved(3.0 * i), vkhatch.HatchingStyle(seed=i), name=f"b{i}") for i in range(33))
+    with pytest.raises(InputError, match="at most 32 distinct styles"):
+        plan_scene(
+            Scene(objects, camera=vkhatch.Camera(eye=(48.0, 0.0, 200.0), target=(48.0, 0.0, 0.0), far=1000.0)), SIZE
+        )
