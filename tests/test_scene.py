@@ -132,13 +132,14 @@ def test_plans_for_several_scenes(meshes):
 
 def test_an_effect_used_by_one_small_object_costs_only_its_tiles(gpu, meshes):
     teapot, ball = meshes
+    size = (157, 93)  # off the tile grid
     scene = Scene(
         (
             SceneObject(teapot, np.eye(4), "hatch", name="big"),
             SceneObject(ball, moved(4.0, 0.3, 1.0), "pencil", name="small"),
         )
     )
-    with Renderer(SIZE, context=gpu) as renderer:
+    with Renderer(size, context=gpu) as renderer:
         renderer.set_scene(scene)
         renderer.render()
         gbuffer = renderer.gbuffer_arrays()
@@ -180,6 +181,17 @@ def test_incremental_frames(gpu, meshes):
         renderer.render()
         # Relighting: compute passes only.
         renderer.set_lights([(-1.0, 1.0, 0.5)])
+        renderer.render()
+        assert renderer.stats["raster_passes"] == 1
+        # A new colour: nothing to rasterize while no style draws on the base colour.
+        renderer.set_scene(
+            Scene(
+                tuple(
+                    SceneObject(o.mesh, o.transform, o.style, Material(color=(0.9, 0.2, 0.1)), name=o.name)
+                    for o in renderer.scene.objects
+                )
+            )  # fmt: skip
+        )
         renderer.render()
         assert renderer.stats["raster_passes"] == 1
         # Moving an object, or the camera: rasterized again.

@@ -401,9 +401,15 @@ class Renderer:
 
     @staticmethod
     def _geometry_key(scene: Scene, plan: ScenePlan) -> tuple:
-        """What the G-buffer depends on: the drawn objects' meshes, transforms and colours, and the camera."""
+        """What the G-buffer depends on: the drawn objects' meshes and transforms, their
+        colours where the base colour is rasterized, and the camera."""
+        coloured = "base_color" in plan.channels
         objects = tuple(
-            (id(scene.objects[i].mesh), scene.objects[i].transform.tobytes(), scene.objects[i].material.color)
+            (
+                id(scene.objects[i].mesh),
+                scene.objects[i].transform.tobytes(),
+                scene.objects[i].material.color if coloured else None,
+            )
             for i in plan.drawn
         )
         camera = plan.camera
