@@ -21,8 +21,9 @@ import numpy as np
 
 from vkhatch.errors import InputError
 from vkhatch.gbuffer import CHANNELS, ordered_channels
-from vkhatch.passes.base import MAX_GROUPS, OBJECT_ID, group_list_words
-from vkhatch.plan import SCHEME_PASSES, Plan, PlanRow, explain, plan_frame
+from vkhatch.passes import pass_class
+from vkhatch.passes.base import MAX_GROUPS, OBJECT_ID, SPECULAR, group_list_words
+from vkhatch.plan import SCHEME_PASSES, Plan, PlanRow, plan_frame
 from vkhatch.scene import Camera, Material, fit_camera
 from vkhatch.scene_model import Scene, SceneObject
 from vkhatch.style import HatchingStyle
@@ -181,13 +182,20 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
     rows = [PlanRow("pass", "paper", "a clear of the picture, once")]
     for group in plan.groups:
         names = ", ".join(scene.objects[i].name for i in group.objects)
-        where = f"group {group.index} ({names})" if plan.grouped else names
-        for row in explain(group.plan, group.style, plan.size):
-            if row.kind == "pass" and row.name != "paper":
-                tiles = f"over the tiles of {where}" if plan.grouped else row.detail.split(";")[0]
-                rest = row.detail.split(";", 1)[1] if ";" in row.detail else ""
-                label = f"{row.name}:{group.index}" if plan.grouped else row.name
-                rows.append(PlanRow("pass", label, f"{tiles};{rest}" if rest else tiles))
+        where = f"the tiles of group {group.index} ({names})" if plan.grouped else f"the covered tiles ({names})"
+        for name in group.plan.passes:
+            if name == "paper":
+                continue
+            cls = pass_class(name)
+            options = group.plan.options(name)
+            reads = (*cls.reads_for(group.style, **options), *((OBJECT_ID,) if plan.grouped else ()))
+            variant = [f"{k}={v}" for k, v in options.items()]
+            if name == "hatching":
+                variant.append(f"filter={group.style.filter}")
+            if SPECULAR in cls.constants:
+                variant.append(f"specular={'on' if group.material.specular > 0 else 'off'}")
+            label = f"{name}:{group.index}" if plan.grouped else name
+            rows.append(PlanRow("pass", label, f"over {where}; reads {', '.join(reads)}; {', '.join(variant)}"))
     for name in plan.channels:
         fmt = CHANNELS[name].format
         rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
