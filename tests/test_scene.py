@@ -65,9 +65,10 @@ def test_three_styles_in_one_frame_match_each_object_alone(gpu, meshes):
         assert not (differ & ~near).any(), f"object {index}: pixels away from the others differ"
         excused_total += near.sum()
         differ_total += differ.sum()
-        # Each object's own style shows: ink and pencil are not the hatch preset.
-        changed = np.any(picture != all_hatch, axis=-1)[mine].mean()
-        assert changed > 0.2 if index else changed == 0, (index, changed)
+        # Each object's own style shows: ink and pencil are not the hatch preset (the hatched
+        # teapot differs only along the others, where object borders are drawn).
+        changed = np.any(picture != all_hatch, axis=-1) & mine
+        assert changed.mean() / mine.mean() > 0.2 if index else not (changed & ~near).any(), index
     # A 4-pixel band along the objects' mutual borders at this small size; few of them differ.
     print(f"near another object: {excused_total / covered.sum():.1%}, differing: {differ_total / covered.sum():.1%}")
     assert excused_total / covered.sum() < 0.15 and differ_total / covered.sum() < 0.05
@@ -349,3 +350,44 @@ def test_too_many_groups_are_refused(meshes):
         plan_scene(
             Scene(objects, camera=vkhatch.Camera(eye=(48.0, 0.0, 200.0), target=(48.0, 0.0, 0.0), far=1000.0)), SIZE
         )
+
+
+def test_outlines_part_objects_that_touch_without_a_depth_jump(gpu):
+    """Two slabs facing the camera, the front one 1 % nearer (under the 5 % silhouette jump),
+    in two groups: the border is a line on the nearer slab's side, as the twin draws it."""
+    from reference_bounds import check_exact
+
+    from vkhatch.reference.outline import outline
+
+    slab = load_mesh(trimesh.creation.box(extents=(2.0, 2.0, 0.02)))
+    back = np.eye(4)
+    back[:3, 3] = (1.0, 0.6, -0.1)
+    camera = vkhatch.Camera(eye=(0.0, 0.0, 10.0), target=(0.0, 0.0, 0.0))
+    pictures = []
+    for outlined in (False, True):
+        styles = [
+            vkhatch.HatchingStyle(seed=seed, dark_strokes=False, outline=outlined, outline_width=30.0)
+            for seed in (1, 2)
+        ]
+        scene = Scene(
+            (SceneObject(slab, np.eye(4), styles[0], name="front"), SceneObject(slab, back, styles[1], name="back")),
+            camera=camera,
+        )
+        with Renderer(SIZE, context=gpu) as renderer:
+            renderer.set_scene(scene)
+            pictures.append(renderer.render())
+            gbuffer = renderer.gbuffer_arrays()
+            lighting = renderer.lighting
+    before, after = pictures
+    ids = np.rint(gbuffer["object_id"][..., 0]).astype(int)
+    reference, margin = outline(gbuffer, before / 255.0, styles[0], lighting, return_margin=True, object_borders=True)
+    check_exact("scene/outline/object borders", after, reference, margin)
+    # The line lies on the front slab along the back one: dark there, none on the back slab's side.
+    border_front = ndimage.binary_dilation(ids == 2, iterations=1) & (ids == 1)
+    border_back = ndimage.binary_dilation(ids == 1, iterations=1) & (ids == 2)
+    assert border_front.sum() > 20
+    assert after[border_front].mean() < 128 and after[border_back].mean() > 200
+    # The plain outline twin (no object borders) is caught.
+    plain, plain_margin = outline(gbuffer, before / 255.0, styles[0], lighting, return_margin=True)
+    with pytest.raises(AssertionError, match="differ"):
+        check_exact("scene/outline without object borders", after, plain, plain_margin)

@@ -41,14 +41,16 @@ def value_noise(p: np.ndarray) -> np.ndarray:
     return top + (bottom - top) * f[:, 1]
 
 
-def edge_distances(gbuffer: dict[str, np.ndarray], cos_crease: float, steps: int):
+def edge_distances(gbuffer: dict[str, np.ndarray], cos_crease: float, steps: int, object_borders: bool = False):
     """Per pixel: distance to the nearest silhouette and crease (NO_EDGE where none within
-    `steps`), and the smallest margin of any comparison made (relative for depths)."""
+    `steps`), and the smallest margin of any comparison made (relative for depths). With
+    `object_borders` (a scene's grouped pass) the border with another object (the
+    "object_id" channel) is a silhouette on the nearer object's side."""
     with np.errstate(invalid="ignore", over="ignore"):  # inf / NaN G-buffers compare false, as in GLSL
-        return _edge_distances(gbuffer, cos_crease, steps)
+        return _edge_distances(gbuffer, cos_crease, steps, object_borders)
 
 
-def _edge_distances(gbuffer: dict[str, np.ndarray], cos_crease: float, steps: int):
+def _edge_distances(gbuffer: dict[str, np.ndarray], cos_crease: float, steps: int, object_borders: bool):
     normal = gbuffer["normal"].astype(np.float64)
     depth = gbuffer["depth"][..., 0].astype(np.float64)
     height, width = depth.shape
@@ -58,6 +60,7 @@ def _edge_distances(gbuffer: dict[str, np.ndarray], cos_crease: float, steps: in
     margin = np.full((height, width), np.inf)
     ys, xs = np.mgrid[0:height, 0:width]
     safe_depth = np.where(depth > 0, depth, 1.0)
+    ids = gbuffer["object_id"][..., 0] if object_borders else np.zeros((height, width), np.float32)
     for j, (dx, dy) in enumerate(DIRECTIONS):
         step_length = 1.0 if j < 4 else math.sqrt(2.0)
         active = covered.copy()
@@ -81,6 +84,11 @@ def _edge_distances(gbuffer: dict[str, np.ndarray], cos_crease: float, steps: in
             near = dq * (1.0 + DEPTH_JUMP) < d_prev
             margin = np.where(active, np.minimum(margin, np.abs(dq * (1.0 + DEPTH_JUMP) - d_prev) / safe_depth), margin)
             active &= ~near
+            other = active & (ids[cy, cx] != ids)
+            nearer = dq >= d_prev
+            margin = np.where(other, np.minimum(margin, np.abs(dq - d_prev) / safe_depth), margin)
+            silhouette = np.where(other & nearer, np.minimum(silhouette, distance), silhouette)
+            active &= ~other
             dot = np.sum(n_prev * nq[..., :3], axis=-1)
             margin = np.where(active, np.minimum(margin, np.abs(dot - cos_crease)), margin)
             turned = active & (dot < cos_crease)
@@ -97,6 +105,7 @@ def outline(
     style,
     lighting: Lighting,
     return_margin: bool = False,
+    object_borders: bool = False,
 ):
     """The picture (float64 RGB in [0, 1], what the passes before wrote) with the style's
     outlines drawn over it; with `return_margin`, also the smallest distance of any edge
@@ -104,7 +113,8 @@ def outline(
     height, width = picture.shape[:2]
     w = line_width(style, height)
     cos_crease = math.cos(math.radians(style.crease_angle))
-    covered, silhouette, crease, margin = edge_distances(gbuffer, cos_crease, reach(w, style.outline_wobble))
+    steps = reach(w, style.outline_wobble)
+    covered, silhouette, crease, margin = edge_distances(gbuffer, cos_crease, steps, object_borders)
     lined = covered & ((silhouette < NO_EDGE) | (crease < NO_EDGE))
     rows, cols = np.nonzero(lined)
     out = np.asarray(picture, dtype=np.float64).copy()
