@@ -5,7 +5,7 @@
 // Each mesh pixel walks up to params.reach pixels along 8 directions and stops at the first
 // edge between two consecutive pixels of the walk; its distance d to the nearest edge gives
 // coverage clamp(w - d + 0.5, 0, 1), or clamp(w/2 - d + 0.5, 0, 1) for creases. See vkhatch/passes/outline.py.
-// In a scene of several groups (GROUP >= 0) the border with another object counts as a
+// In a scene of several objects (OBJECT_BORDERS) the border with another object counts as a
 // silhouette too, drawn on the nearer object's side (both sides where the depths are equal):
 // objects touching without a depth jump are still drawn apart.
 // Twin: vkhatch/reference/outline.py.
@@ -24,7 +24,7 @@ void main() {
     vec4 normal = imageLoad(normal_image, pixel);
     if (normal.w <= 0.5) return;
     float depth = imageLoad(depth_image, pixel).r;
-    float own = GROUP >= 0 ? imageLoad(object_id_image, pixel).x : 0.0;
+    float own = OBJECT_BORDERS ? imageLoad(object_id_image, pixel).x : 0.0;
 
     float silhouette = NO_EDGE;  // distance to the nearest silhouette, pixel centre to edge
     float crease = NO_EDGE;
@@ -43,7 +43,7 @@ void main() {
                 break;
             }
             if (dq * (1.0 + params.depth_jump) < d_prev) break;  // q is in front: its own silhouette
-            if (GROUP >= 0 && imageLoad(object_id_image, q).x != own) {  // another object's border
+            if (OBJECT_BORDERS && imageLoad(object_id_image, q).x != own) {  // another object's border
                 if (dq >= d_prev) silhouette = min(silhouette, distance);  // else the nearer one draws it
                 break;
             }

@@ -109,6 +109,13 @@ def test_plans_for_several_scenes(meshes):
     assert ("left out", "base_color") in rows and ("left out", "brush") in rows
     assert ("pass", "outline:2") not in rows  # pencil draws no outline
 
+    # One group of several objects: object ids only where outlines draw the borders between them.
+    pair = (SceneObject(ball, moved(-1.5), name="l"), SceneObject(ball, moved(1.5), name="r"))
+    lined = plan_scene(Scene(tuple(SceneObject(o.mesh, o.transform, "ink", name=o.name) for o in pair)), SIZE)
+    plain = plan_scene(Scene(tuple(SceneObject(o.mesh, o.transform, "pencil", name=o.name) for o in pair)), SIZE)
+    assert not lined.grouped and "object_id" in lined.channels and lined.variants["object_borders"]
+    assert "object_id" not in plain.channels and not plain.variants["object_borders"]
+
     # A base-colour style adds the channel; a shiny material turns highlights on; an object
     # behind the camera is left out with its reason, and so is the effect only it used.
     far = np.eye(4)
@@ -352,9 +359,10 @@ def test_too_many_groups_are_refused(meshes):
         )
 
 
-def test_outlines_part_objects_that_touch_without_a_depth_jump(gpu):
+@pytest.mark.parametrize("seeds", [(1, 2), (1, 1)], ids=["two groups", "one group"])
+def test_outlines_part_objects_that_touch_without_a_depth_jump(gpu, seeds):
     """Two slabs facing the camera, the front one 1 % nearer (under the 5 % silhouette jump),
-    in two groups: the border is a line on the nearer slab's side, as the twin draws it."""
+    in two groups or in one: the border is a line on the nearer slab's side, as the twin draws it."""
     from reference_bounds import check_exact
 
     from vkhatch.reference.outline import outline
@@ -366,8 +374,7 @@ def test_outlines_part_objects_that_touch_without_a_depth_jump(gpu):
     pictures = []
     for outlined in (False, True):
         styles = [
-            vkhatch.HatchingStyle(seed=seed, dark_strokes=False, outline=outlined, outline_width=30.0)
-            for seed in (1, 2)
+            vkhatch.HatchingStyle(seed=seed, dark_strokes=False, outline=outlined, outline_width=30.0) for seed in seeds
         ]
         scene = Scene(
             (SceneObject(slab, np.eye(4), styles[0], name="front"), SceneObject(slab, back, styles[1], name="back")),

@@ -135,7 +135,7 @@ class Renderer:
         self._pass_instances: dict[tuple, ComputePass] = {}
         self._classified_groups: tuple | None = None
         self.passes = self._passes_for(self.plan)
-        self._apply_specular(self.passes)
+        self._apply_variants(self.passes)
         self.graph.build(self.passes)
         self.raster_queries = self._keep(TimestampQueries(ctx, 2))
         self.fence = self._keep(Fence(ctx))
@@ -159,9 +159,10 @@ class Renderer:
             passes.append(self._pass_instances[key])
         return passes
 
-    def _apply_specular(self, passes: Sequence[ComputePass]) -> bool:
+    def _apply_variants(self, passes: Sequence[ComputePass]) -> bool:
         """Give every lit pass the SPECULAR variant its objects' material calls for (no
-        specular: the highlight code is left out); True when a variant changed (rebuild)."""
+        specular: the highlight code is left out), and outlines OBJECT_BORDERS where the
+        object ids are rasterized; True when a variant changed (rebuild)."""
         plan = getattr(self, "scene_plan", None)
         changed = False
         for p in passes:
@@ -172,6 +173,10 @@ class Renderer:
             want = material.specular > 0
             changed |= p.specular != want
             p.specular = want
+            if p.name == "outline":  # borders between objects, where the object ids are rasterized
+                borders = plan is not None and "object_id" in plan.channels
+                changed |= p.object_borders != borders
+                p.object_borders = borders
         return changed
 
     def _keep(self, resource):
@@ -275,7 +280,7 @@ class Renderer:
             if "base_color" in self.gbuffer.images:
                 self._gbuffer_valid = False
         self.material = material
-        if self._apply_specular(self.passes):  # specular turned on or off: another variant
+        if self._apply_variants(self.passes):  # specular turned on or off: another variant
             self.graph.build(self.passes)
         self._upload_lights()
 
@@ -325,7 +330,7 @@ class Renderer:
         self.style, self.plan, self.passes = style, plan, passes
         for compute_pass in self.passes:
             rebuild |= compute_pass.set_style(style)
-        rebuild |= self._apply_specular(self.passes)
+        rebuild |= self._apply_variants(self.passes)
         if rebuild:
             self.graph.build(self.passes)
         self.graph.write_params(self._frame_inputs())
@@ -389,7 +394,7 @@ class Renderer:
         for compute_pass in passes:
             group_style = style if compute_pass.name == "paper" else plan.groups[compute_pass.group or 0].style
             rebuild |= compute_pass.set_style(group_style)
-        rebuild |= self._apply_specular(passes)
+        rebuild |= self._apply_variants(passes)
         self.passes = passes
         if rebuild:
             self.graph.build(self.passes)
@@ -476,7 +481,7 @@ class Renderer:
         self.passes = self._passes_for(self.plan)
         for compute_pass in self.passes:
             compute_pass.set_style(self.style)
-        self._apply_specular(self.passes)
+        self._apply_variants(self.passes)
         self.graph.build(self.passes)
 
     def _rebuild(self, style: HatchingStyle, plan: Plan) -> None:

@@ -78,6 +78,7 @@ class ScenePlan:
             "base_color": "base_color" in self.channels,
             "lookup_textures": any(g.style.scheme == "lookup" and g.style.draws_hatching for g in self.groups),
             "object_ids": OBJECT_ID in self.channels,
+            "object_borders": OBJECT_ID in self.channels and any("outline" in g.plan.passes for g in self.groups),
         }
 
 
@@ -162,8 +163,8 @@ def plan_scene(
         wanted |= set(group.plan.channels)
     if not groups:
         wanted |= set(plan_frame(scene.objects[0].style, extra_channels, effects, fuse_lighting).channels)
-    if len(groups) > 1:
-        wanted.add(OBJECT_ID)
+    if len(groups) > 1 or (len(drawn) > 1 and any("outline" in g.plan.passes for g in groups)):
+        wanted.add(OBJECT_ID)  # groups' passes tell their pixels apart; outlines draw object borders
     return ScenePlan(
         scene=scene, size=(width, height), camera=camera, groups=tuple(groups), drawn=tuple(drawn),
         left_out=tuple(left_out), channels=ordered_channels(wanted), paper=tuple(paper),
@@ -188,7 +189,8 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
                 continue
             cls = pass_class(name)
             options = group.plan.options(name)
-            reads = (*cls.reads_for(group.style, **options), *((OBJECT_ID,) if plan.grouped else ()))
+            uses_ids = plan.grouped or (name == "outline" and OBJECT_ID in plan.channels)
+            reads = (*cls.reads_for(group.style, **options), *((OBJECT_ID,) if uses_ids else ()))
             variant = [f"{k}={v}" for k, v in options.items()]
             if name == "hatching":
                 variant.append(f"filter={group.style.filter}")
@@ -213,8 +215,9 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
         rows.append(PlanRow("variant", name, "on" if on else "off"))
     for name, why in plan.left_out:
         rows.append(PlanRow("left out", f"object {name}", why))
-    if not plan.grouped:
-        rows.append(PlanRow("left out", "object_id", "one group: every pass draws every covered pixel"))
+    if OBJECT_ID not in plan.channels:
+        why = "one object" if len(plan.drawn) <= 1 else "one group and no outlines"
+        rows.append(PlanRow("left out", "object_id", f"{why}: every pass draws every covered pixel"))
     if "base_color" not in plan.channels:
         rows.append(PlanRow("left out", "base_color", "no group's style draws on the base colour"))
     planned = {name for name, _ in plan.passes}

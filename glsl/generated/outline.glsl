@@ -6,6 +6,7 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const int GROUP = -1;
 layout(constant_id = 2) const bool SPECULAR = true;
+layout(constant_id = 3) const bool OBJECT_BORDERS = false;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 

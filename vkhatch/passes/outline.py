@@ -26,10 +26,12 @@ from vkhatch.passes.base import (
     GROUP,
     GROUP_SLOTS,
     OBJECT_GROUPS,
+    OBJECT_ID,
     OUTPUT,
     SPECULAR,
     TILE_LIST,
     ComputePass,
+    Constant,
     FrameInputs,
     ImageSlot,
     channel,
@@ -76,6 +78,9 @@ def reach(width: float, wobble: float) -> int:
     return max(1, math.ceil(widest + 0.5))
 
 
+OBJECT_BORDERS = Constant("OBJECT_BORDERS", "bool", False)
+
+
 @register_pass
 class OutlinePass(ComputePass):
     name = "outline"
@@ -89,10 +94,19 @@ class OutlinePass(ComputePass):
         *GROUP_SLOTS,
     )
     buffers = (TILE_LIST, OBJECT_GROUPS)
-    constants = (GROUP, SPECULAR)
+    constants = (GROUP, SPECULAR, OBJECT_BORDERS)
     Params = OutlineParams
     order = 10  # over the strokes
     twin = "vkhatch.reference.outline:outline"
+
+    object_borders = False  # scenes of several objects: borders between objects are silhouettes
+
+    def reads(self) -> tuple[str, ...]:
+        own = super().reads()
+        return (*own, OBJECT_ID) if self.object_borders and OBJECT_ID not in own else own
+
+    def variant(self) -> dict:
+        return {OBJECT_BORDERS.name: self.object_borders}
 
     @classmethod
     def reads_for(cls, style, **options) -> tuple[str, ...]:
