@@ -398,3 +398,27 @@ def test_outlines_part_objects_that_touch_without_a_depth_jump(gpu, seeds):
     plain, plain_margin = outline(gbuffer, before / 255.0, styles[0], lighting, return_margin=True)
     with pytest.raises(AssertionError, match="differ"):
         check_exact("scene/outline without object borders", after, plain, plain_margin)
+
+
+def test_scene_frames_create_no_vulkan_object_and_refusals_change_nothing(gpu, meshes):
+    scene = three_styles(meshes)
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene)
+        first = renderer.render()
+        created = dict(gpu.created)
+        renderer.render(light=(-1.0, 0.5, 1.0))
+        renderer.set_object_transform("ball", scene.objects[1].transform)  # the same place: no change
+        renderer.render()
+        assert renderer.stats["raster_passes"] == 1
+        renderer.set_object_transform("ball", moved(1.0, 1.3))  # moved: rasterized, nothing made
+        renderer.render()
+        renderer.set_object_transform("ball", scene.objects[1].transform)
+        renderer.render(light=vkhatch.Light())
+        assert dict(gpu.created) == created and renderer.stats["raster_passes"] == 3
+        nine = tuple(vkhatch.Light(direction=(1.0, 1.0, float(i))) for i in range(9))
+        with pytest.raises(InputError, match="at most 8 lights"):
+            renderer.set_scene(Scene(scene.objects, lights=nine))
+        with pytest.raises(InputError, match="missing"):
+            renderer.set_object_style("ball", vkhatch.HatchingStyle(scheme="lookup", strokes=("missing.png",)))
+        assert renderer.scene.objects[1].style == scene.objects[1].style
+        np.testing.assert_array_equal(renderer.render(), first)
