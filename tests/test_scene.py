@@ -422,3 +422,15 @@ def test_scene_frames_create_no_vulkan_object_and_refusals_change_nothing(gpu, m
             renderer.set_object_style("ball", vkhatch.HatchingStyle(scheme="lookup", strokes=("missing.png",)))
         assert renderer.scene.objects[1].style == scene.objects[1].style
         np.testing.assert_array_equal(renderer.render(), first)
+
+
+def test_lighting_as_a_pass_of_its_own_draws_the_same_scene(gpu, meshes):
+    scene = three_styles(meshes)
+    pictures = []
+    for fuse in (True, False):
+        with Renderer(SIZE, context=gpu, fuse_lighting=fuse) as renderer:
+            renderer.set_scene(scene)
+            pictures.append(renderer.render())
+            labels = [p.label for p in renderer.passes]
+    assert "lighting:0" in labels and "lighting:2" in labels  # one per group
+    np.testing.assert_array_equal(pictures[0], pictures[1])

@@ -150,10 +150,11 @@ class Renderer:
         passes = []
         for name in plan.passes:
             options = plan.options(name)
-            key = (name, tuple(sorted(options.items())), group)
+            group_here = group if pass_class(name).grouped() else None  # one instance draws every group
+            key = (name, tuple(sorted(options.items())), group_here)
             if key not in self._pass_instances:
                 instance = pass_class(name)(self.ctx, style, **options)
-                instance.group = group
+                instance.group = group_here
                 self._pass_instances[key] = self._keep(instance)
                 self.stats["passes_made"] += 1
             passes.append(self._pass_instances[key])
@@ -389,7 +390,11 @@ class Renderer:
         passes = self._passes_for(dataclasses.replace(base, passes=("paper",)), style)
         for group in plan.groups:
             group_plan = dataclasses.replace(group.plan, passes=tuple(n for n in group.plan.passes if n != "paper"))
-            passes += self._passes_for(group_plan, group.style, group.index if grouped else None)
+            passes += [
+                p
+                for p in self._passes_for(group_plan, group.style, group.index if grouped else None)
+                if p not in passes  # a pass that cannot be restricted to a group runs once
+            ]
         rebuild = [id(p) for p in passes] != [id(p) for p in self.passes]
         for compute_pass in passes:
             group_style = style if compute_pass.name == "paper" else plan.groups[compute_pass.group or 0].style
