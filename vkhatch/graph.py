@@ -73,8 +73,9 @@ class TileLists:
     """The covered and background tile lists: each a VkDispatchIndirectCommand (x = tile
     count) followed by the tiles, packed x | y << 16. Host-visible, so counts can be read.
 
-    Scenes add `object_groups` (object id -> group, id 0 = background) and `group_tiles`:
-    one list per group laid out the same way, group g's at word g * group_list_words."""
+    Scenes add `object_groups` (object id -> group, id 0 = background) and `group` (the
+    shader's group_tiles): one list per group laid out the same way, group g's at byte
+    g * group_stride."""
 
     USAGE = (
         vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
@@ -127,21 +128,20 @@ class TileLists:
         return {"covered_tiles": self.covered, "background_tiles": self.background,
                 "group_tiles": self.group, "object_groups": self.object_groups}[name]  # fmt: skip
 
+    def located(self, kind: str, group: int | None) -> tuple[Buffer, int]:
+        where = self.list_for(kind, group)
+        return (where.buffer, where.offset) if isinstance(where, BufferRange) else (where, 0)
+
     def count(self, kind: str, group: int | None = None) -> int:
         if kind == "all" and group is None:
             return self.total
-        where = self.list_for(kind, group)
-        offset = where.offset if isinstance(where, BufferRange) else 0
-        buffer = where.buffer if isinstance(where, BufferRange) else where
+        buffer, offset = self.located(kind, group)
         return int(buffer.read(np.uint32, count=1, offset=offset)[0])
 
     def tiles(self, kind: str, group: int | None = None) -> set[tuple[int, int]]:
         """The tiles of one list as (x, y) (for tests)."""
-        where = self.list_for(kind, group)
-        offset = where.offset if isinstance(where, BufferRange) else 0
-        buffer = where.buffer if isinstance(where, BufferRange) else where
-        count = self.count(kind, group)
-        packed = buffer.read(np.uint32, count=count, offset=offset + 16)
+        buffer, offset = self.located(kind, group)
+        packed = buffer.read(np.uint32, count=self.count(kind, group), offset=offset + 16)
         return {(int(p & 0xFFFF), int(p >> 16)) for p in packed}
 
     def close(self) -> None:
@@ -390,11 +390,8 @@ class FrameGraph:
         elif p.tiles == "all":
             pipeline.dispatch(cmd, self.width, self.height)
         else:
-            where = self.tiles.list_for(p.tiles, p.group)
-            if isinstance(where, BufferRange):
-                pipeline.dispatch_indirect(cmd, where.buffer, where.offset)
-            else:
-                pipeline.dispatch_indirect(cmd, where)
+            buffer, offset = self.tiles.located(p.tiles, p.group)
+            pipeline.dispatch_indirect(cmd, buffer, offset)
 
     def _record_classify(self) -> None:
         """Reset the tile lists and classify the G-buffer's tiles (after each rasterization)."""
