@@ -4,6 +4,11 @@ A frame is at most three recorded command buffers submitted together: the raster
 and the tile classification (only when the mesh or camera changed since the last frame),
 and the frame graph's compute passes with the readback copy (always). Changing lights or
 style re-runs only the compute passes on the G-buffer and tile lists the renderer has.
+
+A scene (`set_scene`) is drawn by the same three command buffers: every object in one
+raster pass, the classification into one tile list per group of objects (those sharing a
+style and specular terms), and each group's own pass instances over its own tiles
+(vkhatch/scene_plan.py decides the groups).
 """
 
 from __future__ import annotations
