@@ -130,6 +130,7 @@ def test_plans_for_several_scenes(meshes):
         camera=camera,
     )
     plan = plan_scene(mixed, SIZE)
+    assert plan.empty_reason is None
     assert "base_color" in plan.channels and plan.variants["highlights"]
     assert plan.left_out == (("behind", "entirely outside the camera's view"),)
     assert plan.drawn == (0, 1) and len(plan.groups) == 2
@@ -285,6 +286,7 @@ def test_a_scene_with_no_object_in_view_draws_the_bare_paper(gpu, meshes):
         assert (renderer.render() < 255).any()
         renderer.set_scene(Scene((SceneObject(ball, behind, "hatch", name="ball"),), camera=camera))
         assert renderer.scene_plan.drawn == () and renderer.scene_plan.left_out[0][0] == "ball"
+        assert renderer.scene_plan.empty_reason == "the scene's only object is outside the camera's view"
         picture = renderer.render()
         assert (picture == 255).all() and renderer.tiles.count("covered") == 0
 

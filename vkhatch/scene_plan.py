@@ -52,6 +52,19 @@ class ScenePlan:
     paper: tuple[float, float, float]
 
     @property
+    def empty_reason(self) -> str | None:
+        """Why the picture will be the bare page, when the plan alone explains it (for the
+        CLI's warning, as `vkhatch.scene.empty_picture_reason` for one mesh); else None."""
+        if not self.drawn:
+            count = len(self.scene.objects)
+            return (
+                "the scene's only object is outside the camera's view"
+                if count == 1
+                else (f"all {count} objects of the scene are outside the camera's view")
+            )
+        return None
+
+    @property
     def grouped(self) -> bool:
         """Several groups: passes are restricted to their group's pixels by the object ids."""
         return len(self.groups) > 1
