@@ -344,8 +344,11 @@ def look_from_args(args: argparse.Namespace):
     return style, material, lights
 
 
-def parse_camera_arg(text: str, mesh) -> Camera:
-    """eye[,target[,fov]] as 3, 6 or 7 numbers; near and far fitted around the mesh."""
+def parse_camera_arg(text: str, center: np.ndarray, radius: float) -> Camera:
+    """eye[,target[,fov]] as 3, 6 or 7 numbers; the target defaults to `center`; near and far
+    are fitted around the sphere of `radius` about `center` (what is drawn)."""
+    from vkhatch.scene import camera_toward
+
     usage = "--camera must be eye_x,eye_y,eye_z[,target_x,target_y,target_z[,fov]]"
     try:
         values = [float(v) for v in text.split(",")]
@@ -353,12 +356,9 @@ def parse_camera_arg(text: str, mesh) -> Camera:
         raise InputError(f"{usage}, got {text!r}") from None
     if len(values) not in (3, 6, 7):
         raise InputError(f"{usage}, got {text!r}")
-    eye = tuple(values[:3])
-    target = tuple(values[3:6]) if len(values) >= 6 else tuple(float(v) for v in mesh.center)
+    target = tuple(values[3:6]) if len(values) >= 6 else tuple(float(v) for v in center)
     fov = values[6] if len(values) == 7 else Camera.fov_y_deg
-    distance = float(np.linalg.norm(np.asarray(target) - np.asarray(eye)))
-    reach = distance + 2.0 * mesh.radius + float(np.linalg.norm(np.asarray(target) - mesh.center))
-    return Camera(eye=eye, target=target, fov_y_deg=fov, near=max(reach * 1e-4, 1e-4), far=reach * 1.01 + 1e-3)
+    return camera_toward(tuple(values[:3]), target, center, radius, fov=fov)
 
 
 def run_render(args: argparse.Namespace) -> None:
@@ -373,7 +373,7 @@ def run_render(args: argparse.Namespace) -> None:
     size = parse_size_arg(args.size)
     style, material, lights = look_from_args(args)
     mesh = load_mesh(args.mesh)
-    camera = parse_camera_arg(args.camera, mesh) if args.camera else None
+    camera = parse_camera_arg(args.camera, mesh.center, mesh.radius) if args.camera else None
     image = render(mesh, size=size, light=lights, style=style, camera=camera, device=args.device, material=material)
     warning = empty_picture_warning(image, style, mesh, size, camera)
     write_image_atomically(output, image)

@@ -219,46 +219,57 @@ def as_style(value: object, argument: str = "style") -> HatchingStyle:
     )
 
 
+def read_toml(path: Path, what: str) -> dict:
+    """A TOML file's table; a missing, unreadable or malformed file is one line naming `what`."""
+    try:
+        return tomllib.loads(path.read_text())
+    except RecursionError:
+        raise InputError(f"{what} {str(path)!r} is nested too deeply to read") from None
+    except FileNotFoundError:
+        raise InputError(f"{what} {str(path)!r} does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {what} {str(path)!r}: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{what} {str(path)!r} is not valid TOML: {exc}") from None
+    except ValueError as exc:  # a path with a NUL byte (from the API; argv cannot hold one)
+        raise InputError(f"cannot read {what} {str(path)!r}: {exc}") from None
+
+
 def load_style_file(path: str | Path) -> HatchingStyle:
     path = Path(path)
+    data = read_toml(path, "style file")
     try:
-        data = tomllib.loads(path.read_text())
-    except RecursionError:
-        raise InputError(f"style file {str(path)!r} is nested too deeply to read") from None
-    except FileNotFoundError:
-        raise InputError(f"style file {str(path)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read style file {str(path)!r}: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"style file {str(path)!r} is not valid TOML: {exc}") from None
-    except ValueError as exc:  # a path with a NUL byte (from the API; argv cannot hold one)
-        raise InputError(f"cannot read style file {str(path)!r}: {exc}") from None
-    unknown = set(data) - FILE_KEYS
-    if unknown:
-        raise InputError(f"style file {str(path)!r} has unknown keys: {', '.join(sorted(unknown))}")
-    base_name = data.get("base", "hatch")
-    if not isinstance(base_name, str) or base_name not in PRESETS:
-        raise InputError(f"style file {str(path)!r}: unknown base preset {base_name!r} ({', '.join(PRESETS)})")
-    changes: dict = {}
-    try:
-        if "strokes" in data:
-            strokes = data["strokes"]
-            if not isinstance(strokes, list) or not all(isinstance(e, str) for e in strokes):
-                raise InputError(f"strokes must be a list of names or PNG paths, got {strokes!r}")
-            changes["strokes"] = tuple(_stroke_entry(e, path.parent) for e in strokes)
-        for key, (field, kind) in FILE_FIELDS.items():
-            if key in data:
-                changes[field] = _typed(key, data[key], kind)
-        if "applications" in data:
-            entries = data["applications"]
-            if not isinstance(entries, list):
-                raise InputError("[[applications]] must be an array of tables")
-            changes["applications"] = tuple(_application(entry) for entry in entries)
-        if "brush" in data:
-            changes["brush"] = _brush(data["brush"], PRESETS[base_name].brush, path.parent)
-        return dataclasses.replace(PRESETS[base_name], **changes)
+        return style_from_table(data, path.parent)
     except InputError as exc:
         raise InputError(f"style file {str(path)!r}: {exc}") from None
+
+
+def style_from_table(data: dict, folder: Path, base_key: str = "base") -> HatchingStyle:
+    """A style from a style file's keys (checked, not coerced); stroke and brush PNGs are
+    relative to `folder`. `base_key` names the key choosing the preset to start from."""
+    unknown = set(data) - (FILE_KEYS - {"base"} | {base_key})
+    if unknown:
+        raise InputError(f"unknown keys: {', '.join(sorted(unknown))}")
+    base_name = data.get(base_key, "hatch")
+    if not isinstance(base_name, str) or base_name not in PRESETS:
+        raise InputError(f"unknown {base_key} preset {base_name!r} ({', '.join(PRESETS)})")
+    changes: dict = {}
+    if "strokes" in data:
+        strokes = data["strokes"]
+        if not isinstance(strokes, list) or not all(isinstance(e, str) for e in strokes):
+            raise InputError(f"strokes must be a list of names or PNG paths, got {strokes!r}")
+        changes["strokes"] = tuple(_stroke_entry(e, folder) for e in strokes)
+    for key, (field, kind) in FILE_FIELDS.items():
+        if key in data:
+            changes[field] = _typed(key, data[key], kind)
+    if "applications" in data:
+        entries = data["applications"]
+        if not isinstance(entries, list):
+            raise InputError("[[applications]] must be an array of tables")
+        changes["applications"] = tuple(_application(entry) for entry in entries)
+    if "brush" in data:
+        changes["brush"] = _brush(data["brush"], PRESETS[base_name].brush, folder)
+    return dataclasses.replace(PRESETS[base_name], **changes)
 
 
 def _stroke_entry(entry: str, folder: Path) -> str:

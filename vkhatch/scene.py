@@ -546,6 +546,30 @@ def fit_camera(
     )
 
 
+def camera_toward(
+    eye: tuple[float, float, float],
+    target: tuple[float, float, float],
+    center: np.ndarray,
+    radius: float,
+    fov: float = Camera.fov_y_deg,
+    up: tuple[float, float, float] = Camera.up,
+    near: float | None = None,
+    far: float | None = None,
+) -> Camera:
+    """A camera at `eye` looking at `target`; near and far (unless given) are planes around
+    what is drawn (the sphere of `radius` about `center`) wherever the eye stands."""
+    distance = float(np.linalg.norm(np.asarray(target) - np.asarray(eye)))
+    reach = distance + 2.0 * radius + float(np.linalg.norm(np.asarray(target) - center))
+    return Camera(
+        eye=eye,
+        target=target,
+        up=up,
+        fov_y_deg=fov,
+        near=max(reach * 1e-4, 1e-4) if near is None else near,
+        far=reach * 1.01 + 1e-3 if far is None else far,
+    )
+
+
 def empty_picture_reason(mesh: MeshData, camera: Camera, size: tuple[int, int]) -> str | None:
     """Why `camera` would see no pixel of `mesh` at `size`, if the mesh alone explains it:
     every face degenerate, every face outside the view, or all of them together smaller than
