@@ -45,7 +45,7 @@ import trimesh
 
 from vkhatch.checks import colour, finite, vector
 from vkhatch.errors import InputError
-from vkhatch.presets import PRESETS, _typed, read_toml, style_from_table, style_named
+from vkhatch.presets import FILE_KEYS, PRESETS, _typed, load_style_file, read_toml, style_from_table
 from vkhatch.scene import (
     Camera,
     Light,
@@ -110,7 +110,7 @@ def load_scene(path: str | Path) -> Scene:
     data = read_toml(path, "scene file")
     where = f"scene file {str(path)!r}"
     if "object" not in data:
-        hint = " (it looks like a style file: give it with --style)" if set(data) <= _style_keys() else ""
+        hint = " (it looks like a style file: give it with --style)" if set(data) <= FILE_KEYS else ""
         raise InputError(f"{where} has no [[object]] tables{hint}")
     return _SceneReader(path, where).scene(data)
 
@@ -118,12 +118,6 @@ def load_scene(path: str | Path) -> Scene:
 def is_scene_file(path: Path) -> bool:
     """Whether `path` names a scene file by its extension (.toml, .glb, .gltf)."""
     return path.suffix.lower() in (".toml", *GLTF_SUFFIXES)
-
-
-def _style_keys() -> set[str]:
-    from vkhatch.presets import FILE_KEYS
-
-    return FILE_KEYS
 
 
 def _unknown(table: dict, allowed: set[str], what: str) -> None:
@@ -294,13 +288,15 @@ class _SceneReader:
             raise InputError(f"style must be a preset name, a style file or a table of style keys, got {value!r}")
         if value in PRESETS:
             return PRESETS[value]
-        path = (self.folder / value).resolve()
-        if path not in self.style_files:
+        path = self.folder / value
+        if path.suffix.lower() != ".toml" and not path.exists():
+            raise InputError(f"unknown style {value!r}: presets are {', '.join(PRESETS)}, or give a .toml style file")
+        if path.resolve() not in self.style_files:
             try:
-                self.style_files[path] = style_named(str(self.folder / value))
+                self.style_files[path.resolve()] = load_style_file(path)
             except InputError as exc:
                 raise InputError(f"style: {exc}") from None
-        return self.style_files[path]
+        return self.style_files[path.resolve()]
 
     def material(self, value: object) -> Material:
         table = _table(value, "material")
@@ -373,7 +369,9 @@ def load_gltf_scene(path: Path) -> Scene:
         try:
             if geometry_name not in meshes:
                 meshes[geometry_name] = prepare_mesh(geometry, name=geometry_name)
-            objects.append(SceneObject(mesh=meshes[geometry_name], transform=transform, name=str(node)))
+            objects.append(
+                SceneObject(mesh=meshes[geometry_name], transform=transform, style=PRESETS["hatch"], name=str(node))
+            )
         except InputError as exc:
             raise InputError(f"{where}, node {str(node)!r}: {exc}") from None
     if not objects:

@@ -1,0 +1,349 @@
+"""Scene files: TOML scenes (every key, instancing, relative paths, inline styles) and glTF
+scenes (node transforms, the file's camera, material colours), and every bad input as one
+line naming the file, the object and the key."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from tests.cli_harness import run_in_process
+from vkhatch.errors import InputError
+from vkhatch.presets import PRESETS, load_style_file
+from vkhatch.scene import Camera, Light, Material
+from vkhatch.scene_file import PRIMITIVES, load_scene
+
+EVERY_KEY = """
+paper = [1.0, 0.98, 0.94]
+
+[camera]
+eye = [6.0, 4.0, 8.0]
+target = [0.0, 0.5, 0.0]
+fov = 40
+up = [0.0, 1.0, 0.0]
+near = 0.5
+far = 40.0
+
+[[light]]
+direction = [0.0, 1.0, 0.0]
+intensity = 0.7
+
+[[light]]
+position = [3.0, 3.0, 3.0]
+intensity = 0.4
+range = 10.0
+
+[[object]]
+name = "pot"
+mesh = "teapot"
+translate = [1.0, 2.0, 3.0]
+rotate = [90.0, 90.0, 0.0]
+scale = 2
+style = "ink"
+material = { color = [0.9, 0.8, 0.7], specular = 0.5, shininess = 40.0 }
+
+[[object]]
+name = "table"
+mesh = { primitive = "box", extents = [4.0, 0.2, 3.0] }
+scale = [1.0, 2.0, 3.0]
+style = { preset = "pencil", ink = [0.3, 0.2, 0.1] }
+
+[[object]]
+mesh = "knot"
+matrix = [[1, 0, 0, 5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+"""
+
+
+def write(folder: Path, name: str, text: str) -> Path:
+    path = folder / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def test_every_key(tmp_path):
+    scene = load_scene(write(tmp_path, "scene.toml", EVERY_KEY))
+    pot, table, knot = scene.objects
+    assert scene.paper == (1.0, 0.98, 0.94)
+    assert scene.camera == Camera(eye=(6, 4, 8), target=(0, 0.5, 0), fov_y_deg=40, near=0.5, far=40)
+    assert scene.lights == (
+        Light(direction=(0, 1, 0), intensity=0.7),
+        Light(position=(3, 3, 3), intensity=0.4, range=10.0),
+    )
+    assert [o.name for o in scene.objects] == ["pot", "table", "knot 3"]
+    assert (pot.mesh.name, table.mesh.name, knot.mesh.name) == ("teapot", "box", "knot")
+    assert np.allclose(table.mesh.bounds, [[-2, -0.1, -1.5], [2, 0.1, 1.5]])
+    # Scale 2, then 90 degrees about x (y -> z), then about y (z -> x), then the translation.
+    assert np.allclose(pot.transform @ [0, 1, 0, 1], [1 + 2, 2, 3, 1])
+    assert np.allclose(pot.transform @ [1, 0, 0, 0], [0, 0, -2, 0])
+    assert np.allclose(table.transform, np.diag([1, 2, 3, 1]))
+    assert np.allclose(knot.transform[:3, 3], [5, 0, 0])
+    assert pot.style == PRESETS["ink"]
+    assert table.style == dataclasses.replace(PRESETS["pencil"], ink=(0.3, 0.2, 0.1))
+    assert knot.style == PRESETS["hatch"]  # the default style
+    assert pot.material == Material(color=(0.9, 0.8, 0.7), specular=0.5, shininess=40.0)
+    assert table.material == Material()
+
+
+def test_defaults_and_fitted_camera(tmp_path):
+    """No camera: frame everything (None); no lights: the default light; a camera with only
+    an eye looks at the scene's centre with near and far around the scene."""
+    bare = load_scene(write(tmp_path, "bare.toml", '[[object]]\nmesh = "teapot"\n'))
+    assert bare.camera is None and bare.lights == (Light(),) and bare.paper is None
+    eye_only = load_scene(write(tmp_path, "eye.toml", '[camera]\neye = [0, 2, 30]\n[[object]]\nmesh = "teapot"\n'))
+    camera = eye_only.camera
+    assert np.allclose(camera.target, eye_only.bounds.mean(axis=0))
+    distances = np.linalg.norm(eye_only.objects[0].mesh.world_positions - camera.eye, axis=1)
+    assert camera.near < distances.min() and camera.far > distances.max()
+
+
+def test_primitives_and_their_keys(tmp_path):
+    lines = [f'[[object]]\nmesh = {{ primitive = "{name}" }}\n' for name in PRIMITIVES]
+    scene = load_scene(write(tmp_path, "all.toml", "".join(lines)))
+    assert [o.mesh.name for o in scene.objects] == list(PRIMITIVES)
+    sized = load_scene(
+        write(
+            tmp_path,
+            "sized.toml",
+            '[[object]]\nmesh = { primitive = "sphere", radius = 2.5, subdivisions = 2 }\n'
+            '[[object]]\nmesh = { primitive = "cylinder", radius = 0.25, height = 3, sections = 12 }\n'
+            '[[object]]\nmesh = { primitive = "torus", major_radius = 2, minor_radius = 0.5 }\n'
+            '[[object]]\nmesh = { primitive = "plane", size = [6, 2] }\n',
+        )
+    )
+    sphere, cylinder, torus, plane = (o.mesh for o in sized.objects)
+    assert np.allclose(sphere.bounds, [[-2.5] * 3, [2.5] * 3], atol=1e-6) and sphere.face_count == 320
+    assert np.allclose(cylinder.bounds, [[-0.25, -0.25, -1.5], [0.25, 0.25, 1.5]], atol=1e-2)
+    assert np.allclose(torus.bounds[1], [2.5, 2.5, 0.5], atol=1e-2)
+    assert np.allclose(plane.bounds, [[-3, 0, -1], [3, 0, 1]]) and plane.has_uv and plane.face_count == 2
+
+
+def test_instancing_loads_each_mesh_once(tmp_path):
+    (tmp_path / "meshes").mkdir()
+    trimesh.creation.icosphere(subdivisions=1).export(tmp_path / "meshes" / "ball.obj")
+    text = (
+        '[[object]]\nmesh = "meshes/ball.obj"\n'
+        '[[object]]\nmesh = "./meshes/../meshes/ball.obj"\ntranslate = [3, 0, 0]\n'
+        '[[object]]\nmesh = "teapot"\n[[object]]\nmesh = "teapot"\n'
+        '[[object]]\nmesh = { primitive = "box" }\n[[object]]\nmesh = { primitive = "box", extents = [1, 1, 1] }\n'
+        '[[object]]\nmesh = { primitive = "box", extents = [2, 1, 1] }\n'
+    )
+    a, b, pot1, pot2, box1, box2, box3 = load_scene(write(tmp_path, "scene.toml", text)).objects
+    assert a.mesh is b.mesh and pot1.mesh is pot2.mesh and box1.mesh is box2.mesh
+    assert box3.mesh is not box1.mesh
+    assert not np.array_equal(a.transform, b.transform)
+
+
+def test_paths_are_relative_to_the_scene_file(tmp_path, monkeypatch):
+    folder = tmp_path / "scenes"
+    (folder / "parts").mkdir(parents=True)
+    trimesh.creation.box().export(folder / "parts" / "cube.stl")
+    write(folder, "styles/red.toml", 'base = "ink"\nink = [0.8, 0.1, 0.1]\n')
+    write(folder, "scene.toml", '[[object]]\nmesh = "parts/cube.stl"\nstyle = "styles/red.toml"\n')
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    (cube,) = load_scene(Path("..") / "scenes" / "scene.toml").objects
+    assert cube.mesh.face_count == 12
+    assert cube.style == load_style_file(folder / "styles" / "red.toml")
+    assert cube.style.ink == (0.8, 0.1, 0.1)
+
+
+def test_inline_style_equals_the_same_style_file(tmp_path):
+    keys = (
+        'ink = [0.1, 0.2, 0.3]\nambient = 0.2\nscale = 1.5\nseed = 4\nstroke_width = 3\nstrokes = ["tapered_ink"]\n'
+        "dark_strokes = true\noutline = false\n"
+    )
+    write(tmp_path, "mine.toml", 'base = "ink"\n' + keys)
+    write(tmp_path, "paint.toml", 'base = "pointillism"\n[brush]\nsizes = [1.0, 0.5]\nangle = 10.0\n')
+    inline = ", ".join(keys.strip().splitlines())
+    text = (
+        f'[[object]]\nmesh = "teapot"\nstyle = "mine.toml"\n'
+        f'[[object]]\nmesh = "teapot"\nstyle = {{ preset = "ink", {inline} }}\n'
+        f'[[object]]\nmesh = "teapot"\nstyle = {{ base = "ink", {inline} }}\n'
+        f'[[object]]\nmesh = "teapot"\nstyle = "paint.toml"\n'
+        f'[[object]]\nmesh = "teapot"\n[object.style]\npreset = "pointillism"\nbrush = {{ sizes = [1.0, 0.5], angle = 10.0 }}\n'
+    )
+    file_style, preset_keyed, base_keyed, file_paint, inline_paint = (
+        o.style for o in load_scene(write(tmp_path, "scene.toml", text)).objects
+    )
+    assert file_style == preset_keyed == base_keyed == load_style_file(tmp_path / "mine.toml")
+    assert file_style != PRESETS["ink"]
+    assert file_paint == inline_paint and file_paint.brush.angle == 10.0
+
+
+def test_style_file_passed_as_a_scene_is_named(tmp_path):
+    path = write(tmp_path, "style.toml", 'base = "ink"\nink = [0.1, 0.1, 0.1]\n')
+    with pytest.raises(InputError, match="has no \\[\\[object\\]\\] tables \\(it looks like a style file"):
+        load_scene(path)
+
+
+BAD = [
+    # (scene text, what the one line must name)
+    ('[[object]]\nmesh = "teapot"\ncolour = 1\n', ["[[object]] 1", "unknown object keys: colour"]),
+    (
+        '[[object]]\nname = "a"\nmesh = "missing.obj"\n',
+        ["[[object]] 1 ('a')", "mesh:", "missing.obj", "does not exist"],
+    ),
+    ("[[object]]\nname = 'a'\n", ["[[object]] 1 ('a')", "mesh is missing"]),
+    ("[[object]]\nmesh = 3\n", ["[[object]] 1", "mesh must be"]),
+    ('[[object]]\nmesh = "teapot"\n[[object]]\nmesh = { primitive = "cone" }\n', ["[[object]] 2", "primitive must be"]),
+    ('[[object]]\nmesh = { primitive = "box", radius = 1 }\n', ["unknown mesh primitive box keys: radius"]),
+    ('[[object]]\nmesh = { primitive = "box", extents = [1, 0, 1] }\n', ["mesh extents must be positive"]),
+    ('[[object]]\nmesh = { primitive = "sphere", radius = "1" }\n', ["mesh radius must be a number"]),
+    ('[[object]]\nmesh = { primitive = "sphere", subdivisions = 9 }\n', ["mesh subdivisions must be from 0 to 6"]),
+    ('[[object]]\nmesh = { primitive = "plane", size = [1] }\n', ["mesh size must be two numbers"]),
+    ('[[object]]\nmesh = "teapot"\ntranslate = [1, 2]\n', ["translate must be three numbers"]),
+    ('[[object]]\nmesh = "teapot"\ntranslate = ["1", 2, 3]\n', ["translate must be three numbers"]),
+    ('[[object]]\nmesh = "teapot"\nrotate = 45\n', ["rotate must be three numbers"]),
+    ('[[object]]\nmesh = "teapot"\nscale = 0\n', ["scale must be positive"]),
+    ('[[object]]\nmesh = "teapot"\nscale = [1, -1, 1]\n', ["scale must be positive"]),
+    ('[[object]]\nmesh = "teapot"\nscale = true\n', ["scale must be a number"]),
+    ('[[object]]\nmesh = "teapot"\nscale = inf\n', ["scale must be a finite number"]),
+    ('[[object]]\nmesh = "teapot"\nmatrix = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n', ["matrix must be 4 rows of 4"]),
+    (
+        '[[object]]\nmesh = "teapot"\nmatrix = [[1,0,0,0],[0,1,0,0],[0,0,1,0],[1,0,0,1]]\n',
+        ["matrix must be affine"],
+    ),
+    ('[[object]]\nmesh = "teapot"\nmatrix = [[0,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]\n', ["matrix is singular"]),
+    (
+        '[[object]]\nmesh = "teapot"\nscale = 2\nmatrix = [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]\n',
+        ["matrix replaces translate, rotate and scale", "scale"],
+    ),
+    ('[[object]]\nmesh = "teapot"\nstyle = "inky"\n', ["[[object]] 1: unknown style 'inky'"]),
+    ('[[object]]\nmesh = "teapot"\nstyle = "nope.toml"\n', ["style:", "nope.toml", "does not exist"]),
+    ('[[object]]\nmesh = "teapot"\nstyle = 3\n', ["style must be a preset name"]),
+    ('[[object]]\nmesh = "teapot"\nstyle = { ink = "red" }\n', ["style: ink must be three numbers"]),
+    ('[[object]]\nmesh = "teapot"\nstyle = { inkk = [0, 0, 0] }\n', ["style: unknown keys: inkk"]),
+    ('[[object]]\nmesh = "teapot"\nstyle = { preset = "inky" }\n', ["style: unknown preset preset 'inky'"]),
+    ('[[object]]\nmesh = "teapot"\nstyle = { preset = "ink", base = "ink" }\n', ["give preset or base"]),
+    ('[[object]]\nmesh = "teapot"\nmaterial = { color = [2, 0, 0] }\n', ["material colour must be three numbers in"]),
+    ('[[object]]\nmesh = "teapot"\nmaterial = { specular = "high" }\n', ["material specular must be a number"]),
+    ('[[object]]\nmesh = "teapot"\nmaterial = { shininess = 0.5 }\n', ["shininess must be in [1, 4096]"]),
+    ('[[object]]\nmesh = "teapot"\nmaterial = { gloss = 1 }\n', ["unknown material keys: gloss"]),
+    ('[[object]]\nmesh = "teapot"\nmaterial = "shiny"\n', ["material must be a table"]),
+    ('[[object]]\nmesh = "teapot"\nname = ""\n', ["name must be a non-empty string"]),
+    ('[[object]]\nmesh = "teapot"\n[[light]]\nintensity = 1\n', ["[[light]] 1", "give direction"]),
+    ('[[object]]\nmesh = "teapot"\n[[light]]\ndirection = [0, 1, 0]\nrange = 3\n', ["[[light]] 1", "range needs"]),
+    ('[[object]]\nmesh = "teapot"\n[[light]]\ndirection = [0, 0, 0]\n', ["light direction must not be the zero"]),
+    ('[[object]]\nmesh = "teapot"\n[[light]]\nposition = [0, 1, 0]\nintensity = -1\n', ["light intensity must be"]),
+    ('[[object]]\nmesh = "teapot"\n[[light]]\ndirection = [0, 1, 0]\ncolor = 1\n', ["unknown light keys: color"]),
+    ('[[object]]\nmesh = "teapot"\nlight = 3\n', ["unknown object keys: light"]),
+    ('light = 3\n[[object]]\nmesh = "teapot"\n', ["light must be [[light]] tables"]),
+    ('[[object]]\nmesh = "teapot"\n[camera]\ntarget = [0, 0, 0]\n', ["[camera]", "eye is missing"]),
+    ('[[object]]\nmesh = "teapot"\n[camera]\neye = [0, 0, 0]\ntarget = [0, 0, 0]\n', ["[camera]", "different"]),
+    ('[[object]]\nmesh = "teapot"\n[camera]\neye = [0, 0, 5]\nfov = 180\n', ["[camera]", "fov_y_deg must be"]),
+    ('[[object]]\nmesh = "teapot"\n[camera]\neye = [0, 0, 5]\nfov = "wide"\n', ["[camera]", "fov must be a number"]),
+    ('[[object]]\nmesh = "teapot"\n[camera]\neye = [0, 0, 5]\nnear = 2\nfar = 1\n', ["[camera]", "far must be"]),
+    ('[[object]]\nmesh = "teapot"\n[camera]\neye = [0, 5, 0]\ntarget = [0, 0, 0]\n', ["[camera]", "parallel"]),
+    ('[[object]]\nmesh = "teapot"\n[camera]\neye = [0, 0, 5]\nzoom = 2\n', ["unknown camera keys: zoom"]),
+    ('camera = [0, 0, 5]\n[[object]]\nmesh = "teapot"\n', ["camera must be a table"]),
+    ('paper = "white"\n[[object]]\nmesh = "teapot"\n', ["paper must be three numbers"]),
+    ('paper = [1, 1, 2]\n[[object]]\nmesh = "teapot"\n', ["paper must be three numbers in [0, 1]"]),
+    ('lights = []\n[[object]]\nmesh = "teapot"\n', ["unknown scene keys: lights"]),
+    ("object = []\n", ["object must be one or more [[object]] tables"]),
+    ('object = "teapot"\n', ["object must be one or more [[object]] tables"]),
+    ('[[object]\nmesh = "teapot"\n', ["is not valid TOML"]),
+]
+
+
+@pytest.mark.parametrize(("text", "names"), BAD, ids=[f"bad{i}" for i in range(len(BAD))])
+def test_bad_input_is_one_line_naming_the_file_object_and_key(tmp_path, text, names):
+    path = write(tmp_path, "bad.toml", text)
+    with pytest.raises(InputError) as info:
+        load_scene(path)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.count("bad.toml") == 1, message
+    for name in names:
+        assert name in message, message
+
+
+def test_missing_and_unreadable_scene_files(tmp_path):
+    with pytest.raises(InputError, match="scene file .*nothing.toml' does not exist"):
+        load_scene(tmp_path / "nothing.toml")
+    with pytest.raises(InputError, match="glTF scene .*nothing.glb' does not exist"):
+        load_scene(tmp_path / "nothing.glb")
+    (tmp_path / "junk.glb").write_bytes(b"not a gltf at all")
+    with pytest.raises(InputError, match="cannot read glTF scene .*junk.glb'"):
+        load_scene(tmp_path / "junk.glb")
+    with pytest.raises(InputError, match="scene must be a file path"):
+        load_scene(3)
+
+
+# -- glTF ---------------------------------------------------------------------------------------------------------
+
+
+def gltf_scene(camera: bool = True) -> trimesh.Scene:
+    """Two nodes sharing a red box, a child sphere under one of them, and a camera."""
+    scene = trimesh.Scene()
+    box = trimesh.creation.box(extents=(1, 1, 1))
+    box.visual = trimesh.visual.TextureVisuals(
+        material=trimesh.visual.material.PBRMaterial(baseColorFactor=[200, 30, 30, 255])
+    )
+    move = trimesh.transformations.translation_matrix
+    scene.add_geometry(box, node_name="left", geom_name="box", transform=move([-2, 0, 0]))
+    turn = trimesh.transformations.rotation_matrix(np.pi / 2, [0, 1, 0])
+    scene.graph.update(frame_to="right", frame_from="world", matrix=move([2, 0, 0]) @ turn, geometry="box")
+    ball = trimesh.creation.icosphere(subdivisions=1, radius=0.5)
+    scene.add_geometry(ball, node_name="ball", geom_name="ball", parent_node_name="left", transform=move([0, 1.5, 0]))
+    if camera:
+        scene.camera_transform = move([0, 1, 9])
+        scene.camera.fov = (50.0, 40.0)
+    return scene
+
+
+def test_gltf_nodes_transforms_camera_and_materials(tmp_path):
+    path = tmp_path / "scene.glb"
+    path.write_bytes(gltf_scene().export(file_type="glb"))
+    scene = load_scene(path)
+    by_name = {o.name: o for o in scene.objects}
+    assert set(by_name) == {"left", "right", "ball"}
+    left, right, ball = by_name["left"], by_name["right"], by_name["ball"]
+    assert left.mesh is right.mesh  # one mesh, two nodes: one MeshData
+    assert np.allclose(left.transform[:3, 3], [-2, 0, 0])
+    assert np.allclose(right.transform @ [0.5, 0, 0, 1], [2, 0, -0.5, 1])  # turned 90 degrees about y
+    assert np.allclose(ball.transform[:3, 3], [-2, 1.5, 0])  # the parent's transform, then its own
+    assert left.style == PRESETS["hatch"] and left.material == Material()
+    colours = left.mesh.vertices[:, 8:11]
+    assert left.mesh.has_colors and np.allclose(colours, np.array([200, 30, 30]) / 255, atol=1e-2)
+    camera = scene.camera
+    assert np.allclose(camera.eye, [0, 1, 9]) and camera.fov_y_deg == pytest.approx(40.0)
+    forward = np.subtract(camera.target, camera.eye)
+    assert np.allclose(forward / np.linalg.norm(forward), [0, 0, -1])
+    distances = np.linalg.norm(np.concatenate([o.mesh.world_positions for o in scene.objects]) - camera.eye, axis=1)
+    assert camera.near < distances.min() / 2 and camera.far > distances.max()
+
+
+def test_gltf_without_a_camera_frames_everything(tmp_path):
+    path = tmp_path / "plain.gltf"
+    gltf_scene(camera=False).export(path)
+    scene = load_scene(path)
+    assert scene.camera is None and len(scene.objects) == 3
+
+
+# -- the command line ------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "names"),
+    [
+        ('[[object]]\nmesh = "teapot"\nstyle = "inky"\n', ["bad.toml", "[[object]] 1", "style:"]),
+        ('base = "ink"\n', ["bad.toml", "looks like a style file"]),
+    ],
+)
+@pytest.mark.parametrize("command", ["render", "plan"])
+def test_cli_refuses_a_bad_scene_with_one_line_and_no_output(tmp_path, text, names, command):
+    write(tmp_path, "bad.toml", text)
+    extra = ["-o", "out.png"] if command == "render" else []
+    result = run_in_process([command, "bad.toml", *extra, "--size", "32x24"], tmp_path)
+    assert result.returncode == 2 and not result.crash
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("vkhatch: error: "), result.stderr
+    for name in names:
+        assert name in lines[0]
+    assert not (tmp_path / "out.png").exists()
