@@ -138,9 +138,9 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--style",
-        default="hatch",
+        default=None,
         help="a preset (hatch, pencil, ink, charcoal, brush, dots, pointillism, mosaic, oil) or a .toml style file "
-        "(default: hatch)",
+        "(default: hatch; for a scene file: each object's own)",
     )
     parser.add_argument(
         "--stroke",
@@ -301,33 +301,37 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int],
 
 def look_from_args(args: argparse.Namespace):
     """The style, material and lights the look options ask for (checked, before any device work)."""
+    from vkhatch.presets import style_named
+
+    lights = [parse_light_arg(text) for text in args.light] if args.light else None
+    style = restyle_from_args(args, style_named(args.style or "hatch"))
+    return style, material_from_args(args, Material()), lights
+
+
+def restyle_from_args(args: argparse.Namespace, style):
+    """`style` changed by the look options given (all but --style, --light and --device),
+    its strokes and brush images read now so that a bad one fails before any device work."""
     import dataclasses
 
     from vkhatch.passes.brush import brush_texture_for
-    from vkhatch.presets import PRESETS, style_named, with_brush_text
+    from vkhatch.presets import PRESETS, with_brush_text
 
-    lights = [parse_light_arg(text) for text in args.light] if args.light else None
     options = (
         ("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter),
         ("outline", args.outline), ("outline_width", args.outline_width),
     )  # fmt: skip
     changes = {key: value for key, value in options if value is not None}
-    style = style_named(args.style)
     if args.stroke:
         changes["strokes"] = tuple(args.stroke)
         if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: switch only its settings
             ink = PRESETS["ink"]
             scheme_fields = ("scheme", "stroke_width", "texture_levels", "coverage")
             style = dataclasses.replace(style, **{name: getattr(ink, name) for name in scheme_fields})
-    material = Material()
     if args.background is not None:
         changes["paper"] = parse_color_arg("--background", args.background)
     if args.specular is not None:
-        strength, shininess = parse_specular_arg(args.specular)
-        material = dataclasses.replace(material, specular=strength, shininess=shininess)
-        changes["light_strokes"] = strength > 0
+        changes["light_strokes"] = parse_specular_arg(args.specular)[0] > 0
     if args.color is not None:
-        material = dataclasses.replace(material, color=parse_color_arg("--color", args.color))
         changes["surface"] = "base"
     if args.shades:
         changes.update(surface="base", stroke_colors="shades")
@@ -341,7 +345,46 @@ def look_from_args(args: argparse.Namespace):
     check_strokes(style)
     if style.brush is not None:
         brush_texture_for(style)  # a bad brush image fails before any device work
-    return style, material, lights
+    return style
+
+
+def material_from_args(args: argparse.Namespace, material: Material) -> Material:
+    """`material` changed by --specular and --color, where given."""
+    import dataclasses
+
+    if args.specular is not None:
+        strength, shininess = parse_specular_arg(args.specular)
+        material = dataclasses.replace(material, specular=strength, shininess=shininess)
+    if args.color is not None:
+        material = dataclasses.replace(material, color=parse_color_arg("--color", args.color))
+    return material
+
+
+def scene_from_args(args: argparse.Namespace, path: Path):
+    """A scene file with the command line's options over it: --style replaces every object's
+    style, the other look options change each object's style and material, --light replaces
+    the file's lights, --camera its camera, --background its paper."""
+    import dataclasses
+
+    from vkhatch.presets import style_named
+    from vkhatch.scene_file import load_scene
+    from vkhatch.scene_model import Scene
+
+    scene = load_scene(path)
+    given = style_named(args.style) if args.style is not None else None
+    styles: dict = {}  # each distinct style is changed (and its images read) once
+    objects = []
+    for obj in scene.objects:
+        base = given if given is not None else obj.style
+        if base not in styles:
+            styles[base] = restyle_from_args(args, base)
+        objects.append(dataclasses.replace(obj, style=styles[base], material=material_from_args(args, obj.material)))
+    lights = tuple(parse_light_arg(text) for text in args.light) if args.light else scene.lights
+    bounds = scene.bounds
+    center, radius = bounds.mean(axis=0), float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
+    camera = parse_camera_arg(args.camera, center, radius) if args.camera else scene.camera
+    paper = parse_color_arg("--background", args.background) if args.background is not None else scene.paper
+    return Scene(objects=tuple(objects), lights=lights, camera=camera, paper=paper)
 
 
 def parse_camera_arg(text: str, center: np.ndarray, radius: float) -> Camera:
