@@ -332,7 +332,7 @@ def test_gltf_without_a_camera_frames_everything(tmp_path):
 @pytest.mark.parametrize(
     ("text", "names"),
     [
-        ('[[object]]\nmesh = "teapot"\nstyle = "inky"\n', ["bad.toml", "[[object]] 1", "style:"]),
+        ('[[object]]\nmesh = "teapot"\nstyle = "inky"\n', ["bad.toml", "[[object]] 1", "unknown style 'inky'"]),
         ('base = "ink"\n', ["bad.toml", "looks like a style file"]),
     ],
 )

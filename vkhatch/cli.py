@@ -230,7 +230,10 @@ def build_parser() -> argparse.ArgumentParser:
     batch.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
     add_look_options(batch)
     plan = commands.add_parser("plan", help="print what a frame would run and allocate, without rendering")
-    plan.add_argument("--style", default="hatch", help="a preset or a .toml style file (default: hatch)")
+    plan.add_argument("scene", nargs="?", help="a scene file (.toml, .glb, .gltf): plan that scene")
+    plan.add_argument(
+        "--style", default=None, help="a preset or a .toml style file (default: hatch; for a scene: each object's own)"
+    )
     plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
@@ -239,21 +242,43 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def print_plan(args: argparse.Namespace) -> None:
-    """The frame plan for a style at a size: passes, allocations with their bytes, what is
-    left out and why. Makes no Vulkan object."""
-    import json
-
+    """The frame plan for a style (or a scene file) at a size: passes, allocations with
+    their bytes, what is left out and why. Makes no Vulkan object."""
     from vkhatch.plan import explain, plan_frame
     from vkhatch.presets import style_named
 
     size = parse_size_arg(args.size)
-    style = style_named(args.style)
-    rows = explain(plan_frame(style), style, size)
-    if args.json:
+    if args.scene is not None:
+        from vkhatch.scene_file import load_scene
+
+        scene = load_scene(args.scene)
+        from vkhatch.plan import plan_scene  # noqa: E402  (the scene renderer's planner)
+
+        if args.style is not None:
+            import dataclasses
+
+            style = style_named(args.style)
+            scene = dataclasses.replace(
+                scene, objects=tuple(dataclasses.replace(o, style=style) for o in scene.objects)
+            )
+        rows = plan_scene(scene, size).rows
+        title = f"plan: scene {args.scene!r} ({len(scene.objects)} objects) at {size[0]}x{size[1]}"
+    else:
+        style = style_named(args.style or "hatch")
+        rows = explain(plan_frame(style), style, size)
+        title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}"
+    print_plan_rows(rows, title, args.json)
+
+
+def print_plan_rows(rows, title: str, as_json: bool) -> None:
+    """Plan rows as a table with a byte total, or as JSON lines."""
+    import json
+
+    if as_json:
         for row in rows:
             print(json.dumps({"kind": row.kind, "name": row.name, "detail": row.detail, "bytes": row.bytes}))
         return
-    print(f"plan: style {args.style!r} at {size[0]}x{size[1]}")
+    print(title)
     print(f"{'kind':9} {'name':18} {'bytes':>12}  detail")
     for row in rows:
         size_text = f"{row.bytes:,}" if row.bytes else ""
@@ -414,6 +439,9 @@ def run_render(args: argparse.Namespace) -> None:
     if not output.parent.is_dir():
         raise InputError(f"output folder {str(output.parent)!r} does not exist")
     size = parse_size_arg(args.size)
+    if args.mesh is not None and is_scene_path(Path(args.mesh)):
+        render_scene_file(args, output, size)
+        return
     style, material, lights = look_from_args(args)
     mesh = load_mesh(args.mesh)
     camera = parse_camera_arg(args.camera, mesh.center, mesh.radius) if args.camera else None
@@ -423,6 +451,25 @@ def run_render(args: argparse.Namespace) -> None:
     if warning:
         print(f"vkhatch: warning: {warning}", file=sys.stderr)
     print(f"wrote {output} ({size[0]}x{size[1]})")
+
+
+SCENE_SUFFIXES = (".toml",)  # what `vkhatch render` takes as a scene file, not a mesh
+
+
+def is_scene_path(path: Path) -> bool:
+    return path.suffix.lower() in SCENE_SUFFIXES
+
+
+def render_scene_file(args: argparse.Namespace, output: Path, size: tuple[int, int]) -> None:
+    """`vkhatch render scene.toml`: every object in its own style, in one frame."""
+    from vkhatch.renderer import Renderer
+
+    scene = scene_from_args(args, Path(args.mesh))
+    with Renderer(size, device=args.device) as renderer:
+        renderer.set_scene(scene)
+        image = renderer.render()
+    write_image_atomically(output, image)
+    print(f"wrote {output} ({size[0]}x{size[1]}, {len(scene.objects)} objects)")
 
 
 def run_turntable(args: argparse.Namespace) -> None:
