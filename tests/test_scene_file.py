@@ -347,3 +347,49 @@ def test_cli_refuses_a_bad_scene_with_one_line_and_no_output(tmp_path, text, nam
     for name in names:
         assert name in lines[0]
     assert not (tmp_path / "out.png").exists()
+
+
+def test_gltf_base_colour_texture(tmp_path):
+    from PIL import Image
+
+    box = trimesh.creation.box()
+    uv = np.random.default_rng(0).random((len(box.vertices), 2))
+    image = Image.fromarray(np.tile(np.array([[[20, 200, 40], [200, 20, 40]]], np.uint8), (8, 4, 1)))
+    box.visual = trimesh.visual.TextureVisuals(uv=uv, image=image)
+    scene = trimesh.Scene()
+    scene.add_geometry(box, node_name="crate", geom_name="crate")
+    path = tmp_path / "crate.glb"
+    path.write_bytes(scene.export(file_type="glb"))
+    (crate,) = load_scene(path).objects
+    assert crate.mesh.has_uv and crate.mesh.texture is not None
+    assert crate.mesh.texture.shape == (8, 8, 4)
+    assert {tuple(p) for p in crate.mesh.texture[..., :3].reshape(-1, 3)} == {(20, 200, 40), (200, 20, 40)}
+
+
+def scene_with_args(path: Path, *options: str):
+    from vkhatch.cli import build_parser, join_negative_values, scene_from_args
+
+    args = build_parser().parse_args(join_negative_values(["render", str(path), *options]))
+    return scene_from_args(args, path)
+
+
+def test_command_line_options_win_over_the_file(tmp_path):
+    path = write(tmp_path, "scene.toml", EVERY_KEY)
+    plain = load_scene(path)
+    same = scene_with_args(path)
+    assert [o.style for o in same.objects] == [o.style for o in plain.objects]
+    assert same.camera == plain.camera and same.lights == plain.lights and same.paper == plain.paper
+
+    restyled = scene_with_args(path, "--style", "charcoal")
+    assert all(o.style == PRESETS["charcoal"] for o in restyled.objects)
+    lighter = scene_with_args(path, "--ambient", "0.3", "--seed", "5")
+    for before, after in zip(plain.objects, lighter.objects, strict=True):
+        assert after.style == dataclasses.replace(before.style, ambient=0.3, seed=5)  # each object's own style
+    options = ["--light", "-1,1,0", "--camera", "0,2,20", "--background", "0.5", "--color", "0.2,0.4,0.6"]
+    changed = scene_with_args(path, *options)
+    assert changed.lights == (Light(direction=(-1, 1, 0)),)
+    assert changed.camera.eye == (0, 2, 20) and np.allclose(changed.camera.target, plain.bounds.mean(axis=0))
+    assert changed.paper == (0.5, 0.5, 0.5)
+    assert [o.material.color for o in changed.objects] == [(0.2, 0.4, 0.6)] * 3
+    assert changed.objects[0].material.specular == plain.objects[0].material.specular  # what was not given stays
+    assert all(o.style.surface == "base" and o.style.paper == (0.5, 0.5, 0.5) for o in changed.objects)

@@ -13,6 +13,7 @@ from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.presets import PRESETS, as_style, load_style_file
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
+from vkhatch.scene_file import load_scene
 from vkhatch.style import Application, BrushStyle, HatchingStyle
 
 __all__ = [
@@ -30,6 +31,7 @@ __all__ = [
     "as_style",
     "fit_camera",
     "load_mesh",
+    "load_scene",
     "load_style_file",
     "render",
     "turntable",
