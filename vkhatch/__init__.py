@@ -14,6 +14,8 @@ from vkhatch.presets import PRESETS, as_style, load_style_file
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
 from vkhatch.scene_file import load_scene
+from vkhatch.scene_model import Scene, SceneObject
+from vkhatch.scene_plan import ScenePlan, explain_scene, plan_scene
 from vkhatch.style import Application, BrushStyle, HatchingStyle
 
 __all__ = [
@@ -27,12 +29,17 @@ __all__ = [
     "Material",
     "PRESETS",
     "Renderer",
+    "Scene",
+    "SceneObject",
+    "ScenePlan",
     "VkhatchError",
     "as_style",
+    "explain_scene",
     "fit_camera",
     "load_mesh",
     "load_scene",
     "load_style_file",
+    "plan_scene",
     "render",
     "turntable",
 ]
