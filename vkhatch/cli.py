@@ -250,10 +250,9 @@ def print_plan(args: argparse.Namespace) -> None:
     size = parse_size_arg(args.size)
     if args.scene is not None:
         from vkhatch.scene_file import load_scene
+        from vkhatch.scene_plan import explain_scene, plan_scene
 
         scene = load_scene(args.scene)
-        from vkhatch.plan import plan_scene  # noqa: E402  (the scene renderer's planner)
-
         if args.style is not None:
             import dataclasses
 
@@ -261,7 +260,7 @@ def print_plan(args: argparse.Namespace) -> None:
             scene = dataclasses.replace(
                 scene, objects=tuple(dataclasses.replace(o, style=style) for o in scene.objects)
             )
-        rows = plan_scene(scene, size).rows
+        rows = explain_scene(plan_scene(scene, size))
         title = f"plan: scene {args.scene!r} ({len(scene.objects)} objects) at {size[0]}x{size[1]}"
     else:
         style = style_named(args.style or "hatch")
@@ -453,7 +452,7 @@ def run_render(args: argparse.Namespace) -> None:
     print(f"wrote {output} ({size[0]}x{size[1]})")
 
 
-SCENE_SUFFIXES = (".toml",)  # what `vkhatch render` takes as a scene file, not a mesh
+SCENE_SUFFIXES = (".toml", ".glb", ".gltf")  # what `vkhatch render` takes as a scene, not a mesh
 
 
 def is_scene_path(path: Path) -> bool:
