@@ -266,11 +266,14 @@ def test_bad_input_is_one_line_naming_the_file_object_and_key(tmp_path, text, na
 def test_missing_and_unreadable_scene_files(tmp_path):
     with pytest.raises(InputError, match="scene file .*nothing.toml' does not exist"):
         load_scene(tmp_path / "nothing.toml")
-    with pytest.raises(InputError, match="glTF scene .*nothing.glb' does not exist"):
+    with pytest.raises(InputError, match="mesh file .*nothing.glb' does not exist"):
         load_scene(tmp_path / "nothing.glb")
     (tmp_path / "junk.glb").write_bytes(b"not a gltf at all")
-    with pytest.raises(InputError, match="cannot read glTF scene .*junk.glb'"):
+    with pytest.raises(InputError, match="cannot read glTF scene .*junk.glb': not a valid GLB file"):
         load_scene(tmp_path / "junk.glb")
+    (tmp_path / "empty.gltf").write_bytes(b"")
+    with pytest.raises(InputError, match="cannot read mesh .*empty.gltf': the file is empty"):
+        load_scene(tmp_path / "empty.gltf")
     with pytest.raises(InputError, match="scene must be a file path"):
         load_scene(3)
 

@@ -324,21 +324,9 @@ def _reason(exc: BaseException) -> str:
     return text if len(text) <= 100 else text[:97] + "..."
 
 
-def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> MeshData:
-    """A path to any file trimesh reads, a trimesh mesh, or None for the embedded Utah teapot."""
-    if isinstance(source, MeshData):
-        return source
-    if source is None:
-        from vkhatch.data.teapot import teapot
-
-        return prepare_mesh(teapot(), name="teapot")
-    if isinstance(source, trimesh.Trimesh):
-        return prepare_mesh(source)
-    if isinstance(source, trimesh.Scene):
-        return prepare_mesh(source.to_mesh() if hasattr(source, "to_mesh") else source.dump(concatenate=True))
-    if not isinstance(source, (str, os.PathLike)):
-        raise InputError(f"mesh must be a file path, a trimesh mesh or None (the teapot), got {type(source).__name__}")
-    path = Path(source)
+def check_mesh_path(path: Path) -> str:
+    """The format of a mesh file that exists, is not empty and has a loader here; else the
+    one line saying which of those it is not."""
     if not path.exists():
         raise InputError(f"mesh file {str(path)!r} does not exist")
     if not path.is_file():
@@ -354,6 +342,25 @@ def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> 
         raise InputError(f"cannot read mesh {str(path)!r}: format {fmt.upper()} needs package {formats[fmt]}")
     if path.stat().st_size == 0:
         raise InputError(f"cannot read mesh {str(path)!r}: the file is empty")
+    return fmt
+
+
+def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> MeshData:
+    """A path to any file trimesh reads, a trimesh mesh, or None for the embedded Utah teapot."""
+    if isinstance(source, MeshData):
+        return source
+    if source is None:
+        from vkhatch.data.teapot import teapot
+
+        return prepare_mesh(teapot(), name="teapot")
+    if isinstance(source, trimesh.Trimesh):
+        return prepare_mesh(source)
+    if isinstance(source, trimesh.Scene):
+        return prepare_mesh(source.to_mesh() if hasattr(source, "to_mesh") else source.dump(concatenate=True))
+    if not isinstance(source, (str, os.PathLike)):
+        raise InputError(f"mesh must be a file path, a trimesh mesh or None (the teapot), got {type(source).__name__}")
+    path = Path(source)
+    fmt = check_mesh_path(path)
     try:
         with _quiet_trimesh(), warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")  # parsers warn about what they skip; the checks below decide

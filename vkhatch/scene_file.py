@@ -54,6 +54,7 @@ from vkhatch.scene import (
     _quiet_trimesh,
     _reason,
     camera_toward,
+    check_mesh_path,
     load_mesh,
     prepare_mesh,
 )
@@ -347,10 +348,7 @@ def load_gltf_scene(path: Path) -> Scene:
     file's material colours and base-colour textures, in the default style; the file's camera
     when it has one (else None: frame everything). Nodes sharing a mesh share its MeshData."""
     where = f"glTF scene {str(path)!r}"
-    if not path.exists():
-        raise InputError(f"{where} does not exist")
-    if not path.is_file():
-        raise InputError(f"{where} is not a file")
+    fmt = check_mesh_path(path)
     try:
         with _quiet_trimesh(), warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
@@ -358,7 +356,7 @@ def load_gltf_scene(path: Path) -> Scene:
     except MemoryError:
         raise InputError(f"cannot read {where}: not enough memory to load it") from None
     except Exception as exc:  # trimesh raises many kinds; all mean the same to the user
-        raise InputError(f"cannot read {where}: not a valid glTF file ({_reason(exc)})") from None
+        raise InputError(f"cannot read {where}: not a valid {fmt.upper()} file ({_reason(exc)})") from None
     meshes: dict[str, MeshData] = {}
     objects = []
     for node in loaded.graph.nodes_geometry:
