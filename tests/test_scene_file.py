@@ -396,3 +396,65 @@ def test_command_line_options_win_over_the_file(tmp_path):
     assert [o.material.color for o in changed.objects] == [(0.2, 0.4, 0.6)] * 3
     assert changed.objects[0].material.specular == plain.objects[0].material.specular  # what was not given stays
     assert all(o.style.surface == "base" and o.style.paper == (0.5, 0.5, 0.5) for o in changed.objects)
+
+
+# -- end to end (the scene renderer) --------------------------------------------------------------------------------
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "docs" / "example_scene.toml"
+
+
+def test_render_the_example_scene_end_to_end(tmp_path):
+    """Four objects in four styles in one frame: the ball's orange dots on the left, the
+    teapot's ink in the middle; --style hatch draws them all alike (no orange)."""
+    import imageio.v3 as iio
+
+    result = run_in_process(["render", str(EXAMPLE), "-o", "scene.png", "--size", "192x108"], tmp_path)
+    assert result.returncode == 0 and not result.crash, result.stderr + result.crash
+    assert result.stderr == "" and "4 objects" in result.stdout
+    picture = iio.imread(tmp_path / "scene.png").astype(int)
+    assert picture.shape == (108, 192, 3)
+    orange = (picture[..., 0] - picture[..., 2]) > 80
+    assert orange[:, :64].sum() > 100 and orange[:, 64:].sum() == 0  # pointillism paints only the ball
+    ink = picture.sum(axis=2) < 200
+    assert ink[:, 64:128].sum() > 100  # the teapot in ink
+    paper = np.array([255, 250, 240])  # the scene's paper, where nothing is drawn
+    assert (np.abs(picture[:4] - paper).max(axis=2) <= 1).all()
+    same = run_in_process(
+        ["render", str(EXAMPLE), "-o", "hatch.png", "--size", "192x108", "--style", "hatch"], tmp_path
+    )
+    assert same.returncode == 0, same.stderr
+    hatched = iio.imread(tmp_path / "hatch.png").astype(int)
+    assert not ((hatched[..., 0] - hatched[..., 2]) > 80).any()
+
+
+def test_plan_the_example_scene(tmp_path):
+    import json
+
+    result = run_in_process(["plan", str(EXAMPLE), "--size", "192x108", "--json"], tmp_path)
+    assert result.returncode == 0 and result.stderr == "", result.stderr + result.crash
+    rows = [json.loads(line) for line in result.stdout.splitlines()]
+    passes = {row["name"] for row in rows if row["kind"] == "pass"}
+    assert {"lookup_hatching:0", "outline:0", "lookup_hatching:1", "hatching:2", "brush:3"} <= passes
+    channels = {row["name"] for row in rows if row["kind"] == "channel"}
+    assert {"object_id", "base_color", "normal", "depth"} <= channels
+    table = run_in_process(["plan", str(EXAMPLE), "--size", "192x108"], tmp_path)
+    assert table.returncode == 0 and "(4 objects) at 192x108" in table.stdout.splitlines()[0]
+    total = int(table.stdout.splitlines()[-1].split()[1].replace(",", ""))
+    assert total == sum(row["bytes"] for row in rows)
+
+
+def test_render_a_gltf_scene_end_to_end(tmp_path):
+    """The file's camera looks down -z at the two boxes; --style pointillism paints them in
+    their material's red; --camera from above draws another picture."""
+    import imageio.v3 as iio
+
+    (tmp_path / "scene.glb").write_bytes(gltf_scene().export(file_type="glb"))
+    args = ["render", "scene.glb", "--style", "pointillism", "--size", "96x64"]
+    result = run_in_process([*args, "-o", "file.png"], tmp_path)
+    assert result.returncode == 0 and result.stderr == "", result.stderr + result.crash
+    picture = iio.imread(tmp_path / "file.png").astype(int)
+    red = (picture[..., 0] - picture[..., 1]) > 60
+    assert red[:, :48].sum() > 20 and red[:, 48:].sum() > 20  # one box left, one right of the centre
+    above = run_in_process([*args, "-o", "above.png", "--camera", "0,12,0.01"], tmp_path)
+    assert above.returncode == 0, above.stderr
+    assert not np.array_equal(iio.imread(tmp_path / "above.png"), iio.imread(tmp_path / "file.png"))
