@@ -27,6 +27,7 @@ from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
 from vkhatch.presets import PRESETS, load_style_file, with_brush_text  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
 from vkhatch.scene import Material  # noqa: E402
+from vkhatch.scene_file import load_scene  # noqa: E402
 
 DOCS = ROOT / "docs"
 HATCHING_PRESETS = [name for name, style in PRESETS.items() if style.brush is None]  # the brush ones have their own
@@ -143,8 +144,16 @@ def brush_pictures() -> None:
     save("brush_offsets.png", side_by_side(tiles))
 
 
+def scene_picture() -> None:
+    """docs/example_scene.toml: four objects in four styles in one frame (README, Scene files)."""
+    with Renderer((960, 540)) as renderer:
+        renderer.set_scene(load_scene(DOCS / "example_scene.toml"))
+        save("example_scene.png", renderer.render(), palette=True)
+
+
 def main() -> int:
     DOCS.mkdir(exist_ok=True)
+    scene_picture()
     with Renderer((960, 540)) as renderer:
         renderer.set_mesh(None)
         save("teapot.png", renderer.render())
