@@ -458,3 +458,74 @@ def test_render_a_gltf_scene_end_to_end(tmp_path):
     above = run_in_process([*args, "-o", "above.png", "--camera", "0,12,0.01"], tmp_path)
     assert above.returncode == 0, above.stderr
     assert not np.array_equal(iio.imread(tmp_path / "above.png"), iio.imread(tmp_path / "file.png"))
+
+
+# -- any value where a key goes: a Scene or one line, never a crash ------------------------------------------------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from vkhatch.scene_file import CAMERA_KEYS, LIGHT_KEYS, MATERIAL_KEYS, OBJECT_KEYS, SCENE_KEYS  # noqa: E402
+
+# What tomllib can give: strings, integers, floats (NaN and infinities too), booleans, arrays,
+# tables; and often a value of the right shape, so that later keys are reached too.
+SCALARS = st.one_of(
+    st.integers(-(2**63), 2**63 - 1),
+    st.floats(),
+    st.booleans(),
+    st.sampled_from(["", "teapot", "ink", "box", "x.toml"]),
+)
+ANY = st.recursive(
+    SCALARS,
+    lambda inner: st.lists(inner, max_size=5) | st.dictionaries(st.text(max_size=6), inner, max_size=3),
+    max_leaves=12,
+)
+PLAUSIBLE = st.one_of(
+    st.floats(-5, 5),
+    st.integers(-3, 50),
+    st.lists(st.floats(-5, 5), min_size=2, max_size=4),
+    st.sampled_from(["ink", "pencil"]),
+)
+VALUES = st.one_of(PLAUSIBLE, PLAUSIBLE, ANY)
+MESHES = st.one_of(
+    st.just({"primitive": "box"}),
+    st.just({"primitive": "sphere", "subdivisions": 1}),
+    st.fixed_dictionaries(
+        {"primitive": st.sampled_from([*PRIMITIVES, "cone"])},
+        optional={"extents": VALUES, "radius": VALUES, "size": VALUES, "sections": VALUES},
+    ),
+    ANY,
+)
+
+
+def tables(keys: set[str]) -> st.SearchStrategy[dict]:
+    known = st.sampled_from(sorted(keys))
+    return st.dictionaries(st.one_of(*[known] * 12, st.just("unknown")), VALUES, max_size=4)
+
+
+OBJECTS = st.builds(lambda mesh, rest: {**rest, "mesh": mesh}, MESHES, tables(OBJECT_KEYS - {"mesh", "name"}))
+SCENES = st.fixed_dictionaries(
+    {"object": st.lists(OBJECTS, min_size=1, max_size=3)},
+    optional={
+        "light": st.one_of(*[st.lists(tables(LIGHT_KEYS), max_size=2)] * 4, ANY),
+        "camera": st.one_of(*[tables(CAMERA_KEYS)] * 4, ANY),
+        "paper": st.lists(st.floats(0, 1), min_size=3, max_size=3) | ANY,
+    },
+)
+assert {"object", "light", "camera", "paper"} == SCENE_KEYS and MATERIAL_KEYS
+
+
+@settings(
+    max_examples=150, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(data=SCENES)
+def test_any_values_give_a_scene_or_one_line(data):
+    from vkhatch.scene_file import _SceneReader
+
+    try:
+        scene = _SceneReader(Path("/nowhere/any.toml"), "scene file 'any.toml'").scene(data)
+    except InputError as exc:
+        message = str(exc)
+        assert "\n" not in message and message.startswith("scene file 'any.toml'"), message
+    else:
+        assert len(scene.objects) == len(data["object"])
