@@ -10,12 +10,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from tests.cli_harness import run_in_process
 from vkhatch.errors import InputError
 from vkhatch.presets import PRESETS, load_style_file
 from vkhatch.scene import Camera, Light, Material
-from vkhatch.scene_file import PRIMITIVES, load_scene
+from vkhatch.scene_file import (
+    CAMERA_KEYS,
+    LIGHT_KEYS,
+    OBJECT_KEYS,
+    PRIMITIVES,
+    SCENE_KEYS,
+    load_scene,
+)
 
 EVERY_KEY = """
 paper = [1.0, 0.98, 0.94]
@@ -462,10 +471,6 @@ def test_render_a_gltf_scene_end_to_end(tmp_path):
 
 # -- any value where a key goes: a Scene or one line, never a crash ------------------------------------------------
 
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
-from vkhatch.scene_file import CAMERA_KEYS, LIGHT_KEYS, MATERIAL_KEYS, OBJECT_KEYS, SCENE_KEYS  # noqa: E402
 
 # What tomllib can give: strings, integers, floats (NaN and infinities too), booleans, arrays,
 # tables; and often a value of the right shape, so that later keys are reached too.
@@ -512,7 +517,7 @@ SCENES = st.fixed_dictionaries(
         "paper": st.lists(st.floats(0, 1), min_size=3, max_size=3) | ANY,
     },
 )
-assert {"object", "light", "camera", "paper"} == SCENE_KEYS and MATERIAL_KEYS
+assert SCENE_KEYS == {"object", "light", "camera", "paper"}  # each one is generated above
 
 
 @settings(
@@ -529,3 +534,20 @@ def test_any_values_give_a_scene_or_one_line(data):
         assert "\n" not in message and message.startswith("scene file 'any.toml'"), message
     else:
         assert len(scene.objects) == len(data["object"])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the scene renderer (branch scene) fails a frame that draws no object: 'submitting a command buffer "
+    "that was never recorded' (exit 3); reported to the lead",
+)
+def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path):
+    import imageio.v3 as iio
+
+    text = '[camera]\neye = [0, 0, 10]\ntarget = [0, 0, 20]\n[[object]]\nmesh = { primitive = "box" }\n'
+    write(tmp_path, "away.toml", text)
+    result = run_in_process(["render", "away.toml", "-o", "away.png", "--size", "32x24"], tmp_path)
+    assert result.returncode == 0, result.stderr + result.crash
+    assert result.stderr == "vkhatch: warning: the picture is empty: every object is outside the camera's view\n"
+    picture = iio.imread(tmp_path / "away.png")
+    assert (picture == picture[0, 0]).all()

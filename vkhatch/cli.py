@@ -467,7 +467,10 @@ def render_scene_file(args: argparse.Namespace, output: Path, size: tuple[int, i
     with Renderer(size, device=args.device) as renderer:
         renderer.set_scene(scene)
         image = renderer.render()
+        drawn = renderer.scene_plan.drawn
     write_image_atomically(output, image)
+    if not drawn:
+        print("vkhatch: warning: the picture is empty: every object is outside the camera's view", file=sys.stderr)
     print(f"wrote {output} ({size[0]}x{size[1]}, {len(scene.objects)} objects)")
 
 
