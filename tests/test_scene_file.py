@@ -236,6 +236,10 @@ BAD = [
     ('[[object]]\nmesh = "teapot"\nmaterial = { gloss = 1 }\n', ["unknown material keys: gloss"]),
     ('[[object]]\nmesh = "teapot"\nmaterial = "shiny"\n', ["material must be a table"]),
     ('[[object]]\nmesh = "teapot"\nname = ""\n', ["name must be a non-empty string"]),
+    (
+        '[[object]]\nmesh = "teapot"\nname = "a"\n[[object]]\nmesh = "knot"\nname = "a"\n',
+        ["[[object]] 2: name 'a' is taken by [[object]] 1"],
+    ),
     ('[[object]]\nmesh = "teapot"\n[[light]]\nintensity = 1\n', ["[[light]] 1", "give direction"]),
     ('[[object]]\nmesh = "teapot"\n[[light]]\ndirection = [0, 1, 0]\nrange = 3\n', ["[[light]] 1", "range needs"]),
     ('[[object]]\nmesh = "teapot"\n[[light]]\ndirection = [0, 0, 0]\n', ["light direction must not be the zero"]),

@@ -167,6 +167,13 @@ class _SceneReader:
         except InputError as exc:
             raise InputError(f"{self.where}: {exc}") from None
         scene_objects = tuple(self.object(table, index) for index, table in enumerate(objects, 1))
+        first: dict[str, int] = {}
+        for index, obj in enumerate(scene_objects, 1):
+            if obj.name in first:
+                raise InputError(
+                    f"{self.where}, [[object]] {index}: name {obj.name!r} is taken by [[object]] {first[obj.name]}"
+                )
+            first[obj.name] = index
         scene_lights = (Light(),) if lights is None else tuple(self.light(t, i) for i, t in enumerate(lights, 1))
         camera = None
         if "camera" in data:
