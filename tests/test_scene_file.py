@@ -345,13 +345,10 @@ def test_gltf_without_a_camera_frames_everything(tmp_path):
 # -- the command line ------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    ("text", "names"),
-    [
-        ('[[object]]\nmesh = "teapot"\nstyle = "inky"\n', ["bad.toml", "[[object]] 1", "unknown style 'inky'"]),
-        ('base = "ink"\n', ["bad.toml", "looks like a style file"]),
-    ],
-)
+CLI_BAD = [('base = "ink"\n', ["bad.toml", "looks like a style file"]), *BAD]
+
+
+@pytest.mark.parametrize(("text", "names"), CLI_BAD, ids=[f"bad{i}" for i in range(len(CLI_BAD))])
 @pytest.mark.parametrize("command", ["render", "plan"])
 def test_cli_refuses_a_bad_scene_with_one_line_and_no_output(tmp_path, text, names, command):
     write(tmp_path, "bad.toml", text)
