@@ -2,7 +2,7 @@
 
 Objects are grouped by what their pixels need from the compute passes: the style and the
 material's specular terms (the colour is rasterized into the G-buffer, so objects that
-differ only in colour share a group). Each group gets its own instances of its style's
+differ only in colour share a group), and for brush styles the mesh's own texture. Each group gets its own instances of its style's
 passes (`vkhatch.plan.plan_frame`), dispatched over the tiles holding that group's pixels
 only; the channels are the union of what the groups read, plus `object_id` when there is
 more than one group. Objects entirely outside the view frustum are left out of the raster
@@ -73,7 +73,7 @@ class ScenePlan:
     def variants(self) -> dict[str, bool]:
         """What the frame's shader code is specialized for (the union over the groups)."""
         return {
-            "highlights": any(g.material.specular > 0 or g.style.light_strokes for g in self.groups),
+            "highlights": any(g.material.specular > 0 for g in self.groups),  # the SPECULAR constant
             "base_color": "base_color" in self.channels,
             "lookup_textures": any(g.style.scheme == "lookup" and g.style.draws_hatching for g in self.groups),
             "object_ids": OBJECT_ID in self.channels,
@@ -81,8 +81,10 @@ class ScenePlan:
 
 
 def group_key(obj: SceneObject) -> tuple:
-    """What decides an object's group: its style and the material terms its passes read."""
-    return (obj.style, obj.material.specular, obj.material.shininess)
+    """What decides an object's group: its style and the material terms its passes read, and
+    for a brush style the mesh's own texture (the brush pass samples one per group)."""
+    texture = id(obj.mesh.texture) if obj.style.brush is not None and obj.mesh.texture is not None else None
+    return (obj.style, obj.material.specular, obj.material.shininess, texture)
 
 
 def fit_scene_camera(scene: Scene, aspect: float) -> Camera:
@@ -148,7 +150,7 @@ def plan_scene(
         )
     paper = scene.paper if scene.paper is not None else scene.objects[(drawn or [0])[0]].style.paper
     groups = []
-    for index, ((style, specular, shininess), members) in enumerate(keys.items()):
+    for index, ((style, specular, shininess, _), members) in enumerate(keys.items()):
         if scene.paper is not None:
             style = dataclasses.replace(style, paper=scene.paper)
         plan = plan_frame(style, extra_channels, effects, fuse_lighting)
@@ -212,7 +214,7 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
         if name not in planned:
             rows.append(PlanRow("left out", name, "no visible object's style calls for it"))
     if not plan.variants["highlights"]:
-        rows.append(PlanRow("left out", "highlights", "no material has specular and no style draws light strokes"))
+        rows.append(PlanRow("left out", "highlights", "no material has specular: SPECULAR = false in every lit pass"))
     return rows
 
 
