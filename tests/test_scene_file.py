@@ -537,11 +537,6 @@ def test_any_values_give_a_scene_or_one_line(data):
         assert len(scene.objects) == len(data["object"])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the scene renderer (branch scene) fails a frame that draws no object: 'submitting a command buffer "
-    "that was never recorded' (exit 3); reported to the lead",
-)
 def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path):
     import imageio.v3 as iio
 
