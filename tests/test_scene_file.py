@@ -453,6 +453,19 @@ def test_plan_the_example_scene(tmp_path):
     assert total == sum(row["bytes"] for row in rows)
 
 
+def test_plan_a_mesh_is_the_one_object_scene(tmp_path):
+    import json
+
+    trimesh.creation.box().export(tmp_path / "box.obj")
+    result = run_in_process(["plan", "box.obj", "--style", "ink", "--size", "64x48", "--json"], tmp_path)
+    assert result.returncode == 0 and result.stderr == "", result.stderr + result.crash
+    rows = [json.loads(line) for line in result.stdout.splitlines()]
+    assert {"paper", "lookup_hatching", "outline"} == {row["name"] for row in rows if row["kind"] == "pass"}
+    assert "object_id" not in {row["name"] for row in rows if row["kind"] == "channel"}
+    table = run_in_process(["plan", "box.obj", "--size", "64x48"], tmp_path)
+    assert table.stdout.splitlines()[0] == "plan: scene 'box.obj' (1 object) at 64x48"
+
+
 def test_render_a_gltf_scene_end_to_end(tmp_path):
     """The file's camera looks down -z at the two boxes; --style pointillism paints them in
     their material's red; --camera from above draws another picture."""

@@ -230,7 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
     batch.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
     add_look_options(batch)
     plan = commands.add_parser("plan", help="print what a frame would run and allocate, without rendering")
-    plan.add_argument("scene", nargs="?", help="a scene file (.toml, .glb, .gltf): plan that scene")
+    plan.add_argument("scene", nargs="?", help="a scene file (.toml, .glb, .gltf) or a mesh: plan that scene")
     plan.add_argument(
         "--style", default=None, help="a preset or a .toml style file (default: hatch; for a scene: each object's own)"
     )
@@ -249,10 +249,15 @@ def print_plan(args: argparse.Namespace) -> None:
 
     size = parse_size_arg(args.size)
     if args.scene is not None:
+        from vkhatch.scene import load_mesh
         from vkhatch.scene_file import load_scene
+        from vkhatch.scene_model import Scene
         from vkhatch.scene_plan import explain_scene, plan_scene
 
-        scene = load_scene(args.scene)
+        if not is_scene_path(Path(args.scene)):  # a mesh: the one-object scene
+            scene = Scene.single(load_mesh(args.scene), style_named(args.style or "hatch"))
+        else:
+            scene = load_scene(args.scene)
         if args.style is not None:
             import dataclasses
 
@@ -261,7 +266,8 @@ def print_plan(args: argparse.Namespace) -> None:
                 scene, objects=tuple(dataclasses.replace(o, style=style) for o in scene.objects)
             )
         rows = explain_scene(plan_scene(scene, size))
-        title = f"plan: scene {args.scene!r} ({len(scene.objects)} objects) at {size[0]}x{size[1]}"
+        count = len(scene.objects)
+        title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
     else:
         style = style_named(args.style or "hatch")
         rows = explain(plan_frame(style), style, size)
