@@ -10,6 +10,7 @@ and `--check` fails when a committed header differs from what the declarations g
 
 from __future__ import annotations
 
+from vkhatch.billboard import PRIMITIVE_KINDS
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.gpu.pipelines import WORKGROUP
 from vkhatch.gpu.std140 import layout_of
@@ -42,6 +43,10 @@ CONSTANTS: dict[str, tuple[str, object, str]] = {
     "SOURCE_TEXTURE": ("int", SOURCE_TEXTURE, "brush colours: the mesh's texture at newTex"),
     "SOURCE_SCREEN": ("int", SOURCE_SCREEN, "brush colours: the base colour at the anchor's pixel"),
     "ANCHOR_STEPS": ("int", ANCHOR_STEPS, "Newton steps toward a brush stroke's anchor pixel"),
+    **{
+        f"KIND_{kind.upper()}": ("int", code, f"billboard primitive kind (extent.w): {kind}")
+        for code, kind in enumerate(PRIMITIVE_KINDS)
+    },
 }
 
 

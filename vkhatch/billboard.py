@@ -1,0 +1,292 @@
+"""Billboards: hand-drawn illustrations placed in a 3D scene and lit like the meshes around
+them (the seed's "Lighting Hand-drawn Illustrations", Figure 6; issue 9).
+
+A `Billboard` is a drawing (an RGBA image, or ink on paper of a given colour), where it
+stands (`position`: the drawing's centre, in world space), how tall it is (`height`, world
+units; the width follows the image's aspect), which way it faces, and its shape: the normals
+the scene's lights see on it. The shape is
+
+- a tuple of `Primitive`s (the seed's way): spheres, ellipsoids, capsules, cylinders, boxes
+  and cones in the drawing's frame, evaluated into a normal map by the compute pass
+  glsl/billboard_normals.comp (twin: vkhatch/reference/billboard.py);
+- "auto": normals inflated from the drawing's silhouette (vkhatch/textures/inflate.py);
+- a normal map: an image (path or array) of the drawing's size, RGB = (n + 1) / 2.
+
+**The drawing's frame.** Origin at the drawing's centre, x to the right, y up, z toward the
+viewer; one unit is the drawing's height, so the drawing spans x in [-aspect/2, aspect/2],
+y in [-1/2, 1/2], and the billboard's plane is z = 0. A normal map holds, per texel of the
+drawing (row 0 at the top), the unit normal in that frame (xyz) and the depth (w): the height
+of the surface above the plane, in the same units.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from vkhatch.checks import choice, colour, finite, vector
+from vkhatch.errors import InputError
+
+PRIMITIVE_KINDS = ("sphere", "ellipsoid", "capsule", "cylinder", "box", "cone")
+# How many numbers `size` takes, and what they are (all positive, in units of the drawing's height).
+SIZE_FIELDS = {
+    "sphere": ("radius",),
+    "ellipsoid": ("semi-axis x", "semi-axis y", "semi-axis z"),
+    "capsule": ("radius", "half length"),  # a segment along the local y axis, rounded by the radius
+    "cylinder": ("radius", "half height"),  # along the local y axis, capped
+    "box": ("half width", "half height", "half depth"),
+    "cone": ("radius", "height"),  # base disc of the radius at local y = -height/2, apex at +height/2
+}
+FACINGS = ("camera", "vertical", "fixed")
+MAX_DRAWING_SIDE = 4096
+COVERAGE_MIN = 0.5  # texels with coverage below this are not part of the billboard
+INK_THRESHOLD = 0.25  # ink on paper: a texel is ink where it differs from the paper by more than this
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """One primitive of a billboard's shape, in the drawing's frame (units of its height).
+
+    `size` per kind (see SIZE_FIELDS): sphere (radius,), ellipsoid (a, b, c), capsule
+    (radius, half length), cylinder (radius, half height), box (half extents), cone
+    (radius, height). `rotation` is in degrees about x, then y, then z (fixed axes)."""
+
+    kind: str
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    size: tuple[float, ...] = (0.5,)
+    rotation: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        kind = choice("primitive kind", self.kind, PRIMITIVE_KINDS)
+        set_ = object.__setattr__
+        set_(self, "position", vector(f"{kind} position", self.position))
+        set_(self, "rotation", vector(f"{kind} rotation", self.rotation))
+        names = SIZE_FIELDS[kind]
+        size = (self.size,) if np.isscalar(self.size) else self.size
+        size = vector(f"{kind} size ({', '.join(names)})", size, len(names))
+        for name, value in zip(names, size, strict=True):
+            if value <= 0.0:
+                raise InputError(f"{kind} {name} must be positive, got {value:g}")
+        set_(self, "size", size)
+
+    @property
+    def extent(self) -> tuple[float, float, float]:
+        """The size as three numbers the pass and the twin take (x, y, z semantics per kind)."""
+        s = self.size
+        if self.kind == "sphere":
+            return (s[0], s[0], s[0])
+        if self.kind in ("ellipsoid", "box"):
+            return s  # type: ignore[return-value]
+        return (s[0], s[1], s[0])  # capsule, cylinder, cone: radius, length along y
+
+    @property
+    def rotation_matrix(self) -> np.ndarray:
+        """(3, 3) float64: local -> drawing frame."""
+        from scipy.spatial.transform import Rotation
+
+        return Rotation.from_euler("xyz", self.rotation, degrees=True).as_matrix()
+
+
+def as_primitive(value: object, index: int) -> Primitive:
+    """A Primitive, or a mapping of its fields (a scene file's table)."""
+    if isinstance(value, Primitive):
+        return value
+    if isinstance(value, dict):
+        unknown = set(value) - {"kind", "position", "size", "rotation"}
+        if unknown:
+            raise InputError(f"primitive {index}: unknown key(s) {', '.join(sorted(unknown))}")
+        if "kind" not in value:
+            raise InputError(f"primitive {index}: needs a kind ({', '.join(PRIMITIVE_KINDS)})")
+        return Primitive(**value)
+    raise InputError(f"primitive {index} must be a vkhatch.Primitive or a table of its fields, got {value!r}")
+
+
+def read_image(path: str | Path, what: str) -> np.ndarray:
+    """An image file as float64 (H, W, C) in [0, 1], C = 1 to 4; one-line InputError otherwise."""
+    import imageio.v3 as iio
+    from PIL import Image as PILImage
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{what} {path}: no such file")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            warnings.simplefilter("error", PILImage.DecompressionBombWarning)
+            shape = iio.improps(path, index=0).shape
+            if len(shape) >= 2 and max(shape[:2]) > MAX_DRAWING_SIDE:
+                raise InputError(f"{what} {path}: {shape[1]}x{shape[0]} pixels, at most {MAX_DRAWING_SIDE} per side")
+            image = np.asarray(iio.imread(path, index=0))
+    except InputError:
+        raise
+    except Exception as exc:  # imageio raises many kinds for unreadable or foreign data
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InputError(f"{what} {path}: cannot read it as an image ({reason})") from None
+    return as_unit_image(image, f"{what} {path}")
+
+
+def as_unit_image(image: object, what: str) -> np.ndarray:
+    """An array as float64 (H, W, C) in [0, 1] (integers scaled by their maximum)."""
+    array = np.asarray(image)
+    if array.ndim == 2:
+        array = array[..., None]
+    if array.ndim != 3 or array.size == 0 or not 1 <= array.shape[2] <= 4:
+        raise InputError(f"{what}: not a grey, grey+alpha, RGB or RGBA image (shape {array.shape})")
+    if max(array.shape[:2]) > MAX_DRAWING_SIDE:
+        raise InputError(f"{what}: {array.shape[1]}x{array.shape[0]} pixels, at most {MAX_DRAWING_SIDE} per side")
+    if array.dtype == np.bool_:
+        values = array.astype(np.float64)
+    elif np.issubdtype(array.dtype, np.integer):
+        values = array.astype(np.float64) / float(np.iinfo(array.dtype).max)
+    elif np.issubdtype(array.dtype, np.floating):
+        values = array.astype(np.float64)
+    else:
+        raise InputError(f"{what}: unsupported pixel type {array.dtype}")
+    if not np.isfinite(values).all():
+        raise InputError(f"{what}: has NaN or infinite pixels")
+    return np.clip(values, 0.0, 1.0)
+
+
+def _image(value: object, what: str) -> np.ndarray:
+    if isinstance(value, (str, Path)):
+        return read_image(value, what)
+    if value is None:
+        raise InputError(f"{what} is missing (give a PNG path or an image array)")
+    return as_unit_image(value, what)
+
+
+def drawing_rgba(image: np.ndarray, paper: tuple[float, float, float] | None) -> np.ndarray:
+    """(H, W, 4) float64: the drawing's colour and its coverage (alpha).
+
+    With `paper` None the image's alpha is the coverage (an image without alpha covers its
+    whole rectangle). With a paper colour, ink is every texel farther than INK_THRESHOLD
+    from the paper (largest channel difference), and the coverage is the ink with every
+    region it encloses filled (scipy.ndimage.binary_fill_holes): an outline drawing covers
+    its inside too, so the inside can be hatched."""
+    from scipy import ndimage
+
+    channels = image.shape[2]
+    rgb = image[..., :3] if channels >= 3 else np.repeat(image[..., :1], 3, axis=2)
+    alpha = image[..., -1] if channels in (2, 4) else np.ones(image.shape[:2])
+    if paper is not None:
+        ink = (np.abs(rgb - np.asarray(paper)).max(axis=-1) > INK_THRESHOLD) & (alpha >= COVERAGE_MIN)
+        alpha = ndimage.binary_fill_holes(ink).astype(np.float64)
+    return np.concatenate([rgb, alpha[..., None]], axis=-1)
+
+
+def decode_normal_map(image: np.ndarray) -> np.ndarray:
+    """An RGB(A) normal map in [0, 1] (n = 2 rgb - 1, z toward the viewer) as (H, W, 4)
+    float64: unit normals, depth 0."""
+    if image.shape[2] < 3:
+        raise InputError("a normal map needs RGB channels (n = 2 * rgb - 1)")
+    n = 2.0 * image[..., :3] - 1.0
+    length = np.linalg.norm(n, axis=-1, keepdims=True)
+    n = np.where(length > 1e-6, n / np.maximum(length, 1e-12), (0.0, 0.0, 1.0))
+    return np.concatenate([n, np.zeros(n.shape[:2] + (1,))], axis=-1)
+
+
+@dataclass(frozen=True, eq=False)
+class Billboard:
+    """A drawing standing in a scene. See the module docstring for the frame and the shape.
+
+    `image`: a PNG path or an array (grey, grey+alpha, RGB or RGBA; integers or floats in
+    [0, 1]). `paper`: None (coverage = the image's alpha) or the paper colour of an ink
+    drawing (coverage = the ink and what it encloses). `position`: the drawing's centre in
+    world space. `height`: world units (> 0). `facing`: "camera" (turned to face the
+    camera fully), "vertical" (turned about the world's vertical axis only, staying upright)
+    or "fixed" (`rotation`, degrees about x, y, z, from a drawing facing +z)."""
+
+    image: object
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    height: float = 1.0
+    facing: str = "camera"
+    rotation: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    shape: object = "auto"
+    paper: tuple[float, float, float] | None = None
+    name: str = "billboard"
+    drawing: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError(f"a billboard's name must be a non-empty string, got {self.name!r}")
+        what = f"billboard {self.name!r}"
+        set_(self, "position", vector(f"{what} position", self.position))
+        set_(self, "rotation", vector(f"{what} rotation", self.rotation))
+        height = finite(f"{what} height", self.height)
+        if height <= 0.0:
+            raise InputError(f"{what} height must be positive, got {height:g}")
+        set_(self, "height", height)
+        set_(self, "facing", choice(f"{what} facing", self.facing, FACINGS))
+        if self.paper is not None:
+            set_(self, "paper", colour(f"{what} paper colour", self.paper))
+        set_(self, "drawing", drawing_rgba(_image(self.image, f"{what} image"), self.paper))
+        if not (self.drawing[..., 3] >= COVERAGE_MIN).any():
+            raise InputError(f"{what} image covers nothing (no texel with coverage >= {COVERAGE_MIN})")
+        set_(self, "shape", self._checked_shape(self.shape, what))
+
+    def _checked_shape(self, shape: object, what: str) -> object:
+        if isinstance(shape, str) and shape == "auto":
+            return shape
+        if isinstance(shape, (str, Path)) or isinstance(shape, np.ndarray):
+            normals = decode_normal_map(_image(shape, f"{what} normal map"))
+            if normals.shape[:2] != self.drawing.shape[:2]:
+                h, w = normals.shape[:2]
+                raise InputError(f"{what} normal map is {w}x{h} pixels, the drawing {self.pixels[0]}x{self.pixels[1]}")
+            return normals
+        if isinstance(shape, (tuple, list)):
+            if not shape:
+                raise InputError(f"{what} shape needs at least one primitive")
+            from vkhatch.passes.billboard_normals import MAX_PRIMITIVES
+
+            if len(shape) > MAX_PRIMITIVES:
+                raise InputError(f"{what} shape has {len(shape)} primitives, at most {MAX_PRIMITIVES}")
+            return tuple(as_primitive(p, i) for i, p in enumerate(shape))
+        raise InputError(f"{what} shape must be 'auto', primitives, or a normal map (path or array), got {shape!r}")
+
+    @property
+    def pixels(self) -> tuple[int, int]:
+        """(width, height) of the drawing in texels."""
+        return self.drawing.shape[1], self.drawing.shape[0]
+
+    @property
+    def aspect(self) -> float:
+        return self.pixels[0] / self.pixels[1]
+
+    @property
+    def width(self) -> float:
+        """World units."""
+        return self.height * self.aspect
+
+    @property
+    def coverage(self) -> np.ndarray:
+        """(H, W) bool: the texels that are part of the billboard."""
+        return self.drawing[..., 3] >= COVERAGE_MIN
+
+    @property
+    def primitives(self) -> tuple[Primitive, ...]:
+        return self.shape if isinstance(self.shape, tuple) else ()
+
+    def normal_map(self, ctx=None) -> np.ndarray:
+        """(H, W, 4) float32: the drawing-frame normal (xyz) and depth (w) of every texel.
+
+        Primitives are evaluated by the compute pass on `ctx` (a GpuContext) when one is
+        given, else by the float64 twin; "auto" inflates the silhouette on the CPU; a
+        normal map is returned as given (depth 0)."""
+        if isinstance(self.shape, np.ndarray):
+            return self.shape.astype(np.float32)
+        if isinstance(self.shape, str):
+            from vkhatch.textures.inflate import inflate_normals
+
+            return inflate_normals(self.coverage).astype(np.float32)
+        width, height = self.pixels
+        if ctx is not None:
+            from vkhatch.passes.billboard_normals import render_normal_map
+
+            return render_normal_map(ctx, self.primitives, width, height)
+        from vkhatch.reference.billboard import primitive_normals
+
+        return primitive_normals(self.primitives, width, height).normals.astype(np.float32)
