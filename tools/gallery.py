@@ -2,6 +2,7 @@
 """Render the README's pictures into docs/ (small greyscale PNGs).
 
     .venv/bin/python tools/gallery.py
+    .venv/bin/python tools/gallery.py billboards    # only the billboard pictures
 
 Every picture here is made by the public API; look at each one after changing it.
 """
@@ -143,6 +144,43 @@ def brush_pictures() -> None:
     save("brush_offsets.png", side_by_side(tiles))
 
 
+def normals_picture(normals: np.ndarray, covered: np.ndarray) -> np.ndarray:
+    """A normal map as colours (rgb = (n + 1) / 2), paper-white where the billboard is not."""
+    rgb = np.round((normals[..., :3] + 1.0) * 127.5).clip(0, 255).astype(np.uint8)
+    rgb[~covered] = 255
+    return rgb
+
+
+def billboard_pictures() -> None:
+    """The Figure 6 analogue's parts: (a) the vase drawing (vkhatch/data/vase.py), (b) its
+    primitives' normals from the GPU pass, and shape = "auto" beside them; then the drawing
+    lit through a camera-facing billboard's G-buffer, under two lights, and auto-shaped."""
+    from vkhatch.billboard import Billboard
+    from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
+    from vkhatch.gpu.context import GpuContext
+    from vkhatch.reference.billboard import facing_gbuffer
+
+    drawing = vase_drawing(320)
+    shaped = Billboard(drawing, paper=PAPER, shape=PRIMITIVES)
+    auto = Billboard(drawing, paper=PAPER, shape="auto")
+    with GpuContext() as ctx:
+        primitive_normals = shaped.normal_map(ctx)
+    auto_normals = auto.normal_map()
+    save("billboard_drawing.png", drawing)
+    covered = shaped.coverage
+    save("billboard_normals.png", side_by_side([normals_picture(primitive_normals, covered),
+                                                normals_picture(auto_normals, covered)]))  # fmt: skip
+    style = HatchingStyle(surface="base", ambient=0.15)
+    size = (260, 320)
+    pictures = []
+    with Renderer(size, style=style) as renderer:
+        for normals, light in ((primitive_normals, (-1.0, 0.6, 0.8)), (primitive_normals, (1.0, 0.2, 0.6)),
+                               (auto_normals, (-1.0, 0.6, 0.8))):  # fmt: skip
+            renderer.load_gbuffer(facing_gbuffer(shaped.drawing, normals, size, fill=0.95))
+            pictures.append(renderer.render(light=light))
+    save("billboard_lit.png", side_by_side(pictures))
+
+
 def main() -> int:
     DOCS.mkdir(exist_ok=True)
     with Renderer((960, 540)) as renderer:
@@ -239,6 +277,7 @@ def main() -> int:
         save("outlined.png", side_by_side([teapot, knot]))
 
     brush_pictures()
+    billboard_pictures()
 
     # The stroke texture's mip levels, each generated with 2-texel strokes, shown at texel size.
     texture = stroke_texture_for(HatchingStyle(texture_size=256, texture_levels=5))
@@ -248,4 +287,7 @@ def main() -> int:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:] == ["billboards"]:  # only the billboard pictures
+        billboard_pictures()
+        sys.exit(0)
     sys.exit(main())

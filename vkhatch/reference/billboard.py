@@ -196,11 +196,12 @@ def primitive_normals(primitives: Sequence[Primitive], width: int, height: int) 
 
 
 def unstable_texels(
-    primitives: Sequence[Primitive], width: int, height: int, angle_deg: float, step: float = 1e-4
+    primitives: Sequence[Primitive], width: int, height: int, angle_deg: float, step: float = 1e-5
 ) -> np.ndarray:
     """(H, W) bool: texels within `step` (drawing units) of a decision: moving the ray by
     `step` in x or y changes the primitive seen, or its normal by more than `angle_deg`
-    (silhouettes, where float32 and float64 may decide a grazing root differently)."""
+    (silhouettes, where float32 and float64 may decide a grazing root differently; a texel
+    centre in float32 is off by about 1e-7, so the step leaves a factor of 100)."""
     x, y = texel_centres(width, height)
     centre = evaluate(primitives, x, y)
     cos_limit = np.cos(np.radians(angle_deg))
@@ -210,3 +211,47 @@ def unstable_texels(
         cos = np.sum(moved.normals[..., :3] * centre.normals[..., :3], axis=-1)
         unstable |= (moved.hit != centre.hit) | (cos < cos_limit)
     return unstable
+
+
+def facing_gbuffer(
+    drawing: np.ndarray,
+    normals: np.ndarray,
+    size: tuple[int, int],
+    fill: float = 0.9,
+    uv_per_height: float = 4.0,
+    distance: float = 4.0,
+    world_height: float = 1.0,
+) -> dict[str, np.ndarray]:
+    """The G-buffer of a billboard facing the camera, centred in the view and `fill` of its
+    height tall (the view's frame: x right, y up, z toward the viewer, as the drawing's):
+    normal = the normal map's (w = coverage), uv = drawing coordinates x uv_per_height,
+    depth = distance less the depth above the plane (world units), base_color = the
+    drawing. Texels are taken nearest. A float64 stand-in for the raster pass's billboard."""
+    width, height = size
+    rows, cols = drawing.shape[:2]
+    scale = fill * height  # pixels per drawing unit
+    px = (np.arange(width) + 0.5 - width / 2.0) / scale
+    py = (height / 2.0 - (np.arange(height) + 0.5)) / scale
+    x, y = np.meshgrid(px, py)
+    col = np.floor((x + cols / rows / 2.0) * rows).astype(int)
+    row = np.floor((0.5 - y) * rows).astype(int)
+    inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
+    col, row = np.clip(col, 0, cols - 1), np.clip(row, 0, rows - 1)
+    covered = inside & (drawing[row, col, 3] >= 0.5)
+    n = normals[row, col]
+    normal = np.zeros((height, width, 4), np.float32)
+    normal[covered, :3] = n[covered, :3]
+    normal[covered, 3] = 1.0
+    uv = np.stack([x, y], axis=-1) * uv_per_height
+    deriv = np.zeros((height, width, 4))
+    deriv[..., 0], deriv[..., 3] = uv_per_height / scale, -uv_per_height / scale
+    depth = np.where(covered, distance - n[..., 3] * world_height, 0.0)[..., None]
+    base = np.ones((height, width, 4))
+    base[covered, :3] = drawing[row, col, :3][covered]
+    return {
+        "normal": normal,
+        "uv": uv.astype(np.float32),
+        "uv_deriv": deriv.astype(np.float32),
+        "depth": depth.astype(np.float32),
+        "base_color": np.round(base * 255).astype(np.uint8),
+    }

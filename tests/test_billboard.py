@@ -1,0 +1,215 @@
+"""Billboards (issue 9): hand drawings lit in a scene. The primitive-normals pass against
+its float64 twin and against closed forms; shape = "auto"; the drawing's coverage; bad input;
+and the lit drawing through a G-buffer of a camera-facing billboard."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from reference_bounds import check_normal_map, normal_angles_deg
+
+from vkhatch import InputError, Renderer
+from vkhatch.billboard import Billboard, Primitive
+from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
+from vkhatch.passes.billboard_normals import render_normal_map
+from vkhatch.reference.billboard import facing_gbuffer, primitive_normals, texel_centres, unstable_texels
+from vkhatch.style import HatchingStyle
+from vkhatch.textures.inflate import inflate_normals
+
+MIXED = (
+    Primitive("sphere", (0.0, 0.2, 0.0), 0.2),
+    Primitive("ellipsoid", (0.2, -0.1, 0.05), (0.1, 0.2, 0.08), (10, 20, 30)),
+    Primitive("capsule", (-0.25, 0.0, 0.0), (0.06, 0.15), (30, 40, 50)),
+    Primitive("cylinder", (0.0, -0.3, 0.0), (0.1, 0.1), (60, 10, 20)),
+    Primitive("box", (0.3, 0.3, 0.0), (0.08, 0.05, 0.1), (20, 30, 40)),
+    Primitive("cone", (-0.3, -0.3, 0.0), (0.1, 0.2), (-30, 10, 50)),
+    Primitive("box", (0.05, 0.05, -0.05), (0.12, 0.12, 0.12), (0, 0, 45)),  # overlaps the sphere: nearest wins
+)
+SHAPES = {"mixed": (MIXED, 160, 120), "vase": (PRIMITIVES, 96, 128), "one sphere": ((Primitive("sphere"),), 64, 64)}
+
+
+def disc(size: int, radius: float) -> np.ndarray:
+    x, y = texel_centres(size, size)
+    return x * x + y * y <= radius * radius
+
+
+# -- the pass and its twin ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", SHAPES)
+def test_the_normals_pass_matches_its_twin(gpu, name):
+    primitives, width, height = SHAPES[name]
+    normal_map = render_normal_map(gpu, primitives, width, height)
+    twin = primitive_normals(primitives, width, height)
+    assert (twin.hit >= 0).mean() > 0.1
+    check_normal_map(name, normal_map, twin.normals, unstable_texels(primitives, width, height, 0.1))
+
+
+def test_every_kind_is_seen_in_the_mixed_shape():
+    hit = primitive_normals(MIXED, 160, 120).hit
+    assert set(np.unique(hit)) == set(range(-1, len(MIXED)))
+
+
+def test_the_twin_gives_closed_forms():
+    """A sphere's normal is (x, y, z) / r and its depth z; an axis-aligned box shows its
+    front face; a cylinder along y its side (no y component); nothing hit: (0, 0, 1), 0."""
+    x, y = texel_centres(64, 64)
+    r = 0.4
+    sphere = primitive_normals((Primitive("sphere", (0, 0, 0), r),), 64, 64).normals
+    inside = x * x + y * y < r * r
+    z = np.sqrt(np.maximum(r * r - x * x - y * y, 0.0))
+    np.testing.assert_allclose(sphere[inside, :3], np.stack([x, y, z], -1)[inside] / r, atol=1e-9)
+    np.testing.assert_allclose(sphere[inside, 3], z[inside], atol=1e-9)
+    np.testing.assert_array_equal(sphere[~inside], np.tile([0.0, 0.0, 1.0, 0.0], (np.count_nonzero(~inside), 1)))
+    box = primitive_normals((Primitive("box", (0, 0, 0.1), (0.2, 0.3, 0.05)),), 64, 64).normals
+    front = (np.abs(x) < 0.2) & (np.abs(y) < 0.3)
+    np.testing.assert_allclose(box[front], np.tile([0.0, 0.0, 1.0, 0.15], (np.count_nonzero(front), 1)))
+    cylinder = primitive_normals((Primitive("cylinder", (0, 0, 0), (0.3, 0.2)),), 64, 64).normals
+    side = (np.abs(x) < 0.3) & (np.abs(y) < 0.2)
+    np.testing.assert_allclose(cylinder[side, 1], 0.0, atol=1e-12)
+    np.testing.assert_allclose(cylinder[side, 0], x[side] / 0.3, atol=1e-9)
+
+
+def test_the_nearest_primitive_wins():
+    big = Primitive("sphere", (0, 0, 0), 0.4)
+    front = primitive_normals((big, Primitive("sphere", (0, 0, 0.5), 0.1)), 64, 64).hit
+    behind = primitive_normals((big, Primitive("sphere", (0, 0, -0.5), 0.1)), 64, 64).hit
+    centre = disc(64, 0.09)
+    assert (front[centre] == 1).all() and (behind[centre] == 0).all()
+
+
+def test_a_rotated_capsule_lies_along_its_rotated_axis():
+    """A capsule rotated 90 degrees about z lies along x: wide, not tall."""
+    hit = primitive_normals((Primitive("capsule", (0, 0, 0), (0.05, 0.3), (0, 0, 90)),), 96, 96).hit >= 0
+    rows, cols = np.nonzero(hit)
+    assert np.ptp(cols) > 3 * np.ptp(rows)
+
+
+# -- shape = "auto" -------------------------------------------------------------------------
+
+
+def test_auto_normals_of_a_disc_are_a_hemisphere_and_perpendicular_at_the_edge():
+    """Inflating a disc gives the sphere's normals (within 5 degrees inside 0.9 of its
+    radius, 2 degrees median) and, at the outermost texels, normals nearly in the plane and
+    pointing away from the centre (perpendicular to the silhouette)."""
+    size, r = 96, 0.4
+    covered = disc(size, r)
+    auto = inflate_normals(covered)
+    sphere = primitive_normals((Primitive("sphere", (0, 0, 0), r),), size, size).normals
+    x, y = texel_centres(size, size)
+    rho = np.hypot(x, y)
+    angles = normal_angles_deg(auto, sphere)
+    inner = covered & (rho < 0.9 * r)
+    assert angles[inner].max() < 5.0 and np.median(angles[inner]) < 2.0, (angles[inner].max(), np.median(angles[inner]))
+    from scipy import ndimage
+
+    rim = covered & ~ndimage.binary_erosion(covered)
+    assert auto[rim, 2].max() < 0.5
+    radial = np.stack([x, y], -1)[rim] / rho[rim, None]
+    outward = np.sum(auto[rim, :2] * radial, axis=-1) / np.linalg.norm(auto[rim, :2], axis=-1)
+    assert outward.min() > np.cos(np.radians(15))
+    assert (auto[~covered] == (0, 0, 1, 0)).all()
+
+
+# -- billboards: coverage, shape and bad input ------------------------------------------------
+
+
+def test_an_ink_drawing_covers_the_inside_of_its_outline():
+    b = Billboard(vase_drawing(128), paper=PAPER, shape=PRIMITIVES)
+    assert b.pixels == (96, 128)
+    assert b.coverage[64, 48] and not b.coverage[2, 2] and not b.coverage[64, 2]
+    assert 0.3 < b.coverage.mean() < 0.6
+    rgba = Billboard(np.dstack([np.zeros((8, 4, 3)), np.eye(8, 4)]), shape="auto")
+    assert rgba.coverage.sum() == 4  # an RGBA image: its alpha
+
+
+def test_a_billboard_s_normal_map_follows_its_shape(gpu):
+    image = np.ones((32, 32, 4))
+    sphere = Billboard(image, shape=(Primitive("sphere", (0, 0, 0), 0.5),))
+    np.testing.assert_allclose(sphere.normal_map(gpu), sphere.normal_map(), atol=2e-3)
+    given = np.zeros((32, 32, 3))
+    given[..., 0], given[..., 2] = 1.0, 0.5  # n = (1, -1, 0) normalized
+    np.testing.assert_allclose(Billboard(image, shape=given).normal_map()[0, 0], (2**-0.5, -(2**-0.5), 0, 0), atol=1e-6)
+
+
+def one_line(excinfo) -> str:
+    message = str(excinfo.value)
+    assert "\n" not in message
+    return message
+
+
+@pytest.mark.parametrize(
+    "kwargs, expected",
+    [
+        (dict(image="/nonexistent/drawing.png"), "drawing.png: no such file"),
+        (dict(image=None), "image is missing"),
+        (dict(height=0.0), "height must be positive"),
+        (dict(height=-2.0), "height must be positive"),
+        (dict(height=float("nan")), "height must be a finite number"),
+        (dict(shape=(Primitive.__new__(Primitive),)), None),  # replaced below
+        (dict(shape=({"kind": "sphere", "size": -0.1},)), "sphere radius must be positive"),
+        (dict(shape=({"kind": "capsule", "size": (0.1, 0.0)},)), "capsule half length must be positive"),
+        (dict(shape=({"kind": "blob"},)), "primitive kind must be one of"),
+        (dict(shape=()), "at least one primitive"),
+        (dict(shape=np.zeros((16, 8, 3))), "normal map is 8x16 pixels, the drawing 32x32"),
+        (dict(facing="sideways"), "facing must be one of camera, vertical, fixed"),
+        (dict(image=np.ones((8, 8, 4)) * (1, 1, 1, 0)), "covers nothing"),
+        (dict(paper=(2, 0, 0)), "paper colour must be three numbers in [0, 1]"),
+    ],
+)
+def test_bad_billboards_get_one_line(kwargs, expected):
+    if expected is None:
+        with pytest.raises(InputError) as excinfo:
+            Primitive("sphere", size=-1.0)
+        assert one_line(excinfo) == "sphere radius must be positive, got -1"
+        return
+    arguments = dict(image=np.ones((32, 32, 4)), shape="auto") | kwargs
+    with pytest.raises(InputError) as excinfo:
+        Billboard(**arguments)
+    assert expected in one_line(excinfo)
+
+
+def test_a_missing_normal_map_file_is_named(tmp_path):
+    with pytest.raises(InputError) as excinfo:
+        Billboard(np.ones((8, 8, 4)), shape=tmp_path / "normals.png")
+    assert one_line(excinfo).endswith("normals.png: no such file")
+
+
+# -- lit: the normal map through a camera-facing billboard's G-buffer --------------------------
+
+
+def lit(gbuffer: dict, light, style: HatchingStyle) -> np.ndarray:
+    height, width = gbuffer["depth"].shape[:2]
+    with Renderer((width, height), style=style) as renderer:
+        renderer.load_gbuffer(gbuffer)
+        return renderer.render(light=light).astype(np.float64).mean(axis=-1)
+
+
+def test_a_light_moved_from_left_to_right_moves_the_hatched_side():
+    """A disc drawing shaped as one sphere, lit from the left, is darker (more strokes) on
+    its right half, and lit from the right on its left half."""
+    drawing = np.ones((64, 64, 4))
+    drawing[..., 3] = disc(64, 0.45)
+    b = Billboard(drawing, shape=(Primitive("sphere", (0, 0, 0), 0.45),))
+    gbuffer = facing_gbuffer(b.drawing, b.normal_map(), (96, 96))
+    covered = gbuffer["normal"][..., 3] > 0.5
+    left = covered & (np.arange(96)[None, :] < 48)
+    right = covered & (np.arange(96)[None, :] >= 48)
+    style = HatchingStyle(ambient=0.05)
+    from_left = lit(gbuffer, (-1.0, 0.0, 0.6), style)
+    from_right = lit(gbuffer, (1.0, 0.0, 0.6), style)
+    assert from_left[right].mean() < from_left[left].mean() - 40
+    assert from_right[left].mean() < from_right[right].mean() - 40
+
+
+def test_the_drawing_s_lines_stay_under_the_hatching():
+    """With surface = "base" the drawing is the surface: its ink stays dark wherever it is,
+    lit or not, and hatching darkens the paper between its lines on the shadow side only."""
+    b = Billboard(vase_drawing(96), paper=PAPER, shape=PRIMITIVES)
+    gbuffer = facing_gbuffer(b.drawing, b.normal_map(), (96, 96))
+    ink = (gbuffer["base_color"][..., :3].mean(axis=-1) < 100) & (gbuffer["normal"][..., 3] > 0.5)
+    picture = lit(gbuffer, (-1.0, 0.3, 0.8), HatchingStyle(surface="base", ambient=0.1))
+    assert ink.sum() > 50 and picture[ink].mean() < 100
+    paper = (gbuffer["base_color"][..., :3].mean(axis=-1) > 200) & (gbuffer["normal"][..., 3] > 0.5)
+    columns = np.arange(96)[None, :]
+    assert picture[paper & (columns > 56)].mean() < picture[paper & (columns < 40)].mean() - 30
