@@ -26,12 +26,28 @@ void main() {
     vec3 n = normalize(v_normal);
     if (dot(n, geometric) < 0.0) n = -n;
 
+    vec2 texcoord = v_uv * camera.texture_transform.xy + camera.texture_transform.zw;
+    vec4 base = v_color * texture(base_texture, texcoord);
+    float depth = -v_position.z;
+    if (camera.billboard.x > 0.5) {
+        // A billboard (vkhatch/billboard.py): its drawing's coverage cuts the quad out, and
+        // its normal map (drawing frame: x right, y up, z out of the drawing) turns with it
+        // to view space; seen from behind, the map is mirrored through the quad's plane.
+        if (base.a < 0.5) discard;
+        vec4 mapped = texture(normal_texture, texcoord);
+        vec3 front = mat3(camera.normal_matrix) * vec3(0.0, 0.0, 1.0);
+        if (dot(front, to_camera) < 0.0) mapped.z = -mapped.z;
+        n = normalize(mat3(camera.normal_matrix) * mapped.xyz);
+        depth -= mapped.w * camera.billboard.y;  // the shape's height above the quad, toward the viewer
+        base.a = 1.0;
+    }
+
     out_normal = vec4(n, 1.0);
     out_uv = v_uv;
     // Compute shaders have no implicit derivatives: the hatching pass picks its
     // stroke-texture mip level from these.
     out_uv_deriv = vec4(dFdx(v_uv), dFdy(v_uv));
-    out_depth = -v_position.z;
-    out_base_color = v_color * texture(base_texture, v_uv);
+    out_depth = depth;
+    out_base_color = base;
     out_object_id = camera.object_id;
 }

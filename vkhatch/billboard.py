@@ -207,7 +207,9 @@ class Billboard:
     shape: object = "auto"
     paper: tuple[float, float, float] | None = None
     name: str = "billboard"
+    uv_density: float | None = None  # UV units per world unit; None: one per billboard height
     drawing: np.ndarray = field(init=False, repr=False)
+    _cache: dict = field(init=False, repr=False, default_factory=dict)  # the quad, the normal map
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -221,6 +223,11 @@ class Billboard:
             raise InputError(f"{what} height must be positive, got {height:g}")
         set_(self, "height", height)
         set_(self, "facing", choice(f"{what} facing", self.facing, FACINGS))
+        if self.uv_density is not None:
+            density = finite(f"{what} uv_density", self.uv_density)
+            if density <= 0.0:
+                raise InputError(f"{what} uv_density must be positive, got {density:g}")
+            set_(self, "uv_density", density)
         if self.paper is not None:
             set_(self, "paper", colour(f"{what} paper colour", self.paper))
         set_(self, "drawing", drawing_rgba(_image(self.image, f"{what} image"), self.paper))
@@ -269,6 +276,94 @@ class Billboard:
     @property
     def primitives(self) -> tuple[Primitive, ...]:
         return self.shape if isinstance(self.shape, tuple) else ()
+
+    @property
+    def uv_per_unit(self) -> float:
+        """UV units per unit of the drawing's frame (its height)."""
+        return 1.0 if self.uv_density is None else self.uv_density * self.height
+
+    def quad_mesh(self):
+        """The billboard's quad as a MeshData (made once): two triangles spanning the drawing in
+        its own frame (z = 0, normal +z), UVs = drawing coordinates x uv_per_unit, the drawing
+        (RGB, coverage in alpha) as its texture. Its bounds are the cube around the drawing's
+        half diagonal, so framing and culling hold whichever way it turns."""
+        if "quad" not in self._cache:
+            from vkhatch.scene import VERTEX_FLOATS, MeshData
+
+            half_w, half_h = self.aspect / 2.0, 0.5
+            corners = np.array([(-half_w, -half_h), (half_w, -half_h), (half_w, half_h), (-half_w, half_h)])
+            vertices = np.zeros((6, VERTEX_FLOATS), np.float32)
+            for row, corner in enumerate(corners[[0, 1, 2, 0, 2, 3]]):
+                vertices[row, 0:2] = corner
+                vertices[row, 3:6] = (0.0, 0.0, 1.0)
+                vertices[row, 6:8] = corner * self.uv_per_unit
+                vertices[row, 8:12] = 1.0
+            r = float(np.hypot(half_w, half_h))
+            texture = np.round(self.drawing * 255.0).astype(np.uint8)
+            texture[..., 3] = np.where(self.coverage, 255, 0)
+            self._cache["quad"] = MeshData(
+                vertices=vertices, bounds=np.array([[-r, -r, -r], [r, r, r]]), has_uv=True,
+                name=self.name, texture=texture[::-1].copy(),  # row 0 at v = 0: the drawing's bottom
+            )  # fmt: skip
+        return self._cache["quad"]
+
+    def texture_transform(self) -> tuple[float, float, float, float]:
+        """(scale u, scale v, offset u, offset v): the quad's UVs -> texture coordinates in [0, 1]
+        (u across the drawing, v up it: the texture is stored bottom row first)."""
+        k = self.uv_per_unit
+        return (1.0 / (k * self.aspect), 1.0 / k, 0.5, 0.5)
+
+    def rotation_for(self, view: np.ndarray | None) -> np.ndarray:
+        """(3, 3) drawing frame -> world for a camera's view matrix (world -> view): "camera":
+        the camera's right, up and back (parallel to the image plane); "vertical": turned about
+        the world's +y toward the camera's eye, upright; "fixed": `rotation`."""
+        from scipy.spatial.transform import Rotation
+
+        if self.facing == "fixed" or view is None:
+            return Rotation.from_euler("xyz", self.rotation, degrees=True).as_matrix()
+        camera_axes = view[:3, :3].T  # columns: right, up, back in world space
+        if self.facing == "camera":
+            return camera_axes
+        eye = -camera_axes @ view[:3, 3]
+        back = eye - np.asarray(self.position)
+        back[1] = 0.0
+        if np.linalg.norm(back) < 1e-9:  # the eye straight above or below: face along the view
+            back = camera_axes[:, 2].copy()
+            back[1] = 0.0
+            if np.linalg.norm(back) < 1e-9:
+                back = -camera_axes[:, 1].copy() * np.sign(camera_axes[1, 2] or 1.0)
+                back[1] = 0.0
+        back /= np.linalg.norm(back)
+        up = np.array([0.0, 1.0, 0.0])
+        return np.stack([np.cross(up, back), up, back], axis=1)
+
+    def transform_for(self, view: np.ndarray | None) -> np.ndarray:
+        """(4, 4) drawing frame -> world: scaled by the height, turned for the camera, at `position`."""
+        matrix = np.eye(4)
+        matrix[:3, :3] = self.rotation_for(view) * self.height
+        matrix[:3, 3] = self.position
+        return matrix
+
+    def scene_object(self, style: object = None, material: object = None):
+        """The billboard as an object of a vkhatch.Scene. The default style is the default
+        hatching drawn on the drawing (surface = "base"), so the drawing's lines stay."""
+        import dataclasses
+
+        from vkhatch.scene_model import SceneObject
+        from vkhatch.style import HatchingStyle
+
+        style = dataclasses.replace(HatchingStyle(), surface="base") if style is None else style
+        kwargs = {} if material is None else {"material": material}
+        return SceneObject(
+            mesh=self.quad_mesh(), transform=self.transform_for(None), style=style, name=self.name,
+            billboard=self, **kwargs,
+        )  # fmt: skip
+
+    def normal_map_cached(self, ctx=None) -> np.ndarray:
+        """`normal_map(ctx)`, computed once per billboard (its shape does not change)."""
+        if "normals" not in self._cache:
+            self._cache["normals"] = self.normal_map(ctx)
+        return self._cache["normals"]
 
     def normal_map(self, ctx=None) -> np.ndarray:
         """(H, W, 4) float32: the drawing-frame normal (xyz) and depth (w) of every texel.

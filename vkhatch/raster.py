@@ -24,9 +24,13 @@ from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, Descri
 from vkhatch.gpu.std140 import layout_of, pack, uniform
 from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData
 
-CAMERA_BINDING, BASE_TEXTURE_BINDING = 0, 1
+CAMERA_BINDING, BASE_TEXTURE_BINDING, NORMAL_TEXTURE_BINDING = 0, 1, 2
 IDENTITY = tuple(tuple(row) for row in np.eye(4))
-BINDINGS = (Binding(CAMERA_BINDING, UNIFORM_BUFFER), Binding(BASE_TEXTURE_BINDING, SAMPLED_IMAGE))
+BINDINGS = (
+    Binding(CAMERA_BINDING, UNIFORM_BUFFER),
+    Binding(BASE_TEXTURE_BINDING, SAMPLED_IMAGE),
+    Binding(NORMAL_TEXTURE_BINDING, SAMPLED_IMAGE),
+)
 STAGES = vk.VK_SHADER_STAGE_VERTEX_BIT | vk.VK_SHADER_STAGE_FRAGMENT_BIT
 
 
@@ -39,6 +43,8 @@ class CameraParams:
     normal_matrix: np.ndarray = uniform("mat4", IDENTITY, doc="inverse transpose of model_view (upper 3x3 used)")
     material_color: tuple = uniform("vec4", (1.0, 1.0, 1.0, 1.0))
     object_id: float = uniform("float", 1.0, doc="written to the object_id channel: object index + 1")
+    texture_transform: tuple = uniform("vec4", (1.0, 1.0, 0.0, 0.0), doc="texture coordinate = uv * xy + zw")
+    billboard: tuple = uniform("vec4", (0.0, 0.0, 0.0, 0.0), doc="x: 1 for a billboard; y: its height (world units)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,6 +55,16 @@ class DrawItem:
     transform: np.ndarray  # object -> world, 4x4 float64
     color: tuple[float, float, float] = (1.0, 1.0, 1.0)
     object_id: int = 1  # object index + 1
+    billboard: BillboardDraw | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class BillboardDraw:
+    """What the raster pass needs of a billboard beyond its quad (vkhatch/billboard.py)."""
+
+    normal_map: np.ndarray  # (H, W, 4) float32, drawing frame, row 0 at the top
+    texture_transform: tuple[float, float, float, float]
+    height: float  # world units per unit of the drawing's frame
 
 
 WHITE = np.full((1, 1, 4), 255, np.uint8)
@@ -75,12 +91,17 @@ class _MeshSlot:
             self.texture.close()
 
 
-def _texture(ctx, rgba: np.ndarray) -> Image:
+def _texture(ctx, rgba: np.ndarray, vk_format: int = vk.VK_FORMAT_R8G8B8A8_UNORM) -> Image:
     height, width = rgba.shape[:2]
     usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-    image = Image(ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, usage)
+    image = Image(ctx, width, height, vk_format, usage)
     upload_image(ctx, image, [rgba], vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
     return image
+
+
+def _normal_texture(ctx, normal_map: np.ndarray) -> Image:
+    """A billboard's normal map as an rgba16f texture, bottom row first (as the drawing's)."""
+    return _texture(ctx, np.ascontiguousarray(normal_map[::-1]).astype(np.float16), vk.VK_FORMAT_R16G16B16A16_SFLOAT)
 
 
 class _ObjectSlot:
@@ -92,6 +113,7 @@ class _ObjectSlot:
         self.texture: Image | None = None
         self.item: DrawItem | None = None
         self.mesh: _MeshSlot | None = None
+        self.normals: Image | None = None  # the normal texture bound (the white placeholder for meshes)
 
     def close(self) -> None:
         self.descriptors.close()
@@ -122,6 +144,7 @@ class GBufferRaster:
         self.pipelines: dict[bool, GraphicsPipeline] = {}  # by cull_back
         self.pipeline = self._pipeline(cull_back=False)
         self.meshes: dict[int, _MeshSlot] = {}  # by id(MeshData)
+        self.normal_textures: dict[int, tuple[np.ndarray, Image]] = {}  # billboards', by id(normal map)
         self.slots: list[_ObjectSlot] = []
         self.items: list[DrawItem] = []
         self._single_color: tuple = (1.0, 1.0, 1.0)
@@ -185,6 +208,12 @@ class GBufferRaster:
                 self.meshes[key] = _MeshSlot(self.ctx, mesh)
                 self.stats["mesh_uploads"] += 1
                 changed = True
+        wanted_maps = {id(i.billboard.normal_map): i.billboard.normal_map for i in items if i.billboard is not None}
+        for key in [k for k in self.normal_textures if k not in wanted_maps]:
+            self.normal_textures.pop(key)[1].close()
+        for key, normal_map in wanted_maps.items():
+            if key not in self.normal_textures:
+                self.normal_textures[key] = (normal_map, _normal_texture(self.ctx, normal_map))
         while len(self.slots) < len(items):
             self.slots.append(_ObjectSlot(self.ctx))
         while len(self.slots) > len(items):
@@ -194,10 +223,15 @@ class GBufferRaster:
         for i, item in enumerate(items):
             slot = self.slots[i]
             mesh = self.meshes[id(item.mesh)]
-            if slot.mesh is not mesh:
+            normals = self.white if item.billboard is None else self.normal_textures[id(item.billboard.normal_map)][1]
+            if slot.mesh is not mesh or slot.normals is not normals:
                 texture = mesh.texture if mesh.texture is not None else self.white
-                slot.descriptors.write({CAMERA_BINDING: slot.buffer, BASE_TEXTURE_BINDING: (texture, self.sampler)})
-                slot.mesh = mesh
+                slot.descriptors.write({
+                    CAMERA_BINDING: slot.buffer,
+                    BASE_TEXTURE_BINDING: (texture, self.sampler),
+                    NORMAL_TEXTURE_BINDING: (normals, self.sampler),
+                })  # fmt: skip
+                slot.mesh, slot.normals = mesh, normals
                 changed = True
             if i >= len(old) or self._cull_back(old[i]) != self._cull_back(item):
                 changed = True
@@ -234,6 +268,14 @@ class GBufferRaster:
             normal_matrix=normal_matrix,
             material_color=(*item.color, 1.0),
             object_id=float(item.object_id),
+            **(
+                {}
+                if item.billboard is None
+                else {
+                    "texture_transform": item.billboard.texture_transform,
+                    "billboard": (1.0, item.billboard.height, 0, 0),
+                }
+            ),
         )
         if index == 0:
             self.camera_params = params
@@ -256,6 +298,9 @@ class GBufferRaster:
             slot.close()
         for mesh in self.meshes.values():
             mesh.close()
+        for _, image in self.normal_textures.values():
+            image.close()
+        self.normal_textures.clear()
         self.slots.clear()
         self.meshes.clear()
         for resource in (self.white, self.sampler, *self.pipelines.values(), self.target, self.depth):

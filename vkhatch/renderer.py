@@ -31,7 +31,7 @@ from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
 from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
 from vkhatch.presets import as_style
-from vkhatch.raster import DrawItem, GBufferRaster
+from vkhatch.raster import BillboardDraw, DrawItem, GBufferRaster
 from vkhatch.scene import Camera, Light, Material, MeshData, as_material, fit_camera, load_mesh
 from vkhatch.scene_model import Scene, SceneObject
 from vkhatch.scene_plan import ScenePlan, plan_scene
@@ -343,10 +343,8 @@ class Renderer:
         self.scene, self.scene_plan, self.style, self.plan = scene, plan, style, base
         self.lights = lights
         # Geometry: what the raster pass draws.
-        items = [
-            DrawItem(scene.objects[i].mesh, scene.objects[i].transform, scene.objects[i].material.color, i + 1)
-            for i in plan.drawn
-        ]
+        view = plan.camera.view_matrix()
+        items = [self._draw_item(scene.objects[i], i + 1, view) for i in plan.drawn]
         self._record_raster_for(items)
         self.mesh = scene.objects[0].mesh
         self._auto_camera = scene.camera is None
@@ -375,6 +373,15 @@ class Renderer:
             self.graph.build(self.passes)
         self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
         self._apply_camera(plan.camera)  # writes every pass's parameters
+
+    def _draw_item(self, obj: SceneObject, object_id: int, view: np.ndarray) -> DrawItem:
+        """An object as the raster pass draws it; a billboard turned for the camera, with its
+        normal map (evaluated once per billboard: the primitives' pass runs on this device)."""
+        if obj.billboard is None:
+            return DrawItem(obj.mesh, obj.transform, obj.material.color, object_id)
+        board = obj.billboard
+        extra = BillboardDraw(board.normal_map_cached(self.ctx), board.texture_transform(), board.height)
+        return DrawItem(obj.mesh, board.transform_for(view), obj.material.color, object_id, extra)
 
     @staticmethod
     def _geometry_key(scene: Scene, plan: ScenePlan) -> tuple:
@@ -419,7 +426,7 @@ class Renderer:
             raise InputError(f"object must be a name or an index below {len(objects)}, got {which!r}")
         old = objects[index]
         fields = {"mesh": old.mesh, "transform": old.transform, "style": old.style, "material": old.material,
-                  "name": old.name, **changes}  # fmt: skip
+                  "name": old.name, "billboard": old.billboard, **changes}  # fmt: skip
         objects[index] = SceneObject(**fields)
         return dataclasses.replace(self.scene, objects=tuple(objects))
 

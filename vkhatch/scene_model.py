@@ -50,9 +50,17 @@ class SceneObject:
     style: HatchingStyle = field(default_factory=HatchingStyle)
     material: Material = field(default_factory=Material)
     name: str = "object"
+    # A vkhatch.billboard.Billboard when the object is one (issue 9): its mesh is the quad,
+    # its transform is set per frame from the camera, its normals come from its normal map.
+    billboard: object = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
+        if self.billboard is not None:
+            from vkhatch.billboard import Billboard
+
+            if not isinstance(self.billboard, Billboard):
+                raise InputError(f"billboard of object {self.name!r} must be a vkhatch.Billboard or None")
         if not isinstance(self.mesh, MeshData):
             set_(self, "mesh", load_mesh(self.mesh))
         set_(self, "transform", as_transform(self.transform, f"transform of object {self.name!r}"))

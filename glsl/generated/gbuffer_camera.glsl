@@ -5,5 +5,8 @@ layout(std140, binding = 0) uniform Camera {
     mat4 normal_matrix;                     // offset 128: inverse transpose of model_view (upper 3x3 used)
     vec4 material_color;                    // offset 192
     float object_id;                        // offset 208: written to the object_id channel: object index + 1
+    vec4 texture_transform;                 // offset 224: texture coordinate = uv * xy + zw
+    vec4 billboard;                         // offset 240: x: 1 for a billboard; y: its height (world units)
 } camera;
 layout(binding = 1) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white
+layout(binding = 2) uniform sampler2D normal_texture;  // a billboard's normal map

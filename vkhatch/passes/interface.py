@@ -146,7 +146,7 @@ def gbuffer_headers() -> dict[str, str]:
     """The raster pass's interface: G-buffer output locations (vkhatch/gbuffer.py CHANNELS)
     and its uniform block and texture binding (vkhatch/raster.py)."""
     from vkhatch.gbuffer import CHANNELS
-    from vkhatch.raster import BASE_TEXTURE_BINDING, CAMERA_BINDING, CameraParams
+    from vkhatch.raster import BASE_TEXTURE_BINDING, CAMERA_BINDING, NORMAL_TEXTURE_BINDING, CameraParams
 
     layout = [GENERATED_NOTE.format(source="vkhatch/gbuffer.py: CHANNELS").rstrip()]
     for c in CHANNELS.values():
@@ -155,6 +155,7 @@ def gbuffer_headers() -> dict[str, str]:
         GENERATED_NOTE.format(source="vkhatch/raster.py: CameraParams").rstrip(),
         layout_of(CameraParams).glsl("Camera", CAMERA_BINDING, "camera"),
         f"layout(binding = {BASE_TEXTURE_BINDING}) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white",
+        f"layout(binding = {NORMAL_TEXTURE_BINDING}) uniform sampler2D normal_texture;  // a billboard's normal map",
     ]
     return {"gbuffer_layout.glsl": "\n".join(layout) + "\n", "gbuffer_camera.glsl": "\n".join(camera) + "\n"}
 
