@@ -6,13 +6,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import trimesh
 from reference_bounds import check_normal_map, normal_angles_deg
 
-from vkhatch import InputError, Renderer
+from vkhatch import Camera, InputError, Light, Renderer
 from vkhatch.billboard import Billboard, Primitive
 from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
 from vkhatch.passes.billboard_normals import render_normal_map
 from vkhatch.reference.billboard import facing_gbuffer, primitive_normals, texel_centres, unstable_texels
+from vkhatch.scene import load_mesh
+from vkhatch.scene_model import Scene, SceneObject
 from vkhatch.style import HatchingStyle
 from vkhatch.textures.inflate import inflate_normals
 
@@ -213,3 +216,138 @@ def test_the_drawing_s_lines_stay_under_the_hatching():
     paper = (gbuffer["base_color"][..., :3].mean(axis=-1) > 200) & (gbuffer["normal"][..., 3] > 0.5)
     columns = np.arange(96)[None, :]
     assert picture[paper & (columns > 56)].mean() < picture[paper & (columns < 40)].mean() - 30
+
+
+# -- billboards in scenes -----------------------------------------------------------------------
+
+RADIUS = 1.0
+FAR_CAMERA = Camera(eye=(0.0, 0.0, 40.0), target=(0.0, 0.0, 0.0), fov_y_deg=4.0)
+
+
+def disc_billboard(**kwargs) -> Billboard:
+    """A disc drawing (radius: half the drawing's height) shaped as one sphere of that radius,
+    standing where a sphere mesh of RADIUS at the origin would be; UV density as the mesh's
+    box projection gives it (BOX_PROJECTION_REPEATS UV units over the sphere's diameter)."""
+    drawing = np.ones((128, 128, 4))
+    drawing[..., 3] = disc(128, 0.5)
+    settings = dict(height=2 * RADIUS, shape=(Primitive("sphere", (0, 0, 0), 0.5),), uv_density=1.0 / RADIUS) | kwargs
+    return Billboard(drawing, **settings)
+
+
+def sphere_object() -> SceneObject:
+    return SceneObject(mesh=load_mesh(trimesh.creation.icosphere(5, radius=RADIUS)), name="sphere")
+
+
+def scene_frame(renderer: Renderer, obj: SceneObject, light, camera: Camera = FAR_CAMERA, *others):
+    renderer.set_scene(Scene(objects=(obj, *others), lights=(Light(light),), camera=camera))
+    return renderer.render().astype(np.float64).mean(axis=-1), renderer.gbuffer_arrays()
+
+
+def unit(normals: np.ndarray) -> np.ndarray:
+    n = normals[..., :3].astype(np.float64)
+    return n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+
+
+def test_a_sphere_billboard_has_the_sphere_mesh_s_normals_and_tone(gpu):
+    """The strongest test: over the disc, the billboard's G-buffer normals are within 2
+    degrees of the rasterized sphere's inside 0.95 of its radius (the camera is 40 radii away:
+    perspective alone turns the mesh's normals by up to asin(1/40) = 1.4 degrees against the
+    billboard's orthographic ones), and its hatched tone matches: the mean grey of the inner
+    disc, and of each half, within 5 levels, and 16x16-pixel tone within 6 levels on average
+    (the box-projected mesh has UV seams near its rim, the billboard none)."""
+    style = HatchingStyle()
+    with Renderer((128, 128), context=gpu) as renderer:
+        mesh_picture, mesh_g = scene_frame(renderer, sphere_object(), (-1.0, 0.3, 1.0))
+        board_picture, board_g = scene_frame(renderer, disc_billboard().scene_object(style=style), (-1.0, 0.3, 1.0))
+    on_mesh, on_board = mesh_g["normal"][..., 3] > 0.5, board_g["normal"][..., 3] > 0.5
+    assert abs(int(on_mesh.sum()) - int(on_board.sum())) < 0.01 * on_mesh.sum()
+    rows, cols = np.mgrid[0:128, 0:128]
+    rho = np.hypot(cols - 63.5, rows - 63.5) / np.sqrt(on_mesh.sum() / np.pi)
+    angles = np.degrees(np.arccos(np.clip(np.sum(unit(mesh_g["normal"]) * unit(board_g["normal"]), -1), -1, 1)))
+    inner = on_mesh & on_board & (rho < 0.95)
+    print(f"normals: max {angles[inner].max():.2f} deg, median {np.median(angles[inner]):.2f} deg")
+    assert angles[inner].max() < 2.0
+    tone = on_mesh & on_board & (rho < 0.8)
+    for part in (tone, tone & (cols < 64), tone & (cols >= 64)):
+        assert abs(mesh_picture[part].mean() - board_picture[part].mean()) < 5.0
+    from scipy import ndimage
+
+    blocks = np.abs(ndimage.uniform_filter(mesh_picture, 16) - ndimage.uniform_filter(board_picture, 16))
+    assert blocks[tone].mean() < 6.0, blocks[tone].mean()
+
+
+def test_relighting_a_billboard_moves_its_hatched_side_and_runs_no_raster_pass(gpu):
+    board = disc_billboard().scene_object()
+    cols = np.arange(128)[None, :]
+    with Renderer((128, 128), context=gpu) as renderer:
+        renderer.set_scene(Scene(objects=(board,), lights=(Light((-1.0, 0.0, 0.6)),), camera=FAR_CAMERA))
+        from_left = renderer.render().astype(np.float64).mean(axis=-1)
+        covered = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
+        from_right = renderer.render(light=(1.0, 0.0, 0.6)).astype(np.float64).mean(axis=-1)
+        assert renderer.stats["raster_passes"] == 1
+    left, right = covered & (cols < 64), covered & (cols >= 64)
+    assert from_left[right].mean() < from_left[left].mean() - 40
+    assert from_right[left].mean() < from_right[right].mean() - 40
+
+
+def orbit_camera(azimuth_deg: float, elevation_deg: float = 25.0) -> Camera:
+    az, el = np.radians(azimuth_deg), np.radians(elevation_deg)
+    eye = 12.0 * np.array([np.sin(az) * np.cos(el), np.sin(el), np.cos(az) * np.cos(el)])
+    return Camera(eye=tuple(eye), target=(0.0, 0.0, 0.0), fov_y_deg=20.0)
+
+
+@pytest.mark.parametrize("facing", ["camera", "vertical", "fixed"])
+def test_facing_modes_keep_the_billboard_facing_the_camera_as_it_moves(gpu, facing):
+    """A flat billboard (one thin box) seen from three azimuths: "camera" keeps its normal
+    on the view axis, "vertical" keeps it horizontal and toward the eye (and the billboard
+    upright), both keep its area on screen; "fixed" turns edge-on and shrinks."""
+    board = Billboard(np.ones((64, 64, 4)), height=2.0, facing=facing, shape=(Primitive("box", size=(0.5, 0.5, 0.01)),))
+    areas = []
+    with Renderer((96, 96), context=gpu) as renderer:
+        for azimuth in (0.0, 50.0, 80.0):
+            camera = orbit_camera(azimuth)
+            renderer.set_scene(Scene(objects=(board.scene_object(),), camera=camera))
+            renderer.render()
+            g = renderer.gbuffer_arrays()
+            covered = g["normal"][..., 3] > 0.5
+            areas.append(covered.sum())
+            centre = unit(g["normal"])[48, 48]
+            world = board.transform_for(camera.view_matrix())[:3, :3] / board.height
+            to_eye = np.asarray(camera.eye) / np.linalg.norm(camera.eye)
+            if facing == "camera":
+                np.testing.assert_allclose(centre, (0.0, 0.0, 1.0), atol=2e-3)
+            if facing == "vertical":
+                assert abs(world[1, 2]) < 1e-12 and np.allclose(world[:, 1], (0, 1, 0))
+                horizontal = to_eye * (1, 0, 1) / np.linalg.norm(to_eye * (1, 0, 1))
+                np.testing.assert_allclose(world[:, 2], horizontal, atol=1e-12)
+    if facing == "fixed":
+        assert areas[2] < 0.3 * areas[0]
+    else:
+        assert max(areas) < 1.1 * min(areas), areas
+
+
+def test_a_billboard_occludes_and_is_occluded_through_the_depth_buffer(gpu):
+    """A box behind the billboard shows only through the drawing's uncovered corners; a box
+    in front hides the billboard where it stands."""
+    board = disc_billboard(shape="auto").scene_object()
+    behind = SceneObject(mesh=load_mesh(trimesh.creation.box((2.2, 2.2, 0.2))), name="behind",
+                         transform=_translation(0, 0, -3))  # fmt: skip
+    front = SceneObject(mesh=load_mesh(trimesh.creation.box((0.4, 0.4, 0.4))), name="front",
+                        transform=_translation(0.5, 0.5, 3))  # fmt: skip
+    with Renderer((128, 128), context=gpu) as renderer:
+        _, g = scene_frame(renderer, board, (0, 0, 1), FAR_CAMERA, behind, front)
+    depth = g["depth"][..., 0]
+    rows, cols = np.mgrid[0:128, 0:128]
+    rho = np.hypot(cols - 63.5, rows - 63.5)  # the disc's radius: 128 / 2.8 = 46 pixels
+    assert ((depth > 38.5) & (depth < 40.5))[rho < 40].mean() > 0.9  # the disc: the billboard
+    corner = depth[24, 24]  # inside the square drawing's bounds, outside its disc: the box behind
+    assert 42.5 < corner < 43.5, corner
+    assert 38.5 < depth[64, 40] < 40.5  # the billboard (in front of the box behind)
+    front_pixel = depth[int(64 - 0.5 * 128 / 2.8), int(64 + 0.5 * 128 / 2.8)]
+    assert 36.5 < front_pixel < 37.5, front_pixel
+
+
+def _translation(x: float, y: float, z: float) -> np.ndarray:
+    matrix = np.eye(4)
+    matrix[:3, 3] = (x, y, z)
+    return matrix
