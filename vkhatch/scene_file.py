@@ -28,6 +28,18 @@ A TOML scene file (README "Scene files" is the reference):
                                          # of style-file keys ({ preset = "ink", ink = [...] })
     material = { color = [0.9, 0.8, 0.7], specular = 0.5, shininess = 40.0 }
 
+    [[billboard]]                        # a drawing standing in the scene (vkhatch/billboard.py)
+    name = "vase"
+    image = "vase"                       # the project's own vase drawing, or a PNG relative to this file
+    paper = [0.97, 0.95, 0.90]           # ink on this paper (default for "vase"); absent: the alpha
+    position = [0.0, 0.6, 0.0]           # the drawing's centre
+    height = 1.2                         # world units; the width follows the image
+    facing = "vertical"                  # "camera" (default), "vertical", or "fixed" with rotate = [...]
+    shape = "vase"                       # "auto" (default), "vase" (its primitives), a normal-map PNG,
+                                         # or [{ kind = "sphere", position = [...], size = 0.3 }, ...]
+    uv_density = 2.0                     # UV units per world unit (default: one per height)
+    style = "hatch"                      # as for objects (default: hatching on the drawing)
+
 Values are checked, not coerced; a problem is one line naming the file, the object and
 the key. Objects naming the same mesh share one MeshData (each mesh is loaded once).
 """
@@ -62,7 +74,11 @@ from vkhatch.scene_model import Scene, SceneObject, as_transform
 from vkhatch.style import HatchingStyle
 
 GLTF_SUFFIXES = (".glb", ".gltf")
-SCENE_KEYS = {"object", "light", "camera", "paper"}
+SCENE_KEYS = {"object", "billboard", "light", "camera", "paper"}
+BILLBOARD_KEYS = {"name", "image", "paper", "position", "height", "facing", "rotate", "shape", "uv_density", "style",
+                  "material"}  # fmt: skip
+PRIMITIVE_TABLE_KEYS = {"kind", "position", "size", "rotation"}
+BUILT_IN_DRAWINGS = ("vase",)
 OBJECT_KEYS = {"name", "mesh", "translate", "rotate", "scale", "matrix", "style", "material"}
 MATERIAL_KEYS = {"color", "specular", "shininess"}
 CAMERA_KEYS = {"eye", "target", "fov", "up", "near", "far"}
@@ -110,9 +126,9 @@ def load_scene(path: str | Path) -> Scene:
         return load_gltf_scene(path)
     data = read_toml(path, "scene file")
     where = f"scene file {str(path)!r}"
-    if "object" not in data:
+    if "object" not in data and "billboard" not in data:
         hint = " (it looks like a style file: give it with --style)" if set(data) <= FILE_KEYS else ""
-        raise InputError(f"{where} has no [[object]] tables{hint}")
+        raise InputError(f"{where} has no [[object]] or [[billboard]] tables{hint}")
     return _SceneReader(path, where).scene(data)
 
 
@@ -157,9 +173,14 @@ class _SceneReader:
     def scene(self, data: dict) -> Scene:
         try:
             _unknown(data, SCENE_KEYS, "scene")
-            objects = data["object"]
-            if not isinstance(objects, list) or not objects or not all(isinstance(o, dict) for o in objects):
+            objects = data.get("object", [])
+            if not isinstance(objects, list) or not all(isinstance(o, dict) for o in objects):
                 raise InputError("object must be one or more [[object]] tables")
+            boards = data.get("billboard", [])
+            if not isinstance(boards, list) or not all(isinstance(b, dict) for b in boards):
+                raise InputError("billboard must be one or more [[billboard]] tables")
+            if not objects and not boards:
+                raise InputError("a scene needs at least one [[object]] or [[billboard]] table")
             lights = data.get("light")
             if lights is not None and (not isinstance(lights, list) or not all(isinstance(t, dict) for t in lights)):
                 raise InputError("light must be [[light]] tables")
@@ -167,6 +188,7 @@ class _SceneReader:
         except InputError as exc:
             raise InputError(f"{self.where}: {exc}") from None
         scene_objects = tuple(self.object(table, index) for index, table in enumerate(objects, 1))
+        scene_objects += tuple(self.billboard(table, index) for index, table in enumerate(boards, 1))
         scene_lights = (Light(),) if lights is None else tuple(self.light(t, i) for i, t in enumerate(lights, 1))
         camera = None
         if "camera" in data:
@@ -192,6 +214,72 @@ class _SceneReader:
             )
         except InputError as exc:
             raise InputError(f"{self.where}, {label}: {exc}") from None
+
+    def billboard(self, table: dict, index: int) -> SceneObject:
+        from vkhatch.billboard import Billboard
+
+        name = table.get("name")
+        label = f"[[billboard]] {index}" + (f" ({name!r})" if isinstance(name, str) else "")
+        try:
+            _unknown(table, BILLBOARD_KEYS, "billboard")
+            if name is not None and (not isinstance(name, str) or not name):
+                raise InputError(f"name must be a non-empty string, got {name!r}")
+            if "image" not in table:
+                raise InputError(f"image is missing ({', '.join(BUILT_IN_DRAWINGS)} or a PNG file)")
+            image, paper, shape = self.drawing(table["image"])
+            values: dict = {"image": image, "name": name or f"billboard {index}"}
+            if "paper" in table:
+                paper = colour("paper", _typed("paper", table["paper"], "colour"))
+            values["paper"] = paper
+            if "position" in table:
+                values["position"] = _triple("position", table["position"])
+            if "rotate" in table:
+                values["rotation"] = _triple("rotate", table["rotate"])
+            for key in ("height", "uv_density"):
+                if key in table:
+                    values[key] = _number(key, table[key])
+            if "facing" in table:
+                values["facing"] = _typed("facing", table["facing"], "text")
+            values["shape"] = self.shape(table["shape"]) if "shape" in table else shape
+            board = Billboard(**values)
+            style = self.style(table["style"]) if "style" in table else None
+            material = self.material(table["material"]) if "material" in table else None
+            return board.scene_object(style=style, material=material)
+        except InputError as exc:
+            raise InputError(f"{self.where}, {label}: {exc}") from None
+
+    def drawing(self, value: object) -> tuple[object, object, object]:
+        """(image, default paper, default shape) for a billboard's image key."""
+        if not isinstance(value, str) or not value:
+            raise InputError(f"image must be {', '.join(BUILT_IN_DRAWINGS)} or a PNG file name, got {value!r}")
+        if value == "vase":
+            from vkhatch.data.vase import PAPER, vase_drawing
+
+            return vase_drawing(), PAPER, "auto"
+        return self.folder / value, None, "auto"
+
+    def shape(self, value: object) -> object:
+        if isinstance(value, str):
+            if value == "auto":
+                return value
+            if value == "vase":
+                from vkhatch.data.vase import PRIMITIVES
+
+                return PRIMITIVES
+            return self.folder / value  # a normal map
+        if isinstance(value, list) and all(isinstance(p, dict) for p in value):
+            primitives = []
+            for i, table in enumerate(value, 1):
+                _unknown(table, PRIMITIVE_TABLE_KEYS, f"shape primitive {i}")
+                entry = dict(table)
+                for key in ("position", "rotation"):
+                    if key in entry:
+                        entry[key] = _triple(f"primitive {i} {key}", entry[key])
+                if "size" in entry and not isinstance(entry["size"], list):
+                    entry["size"] = _number(f"primitive {i} size", entry["size"])
+                primitives.append(entry)
+            return primitives
+        raise InputError(f"shape must be auto, vase, a normal-map PNG or a list of primitive tables, got {value!r}")
 
     def mesh(self, value: object) -> MeshData:
         if isinstance(value, dict):
