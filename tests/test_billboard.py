@@ -4,6 +4,8 @@ and the lit drawing through a G-buffer of a camera-facing billboard."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import trimesh
@@ -15,6 +17,7 @@ from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
 from vkhatch.passes.billboard_normals import render_normal_map
 from vkhatch.reference.billboard import facing_gbuffer, primitive_normals, texel_centres, unstable_texels
 from vkhatch.scene import load_mesh
+from vkhatch.scene_file import load_scene
 from vkhatch.scene_model import Scene, SceneObject
 from vkhatch.style import HatchingStyle
 from vkhatch.textures.inflate import inflate_normals
@@ -351,3 +354,83 @@ def _translation(x: float, y: float, z: float) -> np.ndarray:
     matrix = np.eye(4)
     matrix[:3, 3] = (x, y, z)
     return matrix
+
+
+# -- scene files ------------------------------------------------------------------------------
+
+FIGURE6 = Path(__file__).resolve().parents[1] / "docs" / "figure6.toml"
+
+
+def test_figure6_renders_from_its_scene_file_with_one_command(tmp_path):
+    """`vkhatch render docs/figure6.toml`: the vase billboard among meshes, its lines kept and
+    its shadow side (right, away from the light) hatched darker than its lit side."""
+    import imageio.v3 as iio
+
+    from tests.cli_harness import run_in_process
+
+    result = run_in_process(["render", str(FIGURE6), "-o", "figure6.png", "--size", "320x200"], tmp_path)
+    assert result.returncode == 0, result.stderr + result.crash
+    picture = iio.imread(tmp_path / "figure6.png").astype(np.float64).mean(axis=-1)
+    scene = load_scene(FIGURE6)
+    (vase,) = [o for o in scene.objects if o.billboard is not None]
+    assert vase.billboard.primitives == PRIMITIVES and vase.billboard.facing == "vertical"
+    with Renderer((320, 200)) as renderer:
+        renderer.set_scene(scene)
+        renderer.render()
+        ids = renderer.gbuffer_arrays()["object_id"][..., 0]
+    on_vase = ids == scene.objects.index(vase) + 1
+    columns = np.nonzero(on_vase.any(axis=0))[0]
+    middle = (columns.min() + columns.max()) / 2
+    cols = np.arange(320)[None, :]
+    assert on_vase.sum() > 1000
+    assert picture[on_vase & (cols > middle + 5)].mean() < picture[on_vase & (cols < middle - 5)].mean() - 15
+
+
+def test_billboard_keys_of_a_scene_file(tmp_path):
+    from imageio.v3 import imwrite
+
+    imwrite(tmp_path / "ink.png", np.where(disc(32, 0.4)[..., None], 0, 255).astype(np.uint8).repeat(3, -1))
+    (tmp_path / "s.toml").write_text(
+        """
+[[billboard]]
+name = "blob"
+image = "ink.png"
+paper = [1.0, 1.0, 1.0]
+position = [1.0, 2.0, 3.0]
+height = 0.5
+facing = "fixed"
+rotate = [0.0, 90.0, 0.0]
+uv_density = 3.0
+shape = [{ kind = "sphere", size = 0.4 }, { kind = "box", position = [0.1, 0.0, 0.0], size = [0.1, 0.2, 0.05], rotation = [0, 0, 30] }]
+style = "pencil"
+"""
+    )
+    (obj,) = load_scene(tmp_path / "s.toml").objects
+    board = obj.billboard
+    assert obj.name == "blob" and board.position == (1.0, 2.0, 3.0) and board.height == 0.5
+    assert board.facing == "fixed" and board.rotation == (0.0, 90.0, 0.0) and board.uv_density == 3.0
+    assert [p.kind for p in board.primitives] == ["sphere", "box"] and board.primitives[1].rotation == (0, 0, 30)
+    assert board.coverage.sum() == disc(32, 0.4).sum()
+    np.testing.assert_allclose(board.transform_for(None)[:3, 2], (0.5, 0, 0), atol=1e-12)  # +z turned to +x
+
+
+@pytest.mark.parametrize(
+    "table, expected",
+    [
+        ('image = "vase"\nheight = -1.0', "[[billboard]] 1: billboard 'billboard 1' height must be positive"),
+        ('height = 1.0', "[[billboard]] 1: image is missing"),
+        ('image = "missing.png"', "missing.png: no such file"),
+        ('image = "vase"\ncolour = 1', "unknown billboard keys: colour"),
+        ('image = "vase"\nshape = [{ kind = "sphere", size = -0.2 }]', "sphere radius must be positive, got -0.2"),
+        ('image = "vase"\nshape = [{ kind = "cone", size = 0.2 }]', "cone size (radius, height) must be 2 finite numbers"),
+        ('image = "vase"\nshape = "normals.png"', "normal map"),
+        ('image = "vase"\nfacing = 3', "facing must be a string"),
+    ],
+)
+def test_bad_billboard_tables_get_one_line(tmp_path, table, expected):
+    path = tmp_path / "bad.toml"
+    path.write_text(f"[[billboard]]\n{table}\n")
+    with pytest.raises(InputError) as excinfo:
+        load_scene(path)
+    message = one_line(excinfo)
+    assert message.startswith(f"scene file {str(path)!r}") and expected in message, message
