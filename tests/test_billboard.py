@@ -418,11 +418,14 @@ style = "pencil"
     "table, expected",
     [
         ('image = "vase"\nheight = -1.0', "[[billboard]] 1: billboard 'billboard 1' height must be positive"),
-        ('height = 1.0', "[[billboard]] 1: image is missing"),
+        ("height = 1.0", "[[billboard]] 1: image is missing"),
         ('image = "missing.png"', "missing.png: no such file"),
         ('image = "vase"\ncolour = 1', "unknown billboard keys: colour"),
         ('image = "vase"\nshape = [{ kind = "sphere", size = -0.2 }]', "sphere radius must be positive, got -0.2"),
-        ('image = "vase"\nshape = [{ kind = "cone", size = 0.2 }]', "cone size (radius, height) must be 2 finite numbers"),
+        (
+            'image = "vase"\nshape = [{ kind = "cone", size = 0.2 }]',
+            "cone size (radius, height) must be 2 finite numbers",
+        ),
         ('image = "vase"\nshape = "normals.png"', "normal map"),
         ('image = "vase"\nfacing = 3', "facing must be a string"),
     ],

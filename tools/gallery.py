@@ -153,33 +153,35 @@ def normals_picture(normals: np.ndarray, covered: np.ndarray) -> np.ndarray:
 
 
 def billboard_pictures() -> None:
-    """The Figure 6 analogue's parts: (a) the vase drawing (vkhatch/data/vase.py), (b) its
-    primitives' normals from the GPU pass, and shape = "auto" beside them; then the drawing
-    lit through a camera-facing billboard's G-buffer, under two lights, and auto-shaped."""
+    """The Figure 6 analogue (README, Billboards): (a) the vase drawing (vkhatch/data/vase.py),
+    (b) its primitives' normals from the GPU pass beside shape = "auto"'s, (c) docs/figure6.toml
+    rendered, then the vase cropped from it under two lights and shaped "auto"."""
     from vkhatch.billboard import Billboard
     from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
     from vkhatch.gpu.context import GpuContext
-    from vkhatch.reference.billboard import facing_gbuffer
 
     drawing = vase_drawing(320)
     shaped = Billboard(drawing, paper=PAPER, shape=PRIMITIVES)
-    auto = Billboard(drawing, paper=PAPER, shape="auto")
     with GpuContext() as ctx:
         primitive_normals = shaped.normal_map(ctx)
-    auto_normals = auto.normal_map()
+    auto_normals = Billboard(drawing, paper=PAPER, shape="auto").normal_map()
     save("billboard_drawing.png", drawing)
     covered = shaped.coverage
     save("billboard_normals.png", side_by_side([normals_picture(primitive_normals, covered),
                                                 normals_picture(auto_normals, covered)]))  # fmt: skip
-    style = HatchingStyle(surface="base", ambient=0.15)
-    size = (260, 320)
-    pictures = []
-    with Renderer(size, style=style) as renderer:
-        for normals, light in ((primitive_normals, (-1.0, 0.6, 0.8)), (primitive_normals, (1.0, 0.2, 0.6)),
-                               (auto_normals, (-1.0, 0.6, 0.8))):  # fmt: skip
-            renderer.load_gbuffer(facing_gbuffer(shaped.drawing, normals, size, fill=0.95))
-            pictures.append(renderer.render(light=light))
-    save("billboard_lit.png", side_by_side(pictures))
+    scene = load_scene(DOCS / "figure6.toml")
+    index = next(i for i, o in enumerate(scene.objects) if o.billboard is not None)
+    board = scene.objects[index]
+    auto = dataclasses.replace(board.billboard, shape="auto").scene_object(style=board.style)
+    with Renderer((800, 500)) as renderer:
+        renderer.set_scene(scene)
+        save("figure6.png", renderer.render())
+        crops = []
+        for obj, light in ((board, (-0.8, 0.5, 0.9)), (board, (0.9, 0.3, 0.7)), (auto, (-0.8, 0.5, 0.9))):
+            objects = scene.objects[:index] + (obj,) + scene.objects[index + 1 :]
+            renderer.set_scene(dataclasses.replace(scene, objects=objects, lights=(Light(light),)))
+            crops.append(renderer.render()[90:390, 290:520])
+    save("billboard_lights.png", side_by_side(crops))
 
 
 def scene_picture() -> None:
