@@ -75,3 +75,58 @@ def test_a_broken_twin_fails_the_reference_tests(pytester, monkeypatch, twin, me
         return
     result.assert_outcomes(failed=2)
     result.stdout.fnmatch_lines([f"*teapot_side/hatch/exact: {message}", f"*teapot_side/ink: {message}"])
+
+
+# The billboard-normals pass (tests/test_billboard.py) against broken twins of its own.
+BILLBOARD_PLUGIN = """
+import os
+
+import numpy as np
+
+import vkhatch.reference.billboard as billboard
+
+KIND = os.environ["BROKEN_TWIN"]
+
+if KIND == "ellipsoid_normal":  # the gradient q / e instead of q / e^2: wrong off a sphere
+    ellipsoid = billboard._ellipsoid
+
+    def broken_ellipsoid(best, o, d, e, centre=(0.0, 0.0, 0.0), keep=None):
+        inner = billboard._Best(best.s.shape)
+        ellipsoid(inner, o, d, e, centre, keep)
+        q = o + np.where(np.isfinite(inner.s), inner.s, 0.0)[..., None] * d
+        best.offer(inner.s, np.isfinite(inner.s), (q - np.asarray(centre)) / e)
+
+    billboard.SHAPES["ellipsoid"] = broken_ellipsoid
+if KIND == "farthest":  # the far side wins
+    offer = billboard._Best.offer
+
+    def far_offer(self, s, valid, normal):
+        offer(self, -s, valid, -normal)
+
+    billboard._Best.offer = far_offer
+if KIND == "all_unstable":  # every texel excused
+    billboard.unstable_texels = lambda primitives, width, height, angle_deg, step=1e-5: np.ones((height, width), bool)
+"""
+
+BILLBOARD_TWINS = [
+    ("intact", None),
+    ("ellipsoid_normal", "*texels differ from the reference away from any decision*"),
+    ("farthest", "*texels differ from the reference (at most 0.5% may)*"),
+    ("all_unstable", "*texels excused as ties (at most 2% may be)*"),
+]
+
+
+@pytest.mark.parametrize("twin, message", BILLBOARD_TWINS, ids=[t for t, _ in BILLBOARD_TWINS])
+def test_a_broken_billboard_twin_fails_the_normals_test(pytester, monkeypatch, twin, message):
+    pytester.makepyfile(broken_billboard=BILLBOARD_PLUGIN)
+    monkeypatch.setenv("BROKEN_TWIN", twin)
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))
+    result = pytester.runpytest_subprocess(
+        str(TESTS / "test_billboard.py"), "-p", "broken_billboard", "-p", "no:cacheprovider", "-q",
+        "-k", "test_the_normals_pass_matches_its_twin and mixed",
+    )  # fmt: skip
+    if message is None:
+        result.assert_outcomes(passed=1)
+        return
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines([f"*mixed: {message}"])
