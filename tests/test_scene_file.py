@@ -236,6 +236,10 @@ BAD = [
     ('[[object]]\nmesh = "teapot"\nmaterial = { gloss = 1 }\n', ["unknown material keys: gloss"]),
     ('[[object]]\nmesh = "teapot"\nmaterial = "shiny"\n', ["material must be a table"]),
     ('[[object]]\nmesh = "teapot"\nname = ""\n', ["name must be a non-empty string"]),
+    (
+        '[[object]]\nmesh = "teapot"\nname = "a"\n[[object]]\nmesh = "knot"\nname = "a"\n',
+        ["[[object]] 2: name 'a' is taken by [[object]] 1"],
+    ),
     ('[[object]]\nmesh = "teapot"\n[[light]]\nintensity = 1\n', ["[[light]] 1", "give direction"]),
     ('[[object]]\nmesh = "teapot"\n[[light]]\ndirection = [0, 1, 0]\nrange = 3\n', ["[[light]] 1", "range needs"]),
     ('[[object]]\nmesh = "teapot"\n[[light]]\ndirection = [0, 0, 0]\n', ["light direction must not be the zero"]),
@@ -341,13 +345,10 @@ def test_gltf_without_a_camera_frames_everything(tmp_path):
 # -- the command line ------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    ("text", "names"),
-    [
-        ('[[object]]\nmesh = "teapot"\nstyle = "inky"\n', ["bad.toml", "[[object]] 1", "unknown style 'inky'"]),
-        ('base = "ink"\n', ["bad.toml", "looks like a style file"]),
-    ],
-)
+CLI_BAD = [('base = "ink"\n', ["bad.toml", "looks like a style file"]), *BAD]
+
+
+@pytest.mark.parametrize(("text", "names"), CLI_BAD, ids=[f"bad{i}" for i in range(len(CLI_BAD))])
 @pytest.mark.parametrize("command", ["render", "plan"])
 def test_cli_refuses_a_bad_scene_with_one_line_and_no_output(tmp_path, text, names, command):
     write(tmp_path, "bad.toml", text)

@@ -188,7 +188,14 @@ class _SceneReader:
         except InputError as exc:
             raise InputError(f"{self.where}: {exc}") from None
         scene_objects = tuple(self.object(table, index) for index, table in enumerate(objects, 1))
+        first: dict[str, str] = {}
         scene_objects += tuple(self.billboard(table, index) for index, table in enumerate(boards, 1))
+        labels = [f"[[object]] {i}" for i in range(1, len(objects) + 1)]
+        labels += [f"[[billboard]] {i}" for i in range(1, len(boards) + 1)]
+        for label, obj in zip(labels, scene_objects, strict=True):
+            if obj.name in first:
+                raise InputError(f"{self.where}, {label}: name {obj.name!r} is taken by {first[obj.name]}")
+            first[obj.name] = label
         scene_lights = (Light(),) if lights is None else tuple(self.light(t, i) for i, t in enumerate(lights, 1))
         camera = None
         if "camera" in data:
