@@ -18,6 +18,7 @@ from vkhatch.errors import InputError
 from vkhatch.presets import PRESETS, load_style_file
 from vkhatch.scene import Camera, Light, Material
 from vkhatch.scene_file import (
+    BILLBOARD_KEYS,
     CAMERA_KEYS,
     LIGHT_KEYS,
     OBJECT_KEYS,
@@ -187,7 +188,9 @@ def test_inline_style_equals_the_same_style_file(tmp_path):
 
 def test_style_file_passed_as_a_scene_is_named(tmp_path):
     path = write(tmp_path, "style.toml", 'base = "ink"\nink = [0.1, 0.1, 0.1]\n')
-    with pytest.raises(InputError, match="has no \\[\\[object\\]\\] tables \\(it looks like a style file"):
+    with pytest.raises(
+        InputError, match="has no \\[\\[object\\]\\] or \\[\\[billboard\\]\\] tables \\(it looks like a style file"
+    ):
         load_scene(path)
 
 
@@ -510,15 +513,18 @@ def tables(keys: set[str]) -> st.SearchStrategy[dict]:
 
 
 OBJECTS = st.builds(lambda mesh, rest: {**rest, "mesh": mesh}, MESHES, tables(OBJECT_KEYS - {"mesh", "name"}))
+IMAGES = st.one_of(st.just("vase"), st.just("vase"), ANY)
+BILLBOARDS = st.builds(lambda image, rest: {**rest, "image": image}, IMAGES, tables(BILLBOARD_KEYS - {"image", "name"}))
 SCENES = st.fixed_dictionaries(
     {"object": st.lists(OBJECTS, min_size=1, max_size=3)},
     optional={
+        "billboard": st.one_of(*[st.lists(BILLBOARDS, max_size=2)] * 4, ANY),
         "light": st.one_of(*[st.lists(tables(LIGHT_KEYS), max_size=2)] * 4, ANY),
         "camera": st.one_of(*[tables(CAMERA_KEYS)] * 4, ANY),
         "paper": st.lists(st.floats(0, 1), min_size=3, max_size=3) | ANY,
     },
 )
-assert SCENE_KEYS == {"object", "light", "camera", "paper"}  # each one is generated above
+assert SCENE_KEYS == {"object", "billboard", "light", "camera", "paper"}  # each one is generated above
 
 
 @settings(
@@ -534,14 +540,9 @@ def test_any_values_give_a_scene_or_one_line(data):
         message = str(exc)
         assert "\n" not in message and message.startswith("scene file 'any.toml'"), message
     else:
-        assert len(scene.objects) == len(data["object"])
+        assert len(scene.objects) == len(data["object"]) + len(data.get("billboard", []))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the scene renderer (branch scene) fails a frame that draws no object: 'submitting a command buffer "
-    "that was never recorded' (exit 3); reported to the lead",
-)
 def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path):
     import imageio.v3 as iio
 

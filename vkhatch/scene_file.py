@@ -173,14 +173,12 @@ class _SceneReader:
     def scene(self, data: dict) -> Scene:
         try:
             _unknown(data, SCENE_KEYS, "scene")
-            objects = data.get("object", [])
-            if not isinstance(objects, list) or not all(isinstance(o, dict) for o in objects):
-                raise InputError("object must be one or more [[object]] tables")
-            boards = data.get("billboard", [])
-            if not isinstance(boards, list) or not all(isinstance(b, dict) for b in boards):
-                raise InputError("billboard must be one or more [[billboard]] tables")
-            if not objects and not boards:
-                raise InputError("a scene needs at least one [[object]] or [[billboard]] table")
+            objects, boards = data.get("object", []), data.get("billboard", [])
+            for key, given in (("object", objects), ("billboard", boards)):
+                if key in data and (
+                    not isinstance(given, list) or not given or not all(isinstance(t, dict) for t in given)
+                ):
+                    raise InputError(f"{key} must be one or more [[{key}]] tables")
             lights = data.get("light")
             if lights is not None and (not isinstance(lights, list) or not all(isinstance(t, dict) for t in lights)):
                 raise InputError("light must be [[light]] tables")

@@ -11,6 +11,7 @@ origin at the centre, y up, units of the drawing's height.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -94,7 +95,12 @@ def _strokes(rng: np.random.Generator) -> list[tuple[np.ndarray, float]]:
 
 
 def vase_drawing(height: int = 512, seed: int = 3) -> np.ndarray:
-    """(height, round(height * ASPECT), 3) uint8: the vase in ink on paper."""
+    """(height, round(height * ASPECT), 3) uint8: the vase in ink on paper (a fresh copy)."""
+    return _vase_drawing(height, seed).copy()
+
+
+@functools.lru_cache(maxsize=4)
+def _vase_drawing(height: int, seed: int) -> np.ndarray:
     from PIL import Image, ImageDraw
 
     rng = np.random.default_rng(seed)
