@@ -9,6 +9,7 @@ or light orbit to MP4, GIF or PNG frames; `vkhatch.batch` renders many files.
 """
 
 from vkhatch.animation import turntable
+from vkhatch.billboard import Billboard, Primitive
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.presets import PRESETS, as_style, load_style_file
 from vkhatch.renderer import Renderer, render
@@ -20,6 +21,7 @@ from vkhatch.style import Application, BrushStyle, HatchingStyle
 
 __all__ = [
     "Application",
+    "Billboard",
     "BrushStyle",
     "Camera",
     "DeviceError",
@@ -28,6 +30,7 @@ __all__ = [
     "Light",
     "Material",
     "PRESETS",
+    "Primitive",
     "Renderer",
     "Scene",
     "SceneObject",
