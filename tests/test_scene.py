@@ -132,13 +132,14 @@ def test_plans_for_several_scenes(meshes):
 
 def test_an_effect_used_by_one_small_object_costs_only_its_tiles(gpu, meshes):
     teapot, ball = meshes
+    size = (157, 93)  # off the tile grid
     scene = Scene(
         (
             SceneObject(teapot, np.eye(4), "hatch", name="big"),
             SceneObject(ball, moved(4.0, 0.3, 1.0), "pencil", name="small"),
         )
     )
-    with Renderer(SIZE, context=gpu) as renderer:
+    with Renderer(size, context=gpu) as renderer:
         renderer.set_scene(scene)
         renderer.render()
         gbuffer = renderer.gbuffer_arrays()
@@ -182,6 +183,17 @@ def test_incremental_frames(gpu, meshes):
         renderer.set_lights([(-1.0, 1.0, 0.5)])
         renderer.render()
         assert renderer.stats["raster_passes"] == 1
+        # A new colour: nothing to rasterize while no style draws on the base colour.
+        renderer.set_scene(
+            Scene(
+                tuple(
+                    SceneObject(o.mesh, o.transform, o.style, Material(color=(0.9, 0.2, 0.1)), name=o.name)
+                    for o in renderer.scene.objects
+                )
+            )  # fmt: skip
+        )
+        renderer.render()
+        assert renderer.stats["raster_passes"] == 1
         # Moving an object, or the camera: rasterized again.
         renderer.set_object_transform("b", moved(1.8))
         renderer.render()
@@ -195,6 +207,35 @@ def test_incremental_frames(gpu, meshes):
         renderer.render()
         assert renderer.stats["passes_made"] == made + len(plan_frame(vkhatch.as_style("pencil")).passes) - 1
         assert renderer.stats["raster_passes"] == 4
+
+
+def test_highlight_code_only_where_a_material_has_specular(gpu, meshes):
+    teapot, ball = meshes
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_mesh(ball)
+        default = renderer.style
+        dull = renderer.render()
+        assert not renderer.stroke_pass.specular  # the default material: no specular code
+        renderer.set_material(Material(specular=0.9, shininess=8))
+        toned = vkhatch.HatchingStyle(paper=(0.5, 0.5, 0.5), light_strokes=True, dark_strokes=False)
+        shiny = renderer.render(style=toned)
+        assert renderer.stroke_pass.specular and (shiny > 130).any()  # light strokes on the grey paper
+        renderer.set_material(Material())
+        renderer.set_style(default)
+        np.testing.assert_array_equal(renderer.render(), dull)
+        assert not renderer.stroke_pass.specular
+        # In a scene each group's passes get their own material's variant.
+        renderer.set_scene(
+            Scene(
+                (
+                    SceneObject(teapot, moved(-1.5), "hatch", Material(specular=0.7), name="shiny"),
+                    SceneObject(ball, moved(1.5), "hatch", name="dull"),
+                )
+            )
+        )
+        renderer.render()
+        lit = {p.label: p.specular for p in renderer.passes if p.name != "paper"}
+    assert lit == {"hatching:0": True, "outline:0": True, "hatching:1": False, "outline:1": False}
 
 
 def test_instances_share_one_mesh(gpu, meshes):
@@ -265,3 +306,46 @@ def test_each_brush_group_paints_from_its_own_mesh_texture(gpu):
         ids = np.rint(renderer.gbuffer_arrays()["object_id"][..., 0]).astype(int)
     redness = picture[..., 0] - picture[..., 2]
     assert np.median(redness[ids == 1]) > 60 and np.median(redness[ids == 2]) < -60
+
+
+def test_far_objects_render_as_near_ones(gpu, meshes):
+    """Transforms compose with the view in float64: a scene moved to x = 1e9 (camera too)
+    draws the same picture as at the origin."""
+    _, ball = meshes
+    shift = 1e9
+
+    def scene(offset: float) -> Scene:
+        objects = (
+            SceneObject(ball, moved(offset - 1.2), "hatch", name="left"),
+            SceneObject(ball, moved(offset + 1.2), "ink", name="right"),
+        )
+        return Scene(objects, camera=vkhatch.Camera(eye=(offset, 1.0, 8.0), target=(offset, 0.0, 0.0)))
+
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene(0.0))
+        near = renderer.render()
+        renderer.set_scene(scene(shift))
+        far = renderer.render()
+    assert (near < 255).any()
+    assert np.mean(np.any(near != far, axis=-1)) < 0.002
+
+
+def test_the_single_mesh_api_after_a_scene(gpu, meshes):
+    teapot, ball = meshes
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_mesh(teapot)
+        before = renderer.render()
+        renderer.set_scene(three_styles(meshes))
+        renderer.render()
+        renderer.set_mesh(teapot)
+        assert renderer.scene is None
+        np.testing.assert_array_equal(renderer.render(), before)
+
+
+def test_too_many_groups_are_refused(meshes):
+    _, ball = meshes
+    objects = tuple(SceneObject(ball, moved(3.0 * i), vkhatch.HatchingStyle(seed=i), name=f"b{i}") for i in range(33))
+    with pytest.raises(InputError, match="at most 32 distinct styles"):
+        plan_scene(
+            Scene(objects, camera=vkhatch.Camera(eye=(48.0, 0.0, 200.0), target=(48.0, 0.0, 0.0), far=1000.0)), SIZE
+        )
