@@ -329,6 +329,15 @@ def test_facing_modes_keep_the_billboard_facing_the_camera_as_it_moves(gpu, faci
         assert max(areas) < 1.1 * min(areas), areas
 
 
+def test_a_vertical_billboard_seen_from_straight_above_stays_upright():
+    board = Billboard(np.ones((8, 8, 4)), position=(1.0, 0.0, 0.0), facing="vertical")
+    view = Camera(eye=(1.0, 10.0, 0.0), target=(1.0, 0.0, 0.0), up=(0.0, 0.0, -1.0)).view_matrix()
+    rotation = board.transform_for(view)[:3, :3]
+    np.testing.assert_allclose(rotation.T @ rotation, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(rotation[:, 1], (0.0, 1.0, 0.0))
+    np.testing.assert_allclose(rotation[:, 2], (0.0, 0.0, 1.0), atol=1e-12)  # toward the screen's bottom
+
+
 def test_a_billboard_occludes_and_is_occluded_through_the_depth_buffer(gpu):
     """A box behind the billboard shows only through the drawing's uncovered corners; a box
     in front hides the billboard where it stands."""
@@ -361,7 +370,7 @@ def _translation(x: float, y: float, z: float) -> np.ndarray:
 FIGURE6 = Path(__file__).resolve().parents[1] / "docs" / "figure6.toml"
 
 
-def test_figure6_renders_from_its_scene_file_with_one_command(tmp_path):
+def test_figure6_renders_from_its_scene_file_with_one_command(gpu, tmp_path):
     """`vkhatch render docs/figure6.toml`: the vase billboard among meshes, its lines kept and
     its shadow side (right, away from the light) hatched darker than its lit side."""
     import imageio.v3 as iio
@@ -374,7 +383,7 @@ def test_figure6_renders_from_its_scene_file_with_one_command(tmp_path):
     scene = load_scene(FIGURE6)
     (vase,) = [o for o in scene.objects if o.billboard is not None]
     assert vase.billboard.primitives == PRIMITIVES and vase.billboard.facing == "vertical"
-    with Renderer((320, 200)) as renderer:
+    with Renderer((320, 200), context=gpu) as renderer:
         renderer.set_scene(scene)
         renderer.render()
         ids = renderer.gbuffer_arrays()["object_id"][..., 0]

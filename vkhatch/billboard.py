@@ -327,12 +327,10 @@ class Billboard:
         eye = -camera_axes @ view[:3, 3]
         back = eye - np.asarray(self.position)
         back[1] = 0.0
-        if np.linalg.norm(back) < 1e-9:  # the eye straight above or below: face along the view
-            back = camera_axes[:, 2].copy()
-            back[1] = 0.0
-            if np.linalg.norm(back) < 1e-9:
-                back = -camera_axes[:, 1].copy() * np.sign(camera_axes[1, 2] or 1.0)
-                back[1] = 0.0
+        for fallback in (camera_axes[:, 2], -camera_axes[:, 1]):  # the eye straight above or below
+            if np.linalg.norm(back) >= 1e-9:
+                break
+            back = fallback * (1.0, 0.0, 1.0)  # toward the view's back, else the screen's bottom
         back /= np.linalg.norm(back)
         up = np.array([0.0, 1.0, 0.0])
         return np.stack([np.cross(up, back), up, back], axis=1)
