@@ -2,6 +2,7 @@
 """Render the README's pictures into docs/ (small greyscale PNGs).
 
     .venv/bin/python tools/gallery.py
+    .venv/bin/python tools/gallery.py billboards    # only the billboard pictures
 
 Every picture here is made by the public API; look at each one after changing it.
 """
@@ -144,6 +145,45 @@ def brush_pictures() -> None:
     save("brush_offsets.png", side_by_side(tiles))
 
 
+def normals_picture(normals: np.ndarray, covered: np.ndarray) -> np.ndarray:
+    """A normal map as colours (rgb = (n + 1) / 2), paper-white where the billboard is not."""
+    rgb = np.round((normals[..., :3] + 1.0) * 127.5).clip(0, 255).astype(np.uint8)
+    rgb[~covered] = 255
+    return rgb
+
+
+def billboard_pictures() -> None:
+    """The Figure 6 analogue (README, Billboards): (a) the vase drawing (vkhatch/data/vase.py),
+    (b) its primitives' normals from the GPU pass beside shape = "auto"'s, (c) docs/figure6.toml
+    rendered, then the vase cropped from it under two lights and shaped "auto"."""
+    from vkhatch.billboard import Billboard
+    from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
+    from vkhatch.gpu.context import GpuContext
+
+    drawing = vase_drawing(320)
+    shaped = Billboard(drawing, paper=PAPER, shape=PRIMITIVES)
+    with GpuContext() as ctx:
+        primitive_normals = shaped.normal_map(ctx)
+    auto_normals = Billboard(drawing, paper=PAPER, shape="auto").normal_map()
+    save("billboard_drawing.png", drawing)
+    covered = shaped.coverage
+    save("billboard_normals.png", side_by_side([normals_picture(primitive_normals, covered),
+                                                normals_picture(auto_normals, covered)]))  # fmt: skip
+    scene = load_scene(DOCS / "figure6.toml")
+    index = next(i for i, o in enumerate(scene.objects) if o.billboard is not None)
+    board = scene.objects[index]
+    auto = dataclasses.replace(board.billboard, shape="auto").scene_object(style=board.style)
+    with Renderer((800, 500)) as renderer:
+        renderer.set_scene(scene)
+        save("figure6.png", renderer.render())
+        crops = []
+        for obj, light in ((board, (-0.8, 0.5, 0.9)), (board, (0.9, 0.3, 0.7)), (auto, (-0.8, 0.5, 0.9))):
+            objects = scene.objects[:index] + (obj,) + scene.objects[index + 1 :]
+            renderer.set_scene(dataclasses.replace(scene, objects=objects, lights=(Light(light),)))
+            crops.append(renderer.render()[90:390, 290:520])
+    save("billboard_lights.png", side_by_side(crops))
+
+
 def scene_picture() -> None:
     """docs/example_scene.toml: four objects in four styles in one frame (README, Scene files)."""
     with Renderer((960, 540)) as renderer:
@@ -248,6 +288,7 @@ def main() -> int:
         save("outlined.png", side_by_side([teapot, knot]))
 
     brush_pictures()
+    billboard_pictures()
 
     # The stroke texture's mip levels, each generated with 2-texel strokes, shown at texel size.
     texture = stroke_texture_for(HatchingStyle(texture_size=256, texture_levels=5))
@@ -257,4 +298,7 @@ def main() -> int:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:] == ["billboards"]:  # only the billboard pictures
+        billboard_pictures()
+        sys.exit(0)
     sys.exit(main())

@@ -10,6 +10,7 @@ and `--check` fails when a committed header differs from what the declarations g
 
 from __future__ import annotations
 
+from vkhatch.billboard import PRIMITIVE_KINDS
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.gpu.pipelines import WORKGROUP
 from vkhatch.gpu.std140 import layout_of
@@ -52,6 +53,10 @@ CONSTANTS: dict[str, tuple[str, object, str]] = {
     "ANCHOR_STEPS": ("int", ANCHOR_STEPS, "Newton steps toward a brush stroke's anchor pixel"),
     "MAX_GROUPS": ("int", MAX_GROUPS, "object groups (distinct styles and materials) one scene frame draws"),
     "GROUP_LIST_ALIGN": ("uint", GROUP_LIST_ALIGN, "words: each group's tile list starts on this boundary"),
+    **{
+        f"KIND_{kind.upper()}": ("int", code, f"billboard primitive kind (extent.w): {kind}")
+        for code, kind in enumerate(PRIMITIVE_KINDS)
+    },
 }
 
 
@@ -141,7 +146,7 @@ def gbuffer_headers() -> dict[str, str]:
     """The raster pass's interface: G-buffer output locations (vkhatch/gbuffer.py CHANNELS)
     and its uniform block and texture binding (vkhatch/raster.py)."""
     from vkhatch.gbuffer import CHANNELS
-    from vkhatch.raster import BASE_TEXTURE_BINDING, CAMERA_BINDING, CameraParams
+    from vkhatch.raster import BASE_TEXTURE_BINDING, CAMERA_BINDING, NORMAL_TEXTURE_BINDING, CameraParams
 
     layout = [GENERATED_NOTE.format(source="vkhatch/gbuffer.py: CHANNELS").rstrip()]
     for c in CHANNELS.values():
@@ -150,6 +155,7 @@ def gbuffer_headers() -> dict[str, str]:
         GENERATED_NOTE.format(source="vkhatch/raster.py: CameraParams").rstrip(),
         layout_of(CameraParams).glsl("Camera", CAMERA_BINDING, "camera"),
         f"layout(binding = {BASE_TEXTURE_BINDING}) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white",
+        f"layout(binding = {NORMAL_TEXTURE_BINDING}) uniform sampler2D normal_texture;  // a billboard's normal map",
     ]
     return {"gbuffer_layout.glsl": "\n".join(layout) + "\n", "gbuffer_camera.glsl": "\n".join(camera) + "\n"}
 
