@@ -9,12 +9,16 @@ layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec2 v_uv;
 layout(location = 2) in vec3 v_position;
 layout(location = 3) in vec4 v_color;
+layout(location = 4) in vec3 v_box;
+layout(location = 5) in vec3 v_object_normal;
 
 layout(location = GBUFFER_NORMAL) out vec4 out_normal;
 layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
 layout(location = GBUFFER_DEPTH) out float out_depth;
 layout(location = GBUFFER_BASE_COLOR) out vec4 out_base_color;
+layout(location = GBUFFER_OBJECT_POSITION) out vec4 out_object_position;
+layout(location = GBUFFER_OBJECT_RATE) out vec4 out_object_rate;
 
 void main() {
     // Meshes come with either winding: orient the shading normal to the side of the
@@ -32,4 +36,13 @@ void main() {
     out_uv_deriv = vec4(dFdx(v_uv), dFdy(v_uv));
     out_depth = -v_position.z;
     out_base_color = v_color * texture(base_texture, v_uv);
+    // Box and triplanar parametrizations (include/surface_uv.glsl): the position in box
+    // units, the screen-space rate of each of its coordinates, and the object-space normal's
+    // x and y (a normal interpolated to zero has no direction: 0, 0 reads as along z).
+    float normal_length = length(v_object_normal);
+    vec3 object_normal = normal_length > 0.0 ? v_object_normal / normal_length : vec3(0.0);
+    vec3 dx = dFdx(v_box);
+    vec3 dy = dFdy(v_box);
+    out_object_position = vec4(v_box, object_normal.x);
+    out_object_rate = vec4(sqrt(dx * dx + dy * dy), object_normal.y);
 }

@@ -11,6 +11,8 @@
 // Each of the two mip levels around the pixel's level of detail is evaluated on
 // its own (stencil, threshold, single-stroke read) and the two results are mixed,
 // so strokes that exist only on the finer level fade out instead of cutting off.
+// Over a triplanar parametrization the three projections are drawn each and blended
+// by their weights (include/surface_uv.glsl).
 // Twin: vkhatch/reference/lookup.py.
 // lookup_texture: rgba32f, all levels; index_texture: r8ui, all levels;
 // single_strokes: rgba8, one layer per kind.
@@ -18,6 +20,7 @@
 #include "include/lighting.glsl"
 #include "include/surface_light.glsl"
 #include "include/level_sampling.glsl"
+#include "include/surface_uv.glsl"
 
 bool has_flag(int flag) { return (params.flags & flag) != 0; }
 
@@ -59,6 +62,36 @@ vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight
     return vec4(factor, light ? coverage : 0.0);
 }
 
+// Every application over one parametrization (uv, across rates as surface_uvs gives them).
+vec3 lookup_layer(vec2 uv, vec2 rate, vec3 surface, vec3 light_color, float intensity, float highlight) {
+    bool dark = has_flag(FLAG_DARK_STROKES);
+    bool light = has_flag(FLAG_LIGHT_STROKES);
+    int texture_size = params.texture_size;
+    int levels = params.level_count;
+    // Strokes run along the texture's u: each application takes its level of detail from
+    // the rate across its strokes, v's for an unswapped one, u's for a swapped one.
+    float lod_plain = across_lod(rate.x, float(texture_size), levels);
+    float lod_swapped = across_lod(rate.y, float(texture_size), levels);
+    vec3 color = surface;
+    for (int k = 0; k < params.application_count; ++k) {
+        float start = params.app_interval[k].x;
+        float end = params.app_interval[k].y;
+        if (!(dark && intensity < end) && !(light && highlight > 1.0 - end)) continue;
+        vec4 transform = params.app_transform[k];
+        bool swap = transform.z > 0.5;
+        vec2 uv_k = (swap ? uv.yx : uv) + transform.xy;
+        float lod = swap ? lod_swapped : lod_plain;
+        int level0 = int(floor(lod));
+        int level1 = min(level0 + 1, levels - 1);
+        float t = lod - float(level0);
+        vec4 fine = level_stroke(uv_k, level0, texture_size >> level0, intensity, highlight, start, end);
+        vec4 coarse = level_stroke(uv_k, level1, texture_size >> level1, intensity, highlight, start, end);
+        vec4 mixed = mix(fine, coarse, t);
+        color = mix(color * mixed.rgb, light_color, mixed.a);
+    }
+    return color;
+}
+
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
@@ -70,28 +103,13 @@ void main() {
         vec3 surface = has_flag(FLAG_SURFACE_FROM_BASE) ? imageLoad(base_color_image, pixel).rgb : params.paper;
         vec3 light_color = has_flag(FLAG_SHADES_OF_BASE) ? mix(surface, vec3(1.0), params.light_shade)
                                                           : params.highlight;
-        bool dark = has_flag(FLAG_DARK_STROKES);
-        bool light = has_flag(FLAG_LIGHT_STROKES);
-        color = surface;
-
-        int texture_size = params.texture_size;
-        int levels = params.level_count;
-        // Reduced to one repeat before the offsets are added: float32 keeps the pattern at large UVs.
-        vec2 uv = fract(imageLoad(uv_image, pixel).xy * params.uv_scale);
-        float lod = stroke_lod(imageLoad(uv_deriv_image, pixel) * params.uv_scale, float(texture_size), levels);
-        int level0 = int(floor(lod));
-        int level1 = min(level0 + 1, levels - 1);
-        float t = lod - float(level0);
-        for (int k = 0; k < params.application_count; ++k) {
-            float start = params.app_interval[k].x;
-            float end = params.app_interval[k].y;
-            if (!(dark && intensity < end) && !(light && highlight > 1.0 - end)) continue;
-            vec4 transform = params.app_transform[k];
-            vec2 uv_k = (transform.z > 0.5 ? uv.yx : uv) + transform.xy;
-            vec4 fine = level_stroke(uv_k, level0, texture_size >> level0, intensity, highlight, start, end);
-            vec4 coarse = level_stroke(uv_k, level1, texture_size >> level1, intensity, highlight, start, end);
-            vec4 mixed = mix(fine, coarse, t);
-            color = mix(color * mixed.rgb, light_color, mixed.a);
+        vec2 uv[3], rate[3];
+        float weight[3];
+        int count = surface_uvs(pixel, uv, rate, weight);
+        color = vec3(0.0);
+        for (int i = 0; i < count; ++i) {
+            if (weight[i] == 0.0) continue;  // a projection of weight 0 adds nothing: skip its reads
+            color += weight[i] * lookup_layer(uv[i], rate[i], surface, light_color, intensity, highlight);
         }
     }
     imageStore(color_image, pixel, vec4(color, 1.0));

@@ -39,6 +39,11 @@ CHANNELS = {
         Channel("uv_deriv", 2, "rgba16f", "dUV/dx in xy, dUV/dy in zw, per pixel"),
         Channel("depth", 3, "r32f", "linear view depth in front of the camera; 0 = background"),
         Channel("base_color", 4, "rgba8", "material colour x vertex colour x texture"),
+        # Box and triplanar parametrizations (style uv = "box" | "triplanar") only; two
+        # channels, since lavapipe attaches at most 8: the unit object-space normal's x and y
+        # ride in their w (weights need only squares: n_z^2 = 1 - n_x^2 - n_y^2).
+        Channel("object_position", 5, "rgba32f", "object-space position in box units (xyz); w = normal x"),
+        Channel("object_rate", 6, "rgba16f", "screen-space gradient lengths of object_position x, y, z; w = normal y"),
     )
 }
 LOCATIONS = max(c.location for c in CHANNELS.values()) + 1

@@ -14,7 +14,7 @@ from vkhatch.gpu.graphics import GraphicsPipeline, RenderTarget, VertexAttribute
 from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding
 from vkhatch.gpu.std140 import layout_of, pack, uniform
-from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData
+from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData, box_frame
 
 CAMERA_BINDING, BASE_TEXTURE_BINDING = 0, 1
 IDENTITY = tuple(tuple(row) for row in np.eye(4))
@@ -28,6 +28,9 @@ class CameraParams:
     projection: np.ndarray = uniform("mat4", IDENTITY)
     normal_matrix: np.ndarray = uniform("mat4", IDENTITY, doc="inverse transpose of model_view (upper 3x3 used)")
     material_color: tuple = uniform("vec4", (1.0, 1.0, 1.0, 1.0))
+    box_frame: tuple = uniform(
+        "vec4", (0.0, 0.0, 0.0, 1.0), doc="box units: (position - xyz) * w (vkhatch.scene.box_frame)"
+    )
 
 
 WHITE = np.full((1, 1, 4), 255, np.uint8)
@@ -129,6 +132,10 @@ class GBufferRaster:
             )
         upload_buffer(self.ctx, self.vertex_buffer, data)
         self.vertex_count = len(data)
+        corner, scale = box_frame(mesh.bounds)
+        frame = (*(float(v) for v in corner - mesh.origin), float(scale))
+        if frame != self.camera_params.box_frame:
+            self._write_camera(box_frame=frame)
         if not np.array_equal(mesh.origin, self.origin):
             self.origin = np.asarray(mesh.origin, dtype=np.float64)
             self._write_camera(model_view=self._model_view())

@@ -58,6 +58,13 @@ class MeshData:
         return float(np.linalg.norm(self.bounds[1] - self.bounds[0]) / 2)
 
 
+def box_frame(bounds: np.ndarray) -> tuple[np.ndarray, float]:
+    """(corner, scale): box units are (position - corner) * scale, the largest bounding-box
+    extent spanning BOX_PROJECTION_REPEATS of them (the box projection's and triplanar's)."""
+    extent = float(np.max(bounds[1] - bounds[0])) or 1.0
+    return np.asarray(bounds[0], dtype=np.float64), BOX_PROJECTION_REPEATS / extent
+
+
 def box_projection_uv(corners: np.ndarray, face_normals: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     """Fallback UVs for meshes without them: each face is projected along the axis its
     normal is closest to, in units of the largest bounding-box extent.
@@ -67,8 +74,8 @@ def box_projection_uv(corners: np.ndarray, face_normals: np.ndarray, bounds: np.
     their width); faces projected along different axes meet at visible seams.
     corners: (F, 3, 3) positions; face_normals: (F, 3). Returns (F, 3, 2).
     """
-    extent = float(np.max(bounds[1] - bounds[0])) or 1.0
-    local = (corners - bounds[0]) * (BOX_PROJECTION_REPEATS / extent)
+    corner, scale = box_frame(bounds)
+    local = (corners - corner) * scale
     axis = np.argmax(np.abs(face_normals), axis=1)
     keep = np.array([[1, 2], [0, 2], [0, 1]])[axis]  # drop the dominant axis
     return np.take_along_axis(local, keep[:, None, :], axis=2)

@@ -19,6 +19,9 @@ SURFACES = ("paper", "base")
 STROKE_COLORS = ("ink", "shades")
 BRUSH_COLORS = ("auto", "texture", "screen")
 BRUSH_GROUNDS = ("paper", "surface")
+# Surface parametrizations the hatching draws with (glsl/include/surface_uv.glsl): the mesh's
+# UVs (the box projection for meshes without), the object-space box projection, triplanar.
+UV_MODES = ("mesh", "box", "triplanar")
 
 
 @dataclass(frozen=True)
@@ -202,7 +205,8 @@ class HatchingStyle:
     applications: tuple[Application, ...] = DEFAULT_APPLICATIONS
     paper: tuple[float, float, float] = (1.0, 1.0, 1.0)
     ambient: float = 0.1
-    uv_scale: float = 1.0  # stroke-texture repeats per unit of mesh UV
+    uv_scale: float = 1.0  # stroke-texture repeats per unit of mesh UV (of box units, for box / triplanar)
+    uv: str = "mesh"  # parametrization: one of UV_MODES
     texture_size: int = 512
     texture_levels: int = 6  # 512 down to 16 texels
     stroke_width: float = 2.0  # texels, on every mip level, hence roughly pixels on screen
@@ -265,6 +269,7 @@ class HatchingStyle:
             raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")
         set_(self, "uv_scale", uv_scale)
         choice("scheme", self.scheme, SCHEMES)
+        choice("uv", self.uv, UV_MODES)
         strokes = (self.strokes,) if isinstance(self.strokes, str) else self.strokes
         if not isinstance(strokes, (tuple, list)) or not 1 <= len(strokes) <= MAX_STROKE_KINDS:
             strokes = None

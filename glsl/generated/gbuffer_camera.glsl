@@ -4,5 +4,6 @@ layout(std140, binding = 0) uniform Camera {
     mat4 projection;                        // offset 64
     mat4 normal_matrix;                     // offset 128: inverse transpose of model_view (upper 3x3 used)
     vec4 material_color;                    // offset 192
+    vec4 box_frame;                         // offset 208: box units: (position - xyz) * w (vkhatch.scene.box_frame)
 } camera;
 layout(binding = 1) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white

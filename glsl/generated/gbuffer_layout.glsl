@@ -4,3 +4,5 @@
 #define GBUFFER_UV_DERIV 2  // rgba16f: dUV/dx in xy, dUV/dy in zw, per pixel
 #define GBUFFER_DEPTH 3  // r32f: linear view depth in front of the camera; 0 = background
 #define GBUFFER_BASE_COLOR 4  // rgba8: material colour x vertex colour x texture
+#define GBUFFER_OBJECT_POSITION 5  // rgba32f: object-space position in box units (xyz); w = normal x
+#define GBUFFER_OBJECT_RATE 6  // rgba16f: screen-space gradient lengths of object_position x, y, z; w = normal y

@@ -5,7 +5,8 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 // true: one workgroup per entry of tile_list (indirect dispatch); false: a full-screen grid
 layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const bool FUSED_LIGHTING = false;
-layout(constant_id = 2) const bool HARDWARE_FILTER = false;
+layout(constant_id = 2) const int UV_MODE = 0;
+layout(constant_id = 3) const bool HARDWARE_FILTER = false;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -46,7 +47,9 @@ layout(binding = 3, rgba16f) uniform readonly image2D normal_image;
 layout(binding = 4, r32f) uniform readonly image2D depth_image;
 layout(binding = 5, rg32f) uniform readonly image2D uv_image;
 layout(binding = 6, rgba16f) uniform readonly image2D uv_deriv_image;
-layout(binding = 7, rgba8) uniform readonly image2D base_color_image;
-layout(binding = 8, rgba8) uniform writeonly image2D color_image;
-layout(binding = 9) uniform sampler2D stroke_texture;
-layout(std430, binding = 10) readonly buffer StrokeTexels { uint texels[]; } stroke_texels;
+layout(binding = 7, rgba32f) uniform readonly image2D object_position_image;
+layout(binding = 8, rgba16f) uniform readonly image2D object_rate_image;
+layout(binding = 9, rgba8) uniform readonly image2D base_color_image;
+layout(binding = 10, rgba8) uniform writeonly image2D color_image;
+layout(binding = 11) uniform sampler2D stroke_texture;
+layout(std430, binding = 12) readonly buffer StrokeTexels { uint texels[]; } stroke_texels;

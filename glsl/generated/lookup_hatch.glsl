@@ -5,6 +5,7 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 // true: one workgroup per entry of tile_list (indirect dispatch); false: a full-screen grid
 layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const bool FUSED_LIGHTING = false;
+layout(constant_id = 2) const int UV_MODE = 0;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -45,8 +46,10 @@ layout(binding = 3, rgba16f) uniform readonly image2D normal_image;
 layout(binding = 4, r32f) uniform readonly image2D depth_image;
 layout(binding = 5, rg32f) uniform readonly image2D uv_image;
 layout(binding = 6, rgba16f) uniform readonly image2D uv_deriv_image;
-layout(binding = 7, rgba8) uniform readonly image2D base_color_image;
-layout(binding = 8, rgba8) uniform writeonly image2D color_image;
-layout(binding = 9) uniform sampler2D lookup_texture;
-layout(binding = 10) uniform usampler2D index_texture;
-layout(binding = 11) uniform sampler2DArray single_strokes;
+layout(binding = 7, rgba32f) uniform readonly image2D object_position_image;
+layout(binding = 8, rgba16f) uniform readonly image2D object_rate_image;
+layout(binding = 9, rgba8) uniform readonly image2D base_color_image;
+layout(binding = 10, rgba8) uniform writeonly image2D color_image;
+layout(binding = 11) uniform sampler2D lookup_texture;
+layout(binding = 12) uniform usampler2D index_texture;
+layout(binding = 13) uniform sampler2DArray single_strokes;

@@ -14,15 +14,31 @@ vec4 bilinear_level(sampler2D tex, vec2 uv, int level, int size) {
     return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
 }
 
-// Level of detail from the UV derivatives of one pixel, in level-0 texels.
+// Level of detail from a footprint of `texels` level-0 texels per pixel.
+// NaN (broken derivatives) and -inf (zero ones, log2(0)) pick level 0, +inf the coarsest
+// level: written out, since max() and clamp() of a NaN are undefined.
+float footprint_lod(float texels, int level_count) {
+    if (isnan(texels)) return 0.0;
+    float lod = log2(texels);
+    if (!(lod > 0.0)) return 0.0;
+    return min(lod, float(level_count - 1));
+}
+
+// Level of detail from the UV derivatives of one pixel, in level-0 texels: the largest
+// (the brush pass, whose footprints are round).
 float stroke_lod(vec4 uv_deriv, float texture_size, int level_count) {
     vec4 d = uv_deriv * texture_size;
     float along_x = length(d.xy);
     float along_y = length(d.zw);
     if (isnan(along_x) || isnan(along_y)) return 0.0;  // max() of a NaN is undefined: say it
-    float lod = log2(max(along_x, along_y));
-    // NaN (broken derivatives) and -inf (zero ones) pick level 0, +inf the coarsest level:
-    // written out, since clamp() of a NaN is undefined.
-    if (!(lod > 0.0)) return 0.0;
-    return min(lod, float(level_count - 1));
+    return footprint_lod(max(along_x, along_y), level_count);
+}
+
+// Level of detail of a hatching application from the rate of change on screen of the
+// texture coordinate *across* its strokes (strokes run along the stroke texture's u, so
+// across is v; for a swapped application it is the surface's u): `rate` = the length of
+// that coordinate's screen gradient, in texture repeats per pixel. A stroke then keeps
+// its on-screen width however the UVs stretch along it; its length follows the stretch.
+float across_lod(float rate, float texture_size, int level_count) {
+    return footprint_lod(rate * texture_size, level_count);
 }

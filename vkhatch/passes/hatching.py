@@ -9,7 +9,7 @@ from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.passes import register_pass
 from vkhatch.passes.base import TILE_LIST, BufferSlot, Constant, TextureSlot
-from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
+from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture, make_stroke_texture
 
@@ -28,7 +28,7 @@ class HatchingPass(StrokePass):
     # The exact filter reads texels from a storage buffer (packed rgba8, every level):
     # on lavapipe a buffer load costs less than a texelFetch through the sampler.
     buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"))
-    constants = (FUSED_LIGHTING, HARDWARE_FILTER)
+    constants = (FUSED_LIGHTING, UV_MODE, HARDWARE_FILTER)
     twin = "vkhatch.reference.hatching:hatch"
 
     sampler: Sampler | None = None
@@ -79,7 +79,7 @@ class HatchingPass(StrokePass):
 
     def set_style(self, style: HatchingStyle) -> bool:
         old, self.style = self.style, style
-        rerecord = style.filter != old.filter or (style.surface == "base") != (old.surface == "base")
+        rerecord = style.filter != old.filter or style.uv != old.uv or (style.surface == "base") != (old.surface == "base")
         if style.texture_params() != old.texture_params():
             rerecord |= self._upload_texture(stroke_texture_for(style))
         return rerecord

@@ -18,7 +18,7 @@ from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.memory import Image, Sampler
 from vkhatch.passes import register_pass
 from vkhatch.passes.base import TextureSlot
-from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
+from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass
 from vkhatch.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.textures import (
     SINGLE_STROKE_KINDS,
@@ -76,7 +76,7 @@ class LookupHatchingPass(StrokePass):
         TextureSlot("index_texture", "usampler2D"),
         TextureSlot("single_strokes", "sampler2DArray"),
     )
-    constants = (FUSED_LIGHTING,)
+    constants = (FUSED_LIGHTING, UV_MODE)
     twin = "vkhatch.reference.lookup:lookup_hatch"
 
     sampler: Sampler | None = None
@@ -136,7 +136,7 @@ class LookupHatchingPass(StrokePass):
     def set_style(self, style: HatchingStyle) -> bool:
         """Apply a style; True only if an image had to be replaced (re-record needed)."""
         old, self.style = self.style, style
-        rerecord = (style.surface == "base") != (old.surface == "base")
+        rerecord = style.uv != old.uv or (style.surface == "base") != (old.surface == "base")
         if lookup_texture_params(style) != lookup_texture_params(old):
             rerecord |= self._upload_lookup(lookup_texture_for(style))
         if strokes_key(style) != self._singles_key:  # other strokes, or a stroke image edited in place

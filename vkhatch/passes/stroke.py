@@ -5,14 +5,22 @@ from __future__ import annotations
 from vkhatch.passes.base import OUTPUT, ComputePass, Constant, FrameInputs, ImageSlot, channel
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
+from vkhatch.style import UV_MODES
 
 FUSED_LIGHTING = Constant("FUSED_LIGHTING", "bool", False)
+UV_MODE = Constant("UV_MODE", "int", 0)  # index into vkhatch.style.UV_MODES (glsl/include/surface_uv.glsl)
+# The G-buffer channels each parametrization reads.
+UV_CHANNELS = {
+    "mesh": ("uv", "uv_deriv"),
+    "box": ("object_position", "object_rate"),
+    "triplanar": ("object_position", "object_rate"),
+}
 
 
 class StrokePass(ComputePass):
     """A hatching pass: reads the lighting pass's image (or, fused, lights the G-buffer
-    itself), the UVs and their derivatives, the base colour when the style draws on it;
-    writes the picture over the covered tiles."""
+    itself), the channels of the style's parametrization (UV_CHANNELS), the base colour
+    when the style draws on it; writes the picture over the covered tiles."""
 
     images = (
         ImageSlot(LIGHT.name, LIGHT.format, "read"),
@@ -20,6 +28,8 @@ class StrokePass(ComputePass):
         channel("depth"),
         channel("uv"),
         channel("uv_deriv"),
+        channel("object_position"),
+        channel("object_rate"),
         channel("base_color"),
         ImageSlot(OUTPUT, "rgba8", "write"),
     )
@@ -33,13 +43,13 @@ class StrokePass(ComputePass):
     def reads_for(cls, style, fused_lighting: bool = False) -> tuple[str, ...]:
         lit = ("normal", "depth") if fused_lighting else ("light",)
         base = ("base_color",) if style.surface == "base" else ()
-        return (*lit, "uv", "uv_deriv", *base)
+        return (*lit, *UV_CHANNELS[style.uv], *base)
 
     def options(self) -> dict:
         return {"fused_lighting": self.fused_lighting}
 
     def variant(self) -> dict:
-        return {FUSED_LIGHTING.name: self.fused_lighting}
+        return {FUSED_LIGHTING.name: self.fused_lighting, UV_MODE.name: UV_MODES.index(self.style.uv)}
 
     def texture_shape(self) -> tuple[int, int]:
         """(level-0 size, level count) of the stroke texture the shader reads (`self.texture`)."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from vkhatch.passes.params import Lighting
-from vkhatch.reference.sampling import mix, stroke_lod, stroke_sample, unorm_levels
+from vkhatch.reference.sampling import across_lod, mix, stroke_sample, unorm_levels
 from vkhatch.reference.surface import decision_margins, finish, lit_surface
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture
@@ -26,10 +26,28 @@ def hatch(
     distance of any threshold comparison from flipping (where float32 may decide otherwise).
     """
     surface = lit_surface(gbuffer, style, lighting)
-    lit, highlight = surface.intensity, surface.highlight
-    lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
+    lit = surface.intensity
+    margin = np.full(len(lit), np.inf)
+    pixel_color = np.zeros_like(surface.tone)
     levels = unorm_levels(texture.levels)
-    pixel_color = surface.tone.copy()
+    for layer in surface.layers:
+        drawn = layer.weight != 0.0  # the shader skips projections of weight 0
+        color, layer_margin = _hatch_layer(surface, drawn, layer, levels, texture, style)
+        pixel_color[drawn] += layer.weight[drawn, None] * color
+        margin[drawn] = np.minimum(margin[drawn], layer_margin)
+    return finish(style.paper, surface, pixel_color, margin, return_margin)
+
+
+def _hatch_layer(surface, drawn: np.ndarray, layer, levels, texture: StrokeTexture, style: HatchingStyle):
+    """Every application over one parametrization at the pixels `drawn`: (colour (M, 3), margin (M,))."""
+    lit, highlight = surface.intensity[drawn], surface.highlight[drawn]
+    unclamped = tuple(v[drawn] for v in surface.unclamped)
+    uv, rate = layer.uv[drawn], layer.rate[drawn]
+    # Strokes run along the texture's u: each application's level of detail comes from the
+    # rate across its strokes (v's unswapped, u's swapped).
+    lods = [across_lod(rate[:, i], texture.size, len(texture.levels)) for i in (0, 1)]
+    light_color = surface.light_color[drawn]
+    pixel_color = surface.tone[drawn].copy()
     margin = np.full(len(lit), np.inf)
     for app in style.applications:
         dark_here = np.full(len(lit), style.dark_strokes) & (lit < app.end)
@@ -37,7 +55,8 @@ def hatch(
         active = dark_here | light_here
         if not np.any(active):
             continue
-        uv_k = (surface.uv[:, ::-1] if app.swap else surface.uv) + np.asarray(app.offset, dtype=np.float64)
+        uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
+        lod = lods[1 if app.swap else 0]
         stroke = np.ones((len(lit), 4))
         stroke[active] = stroke_sample(levels, uv_k[active], lod[active])
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
@@ -49,7 +68,7 @@ def hatch(
             factor = stroke[:, :3]
         pixel_color = np.where(dark[:, None], pixel_color * factor, pixel_color)
         light = light_here & (highlight > 1.0 - threshold)
-        pixel_color = np.where(light[:, None], mix(pixel_color, surface.light_color, coverage[:, None]), pixel_color)
-        margins = decision_margins(style, *surface.unclamped, app.end, threshold, dark_here, light_here)
+        pixel_color = np.where(light[:, None], mix(pixel_color, light_color, coverage[:, None]), pixel_color)
+        margins = decision_margins(style, *unclamped, app.end, threshold, dark_here, light_here)
         margin = np.minimum(margin, margins)
-    return finish(style.paper, surface, pixel_color, margin, return_margin)
+    return pixel_color, margin

@@ -8,18 +8,33 @@ from collections.abc import Sequence
 import numpy as np
 
 
+def footprint_lod(texels: np.ndarray, level_count: int) -> np.ndarray:
+    """Level of detail from footprints of `texels` level-0 texels per pixel: NaN and -inf
+    (zero footprints) pick level 0, +inf the coarsest (as the shader writes it out)."""
+    texels = np.asarray(texels, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lod = np.log2(texels)
+    return np.where(~np.isnan(texels) & (lod > 0.0), np.minimum(lod, level_count - 1), 0.0)
+
+
 def stroke_lod(uv_deriv: np.ndarray, texture_size: int, level_count: int) -> np.ndarray:
-    """Level of detail from per-pixel UV derivatives (..., 4), in level-0 texels."""
+    """Level of detail from per-pixel UV derivatives (..., 4), in level-0 texels: the
+    largest (the brush pass)."""
     d = np.asarray(uv_deriv, dtype=np.float64) * texture_size
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+    with np.errstate(over="ignore", invalid="ignore"):
         # GLSL length() is sqrt(x^2 + y^2): NaN if either is NaN (np.hypot would give inf
         # for NaN and inf together).
         along_x = np.sqrt(d[..., 0] ** 2 + d[..., 1] ** 2)
         along_y = np.sqrt(d[..., 2] ** 2 + d[..., 3] ** 2)
-        lod = np.log2(np.maximum(along_x, along_y))
-    # As the shader: a NaN length, and -inf (zero derivatives), pick level 0; +inf the coarsest.
-    broken = np.isnan(along_x) | np.isnan(along_y)
-    return np.where(~broken & (lod > 0.0), np.minimum(lod, level_count - 1), 0.0)
+        broken = np.isnan(along_x) | np.isnan(along_y)
+        return np.where(broken, 0.0, footprint_lod(np.maximum(along_x, along_y), level_count))
+
+
+def across_lod(rate: np.ndarray, texture_size: int, level_count: int) -> np.ndarray:
+    """A hatching application's level of detail from the screen-space rate (repeats per
+    pixel) of the texture coordinate across its strokes (level_sampling.glsl: across_lod)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return footprint_lod(np.asarray(rate, dtype=np.float64) * texture_size, level_count)
 
 
 def mix(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:

@@ -8,6 +8,7 @@ import numpy as np
 
 from vkhatch.passes.params import Lighting
 from vkhatch.reference.lighting import unclamped_light_surface, view_position
+from vkhatch.reference.surface_uv import Layer, surface_layers
 from vkhatch.style import HatchingStyle
 
 
@@ -19,15 +20,7 @@ class Surface:
     unclamped: tuple[np.ndarray, np.ndarray]  # intensity and highlight before clamping: for decision margins
     tone: np.ndarray  # (N, 3) surface colour under the strokes
     light_color: np.ndarray  # (N, 3) colour of light strokes
-    uv: np.ndarray  # (N, 2) scaled UVs
-    uv_deriv: np.ndarray  # (N, 4) scaled derivatives
-
-
-def reduced_uv(uv: np.ndarray, scale: float) -> np.ndarray:
-    """fract(uv * scale) as the shaders compute it: the product in float32 (as the GPU
-    rounds it), then reduced to one repeat (exactly)."""
-    product = (np.asarray(uv, np.float32) * np.float32(scale)).astype(np.float64)
-    return product - np.floor(product)
+    layers: list[Layer]  # the style's parametrizations (reference/surface_uv.py), each with its weight
 
 
 def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: Lighting) -> Surface:
@@ -56,8 +49,7 @@ def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: 
         unclamped=unclamped,
         tone=tone,
         light_color=light_color,
-        uv=reduced_uv(gbuffer["uv"][covered, :2], style.uv_scale),
-        uv_deriv=gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale,
+        layers=surface_layers(gbuffer, covered, style.uv, style.uv_scale),
     )
 
 
