@@ -89,14 +89,14 @@ def test_stroke_width_holds_under_stretch(gpu, swap):
         assert base / WIDTH_RATIO <= width <= base * WIDTH_RATIO, f"stretch {key}: width {width} vs {base}"
 
 
-def test_the_old_rule_would_thicken_strokes_stretched_along_their_length(gpu):
+def test_the_old_rule_would_thicken_strokes_stretched_along_their_length():
     """The measurement can fail: with the largest derivative choosing the level (the rule
     before), 16:1 along the strokes gives strokes far wider than 1.5x."""
     from vkhatch.reference.sampling import stroke_lod
 
     deriv = stretched_plane(16, 1)["uv_deriv"][:1, :1].astype(np.float64)
     old_level = float(stroke_lod(deriv, TEXTURE, 5)[0, 0])
-    assert 2 ** old_level > 4 * WIDTH_RATIO  # the old level widened strokes 16x on screen
+    assert 2**old_level > 4 * WIDTH_RATIO  # the old level widened strokes 16x on screen
 
 
 def test_tone_holds_under_stretch(gpu):

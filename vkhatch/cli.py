@@ -26,6 +26,7 @@ import vulkan as vk
 from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.scene import Camera, Light, Material
+from vkhatch.style import UV_MODES
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
 EXIT_SOME_FAILED, EXIT_INPUT, EXIT_DEVICE, EXIT_INTERRUPTED = 1, 2, 3, 130
@@ -162,6 +163,12 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
     parser.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
     parser.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
+    parser.add_argument(
+        "--uv",
+        choices=UV_MODES,
+        default=None,
+        help="surface parametrization: the mesh's UVs (box projection without), box projection, or triplanar",
+    )
     parser.add_argument(
         "--outline",
         action=argparse.BooleanOptionalAction,
@@ -309,7 +316,7 @@ def look_from_args(args: argparse.Namespace):
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
     options = (
         ("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter),
-        ("outline", args.outline), ("outline_width", args.outline_width),
+        ("outline", args.outline), ("outline_width", args.outline_width), ("uv", args.uv),
     )  # fmt: skip
     changes = {key: value for key, value in options if value is not None}
     style = style_named(args.style)

@@ -1,0 +1,139 @@
+"""Surface parametrizations (issue 11, item 4): uv = "mesh" | "box" | "triplanar".
+
+The planner allocates the object-space channels only for box and triplanar; rasterized
+meshes drawn with each are held to the float64 twins; the triplanar weights are
+non-negative, sum to one and vary continuously with the normal, and the tone stays
+continuous where the dominant axis changes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from reference_bounds import check_exact
+
+from vkhatch.errors import InputError
+from vkhatch.passes.hatching import stroke_texture_for
+from vkhatch.passes.lookup import lookup_texture_for, single_strokes_for
+from vkhatch.plan import plan_frame
+from vkhatch.reference.hatching import hatch
+from vkhatch.reference.lookup import lookup_hatch
+from vkhatch.reference.surface_uv import triplanar_weights
+from vkhatch.renderer import Renderer
+from vkhatch.scene import Camera, Light, prepare_mesh
+from vkhatch.style import HatchingStyle
+
+STYLE = HatchingStyle(texture_size=128, texture_levels=4, uv_scale=2.0)
+OBJECT_CHANNELS = {"object_position", "object_rate"}
+
+
+@pytest.mark.parametrize("mode", ["mesh", "box", "triplanar"])
+def test_the_planner_allocates_object_channels_only_for_box_and_triplanar(mode):
+    channels = set(plan_frame(dataclasses.replace(STYLE, uv=mode)).channels)
+    if mode == "mesh":
+        assert {"uv", "uv_deriv"} <= channels and not channels & OBJECT_CHANNELS
+    else:
+        assert OBJECT_CHANNELS <= channels and not channels & {"uv", "uv_deriv"}
+
+
+def test_an_unknown_parametrization_is_refused():
+    with pytest.raises(InputError, match="uv"):
+        HatchingStyle(uv="sphere")
+
+
+unit = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(unit, unit, unit)
+def test_triplanar_weights_sum_to_one_and_are_continuous(x, y, z):
+    n = np.array([[x, y, z]])
+    if np.linalg.norm(n) < 1e-3:
+        return
+    n = n / np.linalg.norm(n)
+    weights = triplanar_weights(n * n)
+    assert np.all(weights >= 0.0) and abs(weights.sum() - 1.0) < 1e-12
+    assert weights[0, np.argmax(np.abs(n))] >= 1.0 / 3.0
+    nudged = n + 1e-4 * np.array([[1.0, -1.0, 0.5]])
+    nudged /= np.linalg.norm(nudged)
+    assert np.abs(triplanar_weights(nudged * nudged) - weights).max() < 1e-2  # Lipschitz-small, no jump
+
+
+def sphere_gbuffer(gpu, style: HatchingStyle, size=(96, 72)):
+    mesh = prepare_mesh(trimesh.creation.icosphere(subdivisions=3), name="sphere")
+    camera = Camera(eye=(1.2, 1.6, 3.0), target=(0.0, 0.0, 0.0), fov_y_deg=40.0)
+    with Renderer(size, context=gpu, style=style) as renderer:
+        renderer.set_mesh(mesh)
+        renderer.set_camera(camera)
+        renderer.set_lights([Light(direction=(0.4, 0.6, 1.0), intensity=1.0)])
+        picture = renderer.render()
+        return picture, renderer.gbuffer_arrays(), renderer.lighting
+
+
+@pytest.mark.parametrize("scheme", ["threshold", "lookup"])
+@pytest.mark.parametrize("mode", ["box", "triplanar"])
+def test_rasterized_parametrizations_match_the_twin(gpu, scheme, mode):
+    style = dataclasses.replace(STYLE, uv=mode, scheme=scheme)
+    picture, gbuffer, lighting = sphere_gbuffer(gpu, style)
+    assert OBJECT_CHANNELS <= set(gbuffer)
+    covered = gbuffer["normal"][..., 3] > 0.5
+    n_xy = np.stack([gbuffer["object_position"][..., 3], gbuffer["object_rate"][..., 3]], axis=-1)[covered]
+    assert np.all(np.sum(n_xy.astype(np.float64) ** 2, axis=1) <= 1.0 + 2e-3)  # a unit normal's x and y
+    if scheme == "threshold":
+        reference, _, margin = hatch(gbuffer, stroke_texture_for(style), style, lighting, return_margin=True)
+    else:
+        texture, singles = lookup_texture_for(style), single_strokes_for(style)
+        reference, _, margin = lookup_hatch(gbuffer, texture, singles, style, lighting, return_margin=True)
+    check_exact(f"{scheme} {mode}", picture, reference, margin)
+    assert (picture[covered] < 128).any(), "no strokes drawn"
+
+
+def turning_plane(size: int = 192) -> dict[str, np.ndarray]:
+    """A camera-facing, evenly lit G-buffer whose object-space normal turns from +x (left)
+    to +z (right), as on a rounded edge: the dominant axis changes in the middle. Every
+    16-pixel band spans one whole repeat of the stroke texture in both projections (on its
+    coarsest level, 16 texels at 1 texel per pixel), so a band's tone is the texture's, not
+    the part of the pattern it happens to cut."""
+    ys, xs = np.mgrid[0:size, 0:size].astype(np.float64)
+    angle = (xs + 0.5) / size * (np.pi / 2)  # 0: +x, pi/2: +z
+    normal = np.zeros((size, size, 4))
+    normal[..., 2] = normal[..., 3] = 1.0
+    rate = 1.0 / 16
+    position = np.zeros((size, size, 4))
+    position[..., 0] = (xs + 0.5) * rate
+    position[..., 1] = (ys + 0.5) * rate
+    position[..., 2] = (xs + 0.5) * rate
+    position[..., 3] = np.cos(angle)
+    rates = np.zeros((size, size, 4))
+    rates[..., :3] = rate
+    rates[..., 3] = 0.0
+    return {
+        "normal": normal.astype(np.float16),
+        "depth": np.full((size, size, 1), 4.0, np.float32),
+        "object_position": position.astype(np.float32),
+        "object_rate": rates.astype(np.float16),
+    }
+
+
+def test_triplanar_tone_is_continuous_where_the_dominant_axis_changes(gpu):
+    """Mean luminance in 16-pixel column bands across the turn, each a whole texture repeat:
+    no step between neighbours larger than 0.02 (the blend darkens or lightens nothing)."""
+    style = dataclasses.replace(STYLE, uv="triplanar", uv_scale=1.0, ambient=0.0)
+    gbuffer = turning_plane()
+    size = gbuffer["depth"].shape[0]
+    with Renderer((size, size), context=gpu, style=style) as renderer:
+        renderer.load_gbuffer(gbuffer)
+        tones = []
+        for intensity in (0.3, 0.6):
+            renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, intensity, 0, 0, 0, 0]]), (0.5, 0.5))
+            picture = renderer.render()
+            bands = picture[..., :3].mean(axis=(0, 2)).reshape(-1, 16).mean(axis=1) / 255.0
+            tones.append(bands)
+    steps = [float(np.abs(np.diff(t)).max()) for t in tones]
+    print("largest tone step between neighbouring bands:", steps)
+    assert max(steps) < 0.02
