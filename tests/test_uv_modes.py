@@ -137,3 +137,13 @@ def test_triplanar_tone_is_continuous_where_the_dominant_axis_changes(gpu):
     steps = [float(np.abs(np.diff(t)).max()) for t in tones]
     print("largest tone step between neighbouring bands:", steps)
     assert max(steps) < 0.02
+
+
+def test_the_cli_takes_the_parametrization():
+    from vkhatch.cli import build_parser, look_from_args
+
+    args = build_parser().parse_args(["render", "--uv", "triplanar"])
+    style, _, _ = look_from_args(args)
+    assert style.uv == "triplanar"
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["render", "--uv", "sphere"])

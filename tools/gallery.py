@@ -1,7 +1,13 @@
 #!/usr/bin/env python3
 """Render the README's pictures into docs/ (small greyscale PNGs).
 
-    .venv/bin/python tools/gallery.py
+    .venv/bin/python tools/gallery.py                 # every picture
+    .venv/bin/python tools/gallery.py knot uv_modes   # only the named entries (ENTRIES)
+
+`stretched_uv` sets the pictures of this checkout beside those of another one (the code
+before the across-stroke level of detail): render those first with
+    cd /tmp/before && PYTHONPATH=$PWD python <this checkout>/tools/gallery.py --views /tmp/before.npz
+then `tools/gallery.py stretched_uv --before /tmp/before.npz`.
 
 Every picture here is made by the public API; look at each one after changing it.
 """
@@ -17,7 +23,8 @@ import numpy as np
 import trimesh
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+if "--views" not in sys.argv:  # --views renders with whichever vkhatch PYTHONPATH names
+    sys.path.insert(0, str(ROOT))
 
 from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noqa: E402
 from vkhatch.data.knot import torus_knot  # noqa: E402
@@ -143,8 +150,74 @@ def brush_pictures() -> None:
     save("brush_offsets.png", side_by_side(tiles))
 
 
+def stretched_views() -> list[np.ndarray]:
+    """The torus knot (u along it: stretched about 20:1) and the teapot's bottom (patch UVs
+    pinched toward its centre), ink style: what the across-stroke level of detail is for.
+    Only public API that older checkouts have too (they render the `before` row)."""
+    views = []
+    with Renderer((420, 300), style="ink") as renderer:
+        renderer.set_mesh(torus_knot())
+        views.append(renderer.render(light=(0.5, 1.0, 1.0)))
+        mesh = load_mesh(None)
+        renderer.set_mesh(mesh)
+        camera = fit_camera(mesh, 420 / 300)
+        center = mesh.center
+        eye = center + np.array([0.3, -1.0, 0.45]) * np.linalg.norm(np.asarray(camera.eye) - center) * 0.8
+        renderer.set_camera(type(camera)(eye=tuple(eye), target=tuple(center), near=camera.near, far=camera.far))
+        views.append(renderer.render(light=(0.2, -1.0, 0.6)))
+    return views
+
+
+def stretched_uv(before: Path | None) -> None:
+    """docs/stretched_uv.png: top row `before` (another checkout's views, from --views), bottom this one's."""
+    after = stretched_views()
+    rows = list(np.load(before)["views"]) + after if before is not None else after
+    save("stretched_uv.png", label_free_grid(rows, columns=2))
+
+
+def knot() -> None:
+    """docs/knot.png: the torus knot in the default style and in ink, mesh UVs."""
+    with Renderer((420, 300)) as renderer:
+        renderer.set_mesh(torus_knot())
+        pictures = [renderer.render(light=(0.5, 1.0, 1.0), style=name) for name in ("hatch", "ink")]
+        save("knot.png", side_by_side(pictures))
+
+
+def uv_modes() -> None:
+    """docs/uv_modes.png: the teapot and the torus knot with mesh UVs, box projection and
+    triplanar (left to right)."""
+    pictures = []
+    for mesh in (load_mesh(None), load_mesh(torus_knot())):
+        with Renderer((300, 220)) as renderer:
+            renderer.set_mesh(mesh)
+            for mode in ("mesh", "box", "triplanar"):
+                pictures.append(renderer.render(light=(0.5, 0.8, 0.8), style=HatchingStyle(uv=mode)))
+    save("uv_modes.png", label_free_grid(pictures, columns=3))
+
+
+ENTRIES = {"knot": knot, "uv_modes": uv_modes, "stretched_uv": None}  # run alone by name
+
+
 def main() -> int:
+    args = sys.argv[1:]
+    if args[:1] == ["--views"]:  # the stretched-UV views of whichever vkhatch is imported, for `stretched_uv`
+        np.savez_compressed(args[1], views=np.stack(stretched_views()))
+        return 0
+    before = None
+    if "--before" in args:
+        at = args.index("--before")
+        before, args = Path(args[at + 1]), args[:at] + args[at + 2 :]
     DOCS.mkdir(exist_ok=True)
+    if args:
+        unknown = set(args) - ENTRIES.keys()
+        if unknown:
+            raise SystemExit(f"unknown entries {sorted(unknown)}: known are {sorted(ENTRIES)}")
+        for name in args:
+            stretched_uv(before) if name == "stretched_uv" else ENTRIES[name]()
+        return 0
+    knot()
+    uv_modes()
+    stretched_uv(before)
     with Renderer((960, 540)) as renderer:
         renderer.set_mesh(None)
         save("teapot.png", renderer.render())
