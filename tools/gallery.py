@@ -175,7 +175,7 @@ def stretched_uv(before: Path | None) -> None:
     save("stretched_uv.png", label_free_grid(rows, columns=2))
 
 
-def knot() -> None:
+def knot_picture() -> None:
     """docs/knot.png: the torus knot in the default style and in ink, mesh UVs."""
     with Renderer((420, 300)) as renderer:
         renderer.set_mesh(torus_knot())
@@ -195,7 +195,7 @@ def uv_modes() -> None:
     save("uv_modes.png", label_free_grid(pictures, columns=3))
 
 
-ENTRIES = {"knot": knot, "uv_modes": uv_modes, "stretched_uv": None}  # run alone by name
+ENTRIES = {"knot": knot_picture, "uv_modes": uv_modes, "stretched_uv": None}  # run alone by name
 
 
 def main() -> int:
@@ -215,7 +215,7 @@ def main() -> int:
         for name in args:
             stretched_uv(before) if name == "stretched_uv" else ENTRIES[name]()
         return 0
-    knot()
+    knot_picture()
     uv_modes()
     stretched_uv(before)
     with Renderer((960, 540)) as renderer:
