@@ -130,3 +130,21 @@ def test_stretched_gpu_matches_twin(gpu, scheme, stretch):
         texture, singles = lookup_texture_for(style), single_strokes_for(style)
         reference, _, margin = lookup_hatch(gbuffer, texture, singles, style, lighting, return_margin=True)
     check_exact(f"{scheme} {stretch}", picture[..., :3], reference, margin)
+
+
+def test_a_twin_with_the_old_level_rule_is_caught(gpu, monkeypatch):
+    """Held to a twin that takes every application's level from the largest derivative
+    (the rule before), the stretched plane fails."""
+    import vkhatch.reference.surface as surface
+    from vkhatch.passes.hatching import stroke_texture_for
+    from vkhatch.reference.sampling import across_lod
+
+    style = dataclasses.replace(STYLE, texture_size=128, texture_levels=4)
+    gbuffer = stretched_plane(16, 1)
+    (picture,) = render(gpu, style, gbuffer, [0.4])
+    largest = 16 / TEXTURE  # the old rule: the longer derivative vector, repeats per pixel
+    monkeypatch.setattr(surface, "across_lod", lambda rate, size, levels: across_lod(rate * 0 + largest, size, levels))
+    lighting = Lighting(light(0.4), view_tan=VIEW_TAN)
+    reference, _, margin = hatch(gbuffer, stroke_texture_for(style), style, lighting, return_margin=True)
+    with pytest.raises(AssertionError, match="differ from the reference"):
+        check_exact("old rule", picture[..., :3], reference, margin)

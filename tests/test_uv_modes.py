@@ -147,3 +147,44 @@ def test_the_cli_takes_the_parametrization():
     assert style.uv == "triplanar"
     with pytest.raises(SystemExit):
         build_parser().parse_args(["render", "--uv", "sphere"])
+
+
+def test_a_style_file_takes_the_parametrization(tmp_path):
+    from vkhatch.presets import load_style_file
+
+    path = tmp_path / "box.toml"
+    path.write_text('base = "ink"\nuv = "box"\n')
+    assert load_style_file(path).uv == "box"
+    path.write_text('uv = "cylinder"\n')
+    with pytest.raises(InputError, match="uv"):
+        load_style_file(path)
+
+
+def test_switching_the_parametrization_matches_fresh_renderers(gpu):
+    """mesh -> triplanar -> mesh on one renderer (the first switch allocates the object
+    channels and rasterizes again) draws what a fresh renderer draws for each."""
+    mesh = prepare_mesh(trimesh.creation.icosphere(subdivisions=2), name="sphere")
+    styles = [dataclasses.replace(STYLE, uv=mode) for mode in ("mesh", "triplanar", "mesh")]
+    fresh = []
+    for style in styles[:2]:
+        with Renderer((64, 48), context=gpu, style=style) as renderer:
+            renderer.set_mesh(mesh)
+            fresh.append(renderer.render())
+    assert not np.array_equal(fresh[0], fresh[1])
+    with Renderer((64, 48), context=gpu, style=styles[0]) as renderer:
+        renderer.set_mesh(mesh)
+        switched = [renderer.render(style=style) for style in styles]
+    for picture, expected in zip(switched, fresh + fresh[:1], strict=True):
+        assert np.array_equal(picture, expected)
+
+
+def test_a_twin_with_other_triplanar_weights_is_caught(gpu, monkeypatch):
+    """Held to a twin that blends the three projections equally, the sphere fails."""
+    import vkhatch.reference.surface_uv as surface_uv
+
+    style = dataclasses.replace(STYLE, uv="triplanar")
+    picture, gbuffer, lighting = sphere_gbuffer(gpu, style)
+    monkeypatch.setattr(surface_uv, "triplanar_weights", lambda n2: np.full(n2.shape, 1.0 / 3.0))
+    reference, _, margin = hatch(gbuffer, stroke_texture_for(style), style, lighting, return_margin=True)
+    with pytest.raises(AssertionError, match="differ from the reference"):
+        check_exact("equal weights", picture, reference, margin)

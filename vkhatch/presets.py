@@ -138,6 +138,7 @@ FILE_FIELDS = {
     "dark_strokes": ("dark_strokes", "boolean"),
     "light_strokes": ("light_strokes", "boolean"),
     "filter": ("filter", "text"),
+    "uv": ("uv", "text"),
     "surface": ("surface", "text"),
     "stroke_colors": ("stroke_colors", "text"),
     "outline": ("outline", "boolean"),

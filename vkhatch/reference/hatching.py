@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from vkhatch.passes.params import Lighting
-from vkhatch.reference.sampling import across_lod, mix, stroke_sample, unorm_levels
-from vkhatch.reference.surface import decision_margins, finish, lit_surface
+from vkhatch.reference.sampling import mix, stroke_sample, unorm_levels
+from vkhatch.reference.surface import LayerPixels, blend_layers, decision_margins, lit_surface
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture
 
@@ -21,33 +21,20 @@ def hatch(
     """The hatched picture as float64 RGB (H, W, 3) in [0, 1].
 
     gbuffer: 'normal' (H, W, 4), 'uv' (H, W, 2), 'uv_deriv' (H, W, 4), 'depth' (H, W, 1)
-    and, for styles that draw with base colours, 'base_color' (H, W, 4) uint8.
+    (for uv = box | triplanar 'object_position' and 'object_rate' (H, W, 4) instead of the
+    uv channels) and, for styles that draw with base colours, 'base_color' (H, W, 4) uint8.
     With `return_margin`, also the intensity (NaN off the mesh) and per pixel the smallest
     distance of any threshold comparison from flipping (where float32 may decide otherwise).
     """
     surface = lit_surface(gbuffer, style, lighting)
-    lit = surface.intensity
-    margin = np.full(len(lit), np.inf)
-    pixel_color = np.zeros_like(surface.tone)
     levels = unorm_levels(texture.levels)
-    for layer in surface.layers:
-        drawn = layer.weight != 0.0  # the shader skips projections of weight 0
-        color, layer_margin = _hatch_layer(surface, drawn, layer, levels, texture, style)
-        pixel_color[drawn] += layer.weight[drawn, None] * color
-        margin[drawn] = np.minimum(margin[drawn], layer_margin)
-    return finish(style.paper, surface, pixel_color, margin, return_margin)
+    return blend_layers(style, surface, texture, lambda pixels: _hatch_layer(pixels, levels, style), return_margin)
 
 
-def _hatch_layer(surface, drawn: np.ndarray, layer, levels, texture: StrokeTexture, style: HatchingStyle):
-    """Every application over one parametrization at the pixels `drawn`: (colour (M, 3), margin (M,))."""
-    lit, highlight = surface.intensity[drawn], surface.highlight[drawn]
-    unclamped = tuple(v[drawn] for v in surface.unclamped)
-    uv, rate = layer.uv[drawn], layer.rate[drawn]
-    # Strokes run along the texture's u: each application's level of detail comes from the
-    # rate across its strokes (v's unswapped, u's swapped).
-    lods = [across_lod(rate[:, i], texture.size, len(texture.levels)) for i in (0, 1)]
-    light_color = surface.light_color[drawn]
-    pixel_color = surface.tone[drawn].copy()
+def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle):
+    """Every application over one parametrization: (colour (M, 3), margin (M,))."""
+    lit, highlight, uv = pixels.intensity, pixels.highlight, pixels.uv
+    pixel_color = pixels.tone.copy()
     margin = np.full(len(lit), np.inf)
     for app in style.applications:
         dark_here = np.full(len(lit), style.dark_strokes) & (lit < app.end)
@@ -56,7 +43,7 @@ def _hatch_layer(surface, drawn: np.ndarray, layer, levels, texture: StrokeTextu
         if not np.any(active):
             continue
         uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
-        lod = lods[1 if app.swap else 0]
+        lod = pixels.lods[1 if app.swap else 0]
         stroke = np.ones((len(lit), 4))
         stroke[active] = stroke_sample(levels, uv_k[active], lod[active])
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
@@ -68,7 +55,8 @@ def _hatch_layer(surface, drawn: np.ndarray, layer, levels, texture: StrokeTextu
             factor = stroke[:, :3]
         pixel_color = np.where(dark[:, None], pixel_color * factor, pixel_color)
         light = light_here & (highlight > 1.0 - threshold)
-        pixel_color = np.where(light[:, None], mix(pixel_color, light_color, coverage[:, None]), pixel_color)
-        margins = decision_margins(style, *unclamped, app.end, threshold, dark_here, light_here)
+        mixed = mix(pixel_color, pixels.light_color, coverage[:, None])
+        pixel_color = np.where(light[:, None], mixed, pixel_color)
+        margins = decision_margins(style, *pixels.unclamped, app.end, threshold, dark_here, light_here)
         margin = np.minimum(margin, margins)
     return pixel_color, margin

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from vkhatch.passes.params import Lighting
-from vkhatch.reference.sampling import across_lod, bilinear_level, mix
-from vkhatch.reference.surface import decision_margins, finish, lit_surface
+from vkhatch.reference.sampling import bilinear_level, mix
+from vkhatch.reference.surface import LayerPixels, blend_layers, decision_margins, lit_surface
 from vkhatch.style import HatchingStyle
 from vkhatch.textures.stroke_lookup import STENCIL_MIN
 
@@ -78,35 +78,25 @@ def lookup_hatch(
     stencil vs STENCIL_MIN) from flipping.
     """
     surface = lit_surface(gbuffer, style, lighting)
-    lit = surface.intensity
     levels = [level.astype(np.float64) for level in texture.levels]  # converted once per picture
     strokes = singles.astype(np.float64) / 255.0
-    pixel_color = np.zeros_like(surface.tone)
-    margin = np.full(len(lit), np.inf)
-    for layer in surface.layers:
-        drawn = layer.weight != 0.0  # the shader skips projections of weight 0
-        color, layer_margin = _lookup_layer(surface, drawn, layer, levels, strokes, texture, style)
-        pixel_color[drawn] += layer.weight[drawn, None] * color
-        margin[drawn] = np.minimum(margin[drawn], layer_margin)
-    return finish(style.paper, surface, pixel_color, margin, return_margin)
+
+    def draw(pixels: LayerPixels):
+        return _lookup_layer(pixels, levels, strokes, texture, style)
+
+    return blend_layers(style, surface, texture, draw, return_margin)
 
 
-def _lookup_layer(surface, drawn, layer, levels, strokes, texture, style: HatchingStyle):
-    """Every application over one parametrization at the pixels `drawn`: (colour (M, 3), margin (M,))."""
-    lit, highlight = surface.intensity[drawn], surface.highlight[drawn]
-    unclamped_all = tuple(v[drawn] for v in surface.unclamped)
-    uv, rate = layer.uv[drawn], layer.rate[drawn]
-    # Strokes run along the texture's u: each application's level of detail comes from the
-    # rate across its strokes (v's unswapped, u's swapped).
-    lods = [across_lod(rate[:, i], texture.size, len(texture.levels)) for i in (0, 1)]
-    light_color = surface.light_color[drawn]
-    pixel_color = surface.tone[drawn].copy()
+def _lookup_layer(pixels: LayerPixels, levels, strokes, texture, style: HatchingStyle):
+    """Every application over one parametrization: (colour (M, 3), margin (M,))."""
+    lit, highlight, uv = pixels.intensity, pixels.highlight, pixels.uv
+    pixel_color = pixels.tone.copy()
     margin = np.full(len(lit), np.inf)
     for app in style.applications:
         active = (style.dark_strokes & (lit < app.end)) | (style.light_strokes & (highlight > 1.0 - app.end))
-        margin = np.minimum(margin, decision_margins(style, *unclamped_all, app.end, None, None, None))
+        margin = np.minimum(margin, decision_margins(style, *pixels.unclamped, app.end, None, None, None))
         uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
-        lod = lods[1 if app.swap else 0]
+        lod = pixels.lods[1 if app.swap else 0]
         level0 = np.floor(lod).astype(np.int64)
         level1 = np.minimum(level0 + 1, len(texture.levels) - 1)
         t = lod - level0
@@ -117,7 +107,7 @@ def _lookup_layer(surface, drawn, layer, levels, strokes, texture, style: Hatchi
                 mask = active & (level == lvl)
                 if not np.any(mask):
                     continue
-                unclamped = tuple(v[mask] for v in unclamped_all)
+                unclamped = tuple(v[mask] for v in pixels.unclamped)
                 f, c, m = level_stroke(
                     levels[lvl], texture.index_levels[lvl], strokes, uv_k[mask], lit[mask], highlight[mask],
                     unclamped, app, style,
@@ -127,6 +117,6 @@ def _lookup_layer(surface, drawn, layer, levels, strokes, texture, style: Hatchi
             per_level.append((factor, coverage))
         factor = mix(per_level[0][0], per_level[1][0], t[:, None])
         coverage = mix(per_level[0][1], per_level[1][1], t)
-        mixed = mix(pixel_color * factor, light_color, coverage[:, None])
+        mixed = mix(pixel_color * factor, pixels.light_color, coverage[:, None])
         pixel_color = np.where(active[:, None], mixed, pixel_color)
     return pixel_color, margin

@@ -8,6 +8,7 @@ import numpy as np
 
 from vkhatch.passes.params import Lighting
 from vkhatch.reference.lighting import unclamped_light_surface, view_position
+from vkhatch.reference.sampling import across_lod
 from vkhatch.reference.surface_uv import Layer, surface_layers
 from vkhatch.style import HatchingStyle
 
@@ -51,6 +52,44 @@ def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: 
         light_color=light_color,
         layers=surface_layers(gbuffer, covered, style.uv, style.uv_scale),
     )
+
+
+@dataclass
+class LayerPixels:
+    """One parametrization's inputs at the pixels it draws (weight not 0: the shaders skip the rest)."""
+
+    intensity: np.ndarray  # (M,)
+    highlight: np.ndarray  # (M,)
+    unclamped: tuple[np.ndarray, np.ndarray]
+    tone: np.ndarray  # (M, 3)
+    light_color: np.ndarray  # (M, 3)
+    uv: np.ndarray  # (M, 2)
+    lods: tuple[np.ndarray, np.ndarray]  # level of detail of unswapped and of swapped applications
+
+
+def blend_layers(style: HatchingStyle, surface: Surface, texture, draw, return_margin: bool):
+    """The hatching passes' main(): `draw(LayerPixels) -> (colour (M, 3), margin (M,))` over
+    each parametrization, blended by the weights; then `finish`. Strokes run along the
+    texture's u: each application's level of detail comes from the rate across its strokes
+    (v's unswapped, u's swapped)."""
+    pixel_color = np.zeros_like(surface.tone)
+    margin = np.full(len(surface.intensity), np.inf)
+    for layer in surface.layers:
+        drawn = layer.weight != 0.0
+        lods = tuple(across_lod(layer.rate[drawn, i], texture.size, len(texture.levels)) for i in (0, 1))
+        pixels = LayerPixels(
+            intensity=surface.intensity[drawn],
+            highlight=surface.highlight[drawn],
+            unclamped=tuple(v[drawn] for v in surface.unclamped),
+            tone=surface.tone[drawn],
+            light_color=surface.light_color[drawn],
+            uv=layer.uv[drawn],
+            lods=lods,
+        )
+        color, layer_margin = draw(pixels)
+        pixel_color[drawn] += layer.weight[drawn, None] * color
+        margin[drawn] = np.minimum(margin[drawn], layer_margin)
+    return finish(style.paper, surface, pixel_color, margin, return_margin)
 
 
 def finish(paper, surface: Surface, pixel_color: np.ndarray, margin: np.ndarray, return_margin: bool):
