@@ -41,6 +41,16 @@ def test_the_planner_allocates_object_channels_only_for_box_and_triplanar(mode):
         assert OBJECT_CHANNELS <= channels and not channels & {"uv", "uv_deriv"}
 
 
+def test_the_plan_says_why_object_channels_are_left_out():
+    from vkhatch.plan import explain
+
+    rows = {(r.kind, r.name): r.detail for r in explain(plan_frame(STYLE), STYLE, (64, 48))}
+    assert "'mesh'" in rows["left out", "object_position, object_rate"]
+    triplanar = dataclasses.replace(STYLE, uv="triplanar")
+    rows = {(r.kind, r.name) for r in explain(plan_frame(triplanar), triplanar, (64, 48))}
+    assert ("channel", "object_position") in rows and ("left out", "object_position, object_rate") not in rows
+
+
 def test_an_unknown_parametrization_is_refused():
     with pytest.raises(InputError, match="uv"):
         HatchingStyle(uv="sphere")

@@ -105,6 +105,8 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
         if style.brush is not None:
             why = "brush colours from the mesh's texture (colors = 'texture') and surface = paper"
         rows.append(PlanRow("left out", "base_color", why))
+    if "object_position" not in plan.channels:
+        rows.append(PlanRow("left out", "object_position, object_rate", f"the style's uv is {style.uv!r}"))
     if "outline" not in plan.passes:
         rows.append(PlanRow("left out", "outline", "the style has outline = false"))
     if "brush" not in plan.passes:
