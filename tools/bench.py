@@ -94,8 +94,11 @@ def relight(r: Renderer, i: int) -> float:
     return frame
 
 
-def measure_iteration(r: Renderer, split: Renderer, empty: Renderer, lined: Renderer, floors: dict, i: int, s) -> None:
-    """One of each measurement, appended to s (a defaultdict(list))."""
+def measure_iteration(
+    r: Renderer, split: Renderer, empty: Renderer, lined: Renderer, planar: dict, floors: dict, i: int, s
+) -> None:
+    """One of each measurement, appended to s (a defaultdict(list)). `planar`: renderers by
+    parametrization ("box", "triplanar"), whose G-buffers carry the object channels."""
     exact = dataclasses.replace(r.style, filter="exact")
     hardware = dataclasses.replace(r.style, filter="hardware")
 
@@ -114,6 +117,11 @@ def measure_iteration(r: Renderer, split: Renderer, empty: Renderer, lined: Rend
     r.render(light=LIGHTS[i % 2])
     s["hatching pass (hardware)"].append(r.timings_ms["hatching"])
     r.set_style(exact)
+
+    # The object-space parametrizations: one projection (box) or up to three (triplanar).
+    for mode, renderer in planar.items():
+        relight(renderer, i)
+        s[f"hatching pass (uv = {mode})"].append(renderer.timings_ms["hatching"])
 
     # Lighting as a pass of its own, writing the "light" image the hatching pass reads.
     s["light change, lighting pass of its own"].append(relight(split, i))
@@ -169,6 +177,8 @@ ROWS = [  # (sample key, how it was timed)
     ("classification pass", "GPU"),
     ("hatching pass (exact)", "GPU"),
     ("hatching pass (hardware)", "GPU"),
+    ("hatching pass (uv = box)", "GPU"),
+    ("hatching pass (uv = triplanar)", "GPU"),
     ("paper pass", "GPU"),
     ("readback copy", "GPU"),
     ("full-screen floor", "GPU"),
@@ -208,19 +218,22 @@ def main(argv: Sequence[str] | None = None) -> None:
         Renderer(size, style=HatchingStyle(), context=r.ctx, fuse_lighting=False) as split,
         Renderer(size, style=HatchingStyle(), context=r.ctx) as empty,
         Renderer(size, style=PRESETS["hatch"], context=r.ctx) as lined,  # the default: with outlines
+        Renderer(size, style=HatchingStyle(uv="box"), context=r.ctx) as box,
+        Renderer(size, style=HatchingStyle(uv="triplanar"), context=r.ctx) as triplanar,
     ):
-        for renderer in (r, split, empty, lined):
+        planar = {"box": box, "triplanar": triplanar}
+        for renderer in (r, split, empty, lined, box, triplanar):
             renderer.set_mesh(None)
         camera = r.camera
         empty.set_camera(Camera(eye=camera.eye, target=tuple(2 * np.asarray(camera.eye) - camera.target)))
-        for renderer in (r, split, empty, lined):
+        for renderer in (r, split, empty, lined, box, triplanar):
             renderer.render()
         floors = {kind: FloorBench(r, kind) for kind in ("all", "covered")}
         try:
             for i in range(WARMUP_ITERATIONS):
-                measure_iteration(r, split, empty, lined, floors, i, defaultdict(list))
+                measure_iteration(r, split, empty, lined, planar, floors, i, defaultdict(list))
             for i in range(args.frames):
-                measure_iteration(r, split, empty, lined, floors, i, s)
+                measure_iteration(r, split, empty, lined, planar, floors, i, s)
 
             # Accuracy: both filters with the default light on the G-buffer the reference reads.
             images = {"exact": r.render(light=LIGHTS[0])}
@@ -285,6 +298,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(
         f"- hatching(hardware) / hatching(exact): {ratio(s, 'hatching pass (hardware)', 'hatching pass (exact)'):.2f}x"
     )
+    for mode in ("box", "triplanar"):
+        print(f"- hatching(uv = {mode}) / hatching(mesh UVs): "
+              f"{ratio(s, f'hatching pass (uv = {mode})', 'hatching pass (exact)'):.2f}x")  # fmt: skip
     fused = ratio(s, "light change", "light change, lighting pass of its own")
     print(f"- light change, lighting fused / lighting pass of its own: {fused:.2f}x "
           f"(lighting pass {statistics.median(s['lighting pass']):.2f} ms + hatching reading it "
