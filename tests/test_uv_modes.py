@@ -198,3 +198,36 @@ def test_a_twin_with_other_triplanar_weights_is_caught(gpu, monkeypatch):
     reference, _, margin = hatch(gbuffer, stroke_texture_for(style), style, lighting, return_margin=True)
     with pytest.raises(AssertionError, match="differ from the reference"):
         check_exact("equal weights", picture, reference, margin)
+
+
+SPECIAL = [
+    ("rate_nan", "object_rate", 0, np.nan),
+    ("rate_inf", "object_rate", 1, np.inf),
+    ("rate_zero", "object_rate", slice(0, 3), 0.0),
+    ("normal_nan", "object_position", 3, np.nan),
+    ("normal_zero", "object_position", 3, 0.0),  # with normal y 0 below: along z
+    ("normal_too_long", "object_rate", 3, 2.0),  # x^2 + y^2 > 1: n_z^2 clamps to 0
+    ("position_nan", "object_position", 0, np.nan),
+    ("position_huge", "object_position", 1, 1e30),
+]
+
+
+@pytest.mark.parametrize("mode", ["box", "triplanar"])
+@pytest.mark.parametrize("case", SPECIAL, ids=[c[0] for c in SPECIAL])
+def test_special_values_in_the_object_channels_match_the_twin(gpu, mode, case):
+    """The left half of the turning plane gets a NaN, infinite, zero or out-of-range value
+    in one object channel: the pass and its twin still agree (no undefined max/clamp)."""
+    _, channel, component, value = case
+    gbuffer = turning_plane(64)
+    if case[0] == "normal_zero":
+        gbuffer["object_rate"][:, :32, 3] = 0.0
+    gbuffer[channel][:, :32, component] = value
+    style = dataclasses.replace(STYLE, uv=mode, uv_scale=1.0, ambient=0.0)
+    lights = np.array([[0.0, 0.0, 1.0, 0.45, 0, 0, 0, 0]])
+    with Renderer((64, 64), context=gpu, style=style) as renderer:
+        renderer.load_gbuffer(gbuffer)
+        renderer.set_view_lighting(lights, (0.5, 0.5))
+        picture = renderer.render()
+        lighting = renderer.lighting
+    reference, _, margin = hatch(gbuffer, stroke_texture_for(style), style, lighting, return_margin=True)
+    check_exact(f"{mode} {case[0]}", picture, reference, margin)

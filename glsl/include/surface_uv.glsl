@@ -45,7 +45,8 @@ int surface_uvs(ivec2 pixel, out vec2 uv[3], out vec2 rate[3], out float weight[
     vec3 r = rates.xyz * scale;
     vec2 nxy = vec2(position.w, rates.w);
     vec3 n2 = vec3(nxy * nxy, 0.0);
-    n2.z = max(1.0 - n2.x - n2.y, 0.0);
+    float z2 = 1.0 - n2.x - n2.y;
+    n2.z = z2 > 0.0 ? z2 : 0.0;  // written out: max() of a NaN is undefined
     if (UV_MODE == UV_BOX) {
         int axis = dominant_axis(n2);
         uv[0] = fract(projected(p, axis));

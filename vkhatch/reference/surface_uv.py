@@ -32,7 +32,8 @@ def squared_normal(position: np.ndarray, rate: np.ndarray) -> np.ndarray:
     """(N, 3) squared object-space normal from the channels' w (its x and y), n_z^2 = 1 - the rest."""
     nx, ny = position[:, 3].astype(np.float64), rate[:, 3].astype(np.float64)
     n2 = np.stack([nx * nx, ny * ny, np.zeros_like(nx)], axis=1)
-    n2[:, 2] = np.maximum(1.0 - n2[:, 0] - n2[:, 1], 0.0)
+    z2 = 1.0 - n2[:, 0] - n2[:, 1]
+    n2[:, 2] = np.where(z2 > 0.0, z2, 0.0)  # as the shader: NaN gives 0
     return n2
 
 
