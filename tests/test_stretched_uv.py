@@ -148,3 +148,11 @@ def test_a_twin_with_the_old_level_rule_is_caught(gpu, monkeypatch):
     reference, _, margin = hatch(gbuffer, stroke_texture_for(style), style, lighting, return_margin=True)
     with pytest.raises(AssertionError, match="differ from the reference"):
         check_exact("old rule", picture[..., :3], reference, margin)
+
+
+def test_across_lod_special_values():
+    from vkhatch.reference.sampling import across_lod
+
+    rates = np.array([np.nan, 0.0, -1.0, 1e-9, 1 / 256, 4 / 256, np.inf, 1e300])
+    levels = across_lod(rates, 256, 5)
+    assert levels.tolist() == [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 4.0, 4.0]
