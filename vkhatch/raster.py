@@ -22,7 +22,7 @@ from vkhatch.gpu.graphics import GraphicsPipeline, RenderTarget, VertexAttribute
 from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, DescriptorSet
 from vkhatch.gpu.std140 import layout_of, pack, uniform
-from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData
+from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData, box_frame
 
 CAMERA_BINDING, BASE_TEXTURE_BINDING, NORMAL_TEXTURE_BINDING = 0, 1, 2
 IDENTITY = tuple(tuple(row) for row in np.eye(4))
@@ -45,6 +45,9 @@ class CameraParams:
     object_id: float = uniform("float", 1.0, doc="written to the object_id channel: object index + 1")
     texture_transform: tuple = uniform("vec4", (1.0, 1.0, 0.0, 0.0), doc="texture coordinate = uv * xy + zw")
     billboard: tuple = uniform("vec4", (0.0, 0.0, 0.0, 0.0), doc="x: 1 for a billboard; y: its height (world units)")
+    box_frame: tuple = uniform(
+        "vec4", (0.0, 0.0, 0.0, 1.0), doc="box units: (position - xyz) * w (vkhatch.scene.box_frame)"
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -267,8 +270,10 @@ class GBufferRaster:
         # The mesh's float32 positions are measured from its origin: put it back in float64.
         translate = np.eye(4)
         translate[:3, 3] = item.mesh.origin
+        corner, scale = box_frame(item.mesh.bounds)
         params = CameraParams(
             model_view=model_view @ translate,
+            box_frame=(*(float(v) for v in corner - item.mesh.origin), float(scale)),
             projection=self._projection,
             normal_matrix=normal_matrix,
             material_color=(*item.color, 1.0),

@@ -8,6 +8,7 @@ layout(constant_id = 1) const bool FUSED_LIGHTING = false;
 layout(constant_id = 2) const bool HARDWARE_FILTER = false;
 layout(constant_id = 3) const int GROUP = -1;
 layout(constant_id = 4) const bool SPECULAR = true;
+layout(constant_id = 5) const int UV_MODE = 0;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -48,12 +49,14 @@ layout(binding = 3, rgba16f) uniform readonly image2D normal_image;
 layout(binding = 4, r32f) uniform readonly image2D depth_image;
 layout(binding = 5, rg32f) uniform readonly image2D uv_image;
 layout(binding = 6, rgba16f) uniform readonly image2D uv_deriv_image;
-layout(binding = 7, rgba8) uniform readonly image2D base_color_image;
-layout(binding = 8, rgba8) uniform writeonly image2D color_image;
-layout(binding = 9, r32f) uniform readonly image2D object_id_image;
-layout(binding = 10) uniform sampler2D stroke_texture;
-layout(std430, binding = 11) readonly buffer StrokeTexels { uint texels[]; } stroke_texels;
-layout(std430, binding = 12) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+layout(binding = 7, rgba32f) uniform readonly image2D object_position_image;
+layout(binding = 8, rgba16f) uniform readonly image2D object_rate_image;
+layout(binding = 9, rgba8) uniform readonly image2D base_color_image;
+layout(binding = 10, rgba8) uniform writeonly image2D color_image;
+layout(binding = 11, r32f) uniform readonly image2D object_id_image;
+layout(binding = 12) uniform sampler2D stroke_texture;
+layout(std430, binding = 13) readonly buffer StrokeTexels { uint texels[]; } stroke_texels;
+layout(std430, binding = 14) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
 
 // Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
 // the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).

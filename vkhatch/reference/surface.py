@@ -8,6 +8,8 @@ import numpy as np
 
 from vkhatch.passes.params import Lighting
 from vkhatch.reference.lighting import unclamped_light_surface, view_position
+from vkhatch.reference.sampling import across_lod
+from vkhatch.reference.surface_uv import Layer, surface_layers
 from vkhatch.style import HatchingStyle
 
 
@@ -19,15 +21,7 @@ class Surface:
     unclamped: tuple[np.ndarray, np.ndarray]  # intensity and highlight before clamping: for decision margins
     tone: np.ndarray  # (N, 3) surface colour under the strokes
     light_color: np.ndarray  # (N, 3) colour of light strokes
-    uv: np.ndarray  # (N, 2) scaled UVs
-    uv_deriv: np.ndarray  # (N, 4) scaled derivatives
-
-
-def reduced_uv(uv: np.ndarray, scale: float) -> np.ndarray:
-    """fract(uv * scale) as the shaders compute it: the product in float32 (as the GPU
-    rounds it), then reduced to one repeat (exactly)."""
-    product = (np.asarray(uv, np.float32) * np.float32(scale)).astype(np.float64)
-    return product - np.floor(product)
+    layers: list[Layer]  # the style's parametrizations (reference/surface_uv.py), each with its weight
 
 
 def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: Lighting) -> Surface:
@@ -56,9 +50,46 @@ def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: 
         unclamped=unclamped,
         tone=tone,
         light_color=light_color,
-        uv=reduced_uv(gbuffer["uv"][covered, :2], style.uv_scale),
-        uv_deriv=gbuffer["uv_deriv"][covered].astype(np.float64) * style.uv_scale,
+        layers=surface_layers(gbuffer, covered, style.uv, style.uv_scale),
     )
+
+
+@dataclass
+class LayerPixels:
+    """One parametrization's inputs at the pixels it draws (weight not 0: the shaders skip the rest)."""
+
+    intensity: np.ndarray  # (M,)
+    highlight: np.ndarray  # (M,)
+    unclamped: tuple[np.ndarray, np.ndarray]
+    tone: np.ndarray  # (M, 3)
+    light_color: np.ndarray  # (M, 3)
+    uv: np.ndarray  # (M, 2)
+    lods: tuple[np.ndarray, np.ndarray]  # level of detail of unswapped and of swapped applications
+
+
+def blend_layers(style: HatchingStyle, surface: Surface, texture, draw, return_margin: bool):
+    """The hatching passes' main(): `draw(LayerPixels) -> (colour (M, 3), margin (M,))` over
+    each parametrization, blended by the weights; then `finish`. Strokes run along the
+    texture's u: each application's level of detail comes from the rate across its strokes
+    (v's unswapped, u's swapped)."""
+    pixel_color = np.zeros_like(surface.tone)
+    margin = np.full(len(surface.intensity), np.inf)
+    for layer in surface.layers:
+        drawn = layer.weight != 0.0
+        lods = tuple(across_lod(layer.rate[drawn, i], texture.size, len(texture.levels)) for i in (0, 1))
+        pixels = LayerPixels(
+            intensity=surface.intensity[drawn],
+            highlight=surface.highlight[drawn],
+            unclamped=tuple(v[drawn] for v in surface.unclamped),
+            tone=surface.tone[drawn],
+            light_color=surface.light_color[drawn],
+            uv=layer.uv[drawn],
+            lods=lods,
+        )
+        color, layer_margin = draw(pixels)
+        pixel_color[drawn] += layer.weight[drawn, None] * color
+        margin[drawn] = np.minimum(margin[drawn], layer_margin)
+    return finish(style.paper, surface, pixel_color, margin, return_margin)
 
 
 def finish(paper, surface: Surface, pixel_color: np.ndarray, margin: np.ndarray, return_margin: bool):
