@@ -9,14 +9,19 @@ or light orbit to MP4, GIF or PNG frames; `vkhatch.batch` renders many files.
 """
 
 from vkhatch.animation import turntable
+from vkhatch.billboard import Billboard, Primitive
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.presets import PRESETS, as_style, load_style_file
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
+from vkhatch.scene_file import load_scene
+from vkhatch.scene_model import Scene, SceneObject
+from vkhatch.scene_plan import ScenePlan, explain_scene, plan_scene
 from vkhatch.style import Application, BrushStyle, HatchingStyle
 
 __all__ = [
     "Application",
+    "Billboard",
     "BrushStyle",
     "Camera",
     "DeviceError",
@@ -25,12 +30,19 @@ __all__ = [
     "Light",
     "Material",
     "PRESETS",
+    "Primitive",
     "Renderer",
+    "Scene",
+    "SceneObject",
+    "ScenePlan",
     "VkhatchError",
     "as_style",
+    "explain_scene",
     "fit_camera",
     "load_mesh",
+    "load_scene",
     "load_style_file",
+    "plan_scene",
     "render",
     "turntable",
 ]

@@ -26,6 +26,7 @@ import vulkan as vk
 from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.scene import Camera, Light, Material
+from vkhatch.style import UV_MODES
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
 EXIT_SOME_FAILED, EXIT_INPUT, EXIT_DEVICE, EXIT_INTERRUPTED = 1, 2, 3, 130
@@ -138,9 +139,9 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--style",
-        default="hatch",
+        default=None,
         help="a preset (hatch, pencil, ink, charcoal, brush, dots, pointillism, mosaic, oil) or a .toml style file "
-        "(default: hatch)",
+        "(default: hatch; for a scene file: each object's own)",
     )
     parser.add_argument(
         "--stroke",
@@ -162,6 +163,12 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
     parser.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
     parser.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
+    parser.add_argument(
+        "--uv",
+        choices=UV_MODES,
+        default=None,
+        help="surface parametrization: the mesh's UVs (box projection without), box projection, or triplanar",
+    )
     parser.add_argument(
         "--outline",
         action=argparse.BooleanOptionalAction,
@@ -230,7 +237,10 @@ def build_parser() -> argparse.ArgumentParser:
     batch.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
     add_look_options(batch)
     plan = commands.add_parser("plan", help="print what a frame would run and allocate, without rendering")
-    plan.add_argument("--style", default="hatch", help="a preset or a .toml style file (default: hatch)")
+    plan.add_argument("scene", nargs="?", help="a scene file (.toml, .glb, .gltf) or a mesh: plan that scene")
+    plan.add_argument(
+        "--style", default=None, help="a preset or a .toml style file (default: hatch; for a scene: each object's own)"
+    )
     plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
@@ -239,21 +249,48 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def print_plan(args: argparse.Namespace) -> None:
-    """The frame plan for a style at a size: passes, allocations with their bytes, what is
-    left out and why. Makes no Vulkan object."""
-    import json
-
+    """The frame plan for a style (or a scene file) at a size: passes, allocations with
+    their bytes, what is left out and why. Makes no Vulkan object."""
     from vkhatch.plan import explain, plan_frame
     from vkhatch.presets import style_named
 
     size = parse_size_arg(args.size)
-    style = style_named(args.style)
-    rows = explain(plan_frame(style), style, size)
-    if args.json:
+    if args.scene is not None:
+        from vkhatch.scene import load_mesh
+        from vkhatch.scene_file import load_scene
+        from vkhatch.scene_model import Scene
+        from vkhatch.scene_plan import explain_scene, plan_scene
+
+        if not is_scene_path(Path(args.scene)):  # a mesh: the one-object scene
+            scene = Scene.single(load_mesh(args.scene), style_named(args.style or "hatch"))
+        else:
+            scene = load_scene(args.scene)
+        if args.style is not None:
+            import dataclasses
+
+            style = style_named(args.style)
+            scene = dataclasses.replace(
+                scene, objects=tuple(dataclasses.replace(o, style=style) for o in scene.objects)
+            )
+        rows = explain_scene(plan_scene(scene, size))
+        count = len(scene.objects)
+        title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
+    else:
+        style = style_named(args.style or "hatch")
+        rows = explain(plan_frame(style), style, size)
+        title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}"
+    print_plan_rows(rows, title, args.json)
+
+
+def print_plan_rows(rows, title: str, as_json: bool) -> None:
+    """Plan rows as a table with a byte total, or as JSON lines."""
+    import json
+
+    if as_json:
         for row in rows:
             print(json.dumps({"kind": row.kind, "name": row.name, "detail": row.detail, "bytes": row.bytes}))
         return
-    print(f"plan: style {args.style!r} at {size[0]}x{size[1]}")
+    print(title)
     print(f"{'kind':9} {'name':18} {'bytes':>12}  detail")
     for row in rows:
         size_text = f"{row.bytes:,}" if row.bytes else ""
@@ -301,33 +338,37 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int],
 
 def look_from_args(args: argparse.Namespace):
     """The style, material and lights the look options ask for (checked, before any device work)."""
+    from vkhatch.presets import style_named
+
+    lights = [parse_light_arg(text) for text in args.light] if args.light else None
+    style = restyle_from_args(args, style_named(args.style or "hatch"))
+    return style, material_from_args(args, Material()), lights
+
+
+def restyle_from_args(args: argparse.Namespace, style):
+    """`style` changed by the look options given (all but --style, --light and --device),
+    its strokes and brush images read now so that a bad one fails before any device work."""
     import dataclasses
 
     from vkhatch.passes.brush import brush_texture_for
-    from vkhatch.presets import PRESETS, style_named, with_brush_text
+    from vkhatch.presets import PRESETS, with_brush_text
 
-    lights = [parse_light_arg(text) for text in args.light] if args.light else None
     options = (
         ("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter),
-        ("outline", args.outline), ("outline_width", args.outline_width),
+        ("outline", args.outline), ("outline_width", args.outline_width), ("uv", args.uv),
     )  # fmt: skip
     changes = {key: value for key, value in options if value is not None}
-    style = style_named(args.style)
     if args.stroke:
         changes["strokes"] = tuple(args.stroke)
         if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: switch only its settings
             ink = PRESETS["ink"]
             scheme_fields = ("scheme", "stroke_width", "texture_levels", "coverage")
             style = dataclasses.replace(style, **{name: getattr(ink, name) for name in scheme_fields})
-    material = Material()
     if args.background is not None:
         changes["paper"] = parse_color_arg("--background", args.background)
     if args.specular is not None:
-        strength, shininess = parse_specular_arg(args.specular)
-        material = dataclasses.replace(material, specular=strength, shininess=shininess)
-        changes["light_strokes"] = strength > 0
+        changes["light_strokes"] = parse_specular_arg(args.specular)[0] > 0
     if args.color is not None:
-        material = dataclasses.replace(material, color=parse_color_arg("--color", args.color))
         changes["surface"] = "base"
     if args.shades:
         changes.update(surface="base", stroke_colors="shades")
@@ -341,11 +382,53 @@ def look_from_args(args: argparse.Namespace):
     check_strokes(style)
     if style.brush is not None:
         brush_texture_for(style)  # a bad brush image fails before any device work
-    return style, material, lights
+    return style
 
 
-def parse_camera_arg(text: str, mesh) -> Camera:
-    """eye[,target[,fov]] as 3, 6 or 7 numbers; near and far fitted around the mesh."""
+def material_from_args(args: argparse.Namespace, material: Material) -> Material:
+    """`material` changed by --specular and --color, where given."""
+    import dataclasses
+
+    if args.specular is not None:
+        strength, shininess = parse_specular_arg(args.specular)
+        material = dataclasses.replace(material, specular=strength, shininess=shininess)
+    if args.color is not None:
+        material = dataclasses.replace(material, color=parse_color_arg("--color", args.color))
+    return material
+
+
+def scene_from_args(args: argparse.Namespace, path: Path):
+    """A scene file with the command line's options over it: --style replaces every object's
+    style, the other look options change each object's style and material, --light replaces
+    the file's lights, --camera its camera, --background its paper."""
+    import dataclasses
+
+    from vkhatch.presets import style_named
+    from vkhatch.scene_file import load_scene
+    from vkhatch.scene_model import Scene
+
+    scene = load_scene(path)
+    given = style_named(args.style) if args.style is not None else None
+    styles: dict = {}  # each distinct style is changed (and its images read) once
+    objects = []
+    for obj in scene.objects:
+        base = given if given is not None else obj.style
+        if base not in styles:
+            styles[base] = restyle_from_args(args, base)
+        objects.append(dataclasses.replace(obj, style=styles[base], material=material_from_args(args, obj.material)))
+    lights = tuple(parse_light_arg(text) for text in args.light) if args.light else scene.lights
+    bounds = scene.bounds
+    center, radius = bounds.mean(axis=0), float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
+    camera = parse_camera_arg(args.camera, center, radius) if args.camera else scene.camera
+    paper = parse_color_arg("--background", args.background) if args.background is not None else scene.paper
+    return Scene(objects=tuple(objects), lights=lights, camera=camera, paper=paper)
+
+
+def parse_camera_arg(text: str, center: np.ndarray, radius: float) -> Camera:
+    """eye[,target[,fov]] as 3, 6 or 7 numbers; the target defaults to `center`; near and far
+    are fitted around the sphere of `radius` about `center` (what is drawn)."""
+    from vkhatch.scene import camera_toward
+
     usage = "--camera must be eye_x,eye_y,eye_z[,target_x,target_y,target_z[,fov]]"
     try:
         values = [float(v) for v in text.split(",")]
@@ -353,12 +436,9 @@ def parse_camera_arg(text: str, mesh) -> Camera:
         raise InputError(f"{usage}, got {text!r}") from None
     if len(values) not in (3, 6, 7):
         raise InputError(f"{usage}, got {text!r}")
-    eye = tuple(values[:3])
-    target = tuple(values[3:6]) if len(values) >= 6 else tuple(float(v) for v in mesh.center)
+    target = tuple(values[3:6]) if len(values) >= 6 else tuple(float(v) for v in center)
     fov = values[6] if len(values) == 7 else Camera.fov_y_deg
-    distance = float(np.linalg.norm(np.asarray(target) - np.asarray(eye)))
-    reach = distance + 2.0 * mesh.radius + float(np.linalg.norm(np.asarray(target) - mesh.center))
-    return Camera(eye=eye, target=target, fov_y_deg=fov, near=max(reach * 1e-4, 1e-4), far=reach * 1.01 + 1e-3)
+    return camera_toward(tuple(values[:3]), target, center, radius, fov=fov)
 
 
 def run_render(args: argparse.Namespace) -> None:
@@ -371,15 +451,40 @@ def run_render(args: argparse.Namespace) -> None:
     if not output.parent.is_dir():
         raise InputError(f"output folder {str(output.parent)!r} does not exist")
     size = parse_size_arg(args.size)
+    if args.mesh is not None and is_scene_path(Path(args.mesh)):
+        render_scene_file(args, output, size)
+        return
     style, material, lights = look_from_args(args)
     mesh = load_mesh(args.mesh)
-    camera = parse_camera_arg(args.camera, mesh) if args.camera else None
+    camera = parse_camera_arg(args.camera, mesh.center, mesh.radius) if args.camera else None
     image = render(mesh, size=size, light=lights, style=style, camera=camera, device=args.device, material=material)
     warning = empty_picture_warning(image, style, mesh, size, camera)
     write_image_atomically(output, image)
     if warning:
         print(f"vkhatch: warning: {warning}", file=sys.stderr)
     print(f"wrote {output} ({size[0]}x{size[1]})")
+
+
+SCENE_SUFFIXES = (".toml", ".glb", ".gltf")  # what `vkhatch render` takes as a scene, not a mesh
+
+
+def is_scene_path(path: Path) -> bool:
+    return path.suffix.lower() in SCENE_SUFFIXES
+
+
+def render_scene_file(args: argparse.Namespace, output: Path, size: tuple[int, int]) -> None:
+    """`vkhatch render scene.toml`: every object in its own style, in one frame."""
+    from vkhatch.renderer import Renderer
+
+    scene = scene_from_args(args, Path(args.mesh))
+    with Renderer(size, device=args.device) as renderer:
+        renderer.set_scene(scene)
+        image = renderer.render()
+        drawn = renderer.scene_plan.drawn
+    write_image_atomically(output, image)
+    if not drawn:
+        print("vkhatch: warning: the picture is empty: every object is outside the camera's view", file=sys.stderr)
+    print(f"wrote {output} ({size[0]}x{size[1]}, {len(scene.objects)} objects)")
 
 
 def run_turntable(args: argparse.Namespace) -> None:

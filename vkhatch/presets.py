@@ -164,14 +164,15 @@ FILE_FIELDS = {
     "dark_strokes": ("dark_strokes", "boolean"),
     "light_strokes": ("light_strokes", "boolean"),
     "filter": ("filter", "text"),
+    "uv": ("uv", "text"),
+    "tone_floor": ("tone_floor", "number"),
+    "tone_curve": ("tone_curve", "curve"),
     "surface": ("surface", "text"),
     "stroke_colors": ("stroke_colors", "text"),
     "outline": ("outline", "boolean"),
     "outline_width": ("outline_width", "number"),
     "crease_angle": ("crease_angle", "number"),
     "outline_wobble": ("outline_wobble", "number"),
-    "tone_floor": ("tone_floor", "number"),
-    "tone_curve": ("tone_curve", "curve"),
 }
 FILE_KEYS = {"base", "strokes", "applications", "brush", *FILE_FIELDS}
 APPLICATION_KEYS = {"start", "end", "swap", "offset"}
@@ -249,51 +250,62 @@ def as_style(value: object, argument: str = "style") -> HatchingStyle:
     )
 
 
+def read_toml(path: Path, what: str) -> dict:
+    """A TOML file's table; a missing, unreadable or malformed file is one line naming `what`."""
+    try:
+        return tomllib.loads(path.read_text())
+    except RecursionError:
+        raise InputError(f"{what} {str(path)!r} is nested too deeply to read") from None
+    except FileNotFoundError:
+        raise InputError(f"{what} {str(path)!r} does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read {what} {str(path)!r}: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{what} {str(path)!r} is not valid TOML: {exc}") from None
+    except ValueError as exc:  # a path with a NUL byte (from the API; argv cannot hold one)
+        raise InputError(f"cannot read {what} {str(path)!r}: {exc}") from None
+
+
 def load_style_file(path: str | Path) -> HatchingStyle:
     path = Path(path)
+    data = read_toml(path, "style file")
     try:
-        data = tomllib.loads(path.read_text())
-    except RecursionError:
-        raise InputError(f"style file {str(path)!r} is nested too deeply to read") from None
-    except FileNotFoundError:
-        raise InputError(f"style file {str(path)!r} does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read style file {str(path)!r}: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"style file {str(path)!r} is not valid TOML: {exc}") from None
-    except ValueError as exc:  # a path with a NUL byte (from the API; argv cannot hold one)
-        raise InputError(f"cannot read style file {str(path)!r}: {exc}") from None
-    unknown = set(data) - FILE_KEYS
-    if unknown:
-        raise InputError(f"style file {str(path)!r} has unknown keys: {', '.join(sorted(unknown))}")
-    base_name = data.get("base", "hatch")
-    if not isinstance(base_name, str) or base_name not in PRESETS:
-        raise InputError(f"style file {str(path)!r}: unknown base preset {base_name!r} ({', '.join(PRESETS)})")
-    changes: dict = {}
-    try:
-        if "strokes" in data:
-            strokes = data["strokes"]
-            if not isinstance(strokes, list) or not all(isinstance(e, str) for e in strokes):
-                raise InputError(f"strokes must be a list of names or PNG paths, got {strokes!r}")
-            changes["strokes"] = tuple(_stroke_entry(e, path.parent) for e in strokes)
-        for key, (field, kind) in FILE_FIELDS.items():
-            if key in data:
-                changes[field] = _typed(key, data[key], kind)
-        if "applications" in data:
-            entries = data["applications"]
-            if not isinstance(entries, list):
-                raise InputError("[[applications]] must be an array of tables")
-            changes["applications"] = tuple(_application(entry) for entry in entries)
-        if "brush" in data:
-            changes["brush"] = _brush(data["brush"], PRESETS[base_name].brush, path.parent)
-        style = dataclasses.replace(PRESETS[base_name], **changes)
-        if {"tone_floor", "tone_curve"} & set(data) and "applications" not in data and style.draws_hatching:
-            # A new tone target: the base's number of applications, rebuilt for it.
-            toned = toned_style(style, len(style.applications))
-            style = toned if "coverage" not in data else dataclasses.replace(toned, coverage=style.coverage)
-        return style
+        return style_from_table(data, path.parent)
     except InputError as exc:
         raise InputError(f"style file {str(path)!r}: {exc}") from None
+
+
+def style_from_table(data: dict, folder: Path, base_key: str = "base") -> HatchingStyle:
+    """A style from a style file's keys (checked, not coerced); stroke and brush PNGs are
+    relative to `folder`. `base_key` names the key choosing the preset to start from."""
+    unknown = set(data) - (FILE_KEYS - {"base"} | {base_key})
+    if unknown:
+        raise InputError(f"unknown keys: {', '.join(sorted(unknown))}")
+    base_name = data.get(base_key, "hatch")
+    if not isinstance(base_name, str) or base_name not in PRESETS:
+        raise InputError(f"unknown {base_key} preset {base_name!r} ({', '.join(PRESETS)})")
+    changes: dict = {}
+    if "strokes" in data:
+        strokes = data["strokes"]
+        if not isinstance(strokes, list) or not all(isinstance(e, str) for e in strokes):
+            raise InputError(f"strokes must be a list of names or PNG paths, got {strokes!r}")
+        changes["strokes"] = tuple(_stroke_entry(e, folder) for e in strokes)
+    for key, (field, kind) in FILE_FIELDS.items():
+        if key in data:
+            changes[field] = _typed(key, data[key], kind)
+    if "applications" in data:
+        entries = data["applications"]
+        if not isinstance(entries, list):
+            raise InputError("[[applications]] must be an array of tables")
+        changes["applications"] = tuple(_application(entry) for entry in entries)
+    if "brush" in data:
+        changes["brush"] = _brush(data["brush"], PRESETS[base_name].brush, folder)
+    style = dataclasses.replace(PRESETS[base_name], **changes)
+    if {"tone_floor", "tone_curve"} & set(data) and "applications" not in data and style.draws_hatching:
+        # A new tone target: the base's number of applications, rebuilt for it.
+        toned = toned_style(style, len(style.applications))
+        style = toned if "coverage" not in data else dataclasses.replace(toned, coverage=style.coverage)
+    return style
 
 
 def _stroke_entry(entry: str, folder: Path) -> str:
