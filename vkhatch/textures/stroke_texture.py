@@ -41,6 +41,9 @@ __all__ = ["StrokePath", "StrokeTexture", "make_stroke_texture"]
 #: takes about 8 s on a 2-core machine, 4096 about 40 s), so larger ones are refused.
 MIN_TEXTURE_SIZE = 16
 MAX_TEXTURE_SIZE = 2048
+#: Levels this narrow (texels) pack every stroke one texel from a neighbour (16-texel levels
+#: placed evenly jammed at 0.36 of the default 0.48, packed at 0.43).
+DENSE_FROM = 16
 #: Narrowest level (texels) whose coverage falling short of max_coverage is warned about.
 WARN_FROM = 64
 #: Tone steps M: thresholds fall into M equal bands, one per step.
@@ -550,7 +553,7 @@ class _Builder:
             above = starts - ext[np.searchsorted(ext, starts) - 1] - 1
             below = ext[np.searchsorted(ext, starts + n - 1)] - (starts + n - 1) - 1
             clearance = np.minimum(above, below)
-            if rng.random() < m / TONE_STEPS:
+            if s_l <= DENSE_FROM or rng.random() < m / TONE_STEPS:
                 starts = starts[clearance == 0]
             else:
                 starts = starts[clearance >= SPREAD * clearance.max()]
