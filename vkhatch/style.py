@@ -13,7 +13,13 @@ from vkhatch.textures.stroke_texture import MAX_TEXTURE_SIZE, MIN_TEXTURE_SIZE
 MAX_APPLICATIONS = 8
 MAX_OUTLINE_WIDTH = 64.0  # pixels at 1080p (lines are capped at MAX_LINE_PIXELS on screen)
 MAX_STROKE_KINDS = 8  # single strokes one lookup style may mix
-FILTERS = ("exact", "hardware")
+# Stroke-texture filters (glsl/include/stroke_sampling.glsl, twins in vkhatch/reference/sampling.py):
+# "exact" trilinear by hand (the default), "hardware" the sampler, "nearest" the nearest texel of the
+# nearest level, "bilinear" in the nearest level, "aniso" trilinear taps along the footprint's major axis.
+FILTERS = ("exact", "hardware", "nearest", "bilinear", "aniso")
+# Threshold antialiasing: "none" the hard step, "smooth" a ramp as wide as the threshold's
+# screen-space change (glsl/hatch.comp, after Freudenberg et al. 2002).
+ANTIALIAS = ("none", "smooth")
 SCHEMES = ("threshold", "lookup")
 SURFACES = ("paper", "base")
 STROKE_COLORS = ("ink", "shades")
@@ -208,7 +214,8 @@ class HatchingStyle:
     stroke_width: float = 2.0  # texels, on every mip level, hence roughly pixels on screen
     coverage: float = 0.35  # fraction of the texture one application covers at its darkest
     seed: int = 0
-    filter: str = "exact"  # "exact": hand-written trilinear (matches the reference); "hardware": the sampler
+    filter: str = "exact"  # one of FILTERS; "exact": hand-written trilinear; "hardware": the sampler
+    antialias: str = "none"  # one of ANTIALIAS: the hard step at each threshold, or a smooth one
     # Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
     # turns by more than crease_angle; lines outline_width pixels wide at 1080p (scaled with
     # the image height), thinner on lit sides, varied by outline_wobble (0: even lines).
@@ -280,8 +287,13 @@ class HatchingStyle:
         for name in ("dark_strokes", "light_strokes"):
             set_(self, name, flag(name, getattr(self, name)))
         choice("filter", self.filter, FILTERS)
-        if self.filter == "hardware" and self.scheme == "lookup":
-            raise InputError("the hardware filter applies to the threshold scheme only (lookup styles filter by hand)")
+        if self.filter != "exact" and self.scheme == "lookup":
+            raise InputError(
+                f"filter {self.filter!r} applies to the threshold scheme only (lookup styles filter by hand)"
+            )
+        choice("antialias", self.antialias, ANTIALIAS)
+        if self.antialias != "none" and self.scheme == "lookup":
+            raise InputError("antialias applies to the threshold scheme only")
         size, levels = integer("texture_size", self.texture_size), integer("texture_levels", self.texture_levels)
         if not MIN_TEXTURE_SIZE <= size <= MAX_TEXTURE_SIZE or size & (size - 1):
             raise InputError(

@@ -5,7 +5,8 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 // true: one workgroup per entry of tile_list (indirect dispatch); false: a full-screen grid
 layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const bool FUSED_LIGHTING = false;
-layout(constant_id = 2) const bool HARDWARE_FILTER = false;
+layout(constant_id = 2) const int FILTER = 0;
+layout(constant_id = 3) const bool ANTIALIAS = false;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 

@@ -3,11 +3,15 @@
 // NumPy reference (vkhatch/reference/sampling.py) can follow it operation for operation.
 // The texels come from a storage buffer (every level, packed rgba8; unpackUnorm4x8 gives
 // c / 255 as a UNORM texelFetch does): on lavapipe (Mesa 25) that made the hatching pass
-// about 22 % faster than texelFetch through the sampler. HARDWARE_FILTER = true uses the
-// sampler instead: faster still, but its filtering precision is the driver's.
+// about 22 % faster than texelFetch through the sampler. The constant FILTER picks the
+// filter (FILTER_* in generated/constants.glsl, the style's `filter`): FILTER_EXACT the
+// trilinear filter by hand; FILTER_HARDWARE the sampler (faster, its precision the
+// driver's); FILTER_NEAREST the nearest texel of the nearest level; FILTER_BILINEAR
+// bilinear in the nearest level; FILTER_ANISO trilinear taps along the major axis of the
+// pixel's UV footprint, the level of detail from its minor axis (stroke_sample_aniso).
 //
 // Needs: `uniform sampler2D stroke_texture` (REPEAT, linear, all levels), the buffer
-//        `stroke_texels` and `const bool HARDWARE_FILTER`.
+//        `stroke_texels` and `const int FILTER`.
 
 // One texel of level `level` (size `size`) from the texel buffer: every level's texels,
 // level 0 first, each row-major, as packed rgba8.
@@ -30,10 +34,21 @@ vec4 bilinear_texels(vec2 uv, int level, int base_size) {
     return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
 }
 
+vec4 nearest_texel(vec2 uv, int level, int base_size) {
+    int size = base_size >> level;
+    ivec2 i = ivec2(floor(fract(uv) * float(size)));
+    return texel(i & (size - 1), level, size, base_size);
+}
+
+// The level nearest to `lod` (which lies in [0, level_count - 1]).
+int nearest_level(float lod) { return int(floor(lod + 0.5)); }
+
 vec4 stroke_sample(vec2 uv, float lod, int base_size, int level_count) {
-    if (HARDWARE_FILTER) {
+    if (FILTER == FILTER_HARDWARE) {
         return textureLod(stroke_texture, uv, lod);
     }
+    if (FILTER == FILTER_NEAREST) return nearest_texel(uv, nearest_level(lod), base_size);
+    if (FILTER == FILTER_BILINEAR) return bilinear_texels(uv, nearest_level(lod), base_size);
     int level0 = int(floor(lod));
     int level1 = min(level0 + 1, level_count - 1);
     float t = lod - float(level0);
@@ -43,4 +58,39 @@ vec4 stroke_sample(vec2 uv, float lod, int base_size, int level_count) {
     if (t == 0.0) return fine;
     vec4 coarse = bilinear_texels(uv, level1, base_size);
     return mix(fine, coarse, t);
+}
+
+// Level of detail of a footprint `texels` level-0 texels long, with stroke_lod's rules:
+// NaN and lengths up to one texel pick level 0, +inf the coarsest level.
+float lod_of_length(float texels, int level_count) {
+    float lod = log2(texels);
+    if (!(lod > 0.0)) return 0.0;
+    return min(lod, float(level_count - 1));
+}
+
+// The anisotropic footprint of one pixel from its scaled UV derivatives: xy the major axis
+// (in UV units), z the number of taps along it (ceil(major / minor), at most
+// MAX_ANISO_TAPS), w the level of detail of max(minor, major / MAX_ANISO_TAPS).
+// Non-finite derivatives: one tap, at stroke_lod's level.
+vec4 aniso_footprint(vec4 d, float texture_size, int level_count) {
+    float along_x = length(d.xy) * texture_size;
+    float along_y = length(d.zw) * texture_size;
+    if (isnan(along_x) || isnan(along_y)) return vec4(0.0, 0.0, 1.0, 0.0);
+    float major = max(along_x, along_y);
+    float minor = min(along_x, along_y);
+    if (isinf(major)) return vec4(0.0, 0.0, 1.0, float(level_count - 1));
+    float taps = minor > 0.0 ? min(ceil(major / minor), float(MAX_ANISO_TAPS)) : (major > 0.0 ? float(MAX_ANISO_TAPS) : 1.0);
+    float lod = lod_of_length(max(minor, major / float(MAX_ANISO_TAPS)), level_count);
+    return vec4(along_x >= along_y ? d.xy : d.zw, taps, lod);
+}
+
+// `taps` trilinear samples spread evenly over the major axis (centred on uv), averaged.
+vec4 stroke_sample_aniso(vec2 uv, vec2 axis, float taps, float lod, int base_size, int level_count) {
+    vec4 sum = vec4(0.0);
+    int n = int(taps);
+    for (int i = 0; i < n; ++i) {
+        float s = (float(i) + 0.5) / taps - 0.5;
+        sum += stroke_sample(uv + axis * s, lod, base_size, level_count);
+    }
+    return sum / taps;
 }

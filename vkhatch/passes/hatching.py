@@ -13,7 +13,11 @@ from vkhatch.passes.stroke import FUSED_LIGHTING, StrokePass
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture, make_stroke_texture
 
-HARDWARE_FILTER = Constant("HARDWARE_FILTER", "bool", False)
+# The style's `filter` as the shader's FILTER constant (FILTER_* in glsl/generated/constants.glsl).
+FILTER_CODES = {"exact": 0, "hardware": 1, "nearest": 2, "bilinear": 3, "aniso": 4}
+MAX_ANISO_TAPS = 8  # taps along the major axis of the footprint, at most
+FILTER = Constant("FILTER", "int", FILTER_CODES["exact"])
+ANTIALIAS = Constant("ANTIALIAS", "bool", False)  # the style's antialias = "smooth"
 
 
 def stroke_texture_for(style: HatchingStyle) -> StrokeTexture:
@@ -28,7 +32,7 @@ class HatchingPass(StrokePass):
     # The exact filter reads texels from a storage buffer (packed rgba8, every level):
     # on lavapipe a buffer load costs less than a texelFetch through the sampler.
     buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"))
-    constants = (FUSED_LIGHTING, HARDWARE_FILTER)
+    constants = (FUSED_LIGHTING, FILTER, ANTIALIAS)
     twin = "vkhatch.reference.hatching:hatch"
 
     sampler: Sampler | None = None
@@ -46,7 +50,11 @@ class HatchingPass(StrokePass):
             raise
 
     def variant(self) -> dict:
-        return {**super().variant(), HARDWARE_FILTER.name: self.style.filter == "hardware"}
+        return {
+            **super().variant(),
+            FILTER.name: FILTER_CODES[self.style.filter],
+            ANTIALIAS.name: self.style.antialias == "smooth",
+        }
 
     def texture_resources(self) -> dict:
         return {"stroke_texture": (self.texture_image, self.sampler)}
@@ -79,7 +87,7 @@ class HatchingPass(StrokePass):
 
     def set_style(self, style: HatchingStyle) -> bool:
         old, self.style = self.style, style
-        rerecord = style.filter != old.filter or (style.surface == "base") != (old.surface == "base")
+        rerecord = style.filter != old.filter or style.antialias != old.antialias or (style.surface == "base") != (old.surface == "base")
         if style.texture_params() != old.texture_params():
             rerecord |= self._upload_texture(stroke_texture_for(style))
         return rerecord

@@ -15,6 +15,7 @@ from vkhatch.gpu.pipelines import WORKGROUP
 from vkhatch.gpu.std140 import layout_of
 from vkhatch.passes.base import PARAMS_BINDING, TILE_LIST, TILED_CONSTANT_ID, TILES_BINDING, ComputePass
 from vkhatch.passes.brush import ANCHOR_STEPS, SOURCE_SCREEN, SOURCE_TEXTURE
+from vkhatch.passes.hatching import FILTER_CODES, MAX_ANISO_TAPS
 from vkhatch.passes.params import (
     FLAG_DARK_STROKES,
     FLAG_LIGHT_STROKES,
@@ -42,6 +43,8 @@ CONSTANTS: dict[str, tuple[str, object, str]] = {
     "SOURCE_TEXTURE": ("int", SOURCE_TEXTURE, "brush colours: the mesh's texture at newTex"),
     "SOURCE_SCREEN": ("int", SOURCE_SCREEN, "brush colours: the base colour at the anchor's pixel"),
     "ANCHOR_STEPS": ("int", ANCHOR_STEPS, "Newton steps toward a brush stroke's anchor pixel"),
+    **{f"FILTER_{name.upper()}": ("int", code, f"stroke filter {name!r}") for name, code in FILTER_CODES.items()},
+    "MAX_ANISO_TAPS": ("int", MAX_ANISO_TAPS, "taps along the footprint's major axis, at most (filter aniso)"),
 }
 
 

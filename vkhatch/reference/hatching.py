@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from vkhatch.passes.params import Lighting
-from vkhatch.reference.sampling import mix, stroke_lod, stroke_sample, unorm_levels
+from vkhatch.passes.hatching import MAX_ANISO_TAPS
+from vkhatch.reference.sampling import aniso_footprint, aniso_sample, filtered_sample, mix, stroke_lod, unorm_levels
 from vkhatch.reference.surface import decision_margins, finish, lit_surface
 from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture
@@ -29,6 +30,15 @@ def hatch(
     lit, highlight = surface.intensity, surface.highlight
     lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
     levels = unorm_levels(texture.levels)
+    footprint = aniso_footprint(surface.uv_deriv, texture.size, len(texture.levels), MAX_ANISO_TAPS)
+
+    def sample(uv: np.ndarray, active: np.ndarray, swap: bool) -> np.ndarray:
+        """The style's filter at uv for the active pixels (filtered_stroke in the shader)."""
+        if style.filter != "aniso":
+            return filtered_sample(levels, uv[active], lod[active], style.filter)
+        axis, taps, aniso_lod = (f[active] for f in footprint)
+        return aniso_sample(levels, uv[active], axis[:, ::-1] if swap else axis, taps, aniso_lod)
+
     pixel_color = surface.tone.copy()
     margin = np.full(len(lit), np.inf)
     for app in style.applications:
@@ -39,17 +49,41 @@ def hatch(
             continue
         uv_k = (surface.uv[:, ::-1] if app.swap else surface.uv) + np.asarray(app.offset, dtype=np.float64)
         stroke = np.ones((len(lit), 4))
-        stroke[active] = stroke_sample(levels, uv_k[active], lod[active])
+        stroke[active] = sample(uv_k, active, app.swap)
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         coverage = 1.0 - stroke[:, :3].mean(axis=1)
-        dark = dark_here & (lit < threshold)
         if style.stroke_colors == "shades":
             factor = mix(1.0, style.dark_shade, coverage)[:, None]
         else:
             factor = stroke[:, :3]
-        pixel_color = np.where(dark[:, None], pixel_color * factor, pixel_color)
-        light = light_here & (highlight > 1.0 - threshold)
-        pixel_color = np.where(light[:, None], mix(pixel_color, surface.light_color, coverage[:, None]), pixel_color)
+        if style.antialias == "smooth":
+            deriv = surface.uv_deriv[:, [1, 0, 3, 2]] if app.swap else surface.uv_deriv
+            width = np.zeros(len(lit))
+            for step in (deriv[:, :2], deriv[:, 2:]):
+                across = np.zeros(len(lit))
+                across[active] = sample(uv_k + step, active, app.swap)[:, 3] - stroke[active, 3]
+                width += np.abs(across)
+            width *= app.end - app.start
+            dark_weight = np.where(dark_here, stroke_weight(threshold - lit, width), 0.0)[:, None]
+            pixel_color = pixel_color * mix(1.0, factor, dark_weight)
+            light_weight = np.where(light_here, stroke_weight(highlight - (1.0 - threshold), width), 0.0)
+            pixel_color = mix(pixel_color, surface.light_color, (coverage * light_weight)[:, None])
+            # Only where the ramp has no width is a comparison made that float32 may flip.
+            threshold = np.where(width > 0, np.inf, threshold)
+        else:
+            dark = dark_here & (lit < threshold)
+            pixel_color = np.where(dark[:, None], pixel_color * factor, pixel_color)
+            light = light_here & (highlight > 1.0 - threshold)
+            light_color = mix(pixel_color, surface.light_color, coverage[:, None])
+            pixel_color = np.where(light[:, None], light_color, pixel_color)
         margins = decision_margins(style, *surface.unclamped, app.end, threshold, dark_here, light_here)
         margin = np.minimum(margin, margins)
     return finish(style.paper, surface, pixel_color, margin, return_margin)
+
+
+def stroke_weight(x: np.ndarray, width: np.ndarray) -> np.ndarray:
+    """The hard step x > 0, or with a width > 0 the ramp clamp(x / width + 0.5, 0, 1); NaN gets 0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ramp = x / width + 0.5
+    ramp = np.where(ramp > 0.0, np.minimum(ramp, 1.0), 0.0)
+    return np.where(width > 0, ramp, np.where(x > 0.0, 1.0, 0.0))

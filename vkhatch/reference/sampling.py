@@ -1,5 +1,6 @@
 """Twins of glsl/include/level_sampling.glsl and stroke_sampling.glsl: hand-written
-bilinear (one level) and trilinear (two levels) filtering with wrapping."""
+nearest-texel, bilinear (one level), trilinear (two levels) and anisotropic (trilinear taps
+along the footprint's major axis) filtering with wrapping."""
 
 from __future__ import annotations
 
@@ -70,3 +71,60 @@ def stroke_sample(floats: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray)
     level1 = np.minimum(level0 + 1, len(levels) - 1)
     t = (lod - level0)[..., None]
     return mix(per_level(floats, uv, level0, bilinear_level), per_level(floats, uv, level1, bilinear_level), t)
+
+
+def nearest_texel(texels: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """The texel under uv (N, 2) of one level (S, S, C), wrapping (a NaN UV reads texel 0)."""
+    size = texels.shape[0]
+    cell = np.floor((uv - np.floor(uv)) * size)
+    i = np.where(np.isfinite(cell), cell, 0.0).astype(np.int64) & (size - 1)
+    return texels[i[:, 1], i[:, 0]]
+
+
+def nearest_level(lod: np.ndarray) -> np.ndarray:
+    """The level nearest to lod (in [0, levels - 1])."""
+    return np.floor(lod + 0.5).astype(np.int64)
+
+
+def filtered_sample(floats: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray, filter: str) -> np.ndarray:
+    """One sample by the style's filter other than "aniso" (stroke_sample in the shader);
+    "hardware" is held to the exact trilinear filter."""
+    if filter == "nearest":
+        return per_level(floats, uv, nearest_level(lod), nearest_texel)
+    if filter == "bilinear":
+        return per_level(floats, uv, nearest_level(lod), bilinear_level)
+    return stroke_sample(floats, uv, lod)
+
+
+def aniso_footprint(uv_deriv: np.ndarray, texture_size: int, level_count: int, max_taps: int):
+    """(axis (N, 2) in UV units, taps (N,), lod (N,)) of each pixel's scaled UV derivatives:
+    the major axis, ceil(major / minor) taps (at most max_taps) and the level of detail of
+    max(minor, major / max_taps), as aniso_footprint in the shader."""
+    d = np.asarray(uv_deriv, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        along_x = np.sqrt(d[..., 0] ** 2 + d[..., 1] ** 2) * texture_size
+        along_y = np.sqrt(d[..., 2] ** 2 + d[..., 3] ** 2) * texture_size
+        major, minor = np.maximum(along_x, along_y), np.minimum(along_x, along_y)
+        ratio = np.minimum(np.ceil(major / minor), max_taps)
+        taps = np.where(minor > 0, ratio, np.where(major > 0, max_taps, 1.0))
+        lod = np.log2(np.maximum(minor, major / max_taps))
+    lod = np.where(lod > 0.0, np.minimum(lod, level_count - 1), 0.0)
+    axis = np.where((along_x >= along_y)[..., None], d[..., :2], d[..., 2:])
+    broken = np.isnan(along_x) | np.isnan(along_y)
+    infinite = ~broken & np.isinf(major)
+    taps = np.where(broken | infinite, 1.0, taps)
+    lod = np.where(broken, 0.0, np.where(infinite, level_count - 1, lod))
+    axis = np.where((broken | infinite)[..., None], 0.0, axis)
+    return axis, taps, lod
+
+
+def aniso_sample(floats: Sequence[np.ndarray], uv: np.ndarray, axis: np.ndarray, taps: np.ndarray, lod: np.ndarray):
+    """The mean of `taps` trilinear samples spread evenly over the major axis, centred on uv."""
+    total = np.zeros(uv.shape[:-1] + (floats[0].shape[-1],))
+    for i in range(int(taps.max(initial=1))):
+        use = i < taps
+        if not np.any(use):
+            break
+        s = ((i + 0.5) / taps[use] - 0.5)[:, None]
+        total[use] += stroke_sample(floats, uv[use] + axis[use] * s, lod[use])
+    return total / taps[:, None]
