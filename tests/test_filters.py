@@ -87,9 +87,10 @@ def test_bad_filter_and_antialias_values_are_one_line_errors():
 def test_a_broken_twin_is_caught(gpu, monkeypatch, broken):
     """The comparison can fail: a twin with fewer aniso taps, a ramp twice as wide, or the
     nearest filter read bilinearly disagrees with the GPU beyond the bounds."""
+    from snapshot_scenes import SNAPSHOT_STYLES
+
     import vkhatch.reference.hatching as twin
     import vkhatch.reference.sampling as sampling
-    from snapshot_scenes import SNAPSHOT_STYLES
 
     base = SNAPSHOT_STYLES["teapot"]["hatch"]
     if broken == "fewer taps":

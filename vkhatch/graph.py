@@ -112,7 +112,7 @@ class Node:
 def order_passes(passes: Sequence[ComputePass]) -> list[ComputePass]:
     """The passes that contribute to the picture, each after the passes it reads from."""
     passes = list(passes)
-    needed, kept_ids = {OUTPUT}, set()
+    needed, kept_ids = {OUTPUT, *(name for p in passes if p.result for name in p.writes())}, set()
     changed = True
     while changed:  # keep a pass only if the readback, or a kept pass, reads what it writes
         changed = False
@@ -307,7 +307,7 @@ class FrameGraph:
                 cmd, image.handle, vk.VK_IMAGE_LAYOUT_GENERAL, color, 1, [image.subresource_range()]
             )
         elif p.tiles == "all":
-            pipeline.dispatch(cmd, self.width, self.height)
+            pipeline.dispatch(cmd, *p.grid(self.width, self.height))
         else:
             pipeline.dispatch_indirect(cmd, self.tiles.list_for(p.tiles))
 

@@ -4,6 +4,7 @@ drawn and dispatched."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -25,9 +26,12 @@ class Plan:
     extra_channels: tuple[str, ...] = ()
     effects: tuple[str, ...] = ()  # extra registered passes asked for
     fuse_lighting: bool = FUSE_LIGHTING_DEFAULT
+    supersample: int = 1  # the passes run at this many times the size per side, then "resolve"
 
     def options(self, name: str) -> dict:
         """Constructor options of one planned pass."""
+        if name == "resolve":
+            return {"factor": self.supersample}
         return {"fused_lighting": self.fuse_lighting} if name in SCHEME_PASSES.values() else {}
 
 
@@ -36,10 +40,12 @@ def plan_frame(
     extra_channels: Iterable[str] = (),
     effects: Iterable[str] = (),
     fuse_lighting: bool | None = None,
+    supersample: int = 1,
 ) -> Plan:
     """The passes a style needs. `effects` adds registered passes by name (e.g. a post
     effect); `extra_channels` adds channels nobody reads (e.g. to capture a full G-buffer
-    for snapshot tests); `fuse_lighting` overrides the default lighting arrangement."""
+    for snapshot tests); `fuse_lighting` overrides the default lighting arrangement;
+    `supersample` > 1 adds the resolve pass, which box-filters the picture down."""
     effects = tuple(effects)
     for name in effects:
         pass_class(name)  # unknown names fail here
@@ -48,14 +54,15 @@ def plan_frame(
     brush = ("brush",) if style.brush is not None else ()
     outline = ("outline",) if style.outline else ()
     lighting = () if fuse or not hatching else ("lighting",)
-    passes = ("paper", *lighting, *hatching, *brush, *outline, *effects)
+    resolve = ("resolve",) if supersample > 1 else ()
+    passes = ("paper", *lighting, *hatching, *brush, *outline, *effects, *resolve)
     extra = ordered_channels(extra_channels)
-    plan = Plan(passes=passes, channels=(), extra_channels=extra, effects=effects, fuse_lighting=fuse)
+    plan = Plan(passes=passes, channels=(), extra_channels=extra, effects=effects, fuse_lighting=fuse,
+                supersample=supersample)  # fmt: skip
     wanted = set(extra) | set(pass_class("classify").reads_for(style))
     for name in passes:
         wanted |= {c for c in pass_class(name).reads_for(style, **plan.options(name)) if c in CHANNELS}
-    return Plan(passes=passes, channels=ordered_channels(wanted), extra_channels=extra, effects=effects,
-                fuse_lighting=fuse)  # fmt: skip
+    return dataclasses.replace(plan, channels=ordered_channels(wanted))
 
 
 @dataclass(frozen=True)

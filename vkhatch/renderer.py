@@ -28,8 +28,10 @@ from vkhatch.passes.base import MESH_TEXTURE, ComputePass, FrameInputs
 from vkhatch.passes.brush import brush_texture_for
 from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
+from vkhatch.passes.resolve import RESOLVED, SUPERSAMPLING
 from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
 from vkhatch.presets import as_style
+from vkhatch.quality import apply_quality, quality_preset
 from vkhatch.raster import GBufferRaster
 from vkhatch.scene import Camera, Light, Material, MeshData, as_material, fit_camera, load_mesh
 from vkhatch.style import HatchingStyle
@@ -80,7 +82,13 @@ class Renderer:
 
     `effects` adds registered passes (vkhatch.passes.register_pass) by name to every frame;
     `fuse_lighting` chooses lighting fused into the hatching pass (the default) or a pass of
-    its own whose "light" image other passes can read."""
+    its own whose "light" image other passes can read.
+
+    `quality` ("draft", "default", "high", "reference"; vkhatch/quality.py; by default the
+    style's own `quality`, if any) sets the stroke filter, the threshold antialiasing and the
+    supersampling; `supersample` (1, 2 or 4 per side) overrides the latter: the G-buffer and
+    every pass run at that many times the size and the resolve pass box-filters the picture
+    down. A renderer keeps its supersampling for its life."""
 
     def __init__(
         self,
@@ -92,14 +100,22 @@ class Renderer:
         extra_channels: Iterable[str] = (),
         effects: Iterable[str] = (),
         fuse_lighting: bool | None = None,
+        quality: str | None = None,
+        supersample: int | None = None,
     ) -> None:
         self._owns_context = context is None
         self.ctx = context if context is not None else GpuContext(device=device, validation=validation)
         self._resources: list = []
         try:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
-            self.style = as_style(style)
-            self.plan: Plan = plan_frame(self.style, extra_channels, effects, fuse_lighting)
+            self.style, self.supersample = styled_quality(as_style(style), quality, supersample)
+            self.render_size = parse_size((self.width * self.supersample, self.height * self.supersample))
+            if max(self.render_size) > self.ctx.max_image_size:
+                raise InputError(
+                    f"image size {self.width}x{self.height} at {self.supersample}x{self.supersample} supersampling "
+                    f"exceeds the device limit of {self.ctx.max_image_size} pixels per side"
+                )
+            self.plan: Plan = plan_frame(self.style, extra_channels, effects, fuse_lighting, self.supersample)
             self.material = Material()
             self.camera: Camera | None = None
             self.lighting = Lighting()
@@ -121,7 +137,7 @@ class Renderer:
     # -- set-up: every Vulkan object of the renderer is made here ------------------------------
 
     def _setup(self) -> None:
-        ctx, w, h = self.ctx, self.width, self.height
+        ctx, (w, h) = self.ctx, self.render_size
         self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels))
         self.raster = self._keep(GBufferRaster(self.gbuffer))
         self.tiles = self._keep(TileLists(ctx, w, h))
@@ -167,7 +183,11 @@ class Renderer:
     def _frame_inputs(self) -> FrameInputs:
         textured = self.mesh is not None and self.mesh.texture is not None
         return FrameInputs(
-            style=self.style, lighting=self.lighting, width=self.width, height=self.height, mesh_textured=textured
+            style=self.style,
+            lighting=self.lighting,
+            width=self.render_size[0],
+            height=self.render_size[1],
+            mesh_textured=textured,
         )
 
     # -- scene changes ----------------------------------------------------------------------
@@ -266,7 +286,8 @@ class Renderer:
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
         if style.brush is not None:
             brush_texture_for(style)  # so does a bad brush (the texture is cached for the pass)
-        plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting)
+        style = styled_quality(style, None, self.supersample)[0]
+        plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting, self.supersample)
         if set(plan.channels) - set(self.gbuffer.channels):
             self._rebuild(style, plan)  # e.g. the first style that draws with base colours
             return
@@ -338,6 +359,9 @@ class Renderer:
         self._gbuffer_valid = self._tiles_valid = True
         self.stats["frames"] += 1
         self.dispatched = self.graph.dispatched()
+        if self.supersample > 1:
+            resolved = self.image_arrays(RESOLVED)
+            return np.ascontiguousarray(resolved[: self.height, : self.width, :3])
         return self.graph.picture()
 
     def _record_timings(self, rasterized: bool, classified: bool) -> None:
@@ -384,6 +408,21 @@ class Renderer:
         self.close()
 
 
+def styled_quality(style: HatchingStyle, quality: str | None, supersample: int | None) -> tuple[HatchingStyle, int]:
+    """The style with the quality preset's filter and antialiasing (`quality`, else the
+    style's own), and the supersampling factor (`supersample`, else the preset's, else 1)."""
+    name = quality if quality is not None else style.quality
+    factor = 1
+    if name is not None:
+        factor = quality_preset(name).supersample
+        style = apply_quality(style, name)
+    if supersample is not None:
+        if isinstance(supersample, bool) or supersample not in SUPERSAMPLING:
+            raise InputError(f"supersample must be one of {', '.join(map(str, SUPERSAMPLING))}, got {supersample!r}")
+        factor = int(supersample)
+    return style, factor
+
+
 def render(
     mesh: MeshSource = None,
     size: Sequence[int] = (1024, 768),
@@ -392,10 +431,12 @@ def render(
     camera: Camera | None = None,
     device: str | int | None = None,
     material: Material | None = None,
+    quality: str | None = None,
 ) -> np.ndarray:
     """Render one picture: (height, width, 3) uint8 RGB. For many frames use a Renderer.
 
-    `style` is a HatchingStyle, a preset name ("pencil") or a style-file path."""
+    `style` is a HatchingStyle, a preset name ("pencil") or a style-file path; `quality` a
+    quality preset ("draft", "default", "high", "reference")."""
     # Bad input fails here, before any device work.
     mesh_data = load_mesh(mesh)
     style = as_style(style)
@@ -404,7 +445,8 @@ def render(
     if camera is not None and not isinstance(camera, Camera):
         raise InputError(f"camera must be a vkhatch.Camera, got {type(camera).__name__} {camera!r}")
     parse_size(size)
-    with Renderer(size, style=style, device=device) as renderer:
+    styled_quality(style, quality, None)
+    with Renderer(size, style=style, device=device, quality=quality) as renderer:
         renderer.set_material(material)
         renderer.set_mesh(mesh_data)
         if camera is not None:

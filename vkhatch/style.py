@@ -20,6 +20,7 @@ FILTERS = ("exact", "hardware", "nearest", "bilinear", "aniso")
 # Threshold antialiasing: "none" the hard step, "smooth" a ramp as wide as the threshold's
 # screen-space change (glsl/hatch.comp, after Freudenberg et al. 2002).
 ANTIALIAS = ("none", "smooth")
+QUALITY_NAMES = ("draft", "default", "high", "reference")  # vkhatch/quality.py QUALITIES
 SCHEMES = ("threshold", "lookup")
 SURFACES = ("paper", "base")
 STROKE_COLORS = ("ink", "shades")
@@ -216,6 +217,9 @@ class HatchingStyle:
     seed: int = 0
     filter: str = "exact"  # one of FILTERS; "exact": hand-written trilinear; "hardware": the sampler
     antialias: str = "none"  # one of ANTIALIAS: the hard step at each threshold, or a smooth one
+    # A quality preset (vkhatch/quality.py) the style asks for: its supersampling applies where
+    # the style is rendered (its filter and antialias are set with it by apply_quality); None: none.
+    quality: str | None = None
     # Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
     # turns by more than crease_angle; lines outline_width pixels wide at 1080p (scaled with
     # the image height), thinner on lit sides, varied by outline_wobble (0: even lines).
@@ -292,6 +296,8 @@ class HatchingStyle:
                 f"filter {self.filter!r} applies to the threshold scheme only (lookup styles filter by hand)"
             )
         choice("antialias", self.antialias, ANTIALIAS)
+        if self.quality is not None:
+            choice("quality", self.quality, QUALITY_NAMES)
         if self.antialias != "none" and self.scheme == "lookup":
             raise InputError("antialias applies to the threshold scheme only")
         size, levels = integer("texture_size", self.texture_size), integer("texture_levels", self.texture_levels)

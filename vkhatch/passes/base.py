@@ -111,6 +111,7 @@ class ComputePass:
     twin: ClassVar[str] = ""
     kind: ClassVar[str] = "compute"  # or "clear": no shader, the graph clears the image it writes
     order: ClassVar[int] = 0  # ties between passes that modify the same image in place
+    result: ClassVar[bool] = False  # what it writes is read back (kept though no pass reads it)
 
     def __init__(self, ctx: GpuContext, style) -> None:
         self.ctx = ctx
@@ -132,6 +133,10 @@ class ComputePass:
 
     def writes(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.images if s.access in ("write", "read_write"))
+
+    def grid(self, width: int, height: int) -> tuple[int, int]:
+        """The pixels a tiles="all" pass is dispatched over, for a render of width x height."""
+        return width, height
 
     def variant(self) -> dict[str, bool | int | float]:
         """Specialization constants by name (defaults for any left out)."""

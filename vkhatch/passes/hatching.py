@@ -87,7 +87,11 @@ class HatchingPass(StrokePass):
 
     def set_style(self, style: HatchingStyle) -> bool:
         old, self.style = self.style, style
-        rerecord = style.filter != old.filter or style.antialias != old.antialias or (style.surface == "base") != (old.surface == "base")
+        rerecord = (
+            style.filter != old.filter
+            or style.antialias != old.antialias
+            or (style.surface == "base") != (old.surface == "base")
+        )
         if style.texture_params() != old.texture_params():
             rerecord |= self._upload_texture(stroke_texture_for(style))
         return rerecord

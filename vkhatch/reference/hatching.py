@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.passes.params import Lighting
 from vkhatch.passes.hatching import MAX_ANISO_TAPS
+from vkhatch.passes.params import Lighting
 from vkhatch.reference.sampling import aniso_footprint, aniso_sample, filtered_sample, mix, stroke_lod, unorm_levels
 from vkhatch.reference.surface import decision_margins, finish, lit_surface
 from vkhatch.style import HatchingStyle

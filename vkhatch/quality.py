@@ -1,0 +1,43 @@
+"""Quality presets: named points of the accuracy-vs-time front (tools/accuracy.py, README
+"Accuracy vs time"). Each sets the supersampling of the G-buffer and passes, the stroke
+filter and the threshold antialiasing; `Renderer(quality=...)`, `render(quality=...)`,
+`vkhatch render --quality` and the style-file key `quality` take them."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from vkhatch.checks import choice
+from vkhatch.style import HatchingStyle
+
+
+@dataclass(frozen=True)
+class Quality:
+    supersample: int  # per side: the passes run at this many times the size, then resolve
+    filter: str  # the style's stroke filter
+    antialias: str  # the style's threshold antialiasing
+
+
+QUALITIES = {
+    "draft": Quality(supersample=1, filter="nearest", antialias="none"),
+    "default": Quality(supersample=1, filter="exact", antialias="none"),
+    "high": Quality(supersample=2, filter="exact", antialias="smooth"),
+    "reference": Quality(supersample=4, filter="exact", antialias="smooth"),
+}
+
+
+def quality_preset(name: object) -> Quality:
+    """The preset of that name; anything else is a one-line InputError."""
+    return QUALITIES[choice("quality", name, tuple(QUALITIES))]
+
+
+def apply_quality(style: HatchingStyle, name: str | None) -> HatchingStyle:
+    """The style with the preset's filter and antialiasing (lookup styles filter by hand and
+    keep theirs: they take only the supersampling)."""
+    if name is None:
+        return style
+    preset = quality_preset(name)
+    if style.scheme == "lookup":
+        return dataclasses.replace(style, quality=name)
+    return dataclasses.replace(style, filter=preset.filter, antialias=preset.antialias, quality=name)
