@@ -57,9 +57,13 @@ void main() {
         // Swapping and translating the coordinates keeps the derivative lengths,
         // so one level of detail serves every application.
         vec4 deriv = imageLoad(uv_deriv_image, pixel) * params.uv_scale;
-        float lod = stroke_lod(deriv, float(params.texture_size), params.level_count);
-        vec4 footprint = FILTER == FILTER_ANISO ? aniso_footprint(deriv, float(params.texture_size), params.level_count)
-                                                : vec4(0.0);
+        // The level of detail (and the anisotropic footprint) of the output pixel: with
+        // supersampling, footprint_scale times the render pixel's.
+        vec4 pixel_deriv = deriv * params.footprint_scale;
+        float lod = stroke_lod(pixel_deriv, float(params.texture_size), params.level_count);
+        vec4 footprint = FILTER == FILTER_ANISO
+                             ? aniso_footprint(pixel_deriv, float(params.texture_size), params.level_count)
+                             : vec4(0.0);
         for (int k = 0; k < params.application_count; ++k) {
             float start = params.app_interval[k].x;
             float end = params.app_interval[k].y;

@@ -78,7 +78,8 @@ void main() {
         int levels = params.level_count;
         // Reduced to one repeat before the offsets are added: float32 keeps the pattern at large UVs.
         vec2 uv = fract(imageLoad(uv_image, pixel).xy * params.uv_scale);
-        float lod = stroke_lod(imageLoad(uv_deriv_image, pixel) * params.uv_scale, float(texture_size), levels);
+        float lod = stroke_lod(imageLoad(uv_deriv_image, pixel) * (params.uv_scale * params.footprint_scale),
+                               float(texture_size), levels);
         int level0 = int(floor(lod));
         int level1 = min(level0 + 1, levels - 1);
         float t = lod - float(level0);

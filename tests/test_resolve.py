@@ -58,3 +58,23 @@ def test_bad_supersampling_is_a_one_line_error(gpu, value):
     with pytest.raises(InputError, match="supersample") as info:
         Renderer(SIZE, context=gpu, supersample=value)
     assert "\n" not in str(info.value)
+
+
+def test_a_supersampled_frame_draws_the_output_pixels_strokes(gpu):
+    """At k x k supersampling the hatching pass picks the level of detail of the output
+    pixel (footprint_scale = k) and matches its twin given the same factor, while a twin at
+    the render pixel's level (footprint_scale 1) draws other strokes."""
+    from reference_bounds import check_exact, differing
+
+    from vkhatch.reference.hatching import hatch
+
+    with Renderer(SIZE, context=gpu, supersample=2) as renderer:
+        renderer.set_mesh(None)
+        renderer.render()
+        full = renderer.image_arrays("color")[..., :3]
+        gbuffer = renderer.gbuffer_arrays()
+        texture, lighting, style = renderer.stroke_pass.texture, renderer.lighting, renderer.style
+    reference, _, margin = hatch(gbuffer, texture, style, lighting, return_margin=True, footprint_scale=2.0)
+    check_exact("teapot at 2x2 supersampling", full, reference, margin)
+    finer = hatch(gbuffer, texture, style, lighting, footprint_scale=1.0)
+    assert differing(full, finer).mean() > 0.01

@@ -188,6 +188,7 @@ class Renderer:
             width=self.render_size[0],
             height=self.render_size[1],
             mesh_textured=textured,
+            supersample=self.supersample,
         )
 
     # -- scene changes ----------------------------------------------------------------------

@@ -97,6 +97,7 @@ class FrameInputs:
     width: int
     height: int
     mesh_textured: bool = False  # the mesh has a texture of its own (the "mesh_texture" scene texture)
+    supersample: int = 1  # width and height are this many times the output size per side
 
 
 class ComputePass:

@@ -93,6 +93,7 @@ class StrokeParams(LightingParams):
     flags: int = uniform("int", 0, doc="FLAG_* bits")
     application_count: int = uniform("int", 0)
     stroke_kinds: int = uniform("int", 1, doc="single strokes a lookup style mixes")
+    footprint_scale: float = uniform("float", 1.0, doc="supersampling factor: a level of detail for the output pixel")
     app_transform: np.ndarray = uniform("vec4", count=MAX_APPLICATIONS, doc="xy: offset, z: 1 = swap u and v")
     app_interval: np.ndarray = uniform("vec4", count=MAX_APPLICATIONS, doc="x: start, y: end")
 
@@ -105,7 +106,12 @@ def style_flags(style: HatchingStyle) -> int:
     return flags
 
 
-def stroke_params(style: HatchingStyle, lighting: Lighting, texture_size: int, level_count: int) -> StrokeParams:
+def stroke_params(
+    style: HatchingStyle, lighting: Lighting, texture_size: int, level_count: int, footprint_scale: float = 1.0
+) -> StrokeParams:
+    """The stroke passes' parameters; `footprint_scale` (the supersampling factor) scales the
+    UV derivatives the level of detail is chosen from, so that a supersampled frame draws the
+    strokes of the output pixel's footprint, not finer ones."""
     apps = style.applications
     return StrokeParams(
         **lighting_params(style, lighting),
@@ -120,6 +126,7 @@ def stroke_params(style: HatchingStyle, lighting: Lighting, texture_size: int, l
         flags=style_flags(style),
         application_count=len(apps),
         stroke_kinds=len(style.strokes),
+        footprint_scale=footprint_scale,
         app_transform=np.array([(a.offset[0], a.offset[1], 1.0 if a.swap else 0.0, 0.0) for a in apps]),
         app_interval=np.array([(a.start, a.end, 0.0, 0.0) for a in apps]),
     )

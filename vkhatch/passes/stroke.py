@@ -47,4 +47,4 @@ class StrokePass(ComputePass):
 
     def params(self, frame: FrameInputs) -> StrokeParams:
         size, levels = self.texture_shape()
-        return stroke_params(frame.style, frame.lighting, size, levels)
+        return stroke_params(frame.style, frame.lighting, size, levels, float(frame.supersample))

@@ -18,6 +18,7 @@ def hatch(
     style: HatchingStyle,
     lighting: Lighting,
     return_margin: bool = False,
+    footprint_scale: float = 1.0,
 ):
     """The hatched picture as float64 RGB (H, W, 3) in [0, 1].
 
@@ -25,12 +26,14 @@ def hatch(
     and, for styles that draw with base colours, 'base_color' (H, W, 4) uint8.
     With `return_margin`, also the intensity (NaN off the mesh) and per pixel the smallest
     distance of any threshold comparison from flipping (where float32 may decide otherwise).
+    `footprint_scale`: the supersampling factor the level of detail is chosen for.
     """
     surface = lit_surface(gbuffer, style, lighting)
     lit, highlight = surface.intensity, surface.highlight
-    lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
+    pixel_deriv = surface.uv_deriv * np.float32(footprint_scale)
+    lod = stroke_lod(pixel_deriv, texture.size, len(texture.levels))
     levels = unorm_levels(texture.levels)
-    footprint = aniso_footprint(surface.uv_deriv, texture.size, len(texture.levels), MAX_ANISO_TAPS)
+    footprint = aniso_footprint(pixel_deriv, texture.size, len(texture.levels), MAX_ANISO_TAPS)
 
     def sample(uv: np.ndarray, active: np.ndarray, swap: bool) -> np.ndarray:
         """The style's filter at uv for the active pixels (filtered_stroke in the shader)."""

@@ -69,17 +69,19 @@ def lookup_hatch(
     style: HatchingStyle,
     lighting: Lighting,
     return_margin: bool = False,
+    footprint_scale: float = 1.0,
 ):
     """The stroke-lookup picture as float64 RGB (H, W, 3) in [0, 1].
 
     texture: a StrokeLookupTexture; singles: (K, H, W, 3) uint8 single strokes (kind k = layer k).
     With `return_margin`, also the intensity (NaN off the mesh) and per pixel the smallest
     distance of any comparison the shader makes (intensity or highlight vs threshold,
-    stencil vs STENCIL_MIN) from flipping.
+    stencil vs STENCIL_MIN) from flipping. `footprint_scale`: the supersampling factor the
+    level of detail is chosen for.
     """
     surface = lit_surface(gbuffer, style, lighting)
     lit, highlight = surface.intensity, surface.highlight
-    lod = stroke_lod(surface.uv_deriv, texture.size, len(texture.levels))
+    lod = stroke_lod(surface.uv_deriv * footprint_scale, texture.size, len(texture.levels))
     level0 = np.floor(lod).astype(np.int64)
     level1 = np.minimum(level0 + 1, len(texture.levels) - 1)
     t = lod - level0
