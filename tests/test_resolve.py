@@ -67,8 +67,9 @@ def test_a_supersampled_frame_draws_the_output_pixels_strokes(gpu):
     from reference_bounds import check_exact, differing
 
     from vkhatch.reference.hatching import hatch
+    from vkhatch.style import HatchingStyle
 
-    with Renderer(SIZE, context=gpu, supersample=2) as renderer:
+    with Renderer(SIZE, context=gpu, supersample=2, style=HatchingStyle()) as renderer:  # no outline pass
         renderer.set_mesh(None)
         renderer.render()
         full = renderer.image_arrays("color")[..., :3]
