@@ -27,6 +27,7 @@ GLSL = ROOT / "glsl"
 GENERATED = GLSL / "generated"
 SPIRV = ROOT / "spirv"
 VERSION_FILE = SPIRV / "GLSLANG_VERSION"
+PRECISION_DEFINE = "GBUFFER_FLOAT32"  # vkhatch/gbuffer.py: the float32 G-buffer's shader variants
 STAGES = (".vert", ".frag", ".comp")
 GLSLANG = "glslangValidator"
 TARGET_ENV = "vulkan1.2"
@@ -45,9 +46,21 @@ def spirv_name(source: Path) -> str:
     return f"{source.stem}.{source.suffix[1:]}.spv"
 
 
-def compile_one(source: Path, out: Path) -> None:
+def targets() -> list[tuple[Path, str, tuple[str, ...]]]:
+    """(source, spirv name, defines) of every shader to build: each source once, and a compute
+    shader whose generated header has a float32 G-buffer variant once more with it defined."""
+    out = []
+    for source in sources():
+        out.append((source, spirv_name(source), ()))
+        header = GENERATED / f"{source.stem}.glsl"
+        if source.suffix == ".comp" and header.exists() and f"#ifdef {PRECISION_DEFINE}" in header.read_text():
+            out.append((source, f"{source.stem}.f32.comp.spv", (f"-D{PRECISION_DEFINE}",)))
+    return out
+
+
+def compile_one(source: Path, out: Path, defines: tuple[str, ...] = ()) -> None:
     result = subprocess.run(
-        [GLSLANG, "-V", "--target-env", TARGET_ENV, "-I" + str(GLSL), "-o", str(out), str(source)],
+        [GLSLANG, "-V", "--target-env", TARGET_ENV, *defines, "-I" + str(GLSL), "-o", str(out), str(source)],
         capture_output=True,
         text=True,
     )
@@ -96,10 +109,10 @@ def check_headers() -> list[str]:
 def build() -> int:
     write_headers()
     SPIRV.mkdir(exist_ok=True)
-    for source in sources():
-        compile_one(source, SPIRV / spirv_name(source))
-        print(f"compiled {source.relative_to(ROOT)} -> spirv/{spirv_name(source)}")
-    expected = {spirv_name(s) for s in sources()}
+    for source, name, defines in targets():
+        compile_one(source, SPIRV / name, defines)
+        print(f"compiled {source.relative_to(ROOT)} {' '.join(defines)} -> spirv/{name}".replace("  ", " "))
+    expected = {name for _, name, _ in targets()}
     for stale in sorted(p for p in SPIRV.glob("*.spv") if p.name not in expected):
         stale.unlink()
         print(f"removed stale spirv/{stale.name}")
@@ -119,15 +132,15 @@ def check() -> int:
         )
         return 1
     with tempfile.TemporaryDirectory() as tmp:
-        for source in sources():
-            committed = SPIRV / spirv_name(source)
+        for source, name, defines in targets():
+            committed = SPIRV / name
             fresh = Path(tmp) / committed.name
-            compile_one(source, fresh)
+            compile_one(source, fresh, defines)
             if not committed.exists():
                 problems.append(f"spirv/{committed.name} is missing (source {source.relative_to(ROOT)})")
             elif committed.read_bytes() != fresh.read_bytes():
                 problems.append(f"spirv/{committed.name} differs from what {source.relative_to(ROOT)} compiles to")
-    expected = {spirv_name(s) for s in sources()}
+    expected = {name for _, name, _ in targets()}
     problems += [
         f"spirv/{p.name} has no source in glsl/" for p in sorted(SPIRV.glob("*.spv")) if p.name not in expected
     ]

@@ -25,7 +25,7 @@ import numpy as np
 import vulkan as vk
 
 from vkhatch.errors import DeviceError
-from vkhatch.gbuffer import CHANNELS, GBuffer
+from vkhatch.gbuffer import CHANNELS, PRECISION_CHANNELS, GBuffer
 from vkhatch.gpu.commands import (
     CommandBuffer,
     TimestampQueries,
@@ -241,6 +241,16 @@ class FrameGraph:
         """A transient, the picture, or a G-buffer channel, by name."""
         return self.images.get(name) or self.gbuffer.images[name]
 
+    def _float32(self, p: ComputePass) -> bool:
+        """Whether the pass reads the float32 variant of a precision channel."""
+        return self.gbuffer.precision == "float32" and any(s.name in PRECISION_CHANNELS for s in p.images)
+
+    def _spirv(self, p: ComputePass) -> str:
+        return f"{p.shader}.f32.comp.spv" if self._float32(p) else f"{p.shader}.comp.spv"
+
+    def _slot_format(self, p: ComputePass, slot) -> str:
+        return PRECISION_CHANNELS[slot.name] if self._float32(p) and slot.name in PRECISION_CHANNELS else slot.format
+
     def _make_pipeline(self, p: ComputePass, constants: dict) -> ComputePipeline:
         numbers = p.bindings()
         kinds = {TILE_LIST.name: STORAGE_BUFFER, "params": UNIFORM_BUFFER}
@@ -248,7 +258,7 @@ class FrameGraph:
         kinds |= {s.name: SAMPLED_IMAGE for s in p.textures}
         kinds |= {s.name: STORAGE_BUFFER for s in p.buffers}
         bindings = [Binding(number, kinds[name]) for name, number in numbers.items()]
-        pipeline = ComputePipeline(self.ctx, f"{p.shader}.comp.spv", bindings, constants)
+        pipeline = ComputePipeline(self.ctx, self._spirv(p), bindings, constants)
         self._write_descriptors(p, pipeline)
         return pipeline
 
@@ -258,7 +268,7 @@ class FrameGraph:
         resources: dict[int, object] = {}
         for slot in p.images:
             resources[numbers[slot.name]] = (
-                self.image(slot.name) if slot.name in used else self._placeholder(slot.format)
+                self.image(slot.name) if slot.name in used else self._placeholder(self._slot_format(p, slot))
             )
         textures = p.texture_resources()
         for slot in p.textures:

@@ -17,6 +17,7 @@ class Quality:
     supersample: int  # per side: the passes run at this many times the size, then resolve
     filter: str  # the style's stroke filter
     antialias: str  # the style's threshold antialiasing
+    precision: str = "float16"  # of the G-buffer's normal and UV-derivative channels
 
 
 QUALITIES = {

@@ -18,7 +18,7 @@ import trimesh
 import vulkan as vk
 
 from vkhatch.errors import DeviceError, InputError
-from vkhatch.gbuffer import GBuffer
+from vkhatch.gbuffer import GBuffer, check_precision
 from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, download_image, submit_and_wait
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import FORMATS
@@ -88,7 +88,9 @@ class Renderer:
     style's own `quality`, if any) sets the stroke filter, the threshold antialiasing and the
     supersampling; `supersample` (1, 2 or 4 per side) overrides the latter: the G-buffer and
     every pass run at that many times the size and the resolve pass box-filters the picture
-    down. A renderer keeps its supersampling for its life."""
+    down. `precision` ("float16", "float32") overrides the preset's G-buffer precision: the
+    format of the normal and UV-derivative channels. A renderer keeps its supersampling and
+    precision for its life."""
 
     def __init__(
         self,
@@ -102,6 +104,7 @@ class Renderer:
         fuse_lighting: bool | None = None,
         quality: str | None = None,
         supersample: int | None = None,
+        precision: str | None = None,
     ) -> None:
         self._owns_context = context is None
         self.ctx = context if context is not None else GpuContext(device=device, validation=validation)
@@ -109,6 +112,9 @@ class Renderer:
         try:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
             self.style, self.supersample = styled_quality(as_style(style), quality, supersample)
+            preset = quality if quality is not None else self.style.quality
+            default_precision = quality_preset(preset).precision if preset is not None else "float16"
+            self.precision = check_precision(default_precision if precision is None else precision)
             self.render_size = parse_size((self.width * self.supersample, self.height * self.supersample))
             if max(self.render_size) > self.ctx.max_image_size:
                 raise InputError(
@@ -138,7 +144,7 @@ class Renderer:
 
     def _setup(self) -> None:
         ctx, (w, h) = self.ctx, self.render_size
-        self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels))
+        self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels, self.precision))
         self.raster = self._keep(GBufferRaster(self.gbuffer))
         self.tiles = self._keep(TileLists(ctx, w, h))
         self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles))

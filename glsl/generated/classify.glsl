@@ -5,6 +5,10 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 // true: one workgroup per entry of tile_list (indirect dispatch); false: a full-screen grid
 layout(constant_id = 0) const bool TILED = false;
 
+#ifdef GBUFFER_FLOAT32
+layout(binding = 2, rgba32f) uniform readonly image2D normal_image;
+#else
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
+#endif
 layout(std430, binding = 3) buffer CoveredTiles { uvec4 tile_count; uint tile_list[]; } covered_tiles;
 layout(std430, binding = 4) buffer BackgroundTiles { uvec4 tile_count; uint tile_list[]; } background_tiles;

@@ -17,8 +17,16 @@ ivec2 pass_pixel() {
     return ivec2(tile * TILE_SIZE + gl_LocalInvocationID.xy);
 }
 
+#ifdef GBUFFER_FLOAT32
+layout(binding = 2, rgba32f) uniform readonly image2D normal_image;
+#else
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
+#endif
 layout(binding = 3, rg32f) uniform readonly image2D uv_image;
+#ifdef GBUFFER_FLOAT32
+layout(binding = 4, rgba32f) uniform readonly image2D uv_deriv_image;
+#else
 layout(binding = 4, rgba16f) uniform readonly image2D uv_deriv_image;
+#endif
 layout(binding = 5, r32f) uniform readonly image2D depth_image;
 layout(binding = 6, rgba8) uniform writeonly image2D color_image;

@@ -10,6 +10,7 @@ and `--check` fails when a committed header differs from what the declarations g
 
 from __future__ import annotations
 
+from vkhatch.gbuffer import PRECISION_CHANNELS, PRECISION_DEFINE
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.gpu.pipelines import WORKGROUP
 from vkhatch.gpu.std140 import layout_of
@@ -102,10 +103,15 @@ def pass_header(cls: type[ComputePass]) -> str:
     if cls.images:
         lines.append("")
     for slot in cls.images:
-        fmt = FORMATS[slot.format].glsl
-        lines.append(
-            f"layout(binding = {numbers[slot.name]}, {fmt}) uniform {_image_qualifier(slot.access)}image2D {slot.glsl_name};"
+        line = "layout(binding = {binding}, {fmt}) uniform {access}image2D {name};".format(
+            binding=numbers[slot.name], access=_image_qualifier(slot.access), name=slot.glsl_name, fmt="{fmt}"
         )
+        if slot.name in PRECISION_CHANNELS:  # the float32 G-buffer's variant (NAME.f32.comp.spv)
+            lines += [f"#ifdef {PRECISION_DEFINE}", line.format(fmt=FORMATS[PRECISION_CHANNELS[slot.name]].glsl),
+                      "#else"]  # fmt: skip
+        lines.append(line.format(fmt=FORMATS[slot.format].glsl))
+        if slot.name in PRECISION_CHANNELS:
+            lines.append("#endif")
     for slot in cls.textures:
         lines.append(f"layout(binding = {numbers[slot.name]}) uniform {slot.sampler} {slot.name};")
     for slot in cls.buffers:
