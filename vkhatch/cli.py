@@ -25,7 +25,9 @@ import vulkan as vk
 
 from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
+from vkhatch.quality import QUALITIES, apply_quality
 from vkhatch.scene import Camera, Light, Material
+from vkhatch.style import ANTIALIAS, FILTERS
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
 EXIT_SOME_FAILED, EXIT_INPUT, EXIT_DEVICE, EXIT_INTERRUPTED = 1, 2, 3, 130
@@ -161,7 +163,16 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
     parser.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
     parser.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
-    parser.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
+    parser.add_argument("--filter", choices=FILTERS, default=None, help="stroke texture filtering")
+    parser.add_argument(
+        "--antialias", choices=ANTIALIAS, default=None, help="threshold antialiasing: the hard step or a smooth one"
+    )
+    parser.add_argument(
+        "--quality",
+        choices=tuple(QUALITIES),
+        default=None,
+        help="quality preset: supersampling, filter, G-buffer precision, antialiasing (README: Accuracy vs time)",
+    )
     parser.add_argument(
         "--outline",
         action=argparse.BooleanOptionalAction,
@@ -309,10 +320,10 @@ def look_from_args(args: argparse.Namespace):
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
     options = (
         ("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter),
-        ("outline", args.outline), ("outline_width", args.outline_width),
+        ("antialias", args.antialias), ("outline", args.outline), ("outline_width", args.outline_width),
     )  # fmt: skip
     changes = {key: value for key, value in options if value is not None}
-    style = style_named(args.style)
+    style = apply_quality(style_named(args.style), args.quality)  # --filter / --antialias override it
     if args.stroke:
         changes["strokes"] = tuple(args.stroke)
         if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: switch only its settings

@@ -11,7 +11,9 @@ A style file (all keys optional):
     seed = 3
     stroke_width = 3                  # texels on every mip level
     coverage = 0.3                    # fraction one application covers at its darkest
-    filter = "exact"                  # threshold scheme only
+    filter = "exact"                  # threshold scheme only: exact, hardware, nearest, bilinear, aniso
+    antialias = "none"                # threshold scheme only: none, smooth
+    quality = "high"                  # draft, default, high, reference: supersampling, filter, precision, antialias
     texture_size = 512                # stroke texture edge (power of two) and mip level count
     texture_levels = 5
     surface = "base"                  # "paper" or "base" (the mesh's base colour)
@@ -54,6 +56,7 @@ import tomllib
 from pathlib import Path
 
 from vkhatch.errors import InputError
+from vkhatch.quality import apply_quality
 from vkhatch.style import Application, BrushStyle, HatchingStyle
 
 # Lookup strokes are wider (3-4 texels) so the single stroke's shape shows; the coarsest
@@ -138,6 +141,8 @@ FILE_FIELDS = {
     "dark_strokes": ("dark_strokes", "boolean"),
     "light_strokes": ("light_strokes", "boolean"),
     "filter": ("filter", "text"),
+    "antialias": ("antialias", "text"),
+    "quality": ("quality", "text"),
     "surface": ("surface", "text"),
     "stroke_colors": ("stroke_colors", "text"),
     "outline": ("outline", "boolean"),
@@ -256,7 +261,11 @@ def load_style_file(path: str | Path) -> HatchingStyle:
             changes["applications"] = tuple(_application(entry) for entry in entries)
         if "brush" in data:
             changes["brush"] = _brush(data["brush"], PRESETS[base_name].brush, path.parent)
-        return dataclasses.replace(PRESETS[base_name], **changes)
+        style = dataclasses.replace(PRESETS[base_name], **changes)
+        if style.quality is not None:  # the preset's filter and antialiasing, unless the file sets them
+            own = {key: changes[key] for key in ("filter", "antialias") if key in changes}
+            style = dataclasses.replace(apply_quality(style, style.quality), **own)
+        return style
     except InputError as exc:
         raise InputError(f"style file {str(path)!r}: {exc}") from None
 

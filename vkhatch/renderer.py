@@ -416,13 +416,15 @@ class Renderer:
 
 
 def styled_quality(style: HatchingStyle, quality: str | None, supersample: int | None) -> tuple[HatchingStyle, int]:
-    """The style with the quality preset's filter and antialiasing (`quality`, else the
-    style's own), and the supersampling factor (`supersample`, else the preset's, else 1)."""
+    """The style with the quality preset's filter and antialiasing (`quality`; a style's
+    own `quality` was applied when it was made), and the supersampling factor
+    (`supersample`, else the preset's, else 1)."""
     name = quality if quality is not None else style.quality
     factor = 1
     if name is not None:
         factor = quality_preset(name).supersample
-        style = apply_quality(style, name)
+    if quality is not None:  # a style's own quality already set its filter (and a style file may override it)
+        style = apply_quality(style, quality)
     if supersample is not None:
         if isinstance(supersample, bool) or supersample not in SUPERSAMPLING:
             raise InputError(f"supersample must be one of {', '.join(map(str, SUPERSAMPLING))}, got {supersample!r}")
