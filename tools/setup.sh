@@ -29,7 +29,7 @@ stamp=.venv/.vkhatch-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   echo "setup: installing Python packages into .venv"
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -e '.[test]'
+  .venv/bin/python -m pip install -q -e '.[test,tools]'
   touch "$stamp"
 fi
 bash tools/install_lavapipe.sh

@@ -1,0 +1,123 @@
+"""Quality presets (vkhatch/quality.py): what each sets, where they are accepted, the
+refusals, and that "high" is closer to the ground truth than "draft"."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from cli_harness import run_in_process
+from conftest import TESTS
+
+import vkhatch
+from vkhatch.errors import InputError
+from vkhatch.presets import load_style_file
+from vkhatch.quality import QUALITIES, apply_quality
+from vkhatch.reference.hatching import hatch
+from vkhatch.reference.resolve import box_resolve
+from vkhatch.renderer import Renderer
+from vkhatch.style import QUALITY_NAMES, HatchingStyle
+
+SIZE = (48, 36)
+
+
+def test_the_presets_are_what_the_readme_says():
+    """The README's preset table (Benchmark, "Accuracy vs time") lists each preset's
+    configuration: supersampling, filter, precision, antialiasing."""
+    text = (TESTS.parent / "README.md").read_text()
+    pattern = r"^\| `(\w+)` \| (\d)x\d \| (\w+) \| (\w+) \| (\w+) \|"
+    rows = {m[0]: m[1:] for m in re.findall(pattern, text, re.M)}
+    assert tuple(rows) == QUALITY_NAMES == tuple(QUALITIES)
+    for name, preset in QUALITIES.items():
+        assert rows[name] == (str(preset.supersample), preset.filter, preset.precision, preset.antialias), name
+
+
+@pytest.mark.parametrize("name", list(QUALITIES))
+def test_a_preset_configures_the_renderer(gpu, name):
+    preset = QUALITIES[name]
+    with Renderer(SIZE, context=gpu, quality=name, style=HatchingStyle()) as renderer:
+        assert (renderer.supersample, renderer.precision) == (preset.supersample, preset.precision)
+        assert (renderer.style.filter, renderer.style.antialias) == (preset.filter, preset.antialias)
+        assert renderer.render_size == (SIZE[0] * preset.supersample, SIZE[1] * preset.supersample)
+        renderer.set_mesh(None)
+        assert renderer.render().shape == (SIZE[1], SIZE[0], 3)
+
+
+def test_a_style_file_asks_for_a_quality(tmp_path, gpu):
+    path = tmp_path / "q.toml"
+    path.write_text('quality = "high"\n')
+    style = load_style_file(path)
+    assert (style.quality, style.filter, style.antialias) == ("high", QUALITIES["high"].filter,
+                                                               QUALITIES["high"].antialias)  # fmt: skip
+    with Renderer(SIZE, context=gpu, style=style) as renderer:
+        assert renderer.supersample == QUALITIES["high"].supersample
+    path.write_text('quality = "high"\nfilter = "bilinear"\n')  # the file's own keys win
+    assert load_style_file(path).filter == "bilinear"
+    path.write_text('quality = "best"\n')
+    with pytest.raises(InputError, match="quality") as info:
+        load_style_file(path)
+    assert "\n" not in str(info.value)
+
+
+def test_lookup_styles_take_only_the_supersampling():
+    style = apply_quality(vkhatch.PRESETS["pencil"], "high")
+    assert style.filter == "exact" and style.antialias == "none" and style.quality == "high"
+
+
+@pytest.mark.parametrize("value", ["best", "", 2, ["high"]])
+def test_bad_quality_values_are_one_line_errors(gpu, value):
+    for make in (
+        lambda: Renderer(SIZE, context=gpu, quality=value),
+        lambda: vkhatch.render(None, size=SIZE, quality=value),
+        lambda: HatchingStyle(quality=value),
+    ):
+        with pytest.raises(InputError, match="quality") as info:
+            make()
+        assert "\n" not in str(info.value)
+
+
+def test_the_cli_takes_a_quality(tmp_path):
+    out = tmp_path / "q.png"
+    result = run_in_process(["render", "-o", str(out), "--size", "40x30", "--quality", "draft"], tmp_path)
+    assert result.returncode == 0 and out.exists()
+    bad = tmp_path / "bad.png"
+    result = run_in_process(["render", "-o", str(bad), "--size", "40x30", "--quality", "best"], tmp_path)
+    assert result.returncode == 2 and not bad.exists()
+    assert len(result.stderr.strip().splitlines()) == 1 and "--quality" in result.stderr
+
+
+def luminance(picture: np.ndarray) -> np.ndarray:
+    values = picture.astype(np.float64)
+    if picture.dtype == np.uint8:
+        values = values / 255.0
+    return values[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
+
+
+def test_high_is_closer_to_the_ground_truth_than_draft(gpu):
+    """The teapot at a small size against the float64 twin at 8x8 supersampling (as
+    tools/accuracy.py makes it): "high" errs less than "draft", in luminance and in tone."""
+    from scipy.ndimage import gaussian_filter
+
+    style = HatchingStyle()
+    camera = None
+    with Renderer((SIZE[0] * 8, SIZE[1] * 8), context=gpu, style=style, precision="float32") as renderer:
+        renderer.set_mesh(None)
+        camera = renderer.camera
+        renderer.render()
+        truth = hatch(renderer.gbuffer_arrays(), renderer.stroke_pass.texture, style, renderer.lighting,
+                      footprint_scale=8.0)  # fmt: skip
+    truth = luminance(box_resolve(truth, 8))
+    errors = {}
+    for name in ("draft", "high"):
+        with Renderer(SIZE, context=gpu, style=style, quality=name) as renderer:
+            renderer.set_mesh(None)
+            renderer.set_camera(camera)
+            picture = luminance(renderer.render())
+        errors[name] = (
+            np.mean(np.abs(picture - truth)),
+            np.mean(np.abs(gaussian_filter(picture, 1.5) - gaussian_filter(truth, 1.5))),
+        )
+    print(errors)
+    assert errors["high"][0] < 0.7 * errors["draft"][0]
+    assert errors["high"][1] < errors["draft"][1]
