@@ -317,7 +317,7 @@ def plot(rows: Sequence[Row], path: Path, title: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6.0), constrained_layout=True)
     markers = {"nearest": "v", "bilinear": "s", "exact": "o", "hardware": "D", "aniso": "^"}
     colours = {1: "tab:blue", 2: "tab:orange", 4: "tab:green"}
     for ax, metric, name in ((axes[0], "mae", "luminance MAE"), (axes[1], "tone", "tone MAE (blur sigma 1.5 px)")):
@@ -328,12 +328,17 @@ def plot(rows: Sequence[Row], path: Path, title: str) -> None:
                        edgecolors=colours[r.config.supersample], linewidths=1.2, zorder=3)  # fmt: skip
         front = sorted((r for r in rows if on_front(r, rows, metric)), key=lambda r: r.ms)
         ax.plot([r.ms for r in front], [getattr(r, metric) for r in front], "k-", lw=1, zorder=2)
-        for r in front:
-            ax.annotate(r.config.label, (r.ms, getattr(r, metric)), fontsize=7, xytext=(4, 4),
-                        textcoords="offset points")  # fmt: skip
+        ax.scatter([r.ms for r in front], [getattr(r, metric) for r in front], s=120, facecolors="none",
+                   edgecolors="k", linewidths=0.8, zorder=4)  # fmt: skip
+        for i, (preset, r) in enumerate(preset_rows(rows)):
+            if r is not None:
+                ax.annotate(f"{preset}: {r.config.label}", (r.ms, getattr(r, metric)), fontsize=7,
+                            xytext=(8, 10 if i % 2 == 0 else -14), textcoords="offset points", zorder=5,
+                            arrowprops={"arrowstyle": "-", "lw": 0.5})  # fmt: skip
         ax.set_xscale("log")
+        ax.set_yscale("log")
         ax.set_xlabel("frame GPU time, ms (median; log scale)")
-        ax.set_ylabel(name)
+        ax.set_ylabel(f"{name} (log scale)")
         ax.grid(True, which="both", alpha=0.3)
     handles = [plt.Line2D([], [], ls="", marker=m, color="grey", label=f) for f, m in markers.items()]
     handles += [plt.Line2D([], [], ls="", marker="o", color=c, label=f"{k}x{k} supersampling")
@@ -341,8 +346,9 @@ def plot(rows: Sequence[Row], path: Path, title: str) -> None:
     handles += [plt.Line2D([], [], ls="", marker="o", mfc="none", color="k", label="hard step (hollow)"),
                 plt.Line2D([], [], ls="", marker="o", color="k", label="smooth (filled)"),
                 plt.Line2D([], [], ls="", marker="o", color="k", ms=4, label="small: float32 G-buffer"),
-                plt.Line2D([], [], color="k", label="Pareto front of each panel")]  # fmt: skip
-    axes[0].legend(handles=handles, fontsize=7, loc="upper right")
+                plt.Line2D([], [], color="k", marker="o", mfc="none", ms=10,
+                           label="Pareto front of each panel (ringed)")]  # fmt: skip
+    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=6)
     fig.suptitle(title, fontsize=10)
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -142,13 +142,6 @@ def measure_iteration(r: Renderer, split: Renderer, empty: Renderer, lined: Rend
     r.set_style(exact)
 
 
-def mismatch(image: np.ndarray, reference: np.ndarray, covered: np.ndarray) -> tuple[float, float, int]:
-    """Fractions of all and of mesh pixels whose 8-bit RGB is off by more than 1, and the largest difference."""
-    diff = np.abs(image.astype(np.int32) - np.round(reference * 255).astype(np.int32)).max(axis=2)
-    off = diff > 1
-    return float(off.mean()), float(off[covered].mean()) if covered.any() else 0.0, int(diff.max())
-
-
 def spread(values: Sequence[float]) -> tuple[str, str, str]:
     """Median, interquartile range and min–max."""
     q1, _, q3 = statistics.quantiles(values, n=4, method="inclusive") if len(values) > 1 else (values[0],) * 3
@@ -222,19 +215,13 @@ def main(argv: Sequence[str] | None = None) -> None:
             for i in range(args.frames):
                 measure_iteration(r, split, empty, lined, floors, i, s)
 
-            # Accuracy: both filters with the default light on the G-buffer the reference reads.
-            images = {"exact": r.render(light=LIGHTS[0])}
-            r.set_style(dataclasses.replace(r.style, filter="hardware"))
-            images["hardware"] = r.render(light=LIGHTS[0])
-            r.set_style(dataclasses.replace(r.style, filter="exact"))
             gbuffer = r.gbuffer_arrays()
             texture, style, lighting = r.stroke_pass.texture, r.style, r.lighting
             # Each reference run is paired with a whole frame measured right before it.
-            reference = np.zeros(0)
             for _ in range(args.reference_runs):
                 s["reference frame"].append(rasterize(r))
                 start = time.perf_counter()
-                reference = hatch(gbuffer, texture, style, lighting)
+                hatch(gbuffer, texture, style, lighting)
                 s["NumPy reference, same G-buffer"].append((time.perf_counter() - start) * 1e3)
             device = r.ctx.device_info
             empty_tiles = empty.dispatched
@@ -296,16 +283,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(f"- style change / whole frame in that style: "
           f"{ratio(s, 'style change pencil <-> ink', 'whole frame in a stroke-lookup style'):.2f}x")  # fmt: skip
     print()
-    print("### Accuracy vs time")
-    print()
-    print("Pixels whose 8-bit RGB differs from the float64 reference (np.round(ref * 255)) by more than 1.")
-    print()
-    print("| filter | hatching pass median ms | off by > 1, all pixels | off by > 1, mesh pixels | max difference |")
-    print("|---|---:|---:|---:|---:|")
-    for name in ("exact", "hardware"):
-        off_all, off_mesh, worst = mismatch(images[name], reference, covered)
-        median = statistics.median(s[f"hatching pass ({name})"])
-        print(f"| {name} | {median:.2f} | {off_all:.4%} | {off_mesh:.4%} | {worst} |")
+    print("(Accuracy against a float64 ground truth, every quality knob: tools/accuracy.py.)")
 
 
 if __name__ == "__main__":

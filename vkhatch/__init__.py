@@ -11,6 +11,7 @@ or light orbit to MP4, GIF or PNG frames; `vkhatch.batch` renders many files.
 from vkhatch.animation import turntable
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.presets import PRESETS, as_style, load_style_file
+from vkhatch.quality import QUALITIES
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
 from vkhatch.style import Application, BrushStyle, HatchingStyle
@@ -25,6 +26,7 @@ __all__ = [
     "Light",
     "Material",
     "PRESETS",
+    "QUALITIES",
     "Renderer",
     "VkhatchError",
     "as_style",

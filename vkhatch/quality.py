@@ -20,10 +20,14 @@ class Quality:
     precision: str = "float16"  # of the G-buffer's normal and UV-derivative channels
 
 
+# Chosen from the front of tools/accuracy.py's study (README "Accuracy vs time"): draft is its
+# fastest point; default is the renderer's own default (the exact filter the twin holds to
+# every pixel), beside the front; high its 2x2 knee; reference the most accurate GPU
+# configuration (not the float64 twin). float32 G-buffers measured no more accurate.
 QUALITIES = {
-    "draft": Quality(supersample=1, filter="nearest", antialias="none"),
+    "draft": Quality(supersample=1, filter="hardware", antialias="none"),
     "default": Quality(supersample=1, filter="exact", antialias="none"),
-    "high": Quality(supersample=2, filter="exact", antialias="smooth"),
+    "high": Quality(supersample=2, filter="hardware", antialias="smooth"),
     "reference": Quality(supersample=4, filter="exact", antialias="smooth"),
 }
 
