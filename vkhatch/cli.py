@@ -25,7 +25,7 @@ import vulkan as vk
 
 from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
-from vkhatch.quality import QUALITIES, apply_quality
+from vkhatch.quality import QUALITIES, apply_quality, quality_preset
 from vkhatch.scene import Camera, Light, Material
 from vkhatch.style import ANTIALIAS, FILTERS
 
@@ -244,6 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--style", default="hatch", help="a preset or a .toml style file (default: hatch)")
     plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
+    plan.add_argument("--quality", choices=tuple(QUALITIES), default=None, help="a quality preset")
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     commands.add_parser("formats", help="list the mesh formats this installation reads")
     return parser
@@ -258,13 +259,16 @@ def print_plan(args: argparse.Namespace) -> None:
     from vkhatch.presets import style_named
 
     size = parse_size_arg(args.size)
-    style = style_named(args.style)
-    rows = explain(plan_frame(style), style, size)
+    style = apply_quality(style_named(args.style), args.quality)
+    factor = quality_preset(style.quality).supersample if style.quality is not None else 1
+    # Supersampled: every image at the render size, factor x the picture's per side.
+    rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
     if args.json:
         for row in rows:
             print(json.dumps({"kind": row.kind, "name": row.name, "detail": row.detail, "bytes": row.bytes}))
         return
-    print(f"plan: style {args.style!r} at {size[0]}x{size[1]}")
+    at = f" (rendered at {size[0] * factor}x{size[1] * factor}, {factor}x{factor} supersampling)" if factor > 1 else ""
+    print(f"plan: style {args.style!r} at {size[0]}x{size[1]}{at}")
     print(f"{'kind':9} {'name':18} {'bytes':>12}  detail")
     for row in rows:
         size_text = f"{row.bytes:,}" if row.bytes else ""

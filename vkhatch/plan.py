@@ -101,6 +101,8 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
             if slot.access in ("write", "read_write") and slot.name not in CHANNELS:
                 written.setdefault(slot.name, slot.format)
     read = {r for name in plan.passes for r in pass_class(name).reads_for(style, **plan.options(name))}
+    read |= {w.name for name in plan.passes if pass_class(name).result for w in pass_class(name).images
+             if w.access != "read"}  # fmt: skip
     for name, fmt in written.items():
         if name == "color" or name in read:
             rows.append(PlanRow("image", name, f"{fmt}, written by the frame", pixels * FORMATS[fmt].texel_bytes))
