@@ -12,6 +12,7 @@ from vkhatch.animation import turntable
 from vkhatch.billboard import Billboard, Primitive
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.presets import PRESETS, as_style, load_style_file
+from vkhatch.quality import QUALITIES
 from vkhatch.renderer import Renderer, render
 from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
 from vkhatch.scene_file import load_scene
@@ -31,6 +32,7 @@ __all__ = [
     "Material",
     "PRESETS",
     "Primitive",
+    "QUALITIES",
     "Renderer",
     "Scene",
     "SceneObject",

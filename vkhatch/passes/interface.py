@@ -11,6 +11,7 @@ and `--check` fails when a committed header differs from what the declarations g
 from __future__ import annotations
 
 from vkhatch.billboard import PRIMITIVE_KINDS
+from vkhatch.gbuffer import PRECISION_CHANNELS, PRECISION_DEFINE
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.gpu.pipelines import WORKGROUP
 from vkhatch.gpu.std140 import layout_of
@@ -24,6 +25,7 @@ from vkhatch.passes.base import (
     ComputePass,
 )
 from vkhatch.passes.brush import ANCHOR_STEPS, SOURCE_SCREEN, SOURCE_TEXTURE
+from vkhatch.passes.hatching import FILTER_CODES, MAX_ANISO_TAPS
 from vkhatch.passes.params import (
     FLAG_DARK_STROKES,
     FLAG_LIGHT_STROKES,
@@ -57,6 +59,8 @@ CONSTANTS: dict[str, tuple[str, object, str]] = {
         f"KIND_{kind.upper()}": ("int", code, f"billboard primitive kind (extent.w): {kind}")
         for code, kind in enumerate(PRIMITIVE_KINDS)
     },
+    **{f"FILTER_{name.upper()}": ("int", code, f"stroke filter {name!r}") for name, code in FILTER_CODES.items()},
+    "MAX_ANISO_TAPS": ("int", MAX_ANISO_TAPS, "taps along the footprint's major axis, at most (filter aniso)"),
 }
 
 
@@ -114,10 +118,15 @@ def pass_header(cls: type[ComputePass]) -> str:
     if cls.images:
         lines.append("")
     for slot in cls.images:
-        fmt = FORMATS[slot.format].glsl
-        lines.append(
-            f"layout(binding = {numbers[slot.name]}, {fmt}) uniform {_image_qualifier(slot.access)}image2D {slot.glsl_name};"
+        line = "layout(binding = {binding}, {fmt}) uniform {access}image2D {name};".format(
+            binding=numbers[slot.name], access=_image_qualifier(slot.access), name=slot.glsl_name, fmt="{fmt}"
         )
+        if slot.name in PRECISION_CHANNELS:  # the float32 G-buffer's variant (NAME.f32.comp.spv)
+            lines += [f"#ifdef {PRECISION_DEFINE}", line.format(fmt=FORMATS[PRECISION_CHANNELS[slot.name]].glsl),
+                      "#else"]  # fmt: skip
+        lines.append(line.format(fmt=FORMATS[slot.format].glsl))
+        if slot.name in PRECISION_CHANNELS:
+            lines.append("#endif")
     for slot in cls.textures:
         lines.append(f"layout(binding = {numbers[slot.name]}) uniform {slot.sampler} {slot.name};")
     for slot in cls.buffers:
