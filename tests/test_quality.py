@@ -121,3 +121,23 @@ def test_high_is_closer_to_the_ground_truth_than_draft(gpu):
     print(errors)
     assert errors["high"][0] < 0.7 * errors["draft"][0]
     assert errors["high"][1] < errors["draft"][1]
+
+
+@pytest.mark.parametrize("uv", ["box", "triplanar"])
+def test_projections_refuse_what_needs_the_uv_derivatives(uv):
+    """The aniso filter and the smooth step read the mesh UVs' derivatives, which box and
+    triplanar projections do not have: refused in one line; a quality preset keeps the hard step."""
+    with pytest.raises(InputError, match="needs uv = 'mesh'"):
+        HatchingStyle(uv=uv, antialias="smooth")
+    with pytest.raises(InputError, match="needs uv = 'mesh'"):
+        HatchingStyle(uv=uv, filter="aniso")
+    high = apply_quality(HatchingStyle(uv=uv), "high")
+    assert (high.antialias, high.filter, high.quality) == ("none", QUALITIES["high"].filter, "high")
+    assert apply_quality(HatchingStyle(), "high").antialias == QUALITIES["high"].antialias
+
+
+def test_scenes_refuse_supersampling(gpu):
+    scene = vkhatch.Scene.single(None, "hatch")
+    with Renderer((32, 24), quality="high") as renderer:
+        with pytest.raises(InputError, match="scenes are not supersampled yet"):
+            renderer.set_scene(scene)
