@@ -70,8 +70,9 @@ vec3 lookup_layer(vec2 uv, vec2 rate, vec3 surface, vec3 light_color, float inte
     int levels = params.level_count;
     // Strokes run along the texture's u: each application takes its level of detail from
     // the rate across its strokes, v's for an unswapped one, u's for a swapped one.
-    float lod_plain = across_lod(rate.x, float(texture_size), levels);
-    float lod_swapped = across_lod(rate.y, float(texture_size), levels);
+    // With supersampling, the level of the output pixel (footprint_scale times the render pixel's).
+    float lod_plain = across_lod(rate.x * params.footprint_scale, float(texture_size), levels);
+    float lod_swapped = across_lod(rate.y * params.footprint_scale, float(texture_size), levels);
     vec3 color = surface;
     for (int k = 0; k < params.application_count; ++k) {
         float start = params.app_interval[k].x;

@@ -25,8 +25,9 @@ import vulkan as vk
 
 from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
+from vkhatch.quality import QUALITIES, apply_quality, quality_preset
 from vkhatch.scene import Camera, Light, Material
-from vkhatch.style import UV_MODES
+from vkhatch.style import ANTIALIAS, FILTERS, UV_MODES
 
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
 EXIT_SOME_FAILED, EXIT_INPUT, EXIT_DEVICE, EXIT_INTERRUPTED = 1, 2, 3, 130
@@ -162,7 +163,16 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
     parser.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
     parser.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
-    parser.add_argument("--filter", choices=("exact", "hardware"), default=None, help="stroke texture filtering")
+    parser.add_argument("--filter", choices=FILTERS, default=None, help="stroke texture filtering")
+    parser.add_argument(
+        "--antialias", choices=ANTIALIAS, default=None, help="threshold antialiasing: the hard step or a smooth one"
+    )
+    parser.add_argument(
+        "--quality",
+        choices=tuple(QUALITIES),
+        default=None,
+        help="quality preset: supersampling, filter, G-buffer precision, antialiasing (README: Accuracy vs time)",
+    )
     parser.add_argument(
         "--uv",
         choices=UV_MODES,
@@ -243,6 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
+    plan.add_argument("--quality", choices=tuple(QUALITIES), default=None, help="a quality preset")
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     commands.add_parser("formats", help="list the mesh formats this installation reads")
     return parser
@@ -276,9 +287,16 @@ def print_plan(args: argparse.Namespace) -> None:
         count = len(scene.objects)
         title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
     else:
-        style = style_named(args.style or "hatch")
-        rows = explain(plan_frame(style), style, size)
-        title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}"
+        style = apply_quality(style_named(args.style or "hatch"), args.quality)
+        factor = quality_preset(style.quality).supersample if style.quality is not None else 1
+        # Supersampled: every image at the render size, factor x the picture's per side.
+        rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
+        at = (
+            f" (rendered at {size[0] * factor}x{size[1] * factor}, {factor}x{factor} supersampling)"
+            if factor > 1
+            else ""
+        )
+        title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{at}"
     print_plan_rows(rows, title, args.json)
 
 
@@ -355,9 +373,11 @@ def restyle_from_args(args: argparse.Namespace, style):
 
     options = (
         ("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter),
-        ("outline", args.outline), ("outline_width", args.outline_width), ("uv", args.uv),
+        ("antialias", args.antialias), ("outline", args.outline), ("outline_width", args.outline_width),
+        ("uv", args.uv),
     )  # fmt: skip
     changes = {key: value for key, value in options if value is not None}
+    style = apply_quality(style, args.quality)  # --filter / --antialias override it
     if args.stroke:
         changes["strokes"] = tuple(args.stroke)
         if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: switch only its settings

@@ -11,7 +11,9 @@ A style file (all keys optional):
     seed = 3
     stroke_width = 3                  # texels on every mip level
     coverage = 0.3                    # fraction one application covers at its darkest
-    filter = "exact"                  # threshold scheme only
+    filter = "exact"                  # threshold scheme only: exact, hardware, nearest, bilinear, aniso
+    antialias = "none"                # threshold scheme only: none, smooth
+    quality = "high"                  # draft, default, high, reference: supersampling, filter, precision, antialias
     tone_floor = 0.2                  # the darkest tone; with tone_curve (a gamma, or "linear"),
     tone_curve = 1.5                  # the target tone_floor + (1 - tone_floor) * I ** gamma: the
                                       # applications and coverage are rebuilt for it
@@ -57,6 +59,7 @@ import tomllib
 from pathlib import Path
 
 from vkhatch.errors import InputError
+from vkhatch.quality import apply_quality
 from vkhatch.style import Application, BrushStyle, HatchingStyle
 from vkhatch.tone import stroke_darkening, toned_style
 
@@ -165,6 +168,8 @@ FILE_FIELDS = {
     "light_strokes": ("light_strokes", "boolean"),
     "filter": ("filter", "text"),
     "uv": ("uv", "text"),
+    "antialias": ("antialias", "text"),
+    "quality": ("quality", "text"),
     "tone_floor": ("tone_floor", "number"),
     "tone_curve": ("tone_curve", "curve"),
     "surface": ("surface", "text"),
@@ -305,6 +310,9 @@ def style_from_table(data: dict, folder: Path, base_key: str = "base") -> Hatchi
         # A new tone target: the base's number of applications, rebuilt for it.
         toned = toned_style(style, len(style.applications))
         style = toned if "coverage" not in data else dataclasses.replace(toned, coverage=style.coverage)
+    if style.quality is not None:  # the preset's filter and antialiasing, unless the table sets them
+        own = {key: changes[key] for key in ("filter", "antialias") if key in changes}
+        style = dataclasses.replace(apply_quality(style, style.quality), **own)
     return style
 
 

@@ -24,7 +24,7 @@ import trimesh
 import vulkan as vk
 
 from vkhatch.errors import DeviceError, InputError
-from vkhatch.gbuffer import GBuffer
+from vkhatch.gbuffer import GBuffer, check_precision
 from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, download_image, submit_and_wait
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import FORMATS
@@ -34,8 +34,10 @@ from vkhatch.passes.base import MESH_TEXTURE, ComputePass, FrameInputs
 from vkhatch.passes.brush import brush_texture_for
 from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
+from vkhatch.passes.resolve import RESOLVED, SUPERSAMPLING
 from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
 from vkhatch.presets import as_style
+from vkhatch.quality import apply_quality, quality_preset
 from vkhatch.raster import BillboardDraw, DrawItem, GBufferRaster
 from vkhatch.scene import Camera, Light, Material, MeshData, as_material, fit_camera, load_mesh
 from vkhatch.scene_model import Scene, SceneObject
@@ -88,7 +90,15 @@ class Renderer:
 
     `effects` adds registered passes (vkhatch.passes.register_pass) by name to every frame;
     `fuse_lighting` chooses lighting fused into the hatching pass (the default) or a pass of
-    its own whose "light" image other passes can read."""
+    its own whose "light" image other passes can read.
+
+    `quality` ("draft", "default", "high", "reference"; vkhatch/quality.py; by default the
+    style's own `quality`, if any) sets the stroke filter, the threshold antialiasing and the
+    supersampling; `supersample` (1, 2 or 4 per side) overrides the latter: the G-buffer and
+    every pass run at that many times the size and the resolve pass box-filters the picture
+    down. `precision` ("float16", "float32") overrides the preset's G-buffer precision: the
+    format of the normal and UV-derivative channels. A renderer keeps its supersampling and
+    precision for its life."""
 
     def __init__(
         self,
@@ -100,6 +110,9 @@ class Renderer:
         extra_channels: Iterable[str] = (),
         effects: Iterable[str] = (),
         fuse_lighting: bool | None = None,
+        quality: str | None = None,
+        supersample: int | None = None,
+        precision: str | None = None,
     ) -> None:
         self.stats: Counter[str] = Counter()
         self._owns_context = context is None
@@ -107,8 +120,17 @@ class Renderer:
         self._resources: list = []
         try:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
-            self.style = as_style(style)
-            self.plan: Plan = plan_frame(self.style, extra_channels, effects, fuse_lighting)
+            self.style, self.supersample = styled_quality(as_style(style), quality, supersample)
+            preset = quality if quality is not None else self.style.quality
+            default_precision = quality_preset(preset).precision if preset is not None else "float16"
+            self.precision = check_precision(default_precision if precision is None else precision)
+            self.render_size = parse_size((self.width * self.supersample, self.height * self.supersample))
+            if max(self.render_size) > self.ctx.max_image_size:
+                raise InputError(
+                    f"image size {self.width}x{self.height} at {self.supersample}x{self.supersample} supersampling "
+                    f"exceeds the device limit of {self.ctx.max_image_size} pixels per side"
+                )
+            self.plan: Plan = plan_frame(self.style, extra_channels, effects, fuse_lighting, self.supersample)
             self.material = Material()
             self.camera: Camera | None = None
             self.lighting = Lighting()
@@ -131,8 +153,8 @@ class Renderer:
     # -- set-up: every Vulkan object of the renderer is made here ------------------------------
 
     def _setup(self) -> None:
-        ctx, w, h = self.ctx, self.width, self.height
-        self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels))
+        ctx, (w, h) = self.ctx, self.render_size
+        self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels, self.precision))
         self.raster = self._keep(GBufferRaster(self.gbuffer))
         self.tiles = self._keep(TileLists(ctx, w, h))
         self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles))
@@ -207,7 +229,12 @@ class Renderer:
             return self._scene_inputs
         textured = self.mesh is not None and self.mesh.texture is not None
         return FrameInputs(
-            style=self.style, lighting=self.lighting, width=self.width, height=self.height, mesh_textured=textured
+            style=self.style,
+            lighting=self.lighting,
+            width=self.render_size[0],
+            height=self.render_size[1],
+            mesh_textured=textured,
+            supersample=self.supersample,
         )
 
     # -- scene changes ----------------------------------------------------------------------
@@ -327,7 +354,8 @@ class Renderer:
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
         if style.brush is not None:
             brush_texture_for(style)  # so does a bad brush (the texture is cached for the pass)
-        plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting)
+        style = styled_quality(style, None, self.supersample)[0]
+        plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting, self.supersample)
         if set(plan.channels) - set(self.gbuffer.channels):
             self._rebuild(style, plan)  # e.g. the first style that draws with base colours
             return
@@ -353,6 +381,11 @@ class Renderer:
         self._check_open()
         if not isinstance(scene, Scene):
             raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__} {scene!r}")
+        if self.supersample > 1:  # the resolve pass is planned per style, not yet once per scene frame
+            raise InputError(
+                f"scenes are not supersampled yet: this renderer supersamples {self.supersample}x{self.supersample} "
+                "(quality 'high' or 'reference'); use a renderer with quality 'draft' or 'default'"
+            )
         for obj in scene.objects:  # refused before anything changes
             self._check_texture(obj.mesh)
             if obj.style.scheme == "lookup":
@@ -560,6 +593,9 @@ class Renderer:
         self._gbuffer_valid = self._tiles_valid = True
         self.stats["frames"] += 1
         self.dispatched = self.graph.dispatched()
+        if self.supersample > 1:
+            resolved = self.image_arrays(RESOLVED)
+            return np.ascontiguousarray(resolved[: self.height, : self.width, :3])
         return self.graph.picture()
 
     def _record_timings(self, rasterized: bool, classified: bool) -> None:
@@ -606,6 +642,23 @@ class Renderer:
         self.close()
 
 
+def styled_quality(style: HatchingStyle, quality: str | None, supersample: int | None) -> tuple[HatchingStyle, int]:
+    """The style with the quality preset's filter and antialiasing (`quality`; a style's
+    own `quality` was applied when it was made), and the supersampling factor
+    (`supersample`, else the preset's, else 1)."""
+    name = quality if quality is not None else style.quality
+    factor = 1
+    if name is not None:
+        factor = quality_preset(name).supersample
+    if quality is not None:  # a style's own quality already set its filter (and a style file may override it)
+        style = apply_quality(style, quality)
+    if supersample is not None:
+        if isinstance(supersample, bool) or supersample not in SUPERSAMPLING:
+            raise InputError(f"supersample must be one of {', '.join(map(str, SUPERSAMPLING))}, got {supersample!r}")
+        factor = int(supersample)
+    return style, factor
+
+
 def render(
     mesh: MeshSource = None,
     size: Sequence[int] = (1024, 768),
@@ -614,10 +667,12 @@ def render(
     camera: Camera | None = None,
     device: str | int | None = None,
     material: Material | None = None,
+    quality: str | None = None,
 ) -> np.ndarray:
     """Render one picture: (height, width, 3) uint8 RGB. For many frames use a Renderer.
 
-    `style` is a HatchingStyle, a preset name ("pencil") or a style-file path."""
+    `style` is a HatchingStyle, a preset name ("pencil") or a style-file path; `quality` a
+    quality preset ("draft", "default", "high", "reference")."""
     # Bad input fails here, before any device work.
     mesh_data = load_mesh(mesh)
     style = as_style(style)
@@ -626,7 +681,8 @@ def render(
     if camera is not None and not isinstance(camera, Camera):
         raise InputError(f"camera must be a vkhatch.Camera, got {type(camera).__name__} {camera!r}")
     parse_size(size)
-    with Renderer(size, style=style, device=device) as renderer:
+    styled_quality(style, quality, None)
+    with Renderer(size, style=style, device=device, quality=quality) as renderer:
         renderer.set_material(material)
         renderer.set_mesh(mesh_data)
         if camera is not None:

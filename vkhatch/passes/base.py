@@ -115,6 +115,7 @@ class FrameInputs:
     width: int
     height: int
     mesh_textured: bool = False  # the mesh has a texture of its own (the "mesh_texture" scene texture)
+    supersample: int = 1  # width and height are this many times the output size per side
 
 
 class ComputePass:
@@ -129,6 +130,7 @@ class ComputePass:
     twin: ClassVar[str] = ""
     kind: ClassVar[str] = "compute"  # or "clear": no shader, the graph clears the image it writes
     order: ClassVar[int] = 0  # ties between passes that modify the same image in place
+    result: ClassVar[bool] = False  # what it writes is read back (kept though no pass reads it)
 
     group: int | None = None  # the scene group this instance draws (None: every covered pixel)
     specular: bool = True  # the SPECULAR variant, for passes that declare it (set by the renderer)
@@ -165,6 +167,10 @@ class ComputePass:
 
     def writes(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.images if s.access in ("write", "read_write"))
+
+    def grid(self, width: int, height: int) -> tuple[int, int]:
+        """The pixels a tiles="all" pass is dispatched over, for a render of width x height."""
+        return width, height
 
     def variant(self) -> dict[str, bool | int | float]:
         """Specialization constants by name (defaults for any left out)."""

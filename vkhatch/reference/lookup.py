@@ -69,13 +69,15 @@ def lookup_hatch(
     style: HatchingStyle,
     lighting: Lighting,
     return_margin: bool = False,
+    footprint_scale: float = 1.0,
 ):
     """The stroke-lookup picture as float64 RGB (H, W, 3) in [0, 1].
 
     texture: a StrokeLookupTexture; singles: (K, H, W, 3) uint8 single strokes (kind k = layer k).
     With `return_margin`, also the intensity (NaN off the mesh) and per pixel the smallest
     distance of any comparison the shader makes (intensity or highlight vs threshold,
-    stencil vs STENCIL_MIN) from flipping.
+    stencil vs STENCIL_MIN) from flipping. `footprint_scale`: the supersampling factor the
+    level of detail is chosen for.
     """
     surface = lit_surface(gbuffer, style, lighting)
     levels = [level.astype(np.float64) for level in texture.levels]  # converted once per picture
@@ -84,7 +86,7 @@ def lookup_hatch(
     def draw(pixels: LayerPixels):
         return _lookup_layer(pixels, levels, strokes, texture, style)
 
-    return blend_layers(style, surface, texture, draw, return_margin)
+    return blend_layers(style, surface, texture, draw, return_margin, footprint_scale)
 
 
 def _lookup_layer(pixels: LayerPixels, levels, strokes, texture, style: HatchingStyle):

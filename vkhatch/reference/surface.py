@@ -65,18 +65,25 @@ class LayerPixels:
     light_color: np.ndarray  # (M, 3)
     uv: np.ndarray  # (M, 2)
     lods: tuple[np.ndarray, np.ndarray]  # level of detail of unswapped and of swapped applications
+    deriv: np.ndarray  # (M, 4) the render pixel's scaled dUV/dx, dUV/dy (zeros for the projections)
 
 
-def blend_layers(style: HatchingStyle, surface: Surface, texture, draw, return_margin: bool):
+def blend_layers(
+    style: HatchingStyle, surface: Surface, texture, draw, return_margin: bool, footprint_scale: float = 1.0
+):
     """The hatching passes' main(): `draw(LayerPixels) -> (colour (M, 3), margin (M,))` over
     each parametrization, blended by the weights; then `finish`. Strokes run along the
     texture's u: each application's level of detail comes from the rate across its strokes
-    (v's unswapped, u's swapped)."""
+    (v's unswapped, u's swapped); with supersampling, that of the output pixel
+    (`footprint_scale` times the render pixel's rate)."""
     pixel_color = np.zeros_like(surface.tone)
     margin = np.full(len(surface.intensity), np.inf)
     for layer in surface.layers:
         drawn = layer.weight != 0.0
-        lods = tuple(across_lod(layer.rate[drawn, i], texture.size, len(texture.levels)) for i in (0, 1))
+        lods = tuple(
+            across_lod(layer.rate[drawn, i] * footprint_scale, texture.size, len(texture.levels)) for i in (0, 1)
+        )
+        deriv = np.zeros((int(drawn.sum()), 4)) if layer.deriv is None else layer.deriv[drawn]
         pixels = LayerPixels(
             intensity=surface.intensity[drawn],
             highlight=surface.highlight[drawn],
@@ -85,6 +92,7 @@ def blend_layers(style: HatchingStyle, surface: Surface, texture, draw, return_m
             light_color=surface.light_color[drawn],
             uv=layer.uv[drawn],
             lods=lods,
+            deriv=deriv,
         )
         color, layer_margin = draw(pixels)
         pixel_color[drawn] += layer.weight[drawn, None] * color

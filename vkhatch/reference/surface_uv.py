@@ -19,6 +19,9 @@ class Layer:
     uv: np.ndarray  # (N, 2) reduced to one repeat
     rate: np.ndarray  # (N, 2): screen-space rate of v (unswapped applications) and of u (swapped)
     weight: np.ndarray  # (N,)
+    # (N, 4) the scaled dUV/dx, dUV/dy of the mesh's UVs (uv = "mesh" only: the aniso filter
+    # and the smooth step read them); None for the projections.
+    deriv: np.ndarray | None = None
 
 
 def reduced_uv(uv: np.ndarray, scale: float) -> np.ndarray:
@@ -66,7 +69,7 @@ def surface_layers(gbuffer: dict[str, np.ndarray], covered: np.ndarray, mode: st
             # GLSL length(): NaN if either part is NaN (np.hypot would give inf for NaN and inf).
             rate = np.stack([np.sqrt(d[:, 1] ** 2 + d[:, 3] ** 2), np.sqrt(d[:, 0] ** 2 + d[:, 2] ** 2)], axis=1)
         uv = reduced_uv(gbuffer["uv"][covered, :2], scale)
-        return [Layer(uv, rate, np.ones(len(uv)))]
+        return [Layer(uv, rate, np.ones(len(uv)), d)]
     position = gbuffer["object_position"][covered].astype(np.float64)
     rates = gbuffer["object_rate"][covered].astype(np.float64)
     p, r = position[:, :3], rates[:, :3]
