@@ -161,6 +161,31 @@ def test_gap_rule_in_the_texture(tex: StrokeTexture):
             assert len(runs) <= math.ceil(st.MAX_LENGTH * size) + 1
 
 
+def test_small_levels_touch_to_reach_their_tone():
+    """A 16-texel coarsest level (the default's) jams under the gap rule short of its target
+    tone; its strokes may then touch there, and it reaches the target, while every finer
+    level keeps the one-texel gap."""
+
+    def build(touch_small: bool) -> st._Builder:
+        b = st._Builder(256, 5, 2.0, 0, 0.48, weigh_ink=True, touch_small=touch_small)
+        b.build()
+        return b
+
+    def tone(b: st._Builder, lv: int) -> float:
+        return b.band_tone[lv].sum() / (b.max_coverage * b.mean_darkening * b.sizes[lv] ** 2)
+
+    assert tone(build(False), 4) < 0.92  # the gap rule alone leaves the 16-texel level light
+    b = build(True)
+    assert b.sizes[4] == st.DENSE_FROM and abs(tone(b, 4) - 1.0) <= 0.03
+    for ids in b.ids[:4]:
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                other = np.roll(ids, (dr, dc), axis=(0, 1))
+                touching = (ids >= 0) & (other >= 0)
+                assert (ids[touching] == other[touching]).all()
+    np.testing.assert_array_equal(b.alpha[4], make_stroke_texture(256, 5, 2.0, 0, 0.48).levels[4][..., 3])
+
+
 @pytest.mark.parametrize(
     ("size", "n_levels", "width"),
     [(256, 4, 2.0), (128, 3, 3.0), (128, 3, 1.0), (64, 2, 1.6)],

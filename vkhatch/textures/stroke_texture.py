@@ -5,7 +5,8 @@ Buchin & Walther ("Hatching, Stroke Styles & Pointillism", ShaderX² 2003,
 threshold in alpha; a pixel takes the ink where
 ``intensity < start + t * (end - start)``. That only works if strokes never
 overlap (one threshold per texel) and if bilinear filtering never blends two
-strokes' thresholds, so strokes here keep a gap of at least one texel.
+strokes' thresholds, so strokes here keep a gap of at least one texel (but on a
+level of ``DENSE_FROM`` texels once the gap rule jams it, see there).
 
 The mip levels are generated, not box-filtered, in the manner of the tonal
 art maps of Praun et al. (2001): every level holds its strokes at the same
@@ -42,7 +43,10 @@ __all__ = ["StrokePath", "StrokeTexture", "make_stroke_texture"]
 MIN_TEXTURE_SIZE = 16
 MAX_TEXTURE_SIZE = 2048
 #: Levels this narrow (texels) pack every stroke one texel from a neighbour (16-texel levels
-#: placed evenly jammed at 0.36 of the default 0.48, packed at 0.43).
+#: placed evenly jammed at 0.36 of the default 0.48, packed at 0.43), and once a tone step
+#: jams there, strokes may touch their neighbours (no gap on that level; the finer levels,
+#: where the same strokes lie further apart, keep it): the default's 16-texel level then
+#: reaches its target tone (0.43 -> 0.48) instead of lightening the 16x minified tone.
 DENSE_FROM = 16
 #: Narrowest level (texels) whose coverage falling short of max_coverage is warned about.
 WARN_FROM = 64
@@ -271,7 +275,7 @@ def _as_float(name: str, value: object) -> float:
 @functools.lru_cache(maxsize=16)
 def _make_cached(size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float) -> StrokeTexture:
     """Cached core of :func:`make_stroke_texture` (arguments already normalized)."""
-    builder = _Builder(size, n_levels, stroke_width, seed, max_coverage, weigh_ink=True)
+    builder = _Builder(size, n_levels, stroke_width, seed, max_coverage, weigh_ink=True, touch_small=True)
     builder.build()
     for lv, achieved in enumerate(builder.coverage()):
         # Levels under WARN_FROM texels (but level 0) are exempt: their few strokes jam first,
@@ -326,8 +330,10 @@ class _Builder:
         gap: int = 1,
         overshoot: float = OVERSHOOT,
         weigh_ink: bool = False,
+        touch_small: bool = False,
     ) -> None:
         self.size = size
+        self.touch_small = touch_small
         self.weigh_ink = weigh_ink
         # Mean darkening of a stroke texel (the ink is drawn uniformly from INK_RANGE).
         self.mean_darkening = 1.0 - (INK_RANGE[0] + INK_RANGE[1]) / 2 / 255 if weigh_ink else 1.0
@@ -370,6 +376,7 @@ class _Builder:
         for lv in reversed(range(self.n_levels)):
             texels = self.sizes[lv] ** 2
             stuck = 0  # consecutive tone steps that jammed without adding a stroke
+            touch = False  # whether strokes may touch on this level (see DENSE_FROM)
             for m in range(1, TONE_STEPS + 1):
                 if stuck >= MAX_STUCK_STEPS:
                     break  # the level is full; do not spend more tries on it
@@ -383,12 +390,14 @@ class _Builder:
                 failures = added = 0
                 while (have := self.band_tone[lv][: m + 1].sum()) < target - slack:
                     # Crowded stroke ends are refused until the step struggles to place strokes.
-                    if self._try_add(lv, m, target - have, min_len, full, failures < MAX_FAILURES // 4):
+                    if self._try_add(lv, m, target - have, min_len, full, failures < MAX_FAILURES // 4, touch):
                         failures = 0
                         added += 1
                     else:
                         failures += 1
-                        if failures >= MAX_FAILURES:
+                        if failures >= MAX_FAILURES and self.touch_small and not touch and self.sizes[lv] <= DENSE_FROM:
+                            touch, failures = True, 0  # a small level jammed: let strokes touch
+                        elif failures >= MAX_FAILURES:
                             break  # jammed at this length; later steps allow shorter strokes
                 stuck = stuck + 1 if failures >= MAX_FAILURES and not added else 0
 
@@ -519,7 +528,9 @@ class _Builder:
             hi = float(xs[change[-1]]) + 0.25
         return lo, hi
 
-    def _try_add(self, lv: int, m: int, need: float, min_len: float, full: float, spread: bool = True) -> bool:
+    def _try_add(
+        self, lv: int, m: int, need: float, min_len: float, full: float, spread: bool = True, touch: bool = False
+    ) -> bool:
         """Try one random stroke of step ``m`` at level ``lv`` (and all finer levels).
 
         A random column of the level is picked and the stroke's rows there are
@@ -529,8 +540,9 @@ class _Builder:
         also capped so that the stroke darkens at most ``need`` (darkening still
         missing at this level for step ``m``; ``full``: the whole level's) plus
         ``overshoot`` of the level,
-        which keeps a coarse level's tone close to the finer levels'. Returns
-        whether a stroke was added.
+        which keeps a coarse level's tone close to the finer levels'. With
+        ``touch`` the stroke need only avoid the stroke texels of level ``lv`` (no
+        gap there; the finer levels keep theirs). Returns whether a stroke was added.
         """
         rng = self.rng
         size = self.size
@@ -539,7 +551,8 @@ class _Builder:
         scale = 1 << lv
 
         col = int(rng.integers(s_l))
-        free = ~self.blocked[lv][:, col]
+        taken = [self.ids[lv] >= 0 if touch and level == lv else self.blocked[level] for level in range(lv + 1)]
+        free = ~taken[lv][:, col]
         fits = np.ones(s_l, bool)
         for k in range(n):
             fits &= np.roll(free, -k)
@@ -578,7 +591,7 @@ class _Builder:
         walls_x = []
         for level in range(lv + 1):
             x, rows, cols = self._path(level, anchor, curve)
-            hit = self.blocked[level][rows, cols[:, None]].any(axis=1)
+            hit = taken[level][rows, cols[:, None]].any(axis=1)
             walls_x.append(x[hit])
             paths.append((x, rows, cols))
         bx = np.concatenate(walls_x)
