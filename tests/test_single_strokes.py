@@ -61,8 +61,10 @@ def test_looks():
     # dotted: separate dots along the centre (several runs of ink along the middle row).
     middle = ink["dotted"][16] > 0.5
     assert np.count_nonzero(np.diff(middle.astype(np.int8)) == 1) >= 5
-    # Pencils and charcoal are greys; ink and brush are near black.
-    assert ink["charcoal"].max() < 0.75 and ink["dry_brush"].max() > 0.9
+    # Pencils are greys, charcoal a grainy dark grey (never solid black); ink and brush are near black.
+    assert ink["long_pencil"].max() < 0.75 and ink["dry_brush"].max() > 0.9
+    body = ink["charcoal"][8:24, 20:108]
+    assert ink["charcoal"].max() < 0.95 and body.std() > 0.04 and ink["tapered_ink"][8:24, 40:88].std() == 0
 
 
 def test_deterministic():

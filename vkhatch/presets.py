@@ -90,8 +90,10 @@ def _toned(goal: float, n: int = 4, **fields) -> HatchingStyle:
 PRESETS: dict[str, HatchingStyle] = {
     "hatch": _toned(DARK_GOAL - 0.03, outline=True),
     "pencil": _toned(LIGHT_GOAL, 8, **_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.22, 0.22, 0.25)),
-    "ink": _toned(DARK_GOAL, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("tapered_ink",), outline=True),
-    "charcoal": _toned(DARK_GOAL, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)),
+    "ink": _toned(DARK_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("tapered_ink",), outline=True),
+    "charcoal": _toned(
+        DARK_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)
+    ),
     "brush": _toned(
         LIGHT_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)
     ),

@@ -23,7 +23,7 @@ seeds), drawn at 4x4 supersampling for smooth edges:
 * ``dry_brush``: dark streaks along the length with bristle gaps and
   ragged, drying-out ends;
 * ``dotted``: a row of round dots along the centre;
-* ``charcoal``: wide, soft, rough-edged, mid-grey and grainy.
+* ``charcoal``: wide, soft, rough-edged, dark grey and grainy.
 
 :func:`load_stroke_image` turns a user's image into a single stroke.
 """
@@ -137,13 +137,14 @@ def _long_pencil(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.n
 
 
 def _tapered_ink(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """Solid ink: a lens with pointed ends, widest (nearly the full height) in the middle."""
+    """Solid black ink: a full lens with pointed ends, nearly the full height over most of
+    its length (it darkens 0.64 of its band, so ink reaches its darkest-tone goal)."""
     x0, x1 = 3.0, 125.0
     u = np.clip((x - x0) / (x1 - x0), 0.0, 1.0)
-    half_w = 13.0 * np.sin(np.pi * u) ** 0.75
+    half_w = 14.5 * np.sin(np.pi * u) ** 0.55
     bend = 1.0 * np.sin(np.pi * u)  # a slight arc, as a pen stroke swings
     inside = np.abs(y - 16.0 + bend) < half_w
-    return 0.93 * inside
+    return 1.0 * inside
 
 
 def _dry_brush(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -171,17 +172,18 @@ def _dotted(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarra
 
 
 def _charcoal(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """Wide, soft, rough-edged mid-grey with a coarse grain."""
+    """Wide, soft, rough-edged dark grey with a coarse grain (it darkens 0.60 of its band,
+    so charcoal reaches its darkest-tone goal)."""
     x0, x1 = 5.0, 123.0
     u = (x - x0) / (x1 - x0)
     rough = 2.0 * (_noise(x, np.zeros_like(x), (4.0, 1.0), rng) - 0.5)
     rough_b = 2.0 * (_noise(x, np.full_like(x, 5.0), (4.0, 1.0), rng) - 0.5)
-    top, bottom = 4.0 + rough, 28.0 + rough_b
+    top, bottom = 2.0 + rough, 30.0 + rough_b
     across = _smoothstep(top - 1.5, top + 1.5, y) * (1.0 - _smoothstep(bottom - 1.5, bottom + 1.5, y))
     ends = _smoothstep(0.0, 0.05, u) * (1.0 - _smoothstep(0.95, 1.0, u))
     grain = _noise(x, y, (2.2, 1.5), rng)
-    texture = 0.45 + 0.35 * _smoothstep(0.2, 0.8, grain) + 0.2 * _noise(x, y, (14.0, 6.0), rng)
-    return 0.62 * across * ends * texture
+    texture = 0.7 + 0.2 * _smoothstep(0.2, 0.8, grain) + 0.1 * _noise(x, y, (14.0, 6.0), rng)
+    return 0.92 * across * ends * texture
 
 
 _DRAW: dict[str, Callable[[np.ndarray, np.ndarray, np.random.Generator], np.ndarray]] = {
