@@ -33,7 +33,7 @@ MAE, MAX_ERROR, LOD_STEP = 0.03, 0.08, 0.03
 PLANE = 512
 #: Darkest tone measured where a preset misses its goal (the lookup scheme's stencil gap
 #: caps the coverage of its strokes, and these single strokes leave much of their band white).
-SHORT_OF_GOAL = {"pencil": 0.73, "dots": 0.62}
+SHORT_OF_GOAL = {"pencil": 0.73}
 
 
 @pytest.fixture(scope="module")

@@ -97,7 +97,7 @@ PRESETS: dict[str, HatchingStyle] = {
     "brush": _toned(
         LIGHT_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)
     ),
-    "dots": _toned(LIGHT_GOAL, 8, **_LOOKUP, strokes=("dotted",)),
+    "dots": _toned(LIGHT_GOAL - 0.02, 8, **_LOOKUP, strokes=("dotted",)),
     # Uni-coloured strokes (glsl/brush.comp) painting the mesh without hatching: round dots
     # at three sizes, square tiles on a jittered grid with grout in the paper colour, long
     # oil strokes at three sizes with the surface showing between them.

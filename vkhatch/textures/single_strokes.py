@@ -22,7 +22,7 @@ seeds), drawn at 4x4 supersampling for smooth edges:
   points at both ends;
 * ``dry_brush``: dark streaks along the length with bristle gaps and
   ragged, drying-out ends;
-* ``dotted``: a row of round dots along the centre;
+* ``dotted``: a row of six dots along the centre, taller than long;
 * ``charcoal``: wide, soft, rough-edged, dark grey and grainy.
 
 :func:`load_stroke_image` turns a user's image into a single stroke.
@@ -164,11 +164,13 @@ def _dry_brush(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.nda
 
 
 def _dotted(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """A row of round dots along the centre line."""
-    n_dots, radius = 8, 6.0
+    """A row of dots along the centre line, taller than long (on screen the stroke is
+    stretched along its length, and this fills 0.47 of the band: dots reach their
+    darkest-tone goal)."""
+    n_dots, along, across = 6, 9.0, 12.0
     centres = (np.arange(n_dots) + 0.5) * 128.0 / n_dots
-    dist = np.min(np.hypot(x[..., None] - centres, (y - 16.0)[..., None]), axis=-1)
-    return 0.9 * (dist < radius)
+    dist = np.min(np.hypot((x[..., None] - centres) / along, ((y - 16.0) / across)[..., None]), axis=-1)
+    return 0.95 * (dist < 1.0)
 
 
 def _charcoal(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
