@@ -566,3 +566,15 @@ def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path):
     assert result.stderr == "vkhatch: warning: the picture is empty: every object is outside the camera's view\n"
     picture = iio.imread(tmp_path / "away.png")
     assert (picture == picture[0, 0]).all()
+
+
+def test_a_supersampling_quality_on_a_scene_is_refused(tmp_path):
+    """Scenes are not supersampled yet: --quality high would otherwise give the filter and
+    the smooth step silently without the supersampling."""
+    result = run_in_process(
+        ["render", str(EXAMPLE), "-o", "scene.png", "--size", "64x36", "--quality", "high"], tmp_path
+    )
+    assert result.returncode == 2 and not result.crash
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "scenes are not supersampled yet" in lines[0], result.stderr
+    assert not (tmp_path / "scene.png").exists()

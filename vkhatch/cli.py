@@ -497,6 +497,12 @@ def render_scene_file(args: argparse.Namespace, output: Path, size: tuple[int, i
     from vkhatch.renderer import Renderer
 
     scene = scene_from_args(args, Path(args.mesh))
+    for obj in scene.objects:
+        if obj.style.quality is not None and quality_preset(obj.style.quality).supersample > 1:
+            raise InputError(
+                f"object {obj.name!r} asks for quality {obj.style.quality!r}, which supersamples: "
+                "scenes are not supersampled yet (use quality 'draft' or 'default')"
+            )
     with Renderer(size, device=args.device) as renderer:
         renderer.set_scene(scene)
         image = renderer.render()
