@@ -4,6 +4,7 @@ and the lit drawing through a G-buffer of a camera-facing billboard."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -251,17 +252,32 @@ def unit(normals: np.ndarray) -> np.ndarray:
     return n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
 
 
+#: Stroke-texture seeds the sphere tone comparison averages over.
+TONE_SEEDS = (0, 1, 2, 3)
+
+
 def test_a_sphere_billboard_has_the_sphere_mesh_s_normals_and_tone(gpu):
     """The strongest test: over the disc, the billboard's G-buffer normals are within 2
     degrees of the rasterized sphere's inside 0.95 of its radius (the camera is 40 radii away:
     perspective alone turns the mesh's normals by up to asin(1/40) = 1.4 degrees against the
     billboard's orthographic ones), and its hatched tone matches: the mean grey of the inner
     disc, and of each half, within 5 levels, and 16x16-pixel tone within 6 levels on average
-    (the box-projected mesh has UV seams near its rim, the billboard none)."""
-    style = HatchingStyle()
+    (the box-projected mesh has UV seams near its rim, the billboard none). The tone is
+    averaged over TONE_SEEDS stroke textures, the same for mesh and billboard: the two map
+    different parts of the tile onto the disc (about one tile at 11 texels per pixel), so
+    with one layout the half-disc difference is that layout's luck (1.6 to 5.6 levels over
+    seeds 0-4, the seed-0 layout changing with the stroke generator)."""
+    mesh_pictures, board_pictures = [], []
     with Renderer((128, 128), context=gpu) as renderer:
-        mesh_picture, mesh_g = scene_frame(renderer, sphere_object(), (-1.0, 0.3, 1.0))
-        board_picture, board_g = scene_frame(renderer, disc_billboard().scene_object(style=style), (-1.0, 0.3, 1.0))
+        for seed in TONE_SEEDS:
+            style = HatchingStyle(seed=seed)
+            mesh = dataclasses.replace(sphere_object(), style=style)
+            mesh_picture, mesh_g = scene_frame(renderer, mesh, (-1.0, 0.3, 1.0))
+            board = disc_billboard().scene_object(style=style)
+            board_picture, board_g = scene_frame(renderer, board, (-1.0, 0.3, 1.0))
+            mesh_pictures.append(mesh_picture)
+            board_pictures.append(board_picture)
+    mesh_picture, board_picture = np.mean(mesh_pictures, axis=0), np.mean(board_pictures, axis=0)
     on_mesh, on_board = mesh_g["normal"][..., 3] > 0.5, board_g["normal"][..., 3] > 0.5
     assert abs(int(on_mesh.sum()) - int(on_board.sum())) < 0.01 * on_mesh.sum()
     rows, cols = np.mgrid[0:128, 0:128]
