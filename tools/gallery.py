@@ -35,7 +35,6 @@ from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
 from vkhatch.presets import PRESETS, load_style_file, with_brush_text  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
 from vkhatch.scene import Material  # noqa: E402
-from vkhatch.scene_file import load_scene  # noqa: E402
 
 DOCS = ROOT / "docs"
 HATCHING_PRESETS = [name for name, style in PRESETS.items() if style.brush is None]  # the brush ones have their own
@@ -166,6 +165,7 @@ def billboard_pictures() -> None:
     from vkhatch.billboard import Billboard
     from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
     from vkhatch.gpu.context import GpuContext
+    from vkhatch.scene_file import load_scene
 
     drawing = vase_drawing(320)
     shaped = Billboard(drawing, paper=PAPER, shape=PRIMITIVES)
@@ -194,6 +194,8 @@ def billboard_pictures() -> None:
 def scene_picture() -> None:
     """docs/example_scene.toml: four objects in four styles in one frame (README, Scene files)."""
     with Renderer((960, 540)) as renderer:
+        from vkhatch.scene_file import load_scene  # here: --views imports an older vkhatch without scenes
+
         renderer.set_scene(load_scene(DOCS / "example_scene.toml"))
         save("example_scene.png", renderer.render(), palette=True)
 
