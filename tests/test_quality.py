@@ -124,16 +124,20 @@ def test_high_is_closer_to_the_ground_truth_than_draft(gpu):
 
 
 @pytest.mark.parametrize("uv", ["box", "triplanar"])
-def test_projections_refuse_what_needs_the_uv_derivatives(uv):
+def test_projections_refuse_what_needs_the_uv_derivatives(uv, monkeypatch):
     """The aniso filter and the smooth step read the mesh UVs' derivatives, which box and
-    triplanar projections do not have: refused in one line; a quality preset keeps the hard step."""
+    triplanar projections do not have: refused in one line; a quality preset with the
+    smooth step (none has it today) keeps the hard step there."""
+    from vkhatch.quality import Quality
+
     with pytest.raises(InputError, match="needs uv = 'mesh'"):
         HatchingStyle(uv=uv, antialias="smooth")
     with pytest.raises(InputError, match="needs uv = 'mesh'"):
         HatchingStyle(uv=uv, filter="aniso")
+    monkeypatch.setitem(QUALITIES, "high", Quality(supersample=2, filter="hardware", antialias="smooth"))
     high = apply_quality(HatchingStyle(uv=uv), "high")
-    assert (high.antialias, high.filter, high.quality) == ("none", QUALITIES["high"].filter, "high")
-    assert apply_quality(HatchingStyle(), "high").antialias == QUALITIES["high"].antialias
+    assert (high.antialias, high.filter, high.quality) == ("none", "hardware", "high")
+    assert apply_quality(HatchingStyle(), "high").antialias == "smooth"
 
 
 def test_scenes_refuse_supersampling(gpu):

@@ -21,14 +21,17 @@ class Quality:
 
 
 # Chosen from the front of tools/accuracy.py's study (README "Accuracy vs time"): draft is its
-# fastest point; default is the renderer's own default (the exact filter the twin holds to
-# every pixel), beside the front; high its 2x2 knee; reference the most accurate GPU
-# configuration (not the float64 twin). float32 G-buffers measured no more accurate.
+# fastest trilinear point; default is the renderer's own default (the exact filter the twin
+# holds to every pixel); high its 2x2 knee; reference the most accurate GPU configuration
+# (not the float64 twin). float32 G-buffers measured no more accurate. Since the
+# thresholding pass thresholds the two levels around the level of detail each on its own
+# (tone fidelity), the smooth step, which thresholds one blended sample, measures less
+# accurate than the hard step at every supersampling: no preset uses it.
 QUALITIES = {
     "draft": Quality(supersample=1, filter="hardware", antialias="none"),
     "default": Quality(supersample=1, filter="exact", antialias="none"),
-    "high": Quality(supersample=2, filter="hardware", antialias="smooth"),
-    "reference": Quality(supersample=4, filter="exact", antialias="smooth"),
+    "high": Quality(supersample=2, filter="hardware", antialias="none"),
+    "reference": Quality(supersample=4, filter="exact", antialias="none"),
 }
 
 
