@@ -21,7 +21,6 @@ of the surface above the plane, in the same units.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,6 +28,7 @@ import numpy as np
 
 from vkhatch.checks import choice, colour, finite, vector
 from vkhatch.errors import InputError
+from vkhatch.textures.image_file import read_image_file
 
 PRIMITIVE_KINDS = ("sphere", "ellipsoid", "capsule", "cylinder", "box", "cone")
 # How many numbers `size` takes, and what they are (all positive, in units of the drawing's height).
@@ -106,25 +106,8 @@ def as_primitive(value: object, index: int) -> Primitive:
 
 def read_image(path: str | Path, what: str) -> np.ndarray:
     """An image file as float64 (H, W, C) in [0, 1], C = 1 to 4; one-line InputError otherwise."""
-    import imageio.v3 as iio
-    from PIL import Image as PILImage
-
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{what} {path}: no such file")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)
-            warnings.simplefilter("error", PILImage.DecompressionBombWarning)
-            shape = iio.improps(path, index=0).shape
-            if len(shape) >= 2 and max(shape[:2]) > MAX_DRAWING_SIDE:
-                raise InputError(f"{what} {path}: {shape[1]}x{shape[0]} pixels, at most {MAX_DRAWING_SIDE} per side")
-            image = np.asarray(iio.imread(path, index=0))
-    except InputError:
-        raise
-    except Exception as exc:  # imageio raises many kinds for unreadable or foreign data
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(f"{what} {path}: cannot read it as an image ({reason})") from None
+    image = read_image_file(path, what, MAX_DRAWING_SIDE)
     return as_unit_image(image, f"{what} {path}")
 
 

@@ -25,13 +25,13 @@ from __future__ import annotations
 
 import functools
 import math
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from vkhatch.errors import InputError
+from vkhatch.textures.image_file import read_image_file
 
 BRUSH_SHAPES = ("dot", "tile", "oil", "daub")
 MAX_BRUSH_IMAGE_SIDE = 4096
@@ -148,27 +148,8 @@ def check_text(text: object) -> str:
 def load_brush_image(path: str | Path) -> np.ndarray:
     """A brush from a PNG as a (H, W) bool mask: its alpha where it has one that is not
     all opaque, else its dark pixels (luminance below one half)."""
-    import imageio.v3 as iio
-    from PIL import Image
-
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"brush image {path}: no such file")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)
-            warnings.simplefilter("error", Image.DecompressionBombWarning)
-            shape = iio.improps(path, index=0).shape
-            if len(shape) >= 2 and max(shape[:2]) > MAX_BRUSH_IMAGE_SIDE:
-                raise InputError(
-                    f"brush image {path}: {shape[1]}x{shape[0]} pixels, at most {MAX_BRUSH_IMAGE_SIDE} per side"
-                )
-            image = np.asarray(iio.imread(path, index=0))
-    except InputError:
-        raise
-    except Exception as exc:
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(f"brush image {path}: cannot read it as an image ({reason})") from None
+    image = read_image_file(path, "brush image", MAX_BRUSH_IMAGE_SIDE)
     if image.ndim == 2:
         image = image[..., None]
     if image.ndim != 3 or image.size == 0 or image.shape[2] > 4:

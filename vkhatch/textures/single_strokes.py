@@ -31,13 +31,13 @@ seeds), drawn at 4x4 supersampling for smooth edges:
 from __future__ import annotations
 
 import functools
-import warnings
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from vkhatch.errors import InputError
+from vkhatch.textures.image_file import read_image_file
 
 __all__ = ["SINGLE_STROKE_KINDS", "SINGLE_STROKE_SHAPE", "load_stroke_image", "single_stroke"]
 
@@ -216,31 +216,8 @@ def load_stroke_image(path: str | Path) -> np.ndarray:
     the file for a missing or unreadable file, a file that is no image, an
     empty image or one with more than 4 channels.
     """
-    import imageio.v3 as iio
-    from PIL import Image
-
     path = Path(path)
-    if not path.exists():
-        raise InputError(f"stroke image {path}: no such file")
-    if not path.is_file():
-        raise InputError(f"stroke image {path}: not a file")
-    try:
-        if path.stat().st_size == 0:
-            raise InputError(f"stroke image {path}: empty file")
-        with warnings.catch_warnings():  # imageio's fallback plugins warn of their own deprecation
-            warnings.simplefilter("ignore", DeprecationWarning)
-            warnings.simplefilter("error", Image.DecompressionBombWarning)  # refused below, not printed
-            shape = iio.improps(path, index=0).shape  # before decoding: a huge image is refused unread
-            if len(shape) >= 2 and max(shape[:2]) > MAX_STROKE_IMAGE_SIDE:
-                raise InputError(
-                    f"stroke image {path}: {shape[1]}x{shape[0]} pixels, at most {MAX_STROKE_IMAGE_SIDE} per side"
-                )
-            image = np.asarray(iio.imread(path, index=0))
-    except InputError:
-        raise
-    except Exception as exc:  # imageio raises many kinds for unreadable or foreign data
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(f"stroke image {path}: cannot read it as an image ({reason})") from None
+    image = read_image_file(path, "stroke image", MAX_STROKE_IMAGE_SIDE)
     if image.ndim not in (2, 3) or image.size == 0:
         raise InputError(f"stroke image {path}: empty or not a 2D image (shape {image.shape})")
     if image.ndim == 2:
