@@ -11,7 +11,7 @@
 // pixel's UV footprint, the level of detail from its minor axis (stroke_sample_aniso).
 //
 // Needs: `uniform sampler2D stroke_texture` (REPEAT, linear, all levels), the buffer
-//        `stroke_texels` and `const int FILTER`.
+//        `stroke_texels`, `const int FILTER` and include/level_sampling.glsl (footprint_lod).
 
 // One texel of level `level` (size `size`) from the texel buffer: every level's texels,
 // level 0 first, each row-major, as packed rgba8.
@@ -60,14 +60,6 @@ vec4 stroke_sample(vec2 uv, float lod, int base_size, int level_count) {
     return mix(fine, coarse, t);
 }
 
-// Level of detail of a footprint `texels` level-0 texels long, with stroke_lod's rules:
-// NaN and lengths up to one texel pick level 0, +inf the coarsest level.
-float lod_of_length(float texels, int level_count) {
-    float lod = log2(texels);
-    if (!(lod > 0.0)) return 0.0;
-    return min(lod, float(level_count - 1));
-}
-
 // The anisotropic footprint of one pixel from its scaled UV derivatives: xy the major axis
 // (in UV units), z the number of taps along it (ceil(major / minor), at most
 // MAX_ANISO_TAPS), w the level of detail of max(minor, major / MAX_ANISO_TAPS).
@@ -80,7 +72,7 @@ vec4 aniso_footprint(vec4 d, float texture_size, int level_count) {
     float minor = min(along_x, along_y);
     if (isinf(major)) return vec4(0.0, 0.0, 1.0, float(level_count - 1));
     float taps = minor > 0.0 ? min(ceil(major / minor), float(MAX_ANISO_TAPS)) : (major > 0.0 ? float(MAX_ANISO_TAPS) : 1.0);
-    float lod = lod_of_length(max(minor, major / float(MAX_ANISO_TAPS)), level_count);
+    float lod = footprint_lod(max(minor, major / float(MAX_ANISO_TAPS)), level_count);
     return vec4(along_x >= along_y ? d.xy : d.zw, taps, lod);
 }
 

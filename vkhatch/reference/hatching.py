@@ -41,8 +41,12 @@ def hatch(
 def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size: int, footprint_scale: float):
     """Every application over one parametrization: (colour (M, 3), margin (M,))."""
     lit, highlight, uv = pixels.intensity, pixels.highlight, pixels.uv
-    # The aniso footprint of the output pixel; the smooth step steps by the render pixel's derivatives.
-    footprint = aniso_footprint(pixels.deriv * np.float32(footprint_scale), texture_size, len(levels), MAX_ANISO_TAPS)
+    # The aniso footprint of the output pixel (the smooth step steps by the render pixel's derivatives).
+    footprint = None
+    if style.filter == "aniso":
+        footprint = aniso_footprint(
+            pixels.deriv * np.float32(footprint_scale), texture_size, len(levels), MAX_ANISO_TAPS
+        )
 
     def sample(uv: np.ndarray, active: np.ndarray, lod: np.ndarray, swap: bool) -> np.ndarray:
         """The style's filter at uv for the active pixels (filtered_stroke in the shader)."""
@@ -62,7 +66,9 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
         uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
         lod = pixels.lods[1 if app.swap else 0]
         if style.antialias != "smooth" and style.filter in ("exact", "hardware"):
-            pixel_color, margin = _two_level_step(pixels, levels, style, app, uv_k, lod, pixel_color, margin)
+            pixel_color, margin = _two_level_step(
+                pixels, levels, style, app, uv_k, lod, (dark_here, light_here), pixel_color, margin
+            )
             continue
         stroke = np.ones((len(lit), 4))
         stroke[active] = sample(uv_k, active, lod, app.swap)
@@ -97,12 +103,12 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
     return pixel_color, margin
 
 
-def _two_level_step(pixels: LayerPixels, levels, style: HatchingStyle, app, uv_k, lod, pixel_color, margin):
+def _two_level_step(pixels: LayerPixels, levels, style: HatchingStyle, app, uv_k, lod, here, pixel_color, margin):
     """One application, hard step, trilinear filter: each of the two levels around the level
-    of detail thresholded on its own, the results mixed (two_level_step in glsl/hatch.comp)."""
+    of detail thresholded on its own, the results mixed (two_level_step in glsl/hatch.comp).
+    `here`: the application's (dark_here, light_here) masks, as _hatch_layer made them."""
     lit, highlight = pixels.intensity, pixels.highlight
-    dark_here = np.full(len(lit), style.dark_strokes) & (lit < app.end)
-    light_here = np.full(len(lit), style.light_strokes) & (highlight > 1.0 - app.end)
+    dark_here, light_here = here
     active = dark_here | light_here
     level0 = np.floor(lod)
     level1 = np.minimum(level0 + 1, len(levels) - 1)
