@@ -268,27 +268,28 @@ def print_plan(args: argparse.Namespace) -> None:
     size = parse_size_arg(args.size)
     if args.scene is not None:
         from vkhatch.scene import load_mesh
-        from vkhatch.scene_file import load_scene
+        from vkhatch.scene_file import is_scene_file, load_scene
         from vkhatch.scene_model import Scene
         from vkhatch.scene_plan import explain_scene, plan_scene
 
-        if not is_scene_path(Path(args.scene)):  # a mesh: the one-object scene
+        if not is_scene_file(Path(args.scene)):  # a mesh: the one-object scene
             scene = Scene.single(load_mesh(args.scene), style_named(args.style or "hatch"))
         else:
             scene = load_scene(args.scene)
-        if args.style is not None:
-            import dataclasses
+            if args.style is not None:  # --style replaces every object's
+                import dataclasses
 
-            style = style_named(args.style)
-            scene = dataclasses.replace(
-                scene, objects=tuple(dataclasses.replace(o, style=style) for o in scene.objects)
-            )
+                style = style_named(args.style)
+                scene = dataclasses.replace(
+                    scene, objects=tuple(dataclasses.replace(o, style=style) for o in scene.objects)
+                )
         rows = explain_scene(plan_scene(scene, size))
         count = len(scene.objects)
         title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
     else:
-        style = apply_quality(style_named(args.style or "hatch"), args.quality)
-        factor = quality_preset(style.quality).supersample if style.quality is not None else 1
+        from vkhatch.renderer import styled_quality
+
+        style, factor = styled_quality(style_named(args.style or "hatch"), args.quality, None)
         # Supersampled: every image at the render size, factor x the picture's per side.
         rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
         at = (
@@ -471,7 +472,9 @@ def run_render(args: argparse.Namespace) -> None:
     if not output.parent.is_dir():
         raise InputError(f"output folder {str(output.parent)!r} does not exist")
     size = parse_size_arg(args.size)
-    if args.mesh is not None and is_scene_path(Path(args.mesh)):
+    from vkhatch.scene_file import is_scene_file
+
+    if args.mesh is not None and is_scene_file(Path(args.mesh)):
         render_scene_file(args, output, size)
         return
     style, material, lights = look_from_args(args)
@@ -483,13 +486,6 @@ def run_render(args: argparse.Namespace) -> None:
     if warning:
         print(f"vkhatch: warning: {warning}", file=sys.stderr)
     print(f"wrote {output} ({size[0]}x{size[1]})")
-
-
-SCENE_SUFFIXES = (".toml", ".glb", ".gltf")  # what `vkhatch render` takes as a scene, not a mesh
-
-
-def is_scene_path(path: Path) -> bool:
-    return path.suffix.lower() in SCENE_SUFFIXES
 
 
 def render_scene_file(args: argparse.Namespace, output: Path, size: tuple[int, int]) -> None:

@@ -354,7 +354,6 @@ class Renderer:
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
         if style.brush is not None:
             brush_texture_for(style)  # so does a bad brush (the texture is cached for the pass)
-        style = styled_quality(style, None, self.supersample)[0]
         plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting, self.supersample)
         if set(plan.channels) - set(self.gbuffer.channels):
             self._rebuild(style, plan)  # e.g. the first style that draws with base colours
@@ -501,10 +500,7 @@ class Renderer:
             index = which % len(objects)
         else:
             raise InputError(f"object must be a name or an index below {len(objects)}, got {which!r}")
-        old = objects[index]
-        fields = {"mesh": old.mesh, "transform": old.transform, "style": old.style, "material": old.material,
-                  "name": old.name, "billboard": old.billboard, **changes}  # fmt: skip
-        objects[index] = SceneObject(**fields)
+        objects[index] = dataclasses.replace(objects[index], **changes)  # checked again by __post_init__
         return dataclasses.replace(self.scene, objects=tuple(objects))
 
     def _scene_inputs(self, compute_pass: ComputePass) -> FrameInputs:
