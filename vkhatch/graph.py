@@ -200,9 +200,14 @@ def order_passes(passes: Sequence[ComputePass]) -> list[ComputePass]:
 class FrameGraph:
     """Owns the transient images, the picture, the pipelines and the recorded compute frame."""
 
-    def __init__(self, ctx: GpuContext, gbuffer: GBuffer, tiles: TileLists) -> None:
+    def __init__(
+        self, ctx: GpuContext, gbuffer: GBuffer, tiles: TileLists, picture_size: tuple[int, int] | None = None
+    ) -> None:
         self.ctx, self.gbuffer, self.tiles = ctx, gbuffer, tiles
         self.width, self.height = gbuffer.width, gbuffer.height
+        # What the frame reads back: the picture, or a result pass's image (the resolve pass
+        # of a supersampled frame), its top-left picture_size pixels.
+        self.picture_size = picture_size if picture_size is not None else (self.width, self.height)
         self.nodes: list[Node] = []
         self.images: dict[str, Image] = {}  # transients and the picture, by name
         self._placeholders: dict[str, Image] = {}
@@ -426,7 +431,8 @@ class FrameGraph:
                            vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT)  # fmt: skip
 
     def _record_frame(self) -> None:
-        output = self.images[OUTPUT]
+        result = next((name for n in self.nodes if n.compute_pass.result for name in n.compute_pass.writes()), OUTPUT)
+        output = self.images[result]
         with self.command.record() as cmd:
             self.queries.reset(cmd, 0, self.queries.count)
             # The previous frame's readback copy is done reading the picture; transients and the
@@ -452,7 +458,7 @@ class FrameGraph:
             image_barrier(cmd, output, vk.VK_IMAGE_LAYOUT_GENERAL, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                           COMPUTE | TRANSFER, TRANSFER, WRITES, vk.VK_ACCESS_TRANSFER_READ_BIT)  # fmt: skip
             self.queries.write(cmd, last)
-            copy_image_to_buffer(cmd, output, self.readback)
+            copy_image_to_buffer(cmd, output, self.readback, extent=self.picture_size)
             self.queries.write(cmd, last + 1)
             memory_barrier(cmd, TRANSFER, vk.VK_PIPELINE_STAGE_HOST_BIT,
                            vk.VK_ACCESS_TRANSFER_WRITE_BIT, vk.VK_ACCESS_HOST_READ_BIT)  # fmt: skip
@@ -490,7 +496,7 @@ class FrameGraph:
 
     def picture(self) -> np.ndarray:
         """The last frame's picture as a fresh (height, width, 3) uint8 array (callers keep frames)."""
-        return self.readback.read_rgb(self.width, self.height)
+        return self.readback.read_rgb(*self.picture_size)
 
     def close(self) -> None:
         for pipeline in self._pipelines.values():

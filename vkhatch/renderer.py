@@ -34,7 +34,7 @@ from vkhatch.passes.base import MESH_TEXTURE, ComputePass, FrameInputs
 from vkhatch.passes.brush import brush_texture_for
 from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
-from vkhatch.passes.resolve import RESOLVED, SUPERSAMPLING
+from vkhatch.passes.resolve import SUPERSAMPLING
 from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
 from vkhatch.presets import as_style
 from vkhatch.quality import apply_quality, quality_preset
@@ -157,7 +157,7 @@ class Renderer:
         self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels, self.precision))
         self.raster = self._keep(GBufferRaster(self.gbuffer))
         self.tiles = self._keep(TileLists(ctx, w, h))
-        self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles))
+        self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles, (self.width, self.height)))
         self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
         self._pass_instances: dict[tuple, ComputePass] = {}
         self._classified_groups: tuple | None = None
@@ -589,10 +589,7 @@ class Renderer:
         self._gbuffer_valid = self._tiles_valid = True
         self.stats["frames"] += 1
         self.dispatched = self.graph.dispatched()
-        if self.supersample > 1:
-            resolved = self.image_arrays(RESOLVED)
-            return np.ascontiguousarray(resolved[: self.height, : self.width, :3])
-        return self.graph.picture()
+        return self.graph.picture()  # supersampled: the resolve pass's output-size corner
 
     def _record_timings(self, rasterized: bool, classified: bool) -> None:
         if rasterized:

@@ -153,10 +153,16 @@ def memory_barrier(cmd, src_stage: int, dst_stage: int, src_access: int, dst_acc
 
 
 def copy_image_to_buffer(
-    cmd, image: Image, buffer: Buffer, layout: int = vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, level: int = 0
+    cmd,
+    image: Image,
+    buffer: Buffer,
+    layout: int = vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+    level: int = 0,
+    extent: tuple[int, int] | None = None,
 ) -> None:
-    """Copy one level of an image in `layout` into the start of a buffer, tightly packed."""
-    width, height = image.level_extent(level)
+    """Copy one level of an image in `layout` (or its top-left `extent` pixels) into the start
+    of a buffer, tightly packed."""
+    width, height = image.level_extent(level) if extent is None else extent
     region = vk.VkBufferImageCopy(
         bufferOffset=0,
         imageSubresource=vk.VkImageSubresourceLayers(
