@@ -25,7 +25,7 @@ import numpy as np
 import vulkan as vk
 
 from vkhatch.errors import DeviceError
-from vkhatch.gbuffer import CHANNELS, PRECISION_CHANNELS, GBuffer
+from vkhatch.gbuffer import CHANNELS, PRECISION_CHANNELS, GBuffer, channel_format
 from vkhatch.gpu.commands import (
     CommandBuffer,
     TimestampQueries,
@@ -328,8 +328,9 @@ class FrameGraph:
     def _spirv(self, p: ComputePass) -> str:
         return f"{p.shader}.f32.comp.spv" if self._float32(p) else f"{p.shader}.comp.spv"
 
-    def _slot_format(self, p: ComputePass, slot) -> str:
-        return PRECISION_CHANNELS[slot.name] if self._float32(p) and slot.name in PRECISION_CHANNELS else slot.format
+    def _slot_format(self, slot) -> str:
+        """A placeholder's format: a G-buffer channel's at the G-buffer's precision."""
+        return channel_format(slot.name, self.gbuffer.precision) if slot.name in PRECISION_CHANNELS else slot.format
 
     def _make_pipeline(self, p: ComputePass, constants: dict) -> ComputePipeline:
         numbers = p.bindings()
@@ -348,7 +349,7 @@ class FrameGraph:
         resources: dict[int, object] = {}
         for slot in p.images:
             resources[numbers[slot.name]] = (
-                self.image(slot.name) if slot.name in used else self._placeholder(self._slot_format(p, slot))
+                self.image(slot.name) if slot.name in used else self._placeholder(self._slot_format(slot))
             )
         textures = p.texture_resources()
         for slot in p.textures:
