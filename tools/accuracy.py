@@ -55,13 +55,13 @@ from vkhatch.reference.hatching import hatch  # noqa: E402
 from vkhatch.reference.resolve import box_resolve  # noqa: E402
 from vkhatch.scene import fit_camera, load_mesh  # noqa: E402
 from vkhatch.style import ANTIALIAS, FILTERS  # noqa: E402
+from vkhatch.tone import LUMINANCE  # noqa: E402
 
 GROUND_TRUTH_FACTOR = 8
 SUPERSAMPLING = (1, 2, 4)
 PRECISIONS = ("float16", "float32")
 BLUR_SIGMA = 1.5  # pixels: the tone error, what the eye sees from a distance
 ORBIT_STEP_DEG = 0.5  # per frame: a slow camera move
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
 
 @dataclass(frozen=True)

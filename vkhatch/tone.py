@@ -64,9 +64,9 @@ def stroke_darkening(style: HatchingStyle) -> float:
     prioritized texture's ink range, or the style's single strokes in its ink colour over
     their whole band (the lookup scheme)."""
     if style.scheme == "threshold":
-        from vkhatch.textures.stroke_texture import INK_RANGE
+        from vkhatch.textures.stroke_texture import MEAN_INK_DARKENING
 
-        return 1.0 - (INK_RANGE[0] + INK_RANGE[1]) / 2 / 255
+        return MEAN_INK_DARKENING
     from vkhatch.textures import load_stroke_image, single_stroke
     from vkhatch.textures.single_strokes import SINGLE_STROKE_KINDS
 

@@ -71,6 +71,7 @@ MAX_WAVE = 0.003
 WAVELENGTH = (0.3, 1.0)
 #: Ink grey values (inclusive) drawn for each stroke.
 INK_RANGE = (0, 70)
+MEAN_INK_DARKENING = 1.0 - (INK_RANGE[0] + INK_RANGE[1]) / 2 / 255  # of a texel of a stroke, on average
 #: Consecutive rejected candidates after which a tone step gives up at a level.
 MAX_FAILURES = 100
 #: Tone steps in a row that jam without adding a stroke before a level is full.
@@ -336,7 +337,7 @@ class _Builder:
         self.touch_small = touch_small
         self.weigh_ink = weigh_ink
         # Mean darkening of a stroke texel (the ink is drawn uniformly from INK_RANGE).
-        self.mean_darkening = 1.0 - (INK_RANGE[0] + INK_RANGE[1]) / 2 / 255 if weigh_ink else 1.0
+        self.mean_darkening = MEAN_INK_DARKENING if weigh_ink else 1.0
         # Threshold of the stroke completing share x of a level's darkening: t(x) on a grid.
         grid = np.linspace(0.0, 1.0, 4097)
         share = filtered_share(grid, max(1, math.floor(stroke_width + 0.5))) if weigh_ink else 1.0 - grid
