@@ -163,7 +163,7 @@ STYLE_TEXTS = {
     "strokes-unknown": 'base = "ink"\nstrokes = ["crayon"]\n',
     "strokes-missing-png": 'base = "ink"\nstrokes = ["gone.png"]\n',
     "applications-none": "applications = []\n",
-    "applications-nine": "[[applications]]\nstart = 0.0\nend = 1.0\n" * 9,
+    "applications-seventeen": "[[applications]]\nstart = 0.0\nend = 1.0\n" * 17,
     "applications-reversed": "[[applications]]\nstart = 0.9\nend = 0.1\n",
     "applications-offset": "[[applications]]\nstart = 0.0\nend = 1.0\noffset = [nan, 0]\n",
     "filter-hardware-lookup": 'base = "ink"\nfilter = "hardware"\n',

@@ -48,10 +48,10 @@ def test_looks():
     """Coarse checks of each look: where along/across the stroke the ink lies."""
     ink = {k: 1.0 - single_stroke(k)[..., 0] / 255.0 for k in SINGLE_STROKE_KINDS}
     along = {k: v.mean(axis=0) for k, v in ink.items()}
-    # short_pencil covers only part of the length (about s in [0.1, 0.6]), long_pencil nearly all of it.
+    # short_pencil covers only part of the length (about s in [0.08, 0.75]), long_pencil nearly all of it.
     s = (np.arange(128) + 0.5) / 128
     inked = along["short_pencil"] > 0.05
-    assert 0.05 < s[inked].min() < 0.2 and 0.5 < s[inked].max() < 0.7
+    assert 0.05 < s[inked].min() < 0.2 and 0.65 < s[inked].max() < 0.85
     inked = along["long_pencil"] > 0.05
     assert s[inked].min() < 0.1 and s[inked].max() > 0.9
     # tapered_ink: dark and full width in the middle, pointed at both ends.
@@ -61,8 +61,11 @@ def test_looks():
     # dotted: separate dots along the centre (several runs of ink along the middle row).
     middle = ink["dotted"][16] > 0.5
     assert np.count_nonzero(np.diff(middle.astype(np.int8)) == 1) >= 5
-    # Pencils are greys, charcoal a grainy dark grey (never solid black); ink and brush are near black.
-    assert ink["long_pencil"].max() < 0.75 and ink["dry_brush"].max() > 0.9
+    # Pencils are grainy graphite (hardly a texel solid), charcoal a grainy dark grey (never solid
+    # black); ink and brush are near black.
+    for pencil in ("long_pencil", "short_pencil"):
+        assert (ink[pencil] > 0.9).mean() < 0.02 and ink[pencil][8:24, 20:80].std() > 0.04
+    assert ink["dry_brush"].max() > 0.9
     body = ink["charcoal"][8:24, 20:108]
     assert ink["charcoal"].max() < 0.95 and body.std() > 0.04 and ink["tapered_ink"][8:24, 40:88].std() == 0
 

@@ -5,9 +5,8 @@ along the normal, ambient 0). Goals for every preset that hatches (brush-only pr
 pointillism, mosaic and oil, paint shaded colours without thresholding and are not held to
 a tone curve): mean absolute error <= 0.03 and maximum <= 0.08 against the style's target,
 monotone in the intensity, continuous in the level of detail (<= 0.03 per tenth of a
-level), and a darkest tone of at most 0.15 (hatch, ink, charcoal) or 0.35 (the others).
-Presets whose strokes cannot reach their darkest goal are marked xfail (strict) with the
-tone they reach: they declare that lighter floor, and are held to it."""
+level), and a darkest tone of at most 0.15 (hatch, ink, charcoal) or 0.35 (the others),
+which no preset may dodge by declaring a lighter floor."""
 
 from __future__ import annotations
 
@@ -16,6 +15,7 @@ import warnings
 
 import numpy as np
 import pytest
+from reference_bounds import EPSILON
 
 from vkhatch.errors import InputError
 from vkhatch.presets import DARK_GOAL, LIGHT_GOAL, PRESETS, load_style_file
@@ -31,9 +31,6 @@ MAE, MAX_ERROR, LOD_STEP = 0.03, 0.08, 0.03
 #: stratified quarter of the tile (its sampling error is about 0.01; tools/tone_figure.py
 #: measures the whole tile there too).
 PLANE = 512
-#: Darkest tone measured where a preset misses its goal (the lookup scheme's stencil gap
-#: caps the coverage of its strokes, and these single strokes leave much of their band white).
-SHORT_OF_GOAL = {"pencil": 0.73}
 
 
 @pytest.fixture(scope="module")
@@ -58,25 +55,12 @@ def test_tone_follows_the_target(reports, name):
     assert (report.measured[:, -1] > 0.99).all()  # fully lit: paper
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=f"reaches {SHORT_OF_GOAL[n]}, goal {GOALS[n]}"))
-        if n in SHORT_OF_GOAL
-        else n
-        for n in TONED
-    ],
-)
+@pytest.mark.parametrize("name", TONED)
 def test_darkest_tone_reaches_the_goal(reports, name):
-    assert reports[name].darkest.max() <= GOALS[name]
-
-
-@pytest.mark.parametrize("name", sorted(SHORT_OF_GOAL))
-def test_presets_short_of_the_goal_reach_their_declared_floor(reports, name):
-    """Where the goal is out of reach, the preset declares the floor it reaches and keeps it."""
+    """Every preset reaches its goal at every density, and declares no lighter floor for it."""
+    assert PRESETS[name].tone_floor <= GOALS[name]
     darkest = reports[name].darkest
-    assert darkest.max() <= SHORT_OF_GOAL[name] + 0.01
-    assert abs(PRESETS[name].tone_floor - float(np.median(darkest))) < 0.03
+    assert darkest.max() <= GOALS[name], f"{name}: darkest {np.round(darkest, 3)}"
 
 
 @pytest.mark.parametrize("name", TONED)
@@ -185,3 +169,14 @@ def test_measurement_sees_a_broken_texture(gpu):
 
 def test_intensities_are_the_issues():
     assert len(INTENSITIES) == 21 and DENSITIES == (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
+
+
+@pytest.mark.parametrize("name", TONED)
+def test_no_interval_bound_sits_on_the_ambient(name):
+    """Every shadowed pixel's intensity is the ambient term exactly: an application's bound
+    there would put all of them on a decision that float32 and float64 may take differently,
+    which the twin tests excuse only within EPSILON and for 2 % of the pixels (pencil with
+    its floor 0.02 below the goal had one at 0.1000, 4e-5 off: 5.9 % of the teapot)."""
+    style = PRESETS[name]
+    bounds = np.array([bound for app in style.applications for bound in (app.start, app.end)])
+    assert np.abs(bounds - style.ambient).min() > 2 * EPSILON

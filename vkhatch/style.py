@@ -12,7 +12,7 @@ from vkhatch.checks import choice, colour, finite, flag, integer, real, vector
 from vkhatch.errors import InputError
 from vkhatch.textures.stroke_texture import MAX_TEXTURE_SIZE, MIN_TEXTURE_SIZE
 
-MAX_APPLICATIONS = 8
+MAX_APPLICATIONS = 16
 MAX_OUTLINE_WIDTH = 64.0  # pixels at 1080p (lines are capped at MAX_LINE_PIXELS on screen)
 MAX_STROKE_KINDS = 8  # single strokes one lookup style may mix
 # Stroke-texture filters (glsl/include/stroke_sampling.glsl, twins in vkhatch/reference/sampling.py):
@@ -182,6 +182,7 @@ def as_brush(value: object) -> BrushStyle | None:
 # shifted against the others, so their strokes fall independently of one another.
 TONE_OFFSETS = (
     (0.0, 0.0), (0.0, 0.0), (0.37, 0.61), (0.71, 0.23), (0.13, 0.47), (0.53, 0.89), (0.29, 0.17), (0.83, 0.41),
+    (0.76, 0.21), (0.52, 0.78), (0.03, 0.92), (0.54, 0.06), (0.29, 0.63), (0.05, 0.35), (0.8, 0.77), (0.31, 0.91),
 )  # fmt: skip
 
 

@@ -42,8 +42,8 @@ layout(std140, binding = 1) uniform Params {
     int application_count;                  // offset 348
     int stroke_kinds;                       // offset 352: single strokes a lookup style mixes
     float footprint_scale;                  // offset 356: supersampling factor: a level of detail for the output pixel
-    vec4 app_transform[8];                  // offset 368: xy: offset, z: 1 = swap u and v
-    vec4 app_interval[8];                   // offset 496: x: start, y: end
+    vec4 app_transform[16];                 // offset 368: xy: offset, z: 1 = swap u and v
+    vec4 app_interval[16];                  // offset 624: x: start, y: end
 } params;
 
 layout(binding = 2, rg32f) uniform readonly image2D light_image;

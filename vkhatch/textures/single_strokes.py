@@ -15,9 +15,10 @@ keeps one to two pixels off the edges). The nominal stroke band is the whole
 The built-in strokes are procedural and deterministic (fixed internal
 seeds), drawn at 4x4 supersampling for smooth edges:
 
-* ``short_pencil``: a grainy graphite line over part of the length
-  (``s`` about 0.1 to 0.6), with light pressure variation;
-* ``long_pencil``: grainy graphite along nearly the whole length;
+* ``short_pencil``: a soft, grainy graphite line filling most of the band
+  over part of the length (``s`` about 0.08 to 0.75), with light pressure
+  variation;
+* ``long_pencil``: the same graphite along nearly the whole length;
 * ``tapered_ink``: solid dark ink, full width in the middle, tapering to
   points at both ends;
 * ``dry_brush``: dark streaks along the length with bristle gaps and
@@ -114,7 +115,11 @@ def _graphite(x: np.ndarray, y: np.ndarray, rng: np.random.Generator, strength: 
 def _pencil(
     x: np.ndarray, y: np.ndarray, rng: np.random.Generator, x0: float, x1: float, half: float, darkness: float
 ) -> np.ndarray:
-    """A graphite line from ``x0`` to ``x1``: soft round ends, pressure variation, grain."""
+    """A graphite line from ``x0`` to ``x1``: soft round ends, pressure variation, grain.
+
+    Broad and dark enough that the two pencil strokes darken 0.31 of their band in the
+    preset's ink: with the stencil gap's coverage, twelve applications then reach the
+    light presets' darkest-tone goal (tests/test_tone.py)."""
     u = (x - x0) / (x1 - x0)
     wobble = 0.6 * np.sin(2 * np.pi * (0.7 * u + rng.random()))  # the hand's slight drift, pixels
     # Slightly fuller in the middle, narrowing towards the ends where the pencil lifts.
@@ -125,15 +130,15 @@ def _pencil(
     ends = _smoothstep(0.0, 0.06, u) * (1.0 - _smoothstep(0.9, 1.0, u))
     pressure = 0.85 + 0.15 * np.sin(2 * np.pi * (1.3 * u + rng.random())) * np.sin(np.pi * np.clip(u, 0, 1))
     core = 0.85 + 0.15 * (1.0 - dy / np.maximum(half_w, 1e-6)).clip(0, 1)  # darker along the middle
-    return darkness * across * ends * pressure * core * _graphite(x, y, rng, 0.55)
+    return darkness * across * ends * pressure * core * _graphite(x, y, rng, 0.35)
 
 
 def _short_pencil(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    return _pencil(x, y, rng, 0.1 * 128, 0.6 * 128, 10.5, 0.8)
+    return _pencil(x, y, rng, 0.08 * 128, 0.75 * 128, 13.5, 1.0)
 
 
 def _long_pencil(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    return _pencil(x, y, rng, 4.0, 124.0, 9.5, 0.75)
+    return _pencil(x, y, rng, 4.0, 124.0, 13.5, 1.0)
 
 
 def _tapered_ink(x: np.ndarray, y: np.ndarray, rng: np.random.Generator) -> np.ndarray:
