@@ -91,9 +91,7 @@ PRESETS: dict[str, HatchingStyle] = {
     "hatch": _toned(DARK_GOAL - 0.03, outline=True),
     # 0.03 below the goal: at 0.02 one interval would end on the ambient 0.1, where every shadowed
     # pixel's intensity sits (a comparison float32 and float64 may decide differently).
-    "pencil": _toned(
-        LIGHT_GOAL - 0.03, 12, **_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.18, 0.18, 0.21)
-    ),
+    "pencil": _toned(LIGHT_GOAL - 0.03, 12, **_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.18, 0.18, 0.21)),
     "ink": _toned(DARK_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("tapered_ink",), outline=True),
     "charcoal": _toned(
         DARK_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)
