@@ -18,14 +18,14 @@ import pytest
 from reference_bounds import EPSILON
 
 from vkhatch.errors import InputError
-from vkhatch.presets import DARK_GOAL, LIGHT_GOAL, PRESETS, load_style_file
+from vkhatch.presets import PRESETS, darkest_goal, load_style_file
 from vkhatch.style import DEFAULT_APPLICATIONS, HatchingStyle, tone_intervals
 from vkhatch.textures import stroke_texture as st
 from vkhatch.textures.stroke_lookup import LOOKUP_GAP, LOOKUP_OVERSHOOT
 from vkhatch.tone import DENSITIES, INTENSITIES, measure_tones, needed_coverage, target_tone, tone_report
 
 TONED = [name for name, style in PRESETS.items() if style.draws_hatching]
-GOALS = {name: DARK_GOAL if name in ("hatch", "ink", "charcoal") else LIGHT_GOAL for name in TONED}
+GOALS = {name: darkest_goal(name) for name in TONED}
 MAE, MAX_ERROR, LOD_STEP = 0.03, 0.08, 0.03
 #: Largest plane measured here (pixels): whole tiles from 1 texel per pixel on; at 0.5 a
 #: stratified quarter of the tile (its sampling error is about 0.01; tools/tone_figure.py

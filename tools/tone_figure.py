@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from vkhatch.gpu.context import GpuContext
-from vkhatch.presets import DARK_GOAL, LIGHT_GOAL, PRESETS
+from vkhatch.presets import PRESETS, darkest_goal
 from vkhatch.tone import tone_report
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -46,7 +46,7 @@ def main() -> None:
         ax.plot(report.intensities, report.target, "k--", lw=2, label="target")
         for colour, density, tones in zip(colours, report.densities, report.measured, strict=True):
             ax.plot(report.intensities, tones, color=colour, lw=1, label=f"{density:g} texels/px")
-        goal = DARK_GOAL if name in ("hatch", "ink", "charcoal") else LIGHT_GOAL
+        goal = darkest_goal(name)
         ax.axhline(goal, color="tab:red", lw=0.8, ls=":", label="darkest goal")
         ax.set_title(f"{name}: MAE {report.mae.max():.3f}, darkest {report.darkest.max():.3f}")
         ax.set_xlim(0, 1)
@@ -69,7 +69,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|")
     for name in names:
         report, style = reports[name], PRESETS[name]
-        goal = DARK_GOAL if name in ("hatch", "ink", "charcoal") else LIGHT_GOAL
+        goal = darkest_goal(name)
         darkest = report.darkest.max()
         print(
             f"| `{name}` | {style.tone_floor:.2f} | {len(style.applications)} | {report.mae.max():.3f} | "

@@ -68,6 +68,14 @@ from vkhatch.tone import stroke_darkening, toned_style
 _LOOKUP = dict(scheme="lookup", stroke_width=3.0, texture_levels=5)
 #: Goals for the darkest tone (issue 11): dark styles and light ones.
 DARK_GOAL, LIGHT_GOAL = 0.15, 0.35
+#: The presets held to DARK_GOAL; the others that hatch are held to LIGHT_GOAL.
+DARK_PRESETS = ("hatch", "ink", "charcoal")
+
+
+def darkest_goal(name: str) -> float:
+    """The darkest tone preset `name` must reach (tests/test_tone.py, tools/tone_figure.py)."""
+    return DARK_GOAL if name in DARK_PRESETS else LIGHT_GOAL
+
 #: Most coverage a lookup texture reaches on all its levels with its 3-texel stencil gap
 #: (the coarsest 32-texel level fills least), by stroke width.
 LOOKUP_MOST = {3.0: 0.32, 4.0: 0.40}
