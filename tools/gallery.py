@@ -263,13 +263,18 @@ def main() -> int:
         unknown = set(args) - ENTRIES.keys()
         if unknown:
             raise SystemExit(f"unknown entries {sorted(unknown)}: known are {sorted(ENTRIES)}")
+        if "stretched_uv" in args and before is None:
+            raise SystemExit("stretched_uv needs --before (the other checkout's views): see the docstring")
         for name in args:
             stretched_uv(before) if name == "stretched_uv" else ENTRIES[name]()
         return 0
     scene_picture()
     knot_picture()
     uv_modes()
-    stretched_uv(before)
+    if before is not None:
+        stretched_uv(before)
+    else:  # without the other checkout's row the comparison would lose its "before" half
+        print("docs/stretched_uv.png kept: it needs --before (see the docstring)")
     with Renderer((960, 540)) as renderer:
         renderer.set_mesh(None)
         save("teapot.png", renderer.render())
