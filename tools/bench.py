@@ -141,18 +141,21 @@ def measure_iteration(
     # A style change between two stroke-lookup presets (new single strokes and lookup texture
     # uploaded into the existing images, then compute + readback); it must not rasterize.
     # Both without outlines: a change of stroke look only.
-    pencil, ink = (dataclasses.replace(PRESETS[name], outline=False) for name in ("pencil", "ink"))
-    r.set_style(pencil if i % 2 else ink)
+    # Alternately to ink (8 applications) and to pencil (12): each style's rows get every other iteration.
+    lookup = {name: dataclasses.replace(PRESETS[name], outline=False) for name in LOOKUP_STYLES}
+    to, other = LOOKUP_STYLES if i % 2 else LOOKUP_STYLES[::-1]
+    r.set_style(lookup[other])
     r.render()
-    s["style change pencil <-> ink"].append(wall_ms(lambda: r.render(style=ink if i % 2 else pencil)))
+    s[f"style change to {to}"].append(wall_ms(lambda: r.render(style=lookup[to])))
     if "raster" in r.timings_ms:
         raise RuntimeError("a style change rasterized the mesh again")
-    s["stroke-lookup pass"].append(r.timings_ms["lookup_hatching"])
-    s["whole frame in a stroke-lookup style"].append(rasterize(r))
+    s[f"stroke-lookup pass ({to})"].append(r.timings_ms["lookup_hatching"])
+    s[f"whole frame in {to}"].append(rasterize(r))
     r.set_style(exact)
 
 
 STROKE_PASSES = ("hatching", "lookup_hatching")
+LOOKUP_STYLES = ("ink", "pencil")  # the style-change rows, alternating
 
 
 def scene_objects() -> tuple[SceneObject, ...]:
@@ -256,7 +259,8 @@ ROWS = [  # (sample key, how it was timed)
     ("floor over the covered tiles", "GPU"),
     ("lighting pass", "GPU"),
     ("hatching pass reading the light image", "GPU"),
-    ("stroke-lookup pass", "GPU"),
+    ("stroke-lookup pass (ink)", "GPU"),
+    ("stroke-lookup pass (pencil)", "GPU"),
     ("outline pass", "GPU"),
     ("whole frame", "host"),
     ("light change", "host"),
@@ -264,8 +268,10 @@ ROWS = [  # (sample key, how it was timed)
     ("light change, hatch preset with outlines", "host"),
     ("empty view: whole frame", "host"),
     ("empty view: light change", "host"),
-    ("style change pencil <-> ink", "host"),
-    ("whole frame in a stroke-lookup style", "host"),
+    ("style change to ink", "host"),
+    ("style change to pencil", "host"),
+    ("whole frame in ink", "host"),
+    ("whole frame in pencil", "host"),
     ("NumPy reference, same G-buffer", "host"),
 ]
 
@@ -375,8 +381,13 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(
         f"- empty view light change / teapot light change: {ratio(s, 'empty view: light change', 'light change'):.2f}x"
     )
-    print(f"- style change / whole frame in that style: "
-          f"{ratio(s, 'style change pencil <-> ink', 'whole frame in a stroke-lookup style'):.2f}x")  # fmt: skip
+    for name in LOOKUP_STYLES:
+        print(f"- style change to {name} / whole frame in {name}: "
+              f"{ratio(s, f'style change to {name}', f'whole frame in {name}'):.2f}x")  # fmt: skip
+    # Consecutive iterations (the two styles alternate): pencil's 12 applications against ink's 8.
+    pairs = zip(s["stroke-lookup pass (pencil)"], s["stroke-lookup pass (ink)"], strict=False)
+    print(f"- stroke-lookup pass pencil / ink (consecutive iterations): "
+          f"{statistics.median(a / b for a, b in pairs):.2f}x")  # fmt: skip
     print()
     print_scene_rows(scene_rows, tiles_total)
     print("(Accuracy against a float64 ground truth, every quality knob: tools/accuracy.py.)")
