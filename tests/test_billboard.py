@@ -462,3 +462,36 @@ def test_bad_billboard_tables_get_one_line(tmp_path, table, expected):
         load_scene(path)
     message = one_line(excinfo)
     assert message.startswith(f"scene file {str(path)!r}") and expected in message, message
+
+
+def test_move_billboard_moves_it_and_set_object_transform_refuses_one(gpu):
+    """A billboard's transform follows the camera, so `set_object_transform` would be
+    silently undone: it is refused in one line, and `move_billboard` moves it (the drawing,
+    quad and normal map shared, not made again)."""
+    board = disc_billboard()
+    with Renderer((96, 96), context=gpu) as renderer:
+        renderer.set_scene(Scene(objects=(board.scene_object(),), camera=FAR_CAMERA))
+        renderer.render()
+        covered = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
+        with pytest.raises(InputError, match="is a billboard.*move_billboard"):
+            renderer.set_object_transform("billboard", np.eye(4))
+        renderer.move_billboard("billboard", (0.3, 0.0, 0.0))  # right, still inside the view
+        renderer.render()
+        moved = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
+        assert renderer.stats["raster_passes"] == 2
+        moved_board = renderer.scene.objects[0].billboard
+        assert moved_board.position == (0.3, 0.0, 0.0) and moved_board.quad_mesh() is board.quad_mesh()
+    cols = np.nonzero(covered.any(axis=0))[0]
+    moved_cols = np.nonzero(moved.any(axis=0))[0]
+    assert moved.sum() == pytest.approx(covered.sum(), rel=0.05)
+    assert moved_cols.min() - cols.min() == pytest.approx(moved_cols.max() - cols.max(), abs=1)
+    assert moved_cols.min() - cols.min() > 5  # moved right on screen
+    with pytest.raises(InputError, match="position"):
+        board.moved_to((0.0, float("nan"), 0.0))
+
+
+def test_move_billboard_refuses_a_mesh(gpu):
+    with Renderer((32, 32), context=gpu) as renderer:
+        renderer.set_scene(Scene(objects=(sphere_object(),), camera=FAR_CAMERA))
+        with pytest.raises(InputError, match="'sphere' is not a billboard"):
+            renderer.move_billboard("sphere", (1.0, 0.0, 0.0))

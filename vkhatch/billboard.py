@@ -21,6 +21,7 @@ of the surface above the plane, in the same units.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -324,6 +325,13 @@ class Billboard:
         matrix[:3, :3] = self.rotation_for(view) * self.height
         matrix[:3, 3] = self.position
         return matrix
+
+    def moved_to(self, position) -> Billboard:
+        """The same billboard at another `position`: its checked drawing, quad and normal map
+        are shared, not made again (none of them depends on where it stands)."""
+        moved = copy.copy(self)
+        object.__setattr__(moved, "position", vector(f"billboard {self.name!r} position", position))
+        return moved
 
     def scene_object(self, style: object = None, material: object = None):
         """The billboard as an object of a vkhatch.Scene. The default style is the default

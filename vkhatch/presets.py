@@ -76,6 +76,7 @@ def darkest_goal(name: str) -> float:
     """The darkest tone preset `name` must reach (tests/test_tone.py, tools/tone_figure.py)."""
     return DARK_GOAL if name in DARK_PRESETS else LIGHT_GOAL
 
+
 #: Most coverage a lookup texture reaches on all its levels with its 3-texel stencil gap
 #: (the coarsest 32-texel level fills least), by stroke width.
 LOOKUP_MOST = {3.0: 0.32, 4.0: 0.40}

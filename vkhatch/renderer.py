@@ -478,8 +478,23 @@ class Renderer:
         self.set_scene(self._replace_object(which, style=as_style(style)))
 
     def set_object_transform(self, which: int | str, transform) -> None:
-        """Move one object of the scene: the next frame re-rasterizes."""
+        """Move one object of the scene: the next frame re-rasterizes. A billboard's transform
+        follows the camera: move it with `move_billboard` (refused here, in one line)."""
+        if self._scene_object(which).billboard is not None:
+            raise InputError(
+                f"object {self._scene_object(which).name!r} is a billboard, turned for the camera every frame: "
+                "move it with move_billboard(which, position)"
+            )
         self.set_scene(self._replace_object(which, transform=transform))
+
+    def move_billboard(self, which: int | str, position) -> None:
+        """Move a billboard of the scene to `position` (world space; its drawing, shape,
+        normal map and facing stay): the next frame re-rasterizes."""
+        obj = self._scene_object(which)
+        if obj.billboard is None:
+            raise InputError(f"object {obj.name!r} is not a billboard: move it with set_object_transform")
+        board = obj.billboard.moved_to(position)
+        self.set_scene(self._replace_object(which, billboard=board, transform=board.transform_for(None)))
 
     def add_object(self, obj: SceneObject) -> None:
         """Add an object to the scene: re-rasterizes; a style new to the scene makes only its passes."""
@@ -487,19 +502,25 @@ class Renderer:
             raise InputError("add_object needs a scene: call set_scene() first")
         self.set_scene(dataclasses.replace(self.scene, objects=(*self.scene.objects, obj)))
 
-    def _replace_object(self, which: int | str, **changes) -> Scene:
+    def _object_index(self, which: int | str) -> int:
+        """The index of a scene object given by name or index (negative counts from the end)."""
         if self.scene is None:
             raise InputError("this renderer has no scene: call set_scene() first")
-        objects = list(self.scene.objects)
-        names = [o.name for o in objects]
+        names = [o.name for o in self.scene.objects]
         if isinstance(which, str):
             if which not in names:
                 raise InputError(f"the scene has no object named {which!r}; it has {', '.join(names)}")
-            index = names.index(which)
-        elif isinstance(which, int) and -len(objects) <= which < len(objects):
-            index = which % len(objects)
-        else:
-            raise InputError(f"object must be a name or an index below {len(objects)}, got {which!r}")
+            return names.index(which)
+        if isinstance(which, int) and not isinstance(which, bool) and -len(names) <= which < len(names):
+            return which % len(names)
+        raise InputError(f"object must be a name or an index below {len(names)}, got {which!r}")
+
+    def _scene_object(self, which: int | str) -> SceneObject:
+        return self.scene.objects[self._object_index(which)]
+
+    def _replace_object(self, which: int | str, **changes) -> Scene:
+        index = self._object_index(which)
+        objects = list(self.scene.objects)
         objects[index] = dataclasses.replace(objects[index], **changes)  # checked again by __post_init__
         return dataclasses.replace(self.scene, objects=tuple(objects))
 
