@@ -3,6 +3,7 @@ bad input, interruption and progress bar."""
 
 from __future__ import annotations
 
+import dataclasses
 import fcntl
 import os
 import pty
@@ -19,11 +20,15 @@ from pathlib import Path
 import imageio.v3 as iio
 import numpy as np
 import pytest
+import trimesh
 from cli_harness import run_in_process, subprocess_env
 
 from vkhatch import Renderer, load_mesh
-from vkhatch.animation import AsyncWriter, FrameWriter, orbit, orbit_frames, turntable
+from vkhatch.animation import AsyncWriter, FrameWriter, orbit, orbit_frames, scene_with, turntable
 from vkhatch.errors import InputError
+from vkhatch.presets import PRESETS
+from vkhatch.scene_model import Scene, SceneObject
+from vkhatch.scene_plan import scene_framing
 
 SIZE = (64, 48)
 
@@ -266,3 +271,58 @@ def test_the_queue_is_bounded_and_writer_errors_reach_the_renderer():
             time.sleep(0.01)
     sink.abort()
     assert writer.aborted and not writer.committed
+
+
+# -- scenes: every object in its own style --------------------------------------------------------
+
+EXAMPLE_SCENE = Path(__file__).resolve().parents[1] / "docs" / "example_scene.toml"
+
+
+def two_object_scene() -> Scene:
+    """A teapot in hatch and a ball in ink beside it; no camera (the orbit frames both)."""
+    beside = np.eye(4)
+    beside[0, 3] = 4.0
+    return Scene((SceneObject(load_mesh(None), style="hatch", name="teapot"),
+                  SceneObject(load_mesh(trimesh.creation.icosphere(3, 1.0)), beside, "ink", name="ball")))  # fmt: skip
+
+
+def test_a_scene_turntable_draws_every_object_in_its_own_style_in_frame(gpu):
+    scene = two_object_scene()
+    size = (96, 64)
+    pictures = turntable(scene, None, frames=4, size=size).pictures
+    frames = orbit(scene_framing(scene), size, 4)
+    assert len({round(float(np.linalg.norm(np.subtract(f.camera.eye, f.camera.target))), 9) for f in frames}) == 1
+    with Renderer(size, context=gpu) as renderer:
+        for picture, frame in zip(pictures, frames, strict=True):
+            renderer.set_scene(dataclasses.replace(scene, camera=frame.camera, lights=frame.lights))
+            assert np.array_equal(picture, renderer.render())  # the orbit's camera, the scene's styles
+            border = np.concatenate([picture[0], picture[-1], picture[:, 0], picture[:, -1]])
+            assert (border == 255).all(), "an object touches the frame's edge"
+        # One style for every object gives another picture: the scene's own styles were drawn.
+        renderer.set_scene(dataclasses.replace(scene_with(scene, style=PRESETS["hatch"]), camera=frames[-1].camera,
+                                               lights=frames[-1].lights))  # fmt: skip
+        assert not np.array_equal(pictures[-1], renderer.render())
+
+
+def test_cli_turntable_of_a_scene_file(tmp_path):
+    result = run_in_process(["turntable", str(EXAMPLE_SCENE), "-o", "frames", "--frames", "3", "--size", "96x54"],
+                            tmp_path)  # fmt: skip
+    assert result.returncode == 0, result.stderr + result.crash
+    names = sorted(p.name for p in (tmp_path / "frames").iterdir())
+    assert names == [f"frame_{i:04d}.png" for i in range(3)]
+    pictures = [iio.imread(tmp_path / "frames" / name) for name in names]
+    assert all((p[0, 0] == (255, 250, 240)).all() for p in pictures)  # the file's paper
+    assert len({p.tobytes() for p in pictures}) == 3  # the camera went round
+    # A light orbit keeps the file's camera: the G-buffer is the same, only the light moves.
+    result = run_in_process(["turntable", str(EXAMPLE_SCENE), "-o", "light", "--frames", "2", "--size", "96x54",
+                             "--orbit", "light"], tmp_path)  # fmt: skip
+    assert result.returncode == 0, result.stderr + result.crash
+
+
+def test_a_scene_turntable_refuses_supersampling_in_one_line(tmp_path):
+    result = run_in_process(["turntable", str(EXAMPLE_SCENE), "-o", "spin.gif", "--frames", "2", "--size", "64x36",
+                             "--quality", "high"], tmp_path)  # fmt: skip
+    assert result.returncode == 2 and not result.crash
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "scenes are not supersampled yet" in lines[0], result.stderr
+    assert not (tmp_path / "spin.gif").exists()

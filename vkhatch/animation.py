@@ -13,6 +13,7 @@ interrupted or failed run leaves nothing under the final name.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import queue
@@ -24,11 +25,15 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from vkhatch.errors import InputError
 from vkhatch.scene import Camera, Light, Material, MeshData, fit_camera, load_mesh
+
+if TYPE_CHECKING:
+    from vkhatch.scene_plan import Framing
 
 ORBITS = ("camera", "light")
 VIDEO_SUFFIXES = (".mp4", ".gif")
@@ -73,7 +78,7 @@ def orbit_lights(lights: Sequence[Light], degrees: float, center: Sequence[float
 
 
 def orbit_cameras(
-    mesh: MeshData,
+    mesh: MeshData | Framing,
     size: Sequence[int],
     frames: int,
     degrees: float = 360.0,
@@ -113,7 +118,7 @@ class OrbitFrame:
 
 
 def orbit(
-    mesh: MeshData,
+    mesh: MeshData | Framing,
     size: Sequence[int],
     frames: int,
     kind: str = "camera",
@@ -121,7 +126,8 @@ def orbit(
     degrees: float = 360.0,
     elevation_deg: float = 22.0,
 ) -> list[OrbitFrame]:
-    """A turntable's frames. "camera": the camera circles the mesh and the lights go round
+    """A turntable's frames (of a mesh, or of a scene's `scene_plan.scene_framing`).
+    "camera": the camera circles the mesh and the lights go round
     with it, as if the mesh turned on a turntable under fixed lights (strokes, attached to
     the surface, turn with it). "light": the camera stays (the default framing) and the
     lights circle the mesh, which re-runs only the compute passes."""
@@ -524,23 +530,45 @@ def turntable(
     device: str | int | None = None,
     progress: bool | None = False,
 ) -> TurntableResult:
-    """Render a turntable of `mesh` (None: the teapot) to `output` (.mp4, .gif, or a folder
-    for numbered PNGs); with `output=None` the pictures are returned in the result."""
+    """Render a turntable of `mesh` (None: the teapot; or a vkhatch.Scene, every object in its
+    own style: `style`, `material` and `light`, where given, replace every object's and the
+    scene's) to `output` (.mp4, .gif, or a folder for numbered PNGs); with `output=None` the
+    pictures are returned in the result."""
     from vkhatch.presets import as_style
     from vkhatch.renderer import Renderer, as_lights, parse_size
     from vkhatch.scene import as_material
+    from vkhatch.scene_model import Scene
 
-    mesh_data = load_mesh(mesh)  # bad input fails before any device work
-    size = parse_size(size)
-    style = as_style(style)
-    material = as_material(material)
-    lights = as_lights(light)
-    plan = orbit(mesh_data, size, frames, orbit_kind, lights, degrees, elevation_deg)
+    size = parse_size(size)  # bad input fails before any device work
     if output is not None:
         check_output(output)
         if not (isinstance(fps, (int, float, np.number)) and math.isfinite(fps) and 0 < fps <= 240):
             raise InputError(f"fps must be a number in (0, 240], got {fps!r}")
+    if isinstance(mesh, Scene):
+        from vkhatch.scene_plan import refuse_supersampled_objects, scene_framing
+
+        scene = scene_with(mesh, as_style(style) if style is not None else None,
+                           as_material(material) if material is not None else None)  # fmt: skip
+        lights = as_lights(light) if light is not None else scene.lights
+        refuse_supersampled_objects(scene)
+        plan = orbit(scene_framing(scene), size, frames, orbit_kind, lights, degrees, elevation_deg)
+        with Renderer(size, device=device) as renderer:
+            renderer.set_scene(dataclasses.replace(scene, lights=lights))
+            return run_turntable(renderer, plan, output, fps, progress)
+    mesh_data = load_mesh(mesh)
+    style = as_style(style)
+    material = as_material(material)
+    lights = as_lights(light)
+    plan = orbit(mesh_data, size, frames, orbit_kind, lights, degrees, elevation_deg)
     with Renderer(size, style=style, device=device) as renderer:
         renderer.set_material(material)
         renderer.set_mesh(mesh_data)
         return run_turntable(renderer, plan, output, fps, progress)
+
+
+def scene_with(scene, style=None, material=None):
+    """`scene` with `style` and `material`, where not None, given to every object."""
+    changes = {key: value for key, value in (("style", style), ("material", material)) if value is not None}
+    if not changes:
+        return scene
+    return dataclasses.replace(scene, objects=tuple(dataclasses.replace(o, **changes) for o in scene.objects))

@@ -25,7 +25,7 @@ import vulkan as vk
 
 from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
-from vkhatch.quality import QUALITIES, apply_quality, quality_preset
+from vkhatch.quality import QUALITIES, apply_quality
 from vkhatch.scene import Camera, Light, Material
 from vkhatch.style import ANTIALIAS, FILTERS, UV_MODES
 
@@ -201,7 +201,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="vkhatch", description="Pen-and-ink hatching of 3D meshes on Vulkan.")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     render = commands.add_parser("render", help="render a mesh to a picture")
-    render.add_argument("mesh", nargs="?", help="any mesh file trimesh reads (default: the Utah teapot)")
+    render.add_argument(
+        "mesh",
+        nargs="?",
+        help="any mesh file trimesh reads, or a scene file .toml/.glb/.gltf (default: the Utah teapot)",
+    )
     render.add_argument("-o", "--output", default="teapot.png", help="picture to write (default: teapot.png)")
     render.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     render.add_argument(
@@ -212,7 +216,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_look_options(render)
     turntable = commands.add_parser("turntable", help="render a camera or light orbit to MP4, GIF or PNG frames")
-    turntable.add_argument("mesh", nargs="?", help="any mesh file trimesh reads (default: the Utah teapot)")
+    turntable.add_argument(
+        "mesh",
+        nargs="?",
+        help="any mesh file trimesh reads, or a scene file .toml/.glb/.gltf (default: the Utah teapot)",
+    )
     turntable.add_argument(
         "-o", "--output", default="turntable.mp4", help="spin.mp4, spin.gif, or a folder for numbered PNG frames"
     )
@@ -440,7 +448,8 @@ def scene_from_args(args: argparse.Namespace, path: Path):
     lights = tuple(parse_light_arg(text) for text in args.light) if args.light else scene.lights
     bounds = scene.bounds
     center, radius = bounds.mean(axis=0), float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
-    camera = parse_camera_arg(args.camera, center, radius) if args.camera else scene.camera
+    given_camera = getattr(args, "camera", None)  # `render` has --camera, `turntable` orbits its own
+    camera = parse_camera_arg(given_camera, center, radius) if given_camera else scene.camera
     paper = parse_color_arg("--background", args.background) if args.background is not None else scene.paper
     return Scene(objects=tuple(objects), lights=lights, camera=camera, paper=paper)
 
@@ -491,14 +500,10 @@ def run_render(args: argparse.Namespace) -> None:
 def render_scene_file(args: argparse.Namespace, output: Path, size: tuple[int, int]) -> None:
     """`vkhatch render scene.toml`: every object in its own style, in one frame."""
     from vkhatch.renderer import Renderer
+    from vkhatch.scene_plan import refuse_supersampled_objects
 
     scene = scene_from_args(args, Path(args.mesh))
-    for obj in scene.objects:
-        if obj.style.quality is not None and quality_preset(obj.style.quality).supersample > 1:
-            raise InputError(
-                f"object {obj.name!r} asks for quality {obj.style.quality!r}, which supersamples: "
-                "scenes are not supersampled yet (use quality 'draft' or 'default')"
-            )
+    refuse_supersampled_objects(scene)
     with Renderer(size, device=args.device) as renderer:
         renderer.set_scene(scene)
         image = renderer.render()
@@ -527,13 +532,25 @@ def run_turntable(args: argparse.Namespace) -> None:
             raise InputError(f"{option} must be a finite number, got {value:g}")
     if not -89.0 <= args.elevation <= 89.0:
         raise InputError(f"--elevation must be in [-89, 89] degrees, got {args.elevation:g}")
-    style, material, lights = look_from_args(args)
-    mesh = load_mesh(args.mesh)
-    frames = orbit(mesh, size, args.frames, args.orbit, lights, args.degrees, args.elevation)
-    with Renderer(size, style=style, device=args.device) as renderer:
-        renderer.set_material(material)
-        renderer.set_mesh(mesh)
-        result = run_turntable(renderer, frames, output, args.fps, progress=False if args.quiet else None)
+    from vkhatch.scene_file import is_scene_file
+
+    if args.mesh is not None and is_scene_file(Path(args.mesh)):  # every object in its own style
+        from vkhatch.scene_plan import refuse_supersampled_objects, scene_framing
+
+        scene = scene_from_args(args, Path(args.mesh))
+        refuse_supersampled_objects(scene)
+        frames = orbit(scene_framing(scene), size, args.frames, args.orbit, scene.lights, args.degrees, args.elevation)
+        with Renderer(size, device=args.device) as renderer:
+            renderer.set_scene(scene)
+            result = run_turntable(renderer, frames, output, args.fps, progress=False if args.quiet else None)
+    else:
+        style, material, lights = look_from_args(args)
+        mesh = load_mesh(args.mesh)
+        frames = orbit(mesh, size, args.frames, args.orbit, lights, args.degrees, args.elevation)
+        with Renderer(size, style=style, device=args.device) as renderer:
+            renderer.set_material(material)
+            renderer.set_mesh(mesh)
+            result = run_turntable(renderer, frames, output, args.fps, progress=False if args.quiet else None)
     if not args.quiet:
         what = "PNG frames" if kind == "folder" else kind.upper()
         print(

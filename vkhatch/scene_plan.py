@@ -104,15 +104,33 @@ def group_key(obj: SceneObject) -> tuple:
 
 def fit_scene_camera(scene: Scene, aspect: float) -> Camera:
     """The default camera (as `fit_camera` for one mesh) framing every vertex of every object."""
+    return fit_camera(scene_framing(scene), aspect)
+
+
+def scene_framing(scene: Scene) -> Framing:
+    """Every vertex of every object in world space, the scene's box centre and half its
+    diagonal: what `fit_camera` and a turntable's orbit read of a mesh."""
     points = np.concatenate([world_positions(o) for o in scene.objects])
     bounds = scene.bounds
-    framing = _Points(world_positions=points, center=bounds.mean(axis=0),
-                      radius=float(np.linalg.norm(bounds[1] - bounds[0]) / 2))  # fmt: skip
-    return fit_camera(framing, aspect)
+    return Framing(world_positions=points, center=bounds.mean(axis=0),
+                   radius=float(np.linalg.norm(bounds[1] - bounds[0]) / 2))  # fmt: skip
+
+
+def refuse_supersampled_objects(scene: Scene) -> None:
+    """Scenes are not supersampled yet (the resolve pass is planned per style): an object whose
+    style asks for a supersampling quality is refused in one line, before any device work."""
+    from vkhatch.quality import quality_preset
+
+    for obj in scene.objects:
+        if obj.style.quality is not None and quality_preset(obj.style.quality).supersample > 1:
+            raise InputError(
+                f"object {obj.name!r} asks for quality {obj.style.quality!r}, which supersamples: "
+                "scenes are not supersampled yet (use quality 'draft' or 'default')"
+            )
 
 
 @dataclass(frozen=True)
-class _Points:
+class Framing:
     """What fit_camera reads of a mesh."""
 
     world_positions: np.ndarray
