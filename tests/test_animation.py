@@ -319,10 +319,12 @@ def test_cli_turntable_of_a_scene_file(tmp_path):
     assert result.returncode == 0, result.stderr + result.crash
 
 
-def test_a_scene_turntable_refuses_supersampling_in_one_line(tmp_path):
-    result = run_in_process(["turntable", str(EXAMPLE_SCENE), "-o", "spin.gif", "--frames", "2", "--size", "64x36",
-                             "--quality", "high"], tmp_path)  # fmt: skip
-    assert result.returncode == 2 and not result.crash
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "scenes are not supersampled yet" in lines[0], result.stderr
-    assert not (tmp_path / "spin.gif").exists()
+def test_a_scene_turntable_at_a_supersampling_quality(tmp_path):
+    frames = {}
+    for quality in ("default", "high"):
+        result = run_in_process(["turntable", str(EXAMPLE_SCENE), "-o", quality, "--frames", "2", "--size", "64x36",
+                                 "--quality", quality], tmp_path)  # fmt: skip
+        assert result.returncode == 0, result.stderr + result.crash
+        frames[quality] = iio.imread(tmp_path / quality / "frame_0001.png")
+    assert frames["high"].shape == (36, 64, 3)
+    assert np.abs(frames["high"].astype(int) - frames["default"]).mean() > 2  # antialiased

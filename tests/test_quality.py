@@ -140,8 +140,19 @@ def test_projections_refuse_what_needs_the_uv_derivatives(uv, monkeypatch):
     assert apply_quality(HatchingStyle(), "high").antialias == "smooth"
 
 
-def test_scenes_refuse_supersampling(gpu):
-    scene = vkhatch.Scene.single(None, "hatch")
-    with Renderer((32, 24), quality="high") as renderer:
-        with pytest.raises(InputError, match="scenes are not supersampled yet"):
-            renderer.set_scene(scene)
+def test_a_scene_takes_the_renderer_s_supersampling(gpu):
+    """A scene frame is supersampled once for all its objects (tests/test_scene.py holds the
+    pictures to the single-mesh API's); its quality is the most accurate one an object names."""
+    from vkhatch.scene_plan import scene_quality
+
+    teapot = vkhatch.load_mesh(None)
+    scene = vkhatch.Scene(
+        (vkhatch.SceneObject(teapot, style=apply_quality(HatchingStyle(), "draft"), name="a"),
+         vkhatch.SceneObject(teapot, style=apply_quality(HatchingStyle(), "reference"), name="b"))
+    )  # fmt: skip
+    assert scene_quality(scene) == "reference" and scene_quality(vkhatch.Scene.single(None)) is None
+    with Renderer((32, 24), context=gpu, quality="high") as renderer:
+        renderer.set_scene(vkhatch.Scene.single(None, "hatch"))
+        picture = renderer.render()
+        assert picture.shape == (24, 32, 3) and renderer.render_size == (64, 48)
+        assert renderer.timings_ms["resolve"] > 0

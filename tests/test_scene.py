@@ -39,13 +39,21 @@ def three_styles(meshes) -> Scene:
     )
 
 
-def test_three_styles_in_one_frame_match_each_object_alone(gpu, meshes):
+def output_blocks(ids: np.ndarray, factor: int) -> np.ndarray:
+    """(H, W, factor * factor) object ids of each output pixel's block of render pixels."""
+    height, width = ids.shape[0] // factor, ids.shape[1] // factor
+    blocks = ids[: height * factor, : width * factor].reshape(height, factor, width, factor)
+    return blocks.transpose(0, 2, 1, 3).reshape(height, width, factor * factor)
+
+
+@pytest.mark.parametrize("supersample", [1, 2])
+def test_three_styles_in_one_frame_match_each_object_alone(gpu, meshes, supersample):
     scene = three_styles(meshes)
     camera = plan_scene(scene, SIZE).camera
-    with Renderer(SIZE, context=gpu) as renderer:
+    with Renderer(SIZE, context=gpu, supersample=supersample) as renderer:
         renderer.set_scene(scene)
         picture = renderer.render()
-        ids = np.rint(renderer.gbuffer_arrays()["object_id"][..., 0]).astype(int)
+        blocks = output_blocks(np.rint(renderer.gbuffer_arrays()["object_id"][..., 0]).astype(int), supersample)
         alone = []
         for obj in scene.objects:
             renderer.set_scene(Scene((obj,), camera=camera))
@@ -53,13 +61,13 @@ def test_three_styles_in_one_frame_match_each_object_alone(gpu, meshes):
         renderer.set_scene(Scene(scene.objects, camera=camera))
         renderer.set_style("hatch")  # every object in one style
         all_hatch = renderer.render()
-    covered = ids > 0
+    covered = (blocks > 0).any(axis=-1)  # supersampled: an output pixel partly on an object too
     # Pixels near another object's pixels may differ (outlines and brushes look at neighbours).
     excused_total = differ_total = 0
     for index, single in enumerate(alone):
-        mine = ids == index + 1
+        mine = (blocks == index + 1).all(axis=-1)
         assert mine.sum() > 100, f"object {index} covers too few pixels to test"
-        others = covered & ~mine
+        others = ((blocks > 0) & (blocks != index + 1)).any(axis=-1)
         near = ndimage.binary_dilation(others, iterations=4) & mine
         differ = np.any(picture != single, axis=-1) & mine
         assert not (differ & ~near).any(), f"object {index}: pixels away from the others differ"
@@ -75,15 +83,19 @@ def test_three_styles_in_one_frame_match_each_object_alone(gpu, meshes):
     assert (picture[~covered] == 255).all()  # the hatch paper is white everywhere off the objects
 
 
-def test_a_one_object_scene_renders_as_the_single_mesh_api(gpu, meshes):
+@pytest.mark.parametrize("supersample", [1, 2, 4])
+def test_a_one_object_scene_renders_as_the_single_mesh_api(gpu, meshes, supersample):
+    """Supersampled too: one resolve pass for the frame, every pass at the output pixel's
+    level of detail and the render size's line widths, as for the single mesh."""
     teapot, _ = meshes
-    with Renderer(SIZE, context=gpu, style="ink") as renderer:
+    with Renderer(SIZE, context=gpu, style="ink", supersample=supersample) as renderer:
         renderer.set_mesh(teapot)
         single = renderer.render()
-    with Renderer(SIZE, context=gpu) as renderer:
+    with Renderer(SIZE, context=gpu, supersample=supersample) as renderer:
         renderer.set_scene(Scene.single(teapot, style="ink"))
         scene = renderer.render()
         assert "object_id" not in renderer.gbuffer.images  # one group: no object ids
+        assert [p.name for p in renderer.passes].count("resolve") == (supersample > 1)
     np.testing.assert_array_equal(scene, single)
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import imageio.v3 as iio
 import numpy as np
 import pytest
 import trimesh
@@ -419,7 +420,6 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "docs" / "example_scene.toml"
 def test_render_the_example_scene_end_to_end(tmp_path):
     """Four objects in four styles in one frame: the ball's orange dots on the left, the
     teapot's ink in the middle; --style hatch draws them all alike (no orange)."""
-    import imageio.v3 as iio
 
     result = run_in_process(["render", str(EXAMPLE), "-o", "scene.png", "--size", "192x108"], tmp_path)
     assert result.returncode == 0 and not result.crash, result.stderr + result.crash
@@ -472,7 +472,6 @@ def test_plan_a_mesh_is_the_one_object_scene(tmp_path):
 def test_render_a_gltf_scene_end_to_end(tmp_path):
     """The file's camera looks down -z at the two boxes; --style pointillism paints them in
     their material's red; --camera from above draws another picture."""
-    import imageio.v3 as iio
 
     (tmp_path / "scene.glb").write_bytes(gltf_scene().export(file_type="glb"))
     args = ["render", "scene.glb", "--style", "pointillism", "--size", "96x64"]
@@ -557,7 +556,6 @@ def test_any_values_give_a_scene_or_one_line(data):
 
 
 def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path):
-    import imageio.v3 as iio
 
     text = '[camera]\neye = [0, 0, 10]\ntarget = [0, 0, 20]\n[[object]]\nmesh = { primitive = "box" }\n'
     write(tmp_path, "away.toml", text)
@@ -568,13 +566,19 @@ def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path):
     assert (picture == picture[0, 0]).all()
 
 
-def test_a_supersampling_quality_on_a_scene_is_refused(tmp_path):
-    """Scenes are not supersampled yet: --quality high would otherwise give the filter and
-    the smooth step silently without the supersampling."""
-    result = run_in_process(
-        ["render", str(EXAMPLE), "-o", "scene.png", "--size", "64x36", "--quality", "high"], tmp_path
-    )
-    assert result.returncode == 2 and not result.crash
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "scenes are not supersampled yet" in lines[0], result.stderr
-    assert not (tmp_path / "scene.png").exists()
+def test_a_supersampling_quality_on_a_scene_supersamples_it(tmp_path):
+    """--quality high gives every object its filter and the frame its 2x2 supersampling (one
+    resolve pass), which `vkhatch plan` shows."""
+    pictures = {}
+    for quality in ("default", "high"):
+        result = run_in_process(
+            ["render", str(EXAMPLE), "-o", f"{quality}.png", "--size", "64x36", "--quality", quality], tmp_path
+        )
+        assert result.returncode == 0, result.stderr + result.crash
+        pictures[quality] = iio.imread(tmp_path / f"{quality}.png")
+    assert pictures["high"].shape == (36, 64, 3)
+    assert np.abs(pictures["high"].astype(int) - pictures["default"]).mean() > 2  # antialiased
+    result = run_in_process(["plan", str(EXAMPLE), "--size", "64x36", "--quality", "high"], tmp_path)
+    assert result.returncode == 0, result.stderr + result.crash
+    assert "(rendered at 128x72, 2x2 supersampling)" in result.stdout
+    assert sum(line.startswith("pass      resolve ") for line in result.stdout.splitlines()) == 1

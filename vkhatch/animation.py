@@ -545,14 +545,13 @@ def turntable(
         if not (isinstance(fps, (int, float, np.number)) and math.isfinite(fps) and 0 < fps <= 240):
             raise InputError(f"fps must be a number in (0, 240], got {fps!r}")
     if isinstance(mesh, Scene):
-        from vkhatch.scene_plan import refuse_supersampled_objects, scene_framing
+        from vkhatch.scene_plan import scene_framing, scene_quality
 
         scene = scene_with(mesh, as_style(style) if style is not None else None,
                            as_material(material) if material is not None else None)  # fmt: skip
         lights = as_lights(light) if light is not None else scene.lights
-        refuse_supersampled_objects(scene)
         plan = orbit(scene_framing(scene), size, frames, orbit_kind, lights, degrees, elevation_deg)
-        with Renderer(size, device=device) as renderer:
+        with Renderer(size, device=device, quality=scene_quality(scene)) as renderer:
             renderer.set_scene(dataclasses.replace(scene, lights=lights))
             return run_turntable(renderer, plan, output, fps, progress)
     mesh_data = load_mesh(mesh)

@@ -25,7 +25,7 @@ import vulkan as vk
 
 from vkhatch.animation import ORBITS
 from vkhatch.errors import DeviceError, InputError, VkhatchError
-from vkhatch.quality import QUALITIES, apply_quality
+from vkhatch.quality import QUALITIES, apply_quality, quality_preset
 from vkhatch.scene import Camera, Light, Material
 from vkhatch.style import ANTIALIAS, FILTERS, UV_MODES
 
@@ -278,7 +278,7 @@ def print_plan(args: argparse.Namespace) -> None:
         from vkhatch.scene import load_mesh
         from vkhatch.scene_file import is_scene_file, load_scene
         from vkhatch.scene_model import Scene
-        from vkhatch.scene_plan import explain_scene, plan_scene
+        from vkhatch.scene_plan import explain_scene, plan_scene, scene_quality
 
         if not is_scene_file(Path(args.scene)):  # a mesh: the one-object scene
             scene = Scene.single(load_mesh(args.scene), style_named(args.style or "hatch"))
@@ -291,22 +291,34 @@ def print_plan(args: argparse.Namespace) -> None:
                 scene = dataclasses.replace(
                     scene, objects=tuple(dataclasses.replace(o, style=style) for o in scene.objects)
                 )
-        rows = explain_scene(plan_scene(scene, size))
+        if args.quality is not None:  # as `vkhatch render SCENE --quality`: every object's
+            import dataclasses
+
+            scene = dataclasses.replace(
+                scene, objects=tuple(dataclasses.replace(o, style=apply_quality(o.style, args.quality))
+                                     for o in scene.objects),
+            )  # fmt: skip
+        quality = scene_quality(scene)
+        factor = quality_preset(quality).supersample if quality is not None else 1
+        rows = explain_scene(plan_scene(scene, size, supersample=factor))
         count = len(scene.objects)
         title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
+        title += supersampled_at(size, factor)
     else:
         from vkhatch.renderer import styled_quality
 
         style, factor = styled_quality(style_named(args.style or "hatch"), args.quality, None)
         # Supersampled: every image at the render size, factor x the picture's per side.
         rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
-        at = (
-            f" (rendered at {size[0] * factor}x{size[1] * factor}, {factor}x{factor} supersampling)"
-            if factor > 1
-            else ""
-        )
-        title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{at}"
+        title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{supersampled_at(size, factor)}"
     print_plan_rows(rows, title, args.json)
+
+
+def supersampled_at(size: tuple[int, int], factor: int) -> str:
+    """The plan title's note on supersampling (nothing without it)."""
+    if factor == 1:
+        return ""
+    return f" (rendered at {size[0] * factor}x{size[1] * factor}, {factor}x{factor} supersampling)"
 
 
 def print_plan_rows(rows, title: str, as_json: bool) -> None:
@@ -500,11 +512,10 @@ def run_render(args: argparse.Namespace) -> None:
 def render_scene_file(args: argparse.Namespace, output: Path, size: tuple[int, int]) -> None:
     """`vkhatch render scene.toml`: every object in its own style, in one frame."""
     from vkhatch.renderer import Renderer
-    from vkhatch.scene_plan import refuse_supersampled_objects
+    from vkhatch.scene_plan import scene_quality
 
     scene = scene_from_args(args, Path(args.mesh))
-    refuse_supersampled_objects(scene)
-    with Renderer(size, device=args.device) as renderer:
+    with Renderer(size, device=args.device, quality=scene_quality(scene)) as renderer:
         renderer.set_scene(scene)
         image = renderer.render()
         drawn = renderer.scene_plan.drawn
@@ -535,12 +546,11 @@ def run_turntable(args: argparse.Namespace) -> None:
     from vkhatch.scene_file import is_scene_file
 
     if args.mesh is not None and is_scene_file(Path(args.mesh)):  # every object in its own style
-        from vkhatch.scene_plan import refuse_supersampled_objects, scene_framing
+        from vkhatch.scene_plan import scene_framing, scene_quality
 
         scene = scene_from_args(args, Path(args.mesh))
-        refuse_supersampled_objects(scene)
         frames = orbit(scene_framing(scene), size, args.frames, args.orbit, scene.lights, args.degrees, args.elevation)
-        with Renderer(size, device=args.device) as renderer:
+        with Renderer(size, device=args.device, quality=scene_quality(scene)) as renderer:
             renderer.set_scene(scene)
             result = run_turntable(renderer, frames, output, args.fps, progress=False if args.quiet else None)
     else:

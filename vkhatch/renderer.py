@@ -380,11 +380,6 @@ class Renderer:
         self._check_open()
         if not isinstance(scene, Scene):
             raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__} {scene!r}")
-        if self.supersample > 1:  # the resolve pass is planned per style, not yet once per scene frame
-            raise InputError(
-                f"scenes are not supersampled yet: this renderer supersamples {self.supersample}x{self.supersample} "
-                "(quality 'high' or 'reference'); use a renderer with quality 'draft' or 'default'"
-            )
         for obj in scene.objects:  # refused before anything changes
             self._check_texture(obj.mesh)
             if obj.style.scheme == "lookup":
@@ -393,7 +388,7 @@ class Renderer:
                 brush_texture_for(obj.style)
         lights = as_lights(scene.lights)
         plan = plan_scene(scene, (self.width, self.height), self.plan.extra_channels, self.plan.effects,
-                          self.plan.fuse_lighting)  # fmt: skip
+                          self.plan.fuse_lighting, self.supersample)  # fmt: skip
         self._lighting_for(lights)  # e.g. nine lights: refused here
         first = plan.groups[0] if plan.groups else None
         style = first.style if first is not None else scene.objects[0].style
@@ -428,8 +423,10 @@ class Renderer:
             passes += [
                 p
                 for p in self._passes_for(group_plan, group.style, group.index if grouped else None)
-                if p not in passes  # a pass that cannot be restricted to a group runs once
+                if p not in passes  # a pass that cannot be restricted to a group (the resolve) runs once
             ]
+        if not plan.groups and self.supersample > 1:  # nothing drawn: the page is resolved all the same
+            passes += self._passes_for(dataclasses.replace(base, passes=("resolve",)), style)
         rebuild = [id(p) for p in passes] != [id(p) for p in self.passes]
         for compute_pass in passes:
             group_style = style if compute_pass.name == "paper" else plan.groups[compute_pass.group or 0].style
@@ -535,7 +532,9 @@ class Renderer:
             style, material = group.style, group.material
         textured = group is not None and any(plan.scene.objects[i].mesh.texture is not None for i in group.objects)
         lighting = Lighting(lights=self.lighting.lights, material=material, view_tan=self.lighting.view_tan)
-        return FrameInputs(style=style, lighting=lighting, width=self.width, height=self.height, mesh_textured=textured)
+        width, height = self.render_size
+        return FrameInputs(style=style, lighting=lighting, width=width, height=height, mesh_textured=textured,
+                           supersample=self.supersample)  # fmt: skip
 
     def _leave_scene(self) -> None:
         """Back to the single-mesh API: one object, ungrouped passes."""

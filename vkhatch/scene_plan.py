@@ -28,6 +28,9 @@ from vkhatch.scene import Camera, Material, fit_camera
 from vkhatch.scene_model import Scene, SceneObject
 from vkhatch.style import HatchingStyle
 
+#: Passes a scene frame runs once, not per group: the paper clear first, the resolve last.
+ONCE_PER_FRAME = ("paper", "resolve")
+
 
 @dataclass(frozen=True, eq=False)
 class ObjectGroup:
@@ -50,6 +53,7 @@ class ScenePlan:
     left_out: tuple[tuple[str, str], ...]  # (object name, why)
     channels: tuple[str, ...]
     paper: tuple[float, float, float]
+    supersample: int = 1  # the frame runs at this many times `size` per side, then "resolve"
 
     @property
     def empty_reason(self) -> str | None:
@@ -80,7 +84,9 @@ class ScenePlan:
         """(pass name, group index) of every effect pass, the paper clear once (group 0)."""
         rows = [("paper", 0)]
         for group in self.groups:
-            rows += [(name, group.index) for name in group.plan.passes if name != "paper"]
+            rows += [(name, group.index) for name in group.plan.passes if name not in ONCE_PER_FRAME]
+        if self.supersample > 1:
+            rows.append(("resolve", 0))
         return tuple(rows)
 
     @property
@@ -116,17 +122,14 @@ def scene_framing(scene: Scene) -> Framing:
                    radius=float(np.linalg.norm(bounds[1] - bounds[0]) / 2))  # fmt: skip
 
 
-def refuse_supersampled_objects(scene: Scene) -> None:
-    """Scenes are not supersampled yet (the resolve pass is planned per style): an object whose
-    style asks for a supersampling quality is refused in one line, before any device work."""
-    from vkhatch.quality import quality_preset
+def scene_quality(scene: Scene) -> str | None:
+    """The most accurate quality preset any object's style names (None: none names one): a
+    frame is supersampled once for all its objects, so a renderer for the scene takes this
+    one's supersampling and precision."""
+    from vkhatch.quality import QUALITIES
 
-    for obj in scene.objects:
-        if obj.style.quality is not None and quality_preset(obj.style.quality).supersample > 1:
-            raise InputError(
-                f"object {obj.name!r} asks for quality {obj.style.quality!r}, which supersamples: "
-                "scenes are not supersampled yet (use quality 'draft' or 'default')"
-            )
+    names = [o.style.quality for o in scene.objects if o.style.quality is not None]
+    return max(names, key=list(QUALITIES).index) if names else None
 
 
 @dataclass(frozen=True)
@@ -159,13 +162,20 @@ def plan_scene(
     extra_channels: Iterable[str] = (),
     effects: Iterable[str] = (),
     fuse_lighting: bool | None = None,
+    supersample: int = 1,
 ) -> ScenePlan:
-    """Decide a frame of `scene` at `size` (width, height) without touching a device."""
+    """Decide a frame of `scene` at `size` (width, height: the picture's) without touching a
+    device; `supersample` (1, 2 or 4 per side): every pass at that many times the size, and
+    one resolve pass for the whole frame."""
+    from vkhatch.passes.resolve import SUPERSAMPLING
+
     if not isinstance(scene, Scene):
         raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__}")
     width, height = (int(v) for v in size)
     if width <= 0 or height <= 0:
         raise InputError(f"image size must be positive, got {width}x{height}")
+    if supersample not in SUPERSAMPLING:
+        raise InputError(f"supersample must be one of {', '.join(map(str, SUPERSAMPLING))}, got {supersample!r}")
     aspect = width / height
     camera = scene.camera if scene.camera is not None else fit_scene_camera(scene, aspect)
     drawn, left_out = [], []
@@ -186,7 +196,7 @@ def plan_scene(
     for index, ((style, specular, shininess, _), members) in enumerate(keys.items()):
         if scene.paper is not None:
             style = dataclasses.replace(style, paper=scene.paper)
-        plan = plan_frame(style, extra_channels, effects, fuse_lighting)
+        plan = plan_frame(style, extra_channels, effects, fuse_lighting, supersample)
         material = Material(specular=specular, shininess=shininess)
         groups.append(ObjectGroup(index, style, material, tuple(members), plan))
     wanted = set(ordered_channels(extra_channels))
@@ -198,7 +208,7 @@ def plan_scene(
         wanted.add(OBJECT_ID)  # groups' passes tell their pixels apart; outlines draw object borders
     return ScenePlan(
         scene=scene, size=(width, height), camera=camera, groups=tuple(groups), drawn=tuple(drawn),
-        left_out=tuple(left_out), channels=ordered_channels(wanted), paper=tuple(paper),
+        left_out=tuple(left_out), channels=ordered_channels(wanted), paper=tuple(paper), supersample=supersample,
     )  # fmt: skip
 
 
@@ -208,7 +218,8 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
     from vkhatch.gpu.memory import FORMATS
     from vkhatch.gpu.pipelines import WORKGROUP
 
-    width, height = plan.size
+    factor = plan.supersample
+    width, height = plan.size[0] * factor, plan.size[1] * factor  # every image at the render size
     pixels = width * height
     scene = plan.scene
     rows = [PlanRow("pass", "paper", "a clear of the picture, once")]
@@ -216,7 +227,7 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
         names = ", ".join(scene.objects[i].name for i in group.objects)
         where = f"the tiles of group {group.index} ({names})" if plan.grouped else f"the covered tiles ({names})"
         for name in group.plan.passes:
-            if name == "paper":
+            if name in ONCE_PER_FRAME:
                 continue
             cls = pass_class(name)
             options = group.plan.options(name)
@@ -229,6 +240,8 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
                 variant.append(f"specular={'on' if group.material.specular > 0 else 'off'}")
             label = f"{name}:{group.index}" if plan.grouped else name
             rows.append(PlanRow("pass", label, f"over {where}; reads {', '.join(reads)}; {', '.join(variant)}"))
+    if factor > 1:
+        rows.append(PlanRow("pass", "resolve", f"once, over every tile; box-filters each {factor}x{factor} block"))
     for name in plan.channels:
         fmt = CHANNELS[name].format
         rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
@@ -236,6 +249,8 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
     if light_read:
         rows.append(PlanRow("image", "light", "rg32f, written by the frame", pixels * FORMATS["rg32f"].texel_bytes))
     rows.append(PlanRow("image", "color", "rgba8, written by the frame", pixels * 4))
+    if factor > 1:
+        rows.append(PlanRow("image", "resolved", "rgba8, written by the resolve pass", pixels * 4))
     tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
     rows.append(PlanRow("image", "tile lists", f"covered and background, {tiles} tiles each", 2 * (16 + 4 * tiles)))
     if plan.grouped:
