@@ -448,3 +448,24 @@ def test_lighting_as_a_pass_of_its_own_draws_the_same_scene(gpu, meshes):
             labels = [p.label for p in renderer.passes]
     assert "lighting:0" in labels and "lighting:2" in labels  # one per group
     np.testing.assert_array_equal(pictures[0], pictures[1])
+
+
+def test_restyling_a_scene_without_a_camera_fits_its_camera_once(gpu, meshes, monkeypatch):
+    """The camera that frames every vertex is fitted once per geometry: restyling reuses it,
+    moving an object fits it again (and frames the object where it went)."""
+    import vkhatch.renderer as renderer_module
+
+    fitted = []
+    real = renderer_module.fit_scene_camera
+    monkeypatch.setattr(renderer_module, "fit_scene_camera", lambda *a: fitted.append(1) or real(*a))
+    scene = three_styles(meshes)
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene)
+        first = renderer.render()
+        renderer.set_object_style("ball", "pencil")
+        renderer.set_object_style("ball", "ink")
+        assert len(fitted) == 1
+        np.testing.assert_array_equal(renderer.render(), first)  # the same camera, the same picture
+        renderer.set_object_transform("ball", moved(8.0))
+        assert len(fitted) == 2
+        assert renderer.scene_plan.camera == plan_scene(renderer.scene, SIZE).camera

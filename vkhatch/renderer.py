@@ -41,7 +41,7 @@ from vkhatch.quality import apply_quality, quality_preset
 from vkhatch.raster import BillboardDraw, DrawItem, GBufferRaster
 from vkhatch.scene import Camera, Light, Material, MeshData, as_material, fit_camera, load_mesh
 from vkhatch.scene_model import Scene, SceneObject
-from vkhatch.scene_plan import ScenePlan, plan_scene
+from vkhatch.scene_plan import ScenePlan, fit_scene_camera, plan_scene
 from vkhatch.style import HatchingStyle
 
 MeshSource = str | Path | trimesh.Trimesh | MeshData | None
@@ -134,6 +134,7 @@ class Renderer:
             self.material = Material()
             self.camera: Camera | None = None
             self.lighting = Lighting()
+            self._fitted: tuple | None = None  # (geometry, camera) of the last scene without a camera
             self._setup()
         except BaseException:
             self.close()
@@ -388,7 +389,7 @@ class Renderer:
                 brush_texture_for(obj.style)
         lights = as_lights(scene.lights)
         plan = plan_scene(scene, (self.width, self.height), self.plan.extra_channels, self.plan.effects,
-                          self.plan.fuse_lighting, self.supersample)  # fmt: skip
+                          self.plan.fuse_lighting, self.supersample, self._fitted_camera(scene))  # fmt: skip
         self._lighting_for(lights)  # e.g. nine lights: refused here
         first = plan.groups[0] if plan.groups else None
         style = first.style if first is not None else scene.objects[0].style
@@ -440,6 +441,16 @@ class Renderer:
             texture = self.raster.texture_of(scene.objects[group.objects[0]].mesh)
             self.graph.set_scene_texture(MESH_TEXTURE, texture, self.raster.sampler, group.index)
         self._apply_camera(plan.camera)  # writes every pass's parameters
+
+    def _fitted_camera(self, scene: Scene) -> Camera | None:
+        """The camera framing a scene without one, fitted over every vertex once per geometry
+        (meshes and transforms) and kept: restyling or relighting the scene reuses it."""
+        if scene.camera is not None:
+            return None
+        key = tuple((o.mesh, o.transform.tobytes()) for o in scene.objects)  # the meshes held: ids stay theirs
+        if self._fitted is None or self._fitted[0] != key:
+            self._fitted = (key, fit_scene_camera(scene, self.width / self.height))
+        return self._fitted[1]
 
     def _draw_item(self, obj: SceneObject, object_id: int, view: np.ndarray) -> DrawItem:
         """An object as the raster pass draws it; a billboard turned for the camera, with its

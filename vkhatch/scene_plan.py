@@ -163,10 +163,13 @@ def plan_scene(
     effects: Iterable[str] = (),
     fuse_lighting: bool | None = None,
     supersample: int = 1,
+    fitted_camera: Camera | None = None,
 ) -> ScenePlan:
     """Decide a frame of `scene` at `size` (width, height: the picture's) without touching a
     device; `supersample` (1, 2 or 4 per side): every pass at that many times the size, and
-    one resolve pass for the whole frame."""
+    one resolve pass for the whole frame. `fitted_camera`: what `fit_scene_camera` gives
+    this scene's geometry at this aspect, when the caller has it (a renderer restyling a
+    scene without a camera keeps it), so it is not fitted over every vertex again."""
     from vkhatch.passes.resolve import SUPERSAMPLING
 
     if not isinstance(scene, Scene):
@@ -177,7 +180,9 @@ def plan_scene(
     if supersample not in SUPERSAMPLING:
         raise InputError(f"supersample must be one of {', '.join(map(str, SUPERSAMPLING))}, got {supersample!r}")
     aspect = width / height
-    camera = scene.camera if scene.camera is not None else fit_scene_camera(scene, aspect)
+    camera = scene.camera
+    if camera is None:
+        camera = fitted_camera if fitted_camera is not None else fit_scene_camera(scene, aspect)
     drawn, left_out = [], []
     for i, obj in enumerate(scene.objects):
         if outside_view(obj, camera, aspect):
