@@ -495,3 +495,48 @@ def test_move_billboard_refuses_a_mesh(gpu):
         renderer.set_scene(Scene(objects=(sphere_object(),), camera=FAR_CAMERA))
         with pytest.raises(InputError, match="'sphere' is not a billboard"):
             renderer.move_billboard("sphere", (1.0, 0.0, 0.0))
+
+
+def checkerboard_billboard(**kwargs) -> Billboard:
+    """A 256-texel drawing of 1-texel black and white squares, opaque everywhere."""
+    rows, cols = np.indices((256, 256))
+    grey = ((rows + cols) % 2).astype(np.float64)
+    return Billboard(np.dstack([grey, grey, grey, np.ones_like(grey)]), height=3.7, shape="auto", **kwargs)
+
+
+def minified_base_colour(gpu) -> np.ndarray:
+    """The base colour a checkerboard billboard rasterizes, its drawing seen about 8 times
+    smaller than it is (256 texels over 29.6 pixels: the pixels meet the texels at every phase)."""
+    camera = Camera(eye=(0.0, 0.0, 40.0), target=(0.0, 0.0, 0.0), fov_y_deg=22.6)  # 16 units over 128 px
+    with Renderer((128, 128), context=gpu) as renderer:
+        renderer.set_scene(Scene(objects=(checkerboard_billboard().scene_object(),), camera=camera))
+        renderer.render()
+        arrays = renderer.gbuffer_arrays()
+    covered = arrays["normal"][..., 3] > 0.5
+    inner = ndimage_erosion(covered, 3)  # away from the quad's edges
+    assert 500 < covered.sum() < 1200 and inner.sum() > 250
+    return arrays["base_color"][..., 0][inner].astype(np.float64) / 255.0
+
+
+def ndimage_erosion(mask: np.ndarray, iterations: int) -> np.ndarray:
+    from scipy import ndimage
+
+    return ndimage.binary_erosion(mask, iterations=iterations)
+
+
+def test_a_far_billboard_is_filtered_over_its_footprint_not_aliased(gpu):
+    """The raster pass's textures carry mip chains: a drawing seen 8 times smaller than it is
+    gives the mean of its texels (a checkerboard's grey, 0.5), not a sample of one (black or
+    white, what the drawing without mips gives: the test fails that way, below)."""
+    grey = minified_base_colour(gpu)
+    print(f"minified checkerboard: mean {grey.mean():.3f}, spread {grey.std():.3f}")
+    assert abs(grey.mean() - 0.5) < 0.03 and grey.std() < 0.03
+
+
+def test_the_far_billboard_test_fails_without_mips(gpu, monkeypatch):
+    import vkhatch.raster
+
+    monkeypatch.setattr(vkhatch.raster, "mip_chain", lambda image, alpha_weighted=False: [image])
+    grey = minified_base_colour(gpu)
+    print(f"without mips: spread {grey.std():.3f}")
+    assert grey.std() > 0.1  # aliased: single texels, black and white

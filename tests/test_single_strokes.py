@@ -152,16 +152,6 @@ def test_colour_is_kept(tmp_path: Path):
     assert tuple(stroke[16, 64]) == (200, 30, 10)
 
 
-def test_resample_keeps_the_mean():
-    rng = np.random.default_rng(0)
-    values = rng.random((37, 301, 3))
-    down = ss._resample(values, 128, axis=1)
-    assert down.shape == (37, 128, 3)
-    np.testing.assert_allclose(down.mean(), values.mean(), rtol=1e-12)
-    up = ss._resample(np.full((5, 7, 3), 0.3), 32, axis=0)
-    np.testing.assert_allclose(up, 0.3)
-
-
 def _assert_input_error(path: Path, fragment: str):
     with pytest.raises(InputError) as info:
         load_stroke_image(path)

@@ -23,6 +23,7 @@ from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, DescriptorSet
 from vkhatch.gpu.std140 import layout_of, pack, uniform
 from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData, box_frame
+from vkhatch.textures.resample import mip_chain
 
 CAMERA_BINDING, BASE_TEXTURE_BINDING, NORMAL_TEXTURE_BINDING = 0, 1, 2
 IDENTITY = tuple(tuple(row) for row in np.eye(4))
@@ -86,7 +87,7 @@ class _MeshSlot:
         upload_buffer(ctx, self.vertex_buffer, data)
         self.texture: Image | None = None
         if mesh.texture is not None:
-            self.texture = _texture(ctx, mesh.texture)
+            self.texture = _texture(ctx, mesh.texture, alpha_weighted=True)
 
     def close(self) -> None:
         self.vertex_buffer.close()
@@ -94,16 +95,23 @@ class _MeshSlot:
             self.texture.close()
 
 
-def _texture(ctx, rgba: np.ndarray, vk_format: int = vk.VK_FORMAT_R8G8B8A8_UNORM) -> Image:
+def _texture(
+    ctx, rgba: np.ndarray, vk_format: int = vk.VK_FORMAT_R8G8B8A8_UNORM, alpha_weighted: bool = False
+) -> Image:
+    """A sampled texture with its whole mip chain (area-averaged on the host), so that a
+    texture seen smaller than it is (a far billboard, a finely textured mesh) is filtered
+    over its footprint instead of aliasing; the brush pass reads level 0 only."""
+    levels = mip_chain(rgba, alpha_weighted)
     height, width = rgba.shape[:2]
     usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-    image = Image(ctx, width, height, vk_format, usage)
-    upload_image(ctx, image, [rgba], vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+    image = Image(ctx, width, height, vk_format, usage, mip_levels=len(levels))
+    upload_image(ctx, image, levels, vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
     return image
 
 
 def _normal_texture(ctx, normal_map: np.ndarray) -> Image:
-    """A billboard's normal map as an rgba16f texture, bottom row first (as the drawing's)."""
+    """A billboard's normal map as an rgba16f texture, bottom row first (as the drawing's);
+    its coarser levels average the normals (the shader normalizes) and the heights."""
     return _texture(ctx, np.ascontiguousarray(normal_map[::-1]).astype(np.float16), vk.VK_FORMAT_R16G16B16A16_SFLOAT)
 
 
@@ -142,7 +150,7 @@ class GBufferRaster:
         self.camera_params = CameraParams()
         self._view = np.eye(4)
         self._projection = np.eye(4)
-        self.sampler = Sampler(ctx, linear=True)
+        self.sampler = Sampler(ctx, linear=True, max_lod=vk.VK_LOD_CLAMP_NONE)  # trilinear over the mip chains
         self.white = _texture(ctx, WHITE)
         self.pipelines: dict[bool, GraphicsPipeline] = {}  # by cull_back
         self.pipeline = self._pipeline(cull_back=False)

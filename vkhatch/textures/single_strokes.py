@@ -39,6 +39,7 @@ import numpy as np
 
 from vkhatch.errors import InputError
 from vkhatch.textures.image_file import read_image_file
+from vkhatch.textures.resample import resample
 
 __all__ = ["SINGLE_STROKE_KINDS", "SINGLE_STROKE_SHAPE", "load_stroke_image", "single_stroke"]
 
@@ -237,7 +238,7 @@ def load_stroke_image(path: str | Path) -> np.ndarray:
     if values.shape[2] == 1:
         values = np.repeat(values, 3, axis=2)
     rows, cols = SINGLE_STROKE_SHAPE
-    values = _resample(_resample(values, rows, axis=0), cols, axis=1)
+    values = resample(resample(values, rows, axis=0), cols, axis=1)
     return np.round(np.clip(values, 0.0, 1.0) * 255.0).astype(np.uint8)
 
 
@@ -254,27 +255,3 @@ def _to_unit(image: np.ndarray, path: Path) -> np.ndarray:
             raise InputError(f"stroke image {path}: non-finite pixel values")
         return np.clip(values, 0.0, 1.0)
     raise InputError(f"stroke image {path}: unsupported pixel type {image.dtype}")
-
-
-def _resample(values: np.ndarray, n_out: int, axis: int) -> np.ndarray:
-    """Resample one axis to ``n_out`` samples: area averaging to shrink, bilinear (pixel centres) to grow."""
-    n_in = values.shape[axis]
-    if n_in == n_out:
-        return values
-    if n_out < n_in:
-        # Output pixel i covers input [i, i + 1) * n_in / n_out; weight = overlap with input pixel j.
-        edges = np.arange(n_out + 1) * (n_in / n_out)
-        j = np.arange(n_in)
-        overlap = np.clip(np.minimum(edges[1:, None], j + 1) - np.maximum(edges[:-1, None], j), 0.0, None)
-        weights = overlap / overlap.sum(axis=1, keepdims=True)
-    else:
-        pos = np.clip((np.arange(n_out) + 0.5) * (n_in / n_out) - 0.5, 0.0, n_in - 1)
-        lo = np.floor(pos).astype(np.int64)
-        hi = np.minimum(lo + 1, n_in - 1)
-        frac = pos - lo
-        weights = np.zeros((n_out, n_in))
-        np.add.at(weights, (np.arange(n_out), lo), 1.0 - frac)
-        np.add.at(weights, (np.arange(n_out), hi), frac)
-    moved = np.moveaxis(values, axis, 0)
-    out = np.tensordot(weights, moved, axes=(1, 0))
-    return np.moveaxis(out, 0, axis)
