@@ -29,23 +29,31 @@ def resample(values: np.ndarray, n_out: int, axis: int) -> np.ndarray:
     return np.moveaxis(out, 0, axis)
 
 
+def _halved(values: np.ndarray, height: int, width: int) -> np.ndarray:
+    """One mip step: 2x2 block means where both sides are even (the common case, cheap),
+    else area resampling."""
+    if values.shape[0] == 2 * height and values.shape[1] == 2 * width:
+        return values.reshape(height, 2, width, 2, -1).mean(axis=(1, 3), dtype=np.float32)
+    return resample(resample(values, height, axis=0), width, axis=1).astype(np.float32)
+
+
 def mip_chain(image: np.ndarray, alpha_weighted: bool = False) -> list[np.ndarray]:
     """Every mip level of a (H, W, C) image down to 1x1, level 0 (the image itself) first,
-    each side halved (rounded down, at least 1) by area averaging in float64, in the image's
-    dtype (integers rounded). `alpha_weighted`: RGBA whose colour is averaged weighted by
-    alpha (premultiplied), so that transparent texels lend no colour to a coverage edge
-    (where a whole block is transparent, its plain average)."""
+    each side halved (rounded down, at least 1) by area averaging (in float32: the levels are
+    stored in 8 or 16 bits), in the image's dtype (integers rounded). `alpha_weighted`: RGBA
+    whose colour is averaged weighted by alpha (premultiplied), so that transparent texels
+    lend no colour to a coverage edge (where a whole block is transparent, its plain average)."""
     dtype = image.dtype
     info = np.iinfo(dtype) if np.issubdtype(dtype, np.integer) else None
-    plain = image.astype(np.float64) / (info.max if info else 1.0)
+    plain = image.astype(np.float32) / (info.max if info else 1.0)
     weighted = np.concatenate([plain[..., :3] * plain[..., 3:], plain[..., 3:]], axis=-1) if alpha_weighted else None
     out = [image]
     while max(plain.shape[:2]) > 1:
         height, width = (max(1, n // 2) for n in plain.shape[:2])
-        plain = resample(resample(plain, height, axis=0), width, axis=1)
+        plain = _halved(plain, height, width)
         level = plain
         if weighted is not None:
-            weighted = resample(resample(weighted, height, axis=0), width, axis=1)
+            weighted = _halved(weighted, height, width)
             alpha = weighted[..., 3:]
             colour = np.where(alpha > 0, weighted[..., :3] / np.maximum(alpha, 1e-12), plain[..., :3])
             level = np.concatenate([colour, alpha], axis=-1)
