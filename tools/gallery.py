@@ -42,7 +42,8 @@ HATCHING_PRESETS = [name for name, style in PRESETS.items() if style.brush is No
 
 def save(name: str, picture: np.ndarray, palette: bool = False) -> None:
     """Greyscale when the picture has no colour: a quarter of the bytes. `palette`: 256
-    colours, dithered (for the many-coloured brush pictures: about half the bytes)."""
+    colours, dithered (for the many-coloured brush pictures about half the bytes; for hatching
+    on a coloured paper or in a tinted ink a third, 0.3 levels from the original on average)."""
     grey = picture[..., 0] if np.all(picture == picture[..., :1]) else picture
     if palette and grey.ndim == 3:
         from PIL import Image
@@ -182,13 +183,13 @@ def billboard_pictures() -> None:
     auto = dataclasses.replace(board.billboard, shape="auto").scene_object(style=board.style)
     with Renderer((800, 500)) as renderer:
         renderer.set_scene(scene)
-        save("figure6.png", renderer.render())
+        save("figure6.png", renderer.render(), palette=True)
         crops = []
         for obj, light in ((board, (-0.8, 0.5, 0.9)), (board, (0.9, 0.3, 0.7)), (auto, (-0.8, 0.5, 0.9))):
             objects = scene.objects[:index] + (obj,) + scene.objects[index + 1 :]
             renderer.set_scene(dataclasses.replace(scene, objects=objects, lights=(Light(light),)))
             crops.append(renderer.render()[90:390, 290:520])
-    save("billboard_lights.png", side_by_side(crops))
+    save("billboard_lights.png", side_by_side(crops), palette=True)
 
 
 def scene_picture() -> None:
@@ -317,7 +318,7 @@ def main() -> int:
                 pictures.append(renderer.render(style=PRESETS[name]))
         pictures.append(renderer.render(style=load_style_file(DOCS / "example_style.toml")))
         assert renderer.stats["raster_passes"] == 1  # every style ran on the same G-buffer
-        save("styles.png", label_free_grid(pictures, columns=4))
+        save("styles.png", label_free_grid(pictures, columns=4), palette=True)
 
     # Hatching with specular highlights (the paper's Figure 5): plain shading, then three
     # styles drawing dark strokes for shadow and light strokes for highlights on toned paper.
@@ -335,7 +336,7 @@ def main() -> int:
         renderer.set_style(dataclasses.replace(styles[0], paper=(1.0, 1.0, 1.0)))
         pictures.insert(0, plain_shading(renderer))
         assert renderer.stats["raster_passes"] == 1
-        save("highlights.png", label_free_grid(pictures, columns=4))
+        save("highlights.png", label_free_grid(pictures, columns=4), palette=True)
 
     # Stroke colours from the base colour: dark strokes a darker shade, light strokes a lighter
     # one, of a material colour (teapot) and of vertex colours (sphere).
@@ -360,7 +361,7 @@ def main() -> int:
         rows = [[renderer.render(style=dataclasses.replace(PRESETS[name], outline=on)) for name in HATCHING_PRESETS]
                 for on in (True, False)]  # fmt: skip
         assert renderer.stats["raster_passes"] == 1
-        save("outlines.png", label_free_grid(rows[0] + rows[1], columns=len(HATCHING_PRESETS)))
+        save("outlines.png", label_free_grid(rows[0] + rows[1], columns=len(HATCHING_PRESETS)), palette=True)
     with Renderer((420, 300), style="ink") as renderer:
         renderer.set_mesh(None)
         teapot = renderer.render(light=(-0.6, 0.7, 0.6))
