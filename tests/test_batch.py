@@ -180,3 +180,41 @@ def test_ray_renders_the_same_pictures_as_the_local_pool(pool_run, meshes, tmp_p
     assert sorted(ray_pictures) == sorted(pool_pictures)
     for name, picture in ray_pictures.items():
         assert np.array_equal(picture, pool_pictures[name]), name
+
+
+EXAMPLE_SCENE = Path(__file__).resolve().parents[1] / "docs" / "example_scene.toml"
+
+
+def test_scene_files_render_as_their_scenes_beside_meshes(meshes, tmp_path):
+    """A .toml input is rendered as its scene (its objects' styles, camera, lights, paper),
+    as `vkhatch render SCENE` draws it; the mesh files after it keep the batch's style (the
+    scene ran on a renderer of its own); a scene file that does not load fails alone."""
+    scene = tmp_path / "still_life.toml"
+    shutil.copy(EXAMPLE_SCENE, scene)
+    (tmp_path / "broken.toml").write_text("[[object]]\nmesh = 'teapot'\ncolour = 1\n")
+    sphere = meshes / "sphere.ply"
+    outdir = tmp_path / "out"
+    result = run_in_process(
+        [
+            "batch",
+            str(scene),
+            str(tmp_path / "broken.toml"),
+            str(sphere),
+            "-o",
+            str(outdir),
+            *SIZE,
+            "--style",
+            "pencil",
+        ],
+        tmp_path,
+    )
+    assert result.returncode == 1, result.stderr + result.crash  # the broken scene file failed
+    note, *errors = result.stderr.splitlines()
+    assert note.startswith("vkhatch: note: scene files keep their objects' own styles"), result.stderr
+    assert len(errors) == 1 and "broken.toml" in errors[0] and "colour" in errors[0], result.stderr
+    assert [r["status"] for r in manifest(outdir)] == ["ok", "failed", "ok"]
+    for args, name in (([str(scene)], "still_life.png"), ([str(sphere), "--style", "pencil"], "sphere.png")):
+        expected = run_in_process(["render", *args, "-o", f"alone_{name}", *SIZE], tmp_path)
+        assert expected.returncode == 0, expected.stderr + expected.crash
+        np.testing.assert_array_equal(iio.imread(outdir / name), iio.imread(tmp_path / f"alone_{name}"))
+    assert tuple(iio.imread(outdir / "still_life.png")[0, 0]) == (255, 250, 240)  # the file's paper

@@ -1,4 +1,7 @@
 """Batch rendering: every mesh file of some inputs rendered once, to OUTDIR/NAME.png.
+A TOML scene file named as an input (or matched by a glob) is rendered as its scene: every
+object in its own style, with its own camera, lights and paper; the batch's look settings
+are for mesh files.
 
     from vkhatch.batch import BatchSettings, collect_jobs, run_batch
     jobs = collect_jobs(["meshes/", "more/*.ply"], "out")
@@ -58,14 +61,19 @@ def _mesh_suffixes() -> set[str]:
     return {f".{name}" for name in mesh_formats()}
 
 
+def is_scene_job(job: Job) -> bool:
+    """A TOML scene file (glTF files are meshes here: their nodes merged into one)."""
+    return Path(job.input).suffix.lower() == ".toml"
+
+
 def _scan_folder(folder: Path, suffixes: set[str]) -> list[Path]:
     return sorted(p for p in folder.rglob("*") if p.is_file() and p.suffix.lower() in suffixes)
 
 
 def collect_jobs(inputs: Sequence[str | os.PathLike], outdir: str | os.PathLike) -> list[Job]:
-    """Files (rendered whatever their suffix: a file that is no mesh is reported as failed),
-    folders (every file with a mesh format's suffix, recursively; outputs keep the relative
-    folders) and globs. An input that names nothing is refused; so is a batch of no files.
+    """Files (rendered whatever their suffix: a file that is no mesh is reported as failed;
+    a .toml file as a scene), folders (every file with a mesh format's suffix, recursively;
+    outputs keep the relative folders) and globs. An input that names nothing is refused; so is a batch of no files.
     Two inputs that would share an output name get the input's suffix in theirs (a.ply.png)."""
     outdir = Path(outdir)
     if outdir.exists() and not outdir.is_dir():
@@ -137,25 +145,35 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _renderer_for(settings: BatchSettings):
-    """This process's renderer, made on its first file (or when the batch settings change)."""
+def _renderer_for(settings: BatchSettings, scene_quality: str | None | bool = False):
+    """This process's renderer for mesh files, made on its first file (or when the batch
+    settings change). Scene files get renderers of their own, one per quality their objects
+    ask for (`scene_quality`: None for none; supersampling and precision are a renderer's for
+    its life), so that a scene never leaves its styles on the mesh files' renderer."""
     from vkhatch.renderer import Renderer
 
-    if _worker.get("settings") != settings or _worker.get("renderer") is None:
+    if _worker.get("settings") != settings:
         close_worker_renderer()
-        renderer = Renderer(settings.size, style=settings.style, device=settings.device)
-        renderer.set_material(settings.material)
-        _worker.update(settings=settings, renderer=renderer)
+    renderers = _worker.setdefault("renderers", {})
+    key = ("mesh",) if scene_quality is False else ("scene", scene_quality)
+    if key not in renderers:
+        if scene_quality is False:
+            renderer = Renderer(settings.size, style=settings.style, device=settings.device)
+            renderer.set_material(settings.material)
+        else:
+            renderer = Renderer(settings.size, device=settings.device, quality=scene_quality)
+        renderers[key] = renderer
+        _worker["settings"] = settings
         _worker["made"] = _worker.get("made", 0) + 1
-    return _worker["renderer"]
+    return renderers[key]
 
 
 def close_worker_renderer() -> None:
     from vkhatch.animation import settle
 
-    renderer = _worker.pop("renderer", None)
+    renderers = _worker.pop("renderers", {})
     _worker.pop("settings", None)
-    if renderer is not None:
+    for renderer in renderers.values():
         settle(renderer)  # an interrupted frame may still be executing
         renderer.close()
 
@@ -166,20 +184,32 @@ def render_job(job: Job, settings: BatchSettings) -> dict:
     import vulkan as vk
 
     from vkhatch.cli import write_image_atomically
-    from vkhatch.gpu import validation
     from vkhatch.scene import load_mesh
 
     start = time.perf_counter()
     record = {"input": job.input, "output": job.output, "status": "ok", "error": None}
+    scene, quality = None, False
     try:
-        renderer = _renderer_for(settings)
+        if is_scene_job(job):  # read before any device work: a bad file fails alone
+            from vkhatch.scene_file import load_scene
+            from vkhatch.scene_plan import scene_quality
+
+            scene = load_scene(job.input)
+            quality = scene_quality(scene)
+    except Exception as exc:  # noqa: BLE001 - one failing file is reported and skipped
+        record.update(status="failed", error=_describe(exc))
+        return _finish(record, start)
+    try:
+        renderer = _renderer_for(settings, quality)
     except Exception as exc:  # noqa: BLE001
         record.update(status="failed", error=f"device error: {_describe(exc)}", fatal=True)
     else:
         try:
-            mesh = load_mesh(job.input)
-            renderer.set_mesh(mesh)
-            renderer.set_lights(settings.lights if settings.lights is not None else (Light(),))
+            if scene is not None:
+                renderer.set_scene(scene)
+            else:
+                renderer.set_mesh(load_mesh(job.input))
+                renderer.set_lights(settings.lights if settings.lights is not None else (Light(),))
             picture = renderer.render()
             Path(job.output).parent.mkdir(parents=True, exist_ok=True)
             write_image_atomically(Path(job.output), picture)
@@ -188,6 +218,13 @@ def render_job(job: Job, settings: BatchSettings) -> dict:
             record.update(status="failed", error=("device error: " if device else "") + _describe(exc))
             if device:
                 close_worker_renderer()  # the next file gets a fresh renderer
+    return _finish(record, start)
+
+
+def _finish(record: dict, start: float) -> dict:
+    """The record's time, validation messages and process facts."""
+    from vkhatch.gpu import validation
+
     record["time"] = round(time.perf_counter() - start, 4)
     record["validation"] = [str(m) for m in validation.take_all()]
     record["pid"] = os.getpid()

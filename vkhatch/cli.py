@@ -239,7 +239,12 @@ def build_parser() -> argparse.ArgumentParser:
     turntable.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
     add_look_options(turntable)
     batch = commands.add_parser("batch", help="render every mesh file of files, folders and globs to OUTDIR")
-    batch.add_argument("inputs", nargs="+", metavar="INPUT", help="mesh files, folders (searched recursively), globs")
+    batch.add_argument(
+        "inputs",
+        nargs="+",
+        metavar="INPUT",
+        help="mesh files, .toml scene files, folders (searched recursively), globs",
+    )
     batch.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="folder for the pictures and manifest")
     batch.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     batch.add_argument("--workers", type=int, default=None, help="worker processes (default: 1; with --ray: the CPUs)")
@@ -373,6 +378,13 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int],
     camera = camera or fit_camera(mesh, size[0] / size[1])  # the framing render() uses without --camera
     reason = empty_picture_reason(mesh, camera, size)
     return None if reason is None else f"the picture is empty: {reason}"
+
+
+def look_options_given(args: argparse.Namespace) -> bool:
+    """Whether any look option (add_look_options, but --device) was given."""
+    names = ("light", "style", "stroke", "background", "specular", "color", "shades", "ambient", "scale", "seed",
+             "filter", "antialias", "quality", "uv", "outline", "outline_width", "brush_text", "brush_scale")  # fmt: skip
+    return any(getattr(args, name, None) not in (None, False, []) for name in names)
 
 
 def look_from_args(args: argparse.Namespace):
@@ -587,6 +599,11 @@ def run_batch(args: argparse.Namespace) -> int:
         raise InputError(f"--workers must be from 1 to 256, got {args.workers}")
     style, material, lights = look_from_args(args)
     jobs = collect_jobs(inputs, args.output)
+    from vkhatch.batch import is_scene_job
+
+    if any(map(is_scene_job, jobs)) and look_options_given(args):
+        print("vkhatch: note: scene files keep their objects' own styles, materials and lights; "
+              "the look options apply to the mesh files", file=sys.stderr)  # fmt: skip
     outdir = Path(args.output)
     try:
         outdir.mkdir(exist_ok=True)
