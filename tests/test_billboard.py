@@ -536,7 +536,8 @@ def test_a_far_billboard_is_filtered_over_its_footprint_not_aliased(gpu):
 def test_the_far_billboard_test_fails_without_mips(gpu, monkeypatch):
     import vkhatch.raster
 
-    monkeypatch.setattr(vkhatch.raster, "mip_chain", lambda image, alpha_weighted=False: [image])
+    monkeypatch.setattr(vkhatch.raster, "cutout_mip_chain", lambda image: [image])
+    monkeypatch.setattr(vkhatch.raster, "mip_chain", lambda image, weights=None: [image])
     grey = minified_base_colour(gpu)
     print(f"without mips: spread {grey.std():.3f}")
     assert grey.std() > 0.1  # aliased: single texels, black and white

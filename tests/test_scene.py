@@ -288,12 +288,14 @@ def test_bad_scenes_are_refused_in_one_line(gpu, meshes):
             renderer.set_object_style("nobody", "ink")
 
 
-def test_a_scene_with_no_object_in_view_draws_the_bare_paper(gpu, meshes):
+@pytest.mark.parametrize("supersample", [1, 2])
+def test_a_scene_with_no_object_in_view_draws_the_bare_paper(gpu, meshes, supersample):
+    """Supersampled too: the page alone is resolved (a frame with no group once crashed)."""
     _, ball = meshes
     behind = np.eye(4)
     behind[2, 3] = 50.0
     camera = vkhatch.Camera(eye=(0.0, 0.0, 10.0), target=(0.0, 0.0, 0.0))
-    with Renderer(SIZE, context=gpu) as renderer:
+    with Renderer(SIZE, context=gpu, supersample=supersample) as renderer:
         renderer.set_scene(Scene((SceneObject(ball, np.eye(4), "hatch", name="ball"),), camera=camera))
         assert (renderer.render() < 255).any()
         renderer.set_scene(Scene((SceneObject(ball, behind, "hatch", name="ball"),), camera=camera))
@@ -301,6 +303,8 @@ def test_a_scene_with_no_object_in_view_draws_the_bare_paper(gpu, meshes):
         assert renderer.scene_plan.empty_reason == "the scene's only object is outside the camera's view"
         picture = renderer.render()
         assert (picture == 255).all() and renderer.tiles.count("covered") == 0
+        assert picture.shape == (SIZE[1], SIZE[0], 3)
+        assert [p.name for p in renderer.passes] == ["paper", *(["resolve"] if supersample > 1 else [])]
 
 
 def test_each_brush_group_paints_from_its_own_mesh_texture(gpu):
@@ -453,11 +457,11 @@ def test_lighting_as_a_pass_of_its_own_draws_the_same_scene(gpu, meshes):
 def test_restyling_a_scene_without_a_camera_fits_its_camera_once(gpu, meshes, monkeypatch):
     """The camera that frames every vertex is fitted once per geometry: restyling reuses it,
     moving an object fits it again (and frames the object where it went)."""
-    import vkhatch.renderer as renderer_module
+    import vkhatch.scene_plan as scene_plan_module
 
-    fitted = []
-    real = renderer_module.fit_scene_camera
-    monkeypatch.setattr(renderer_module, "fit_scene_camera", lambda *a: fitted.append(1) or real(*a))
+    fitted = []  # every fit over the vertices, the renderer's and plan_scene's alike
+    real = scene_plan_module.fit_camera
+    monkeypatch.setattr(scene_plan_module, "fit_camera", lambda *a: fitted.append(1) or real(*a))
     scene = three_styles(meshes)
     with Renderer(SIZE, context=gpu) as renderer:
         renderer.set_scene(scene)

@@ -555,11 +555,13 @@ def test_any_values_give_a_scene_or_one_line(data):
         assert len(scene.objects) == len(data["object"]) + len(data.get("billboard", []))
 
 
-def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path):
-
+@pytest.mark.parametrize("quality", ["default", "high"])
+def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path, quality):
     text = '[camera]\neye = [0, 0, 10]\ntarget = [0, 0, 20]\n[[object]]\nmesh = { primitive = "box" }\n'
     write(tmp_path, "away.toml", text)
-    result = run_in_process(["render", "away.toml", "-o", "away.png", "--size", "32x24"], tmp_path)
+    result = run_in_process(
+        ["render", "away.toml", "-o", "away.png", "--size", "32x24", "--quality", quality], tmp_path
+    )
     assert result.returncode == 0, result.stderr + result.crash
     assert result.stderr == "vkhatch: warning: the picture is empty: every object is outside the camera's view\n"
     picture = iio.imread(tmp_path / "away.png")

@@ -23,7 +23,7 @@ from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, DescriptorSet
 from vkhatch.gpu.std140 import layout_of, pack, uniform
 from vkhatch.scene import VERTEX_FLOATS, Camera, MeshData, box_frame
-from vkhatch.textures.resample import mip_chain
+from vkhatch.textures.resample import cutout_mip_chain, mip_chain
 
 CAMERA_BINDING, BASE_TEXTURE_BINDING, NORMAL_TEXTURE_BINDING = 0, 1, 2
 IDENTITY = tuple(tuple(row) for row in np.eye(4))
@@ -69,6 +69,7 @@ class BillboardDraw:
     normal_map: np.ndarray  # (H, W, 4) float32, drawing frame, row 0 at the top
     texture_transform: tuple[float, float, float, float]
     height: float  # world units per unit of the drawing's frame
+    coverage: np.ndarray  # (H, W) bool, row 0 at the top: where the drawing is
 
 
 WHITE = np.full((1, 1, 4), 255, np.uint8)
@@ -77,7 +78,8 @@ WHITE = np.full((1, 1, 4), 255, np.uint8)
 class _MeshSlot:
     """A mesh's vertex buffer and texture on the device."""
 
-    def __init__(self, ctx, mesh: MeshData) -> None:
+    def __init__(self, ctx, mesh: MeshData, cutout: bool = False) -> None:
+        """`cutout`: the texture's alpha cuts the surface out (a billboard's drawing)."""
         self.mesh = mesh  # held so that id(mesh) stays this mesh's
         data = mesh.vertices
         self.vertex_count = len(data)
@@ -87,7 +89,8 @@ class _MeshSlot:
         upload_buffer(ctx, self.vertex_buffer, data)
         self.texture: Image | None = None
         if mesh.texture is not None:
-            self.texture = _texture(ctx, mesh.texture, alpha_weighted=True)
+            chain = cutout_mip_chain if cutout else mip_chain
+            self.texture = _texture(ctx, chain(mesh.texture))
 
     def close(self) -> None:
         self.vertex_buffer.close()
@@ -95,24 +98,24 @@ class _MeshSlot:
             self.texture.close()
 
 
-def _texture(
-    ctx, rgba: np.ndarray, vk_format: int = vk.VK_FORMAT_R8G8B8A8_UNORM, alpha_weighted: bool = False
-) -> Image:
-    """A sampled texture with its whole mip chain (area-averaged on the host), so that a
-    texture seen smaller than it is (a far billboard, a finely textured mesh) is filtered
-    over its footprint instead of aliasing; the brush pass reads level 0 only."""
-    levels = mip_chain(rgba, alpha_weighted)
-    height, width = rgba.shape[:2]
+def _texture(ctx, levels: list[np.ndarray], vk_format: int = vk.VK_FORMAT_R8G8B8A8_UNORM) -> Image:
+    """A sampled texture with its whole mip chain (vkhatch/textures/resample.py: area-averaged
+    on the host), so that a texture seen smaller than it is (a far billboard, a finely
+    textured mesh) is filtered over its footprint instead of aliasing; the brush pass reads
+    level 0 only."""
+    height, width = levels[0].shape[:2]
     usage = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
     image = Image(ctx, width, height, vk_format, usage, mip_levels=len(levels))
     upload_image(ctx, image, levels, vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
     return image
 
 
-def _normal_texture(ctx, normal_map: np.ndarray) -> Image:
+def _normal_texture(ctx, normal_map: np.ndarray, coverage: np.ndarray) -> Image:
     """A billboard's normal map as an rgba16f texture, bottom row first (as the drawing's);
-    its coarser levels average the normals (the shader normalizes) and the heights."""
-    return _texture(ctx, np.ascontiguousarray(normal_map[::-1]).astype(np.float16), vk.VK_FORMAT_R16G16B16A16_SFLOAT)
+    its coarser levels average the normals (the shader normalizes) and the heights over the
+    drawing's coverage."""
+    flipped = np.ascontiguousarray(normal_map[::-1]).astype(np.float16)
+    return _texture(ctx, mip_chain(flipped, coverage[::-1].astype(np.float32)), vk.VK_FORMAT_R16G16B16A16_SFLOAT)
 
 
 class _ObjectSlot:
@@ -151,7 +154,7 @@ class GBufferRaster:
         self._view = np.eye(4)
         self._projection = np.eye(4)
         self.sampler = Sampler(ctx, linear=True, max_lod=vk.VK_LOD_CLAMP_NONE)  # trilinear over the mip chains
-        self.white = _texture(ctx, WHITE)
+        self.white = _texture(ctx, [WHITE])
         self.pipelines: dict[bool, GraphicsPipeline] = {}  # by cull_back
         self.pipeline = self._pipeline(cull_back=False)
         self.meshes: dict[int, _MeshSlot] = {}  # by id(MeshData)
@@ -216,20 +219,22 @@ class GBufferRaster:
         items = list(items)
         changed = len(items) != len(self.items)
         wanted = {id(item.mesh): item.mesh for item in items}
+        cutouts = {id(item.mesh) for item in items if item.billboard is not None}
         for key in [k for k in self.meshes if k not in wanted]:
             self.meshes.pop(key).close()
             changed = True
         for key, mesh in wanted.items():
             if key not in self.meshes:
-                self.meshes[key] = _MeshSlot(self.ctx, mesh)
+                self.meshes[key] = _MeshSlot(self.ctx, mesh, cutout=key in cutouts)
                 self.stats["mesh_uploads"] += 1
                 changed = True
-        wanted_maps = {id(i.billboard.normal_map): i.billboard.normal_map for i in items if i.billboard is not None}
+        wanted_maps = {id(i.billboard.normal_map): i.billboard for i in items if i.billboard is not None}
         for key in [k for k in self.normal_textures if k not in wanted_maps]:
             self.normal_textures.pop(key)[1].close()
-        for key, normal_map in wanted_maps.items():
+        for key, board in wanted_maps.items():
             if key not in self.normal_textures:
-                self.normal_textures[key] = (normal_map, _normal_texture(self.ctx, normal_map))
+                texture = _normal_texture(self.ctx, board.normal_map, board.coverage)
+                self.normal_textures[key] = (board.normal_map, texture)
         while len(self.slots) < len(items):
             self.slots.append(_ObjectSlot(self.ctx))
         while len(self.slots) > len(items):

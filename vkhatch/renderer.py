@@ -41,7 +41,7 @@ from vkhatch.quality import apply_quality, quality_preset
 from vkhatch.raster import BillboardDraw, DrawItem, GBufferRaster
 from vkhatch.scene import Camera, Light, Material, MeshData, as_material, fit_camera, load_mesh
 from vkhatch.scene_model import Scene, SceneObject
-from vkhatch.scene_plan import ScenePlan, fit_scene_camera, plan_scene
+from vkhatch.scene_plan import ONCE_PER_FRAME, ScenePlan, fit_scene_camera, plan_scene
 from vkhatch.style import HatchingStyle
 
 MeshSource = str | Path | trimesh.Trimesh | MeshData | None
@@ -420,17 +420,20 @@ class Renderer:
             self._tiles_valid = False
         passes = self._passes_for(dataclasses.replace(base, passes=("paper",)), style)
         for group in plan.groups:
-            group_plan = dataclasses.replace(group.plan, passes=tuple(n for n in group.plan.passes if n != "paper"))
+            group_plan = dataclasses.replace(
+                group.plan, passes=tuple(n for n in group.plan.passes if n not in ONCE_PER_FRAME)
+            )
             passes += [
                 p
                 for p in self._passes_for(group_plan, group.style, group.index if grouped else None)
-                if p not in passes  # a pass that cannot be restricted to a group (the resolve) runs once
+                if p not in passes  # a pass that cannot be restricted to a group runs once
             ]
-        if not plan.groups and self.supersample > 1:  # nothing drawn: the page is resolved all the same
+        if self.supersample > 1:  # one resolve for the whole frame (also of a page with nothing drawn)
             passes += self._passes_for(dataclasses.replace(base, passes=("resolve",)), style)
         rebuild = [id(p) for p in passes] != [id(p) for p in self.passes]
         for compute_pass in passes:
-            group_style = style if compute_pass.name == "paper" else plan.groups[compute_pass.group or 0].style
+            once = compute_pass.name in ONCE_PER_FRAME or not plan.groups
+            group_style = style if once else plan.groups[compute_pass.group or 0].style
             rebuild |= compute_pass.set_style(group_style)
         rebuild |= self._apply_variants(passes)
         self.passes = passes
@@ -458,7 +461,9 @@ class Renderer:
         if obj.billboard is None:
             return DrawItem(obj.mesh, obj.transform, obj.material.color, object_id)
         board = obj.billboard
-        extra = BillboardDraw(board.normal_map_cached(self.ctx), board.texture_transform(), board.height)
+        extra = BillboardDraw(
+            board.normal_map_cached(self.ctx), board.texture_transform(), board.height, board.coverage
+        )
         return DrawItem(obj.mesh, board.transform_for(view), obj.material.color, object_id, extra)
 
     @staticmethod

@@ -37,27 +37,58 @@ def _halved(values: np.ndarray, height: int, width: int) -> np.ndarray:
     return resample(resample(values, height, axis=0), width, axis=1).astype(np.float32)
 
 
-def mip_chain(image: np.ndarray, alpha_weighted: bool = False) -> list[np.ndarray]:
-    """Every mip level of a (H, W, C) image down to 1x1, level 0 (the image itself) first,
-    each side halved (rounded down, at least 1) by area averaging (in float32: the levels are
-    stored in 8 or 16 bits), in the image's dtype (integers rounded). `alpha_weighted`: RGBA
-    whose colour is averaged weighted by alpha (premultiplied), so that transparent texels
-    lend no colour to a coverage edge (where a whole block is transparent, its plain average)."""
-    dtype = image.dtype
-    info = np.iinfo(dtype) if np.issubdtype(dtype, np.integer) else None
-    plain = image.astype(np.float32) / (info.max if info else 1.0)
-    weighted = np.concatenate([plain[..., :3] * plain[..., 3:], plain[..., 3:]], axis=-1) if alpha_weighted else None
-    out = [image]
-    while max(plain.shape[:2]) > 1:
-        height, width = (max(1, n // 2) for n in plain.shape[:2])
-        plain = _halved(plain, height, width)
-        level = plain
+def _float_chain(values: np.ndarray, weights: np.ndarray | None) -> list[np.ndarray]:
+    """The levels of (H, W, C) float values down to 1x1, level 0 first, each side halved
+    (rounded down, at least 1) by area averaging in float32 (the levels are stored in 8 or
+    16 bits), weighted by (H, W) `weights` where given (a block of weight 0: its plain mean)."""
+    values = values.astype(np.float32)
+    plain = [values]
+    weighted = None if weights is None else [np.concatenate([values * weights[..., None], weights[..., None]], -1)]
+    while max(plain[-1].shape[:2]) > 1:
+        height, width = (max(1, n // 2) for n in plain[-1].shape[:2])
+        plain.append(_halved(plain[-1], height, width))
         if weighted is not None:
-            weighted = _halved(weighted, height, width)
-            alpha = weighted[..., 3:]
-            colour = np.where(alpha > 0, weighted[..., :3] / np.maximum(alpha, 1e-12), plain[..., :3])
-            level = np.concatenate([colour, alpha], axis=-1)
-        if info is not None:
-            level = np.round(np.clip(level, 0.0, 1.0) * info.max)
-        out.append(level.astype(dtype))
-    return out
+            weighted.append(_halved(weighted[-1], height, width))
+    if weighted is None:
+        return plain
+    levels = [values]
+    for mean, sums in zip(plain[1:], weighted[1:], strict=True):
+        weight = sums[..., -1:]
+        levels.append(np.where(weight > 0, sums[..., :-1] / np.maximum(weight, 1e-12), mean))
+    return levels
+
+
+def _stored(level: np.ndarray, dtype: np.dtype) -> np.ndarray:
+    if np.issubdtype(dtype, np.integer):
+        return np.round(np.clip(level, 0.0, 1.0) * np.iinfo(dtype).max).astype(dtype)
+    return level.astype(dtype)
+
+
+def _unit(image: np.ndarray) -> np.ndarray:
+    info = np.iinfo(image.dtype) if np.issubdtype(image.dtype, np.integer) else None
+    return image.astype(np.float32) / (info.max if info else 1.0)
+
+
+def mip_chain(image: np.ndarray, weights: np.ndarray | None = None) -> list[np.ndarray]:
+    """Every mip level of a (H, W, C) image, level 0 (the image itself) first, down to 1x1,
+    in the image's dtype (integers rounded); `weights` (H, W): each level's texels are the
+    weighted means of what they cover (a billboard's normals by its drawing's coverage, so
+    the outside lends no normal or height to the edge)."""
+    return [image] + [_stored(level, image.dtype) for level in _float_chain(_unit(image), weights)[1:]]
+
+
+def cutout_mip_chain(rgba: np.ndarray) -> list[np.ndarray]:
+    """The mip levels of an RGBA texture whose alpha cuts the surface out (a billboard's
+    drawing): the colour averaged weighted by the alpha, so that cut-away texels lend no
+    colour to the edge; the alpha its plain mean. (A cut-out part narrower than about two
+    texels of the level in use falls below the cut there and is not drawn far away: a
+    coverage-preserving scale of each level's alpha, after Castano, was tried and spent its
+    budget on the large shapes' edges instead of the thin parts.)"""
+    values = _unit(rgba)
+    alpha = values[..., 3]
+    colours = _float_chain(values[..., :3], alpha)
+    alphas = _float_chain(alpha[..., None], None)
+    return [rgba] + [
+        _stored(np.concatenate([colour, level_alpha], axis=-1), rgba.dtype)
+        for colour, level_alpha in zip(colours[1:], alphas[1:], strict=True)
+    ]
