@@ -180,3 +180,17 @@ def test_no_interval_bound_sits_on_the_ambient(name):
     style = PRESETS[name]
     bounds = np.array([bound for app in style.applications for bound in (app.start, app.end)])
     assert np.abs(bounds - style.ambient).min() > 2 * EPSILON
+
+
+def test_the_tone_offsets_keep_layers_of_one_direction_apart():
+    """Every application a style can have gets its own offset, and layers of strokes in one
+    direction lie at least 0.09 apart across their strokes (v, circularly), so that they
+    darken different texels rather than the same ones."""
+    from vkhatch.style import MAX_APPLICATIONS, TONE_OFFSETS
+
+    assert len(TONE_OFFSETS) == MAX_APPLICATIONS
+    for parity in (0, 1):
+        across = np.array([v for k, (_, v) in enumerate(TONE_OFFSETS) if k % 2 == parity])
+        gaps = np.abs(across[:, None] - across[None, :]) % 1.0
+        gaps = np.minimum(gaps, 1.0 - gaps) + np.eye(len(across))
+        assert gaps.min() >= 0.09 - 1e-9, (parity, gaps.min())

@@ -179,10 +179,12 @@ def as_brush(value: object) -> BrushStyle | None:
 
 
 # Offsets of the applications tone_applications makes: every layer of strokes in a direction
-# shifted against the others, so their strokes fall independently of one another.
+# shifted against the others, so their strokes fall independently of one another. Layers of
+# one direction (even k: along u, odd k: swapped) lie at least 0.09 apart across their
+# strokes (v, circularly): the last eight were chosen greedily to be as far as they can.
 TONE_OFFSETS = (
     (0.0, 0.0), (0.0, 0.0), (0.37, 0.61), (0.71, 0.23), (0.13, 0.47), (0.53, 0.89), (0.29, 0.17), (0.83, 0.41),
-    (0.76, 0.21), (0.52, 0.78), (0.03, 0.92), (0.54, 0.06), (0.29, 0.63), (0.05, 0.35), (0.8, 0.77), (0.31, 0.91),
+    (0.69, 0.8), (0.2, 0.65), (0.7, 0.32), (0.51, 0.53), (0.41, 0.9), (0.81, 0.77), (0.97, 0.71), (0.3, 0.12),
 )  # fmt: skip
 
 
