@@ -24,9 +24,10 @@ import trimesh
 from cli_harness import run_in_process, subprocess_env
 
 from vkhatch import Renderer, load_mesh
-from vkhatch.animation import AsyncWriter, FrameWriter, orbit, orbit_frames, scene_with, turntable
+from vkhatch.animation import AsyncWriter, FrameWriter, orbit, orbit_frames, turntable
 from vkhatch.errors import InputError
 from vkhatch.presets import PRESETS
+from vkhatch.scene_file import load_scene
 from vkhatch.scene_model import Scene, SceneObject
 from vkhatch.scene_plan import scene_framing
 
@@ -299,8 +300,8 @@ def test_a_scene_turntable_draws_every_object_in_its_own_style_in_frame(gpu):
             border = np.concatenate([picture[0], picture[-1], picture[:, 0], picture[:, -1]])
             assert (border == 255).all(), "an object touches the frame's edge"
         # One style for every object gives another picture: the scene's own styles were drawn.
-        renderer.set_scene(dataclasses.replace(scene_with(scene, style=PRESETS["hatch"]), camera=frames[-1].camera,
-                                               lights=frames[-1].lights))  # fmt: skip
+        one_style = scene.with_every_object(style=PRESETS["hatch"])
+        renderer.set_scene(dataclasses.replace(one_style, camera=frames[-1].camera, lights=frames[-1].lights))
         assert not np.array_equal(pictures[-1], renderer.render())
 
 
@@ -313,18 +314,28 @@ def test_cli_turntable_of_a_scene_file(tmp_path):
     pictures = [iio.imread(tmp_path / "frames" / name) for name in names]
     assert all((p[0, 0] == (255, 250, 240)).all() for p in pictures)  # the file's paper
     assert len({p.tobytes() for p in pictures}) == 3  # the camera went round
-    # A light orbit keeps the file's camera: the G-buffer is the same, only the light moves.
-    result = run_in_process(["turntable", str(EXAMPLE_SCENE), "-o", "light", "--frames", "2", "--size", "96x54",
+    # A light orbit keeps the file's camera: its frames are the scene from that camera with
+    # the lights turned about the scene's centre.
+    result = run_in_process(["turntable", str(EXAMPLE_SCENE), "-o", "light", "--frames", "3", "--size", "96x54",
                              "--orbit", "light"], tmp_path)  # fmt: skip
     assert result.returncode == 0, result.stderr + result.crash
+    lit = [iio.imread(tmp_path / "light" / f"frame_{i:04d}.png") for i in range(3)]
+    scene = load_scene(EXAMPLE_SCENE)
+    frames = orbit(scene_framing(scene), (96, 54), 3, "light", scene.lights)
+    with Renderer((96, 54)) as renderer:
+        for picture, frame in zip(lit, frames, strict=True):
+            renderer.set_scene(dataclasses.replace(scene, lights=frame.lights))
+            np.testing.assert_array_equal(picture, renderer.render())
+    assert len({p.tobytes() for p in lit}) == 3
 
 
 def test_a_scene_turntable_at_a_supersampling_quality(tmp_path):
+    """high against draft: the same filter (the sampler), so only the 2x2 supersampling differs."""
     frames = {}
-    for quality in ("default", "high"):
+    for quality in ("draft", "high"):
         result = run_in_process(["turntable", str(EXAMPLE_SCENE), "-o", quality, "--frames", "2", "--size", "64x36",
                                  "--quality", quality], tmp_path)  # fmt: skip
         assert result.returncode == 0, result.stderr + result.crash
         frames[quality] = iio.imread(tmp_path / quality / "frame_0001.png")
     assert frames["high"].shape == (36, 64, 3)
-    assert np.abs(frames["high"].astype(int) - frames["default"]).mean() > 2  # antialiased
+    assert np.abs(frames["high"].astype(int) - frames["draft"]).mean() > 2  # antialiased

@@ -224,3 +224,14 @@ def test_frames_create_no_vulkan_object(gpu):
             renderer.set_camera(None)
             renderer.render(style=vkhatch.HatchingStyle(seed=1, ambient=0.1 + 0.05 * i))
         assert dict(gpu.created) == before
+
+
+@pytest.mark.parametrize("texture", [np.zeros((4, 4, 3), np.uint8), np.zeros((4, 4, 4), np.float32), np.zeros((4, 4))])
+def test_a_mesh_texture_that_is_not_rgba8_is_refused_in_one_line(gpu, texture):
+    mesh = dataclasses.replace(load_mesh(None), texture=texture)
+    with Renderer((16, 16), context=gpu) as renderer:
+        with pytest.raises(InputError, match=r"\(H, W, 4\) uint8 RGBA") as info:
+            renderer.set_mesh(mesh)
+        assert "\n" not in str(info.value)
+        with pytest.raises(InputError, match=r"\(H, W, 4\) uint8 RGBA"):
+            renderer.set_scene(vkhatch.Scene.single(mesh))

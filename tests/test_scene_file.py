@@ -570,16 +570,17 @@ def test_a_scene_out_of_view_renders_the_page_with_a_warning(tmp_path, quality):
 
 def test_a_supersampling_quality_on_a_scene_supersamples_it(tmp_path):
     """--quality high gives every object its filter and the frame its 2x2 supersampling (one
-    resolve pass), which `vkhatch plan` shows."""
+    resolve pass), which `vkhatch plan` shows; against draft (the same filter) only the
+    supersampling differs."""
     pictures = {}
-    for quality in ("default", "high"):
+    for quality in ("draft", "high"):
         result = run_in_process(
             ["render", str(EXAMPLE), "-o", f"{quality}.png", "--size", "64x36", "--quality", quality], tmp_path
         )
         assert result.returncode == 0, result.stderr + result.crash
         pictures[quality] = iio.imread(tmp_path / f"{quality}.png")
     assert pictures["high"].shape == (36, 64, 3)
-    assert np.abs(pictures["high"].astype(int) - pictures["default"]).mean() > 2  # antialiased
+    assert np.abs(pictures["high"].astype(int) - pictures["draft"]).mean() > 2  # antialiased
     result = run_in_process(["plan", str(EXAMPLE), "--size", "64x36", "--quality", "high"], tmp_path)
     assert result.returncode == 0, result.stderr + result.crash
     assert "(rendered at 128x72, 2x2 supersampling)" in result.stdout

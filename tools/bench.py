@@ -141,7 +141,7 @@ def measure_iteration(
     # A style change between two stroke-lookup presets (new single strokes and lookup texture
     # uploaded into the existing images, then compute + readback); it must not rasterize.
     # Both without outlines: a change of stroke look only.
-    # Alternately to ink (8 applications) and to pencil (12): each style's rows get every other iteration.
+    # Alternately to ink and to pencil (8 and 12 applications): each style's rows get every other iteration.
     lookup = {name: dataclasses.replace(PRESETS[name], outline=False) for name in LOOKUP_STYLES}
     to, other = LOOKUP_STYLES if i % 2 else LOOKUP_STYLES[::-1]
     r.set_style(lookup[other])

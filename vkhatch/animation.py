@@ -129,8 +129,9 @@ def orbit(
     """A turntable's frames (of a mesh, or of a scene's `scene_plan.scene_framing`).
     "camera": the camera circles the mesh and the lights go round
     with it, as if the mesh turned on a turntable under fixed lights (strokes, attached to
-    the surface, turn with it). "light": the camera stays (the default framing) and the
-    lights circle the mesh, which re-runs only the compute passes."""
+    the surface, turn with it). "light": the camera stays (the renderer's: the default
+    framing, or a scene's own camera) and the lights circle the mesh, which re-runs only
+    the compute passes."""
     if kind not in ORBITS:
         raise InputError(f"orbit must be one of {', '.join(ORBITS)}, got {kind!r}")
     lights = tuple(lights) if lights is not None else (Light(),)
@@ -547,8 +548,10 @@ def turntable(
     if isinstance(mesh, Scene):
         from vkhatch.scene_plan import scene_framing, scene_quality
 
-        scene = scene_with(mesh, as_style(style) if style is not None else None,
-                           as_material(material) if material is not None else None)  # fmt: skip
+        changes = {"style": as_style(style)} if style is not None else {}
+        if material is not None:
+            changes["material"] = as_material(material)
+        scene = mesh.with_every_object(**changes)
         lights = as_lights(light) if light is not None else scene.lights
         plan = orbit(scene_framing(scene), size, frames, orbit_kind, lights, degrees, elevation_deg)
         with Renderer(size, device=device, quality=scene_quality(scene)) as renderer:
@@ -563,11 +566,3 @@ def turntable(
         renderer.set_material(material)
         renderer.set_mesh(mesh_data)
         return run_turntable(renderer, plan, output, fps, progress)
-
-
-def scene_with(scene, style=None, material=None):
-    """`scene` with `style` and `material`, where not None, given to every object."""
-    changes = {key: value for key, value in (("style", style), ("material", material)) if value is not None}
-    if not changes:
-        return scene
-    return dataclasses.replace(scene, objects=tuple(dataclasses.replace(o, **changes) for o in scene.objects))

@@ -290,12 +290,7 @@ def print_plan(args: argparse.Namespace) -> None:
         else:
             scene = load_scene(args.scene)
             if args.style is not None:  # --style replaces every object's
-                import dataclasses
-
-                style = style_named(args.style)
-                scene = dataclasses.replace(
-                    scene, objects=tuple(dataclasses.replace(o, style=style) for o in scene.objects)
-                )
+                scene = scene.with_every_object(style=style_named(args.style))
         if args.quality is not None:  # as `vkhatch render SCENE --quality`: every object's
             import dataclasses
 

@@ -245,6 +245,11 @@ class Renderer:
             raise DeviceError("this renderer is closed")
 
     def _check_texture(self, mesh_data: MeshData) -> None:
+        texture = mesh_data.texture
+        if texture is not None and (texture.ndim != 3 or texture.shape[2] != 4 or texture.dtype != np.uint8):
+            raise InputError(
+                f"the mesh's texture must be an (H, W, 4) uint8 RGBA array, got {texture.dtype} {texture.shape}"
+            )
         if mesh_data.texture is not None and max(mesh_data.texture.shape[:2]) > self.ctx.max_image_size:
             height, width = mesh_data.texture.shape[:2]
             raise InputError(
@@ -305,9 +310,8 @@ class Renderer:
         self._check_open()
         material = as_material(material)
         if self.scene is not None:  # every object of the scene
-            objects = tuple(dataclasses.replace(o, material=material) for o in self.scene.objects)
             self.material = material
-            self.set_scene(dataclasses.replace(self.scene, objects=objects))
+            self.set_scene(self.scene.with_every_object(material=material))
             return
         if material.color != self.material.color:
             self.raster.set_material_color(material.color)
@@ -348,8 +352,7 @@ class Renderer:
         self._check_open()
         style = as_style(style)
         if self.scene is not None:  # every object of the scene
-            objects = tuple(dataclasses.replace(o, style=style) for o in self.scene.objects)
-            self.set_scene(dataclasses.replace(self.scene, objects=objects))
+            self.set_scene(self.scene.with_every_object(style=style))
             return
         if style.scheme == "lookup":
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
@@ -493,9 +496,10 @@ class Renderer:
     def set_object_transform(self, which: int | str, transform) -> None:
         """Move one object of the scene: the next frame re-rasterizes. A billboard's transform
         follows the camera: move it with `move_billboard` (refused here, in one line)."""
-        if self._scene_object(which).billboard is not None:
+        obj = self._scene_object(which)
+        if obj.billboard is not None:
             raise InputError(
-                f"object {self._scene_object(which).name!r} is a billboard, turned for the camera every frame: "
+                f"object {obj.name!r} is a billboard, turned for the camera every frame: "
                 "move it with move_billboard(which, position)"
             )
         self.set_scene(self._replace_object(which, transform=transform))
@@ -557,6 +561,7 @@ class Renderer:
         if self.scene is None:
             return
         self.scene, self.scene_plan = None, None
+        self._fitted = None  # its meshes are not held past the scene
         self.graph.set_group_count(0)
         self._classified_groups = None
         self._tiles_valid = False

@@ -8,6 +8,7 @@ and draws it once per object with that object's transform.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -103,6 +104,11 @@ class Scene:
             raise InputError(f"scene camera must be a vkhatch.Camera or None, got {self.camera!r}")
         if self.paper is not None:
             object.__setattr__(self, "paper", colour("scene paper colour", self.paper))
+
+    def with_every_object(self, **changes) -> Scene:
+        """The scene with `changes` (SceneObject fields: style=, material=, ...) given to every
+        object, each checked again."""
+        return dataclasses.replace(self, objects=tuple(dataclasses.replace(o, **changes) for o in self.objects))
 
     @classmethod
     def single(

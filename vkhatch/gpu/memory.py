@@ -187,7 +187,9 @@ class Image(GpuResource):
 
 
 class Sampler(GpuResource):
-    """A sampler; vkhatch's shaders filter by hand with texelFetch, so nearest suffices."""
+    """A sampler: nearest for the compute passes' own filtering by texelFetch; `linear` with
+    `max_lod` (the highest level it may sample) for the raster pass's mip-mapped textures and
+    the stroke textures' hardware filter."""
 
     kind = "sampler"
 
