@@ -116,7 +116,9 @@ def test_tone_holds_under_stretch(gpu):
 @pytest.mark.parametrize("scheme", ["threshold", "lookup"])
 @pytest.mark.parametrize("stretch", [(16, 1), (1, 16)], ids=["along_u", "along_v"])
 def test_stretched_gpu_matches_twin(gpu, scheme, stretch):
-    style = dataclasses.replace(STYLE, scheme=scheme, texture_size=128, texture_levels=4)
+    # The lookup scheme's stencil gap fits about 0.3 of 2-texel strokes (more would warn that the texture is full).
+    lookup = {"coverage": 0.3} if scheme == "lookup" else {}
+    style = dataclasses.replace(STYLE, scheme=scheme, texture_size=128, texture_levels=4, **lookup)
     gbuffer = stretched_plane(*stretch)
     (picture,) = render(gpu, style, gbuffer, [0.4])
     lighting = Lighting(light(0.4), view_tan=VIEW_TAN)

@@ -88,7 +88,8 @@ def sphere_gbuffer(gpu, style: HatchingStyle, size=(96, 72)):
 @pytest.mark.parametrize("scheme", ["threshold", "lookup"])
 @pytest.mark.parametrize("mode", ["box", "triplanar"])
 def test_rasterized_parametrizations_match_the_twin(gpu, scheme, mode):
-    style = dataclasses.replace(STYLE, uv=mode, scheme=scheme)
+    lookup = {"coverage": 0.3} if scheme == "lookup" else {}  # what the stencil gap fits of 2-texel strokes
+    style = dataclasses.replace(STYLE, uv=mode, scheme=scheme, **lookup)
     picture, gbuffer, lighting = sphere_gbuffer(gpu, style)
     assert OBJECT_CHANNELS <= set(gbuffer)
     covered = gbuffer["normal"][..., 3] > 0.5
