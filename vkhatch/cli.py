@@ -300,7 +300,8 @@ def print_plan(args: argparse.Namespace) -> None:
             )  # fmt: skip
         quality = scene_quality(scene)
         factor = quality_preset(quality).supersample if quality is not None else 1
-        rows = explain_scene(plan_scene(scene, size, supersample=factor))
+        precision = quality_preset(quality).precision if quality is not None else "float16"
+        rows = explain_scene(plan_scene(scene, size, supersample=factor), precision)
         count = len(scene.objects)
         title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
         title += supersampled_at(size, factor)
@@ -308,8 +309,10 @@ def print_plan(args: argparse.Namespace) -> None:
         from vkhatch.renderer import styled_quality
 
         style, factor = styled_quality(style_named(args.style or "hatch"), args.quality, None)
+        quality = args.quality if args.quality is not None else style.quality
+        precision = quality_preset(quality).precision if quality is not None else "float16"
         # Supersampled: every image at the render size, factor x the picture's per side.
-        rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
+        rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor), precision)
         title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{supersampled_at(size, factor)}"
     print_plan_rows(rows, title, args.json)
 

@@ -73,9 +73,22 @@ class PlanRow:
     bytes: int = 0
 
 
-def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[PlanRow]:
-    """What a frame of `plan` runs and allocates at `size`, and what it leaves out and why,
-    without making any Vulkan object (the planner's answer to "only what is called for")."""
+def channel_rows(channels: Iterable[str], pixels: int, precision: str = "float16") -> list[PlanRow]:
+    """A row per G-buffer channel with its format at `precision` and its bytes."""
+    from vkhatch.gbuffer import channel_format
+    from vkhatch.gpu.memory import FORMATS
+
+    rows = []
+    for name in channels:
+        fmt = channel_format(name, precision)
+        rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
+    return rows
+
+
+def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int], precision: str = "float16") -> list[PlanRow]:
+    """What a frame of `plan` runs and allocates at `size` (with the G-buffer at `precision`),
+    and what it leaves out and why, without making any Vulkan object (the planner's answer
+    to "only what is called for")."""
     from vkhatch.gpu.memory import FORMATS
     from vkhatch.gpu.pipelines import WORKGROUP
 
@@ -91,9 +104,7 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
         where = "a clear of the picture" if cls.kind == "clear" else f"over the {cls.tiles} tiles"
         reads = ", ".join(cls.reads_for(style, **options)) or "nothing"
         rows.append(PlanRow("pass", name, f"{where}; reads {reads}" + (f"; {variant}" if variant else "")))
-    for name in plan.channels:
-        fmt = CHANNELS[name].format
-        rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
+    rows += channel_rows(plan.channels, pixels, precision)
     written: dict[str, str] = {}
     for name in plan.passes:
         cls = pass_class(name)

@@ -20,10 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from vkhatch.errors import InputError
-from vkhatch.gbuffer import CHANNELS, ordered_channels
+from vkhatch.gbuffer import ordered_channels
 from vkhatch.passes import pass_class
 from vkhatch.passes.base import MAX_GROUPS, OBJECT_ID, SPECULAR, group_list_words
-from vkhatch.plan import SCHEME_PASSES, Plan, PlanRow, plan_frame
+from vkhatch.plan import SCHEME_PASSES, Plan, PlanRow, channel_rows, plan_frame
 from vkhatch.scene import Camera, Material, fit_camera
 from vkhatch.scene_model import Scene, SceneObject
 from vkhatch.style import HatchingStyle
@@ -217,9 +217,9 @@ def plan_scene(
     )  # fmt: skip
 
 
-def explain_scene(plan: ScenePlan) -> list[PlanRow]:
+def explain_scene(plan: ScenePlan, precision: str = "float16") -> list[PlanRow]:
     """The plan as rows (like `vkhatch.plan.explain`): passes per group, allocations with
-    their bytes, the variants, and what was left out and why."""
+    their bytes (the G-buffer at `precision`), the variants, and what was left out and why."""
     from vkhatch.gpu.memory import FORMATS
     from vkhatch.gpu.pipelines import WORKGROUP
 
@@ -247,9 +247,7 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
             rows.append(PlanRow("pass", label, f"over {where}; reads {', '.join(reads)}; {', '.join(variant)}"))
     if factor > 1:
         rows.append(PlanRow("pass", "resolve", f"once, over every tile; box-filters each {factor}x{factor} block"))
-    for name in plan.channels:
-        fmt = CHANNELS[name].format
-        rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
+    rows += channel_rows(plan.channels, pixels, precision)
     light_read = any("lighting" in g.plan.passes for g in plan.groups)
     if light_read:
         rows.append(PlanRow("image", "light", "rg32f, written by the frame", pixels * FORMATS["rg32f"].texel_bytes))
