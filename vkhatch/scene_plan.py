@@ -250,7 +250,10 @@ def explain_scene(plan: ScenePlan, precision: str = "float16") -> list[PlanRow]:
     rows += channel_rows(plan.channels, pixels, precision)
     light_read = any("lighting" in g.plan.passes for g in plan.groups)
     if light_read:
-        rows.append(PlanRow("image", "light", "rg32f, written by the frame", pixels * FORMATS["rg32f"].texel_bytes))
+        from vkhatch.passes.lighting import LIGHT
+
+        rows.append(PlanRow("image", LIGHT.name, f"{LIGHT.format}, written by the frame",
+                            pixels * FORMATS[LIGHT.format].texel_bytes))  # fmt: skip
     rows.append(PlanRow("image", "color", "rgba8, written by the frame", pixels * 4))
     if factor > 1:
         rows.append(PlanRow("image", "resolved", "rgba8, written by the resolve pass", pixels * 4))
