@@ -31,6 +31,10 @@ class SnapshotScene:
             rgb = np.stack([0.5 + 0.5 * v[:, 0], 0.4 + 0.3 * v[:, 1], 0.5 - 0.5 * v[:, 0]], axis=1)
             sphere.visual.vertex_colors = np.c_[np.round(rgb * 255), np.full(len(v), 255)].astype(np.uint8)
             return load_mesh(sphere)
+        if self.mesh == "knot":  # someone else's UVs (u along the knot); every channel stored, box and triplanar too
+            from vkhatch.data.knot import torus_knot
+
+            return load_mesh(torus_knot())
         raise ValueError(self.mesh)
 
     def camera(self, mesh):
@@ -56,6 +60,7 @@ SCENES = (
         material=Material(color=(1.0, 0.9, 0.8), specular=0.5),
         mesh="icosphere",
     ),  # fmt: skip
+    SnapshotScene("knot", (192, 144), lights=(Light((-0.7, 0.4, 0.5), 0.85),), mesh="knot"),
 )
 BY_NAME = {scene.name: scene for scene in SCENES}
 
@@ -72,6 +77,8 @@ SNAPSHOT_STYLES = {
         "hatch": HatchingStyle(),
         "base_shades": HatchingStyle(surface="base", stroke_colors="shades", light_strokes=True),
     },
+    # The parametrizations that read the object channels (the other stored G-buffers predate them).
+    "knot": {"box": HatchingStyle(uv="box"), "triplanar": HatchingStyle(uv="triplanar")},
 }
 
 
