@@ -85,10 +85,13 @@ def compare_gbuffers(arrays: dict, stored: dict) -> None:
     assert np.quantile(deriv_error / scale, 0.95) < 0.02, "uv derivatives moved"
     color_error = np.abs(arrays["base_color"][both].astype(int) - stored["base_color"][both]).max(axis=1)
     assert np.quantile(color_error, 0.99) <= 2, "base colour moved"
-    for name in ("object_position", "object_rate"):  # stored only by the scenes made after they were added
-        if name in stored:
-            error = np.abs(arrays[name][both].astype(np.float64) - stored[name][both]).max(axis=1)
-            assert np.quantile(error, 0.99) < 1e-3 * max(1.0, float(np.abs(stored[name][both]).max())), f"{name} moved"
+    if "object_position" in stored:  # stored only by the scenes made after the object channels were added
+        position_error = np.abs(arrays["object_position"][both] - stored["object_position"][both]).max(axis=1)
+        assert np.quantile(position_error, 0.99) < 1e-3, "object position moved"
+        # Screen-space rates, like the UV derivatives: derivative rules differ between drivers.
+        rate_error = np.abs(arrays["object_rate"][both].astype(np.float64) - stored["object_rate"][both]).max(axis=1)
+        scale = np.abs(stored["object_rate"][both].astype(np.float64)).max(axis=1) + 1e-6
+        assert np.quantile(rate_error / scale, 0.95) < 0.02, "object rates moved"
     for key in ("lights", "view_tan", "material"):
         np.testing.assert_allclose(arrays[key], stored[key], atol=1e-6, err_msg=key)
 
