@@ -129,13 +129,14 @@ def test_lit_sides_get_thinner_lines(gpu):
 
 
 @pytest.mark.parametrize("scene_name", ["teapot", "teapot_side"])
-@pytest.mark.parametrize("wobble", [0.0, 0.6])
-def test_the_outline_pass_matches_its_twin(gpu, scene_name, wobble):
+@pytest.mark.parametrize("wobble, width", [(0.0, 12.0), (0.6, 12.0), (0.0, 50.0)])
+def test_the_outline_pass_matches_its_twin(gpu, scene_name, wobble, width):
     """The picture before the outline pass comes from the GPU itself (the same frame with
-    outlines off, 8-bit as the pass reads it), so only the outline pass is compared."""
+    outlines off, 8-bit as the pass reads it), so only the outline pass is compared. Width
+    50 (9 and 12 pixels here) makes the walks long (10 and 13 pixels)."""
     scene = BY_NAME[scene_name]
     stored = load_gbuffer(DATA / f"gbuffer_{scene.name}.npz")
-    style = dataclasses.replace(PRESETS["hatch"], outline_wobble=wobble, outline_width=12.0)
+    style = dataclasses.replace(PRESETS["hatch"], outline_wobble=wobble, outline_width=width)
     pictures = []
     for outlined in (False, True):
         with Renderer(scene.size, context=gpu, style=dataclasses.replace(style, outline=outlined)) as renderer:
@@ -145,7 +146,7 @@ def test_the_outline_pass_matches_its_twin(gpu, scene_name, wobble):
     before, after = pictures
     reference, margin = outline(stored, before / 255.0, style, lighting, return_margin=True)
     assert (after != before).mean() > 0.01  # lines were drawn
-    check_exact(f"{scene_name}/outline/wobble {wobble}", after, reference, margin)
+    check_exact(f"{scene_name}/outline/wobble {wobble}/width {width}", after, reference, margin)
 
 
 def test_a_broken_outline_twin_is_caught(gpu):
