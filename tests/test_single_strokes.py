@@ -176,7 +176,7 @@ def test_bad_files(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
         (np.zeros((0, 5), np.uint8), "empty"),
         (np.zeros((4, 4, 5), np.uint8), "5 channels"),
         (np.zeros((2, 4, 4, 3), np.uint8), "not a 2D image"),
-        (np.full((4, 4), np.nan), "non-finite"),
+        (np.full((4, 4), np.nan), "NaN or infinite"),
     ):
         monkeypatch.setattr(iio, "imread", lambda *args, _a=array, **kwargs: _a)
         _assert_input_error(fake, fragment)

@@ -29,7 +29,7 @@ import numpy as np
 
 from vkhatch.checks import choice, colour, finite, vector
 from vkhatch.errors import InputError
-from vkhatch.textures.image_file import read_image_file
+from vkhatch.textures.image_file import read_image_file, unit_pixels
 
 PRIMITIVE_KINDS = ("sphere", "ellipsoid", "capsule", "cylinder", "box", "cone")
 # How many numbers `size` takes, and what they are (all positive, in units of the drawing's height).
@@ -121,17 +121,7 @@ def as_unit_image(image: object, what: str) -> np.ndarray:
         raise InputError(f"{what}: not a grey, grey+alpha, RGB or RGBA image (shape {array.shape})")
     if max(array.shape[:2]) > MAX_DRAWING_SIDE:
         raise InputError(f"{what}: {array.shape[1]}x{array.shape[0]} pixels, at most {MAX_DRAWING_SIDE} per side")
-    if array.dtype == np.bool_:
-        values = array.astype(np.float64)
-    elif np.issubdtype(array.dtype, np.integer):
-        values = array.astype(np.float64) / float(np.iinfo(array.dtype).max)
-    elif np.issubdtype(array.dtype, np.floating):
-        values = array.astype(np.float64)
-    else:
-        raise InputError(f"{what}: unsupported pixel type {array.dtype}")
-    if not np.isfinite(values).all():
-        raise InputError(f"{what}: has NaN or infinite pixels")
-    return np.clip(values, 0.0, 1.0)
+    return unit_pixels(array, what)
 
 
 def _image(value: object, what: str) -> np.ndarray:

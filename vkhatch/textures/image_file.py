@@ -41,3 +41,19 @@ def read_image_file(path: str | Path, what: str, max_side: int = MAX_IMAGE_SIDE)
     except Exception as exc:  # imageio raises many kinds for unreadable or foreign data
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise InputError(f"{what} {path}: cannot read it as an image ({reason})") from None
+
+
+def unit_pixels(array: np.ndarray, what: str) -> np.ndarray:
+    """Pixel values as float64 in [0, 1]: booleans as 0 and 1, integers scaled by their
+    type's maximum, floats clipped; NaN or infinite pixels and other types are an
+    InputError "WHAT: reason"."""
+    if array.dtype == np.bool_:
+        return array.astype(np.float64)
+    if np.issubdtype(array.dtype, np.integer):
+        return np.clip(array.astype(np.float64) / float(np.iinfo(array.dtype).max), 0.0, 1.0)
+    if np.issubdtype(array.dtype, np.floating):
+        values = array.astype(np.float64)
+        if not np.isfinite(values).all():
+            raise InputError(f"{what}: has NaN or infinite pixels")
+        return np.clip(values, 0.0, 1.0)
+    raise InputError(f"{what}: unsupported pixel type {array.dtype}")

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from vkhatch.errors import InputError
-from vkhatch.textures.image_file import read_image_file
+from vkhatch.textures.image_file import read_image_file, unit_pixels
 from vkhatch.textures.resample import resample
 
 __all__ = ["SINGLE_STROKE_KINDS", "SINGLE_STROKE_SHAPE", "load_stroke_image", "single_stroke"]
@@ -231,7 +231,7 @@ def load_stroke_image(path: str | Path) -> np.ndarray:
     channels = image.shape[2]
     if channels > 4:
         raise InputError(f"stroke image {path}: {channels} channels, at most 4 (grey, grey+alpha, RGB, RGBA)")
-    values = _to_unit(image, path)
+    values = unit_pixels(image, f"stroke image {path}")
     if channels in (2, 4):  # composite over white
         alpha = values[..., -1:]
         values = values[..., :-1] * alpha + (1.0 - alpha)
@@ -240,18 +240,3 @@ def load_stroke_image(path: str | Path) -> np.ndarray:
     rows, cols = SINGLE_STROKE_SHAPE
     values = resample(resample(values, rows, axis=0), cols, axis=1)
     return np.round(np.clip(values, 0.0, 1.0) * 255.0).astype(np.uint8)
-
-
-def _to_unit(image: np.ndarray, path: Path) -> np.ndarray:
-    """Pixel values as float64 in [0, 1]."""
-    if image.dtype == np.bool_:
-        return image.astype(np.float64)
-    if np.issubdtype(image.dtype, np.integer):
-        info = np.iinfo(image.dtype)
-        return np.clip(image.astype(np.float64), 0, None) / float(info.max)
-    if np.issubdtype(image.dtype, np.floating):
-        values = image.astype(np.float64)
-        if not np.isfinite(values).all():
-            raise InputError(f"stroke image {path}: non-finite pixel values")
-        return np.clip(values, 0.0, 1.0)
-    raise InputError(f"stroke image {path}: unsupported pixel type {image.dtype}")
