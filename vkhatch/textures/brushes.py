@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from vkhatch.errors import InputError
-from vkhatch.textures.image_file import read_image_file
+from vkhatch.textures.image_file import read_image_file, unit_pixels
 
 BRUSH_SHAPES = ("dot", "tile", "oil", "daub")
 MAX_BRUSH_IMAGE_SIDE = 4096
@@ -154,10 +154,7 @@ def load_brush_image(path: str | Path) -> np.ndarray:
         image = image[..., None]
     if image.ndim != 3 or image.size == 0 or image.shape[2] > 4:
         raise InputError(f"brush image {path}: not a grey, grey+alpha, RGB or RGBA image (shape {image.shape})")
-    top = float(np.iinfo(image.dtype).max) if np.issubdtype(image.dtype, np.integer) else 1.0
-    values = image.astype(np.float64) / top
-    if not np.isfinite(values).all():
-        raise InputError(f"brush image {path}: has NaN or infinite pixels")
+    values = unit_pixels(image, f"brush image {path}")
     channels = values.shape[2]
     if channels in (2, 4) and values[..., -1].min() < 1.0:
         return values[..., -1] >= 0.5
