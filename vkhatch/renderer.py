@@ -415,8 +415,7 @@ class Renderer:
         # Groups: which pass instances draw which objects.
         grouped = plan.grouped
         self.graph.set_group_count(len(plan.groups) if grouped else 0)
-        table = tuple(plan.group_of(i) if plan.group_of(i) is not None else 0xFFFFFFFF
-                      for i in range(len(scene.objects)))  # fmt: skip
+        table = tuple(0xFFFFFFFF if plan.group_of(i) is None else plan.group_of(i) for i in range(len(scene.objects)))
         if (grouped, table) != self._classified_groups:
             self.tiles.set_object_groups(table)
             self._classified_groups = (grouped, table)

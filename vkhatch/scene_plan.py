@@ -14,6 +14,7 @@ pass and of the grouping (an effect no visible object uses is not planned).
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -73,11 +74,13 @@ class ScenePlan:
         """Several groups: passes are restricted to their group's pixels by the object ids."""
         return len(self.groups) > 1
 
+    @functools.cached_property
+    def _groups_by_object(self) -> dict[int, int]:
+        return {i: group.index for group in self.groups for i in group.objects}
+
     def group_of(self, object_index: int) -> int | None:
-        for group in self.groups:
-            if object_index in group.objects:
-                return group.index
-        return None
+        """The group that draws an object (None: it is not drawn)."""
+        return self._groups_by_object.get(object_index)
 
     @property
     def passes(self) -> tuple[tuple[str, int], ...]:
