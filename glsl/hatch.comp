@@ -33,6 +33,12 @@ float stroke_weight(float x, float w) {
     return r > 0.0 ? min(r, 1.0) : 0.0;
 }
 
+// What a dark stroke multiplies the colour by: the stroke's ink, or a darker shade of the
+// surface as dark as the stroke's coverage.
+vec3 dark_factor(vec4 stroke, float coverage, bool shades) {
+    return shades ? vec3(mix(1.0, params.dark_shade, coverage)) : stroke.rgb;
+}
+
 vec4 filtered_stroke(vec2 uv, vec4 footprint, float lod) {
     if (FILTER == FILTER_ANISO) {
         return stroke_sample_aniso(uv, footprint.xy, footprint.z, footprint.w, params.texture_size, params.level_count);
@@ -64,7 +70,7 @@ vec3 two_level_step(vec3 color, vec2 uv_k, float lod, float start, float end, bo
         float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
         factor[j] = vec3(1.0);
         if (dark_here && intensity < threshold) {
-            factor[j] = shades ? vec3(mix(1.0, params.dark_shade, coverage)) : stroke.rgb;
+            factor[j] = dark_factor(stroke, coverage, shades);
         }
         cover[j] = light_here && highlight > 1.0 - threshold ? coverage : 0.0;
     }
@@ -113,14 +119,14 @@ vec3 hatch_layer(vec2 uv, vec2 rate, vec4 deriv, vec3 surface, vec3 light_color,
             float across_x = filtered_stroke(uv_k + deriv_k.xy, footprint_k, lod).a - stroke.a;
             float across_y = filtered_stroke(uv_k + deriv_k.zw, footprint_k, lod).a - stroke.a;
             float width = (abs(across_x) + abs(across_y)) * (end - start);
-            vec3 factor = shades ? vec3(mix(1.0, params.dark_shade, coverage)) : stroke.rgb;
+            vec3 factor = dark_factor(stroke, coverage, shades);
             if (dark_here) color *= mix(vec3(1.0), factor, stroke_weight(threshold - intensity, width));
             if (light_here) {
                 color = mix(color, light_color, coverage * stroke_weight(highlight - (1.0 - threshold), width));
             }
         } else {
             if (dark_here && intensity < threshold) {
-                color *= shades ? vec3(mix(1.0, params.dark_shade, coverage)) : stroke.rgb;
+                color *= dark_factor(stroke, coverage, shades);
             }
             if (light_here && highlight > 1.0 - threshold) {
                 color = mix(color, light_color, coverage);

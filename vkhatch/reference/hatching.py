@@ -74,10 +74,7 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
         stroke[active] = sample(uv_k, active, lod, app.swap)
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         coverage = 1.0 - stroke[:, :3].mean(axis=1)
-        if style.stroke_colors == "shades":
-            factor = mix(1.0, style.dark_shade, coverage)[:, None]
-        else:
-            factor = stroke[:, :3]
+        factor = dark_factor(stroke, coverage, style)
         if style.antialias == "smooth":
             deriv = pixels.deriv[:, [1, 0, 3, 2]] if app.swap else pixels.deriv
             width = np.zeros(len(lit))
@@ -103,6 +100,14 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
     return pixel_color, margin
 
 
+def dark_factor(stroke: np.ndarray, coverage: np.ndarray, style: HatchingStyle) -> np.ndarray:
+    """(N, 3): what a dark stroke multiplies the colour by (dark_factor in glsl/hatch.comp):
+    the stroke's ink, or a darker shade of the surface as dark as the stroke's coverage."""
+    if style.stroke_colors == "shades":
+        return mix(1.0, style.dark_shade, coverage)[:, None] * np.ones(3)
+    return stroke[:, :3]
+
+
 def _two_level_step(pixels: LayerPixels, levels, style: HatchingStyle, app, uv_k, lod, here, pixel_color, margin):
     """One application, hard step, trilinear filter: each of the two levels around the level
     of detail thresholded on its own, the results mixed (two_level_step in glsl/hatch.comp).
@@ -119,11 +124,7 @@ def _two_level_step(pixels: LayerPixels, levels, style: HatchingStyle, app, uv_k
         stroke[read] = filtered_sample(levels, uv_k[read], level[read], style.filter)
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         coverage = 1.0 - stroke[:, :3].mean(axis=1)
-        if style.stroke_colors == "shades":
-            factor = mix(1.0, style.dark_shade, coverage)[:, None] * np.ones(3)
-        else:
-            factor = stroke[:, :3]
-        factor = np.where((dark_here & (lit < threshold))[:, None], factor, 1.0)
+        factor = np.where((dark_here & (lit < threshold))[:, None], dark_factor(stroke, coverage, style), 1.0)
         cover = np.where(light_here & (highlight > 1.0 - threshold), coverage, 0.0)
         margins = decision_margins(style, *pixels.unclamped, app.end, threshold, dark_here & read, light_here & read)
         margin = np.minimum(margin, margins)
