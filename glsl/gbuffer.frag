@@ -33,6 +33,7 @@ void main() {
     vec2 texcoord = v_uv * camera.texture_transform.xy + camera.texture_transform.zw;
     vec4 base = v_color * texture(base_texture, texcoord);
     float depth = -v_position.z;
+    float test_depth = gl_FragCoord.z;  // what the depth test compares: the triangle's own, for meshes
     if (camera.billboard.x > 0.5) {
         // A billboard (vkhatch/billboard.py): its drawing's coverage cuts the quad out, and
         // its normal map (drawing frame: x right, y up, z out of the drawing) turns with it
@@ -44,7 +45,12 @@ void main() {
         n = normalize(mat3(camera.normal_matrix) * mapped.xyz);
         depth -= mapped.w * camera.billboard.y;  // the shape's height above the quad, toward the viewer
         base.a = 1.0;
+        // The depth test at the shape's surface, not at the quad's plane: the point of the view
+        // ray at that depth, projected (a mesh through the bulge is hidden where it is behind it).
+        vec4 clip = camera.projection * vec4(v_position * (depth / -v_position.z), 1.0);
+        test_depth = clamp(clip.z / clip.w, 0.0, 1.0);
     }
+    gl_FragDepth = test_depth;
 
     out_normal = vec4(n, 1.0);
     out_uv = v_uv;

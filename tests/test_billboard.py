@@ -541,3 +541,19 @@ def test_the_far_billboard_test_fails_without_mips(gpu, monkeypatch):
     grey = minified_base_colour(gpu)
     print(f"without mips: spread {grey.std():.3f}")
     assert grey.std() > 0.1  # aliased: single texels, black and white
+
+
+def test_the_depth_test_is_at_the_shape_s_surface_not_the_quad_s_plane(gpu):
+    """A small plate half a radius in front of the quad's plane, at the disc's centre: behind
+    the sphere's bulge there (a radius high), so the billboard hides it; moved in front of
+    the bulge (1.2 radii), it shows. The plate is drawn in another style, so the object ids
+    say which one won."""
+    board = disc_billboard().scene_object()
+    plate_mesh = load_mesh(trimesh.creation.box((0.3 * RADIUS, 0.3 * RADIUS, 0.02)))
+    centre = (slice(60, 68), slice(60, 68))
+    for z, board_wins in ((0.5 * RADIUS, True), (1.2 * RADIUS, False)):
+        plate = SceneObject(mesh=plate_mesh, name="plate", style="ink", transform=_translation(0, 0, z))
+        with Renderer((128, 128), context=gpu) as renderer:
+            _, g = scene_frame(renderer, board, (0, 0, 1), FAR_CAMERA, plate)
+        ids = np.rint(g["object_id"][..., 0]).astype(int)[centre]
+        assert (ids == (1 if board_wins else 2)).all(), (z, np.unique(ids))
