@@ -202,7 +202,10 @@ def test_hard_case_through_every_pass(gpu, case):
     picture, state = run_case(gpu, stored, lights, bare)
     assert state["tiles"] == classify_tiles(stored["normal"]), "classification differs from its twin"
     twin_light = light_image(stored, bare.ambient, state["lighting"])
-    gpu_light = state["light"].astype(np.float64)
+    # Off the mesh the light image is never written (an all-background frame: all of it), so
+    # it may hold any bits, signalling NaNs too: cast quietly, compare covered pixels only.
+    with np.errstate(invalid="ignore"):
+        gpu_light = state["light"].astype(np.float64)
     covered = stored["normal"][..., 3] > 0.5
     both_nan = np.isnan(gpu_light) & np.isnan(twin_light)
     assert np.array_equal(np.isnan(gpu_light[covered]), np.isnan(twin_light[covered])), "NaN where the twin has none"
