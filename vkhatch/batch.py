@@ -145,23 +145,24 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _renderer_for(settings: BatchSettings, scene_quality: str | None | bool = False):
+def _renderer_for(settings: BatchSettings, scene=None):
     """This process's renderer for mesh files, made on its first file (or when the batch
     settings change). Scene files get renderers of their own, one per quality their objects
-    ask for (`scene_quality`: None for none; supersampling and precision are a renderer's for
-    its life), so that a scene never leaves its styles on the mesh files' renderer."""
+    ask for (supersampling and precision are a renderer's for its life), so that a scene
+    never leaves its styles on the mesh files' renderer."""
     from vkhatch.renderer import Renderer
+    from vkhatch.scene_plan import scene_quality
 
     if _worker.get("settings") != settings:
         close_worker_renderer()
     renderers = _worker.setdefault("renderers", {})
-    key = ("mesh",) if scene_quality is False else ("scene", scene_quality)
+    key = ("mesh",) if scene is None else ("scene", scene_quality(scene))
     if key not in renderers:
-        if scene_quality is False:
+        if scene is None:
             renderer = Renderer(settings.size, style=settings.style, device=settings.device)
             renderer.set_material(settings.material)
         else:
-            renderer = Renderer(settings.size, device=settings.device, quality=scene_quality)
+            renderer = Renderer(settings.size, device=settings.device, quality=key[1])
         renderers[key] = renderer
         _worker["settings"] = settings
         _worker["made"] = _worker.get("made", 0) + 1
@@ -188,19 +189,17 @@ def render_job(job: Job, settings: BatchSettings) -> dict:
 
     start = time.perf_counter()
     record = {"input": job.input, "output": job.output, "status": "ok", "error": None}
-    scene, quality = None, False
+    scene = None
     try:
         if is_scene_job(job):  # read before any device work: a bad file fails alone
             from vkhatch.scene_file import load_scene
-            from vkhatch.scene_plan import scene_quality
 
             scene = load_scene(job.input)
-            quality = scene_quality(scene)
     except Exception as exc:  # noqa: BLE001 - one failing file is reported and skipped
         record.update(status="failed", error=_describe(exc))
         return _finish(record, start)
     try:
-        renderer = _renderer_for(settings, quality)
+        renderer = _renderer_for(settings, scene)
     except Exception as exc:  # noqa: BLE001
         record.update(status="failed", error=f"device error: {_describe(exc)}", fatal=True)
     else:

@@ -34,7 +34,7 @@ from vkhatch.passes.base import MESH_TEXTURE, ComputePass, FrameInputs
 from vkhatch.passes.brush import brush_texture_for
 from vkhatch.passes.lookup import single_strokes_for
 from vkhatch.passes.params import Lighting
-from vkhatch.passes.resolve import SUPERSAMPLING
+from vkhatch.passes.resolve import check_supersample
 from vkhatch.plan import SCHEME_PASSES, Plan, plan_frame
 from vkhatch.presets import as_style
 from vkhatch.quality import apply_quality, quality_preset
@@ -686,9 +686,7 @@ def styled_quality(style: HatchingStyle, quality: str | None, supersample: int |
     if quality is not None:  # a style's own quality already set its filter (and a style file may override it)
         style = apply_quality(style, quality)
     if supersample is not None:
-        if isinstance(supersample, bool) or supersample not in SUPERSAMPLING:
-            raise InputError(f"supersample must be one of {', '.join(map(str, SUPERSAMPLING))}, got {supersample!r}")
-        factor = int(supersample)
+        factor = check_supersample(supersample)
     return style, factor
 
 

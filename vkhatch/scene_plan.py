@@ -173,15 +173,14 @@ def plan_scene(
     one resolve pass for the whole frame. `fitted_camera`: what `fit_scene_camera` gives
     this scene's geometry at this aspect, when the caller has it (a renderer restyling a
     scene without a camera keeps it), so it is not fitted over every vertex again."""
-    from vkhatch.passes.resolve import SUPERSAMPLING
+    from vkhatch.passes.resolve import check_supersample
 
     if not isinstance(scene, Scene):
         raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__}")
     width, height = (int(v) for v in size)
     if width <= 0 or height <= 0:
         raise InputError(f"image size must be positive, got {width}x{height}")
-    if supersample not in SUPERSAMPLING:
-        raise InputError(f"supersample must be one of {', '.join(map(str, SUPERSAMPLING))}, got {supersample!r}")
+    supersample = check_supersample(supersample)
     aspect = width / height
     camera = scene.camera
     if camera is None:

@@ -10,12 +10,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from vkhatch.errors import InputError
 from vkhatch.gpu.std140 import uniform
 from vkhatch.passes import register_pass
 from vkhatch.passes.base import OUTPUT, ComputePass, FrameInputs, ImageSlot
 
 RESOLVED = "resolved"
 SUPERSAMPLING = (1, 2, 4)  # supersampling factors per side
+
+
+def check_supersample(value: object) -> int:
+    """A supersampling factor (one of SUPERSAMPLING); anything else is a one-line InputError."""
+    if isinstance(value, bool) or value not in SUPERSAMPLING:
+        raise InputError(f"supersample must be one of {', '.join(map(str, SUPERSAMPLING))}, got {value!r}")
+    return int(value)
 
 
 @dataclass(frozen=True)
