@@ -35,7 +35,7 @@ void main() {
     float depth = -v_position.z;
     float test_depth = gl_FragCoord.z;  // what the depth test compares: the triangle's own, for meshes
     if (camera.billboard.x > 0.5) {
-        // A billboard (vkhatch/billboard.py): its drawing's coverage cuts the quad out, and
+        // A billboard (vkhatch/model/billboard.py): its drawing's coverage cuts the quad out, and
         // its normal map (drawing frame: x right, y up, z out of the drawing) turns with it
         // to view space; seen from behind, the map is mirrored through the quad's plane.
         if (base.a < 0.5) discard;

@@ -2,7 +2,7 @@
 
 Subprocesses get PYTHONPATH set to the checkout that the tests import, so that a worktree
 tests its own code even when the virtual environment has another checkout installed.
-In-process runs call `vkhatch.cli.main(argv)` with stdout and stderr captured; they
+In-process runs call `vkhatch.app.cli.main(argv)` with stdout and stderr captured; they
 match a subprocess (tests/test_fuzz.py proves it on a sample) at a fraction of the cost.
 """
 
@@ -54,7 +54,7 @@ def run_subprocess(
 def run_in_process(args: list[str], cwd: Path) -> CliResult:
     """`python -m vkhatch ARGS` without a new process: main()'s return value or SystemExit is
     the exit status; a warning that escapes main() counts as a line on stderr, as it would be."""
-    from vkhatch.cli import main
+    from vkhatch.app.cli import main
 
     out, err = io.StringIO(), io.StringIO()
     crash = ""

@@ -7,9 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from vkhatch.renderer import Renderer
-from vkhatch.scene import Light, Material, fit_camera, load_mesh
-from vkhatch.style import HatchingStyle
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.model.camera import fit_camera
+from vkhatch.model.light import Light, Material
+from vkhatch.model.style import HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 
 @dataclass(frozen=True)

@@ -24,12 +24,12 @@ import trimesh
 from cli_harness import run_in_process, subprocess_env
 
 from vkhatch import Renderer, load_mesh
-from vkhatch.animation import AsyncWriter, FrameWriter, orbit, orbit_frames, turntable
+from vkhatch.app.animation import AsyncWriter, FrameWriter, orbit, orbit_frames, turntable
 from vkhatch.errors import InputError
-from vkhatch.presets import PRESETS
-from vkhatch.scene_file import load_scene
-from vkhatch.scene_model import Scene, SceneObject
-from vkhatch.scene_plan import scene_framing
+from vkhatch.io.scene_file import load_scene
+from vkhatch.model.presets import PRESETS
+from vkhatch.model.scene import Scene, SceneObject
+from vkhatch.plan.scene import scene_framing
 
 SIZE = (64, 48)
 

@@ -13,7 +13,7 @@ import pytest
 import trimesh
 from cli_harness import run_in_process
 
-from vkhatch.batch import collect_jobs, is_complete
+from vkhatch.app.batch import collect_jobs, is_complete
 from vkhatch.errors import InputError
 
 SIZE = ["--size", "64x48"]
@@ -79,7 +79,7 @@ def test_the_pool_renders_every_mesh_and_skips_the_broken_one(pool_run, meshes):
 
 
 def test_one_process_draws_the_same_pictures_with_one_renderer(pool_run, meshes, tmp_path):
-    from vkhatch.batch import BatchSettings, run_batch
+    from vkhatch.app.batch import BatchSettings, run_batch
 
     jobs = collect_jobs([meshes], tmp_path / "one")
     summary = run_batch(jobs, BatchSettings(size=(64, 48)), workers=1)
@@ -91,7 +91,7 @@ def test_one_process_draws_the_same_pictures_with_one_renderer(pool_run, meshes,
 
 
 def test_pool_workers_keep_one_renderer_each(meshes, tmp_path):
-    from vkhatch.batch import BatchSettings, run_batch
+    from vkhatch.app.batch import BatchSettings, run_batch
 
     summary = run_batch(collect_jobs([meshes], tmp_path / "out"), BatchSettings(size=(32, 24)), workers=2)
     by_process: dict[int, list[int]] = {}

@@ -13,14 +13,15 @@ import trimesh
 from reference_bounds import check_normal_map, normal_angles_deg
 
 from vkhatch import Camera, InputError, Light, Renderer
-from vkhatch.billboard import Billboard, Primitive
 from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.io.scene_file import load_scene
+from vkhatch.model.billboard import Billboard, Primitive
+from vkhatch.model.scene import Scene, SceneObject
+from vkhatch.model.style import HatchingStyle
 from vkhatch.passes.billboard_normals import render_normal_map
 from vkhatch.reference.billboard import facing_gbuffer, primitive_normals, texel_centres, unstable_texels
-from vkhatch.scene import load_mesh
-from vkhatch.scene_file import load_scene
-from vkhatch.scene_model import Scene, SceneObject
-from vkhatch.style import HatchingStyle
+from vkhatch.rendering.billboards import normal_map
 from vkhatch.textures.inflate import inflate_normals
 
 MIXED = (
@@ -133,10 +134,10 @@ def test_an_ink_drawing_covers_the_inside_of_its_outline():
 def test_a_billboard_s_normal_map_follows_its_shape(gpu):
     image = np.ones((32, 32, 4))
     sphere = Billboard(image, shape=(Primitive("sphere", (0, 0, 0), 0.5),))
-    np.testing.assert_allclose(sphere.normal_map(gpu), sphere.normal_map(), atol=2e-3)
+    np.testing.assert_allclose(normal_map(sphere, gpu), normal_map(sphere), atol=2e-3)
     given = np.zeros((32, 32, 3))
     given[..., 0], given[..., 2] = 1.0, 0.5  # n = (1, -1, 0) normalized
-    np.testing.assert_allclose(Billboard(image, shape=given).normal_map()[0, 0], (2**-0.5, -(2**-0.5), 0, 0), atol=1e-6)
+    np.testing.assert_allclose(normal_map(Billboard(image, shape=given))[0, 0], (2**-0.5, -(2**-0.5), 0, 0), atol=1e-6)
 
 
 def one_line(excinfo) -> str:
@@ -198,7 +199,7 @@ def test_a_light_moved_from_left_to_right_moves_the_hatched_side():
     drawing = np.ones((64, 64, 4))
     drawing[..., 3] = disc(64, 0.45)
     b = Billboard(drawing, shape=(Primitive("sphere", (0, 0, 0), 0.45),))
-    gbuffer = facing_gbuffer(b.drawing, b.normal_map(), (96, 96))
+    gbuffer = facing_gbuffer(b.drawing, normal_map(b), (96, 96))
     covered = gbuffer["normal"][..., 3] > 0.5
     left = covered & (np.arange(96)[None, :] < 48)
     right = covered & (np.arange(96)[None, :] >= 48)
@@ -213,7 +214,7 @@ def test_the_drawing_s_lines_stay_under_the_hatching():
     """With surface = "base" the drawing is the surface: its ink stays dark wherever it is,
     lit or not, and hatching darkens the paper between its lines on the shadow side only."""
     b = Billboard(vase_drawing(96), paper=PAPER, shape=PRIMITIVES)
-    gbuffer = facing_gbuffer(b.drawing, b.normal_map(), (96, 96))
+    gbuffer = facing_gbuffer(b.drawing, normal_map(b), (96, 96))
     ink = (gbuffer["base_color"][..., :3].mean(axis=-1) < 100) & (gbuffer["normal"][..., 3] > 0.5)
     picture = lit(gbuffer, (-1.0, 0.3, 0.8), HatchingStyle(surface="base", ambient=0.1))
     assert ink.sum() > 50 and picture[ink].mean() < 100
@@ -273,7 +274,7 @@ def test_a_sphere_billboard_has_the_sphere_mesh_s_normals_and_tone(gpu):
             style = HatchingStyle(seed=seed)
             mesh = dataclasses.replace(sphere_object(), style=style)
             mesh_picture, mesh_g = scene_frame(renderer, mesh, (-1.0, 0.3, 1.0))
-            board = disc_billboard().scene_object(style=style)
+            board = SceneObject.from_billboard(disc_billboard(), style=style)
             board_picture, board_g = scene_frame(renderer, board, (-1.0, 0.3, 1.0))
             mesh_pictures.append(mesh_picture)
             board_pictures.append(board_picture)
@@ -296,7 +297,7 @@ def test_a_sphere_billboard_has_the_sphere_mesh_s_normals_and_tone(gpu):
 
 
 def test_relighting_a_billboard_moves_its_hatched_side_and_runs_no_raster_pass(gpu):
-    board = disc_billboard().scene_object()
+    board = SceneObject.from_billboard(disc_billboard())
     cols = np.arange(128)[None, :]
     with Renderer((128, 128), context=gpu) as renderer:
         renderer.set_scene(Scene(objects=(board,), lights=(Light((-1.0, 0.0, 0.6)),), camera=FAR_CAMERA))
@@ -325,7 +326,7 @@ def test_facing_modes_keep_the_billboard_facing_the_camera_as_it_moves(gpu, faci
     with Renderer((96, 96), context=gpu) as renderer:
         for azimuth in (0.0, 50.0, 80.0):
             camera = orbit_camera(azimuth)
-            renderer.set_scene(Scene(objects=(board.scene_object(),), camera=camera))
+            renderer.set_scene(Scene(objects=(SceneObject.from_billboard(board),), camera=camera))
             renderer.render()
             g = renderer.gbuffer_arrays()
             covered = g["normal"][..., 3] > 0.5
@@ -357,7 +358,7 @@ def test_a_vertical_billboard_seen_from_straight_above_stays_upright():
 def test_a_billboard_occludes_and_is_occluded_through_the_depth_buffer(gpu):
     """A box behind the billboard shows only through the drawing's uncovered corners; a box
     in front hides the billboard where it stands."""
-    board = disc_billboard(shape="auto").scene_object()
+    board = SceneObject.from_billboard(disc_billboard(shape="auto"))
     behind = SceneObject(mesh=load_mesh(trimesh.creation.box((2.2, 2.2, 0.2))), name="behind",
                          transform=_translation(0, 0, -3))  # fmt: skip
     front = SceneObject(mesh=load_mesh(trimesh.creation.box((0.4, 0.4, 0.4))), name="front",
@@ -470,7 +471,7 @@ def test_move_billboard_moves_it_and_set_object_transform_refuses_one(gpu):
     quad and normal map shared, not made again)."""
     board = disc_billboard()
     with Renderer((96, 96), context=gpu) as renderer:
-        renderer.set_scene(Scene(objects=(board.scene_object(),), camera=FAR_CAMERA))
+        renderer.set_scene(Scene(objects=(SceneObject.from_billboard(board),), camera=FAR_CAMERA))
         renderer.render()
         covered = renderer.gbuffer_arrays()["normal"][..., 3] > 0.5
         with pytest.raises(InputError, match="is a billboard.*move_billboard"):
@@ -509,7 +510,7 @@ def minified_base_colour(gpu) -> np.ndarray:
     smaller than it is (256 texels over 29.6 pixels: the pixels meet the texels at every phase)."""
     camera = Camera(eye=(0.0, 0.0, 40.0), target=(0.0, 0.0, 0.0), fov_y_deg=22.6)  # 16 units over 128 px
     with Renderer((128, 128), context=gpu) as renderer:
-        renderer.set_scene(Scene(objects=(checkerboard_billboard().scene_object(),), camera=camera))
+        renderer.set_scene(Scene(objects=(SceneObject.from_billboard(checkerboard_billboard()),), camera=camera))
         renderer.render()
         arrays = renderer.gbuffer_arrays()
     covered = arrays["normal"][..., 3] > 0.5
@@ -534,10 +535,10 @@ def test_a_far_billboard_is_filtered_over_its_footprint_not_aliased(gpu):
 
 
 def test_the_far_billboard_test_fails_without_mips(gpu, monkeypatch):
-    import vkhatch.raster
+    import vkhatch.rendering.raster
 
-    monkeypatch.setattr(vkhatch.raster, "cutout_mip_chain", lambda image: [image])
-    monkeypatch.setattr(vkhatch.raster, "mip_chain", lambda image, weights=None: [image])
+    monkeypatch.setattr(vkhatch.rendering.raster, "cutout_mip_chain", lambda image: [image])
+    monkeypatch.setattr(vkhatch.rendering.raster, "mip_chain", lambda image, weights=None: [image])
     grey = minified_base_colour(gpu)
     print(f"without mips: spread {grey.std():.3f}")
     assert grey.std() > 0.1  # aliased: single texels, black and white
@@ -548,7 +549,7 @@ def test_the_depth_test_is_at_the_shape_s_surface_not_the_quad_s_plane(gpu):
     the sphere's bulge there (a radius high), so the billboard hides it; moved in front of
     the bulge (1.2 radii), it shows. The plate is drawn in another style, so the object ids
     say which one won."""
-    board = disc_billboard().scene_object()
+    board = SceneObject.from_billboard(disc_billboard())
     plate_mesh = load_mesh(trimesh.creation.box((0.3 * RADIUS, 0.3 * RADIUS, 0.02)))
     centre = (slice(60, 68), slice(60, 68))
     for z, board_wins in ((0.5 * RADIUS, True), (1.2 * RADIUS, False)):

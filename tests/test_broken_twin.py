@@ -23,7 +23,7 @@ import numpy as np
 
 import vkhatch.reference.hatching as hatching
 import vkhatch.reference.lookup as lookup
-from vkhatch.style import HatchingStyle
+from vkhatch.model.style import HatchingStyle
 
 KIND = os.environ["BROKEN_TWIN"]
 

@@ -15,15 +15,18 @@ import trimesh
 from cli_harness import run_in_process
 from reference_bounds import check_exact
 
-from vkhatch.data.painted import painted_sphere, painted_teapot, painted_texture
+from vkhatch.data.painted import painted_texture
 from vkhatch.errors import DeviceError, InputError
+from vkhatch.io.builtin_meshes import painted_sphere, painted_teapot
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.io.style_file import load_style_file
+from vkhatch.model.camera import Camera
+from vkhatch.model.presets import PRESETS, with_brush_text
+from vkhatch.model.style import BrushStyle, HatchingStyle
 from vkhatch.passes.brush import brush_texture_for
-from vkhatch.plan import explain, plan_frame
-from vkhatch.presets import PRESETS, load_style_file, with_brush_text
+from vkhatch.plan.frame import explain, plan_frame
 from vkhatch.reference.brush import TIE, brush, brush_lookup, mesh_color
-from vkhatch.renderer import Renderer
-from vkhatch.scene import Camera, load_mesh
-from vkhatch.style import BrushStyle, HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 from vkhatch.textures import brushes as brush_shapes
 from vkhatch.textures.brush_texture import _make_cached, make_brush_texture
 
@@ -308,7 +311,7 @@ def test_the_planner_adds_the_brush_pass_and_the_base_colour_only_where_called_f
     assert "base_color" in plan_frame(brush_style(colors="screen")).channels
     combined = plan_frame(dataclasses.replace(brush_style(hatching=True), outline=True))
     assert combined.passes == ("paper", "hatching", "brush", "outline")
-    # `vkhatch plan` says why (vkhatch.plan.explain).
+    # `vkhatch plan` says why (vkhatch.plan.frame.explain).
     rows = {(r.kind, r.name): r.detail for r in explain(textured, brush_style(colors="texture"), (64, 48))}
     assert ("pass", "brush") in rows and "without hatching" in rows[("left out", "hatching")]
     assert "mesh's texture" in rows[("left out", "base_color")]

@@ -9,9 +9,10 @@ import numpy as np
 import trimesh
 import vulkan as vk
 
-from vkhatch.gbuffer import CHANNELS
-from vkhatch.renderer import Renderer
-from vkhatch.scene import Camera, load_mesh
+from vkhatch.graph.gbuffer import CHANNELS
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.model.camera import Camera
+from vkhatch.rendering.renderer import Renderer
 
 
 def sphere() -> trimesh.Trimesh:

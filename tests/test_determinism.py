@@ -9,11 +9,11 @@ import sys
 import numpy as np
 from cli_harness import subprocess_env
 
-from vkhatch.renderer import Renderer
+from vkhatch.rendering.renderer import Renderer
 
 SCRIPT = """
 import sys, numpy as np
-from vkhatch.renderer import Renderer
+from vkhatch.rendering.renderer import Renderer
 with Renderer((80, 60), style=sys.argv[2]) as renderer:
     renderer.set_mesh(None)
     np.save(sys.argv[1], renderer.render(light=(0.3, 0.9, 0.5)))

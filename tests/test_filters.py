@@ -18,7 +18,7 @@ from reference_bounds import MAX_OFF, check_exact, differing
 from test_reference import gpu_and_reference
 
 from vkhatch.errors import InputError
-from vkhatch.style import ANTIALIAS, FILTERS, HatchingStyle
+from vkhatch.model.style import ANTIALIAS, FILTERS, HatchingStyle
 
 NEAREST_MAX_EDGE = 0.001
 CASES = [

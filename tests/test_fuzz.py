@@ -8,7 +8,7 @@ option strings. Every case must end in one of three ways:
 - (only where a malformed file may still hold a valid mesh) a clean render: status 0, no stderr.
 
 and never a traceback or a validation message. Cases run in-process through
-`vkhatch.cli.main` (tests/cli_harness.py); a sample also runs as real processes, to show
+`vkhatch.app.cli.main` (tests/cli_harness.py); a sample also runs as real processes, to show
 that the in-process harness reports what a process would.
 """
 

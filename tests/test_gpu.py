@@ -15,7 +15,7 @@ from vkhatch.gpu import drivers, validation
 from vkhatch.gpu.commands import CommandBuffer, Fence, submit_and_wait
 from vkhatch.gpu.context import GpuContext, list_devices
 from vkhatch.gpu.memory import Buffer
-from vkhatch.renderer import Renderer
+from vkhatch.rendering.renderer import Renderer
 
 
 def test_default_device_is_the_newest_lavapipe(gpu):

@@ -16,17 +16,17 @@ from conftest import DATA
 from snapshot_scenes import BY_NAME, use_stored
 
 from vkhatch.errors import DeviceError
-from vkhatch.gbuffer import load_gbuffer
 from vkhatch.gpu.std140 import layout_of, uniform
-from vkhatch.graph import order_passes
-from vkhatch.passes import register_pass, registered_passes, unregister_pass
-from vkhatch.passes.base import OUTPUT, ComputePass, FrameInputs, ImageSlot
-from vkhatch.passes.interface import pass_header
-from vkhatch.passes.params import NO_SURFACE
+from vkhatch.graph.frame_graph import order_passes
+from vkhatch.graph.pass_interface import OUTPUT, ComputePass, FrameInputs, ImageSlot
+from vkhatch.graph.registry import register_pass, registered_passes, unregister_pass
+from vkhatch.io.gbuffer_file import load_gbuffer
+from vkhatch.model.effects import NO_SURFACE
+from vkhatch.model.style import HatchingStyle
 from vkhatch.reference.lighting import light_image
 from vkhatch.reference.tiles import classify_tiles, tile_mask
-from vkhatch.renderer import Renderer
-from vkhatch.style import HatchingStyle
+from vkhatch.rendering.renderer import Renderer
+from vkhatch.rendering.shader_interface import pass_header
 
 ROOT = Path(__file__).resolve().parents[1]
 GLSLANG = shutil.which("glslangValidator")
@@ -213,7 +213,7 @@ def test_the_lighting_pass_matches_its_twin(gpu, scene_name):
 
 @pytest.mark.parametrize("style_name", ["hatch", "ink"])
 def test_fused_and_separate_lighting_draw_the_same_picture(gpu, style_name):
-    from vkhatch.presets import PRESETS
+    from vkhatch.model.presets import PRESETS
 
     scene = BY_NAME["teapot_side"]
     stored = load_gbuffer(DATA / f"gbuffer_{scene.name}.npz")
@@ -301,7 +301,7 @@ def test_the_shader_sees_the_declared_bindings_and_offsets(name, tmp_path):
 
 @needs_glslang
 def test_the_raster_shaders_see_the_declared_camera_block(tmp_path):
-    from vkhatch.raster import CAMERA_BINDING, CameraParams
+    from vkhatch.rendering.raster import CAMERA_BINDING, CameraParams
 
     out = subprocess.run(
         [GLSLANG, "-V", "-q", "--target-env", "vulkan1.2", "-I" + str(ROOT / "glsl"), "-o", str(tmp_path / "x.spv"),

@@ -19,15 +19,15 @@ import pytest
 import trimesh
 from reference_bounds import MAX_TIES, check_exact
 
-from vkhatch.presets import PRESETS
+from vkhatch.model.camera import Camera
+from vkhatch.model.presets import PRESETS
+from vkhatch.model.style import Application, HatchingStyle
 from vkhatch.reference.hatching import hatch
 from vkhatch.reference.lighting import light_image
 from vkhatch.reference.lookup import lookup_hatch
 from vkhatch.reference.outline import outline
 from vkhatch.reference.tiles import classify_tiles
-from vkhatch.renderer import Renderer
-from vkhatch.scene import Camera
-from vkhatch.style import Application, HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 LIGHT_TOLERANCE = 1e-5
 W, H = 48, 32
@@ -273,7 +273,9 @@ def test_the_near_plane_through_the_mesh(gpu):
 def test_a_camera_inside_a_closed_mesh_sees_nothing_and_no_nan(gpu):
     sphere = trimesh.creation.icosphere(subdivisions=2, radius=5.0)
     picture, g = render_scene(gpu, sphere, Camera(eye=(0.0, 0.0, 0.0), target=(0.0, 0.0, -1.0)))
-    assert not (g["normal"][..., 3] > 0.5).any() and np.all(picture == 255)  # back faces culled (README)
+    assert not (g["normal"][..., 3] > 0.5).any() and np.all(
+        picture == 255
+    )  # back faces culled (docs/architecture.md, Meshes)
 
 
 def test_slivers_and_edge_on_faces_stay_finite(gpu):

@@ -13,8 +13,10 @@ import pytest
 import trimesh
 
 from vkhatch import PRESETS, Application, Camera, HatchingStyle, InputError, Light, Material
-from vkhatch.presets import as_style, load_style_file
-from vkhatch.scene import as_material, empty_picture_reason, fit_camera, load_mesh, mesh_formats, prepare_mesh
+from vkhatch.io.mesh_file import load_mesh, mesh_formats, prepare_mesh
+from vkhatch.io.style_file import as_style, load_style_file
+from vkhatch.model.camera import empty_picture_reason, fit_camera
+from vkhatch.model.light import as_material
 
 NAN = float("nan")
 

@@ -17,11 +17,11 @@ import pytest
 import trimesh
 from reference_bounds import check_exact
 
-from vkhatch.presets import PRESETS
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.model.presets import PRESETS
+from vkhatch.model.style import HatchingStyle
 from vkhatch.reference.hatching import hatch
-from vkhatch.renderer import Renderer
-from vkhatch.scene import load_mesh
-from vkhatch.style import HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 MAGNITUDES = [1e3, 1e4, 1e6, 1e7]
 

@@ -11,12 +11,11 @@ from snapshot_scenes import SNAPSHOT_STYLES, use_stored
 
 import vkhatch
 from vkhatch.errors import InputError
-from vkhatch.gbuffer import load_gbuffer
-from vkhatch.passes.params import Lighting
+from vkhatch.io.gbuffer_file import load_gbuffer
+from vkhatch.model.light import Light, Lighting, Material
+from vkhatch.model.style import HatchingStyle
 from vkhatch.reference.lighting import light_surface
-from vkhatch.renderer import Renderer
-from vkhatch.scene import Light, Material
-from vkhatch.style import HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 
 def quad(texture: np.ndarray | None = None) -> trimesh.Trimesh:
@@ -112,7 +111,7 @@ def test_bad_lights_and_materials_are_refused():
 
 
 def test_a_files_flat_material_colour_is_the_base_colour():
-    from vkhatch.scene import load_mesh
+    from vkhatch.io.mesh_file import load_mesh
 
     box = trimesh.creation.box()
     red = trimesh.visual.material.SimpleMaterial(diffuse=[255, 0, 0, 255])

@@ -16,11 +16,12 @@ from reference_bounds import check_exact
 from snapshot_scenes import SCENES, TONED, use_stored
 
 from vkhatch.errors import InputError
-from vkhatch.gbuffer import load_gbuffer
-from vkhatch.presets import PRESETS, load_style_file, style_named
+from vkhatch.io.gbuffer_file import load_gbuffer
+from vkhatch.io.style_file import load_style_file, style_named
+from vkhatch.model.presets import PRESETS
+from vkhatch.model.style import Application
 from vkhatch.reference.lookup import lookup_hatch
-from vkhatch.renderer import Renderer
-from vkhatch.style import Application
+from vkhatch.rendering.renderer import Renderer
 from vkhatch.textures import load_stroke_image
 
 LOOKUP_PRESETS = [name for name, style in PRESETS.items() if style.scheme == "lookup"]

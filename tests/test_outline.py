@@ -13,13 +13,13 @@ from conftest import DATA
 from reference_bounds import check_exact
 from snapshot_scenes import BY_NAME, use_stored
 
-from vkhatch.gbuffer import load_gbuffer
-from vkhatch.passes.outline import line_width
-from vkhatch.plan import plan_frame
-from vkhatch.presets import PRESETS
+from vkhatch.io.gbuffer_file import load_gbuffer
+from vkhatch.model.effects import line_width
+from vkhatch.model.presets import PRESETS
+from vkhatch.model.style import HatchingStyle
+from vkhatch.plan.frame import plan_frame
 from vkhatch.reference.outline import outline, value_noise
-from vkhatch.renderer import Renderer
-from vkhatch.style import HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 # Lines only, on white paper, no strokes: what the outline pass draws is all there is.
 LINES = HatchingStyle(outline=True, dark_strokes=False, ambient=0.0)

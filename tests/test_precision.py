@@ -8,9 +8,10 @@ import pytest
 from reference_bounds import check_exact
 
 from vkhatch.errors import InputError
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.model.style import HatchingStyle
 from vkhatch.reference.hatching import hatch
-from vkhatch.renderer import Renderer
-from vkhatch.style import HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 SIZE = (64, 48)
 
@@ -69,12 +70,12 @@ def test_bad_precision_is_a_one_line_error(gpu, value):
 def test_the_plan_shows_the_precision_s_channel_formats():
     """explain / explain_scene list the float32 G-buffer's formats and bytes when asked."""
     from vkhatch import Scene, explain_scene, plan_scene
-    from vkhatch.plan import explain, plan_frame
+    from vkhatch.plan.frame import explain, plan_frame
 
     style = HatchingStyle()
     for precision, fmt, texel in (("float16", "rgba16f", 8), ("float32", "rgba32f", 16)):
         rows = {r.name: r for r in explain(plan_frame(style), style, (64, 48), precision) if r.kind == "channel"}
         assert rows["normal"].detail == f"G-buffer {fmt}" and rows["normal"].bytes == 64 * 48 * texel
         assert rows["uv_deriv"].detail == f"G-buffer {fmt}" and rows["uv"].detail == "G-buffer rg32f"
-        scene_rows = {r.name: r for r in explain_scene(plan_scene(Scene.single(None), (64, 48)), precision)}
+        scene_rows = {r.name: r for r in explain_scene(plan_scene(Scene.single(load_mesh(None)), (64, 48)), precision)}
         assert scene_rows["normal"].bytes == rows["normal"].bytes

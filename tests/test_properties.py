@@ -10,16 +10,16 @@ from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from reference_bounds import check_exact
 
+from vkhatch.model.style import Application, HatchingStyle
 from vkhatch.reference.hatching import hatch
 from vkhatch.reference.lighting import light_image
-from vkhatch.renderer import Renderer
-from vkhatch.style import Application, HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 # Special values mixed into each channel: those whose meaning in the passes is fixed and
 # checked one by one in tests/test_hard_cases.py. Infinite or float16-maximal normal
 # components and non-finite UVs are checked there alone, not mixed: combined with point
 # lights and highlights they reach float32 overflow paths that the twins do not follow
-# operation for operation (a known limit, in the README).
+# operation for operation (a known limit, in docs/accuracy.md, Numerical stability).
 NORMAL_SPECIALS = (np.nan, 0.0)
 RANDOM_MAX_TIES = 0.5
 DERIV_SPECIALS = (np.nan, np.inf, 0.0, 65504.0, 1e-7)
@@ -113,7 +113,7 @@ def regression_gbuffer(normal) -> dict:
 @example(regression_gbuffer((np.inf, 0.0, 1.0)), HatchingStyle(), np.array([[0.0, 0.0, 1.0, 0.0, 0, 0, 0, 0]]), 0.0)
 @example(regression_gbuffer((0.0, 0.0, np.inf)), HatchingStyle(), np.array([[0, 0, 1.0, 4.7e-104, 0, 0, 0, 0]]), 0.0)
 def test_random_gbuffers_match_the_twins(gpu, gbuffer, style, lights, specular):
-    from vkhatch.scene import Material
+    from vkhatch.model.light import Material
 
     # Where no light reaches, every pixel has the intensity `ambient`: one designed tie for
     # the whole picture when that sits on a threshold (tests/test_hard_cases.py has those).

@@ -1,4 +1,4 @@
-"""Quality presets (vkhatch/quality.py): what each sets, where they are accepted, the
+"""Quality presets (vkhatch/model/quality.py): what each sets, where they are accepted, the
 refusals, and that "high" is closer to the ground truth than "draft"."""
 
 from __future__ import annotations
@@ -12,20 +12,21 @@ from conftest import TESTS
 
 import vkhatch
 from vkhatch.errors import InputError
-from vkhatch.presets import load_style_file
-from vkhatch.quality import QUALITIES, apply_quality
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.io.style_file import load_style_file
+from vkhatch.model.quality import QUALITIES, apply_quality
+from vkhatch.model.style import QUALITY_NAMES, HatchingStyle
 from vkhatch.reference.hatching import hatch
 from vkhatch.reference.resolve import box_resolve
-from vkhatch.renderer import Renderer
-from vkhatch.style import QUALITY_NAMES, HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 SIZE = (48, 36)
 
 
-def test_the_presets_are_what_the_readme_says():
-    """The README's preset table (Benchmark, "Accuracy vs time") lists each preset's
+def test_the_presets_are_what_the_docs_say():
+    """docs/accuracy.md's preset table (Quality presets) lists each preset's
     configuration: supersampling, filter, precision, antialiasing."""
-    text = (TESTS.parent / "README.md").read_text()
+    text = (TESTS.parent / "docs" / "accuracy.md").read_text()
     pattern = r"^\| `(\w+)` \| (\d)x\d \| (\w+) \| (\w+) \| (\w+) \|"
     rows = {m[0]: m[1:] for m in re.findall(pattern, text, re.M)}
     assert tuple(rows) == QUALITY_NAMES == tuple(QUALITIES)
@@ -128,7 +129,7 @@ def test_projections_refuse_what_needs_the_uv_derivatives(uv, monkeypatch):
     """The aniso filter and the smooth step read the mesh UVs' derivatives, which box and
     triplanar projections do not have: refused in one line; a quality preset with the
     smooth step (none has it today) keeps the hard step there."""
-    from vkhatch.quality import Quality
+    from vkhatch.model.quality import Quality
 
     with pytest.raises(InputError, match="needs uv = 'mesh'"):
         HatchingStyle(uv=uv, antialias="smooth")
@@ -143,16 +144,16 @@ def test_projections_refuse_what_needs_the_uv_derivatives(uv, monkeypatch):
 def test_a_scene_takes_the_renderer_s_supersampling(gpu):
     """A scene frame is supersampled once for all its objects (tests/test_scene.py holds the
     pictures to the single-mesh API's); its quality is the most accurate one an object names."""
-    from vkhatch.scene_plan import scene_quality
+    from vkhatch.plan.scene import scene_quality
 
     teapot = vkhatch.load_mesh(None)
     scene = vkhatch.Scene(
         (vkhatch.SceneObject(teapot, style=apply_quality(HatchingStyle(), "draft"), name="a"),
          vkhatch.SceneObject(teapot, style=apply_quality(HatchingStyle(), "reference"), name="b"))
     )  # fmt: skip
-    assert scene_quality(scene) == "reference" and scene_quality(vkhatch.Scene.single(None)) is None
+    assert scene_quality(scene) == "reference" and scene_quality(vkhatch.Scene.single(load_mesh(None))) is None
     with Renderer((32, 24), context=gpu, quality="high") as renderer:
-        renderer.set_scene(vkhatch.Scene.single(None, "hatch"))
+        renderer.set_scene(vkhatch.Scene.single(load_mesh(None), "hatch"))
         picture = renderer.render()
         assert picture.shape == (24, 32, 3) and renderer.render_size == (64, 48)
         assert renderer.timings_ms["resolve"] > 0

@@ -18,12 +18,12 @@ from conftest import DATA
 from reference_bounds import check_exact, differing
 from snapshot_scenes import BY_NAME, SNAPSHOT_STYLES, stored_material, use_stored
 
-from vkhatch.gbuffer import load_gbuffer
-from vkhatch.passes.params import Lighting
+from vkhatch.io.gbuffer_file import load_gbuffer
+from vkhatch.model.light import Lighting
+from vkhatch.model.style import HatchingStyle
 from vkhatch.reference.hatching import hatch
 from vkhatch.reference.surface import lit_surface
-from vkhatch.renderer import Renderer
-from vkhatch.style import HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 # The "hardware" filter lets the sampler filter with the driver's own precision (lavapipe:
 # 8-bit weights), so stroke colours and thresholds move by a few 1/256: no per-pixel

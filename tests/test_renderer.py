@@ -10,8 +10,8 @@ import trimesh
 
 import vkhatch
 from vkhatch.errors import InputError
-from vkhatch.renderer import Renderer
-from vkhatch.scene import load_mesh
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.rendering.renderer import Renderer
 
 
 def test_only_the_channels_the_passes_read_are_rasterized(gpu):

@@ -9,7 +9,7 @@ import pytest
 from vkhatch.errors import InputError
 from vkhatch.passes.resolve import RESOLVED
 from vkhatch.reference.resolve import box_resolve
-from vkhatch.renderer import Renderer
+from vkhatch.rendering.renderer import Renderer
 
 SIZE = (45, 30)  # off the tile grid at every factor
 
@@ -66,8 +66,8 @@ def test_a_supersampled_frame_draws_the_output_pixels_strokes(gpu):
     the render pixel's level (footprint_scale 1) draws other strokes."""
     from reference_bounds import check_exact, differing
 
+    from vkhatch.model.style import HatchingStyle
     from vkhatch.reference.hatching import hatch
-    from vkhatch.style import HatchingStyle
 
     with Renderer(SIZE, context=gpu, supersample=2, style=HatchingStyle()) as renderer:  # no outline pass
         renderer.set_mesh(None)

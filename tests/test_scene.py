@@ -9,9 +9,9 @@ from scipy import ndimage
 
 import vkhatch
 from vkhatch import InputError, Material, Scene, SceneObject, explain_scene, load_mesh, plan_scene
-from vkhatch.plan import plan_frame
+from vkhatch.plan.frame import plan_frame
 from vkhatch.reference.tiles import classify_group_tiles, classify_tiles
-from vkhatch.renderer import Renderer
+from vkhatch.rendering.renderer import Renderer
 
 SIZE = (160, 96)
 
@@ -312,7 +312,7 @@ def test_each_brush_group_paints_from_its_own_mesh_texture(gpu):
 
     from vkhatch.data.painted import uv_sphere
 
-    def painted(rgb) -> vkhatch.scene.MeshData:
+    def painted(rgb) -> vkhatch.model.mesh.MeshData:
         sphere = uv_sphere(32, 16)
         image = Image.fromarray(np.broadcast_to(np.array(rgb, np.uint8), (16, 16, 3)).copy())
         sphere.visual = trimesh.visual.TextureVisuals(uv=sphere.visual.uv, image=image)
@@ -457,7 +457,7 @@ def test_lighting_as_a_pass_of_its_own_draws_the_same_scene(gpu, meshes):
 def test_restyling_a_scene_without_a_camera_fits_its_camera_once(gpu, meshes, monkeypatch):
     """The camera that frames every vertex is fitted once per geometry: restyling reuses it,
     moving an object fits it again (and frames the object where it went)."""
-    import vkhatch.scene_plan as scene_plan_module
+    import vkhatch.plan.scene as scene_plan_module
 
     fitted = []  # every fit over the vertices, the renderer's and plan_scene's alike
     real = scene_plan_module.fit_camera

@@ -16,9 +16,7 @@ from hypothesis import strategies as st
 
 from tests.cli_harness import run_in_process
 from vkhatch.errors import InputError
-from vkhatch.presets import PRESETS, load_style_file
-from vkhatch.scene import Camera, Light, Material
-from vkhatch.scene_file import (
+from vkhatch.io.scene_file import (
     BILLBOARD_KEYS,
     CAMERA_KEYS,
     LIGHT_KEYS,
@@ -27,6 +25,10 @@ from vkhatch.scene_file import (
     SCENE_KEYS,
     load_scene,
 )
+from vkhatch.io.style_file import load_style_file
+from vkhatch.model.camera import Camera
+from vkhatch.model.light import Light, Material
+from vkhatch.model.presets import PRESETS
 
 EVERY_KEY = """
 paper = [1.0, 0.98, 0.94]
@@ -384,7 +386,7 @@ def test_gltf_base_colour_texture(tmp_path):
 
 
 def scene_with_args(path: Path, *options: str):
-    from vkhatch.cli import build_parser, join_negative_values, scene_from_args
+    from vkhatch.app.cli import build_parser, join_negative_values, scene_from_args
 
     args = build_parser().parse_args(join_negative_values(["render", str(path), *options]))
     return scene_from_args(args, path)
@@ -544,7 +546,7 @@ assert SCENE_KEYS == {"object", "billboard", "light", "camera", "paper"}  # each
 )
 @given(data=SCENES)
 def test_any_values_give_a_scene_or_one_line(data):
-    from vkhatch.scene_file import _SceneReader
+    from vkhatch.io.scene_file import _SceneReader
 
     try:
         scene = _SceneReader(Path("/nowhere/any.toml"), "scene file 'any.toml'").scene(data)

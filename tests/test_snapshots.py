@@ -14,8 +14,9 @@ import pytest
 from conftest import DATA, assert_matches_snapshot, write_failure_images
 from snapshot_scenes import BY_NAME, SCENES, SNAPSHOT_STYLES, use_stored
 
-from vkhatch.gbuffer import CHANNELS, load_gbuffer, save_gbuffer
-from vkhatch.renderer import Renderer
+from vkhatch.graph.gbuffer import CHANNELS
+from vkhatch.io.gbuffer_file import load_gbuffer, save_gbuffer
+from vkhatch.rendering.renderer import Renderer
 
 ALL_CHANNELS = tuple(CHANNELS)
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import resource
 
 from vkhatch import Light
-from vkhatch.renderer import Renderer
+from vkhatch.rendering.renderer import Renderer
 
 WARMUP_FRAMES = 40
 SOAK_FRAMES = 300

@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 from reference_bounds import check_exact
 
-from vkhatch.passes.params import Lighting
+from vkhatch.model.light import Lighting
+from vkhatch.model.style import Application, HatchingStyle
 from vkhatch.reference.hatching import hatch
 from vkhatch.reference.lookup import lookup_hatch
-from vkhatch.renderer import Renderer
-from vkhatch.style import Application, HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 SIZE = 160  # pixels, square
 TEXTURE = 256  # texels at level 0; 5 levels reach 16x minification

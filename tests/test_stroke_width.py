@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from vkhatch.renderer import Renderer
-from vkhatch.style import Application, HatchingStyle
+from vkhatch.model.style import Application, HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 SIZE = 160
 

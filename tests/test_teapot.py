@@ -379,7 +379,7 @@ def test_a_files_own_vertex_normals_are_kept(tmp_path):
     """An OBJ's vn lines reach the G-buffer's vertex layout; trimesh would recompute them."""
     from scipy.spatial import cKDTree
 
-    from vkhatch.scene import load_mesh
+    from vkhatch.io.mesh_file import load_mesh
 
     sphere = trimesh.creation.icosphere(subdivisions=2)
     normals = sphere.vertex_normals * np.array([-1.0, 1.0, 1.0])  # not what trimesh would compute

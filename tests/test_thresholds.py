@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from vkhatch.errors import InputError
-from vkhatch.passes.params import Lighting
+from vkhatch.model.light import Lighting
+from vkhatch.model.style import DEFAULT_APPLICATIONS, Application, HatchingStyle
 from vkhatch.reference.hatching import hatch
-from vkhatch.style import DEFAULT_APPLICATIONS, Application, HatchingStyle
 from vkhatch.textures import make_stroke_texture
 
 

@@ -1,6 +1,6 @@
 """Tone fidelity (issue 11): the hatched tone on a lit plane against each style's target.
 
-Measured by vkhatch/tone.py at 0.5 to 16 texels per pixel over 21 intensities (one light
+Measured by vkhatch/app/tone.py at 0.5 to 16 texels per pixel over 21 intensities (one light
 along the normal, ambient 0). Goals for every preset that hatches (brush-only presets,
 pointillism, mosaic and oil, paint shaded colours without thresholding and are not held to
 a tone curve): mean absolute error <= 0.03 and maximum <= 0.08 against the style's target,
@@ -17,12 +17,14 @@ import numpy as np
 import pytest
 from reference_bounds import EPSILON
 
+from vkhatch.app.tone import DENSITIES, INTENSITIES, measure_tones, tone_report
 from vkhatch.errors import InputError
-from vkhatch.presets import PRESETS, darkest_goal, load_style_file
-from vkhatch.style import DEFAULT_APPLICATIONS, HatchingStyle, tone_intervals
+from vkhatch.io.style_file import load_style_file
+from vkhatch.model.presets import PRESETS, darkest_goal
+from vkhatch.model.style import DEFAULT_APPLICATIONS, HatchingStyle, tone_intervals
+from vkhatch.model.tone import needed_coverage, target_tone
 from vkhatch.textures import stroke_texture as st
 from vkhatch.textures.stroke_lookup import LOOKUP_GAP, LOOKUP_OVERSHOOT
-from vkhatch.tone import DENSITIES, INTENSITIES, measure_tones, needed_coverage, target_tone, tone_report
 
 TONED = [name for name, style in PRESETS.items() if style.draws_hatching]
 GOALS = {name: darkest_goal(name) for name in TONED}
@@ -186,7 +188,7 @@ def test_the_tone_offsets_keep_layers_of_one_direction_apart():
     """Every application a style can have gets its own offset, and layers of strokes in one
     direction lie at least 0.09 apart across their strokes (v, circularly), so that they
     darken different texels rather than the same ones."""
-    from vkhatch.style import MAX_APPLICATIONS, TONE_OFFSETS
+    from vkhatch.model.style import MAX_APPLICATIONS, TONE_OFFSETS
 
     assert len(TONE_OFFSETS) == MAX_APPLICATIONS
     for parity in (0, 1):

@@ -18,15 +18,17 @@ from hypothesis import strategies as st
 from reference_bounds import check_exact
 
 from vkhatch.errors import InputError
+from vkhatch.io.mesh_file import prepare_mesh
+from vkhatch.model.camera import Camera
+from vkhatch.model.light import Light
+from vkhatch.model.style import HatchingStyle
 from vkhatch.passes.hatching import stroke_texture_for
 from vkhatch.passes.lookup import lookup_texture_for, single_strokes_for
-from vkhatch.plan import plan_frame
+from vkhatch.plan.frame import plan_frame
 from vkhatch.reference.hatching import hatch
 from vkhatch.reference.lookup import lookup_hatch
 from vkhatch.reference.surface_uv import triplanar_weights
-from vkhatch.renderer import Renderer
-from vkhatch.scene import Camera, Light, prepare_mesh
-from vkhatch.style import HatchingStyle
+from vkhatch.rendering.renderer import Renderer
 
 STYLE = HatchingStyle(texture_size=128, texture_levels=4, uv_scale=2.0)
 OBJECT_CHANNELS = {"object_position", "object_rate"}
@@ -42,7 +44,7 @@ def test_the_planner_allocates_object_channels_only_for_box_and_triplanar(mode):
 
 
 def test_the_plan_says_why_object_channels_are_left_out():
-    from vkhatch.plan import explain
+    from vkhatch.plan.frame import explain
 
     rows = {(r.kind, r.name): r.detail for r in explain(plan_frame(STYLE), STYLE, (64, 48))}
     assert "'mesh'" in rows["left out", "object_position, object_rate"]
@@ -151,7 +153,7 @@ def test_triplanar_tone_is_continuous_where_the_dominant_axis_changes(gpu):
 
 
 def test_the_cli_takes_the_parametrization():
-    from vkhatch.cli import build_parser, look_from_args
+    from vkhatch.app.cli import build_parser, look_from_args
 
     args = build_parser().parse_args(["render", "--uv", "triplanar"])
     style, _, _ = look_from_args(args)
@@ -161,7 +163,7 @@ def test_the_cli_takes_the_parametrization():
 
 
 def test_a_style_file_takes_the_parametrization(tmp_path):
-    from vkhatch.presets import load_style_file
+    from vkhatch.io.style_file import load_style_file
 
     path = tmp_path / "box.toml"
     path.write_text('base = "ink"\nuv = "box"\n')

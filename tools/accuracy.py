@@ -50,13 +50,15 @@ from bench import FloorBench, parse_size  # noqa: E402
 from vkhatch import Camera, HatchingStyle, Light, Material, Renderer  # noqa: E402
 from vkhatch.data.knot import torus_knot  # noqa: E402
 from vkhatch.gpu.context import GpuContext  # noqa: E402
-from vkhatch.quality import QUALITIES  # noqa: E402
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.model.camera import fit_camera
+from vkhatch.model.quality import QUALITIES
+from vkhatch.model.style import ANTIALIAS, FILTERS
+from vkhatch.model.tone import LUMINANCE
 from vkhatch.reference.hatching import hatch  # noqa: E402
 from vkhatch.reference.resolve import box_resolve  # noqa: E402
-from vkhatch.scene import fit_camera, load_mesh  # noqa: E402
-from vkhatch.style import ANTIALIAS, FILTERS  # noqa: E402
-from vkhatch.tone import LUMINANCE  # noqa: E402
 
+GENERATED_MARKER = "<!-- Below: the output of tools/accuracy.py (docs/accuracy.md), unchanged. -->"
 GROUND_TRUTH_FACTOR = 8
 SUPERSAMPLING = (1, 2, 4)
 PRECISIONS = ("float16", "float32")
@@ -296,7 +298,7 @@ def markdown(rows: Sequence[Row], floor: Sequence[float], header: str, scene_nam
             f"| {r.config.label} | {r.ms:.2f} | {r.ratio:.2f}x | {r.mae:.4f} | {r.tone:.4f} | {r.flicker:+.4f} | "
             f"{r.twin_off:.3%} | {scenes_cols} | {'*' if r.front else ''} |"
         )
-    lines += ["", "Quality presets (vkhatch/quality.py):", "",
+    lines += ["", "Quality presets (vkhatch/model/quality.py):", "",
               "| preset | configuration | frame ms | / floor | MAE | tone MAE | flicker |",
               "|---|---|---:|---:|---:|---:|---:|"]  # fmt: skip
     for name, r in preset_rows(rows):
@@ -395,7 +397,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     args.out.mkdir(parents=True, exist_ok=True)
     text = markdown(rows, floor, header, names)
-    (args.out / "accuracy.md").write_text(text)
+    page = args.out / "accuracy.md"
+    kept = page.read_text().split(GENERATED_MARKER)[0] if page.exists() and GENERATED_MARKER in page.read_text() else ""
+    page.write_text(
+        kept + (GENERATED_MARKER + "\n\n" if kept else "") + text
+    )  # the page's prose above the marker stays
     print(text)
     if not args.no_plot:
         plot(rows, args.out / "accuracy.png", f"vkhatch accuracy vs time, {size[0]}x{size[1]}, {stamp}")

@@ -27,10 +27,10 @@ import trimesh
 
 from vkhatch import Camera, HatchingStyle, Light, Renderer, Scene, SceneObject, load_mesh, plan_scene
 from vkhatch.gpu.commands import Fence, submit_and_wait
-from vkhatch.graph import FrameGraph
-from vkhatch.passes.base import FrameInputs
+from vkhatch.graph.frame_graph import FrameGraph
+from vkhatch.graph.pass_interface import FrameInputs
+from vkhatch.model.presets import PRESETS
 from vkhatch.passes.floor import FloorPass
-from vkhatch.presets import PRESETS
 from vkhatch.reference.hatching import hatch
 
 WARMUP_ITERATIONS = 2

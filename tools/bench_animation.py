@@ -38,9 +38,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from vkhatch import Camera, Light, Renderer, load_mesh  # noqa: E402
-from vkhatch.animation import orbit, run_turntable  # noqa: E402
-from vkhatch.batch import BatchSettings, collect_jobs, run_batch  # noqa: E402
-from vkhatch.presets import PRESETS  # noqa: E402
+from vkhatch.app.animation import orbit, run_turntable  # noqa: E402
+from vkhatch.app.batch import BatchSettings, collect_jobs, run_batch  # noqa: E402
+from vkhatch.model.presets import PRESETS  # noqa: E402
 from vkhatch.reference.lighting import view_position  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
 
@@ -235,7 +235,7 @@ def overlap(size: tuple[int, int], frames: int, repeats: int = 3) -> list[str]:
     """A turntable rendered with its frames kept (no encoding), to MP4 through the writer
     thread, and rendered first and encoded after (the encoder's whole time, ffmpeg's finish
     included, added to the render's). Medians over `repeats` rounds, the variants in turn."""
-    from vkhatch.animation import Mp4Writer
+    from vkhatch.app.animation import Mp4Writer
 
     mesh = load_mesh(None)
     plan = orbit(mesh, size, frames, "camera")

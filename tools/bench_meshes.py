@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from vkhatch.scene import load_mesh
+from vkhatch.io.mesh_file import load_mesh
 
 
 def sphere_with_triangles(count: int) -> trimesh.Trimesh:

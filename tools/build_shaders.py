@@ -2,7 +2,7 @@
 """The glslang build step: compile every shader in glsl/ to spirv/.
 
     tools/build_shaders.py          write glsl/generated/*.glsl from the Python declarations
-                                    (vkhatch/passes/interface.py), then compile
+                                    (vkhatch/rendering/shader_interface.py), then compile
                                     glsl/*.{vert,frag,comp} to spirv/NAME.STAGE.spv
     tools/build_shaders.py --check  exit non-zero, naming the file, if a generated header or a
                                     committed .spv is missing, stale or differs from what its
@@ -27,7 +27,7 @@ GLSL = ROOT / "glsl"
 GENERATED = GLSL / "generated"
 SPIRV = ROOT / "spirv"
 VERSION_FILE = SPIRV / "GLSLANG_VERSION"
-PRECISION_DEFINE = "GBUFFER_FLOAT32"  # vkhatch/gbuffer.py: the float32 G-buffer's shader variants
+PRECISION_DEFINE = "GBUFFER_FLOAT32"  # vkhatch/graph/gbuffer.py: the float32 G-buffer's shader variants
 STAGES = (".vert", ".frag", ".comp")
 GLSLANG = "glslangValidator"
 TARGET_ENV = "vulkan1.2"
@@ -73,7 +73,7 @@ def compile_one(source: Path, out: Path, defines: tuple[str, ...] = ()) -> None:
 
 def generated_headers() -> dict[str, str]:
     sys.path.insert(0, str(ROOT))  # the declarations of this checkout, not an installed copy
-    from vkhatch.passes.interface import generated_headers as headers
+    from vkhatch.rendering.shader_interface import generated_headers as headers
 
     return headers()
 

@@ -29,12 +29,13 @@ if "--views" not in sys.argv:  # --views renders with whichever vkhatch PYTHONPA
 
 from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noqa: E402
 from vkhatch.data.knot import torus_knot  # noqa: E402
-from vkhatch.data.painted import painted_teapot  # noqa: E402
+from vkhatch.io.builtin_meshes import painted_teapot  # noqa: E402
+from vkhatch.io.style_file import load_style_file  # noqa: E402
+from vkhatch.model.light import Material  # noqa: E402
+from vkhatch.model.presets import PRESETS, with_brush_text  # noqa: E402
 from vkhatch.passes.brush import brush_texture_for  # noqa: E402
 from vkhatch.passes.hatching import stroke_texture_for  # noqa: E402
-from vkhatch.presets import PRESETS, load_style_file, with_brush_text  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
-from vkhatch.scene import Material  # noqa: E402
 
 DOCS = ROOT / "docs"
 HATCHING_PRESETS = [name for name, style in PRESETS.items() if style.brush is None]  # the brush ones have their own
@@ -163,16 +164,18 @@ def billboard_pictures() -> None:
     """The Figure 6 analogue (README, Billboards): (a) the vase drawing (vkhatch/data/vase.py),
     (b) its primitives' normals from the GPU pass beside shape = "auto"'s, (c) docs/figure6.toml
     rendered, then the vase cropped from it under two lights and shaped "auto"."""
-    from vkhatch.billboard import Billboard
     from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
     from vkhatch.gpu.context import GpuContext
-    from vkhatch.scene_file import load_scene
+    from vkhatch.io.scene_file import load_scene
+    from vkhatch.model.billboard import Billboard
+    from vkhatch.model.scene import SceneObject
+    from vkhatch.rendering.billboards import normal_map
 
     drawing = vase_drawing(320)
     shaped = Billboard(drawing, paper=PAPER, shape=PRIMITIVES)
     with GpuContext() as ctx:
-        primitive_normals = shaped.normal_map(ctx)
-    auto_normals = Billboard(drawing, paper=PAPER, shape="auto").normal_map()
+        primitive_normals = normal_map(shaped, ctx)
+    auto_normals = normal_map(Billboard(drawing, paper=PAPER, shape="auto"))
     save("billboard_drawing.png", drawing)
     covered = shaped.coverage
     save("billboard_normals.png", side_by_side([normals_picture(primitive_normals, covered),
@@ -180,7 +183,7 @@ def billboard_pictures() -> None:
     scene = load_scene(DOCS / "figure6.toml")
     index = next(i for i, o in enumerate(scene.objects) if o.billboard is not None)
     board = scene.objects[index]
-    auto = dataclasses.replace(board.billboard, shape="auto").scene_object(style=board.style)
+    auto = SceneObject.from_billboard(dataclasses.replace(board.billboard, shape="auto"), style=board.style)
     with Renderer((800, 500)) as renderer:
         renderer.set_scene(scene)
         save("figure6.png", renderer.render(), palette=True)
@@ -195,7 +198,7 @@ def billboard_pictures() -> None:
 def scene_picture() -> None:
     """docs/example_scene.toml: four objects in four styles in one frame (README, Scene files)."""
     with Renderer((960, 540)) as renderer:
-        from vkhatch.scene_file import load_scene  # here: --views imports an older vkhatch without scenes
+        from vkhatch.io.scene_file import load_scene
 
         renderer.set_scene(load_scene(DOCS / "example_scene.toml"))
         save("example_scene.png", renderer.render(), palette=True)

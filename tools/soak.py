@@ -18,8 +18,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from vkhatch import Light, Renderer
-from vkhatch.cli import parse_size_arg
-from vkhatch.presets import PRESETS
+from vkhatch.app.cli import parse_size_arg
+from vkhatch.model.presets import PRESETS
 
 WARMUP_FRAMES = 50
 LIGHTS = (Light(), Light(direction=(0.55, 0.7, 0.45)))

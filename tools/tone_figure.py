@@ -4,7 +4,7 @@
 
 Measures each preset that hatches with vkhatch.tone (a lit plane at 0.5 to 16 texels per
 pixel, 21 intensities) and prints, per preset, the worst over the densities of the mean
-absolute error, the largest error and the darkest tone, as a Markdown table (the README's).
+absolute error, the largest error and the darkest tone, as a Markdown table (docs/styles.md, Tone).
 Needs matplotlib (`pip install -e '.[tools]'`).
 """
 
@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
+from vkhatch.app.tone import tone_report
 from vkhatch.gpu.context import GpuContext
-from vkhatch.presets import PRESETS, darkest_goal
-from vkhatch.tone import tone_report
+from vkhatch.model.presets import PRESETS, darkest_goal
 
 ROOT = Path(__file__).resolve().parent.parent
 

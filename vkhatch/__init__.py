@@ -8,17 +8,20 @@ the compute passes on the G-buffer it already has. `vkhatch.turntable` renders a
 or light orbit to MP4, GIF or PNG frames; `vkhatch.batch` renders many files.
 """
 
-from vkhatch.animation import turntable
-from vkhatch.billboard import Billboard, Primitive
+from vkhatch.app.animation import turntable
 from vkhatch.errors import DeviceError, InputError, VkhatchError
-from vkhatch.presets import PRESETS, as_style, load_style_file
-from vkhatch.quality import QUALITIES
-from vkhatch.renderer import Renderer, render
-from vkhatch.scene import Camera, Light, Material, fit_camera, load_mesh
-from vkhatch.scene_file import load_scene
-from vkhatch.scene_model import Scene, SceneObject
-from vkhatch.scene_plan import ScenePlan, explain_scene, plan_scene
-from vkhatch.style import Application, BrushStyle, HatchingStyle
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.io.scene_file import load_scene
+from vkhatch.io.style_file import as_style, load_style_file
+from vkhatch.model.billboard import Billboard, Primitive
+from vkhatch.model.camera import Camera, fit_camera
+from vkhatch.model.light import Light, Material
+from vkhatch.model.presets import PRESETS
+from vkhatch.model.quality import QUALITIES
+from vkhatch.model.scene import Scene, SceneObject
+from vkhatch.model.style import Application, BrushStyle, HatchingStyle
+from vkhatch.plan.scene import ScenePlan, explain_scene, plan_scene
+from vkhatch.rendering.renderer import Renderer, render
 
 __all__ = [
     "Application",

@@ -1,6 +1,6 @@
 import sys
 
-from vkhatch.cli import main
+from vkhatch.app.cli import main
 
 if __name__ == "__main__":  # not when a spawned worker process (vkhatch batch) imports this module
     sys.exit(main())

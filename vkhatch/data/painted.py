@@ -8,7 +8,6 @@ stored as the raster pass reads them: row 0 at v = 0.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -76,24 +75,3 @@ def uv_sphere(segments: int = 96, rings: int = 48, radius: float = 1.0, repeats:
     mesh = trimesh.Trimesh(vertices, faces, vertex_normals=normals, process=False)
     mesh.visual = trimesh.visual.TextureVisuals(uv=uv)
     return mesh
-
-
-def painted_sphere(texture_size: int = 512):
-    """The sphere wearing painted_texture() (a MeshData, ready for Renderer.set_mesh)."""
-    from vkhatch.scene import load_mesh
-
-    return dataclasses.replace(load_mesh(uv_sphere()), texture=painted_texture(texture_size), name="painted sphere")
-
-
-def painted_teapot(texture_size: int = 512):
-    """The embedded teapot wearing painted_texture() (its UVs repeat the pattern 4 times
-    around). Its UVs are turned by 180 degrees (u, v -> -u, -v): seen from the default
-    camera the teapot's own u runs right to left and v downwards, which would stand a word
-    brush on its head."""
-    from vkhatch.scene import load_mesh
-
-    teapot = load_mesh(None)
-    vertices = teapot.vertices.copy()
-    vertices[:, 6:8] *= -1.0
-    vertices.setflags(write=False)
-    return dataclasses.replace(teapot, vertices=vertices, texture=painted_texture(texture_size), name="painted teapot")

@@ -5,7 +5,7 @@ noise along the line, starting and stopping a little off the last), plus a few i
 (the mouth, a band, the foot), drawn supersampled on warm paper and filtered down.
 
 The drawing is ink on paper (`PAPER`): a Billboard made from it with `paper=PAPER` covers
-the inside of the outline. Coordinates are the drawing's frame (vkhatch/billboard.py):
+the inside of the outline. Coordinates are the drawing's frame (vkhatch/model/billboard.py):
 origin at the centre, y up, units of the drawing's height.
 """
 
@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from vkhatch.billboard import Primitive
+from vkhatch.model.billboard import Primitive
 
 PAPER = (0.97, 0.95, 0.90)
 INK = (0.13, 0.11, 0.10)

@@ -20,8 +20,7 @@ from vkhatch.gpu import vk
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.gpu.resource import GpuResource
-
-WORKGROUP = 8
+from vkhatch.model.effects import WORKGROUP
 
 STORAGE_IMAGE = vk.VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
 SAMPLED_IMAGE = vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER

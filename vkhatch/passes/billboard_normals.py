@@ -21,10 +21,10 @@ from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import FORMATS, Buffer, Image
 from vkhatch.gpu.pipelines import STORAGE_IMAGE, UNIFORM_BUFFER, Binding, ComputePipeline
 from vkhatch.gpu.std140 import pack, uniform
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import ComputePass, ImageSlot
+from vkhatch.graph.pass_interface import ComputePass, ImageSlot
+from vkhatch.graph.registry import register_pass
+from vkhatch.model.billboard import MAX_PRIMITIVES, PRIMITIVE_KINDS
 
-MAX_PRIMITIVES = 16
 NORMAL_MAP = "billboard_normals"
 
 
@@ -48,8 +48,6 @@ class BillboardNormalsPass(ComputePass):
 
 def normals_params(primitives: Sequence) -> BillboardNormalsParams:
     """The primitives as the pass's uniform block (float32 on the GPU)."""
-    from vkhatch.billboard import PRIMITIVE_KINDS
-
     to_local = np.zeros((MAX_PRIMITIVES, 16))
     extent = np.zeros((MAX_PRIMITIVES, 4))
     for i, p in enumerate(primitives):

@@ -36,8 +36,7 @@ import vulkan as vk
 from vkhatch.gpu.commands import upload_buffer
 from vkhatch.gpu.memory import Buffer
 from vkhatch.gpu.std140 import uniform
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import (
+from vkhatch.graph.pass_interface import (
     GROUP,
     GROUP_SLOTS,
     MESH_TEXTURE,
@@ -53,12 +52,10 @@ from vkhatch.passes.base import (
     TextureSlot,
     channel,
 )
+from vkhatch.graph.registry import register_pass
+from vkhatch.model.effects import MAX_ANCHOR_REACH, SOURCE_TEXTURE, colour_source
 from vkhatch.passes.params import LightingParams, lighting_params
 from vkhatch.textures.brush_texture import BrushTexture, make_brush_texture
-
-SOURCE_TEXTURE, SOURCE_SCREEN = 0, 1
-MAX_ANCHOR_REACH = 128.0  # pixels: an anchor estimated farther from its pixel is not trusted (own pixel)
-ANCHOR_STEPS = 4  # Newton steps toward the anchor's pixel (then it must have settled)
 
 
 @dataclass(frozen=True)
@@ -81,13 +78,6 @@ class BrushParams(LightingParams):
 
 def brush_texture_for(style) -> BrushTexture:
     return make_brush_texture(**style.brush.texture_params())
-
-
-def colour_source(brush, mesh_textured: bool) -> int:
-    """Where a stroke's colour comes from, with "auto" resolved for the mesh at hand."""
-    if brush.colors == "texture" or (brush.colors == "auto" and mesh_textured):
-        return SOURCE_TEXTURE
-    return SOURCE_SCREEN
 
 
 @register_pass

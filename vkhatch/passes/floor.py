@@ -6,8 +6,8 @@ Benchmarks time the passes against it over the same buffers, over the whole scre
 
 from __future__ import annotations
 
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import OUTPUT, ComputePass, ImageSlot, channel
+from vkhatch.graph.pass_interface import OUTPUT, ComputePass, ImageSlot, channel
+from vkhatch.graph.registry import register_pass
 
 
 @register_pass

@@ -7,15 +7,14 @@ import vulkan as vk
 
 from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.memory import Buffer, Image, Sampler
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, BufferSlot, Constant, TextureSlot
+from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, BufferSlot, Constant, TextureSlot
+from vkhatch.graph.registry import register_pass
+from vkhatch.model.style import HatchingStyle
 from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass
-from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture, make_stroke_texture
 
 # The style's `filter` as the shader's FILTER constant (FILTER_* in glsl/generated/constants.glsl).
 FILTER_CODES = {"exact": 0, "hardware": 1, "nearest": 2, "bilinear": 3, "aniso": 4}
-MAX_ANISO_TAPS = 8  # taps along the major axis of the footprint, at most
 FILTER = Constant("FILTER", "int", FILTER_CODES["exact"])
 ANTIALIAS = Constant("ANTIALIAS", "bool", False)  # the style's antialias = "smooth"
 

@@ -4,8 +4,7 @@ Twin: vkhatch/reference/lighting.py (light_image)."""
 
 from __future__ import annotations
 
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import (
+from vkhatch.graph.pass_interface import (
     GROUP,
     GROUP_SLOTS,
     OBJECT_GROUPS,
@@ -16,6 +15,7 @@ from vkhatch.passes.base import (
     ImageSlot,
     channel,
 )
+from vkhatch.graph.registry import register_pass
 from vkhatch.passes.params import LightingParams, lighting_params
 
 LIGHT = ImageSlot("light", "rg32f", "write")  # x: intensity, y: highlight; NO_SURFACE off the mesh

@@ -16,10 +16,10 @@ import vulkan as vk
 from vkhatch.errors import InputError
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.memory import Image, Sampler
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, TextureSlot
+from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, TextureSlot
+from vkhatch.graph.registry import register_pass
+from vkhatch.model.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass
-from vkhatch.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.textures import (
     SINGLE_STROKE_KINDS,
     SINGLE_STROKE_SHAPE,

@@ -21,8 +21,7 @@ import math
 from dataclasses import dataclass
 
 from vkhatch.gpu.std140 import uniform
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import (
+from vkhatch.graph.pass_interface import (
     GROUP,
     GROUP_SLOTS,
     OBJECT_GROUPS,
@@ -36,6 +35,8 @@ from vkhatch.passes.base import (
     ImageSlot,
     channel,
 )
+from vkhatch.graph.registry import register_pass
+from vkhatch.model.effects import DEPTH_JUMP, LIT_THINNING, NOISE_PER_REPEAT, line_width, reach
 from vkhatch.passes.params import (
     FLAG_SHADES_OF_BASE,
     FLAG_SURFACE_FROM_BASE,
@@ -43,12 +44,6 @@ from vkhatch.passes.params import (
     lighting_params,
     style_flags,
 )
-
-REFERENCE_HEIGHT = 1080  # outline_width is given in pixels at this image height
-DEPTH_JUMP = 0.05  # a neighbour this much farther (relative to the depth) is across a silhouette
-LIT_THINNING = 0.5  # lines at intensity 1 are this much thinner than at intensity 0
-NOISE_PER_REPEAT = 6.0  # wobble: noise cells per stroke-texture repeat
-MAX_LINE_PIXELS = 16.0  # widest line on screen: the pass searches about this far around each pixel
 
 
 @dataclass(frozen=True)
@@ -64,18 +59,6 @@ class OutlineParams(LightingParams):
     ink: tuple = uniform("vec3", (0.0, 0.0, 0.0), doc="line colour unless shades of base")
     dark_shade: float = uniform("float", 0.3)
     paper: tuple = uniform("vec3", (1.0, 1.0, 1.0), doc="surface tone unless from base colour")
-
-
-def line_width(style, height: int) -> float:
-    """The line width in pixels at an image height (capped at MAX_LINE_PIXELS)."""
-    return min(style.outline_width * height / REFERENCE_HEIGHT, MAX_LINE_PIXELS)
-
-
-def reach(width: float, wobble: float) -> int:
-    """How far to search: the widest a line gets (noise widens it by up to `wobble` and
-    shifts it by up to wobble / 2 widths), plus the half pixel of antialiasing."""
-    widest = width * (1.0 + 1.5 * wobble)
-    return max(1, math.ceil(widest + 0.5))
 
 
 OBJECT_BORDERS = Constant("OBJECT_BORDERS", "bool", False)

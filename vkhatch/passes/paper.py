@@ -8,8 +8,8 @@ of 32400 workgroups, not of the stores). Twin: vkhatch/reference/tiles.py (paper
 
 from __future__ import annotations
 
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import OUTPUT, ComputePass, ImageSlot
+from vkhatch.graph.pass_interface import OUTPUT, ComputePass, ImageSlot
+from vkhatch.graph.registry import register_pass
 
 
 @register_pass

@@ -3,55 +3,16 @@ and the host-side `Lighting` they are made from."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from vkhatch.errors import InputError
 from vkhatch.gpu.std140 import uniform
-from vkhatch.scene import Material
-from vkhatch.style import MAX_APPLICATIONS, HatchingStyle
-
-MAX_LIGHTS = 8
-NO_SURFACE = -1.0  # the light image's intensity where no mesh is (real intensities are in [0, 1])
+from vkhatch.model.effects import MAX_LIGHTS
+from vkhatch.model.light import Lighting
+from vkhatch.model.style import MAX_APPLICATIONS, HatchingStyle
 
 FLAG_SURFACE_FROM_BASE, FLAG_SHADES_OF_BASE, FLAG_DARK_STROKES, FLAG_LIGHT_STROKES = 1, 2, 4, 8
-
-
-@dataclass(frozen=True, eq=False)
-class Lighting:
-    """What the passes need to light a G-buffer: lights in view space (L, 8) as
-    `Light.view_space` gives them, the material, and tan(fov/2) in x and y (to place
-    pixels in view space from their depth)."""
-
-    lights: np.ndarray = field(default_factory=lambda: np.zeros((0, 8)))
-    material: Material = field(default_factory=Material)
-    view_tan: tuple[float, float] = (1.0, 1.0)
-
-    def __post_init__(self) -> None:
-        try:
-            lights = np.asarray(self.lights, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InputError(f"view-space lights must be numbers, (L, 8), got {self.lights!r}") from None
-        if lights.size % 8:
-            raise InputError(
-                f"view-space lights must be (L, 8) as Light.view_space gives them, got shape {lights.shape}"
-            )
-        lights = lights.reshape(-1, 8)
-        if len(lights) > MAX_LIGHTS:
-            raise InputError(f"at most {MAX_LIGHTS} lights, got {len(lights)}")
-        if not np.isfinite(lights).all():
-            raise InputError("view-space lights must be finite numbers")
-        tan = tuple(float(v) for v in self.view_tan)
-        if len(tan) != 2 or not all(np.isfinite(v) and v > 0 for v in tan):
-            raise InputError(f"view_tan must be two positive numbers, got {self.view_tan!r}")
-        # The passes get float32, and GPUs (lavapipe too) flush float32 denormals to zero:
-        # keep the values they see, so the float64 twins light alike (a light of strength
-        # 1e-104, or at z = 1e-45, is 0 there).
-        seen = lights.astype(np.float32)
-        seen[np.abs(seen) < np.finfo(np.float32).tiny] = 0.0
-        object.__setattr__(self, "lights", seen.astype(np.float64))
-        object.__setattr__(self, "view_tan", tuple(float(np.float32(v)) for v in tan))
 
 
 @dataclass(frozen=True)

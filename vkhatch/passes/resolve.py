@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 from vkhatch.errors import InputError
 from vkhatch.gpu.std140 import uniform
-from vkhatch.passes import register_pass
-from vkhatch.passes.base import OUTPUT, ComputePass, FrameInputs, ImageSlot
+from vkhatch.graph.pass_interface import OUTPUT, ComputePass, FrameInputs, ImageSlot
+from vkhatch.graph.registry import register_pass
 
 RESOLVED = "resolved"
 SUPERSAMPLING = (1, 2, 4)  # supersampling factors per side

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from vkhatch.passes.base import GROUP_SLOTS, OUTPUT, ComputePass, Constant, FrameInputs, ImageSlot, channel
+from vkhatch.graph.pass_interface import GROUP_SLOTS, OUTPUT, ComputePass, Constant, FrameInputs, ImageSlot, channel
+from vkhatch.model.style import UV_MODES
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
-from vkhatch.style import UV_MODES
 
 FUSED_LIGHTING = Constant("FUSED_LIGHTING", "bool", False)
-UV_MODE = Constant("UV_MODE", "int", 0)  # index into vkhatch.style.UV_MODES (glsl/include/surface_uv.glsl)
+UV_MODE = Constant("UV_MODE", "int", 0)  # index into vkhatch.model.style.UV_MODES (glsl/include/surface_uv.glsl)
 # The G-buffer channels each parametrization reads.
 UV_CHANNELS = {
     "mesh": ("uv", "uv_deriv"),

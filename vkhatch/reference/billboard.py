@@ -6,7 +6,7 @@ ray crosses its boundary at most twice; every crossing of a boundary piece (a qu
 that lies on the piece, a face or cap inside its rim) is a candidate, and the largest is the
 hit the viewer sees, with that piece's outward normal. Texels no primitive hits get the
 billboard's own normal (0, 0, 1) and depth 0 (the stated fallback). Frame and units: see
-vkhatch/billboard.py (origin at the drawing's centre, y up, units of the drawing's height).
+vkhatch/model/billboard.py (origin at the drawing's centre, y up, units of the drawing's height).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vkhatch.billboard import PRIMITIVE_KINDS, Primitive
+from vkhatch.model.billboard import PRIMITIVE_KINDS, Primitive
 
 PARALLEL = 1e-12  # |quadratic coefficient| below this: the ray runs along the quadric's axis
 

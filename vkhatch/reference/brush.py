@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.passes.brush import ANCHOR_STEPS, MAX_ANCHOR_REACH, SOURCE_SCREEN, colour_source
-from vkhatch.passes.params import Lighting
+from vkhatch.model.effects import ANCHOR_STEPS, MAX_ANCHOR_REACH, SOURCE_SCREEN, colour_source
+from vkhatch.model.light import Lighting
 from vkhatch.reference.lighting import unclamped_light_surface, view_position
 from vkhatch.reference.outline import lattice_value
 from vkhatch.reference.sampling import stroke_lod

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.passes.hatching import MAX_ANISO_TAPS
-from vkhatch.passes.params import Lighting
+from vkhatch.model.effects import MAX_ANISO_TAPS
+from vkhatch.model.light import Lighting
+from vkhatch.model.style import HatchingStyle
 from vkhatch.reference.sampling import aniso_footprint, aniso_sample, filtered_sample, mix, unorm_levels
 from vkhatch.reference.surface import LayerPixels, blend_layers, decision_margins, lit_surface
-from vkhatch.style import HatchingStyle
 from vkhatch.textures import StrokeTexture
 
 

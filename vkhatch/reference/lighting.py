@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.passes.params import Lighting
+from vkhatch.model.effects import NO_SURFACE
+from vkhatch.model.light import Lighting
 
 
 def view_position(pixels: np.ndarray, size: tuple[int, int], depth: np.ndarray, view_tan) -> np.ndarray:
@@ -59,8 +60,6 @@ def _light_surface(n: np.ndarray, p: np.ndarray, ambient: float, lighting: Light
 
 def light_image(gbuffer: dict[str, np.ndarray], ambient: float, lighting: Lighting) -> np.ndarray:
     """Twin of glsl/lighting.comp: (H, W, 2) intensity and highlight, NO_SURFACE off the mesh."""
-    from vkhatch.passes.params import NO_SURFACE
-
     normal = gbuffer["normal"].astype(np.float64)
     height, width = normal.shape[:2]
     covered = normal[..., 3] > 0.5

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.passes.params import Lighting
+from vkhatch.model.light import Lighting
+from vkhatch.model.style import HatchingStyle
 from vkhatch.reference.sampling import bilinear_level, mix
 from vkhatch.reference.surface import LayerPixels, blend_layers, decision_margins, lit_surface
-from vkhatch.style import HatchingStyle
 from vkhatch.textures.stroke_lookup import STENCIL_MIN
 
 

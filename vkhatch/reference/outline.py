@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from vkhatch.passes.outline import DEPTH_JUMP, LIT_THINNING, NOISE_PER_REPEAT, line_width, reach
-from vkhatch.passes.params import Lighting
+from vkhatch.model.effects import DEPTH_JUMP, LIT_THINNING, NOISE_PER_REPEAT, line_width, reach
+from vkhatch.model.light import Lighting
 from vkhatch.reference.lighting import light_surface, view_position
 
 DIRECTIONS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1))

@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vkhatch.passes.params import Lighting
+from vkhatch.model.light import Lighting
+from vkhatch.model.style import HatchingStyle
 from vkhatch.reference.lighting import unclamped_light_surface, view_position
 from vkhatch.reference.sampling import across_lod
 from vkhatch.reference.surface_uv import Layer, surface_layers
-from vkhatch.style import HatchingStyle
 
 
 @dataclass

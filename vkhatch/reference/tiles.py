@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.gpu.pipelines import WORKGROUP
+from vkhatch.model.effects import WORKGROUP
 
 
 def tile_grid(width: int, height: int, tile: int = WORKGROUP) -> tuple[int, int]:

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vkhatch.checks import finite, integer, vector
 from vkhatch.errors import InputError
 from vkhatch.textures.brushes import Brush, brush
 
@@ -99,11 +100,9 @@ class BrushTexture:
         return anchor
 
 
-def _validate(
+def check_brush_arguments(
     size, n_levels, sizes, offset_scale, layout, coverage, overlap, angle, seed
 ) -> tuple[int, int, tuple[float, ...], tuple[float, float], str, float, float, float, int]:
-    from vkhatch.checks import finite, integer, vector
-
     size, n_levels, seed = (
         integer("brush texture_size", size),
         integer("brush texture_levels", n_levels),
@@ -169,7 +168,7 @@ def make_brush_texture(
     if not isinstance(shapes, (tuple, list)) or not shapes:
         raise InputError(f"a brush texture needs at least one brush, got {shapes!r}")
     loaded = tuple(brush(entry) for entry in shapes)  # bad entries fail here, one line each
-    args = _validate(size, n_levels, sizes, offset_scale, layout, coverage, overlap, angle, seed)
+    args = check_brush_arguments(size, n_levels, sizes, offset_scale, layout, coverage, overlap, angle, seed)
     return _make_cached(loaded, *args)
 
 

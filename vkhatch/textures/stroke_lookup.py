@@ -129,7 +129,9 @@ def make_stroke_lookup_texture(
     ``t`` spans that many texels. Warns if level 0 stays below 80 % of
     ``max_coverage`` (too dense for the gap).
     """
-    size, n_levels, stroke_width, seed, max_coverage = _st._validate(size, n_levels, stroke_width, seed, max_coverage)
+    size, n_levels, stroke_width, seed, max_coverage = _st.check_stroke_arguments(
+        size, n_levels, stroke_width, seed, max_coverage
+    )
     kinds = _st._as_int("kinds", kinds)
     if not 1 <= kinds <= MAX_KINDS:
         raise ValueError(f"kinds must be in 1..{MAX_KINDS}, got {kinds}")

@@ -217,11 +217,13 @@ def make_stroke_texture(
     coverage (too dense for the gap rule) stops early with a warning that
     reports the coverage achieved.
     """
-    size, n_levels, stroke_width, seed, max_coverage = _validate(size, n_levels, stroke_width, seed, max_coverage)
+    size, n_levels, stroke_width, seed, max_coverage = check_stroke_arguments(
+        size, n_levels, stroke_width, seed, max_coverage
+    )
     return _make_cached(size, n_levels, stroke_width, seed, max_coverage)
 
 
-def _validate(
+def check_stroke_arguments(
     size: object, n_levels: object, stroke_width: object, seed: object, max_coverage: object
 ) -> tuple[int, int, float, int, float]:
     """Normalize the arguments, raising a one-line ValueError naming a bad one."""

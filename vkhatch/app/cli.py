@@ -1,0 +1,680 @@
+"""`vkhatch render [MESH] -o out.png --size 1920x1080 --light x,y,z`
+`vkhatch turntable [MESH] -o spin.mp4 --frames 120 --fps 30 --orbit camera|light`
+`vkhatch batch INPUT... -o OUTDIR [--workers N] [--ray [ADDRESS]] [--force]`
+
+Bad input ends with one line on stderr naming the problem, exit status 2, and no
+output file (pictures and videos are written to a temporary file and renamed into place);
+3 for a device failure; 130 when interrupted (Ctrl-C or SIGTERM; no output is left).
+`batch` exits 1 when some files failed (each reported, the others rendered).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import re
+import sys
+import threading
+import warnings
+from pathlib import Path
+
+import numpy as np
+import vulkan as vk
+
+from vkhatch.app.animation import ORBITS, check_output, orbit, progress_bar
+from vkhatch.app.animation import run_turntable as encode_turntable
+from vkhatch.app.batch import MANIFEST, BatchSettings, collect_jobs, is_scene_job, validation_lines, write_manifest
+from vkhatch.app.batch import run_batch as run_jobs
+from vkhatch.errors import DeviceError, InputError, VkhatchError
+from vkhatch.gpu import validation
+from vkhatch.gpu.context import list_devices
+from vkhatch.gpu.drivers import default_device
+from vkhatch.io.mesh_file import load_mesh, mesh_formats
+from vkhatch.io.output import write_image_atomically
+from vkhatch.io.scene_file import is_scene_file, load_scene
+from vkhatch.io.style_file import style_named
+from vkhatch.model.camera import Camera, camera_toward, empty_picture_reason, fit_camera
+from vkhatch.model.light import Light, Material
+from vkhatch.model.presets import PRESETS, with_brush_text
+from vkhatch.model.quality import QUALITIES, apply_quality, quality_preset
+from vkhatch.model.scene import Scene
+from vkhatch.model.style import ANTIALIAS, FILTERS, UV_MODES
+from vkhatch.passes.brush import brush_texture_for
+from vkhatch.plan.frame import explain, plan_frame
+from vkhatch.plan.scene import explain_scene, plan_scene, scene_framing, scene_quality
+from vkhatch.plan.settings import styled_quality
+from vkhatch.rendering.renderer import Renderer, render
+from vkhatch.textures import SINGLE_STROKE_KINDS, load_stroke_image
+
+IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff"}
+EXIT_SOME_FAILED, EXIT_INPUT, EXIT_DEVICE, EXIT_INTERRUPTED = 1, 2, 3, 130
+
+
+SIZE_PATTERN = re.compile(r"\s*(-?[0-9]+)\s*x\s*(-?[0-9]+)\s*", re.ASCII)
+
+
+def parse_size_arg(text: str) -> tuple[int, int]:
+    """WIDTHxHEIGHT in ASCII digits ('²' and other Unicode digits are refused, not crashed on)."""
+    found = SIZE_PATTERN.fullmatch(text.lower().replace("×", "x"))
+    if not found:
+        raise InputError(f"--size must look like 1920x1080, got {text!r}")
+    width, height = int(found.group(1)), int(found.group(2))
+    if width <= 0 or height <= 0:  # the device limit is checked when the renderer has a device
+        raise InputError(f"image size must be positive, got {width}x{height}")
+    return width, height
+
+
+def parse_light_arg(text: str) -> Light:
+    """x,y,z[,intensity]: a directional light toward x,y,z (world space);
+    point:x,y,z[,intensity[,range]]: a point light at x,y,z."""
+    point = text.startswith("point:")
+    body = text[len("point:") :] if point else text
+    usage = "--light must be x,y,z[,intensity] or point:x,y,z[,intensity[,range]]"
+    try:
+        values = [float(v) for v in body.split(",")]
+    except ValueError:
+        raise InputError(f"{usage}, got {text!r}") from None
+    if len(values) < 3 or len(values) > (5 if point else 4):
+        raise InputError(f"{usage}, got {text!r}")
+    intensity = values[3] if len(values) > 3 else Light.intensity
+    if point:
+        return Light(position=tuple(values[:3]), intensity=intensity, range=values[4] if len(values) > 4 else None)
+    return Light(direction=tuple(values[:3]), intensity=intensity)
+
+
+def parse_color_arg(option: str, text: str) -> tuple[float, float, float]:
+    """r,g,b in [0, 1], or a grey level g."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{option} must be r,g,b (or one grey value) in [0, 1], got {text!r}") from None
+    if len(values) == 1:
+        values *= 3
+    if len(values) != 3 or not all(0.0 <= v <= 1.0 for v in values):
+        raise InputError(f"{option} must be r,g,b (or one grey value) in [0, 1], got {text!r}")
+    return tuple(values)
+
+
+def parse_specular_arg(text: str) -> tuple[float, float]:
+    """strength[,shininess]"""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"--specular must be strength[,shininess], got {text!r}") from None
+    if len(values) not in (1, 2):
+        raise InputError(f"--specular must be strength[,shininess], got {text!r}")
+    return values[0], values[1] if len(values) == 2 else Material.shininess
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """Usage mistakes are bad input too: one line naming the problem, exit status 2."""
+
+    def error(self, message: str):
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    """`--light -1,0,1` would read as an option to argparse: pass it as `--light=-1,0,1`."""
+    out: list[str] = []
+    for arg in argv:
+        if out and out[-1] == "--light" and arg.startswith("-") and (arg[1:2].isdigit() or arg[1:2] == "."):
+            out[-1] = f"--light={arg}"
+        else:
+            out.append(arg)
+    return out
+
+
+def add_look_options(parser: argparse.ArgumentParser) -> None:
+    """The options that choose how a picture looks (render, turntable and batch share them)."""
+    parser.add_argument(
+        "--light",
+        action="append",
+        help="a light: x,y,z[,intensity] toward a directional light, or point:x,y,z[,intensity[,range]] "
+        "(world space, +y up); repeat for more",
+    )
+    parser.add_argument(
+        "--style",
+        default=None,
+        help="a preset (hatch, pencil, ink, charcoal, brush, dots, pointillism, mosaic, oil) or a .toml style file "
+        "(default: hatch; for a scene file: each object's own)",
+    )
+    parser.add_argument(
+        "--stroke",
+        action="append",
+        help="a single-stroke image (PNG) or built-in stroke name to draw with; repeat to mix (lookup styles)",
+    )
+    parser.add_argument(
+        "--background", help="paper colour r,g,b (or one grey) in [0, 1]: the page and, unless --color, the surface"
+    )
+    parser.add_argument(
+        "--specular",
+        help="specular strength[,shininess] (Blinn-Phong); highlights are drawn as light strokes",
+    )
+    parser.add_argument("--color", help="the mesh's base colour r,g,b in [0, 1]; the surface takes it")
+    parser.add_argument(
+        "--shades", action="store_true", help="stroke colours as darker / lighter shades of the base colour"
+    )
+    parser.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
+    parser.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
+    parser.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
+    parser.add_argument("--filter", choices=FILTERS, default=None, help="stroke texture filtering")
+    parser.add_argument(
+        "--antialias", choices=ANTIALIAS, default=None, help="threshold antialiasing: the hard step or a smooth one"
+    )
+    parser.add_argument(
+        "--quality",
+        choices=tuple(QUALITIES),
+        default=None,
+        help="quality preset: supersampling, filter, G-buffer precision, antialiasing (README: Accuracy vs time)",
+    )
+    parser.add_argument(
+        "--uv",
+        choices=UV_MODES,
+        default=None,
+        help="surface parametrization: the mesh's UVs (box projection without), box projection, or triplanar",
+    )
+    parser.add_argument(
+        "--outline",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="draw silhouette and crease lines (default: as the style says; hatch and ink do)",
+    )
+    parser.add_argument("--outline-width", type=float, default=None, help="line width in pixels at 1080p (default 3)")
+    parser.add_argument(
+        "--brush-text", default=None, help="paint with a word brush: uni-coloured strokes in the form of TEXT"
+    )
+    parser.add_argument(
+        "--brush-scale", type=float, default=None, help="brush-texture repeats per mesh UV unit (brush styles)"
+    )
+    parser.add_argument(
+        "--device", default=None, help="Vulkan device index or part of its name or driver (default: newest lavapipe)"
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = OneLineParser(prog="vkhatch", description="Pen-and-ink hatching of 3D meshes on Vulkan.")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
+    render = commands.add_parser("render", help="render a mesh to a picture")
+    render.add_argument(
+        "mesh",
+        nargs="?",
+        help="any mesh file trimesh reads, or a scene file .toml/.glb/.gltf (default: the Utah teapot)",
+    )
+    render.add_argument("-o", "--output", default="teapot.png", help="picture to write (default: teapot.png)")
+    render.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
+    render.add_argument(
+        "--camera",
+        help="eye_x,eye_y,eye_z[,target_x,target_y,target_z[,fov]]: a fixed camera (world space, +y up; "
+        "the target defaults to the mesh's centre, the vertical field of view to 35 degrees); "
+        "default: frame the whole mesh",
+    )
+    add_look_options(render)
+    turntable = commands.add_parser("turntable", help="render a camera or light orbit to MP4, GIF or PNG frames")
+    turntable.add_argument(
+        "mesh",
+        nargs="?",
+        help="any mesh file trimesh reads, or a scene file .toml/.glb/.gltf (default: the Utah teapot)",
+    )
+    turntable.add_argument(
+        "-o", "--output", default="turntable.mp4", help="spin.mp4, spin.gif, or a folder for numbered PNG frames"
+    )
+    turntable.add_argument("--size", default="960x540", help="WIDTHxHEIGHT in pixels (default: 960x540)")
+    turntable.add_argument("--frames", type=int, default=120, help="number of frames (default: 120)")
+    turntable.add_argument("--fps", type=float, default=30.0, help="frames per second (default: 30)")
+    turntable.add_argument(
+        "--orbit",
+        choices=ORBITS,
+        default="camera",
+        help="camera: the camera circles the mesh, the lights go with it (a turntable); "
+        "light: the lights circle the mesh, only the compute passes re-run (default: camera)",
+    )
+    turntable.add_argument("--degrees", type=float, default=360.0, help="how far the orbit turns (default: 360)")
+    turntable.add_argument("--elevation", type=float, default=22.0, help="camera elevation in degrees (default: 22)")
+    turntable.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
+    add_look_options(turntable)
+    batch = commands.add_parser("batch", help="render every mesh file of files, folders and globs to OUTDIR")
+    batch.add_argument(
+        "inputs",
+        nargs="+",
+        metavar="INPUT",
+        help="mesh files, .toml scene files, folders (searched recursively), globs",
+    )
+    batch.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="folder for the pictures and manifest")
+    batch.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
+    batch.add_argument("--workers", type=int, default=None, help="worker processes (default: 1; with --ray: the CPUs)")
+    batch.add_argument(
+        "--ray",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="ADDRESS",
+        help="run as Ray tasks: on a local Ray runtime, or the cluster at ADDRESS (needs vkhatch[ray])",
+    )
+    batch.add_argument("--force", action="store_true", help="render again even where a complete picture exists")
+    batch.add_argument("--quiet", action="store_true", help="no progress bar and no summary line")
+    add_look_options(batch)
+    plan = commands.add_parser("plan", help="print what a frame would run and allocate, without rendering")
+    plan.add_argument("scene", nargs="?", help="a scene file (.toml, .glb, .gltf) or a mesh: plan that scene")
+    plan.add_argument(
+        "--style", default=None, help="a preset or a .toml style file (default: hatch; for a scene: each object's own)"
+    )
+    plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
+    plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
+    plan.add_argument("--quality", choices=tuple(QUALITIES), default=None, help="a quality preset")
+    commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
+    commands.add_parser("formats", help="list the mesh formats this installation reads")
+    return parser
+
+
+def print_plan(args: argparse.Namespace) -> None:
+    """The frame plan for a style (or a scene file) at a size: passes, allocations with
+    their bytes, what is left out and why. Makes no Vulkan object."""
+    size = parse_size_arg(args.size)
+    if args.scene is not None:
+        if not is_scene_file(Path(args.scene)):  # a mesh: the one-object scene
+            scene = Scene.single(load_mesh(args.scene), style_named(args.style or "hatch"))
+        else:
+            scene = load_scene(args.scene)
+            if args.style is not None:  # --style replaces every object's
+                scene = scene.with_every_object(style=style_named(args.style))
+        if args.quality is not None:  # as `vkhatch render SCENE --quality`: every object's
+            import dataclasses
+
+            scene = dataclasses.replace(
+                scene, objects=tuple(dataclasses.replace(o, style=apply_quality(o.style, args.quality))
+                                     for o in scene.objects),
+            )  # fmt: skip
+        quality = scene_quality(scene)
+        factor = quality_preset(quality).supersample if quality is not None else 1
+        precision = quality_preset(quality).precision if quality is not None else "float16"
+        rows = explain_scene(plan_scene(scene, size, supersample=factor), precision)
+        count = len(scene.objects)
+        title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
+        title += supersampled_at(size, factor)
+    else:
+        style, factor = styled_quality(style_named(args.style or "hatch"), args.quality, None)
+        quality = args.quality if args.quality is not None else style.quality
+        precision = quality_preset(quality).precision if quality is not None else "float16"
+        # Supersampled: every image at the render size, factor x the picture's per side.
+        rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor), precision)
+        title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{supersampled_at(size, factor)}"
+    print_plan_rows(rows, title, args.json)
+
+
+def supersampled_at(size: tuple[int, int], factor: int) -> str:
+    """The plan title's note on supersampling (nothing without it)."""
+    if factor == 1:
+        return ""
+    return f" (rendered at {size[0] * factor}x{size[1] * factor}, {factor}x{factor} supersampling)"
+
+
+def print_plan_rows(rows, title: str, as_json: bool) -> None:
+    """Plan rows as a table with a byte total, or as JSON lines."""
+    import json
+
+    if as_json:
+        for row in rows:
+            print(json.dumps({"kind": row.kind, "name": row.name, "detail": row.detail, "bytes": row.bytes}))
+        return
+    print(title)
+    print(f"{'kind':9} {'name':18} {'bytes':>12}  detail")
+    for row in rows:
+        size_text = f"{row.bytes:,}" if row.bytes else ""
+        print(f"{row.kind:9} {row.name:18} {size_text:>12}  {row.detail}")
+    total = sum(row.bytes for row in rows)
+    print(f"{'total':9} {'':18} {total:>12,}  bytes allocated at this size (stroke textures not counted)")
+
+
+def print_formats() -> None:
+    """Each mesh format trimesh has a loader for: readable here, or the package it needs."""
+    for name, package in mesh_formats().items():
+        print(f"{name:8} {'reads' if package is None else f'needs package {package} (not installed)'}")
+
+
+def check_strokes(style) -> None:
+    """A lookup style's stroke images are read now, so a bad one fails before any device work."""
+    if style.scheme != "lookup":
+        return
+    for entry in style.strokes:
+        if entry in SINGLE_STROKE_KINDS:
+            continue
+        if not Path(entry).exists():
+            raise InputError(
+                f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"
+            )
+        load_stroke_image(entry)
+
+
+def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int], camera=None) -> str | None:
+    """One line saying why, when the picture is the bare page and the mesh explains it
+    (degenerate faces, nothing in view, too small); None otherwise."""
+    paper = np.round(np.asarray(style.paper) * 255.0)
+    if np.abs(image.astype(np.float64) - paper).max() > 1.0:
+        return None  # something was drawn
+    camera = camera or fit_camera(mesh, size[0] / size[1])  # the framing render() uses without --camera
+    reason = empty_picture_reason(mesh, camera, size)
+    return None if reason is None else f"the picture is empty: {reason}"
+
+
+def look_options_given(args: argparse.Namespace) -> bool:
+    """Whether any look option (add_look_options, but --device) was given."""
+    names = ("light", "style", "stroke", "background", "specular", "color", "shades", "ambient", "scale", "seed",
+             "filter", "antialias", "quality", "uv", "outline", "outline_width", "brush_text", "brush_scale")  # fmt: skip
+    return any(getattr(args, name, None) not in (None, False, []) for name in names)
+
+
+def look_from_args(args: argparse.Namespace):
+    """The style, material and lights the look options ask for (checked, before any device work)."""
+    lights = [parse_light_arg(text) for text in args.light] if args.light else None
+    style = restyle_from_args(args, style_named(args.style or "hatch"))
+    return style, material_from_args(args, Material()), lights
+
+
+def restyle_from_args(args: argparse.Namespace, style):
+    """`style` changed by the look options given (all but --style, --light and --device),
+    its strokes and brush images read now so that a bad one fails before any device work."""
+    import dataclasses
+
+    options = (
+        ("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter),
+        ("antialias", args.antialias), ("outline", args.outline), ("outline_width", args.outline_width),
+        ("uv", args.uv),
+    )  # fmt: skip
+    changes = {key: value for key, value in options if value is not None}
+    style = apply_quality(style, args.quality)  # --filter / --antialias override it
+    if args.stroke:
+        changes["strokes"] = tuple(args.stroke)
+        if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: switch only its settings
+            ink = PRESETS["ink"]
+            scheme_fields = ("scheme", "stroke_width", "texture_levels", "coverage")
+            style = dataclasses.replace(style, **{name: getattr(ink, name) for name in scheme_fields})
+    if args.background is not None:
+        changes["paper"] = parse_color_arg("--background", args.background)
+    if args.specular is not None:
+        changes["light_strokes"] = parse_specular_arg(args.specular)[0] > 0
+    if args.color is not None:
+        changes["surface"] = "base"
+    if args.shades:
+        changes.update(surface="base", stroke_colors="shades")
+    style = dataclasses.replace(style, **changes)
+    if args.brush_text is not None:
+        style = with_brush_text(style, args.brush_text)
+    if args.brush_scale is not None:
+        if style.brush is None:
+            raise InputError("--brush-scale needs a brush style (pointillism, mosaic, oil, or --brush-text)")
+        style = dataclasses.replace(style, brush=dataclasses.replace(style.brush, scale=args.brush_scale))
+    check_strokes(style)
+    if style.brush is not None:
+        brush_texture_for(style)  # a bad brush image fails before any device work
+    return style
+
+
+def material_from_args(args: argparse.Namespace, material: Material) -> Material:
+    """`material` changed by --specular and --color, where given."""
+    import dataclasses
+
+    if args.specular is not None:
+        strength, shininess = parse_specular_arg(args.specular)
+        material = dataclasses.replace(material, specular=strength, shininess=shininess)
+    if args.color is not None:
+        material = dataclasses.replace(material, color=parse_color_arg("--color", args.color))
+    return material
+
+
+def scene_from_args(args: argparse.Namespace, path: Path):
+    """A scene file with the command line's options over it: --style replaces every object's
+    style, the other look options change each object's style and material, --light replaces
+    the file's lights, --camera its camera, --background its paper."""
+    import dataclasses
+
+    scene = load_scene(path)
+    given = style_named(args.style) if args.style is not None else None
+    styles: dict = {}  # each distinct style is changed (and its images read) once
+    objects = []
+    for obj in scene.objects:
+        base = given if given is not None else obj.style
+        if base not in styles:
+            styles[base] = restyle_from_args(args, base)
+        objects.append(dataclasses.replace(obj, style=styles[base], material=material_from_args(args, obj.material)))
+    lights = tuple(parse_light_arg(text) for text in args.light) if args.light else scene.lights
+    bounds = scene.bounds
+    center, radius = bounds.mean(axis=0), float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
+    given_camera = getattr(args, "camera", None)  # `render` has --camera, `turntable` orbits its own
+    camera = parse_camera_arg(given_camera, center, radius) if given_camera else scene.camera
+    paper = parse_color_arg("--background", args.background) if args.background is not None else scene.paper
+    return Scene(objects=tuple(objects), lights=lights, camera=camera, paper=paper)
+
+
+def parse_camera_arg(text: str, center: np.ndarray, radius: float) -> Camera:
+    """eye[,target[,fov]] as 3, 6 or 7 numbers; the target defaults to `center`; near and far
+    are fitted around the sphere of `radius` about `center` (what is drawn)."""
+    usage = "--camera must be eye_x,eye_y,eye_z[,target_x,target_y,target_z[,fov]]"
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{usage}, got {text!r}") from None
+    if len(values) not in (3, 6, 7):
+        raise InputError(f"{usage}, got {text!r}")
+    target = tuple(values[3:6]) if len(values) >= 6 else tuple(float(v) for v in center)
+    fov = values[6] if len(values) == 7 else Camera.fov_y_deg
+    return camera_toward(tuple(values[:3]), target, center, radius, fov=fov)
+
+
+def run_render(args: argparse.Namespace) -> None:
+    output = Path(args.output)
+    if output.suffix.lower() not in IMAGE_SUFFIXES:
+        raise InputError(f"output {str(output)!r} must end in one of {', '.join(sorted(IMAGE_SUFFIXES))}")
+    if not output.parent.is_dir():
+        raise InputError(f"output folder {str(output.parent)!r} does not exist")
+    size = parse_size_arg(args.size)
+
+    if args.mesh is not None and is_scene_file(Path(args.mesh)):
+        render_scene_file(args, output, size)
+        return
+    style, material, lights = look_from_args(args)
+    mesh = load_mesh(args.mesh)
+    camera = parse_camera_arg(args.camera, mesh.center, mesh.radius) if args.camera else None
+    image = render(mesh, size=size, light=lights, style=style, camera=camera, device=args.device, material=material)
+    warning = empty_picture_warning(image, style, mesh, size, camera)
+    write_image_atomically(output, image)
+    if warning:
+        print(f"vkhatch: warning: {warning}", file=sys.stderr)
+    print(f"wrote {output} ({size[0]}x{size[1]})")
+
+
+def render_scene_file(args: argparse.Namespace, output: Path, size: tuple[int, int]) -> None:
+    """`vkhatch render scene.toml`: every object in its own style, in one frame."""
+    scene = scene_from_args(args, Path(args.mesh))
+    with Renderer(size, device=args.device, quality=scene_quality(scene)) as renderer:
+        renderer.set_scene(scene)
+        image = renderer.render()
+        drawn = renderer.scene_plan.drawn
+    write_image_atomically(output, image)
+    if not drawn:
+        print("vkhatch: warning: the picture is empty: every object is outside the camera's view", file=sys.stderr)
+    print(f"wrote {output} ({size[0]}x{size[1]}, {len(scene.objects)} objects)")
+
+
+def run_turntable(args: argparse.Namespace) -> None:
+    import math
+
+    output, kind = check_output(args.output)
+    size = parse_size_arg(args.size)
+    if args.frames < 1 or args.frames > 100_000:
+        raise InputError(f"--frames must be from 1 to 100000, got {args.frames}")
+    if not (math.isfinite(args.fps) and 0 < args.fps <= 240):
+        raise InputError(f"--fps must be a number in (0, 240], got {args.fps:g}")
+    for option, value in (("--degrees", args.degrees), ("--elevation", args.elevation)):
+        if not math.isfinite(value):
+            raise InputError(f"{option} must be a finite number, got {value:g}")
+    if not -89.0 <= args.elevation <= 89.0:
+        raise InputError(f"--elevation must be in [-89, 89] degrees, got {args.elevation:g}")
+
+    if args.mesh is not None and is_scene_file(Path(args.mesh)):  # every object in its own style
+        scene = scene_from_args(args, Path(args.mesh))
+        frames = orbit(scene_framing(scene), size, args.frames, args.orbit, scene.lights, args.degrees, args.elevation)
+        with Renderer(size, device=args.device, quality=scene_quality(scene)) as renderer:
+            renderer.set_scene(scene)
+            result = encode_turntable(renderer, frames, output, args.fps, progress=False if args.quiet else None)
+    else:
+        style, material, lights = look_from_args(args)
+        mesh = load_mesh(args.mesh)
+        frames = orbit(mesh, size, args.frames, args.orbit, lights, args.degrees, args.elevation)
+        with Renderer(size, style=style, device=args.device) as renderer:
+            renderer.set_material(material)
+            renderer.set_mesh(mesh)
+            result = encode_turntable(renderer, frames, output, args.fps, progress=False if args.quiet else None)
+    if not args.quiet:
+        what = "PNG frames" if kind == "folder" else kind.upper()
+        print(
+            f"wrote {output} ({what}, {result.frames} frames, {size[0]}x{size[1]}, {args.fps:g} fps) in "
+            f"{result.wall_s:.1f} s: rendering {result.render_s:.1f} s, encoding {result.encode_s:.1f} s alongside"
+        )
+
+
+def looks_like_path(text: str) -> bool:
+    return bool(text) and (Path(text).exists() or any(c in text for c in "*?["))
+
+
+def run_batch(args: argparse.Namespace) -> int:
+    inputs = list(args.inputs)
+    address = args.ray
+    if address is not None and looks_like_path(address):  # `--ray meshes/ -o out`: a path, not an address
+        inputs.insert(0, address)
+        address = ""
+    size = parse_size_arg(args.size)
+    if args.workers is not None and not 1 <= args.workers <= 256:
+        raise InputError(f"--workers must be from 1 to 256, got {args.workers}")
+    style, material, lights = look_from_args(args)
+    jobs = collect_jobs(inputs, args.output)
+
+    if any(map(is_scene_job, jobs)) and look_options_given(args):
+        print("vkhatch: note: scene files keep their objects' own styles, materials and lights; "
+              "the look options apply to the mesh files", file=sys.stderr)  # fmt: skip
+    outdir = Path(args.output)
+    try:
+        outdir.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot make output folder {str(outdir)!r}: {exc.strerror or exc}") from None
+    settings = BatchSettings(
+        size=size, style=style, material=material, lights=tuple(lights) if lights else None, device=args.device
+    )
+
+    bar = progress_bar(len(jobs), "batch", enabled=False if args.quiet else None, unit="file")
+
+    def report(record: dict) -> None:
+        bar.update(1)
+        if record["status"] == "failed":
+            error = record["error"]
+            named = error if record["input"] in error else f"{record['input']}: {error}"
+            bar.write(f"vkhatch: error: {named} (skipped)", file=sys.stderr)
+        for line in validation_lines(record):
+            bar.write(f"vkhatch: validation: {line}", file=sys.stderr)
+
+    summary = None
+    try:
+        summary = run_jobs(
+            jobs,
+            settings,
+            workers=args.workers or 1,
+            force=args.force,
+            ray=address is not None,
+            ray_address=address or None,
+            on_record=report,
+        )
+    finally:
+        bar.close()
+    write_manifest(outdir / MANIFEST, summary.records)
+    if summary.stopped:
+        print(f"vkhatch: device error: {summary.stopped}", file=sys.stderr)
+    if not args.quiet:
+        rate = summary.rendered / summary.wall_s if summary.wall_s > 0 else 0.0
+        print(
+            f"{summary.rendered} rendered, {summary.skipped} skipped (complete), {summary.failed} failed of "
+            f"{len(jobs)} files in {summary.wall_s:.1f} s ({rate:.1f} pictures/s); manifest {outdir / MANIFEST}"
+        )
+    if summary.stopped:
+        return EXIT_DEVICE
+    return EXIT_SOME_FAILED if summary.failed else 0
+
+
+def report_validation_messages() -> None:
+    """With VKHATCH_VALIDATION=1, show what the validation layer reported."""
+    for message in validation.take_all():
+        print(f"vkhatch: validation: {message}", file=sys.stderr)
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Python warnings (numpy's, the stroke generator's) as one line each, not two with source."""
+    print(f"vkhatch: warning: {message}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line_warning
+        try:
+            return run_command(args)
+        finally:
+            report_validation_messages()  # after a failure too: what the layer saw may explain it
+
+
+@contextlib.contextmanager
+def interrupt_on_sigterm():
+    """SIGTERM interrupts like Ctrl-C, so temporary outputs are removed either way."""
+    import signal
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Run one subcommand; bad input and device failures become one line and an exit status."""
+    try:
+        if args.command == "plan":
+            print_plan(args)
+        elif args.command == "devices":
+            devices = list_devices()
+            default = default_device(devices) if devices else None
+            for device in devices:
+                print(device.line() + ("  <- default" if device.index == default else ""))
+        elif args.command == "formats":
+            print_formats()
+        elif args.command == "turntable":
+            with interrupt_on_sigterm():
+                run_turntable(args)
+        elif args.command == "batch":
+            with interrupt_on_sigterm():
+                return run_batch(args)
+        else:
+            run_render(args)
+    except KeyboardInterrupt:
+        print("vkhatch: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except InputError as exc:
+        print(f"vkhatch: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except (DeviceError, VkhatchError) as exc:
+        print(f"vkhatch: device error: {exc}", file=sys.stderr)
+        return EXIT_DEVICE
+    except vk.VkError as exc:
+        print(f"vkhatch: device error: Vulkan call failed with {type(exc).__name__}", file=sys.stderr)
+        return EXIT_DEVICE
+    except OSError as exc:
+        print(f"vkhatch: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        return EXIT_INPUT
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,138 @@
+"""The G-buffer: one image per channel, allocated only for the channels called for.
+
+Channel locations and formats must match glsl/include/gbuffer_layout.glsl.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import vulkan as vk
+
+from vkhatch.errors import InputError
+from vkhatch.gpu.commands import download_image, upload_image
+from vkhatch.gpu.context import GpuContext
+from vkhatch.gpu.memory import FORMATS, Image
+
+
+@dataclass(frozen=True)
+class Channel:
+    name: str
+    location: int  # fragment-shader output location
+    format: str  # key of vkhatch.gpu.memory.FORMATS
+    meaning: str
+
+
+CHANNELS = {
+    c.name: c
+    for c in (
+        Channel(
+            "normal",
+            0,
+            "rgba16f",
+            "view-space unit normal facing the camera; w = coverage (1 on the mesh, 0 background)",
+        ),
+        Channel("uv", 1, "rg32f", "surface UV (mesh UVs, or the box-projection fallback)"),
+        Channel("uv_deriv", 2, "rgba16f", "dUV/dx in xy, dUV/dy in zw, per pixel"),
+        Channel("depth", 3, "r32f", "linear view depth in front of the camera; 0 = background"),
+        Channel("base_color", 4, "rgba8", "material colour x vertex colour x texture"),
+        Channel("object_id", 5, "r32f", "scene object index + 1 (exact in float32); 0 = background"),
+        # Box and triplanar parametrizations (style uv = "box" | "triplanar") only; two
+        # channels, since lavapipe attaches at most 8: the unit object-space normal's x and y
+        # ride in their w (weights need only squares: n_z^2 = 1 - n_x^2 - n_y^2).
+        Channel("object_position", 6, "rgba32f", "object-space position in box units (xyz); w = normal x"),
+        Channel("object_rate", 7, "rgba16f", "screen-space gradient lengths of object_position x, y, z; w = normal y"),
+    )
+}
+LOCATIONS = max(c.location for c in CHANNELS.values()) + 1
+# G-buffer precision: the normal and UV-derivative channels as float16 (the default) or
+# float32. Shaders reading them are compiled twice (tools/build_shaders.py: NAME.f32.comp.spv
+# with GBUFFER_FLOAT32 defined, whose generated headers then declare rgba32f).
+PRECISIONS = ("float16", "float32")
+PRECISION_CHANNELS = {"normal": "rgba32f", "uv_deriv": "rgba32f"}  # their float32 formats
+PRECISION_DEFINE = "GBUFFER_FLOAT32"
+
+
+def channel_format(name: str, precision: str = "float16") -> str:
+    """The format of a channel at a precision (only PRECISION_CHANNELS change)."""
+    if precision == "float32" and name in PRECISION_CHANNELS:
+        return PRECISION_CHANNELS[name]
+    return CHANNELS[name].format
+
+
+def check_precision(precision: object) -> str:
+    if not isinstance(precision, str) or precision not in PRECISIONS:
+        raise InputError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
+    return precision
+
+
+USAGE = (
+    vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT
+    | vk.VK_IMAGE_USAGE_STORAGE_BIT
+    | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT
+    | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
+)
+
+
+def ordered_channels(names: Iterable[str]) -> tuple[str, ...]:
+    """The named channels in location order; unknown names are an error."""
+    names = set(names)
+    unknown = names - CHANNELS.keys()
+    if unknown:
+        raise InputError(f"unknown G-buffer channel(s): {', '.join(sorted(unknown))}")
+    return tuple(sorted(names, key=lambda n: CHANNELS[n].location))
+
+
+class GBuffer:
+    """Images for a set of channels at one size; they live in GENERAL layout between passes."""
+
+    def __init__(
+        self, ctx: GpuContext, width: int, height: int, channels: Iterable[str], precision: str = "float16"
+    ) -> None:
+        self.ctx, self.width, self.height = ctx, width, height
+        self.precision = check_precision(precision)
+        self.channels = ordered_channels(channels)
+        self.images: dict[str, Image] = {}
+        try:
+            for name in self.channels:
+                fmt = FORMATS[channel_format(name, self.precision)]
+                self.images[name] = Image(ctx, width, height, fmt.vk_format, USAGE)
+        except BaseException:
+            self.close()
+            raise
+
+    def by_location(self) -> list[Image | None]:
+        """Images indexed by output location, None where a channel is not allocated."""
+        slots: list[Image | None] = [None] * LOCATIONS
+        for name, image in self.images.items():
+            slots[CHANNELS[name].location] = image
+        return slots
+
+    def upload(self, arrays: dict[str, np.ndarray]) -> None:
+        """Fill channels from arrays (H, W, C) (e.g. a stored G-buffer); layout becomes GENERAL."""
+        for name in self.channels:
+            if name not in arrays:
+                raise InputError(f"G-buffer data has no {name!r} channel")
+            fmt = FORMATS[channel_format(name, self.precision)]
+            data = np.asarray(arrays[name])
+            if data.ndim == 2:
+                data = data[:, :, None]
+            if data.shape != (self.height, self.width, fmt.channels):
+                raise InputError(
+                    f"G-buffer channel {name!r} must be {self.height}x{self.width}x{fmt.channels}, got {data.shape}"
+                )
+            upload_image(self.ctx, self.images[name], [data.astype(fmt.dtype)], vk.VK_IMAGE_LAYOUT_GENERAL)
+
+    def download(self) -> dict[str, np.ndarray]:
+        """Copies of every allocated channel as numpy arrays (H, W, C)."""
+        out = {}
+        for name, image in self.images.items():
+            fmt = FORMATS[channel_format(name, self.precision)]
+            out[name] = download_image(self.ctx, image, vk.VK_IMAGE_LAYOUT_GENERAL, fmt.dtype, fmt.channels)
+        return out
+
+    def close(self) -> None:
+        for image in self.images.values():
+            image.close()

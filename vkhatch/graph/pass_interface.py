@@ -1,0 +1,224 @@
+"""The one pass interface every compute pass plugs in through.
+
+A pass declares, as class attributes:
+
+- `images`: every storage image its shader binds, by name, with format and access. Names
+  are G-buffer channels ("normal", "uv", ...), images other passes write ("light"), or
+  the picture ("color"). `reads()` / `writes()` say which of them the current variant
+  really uses; the graph binds a 1x1 placeholder to the others (never touched).
+- `textures`: sampled images, by name and sampler type: ones the pass owns (its stroke
+  textures, from `texture_resources()`), or, with `owner=SCENE`, ones the scene has and
+  the renderer provides to the graph by name (`FrameGraph.set_scene_texture`; e.g.
+  "mesh_texture", the mesh's own texture the raster pass samples). A scene texture that is
+  replaced (a new mesh with a texture of another size) is rebound by the graph.
+- `buffers`: storage buffers (the tile list the pass runs over, by default).
+- `Params`: a dataclass of `uniform(...)` fields (vkhatch/gpu/std140.py), packed to std140.
+- `constants`: specialization constants (its shader variants), by name.
+- `tiles`: which tiles it is dispatched over: "covered" (tiles with mesh pixels),
+  "background" (tiles without), or "all" (a full-screen grid).
+- `twin`: the float64 twin in vkhatch/reference/, as "module:function".
+- `kind`: "compute", or "clear" for a pass that only clears the image it writes to
+  `clear_color()` (the paper).
+
+From these, tools/build_shaders.py writes glsl/generated/<shader>.glsl: the bindings, the
+uniform block with named members, the constants and `pass_pixel()`. Binding numbers are
+given there and nowhere else: 0 = tile list, 1 = params, then images, textures, buffers
+in declaration order. A new pass is its own files (shader, pass module, twin, tests) plus
+`@register_pass`; the graph (vkhatch/graph/frame_graph.py) does the rest.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import ClassVar
+
+from vkhatch.gpu.context import GpuContext
+from vkhatch.gpu.memory import Image, Sampler
+from vkhatch.gpu.std140 import layout_of
+from vkhatch.graph.gbuffer import CHANNELS
+
+TILES_BINDING, PARAMS_BINDING, FIRST_RESOURCE_BINDING = 0, 1, 2
+OUTPUT = "color"  # the image the frame reads back
+TILE_KINDS = ("covered", "background", "all")
+
+
+@dataclass(frozen=True)
+class ImageSlot:
+    name: str
+    format: str  # key of vkhatch.gpu.memory.FORMATS
+    access: str = "read"  # "read", "write" or "read_write"
+
+    @property
+    def glsl_name(self) -> str:
+        return f"{self.name}_image"
+
+
+def channel(name: str) -> ImageSlot:
+    """A G-buffer channel read by a pass."""
+    return ImageSlot(name, CHANNELS[name].format, "read")
+
+
+PASS, SCENE = "pass", "scene"  # who provides a texture: the pass itself, or the scene (through the renderer)
+MESH_TEXTURE = "mesh_texture"  # the scene texture of the mesh's own base-colour texture (1x1 white without one)
+
+
+@dataclass(frozen=True)
+class TextureSlot:
+    name: str  # the GLSL identifier, e.g. "stroke_texture"
+    sampler: str = "sampler2D"  # "sampler2D", "usampler2D", "sampler2DArray"
+    owner: str = PASS  # PASS: from texture_resources(); SCENE: from the graph's scene textures
+
+
+@dataclass(frozen=True)
+class BufferSlot:
+    name: str
+    members: str  # GLSL members of the std430 block, e.g. "uvec4 tile_count; uint tile_list[];"
+    access: str = "read"  # "read" or "read_write"
+
+
+@dataclass(frozen=True)
+class Constant:
+    name: str
+    glsl: str  # "bool", "int" or "float"
+    default: bool | int | float = False
+
+
+TILE_LIST = BufferSlot("tiles", "uvec4 tile_count; uint tile_list[];")
+TILED_CONSTANT_ID = 0  # constant_id of TILED; a pass's own constants follow
+
+# Scenes: a pass instance may draw one group of objects (those sharing a style and material
+# terms). Grouped passes declare these slots and the GROUP constant (-1: every pixel; g >= 0:
+# only pixels whose object is in group g, looked up in object_groups by the object_id channel).
+OBJECT_ID = "object_id"
+GROUP_SLOTS = (ImageSlot(OBJECT_ID, "r32f", "read"),)
+OBJECT_GROUPS = BufferSlot("object_groups", "uint group_of[];", "read")
+GROUP = Constant("GROUP", "int", -1)
+# Passes that light the surface (include/lighting.glsl): false leaves the specular code out
+# (no material of the pass's objects has specular; the highlight is 0 either way).
+SPECULAR = Constant("SPECULAR", "bool", True)
+MAX_GROUPS = 32  # bits of the classification's per-tile group mask
+GROUP_LIST_ALIGN = 64  # words (256 bytes, the largest minStorageBufferOffsetAlignment Vulkan allows)
+
+
+def group_list_words(tile_count: int) -> int:
+    """Words of one group's tile list (header + tiles), rounded up to GROUP_LIST_ALIGN."""
+    return -(-(4 + tile_count) // GROUP_LIST_ALIGN) * GROUP_LIST_ALIGN
+
+
+@dataclass(frozen=True)
+class FrameInputs:
+    """What a pass's parameters are made from, frame by frame."""
+
+    style: object  # HatchingStyle
+    lighting: object  # vkhatch.model.light.Lighting
+    width: int
+    height: int
+    mesh_textured: bool = False  # the mesh has a texture of its own (the "mesh_texture" scene texture)
+    supersample: int = 1  # width and height are this many times the output size per side
+
+
+class ComputePass:
+    name: ClassVar[str]
+    shader: ClassVar[str]  # stem: glsl/<shader>.comp, spirv/<shader>.comp.spv, glsl/generated/<shader>.glsl
+    images: ClassVar[tuple[ImageSlot, ...]] = ()
+    textures: ClassVar[tuple[TextureSlot, ...]] = ()
+    buffers: ClassVar[tuple[BufferSlot, ...]] = (TILE_LIST,)
+    constants: ClassVar[tuple[Constant, ...]] = ()
+    Params: ClassVar[type | None] = None
+    tiles: ClassVar[str] = "covered"
+    twin: ClassVar[str] = ""
+    kind: ClassVar[str] = "compute"  # or "clear": no shader, the graph clears the image it writes
+    order: ClassVar[int] = 0  # ties between passes that modify the same image in place
+    result: ClassVar[bool] = False  # what it writes is read back (kept though no pass reads it)
+
+    group: int | None = None  # the scene group this instance draws (None: every covered pixel)
+    specular: bool = True  # the SPECULAR variant, for passes that declare it (set by the renderer)
+
+    def __init__(self, ctx: GpuContext, style) -> None:
+        self.ctx = ctx
+        self.style = style
+
+    @classmethod
+    def grouped(cls) -> bool:
+        """Whether the pass can be restricted to one group of a scene's objects."""
+        return GROUP in cls.constants
+
+    @property
+    def label(self) -> str:
+        """The pass's name in timings and dispatch counts: `name`, or `name:g` for group g."""
+        return self.name if self.group is None else f"{self.name}:{self.group}"
+
+    # -- what the graph asks -----------------------------------------------------------------
+
+    @classmethod
+    def reads_for(cls, style, **options) -> tuple[str, ...]:
+        """What the pass reads for a style and its options (the planner asks before it exists;
+        the object ids only a grouped instance reads are not among them)."""
+        return tuple(s.name for s in cls.images if s.access in ("read", "read_write") and s.name != OBJECT_ID)
+
+    def reads(self) -> tuple[str, ...]:
+        own = self.reads_for(self.style, **self.options())
+        return (*own, OBJECT_ID) if self.group is not None else own
+
+    def options(self) -> dict:
+        """The constructor options that shape the pass (beyond ctx and style)."""
+        return {}
+
+    def writes(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.images if s.access in ("write", "read_write"))
+
+    def grid(self, width: int, height: int) -> tuple[int, int]:
+        """The pixels a tiles="all" pass is dispatched over, for a render of width x height."""
+        return width, height
+
+    def variant(self) -> dict[str, bool | int | float]:
+        """Specialization constants by name (defaults for any left out)."""
+        return {}
+
+    def params(self, frame: FrameInputs):
+        """The Params instance for a frame (None if the pass has no Params)."""
+        return None
+
+    def texture_resources(self) -> Mapping[str, tuple[Image, Sampler]]:
+        """The textures the pass owns (slots with owner PASS), by name."""
+        return {}
+
+    def buffer_resources(self) -> Mapping[str, object]:
+        """Storage buffers the pass owns, by the names of its `buffers` slots."""
+        return {}
+
+    def set_style(self, style) -> bool:
+        """Apply a style; True if a texture image was replaced or the variant changed
+        (the graph then rewrites descriptors and re-records)."""
+        self.style = style
+        return False
+
+    def clear_color(self) -> tuple[float, float, float, float]:
+        """The colour a "clear" pass clears its image to (recorded into the command buffer)."""
+        raise NotImplementedError
+
+    def close(self) -> None:
+        """Release what the pass made (textures, samplers)."""
+
+    # -- the generated interface ---------------------------------------------------------------
+
+    @classmethod
+    def bindings(cls) -> dict[str, int]:
+        """Binding number of every resource by name (tiles, params, images, textures, buffers)."""
+        numbers = {TILE_LIST.name: TILES_BINDING} if TILE_LIST in cls.buffers else {}
+        if cls.Params is not None:
+            numbers["params"] = PARAMS_BINDING
+        next_binding = FIRST_RESOURCE_BINDING
+        for slot in (*cls.images, *cls.textures, *(b for b in cls.buffers if b is not TILE_LIST)):
+            numbers[slot.name] = next_binding
+            next_binding += 1
+        return numbers
+
+    @classmethod
+    def constant_ids(cls) -> dict[str, int]:
+        return {c.name: TILED_CONSTANT_ID + 1 + i for i, c in enumerate(cls.constants)}
+
+    @classmethod
+    def params_size(cls) -> int:
+        return layout_of(cls.Params).size if cls.Params is not None else 0

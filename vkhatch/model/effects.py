@@ -1,0 +1,44 @@
+"""The numbers (and small functions of them) that define the effects, shared by each
+effect's GPU pass, its float64 twin (vkhatch/reference/) and the generated shader headers:
+defined here once, below both, so a twin needs nothing of the GPU side."""
+
+from __future__ import annotations
+
+import math
+
+MAX_LIGHTS = 8
+NO_SURFACE = -1.0  # the light image's intensity where no mesh is (real intensities are in [0, 1])
+MAX_ANISO_TAPS = 8  # taps along the major axis of the footprint, at most
+
+REFERENCE_HEIGHT = 1080  # outline_width is given in pixels at this image height
+DEPTH_JUMP = 0.05  # a neighbour this much farther (relative to the depth) is across a silhouette
+LIT_THINNING = 0.5  # lines at intensity 1 are this much thinner than at intensity 0
+NOISE_PER_REPEAT = 6.0  # wobble: noise cells per stroke-texture repeat
+MAX_LINE_PIXELS = 16.0  # widest line on screen: the pass searches about this far around each pixel
+
+
+def line_width(style, height: int) -> float:
+    """The line width in pixels at an image height (capped at MAX_LINE_PIXELS)."""
+    return min(style.outline_width * height / REFERENCE_HEIGHT, MAX_LINE_PIXELS)
+
+
+def reach(width: float, wobble: float) -> int:
+    """How far to search: the widest a line gets (noise widens it by up to `wobble` and
+    shifts it by up to wobble / 2 widths), plus the half pixel of antialiasing."""
+    widest = width * (1.0 + 1.5 * wobble)
+    return max(1, math.ceil(widest + 0.5))
+
+
+SOURCE_TEXTURE, SOURCE_SCREEN = 0, 1
+MAX_ANCHOR_REACH = 128.0  # pixels: an anchor estimated farther from its pixel is not trusted (own pixel)
+ANCHOR_STEPS = 4  # Newton steps toward the anchor's pixel (then it must have settled)
+
+
+def colour_source(brush, mesh_textured: bool) -> int:
+    """Where a stroke's colour comes from, with "auto" resolved for the mesh at hand."""
+    if brush.colors == "texture" or (brush.colors == "auto" and mesh_textured):
+        return SOURCE_TEXTURE
+    return SOURCE_SCREEN
+
+
+WORKGROUP = 8

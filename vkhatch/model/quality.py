@@ -1,0 +1,53 @@
+"""Quality presets: named points of the accuracy-vs-time front (tools/accuracy.py, README
+"Accuracy vs time"). Each sets the supersampling of the G-buffer and passes, the stroke
+filter and the threshold antialiasing; `Renderer(quality=...)`, `render(quality=...)`,
+`vkhatch render --quality` and the style-file key `quality` take them."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from vkhatch.checks import choice
+from vkhatch.model.style import HatchingStyle
+
+
+@dataclass(frozen=True)
+class Quality:
+    supersample: int  # per side: the passes run at this many times the size, then resolve
+    filter: str  # the style's stroke filter
+    antialias: str  # the style's threshold antialiasing
+    precision: str = "float16"  # of the G-buffer's normal and UV-derivative channels
+
+
+# Chosen from the front of tools/accuracy.py's study (README "Accuracy vs time"): draft is its
+# fastest trilinear point; default is the renderer's own default (the exact filter the twin
+# holds to every pixel); high its 2x2 knee; reference the most accurate GPU configuration
+# (not the float64 twin). float32 G-buffers measured no more accurate. Since the
+# thresholding pass thresholds the two levels around the level of detail each on its own
+# (tone fidelity), the smooth step, which thresholds one blended sample, measures less
+# accurate than the hard step at every supersampling: no preset uses it.
+QUALITIES = {
+    "draft": Quality(supersample=1, filter="hardware", antialias="none"),
+    "default": Quality(supersample=1, filter="exact", antialias="none"),
+    "high": Quality(supersample=2, filter="hardware", antialias="none"),
+    "reference": Quality(supersample=4, filter="exact", antialias="none"),
+}
+
+
+def quality_preset(name: object) -> Quality:
+    """The preset of that name; anything else is a one-line InputError."""
+    return QUALITIES[choice("quality", name, tuple(QUALITIES))]
+
+
+def apply_quality(style: HatchingStyle, name: str | None) -> HatchingStyle:
+    """The style with the preset's filter and antialiasing (lookup styles filter by hand and
+    keep theirs: they take only the supersampling; box and triplanar keep the hard step)."""
+    if name is None:
+        return style
+    preset = quality_preset(name)
+    if style.scheme == "lookup":
+        return dataclasses.replace(style, quality=name)
+    # The smooth step reads the mesh UVs' derivatives: box and triplanar keep the hard step.
+    antialias = preset.antialias if style.uv == "mesh" else "none"
+    return dataclasses.replace(style, filter=preset.filter, antialias=antialias, quality=name)

@@ -1,0 +1,392 @@
+"""Hatching styles: how the stroke texture is applied, as data that changes at run time."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from vkhatch.checks import choice, colour, finite, flag, integer, real, vector
+from vkhatch.errors import InputError
+from vkhatch.textures.brush_texture import check_brush_arguments
+from vkhatch.textures.brushes import check_text
+from vkhatch.textures.stroke_texture import (
+    MAX_TEXTURE_SIZE,
+    MIN_TEXTURE_SIZE,
+    check_stroke_arguments,  # the generator's own argument rules
+)
+
+MAX_APPLICATIONS = 16
+MAX_OUTLINE_WIDTH = 64.0  # pixels at 1080p (lines are capped at MAX_LINE_PIXELS on screen)
+MAX_STROKE_KINDS = 8  # single strokes one lookup style may mix
+# Stroke-texture filters (glsl/include/stroke_sampling.glsl, twins in vkhatch/reference/sampling.py):
+# "exact" trilinear by hand (the default), "hardware" the sampler, "nearest" the nearest texel of the
+# nearest level, "bilinear" in the nearest level, "aniso" trilinear taps along the footprint's major axis.
+FILTERS = ("exact", "hardware", "nearest", "bilinear", "aniso")
+# Threshold antialiasing: "none" the hard step, "smooth" a ramp as wide as the threshold's
+# screen-space change (glsl/hatch.comp, after Freudenberg et al. 2002).
+ANTIALIAS = ("none", "smooth")
+QUALITY_NAMES = ("draft", "default", "high", "reference")  # vkhatch/model/quality.py QUALITIES
+SCHEMES = ("threshold", "lookup")
+SURFACES = ("paper", "base")
+STROKE_COLORS = ("ink", "shades")
+BRUSH_COLORS = ("auto", "texture", "screen")
+BRUSH_GROUNDS = ("paper", "surface")
+# Surface parametrizations the hatching draws with (glsl/include/surface_uv.glsl): the mesh's
+# UVs (the box projection for meshes without), the object-space box projection, triplanar.
+UV_MODES = ("mesh", "box", "triplanar")
+
+
+@dataclass(frozen=True)
+class Application:
+    """One application of the stroke texture (Buchin & Walther's Tex0..Tex3).
+
+    Its coordinates are the surface UV, swapped (u <-> v, turning horizontal strokes
+    vertical) if `swap`, then translated by `offset`. It owns the intensity interval
+    [start, end]: a stroke with threshold t is drawn where
+    intensity < start + t * (end - start).
+    """
+
+    start: float
+    end: float
+    swap: bool = False
+    offset: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        start, end = real("application start", self.start), real("application end", self.end)
+        if not (math.isfinite(start) and math.isfinite(end) and 0.0 <= start < end <= 1.0):
+            raise InputError(f"application interval must satisfy 0 <= start < end <= 1, got [{self.start}, {self.end}]")
+        object.__setattr__(self, "start", start)
+        object.__setattr__(self, "end", end)
+        object.__setattr__(self, "swap", flag("application swap", self.swap))
+        object.__setattr__(self, "offset", vector("application offset", self.offset, 2))
+
+    def threshold(self, t: float) -> float:
+        """The intensity below which a stroke of threshold t is drawn (stays in [start, end]).
+        Elementwise on numpy arrays too (the reference passes them)."""
+        return self.start + t * (self.end - self.start)
+
+
+@dataclass(frozen=True)
+class BrushStyle:
+    """Uni-coloured strokes from an offset brush texture (Buchin & Walther, "Stroke Colors &
+    Pointillism"; glsl/brush.comp, vkhatch/textures/brush_texture.py).
+
+    Every texel of a stroke reads the base colour at the stroke's anchor,
+    ``newTex = Tex + (offset_texture(Tex * scale).xy - 0.5) * offset_scale / scale``, so
+    each stroke is one colour however the base colour varies under it.
+
+    - `shapes`: brushes (built-in "dot", "tile", "oil", "daub", or PNG paths); each stroke
+      draws one. `text`: a word brush instead (the word rendered with Pillow's font).
+    - `sizes`: relative sizes in (0, 1] of `offset_scale`, the brushes' maximal relative
+      width and height (in repeats of the brush texture); `scale`: brush-texture repeats per
+      unit of mesh UV (the seed's `scale`).
+    - `layout` "scatter" (random points, up to `coverage`, each stroke at most `overlap`
+      under earlier ones) or "grid" (a jittered grid: mosaics); `angle`: largest rotation.
+    - `colors`: "texture" (the seed's: the mesh's own texture at newTex x the material
+      colour: colours stay on the surface), "screen" (the lit base colour at the anchor's
+      pixel: vertex colours, lighting) or "auto" (texture when the mesh has one).
+    - `light`: 0 paints the colour as it is, 1 shades it by the light at the anchor
+      (intensity, plus the highlight); `tone`: a stroke is painted only where the intensity
+      at its anchor is below its threshold (fewer strokes where lit); `jitter`: each stroke's
+      colour varied at random by up to +-jitter/2 per channel.
+    - `ground`: what shows between strokes: the paper (or the hatching) or the surface's own
+      colour, unquantized; `hatching`: draw the style's hatching too and multiply the paint
+      onto it (otherwise the brush pass alone paints the mesh).
+    """
+
+    shapes: tuple[str, ...] = ("dot",)
+    text: str = ""
+    sizes: tuple[float, ...] = (1.0,)
+    offset_scale: tuple[float, float] = (0.08, 0.08)
+    scale: float = 4.0
+    layout: str = "scatter"
+    coverage: float = 0.6
+    overlap: float = 0.2
+    angle: float = 0.0
+    colors: str = "auto"
+    light: float = 0.0
+    tone: bool = False
+    jitter: float = 0.0
+    ground: str = "paper"
+    hatching: bool = False
+    texture_size: int = 512
+    texture_levels: int = 5
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        shapes = (self.shapes,) if isinstance(self.shapes, str) else self.shapes
+        if not isinstance(shapes, (tuple, list)) or not 1 <= len(shapes) <= MAX_STROKE_KINDS:
+            shapes = None
+        if shapes is None or not all(isinstance(k, str) and k and not k.startswith("text:") for k in shapes):
+            raise InputError(f"a brush needs 1 to {MAX_STROKE_KINDS} shapes (names or PNG paths), got {self.shapes!r}")
+        set_(self, "shapes", tuple(shapes))
+        if self.text != "":
+            check_text(self.text)
+        sizes = (self.sizes,) if isinstance(self.sizes, (int, float)) else self.sizes
+        args = check_brush_arguments(self.texture_size, self.texture_levels, sizes, self.offset_scale, self.layout,
+                         self.coverage, self.overlap, self.angle, self.seed)  # fmt: skip
+        for name, value in zip(
+            ("texture_size", "texture_levels", "sizes", "offset_scale", "layout", "coverage", "overlap", "angle",
+             "seed"), args, strict=True
+        ):  # fmt: skip
+            set_(self, name, value)
+        scale = real("brush scale", self.scale)
+        if not (math.isfinite(scale) and scale > 0):
+            raise InputError(f"brush scale must be a positive number, got {self.scale!r}")
+        set_(self, "scale", scale)
+        choice("brush colors", self.colors, BRUSH_COLORS)
+        choice("brush ground", self.ground, BRUSH_GROUNDS)
+        set_(self, "light", finite("brush light", self.light, 0.0, 1.0))
+        set_(self, "jitter", finite("brush jitter", self.jitter, 0.0, 1.0))
+        set_(self, "tone", flag("brush tone", self.tone))
+        set_(self, "hatching", flag("brush hatching", self.hatching))
+
+    @property
+    def brush_entries(self) -> tuple[str, ...]:
+        """What the texture generator is given: the shapes, or the word brush."""
+        return (f"text:{self.text}",) if self.text else self.shapes
+
+    def texture_params(self) -> dict:
+        """The brush-texture generator's arguments; equal params give the same texture."""
+        return dict(
+            shapes=self.brush_entries,
+            sizes=self.sizes,
+            offset_scale=self.offset_scale,
+            size=self.texture_size,
+            n_levels=self.texture_levels,
+            layout=self.layout,
+            coverage=self.coverage,
+            overlap=self.overlap,
+            angle=self.angle,
+            seed=self.seed,
+        )
+
+    @property
+    def needs_base_color(self) -> bool:
+        """Screen-space colours (and "auto", for meshes without a texture) read the G-buffer's base colour."""
+        return self.colors != "texture"
+
+
+def as_brush(value: object) -> BrushStyle | None:
+    if value is None or isinstance(value, BrushStyle):
+        return value
+    if isinstance(value, dict):
+        unknown = set(value) - {f.name for f in dataclasses.fields(BrushStyle)}
+        if not unknown:
+            return BrushStyle(**value)
+    raise InputError(f"brush must be a BrushStyle, a dict of its fields or None, got {value!r}")
+
+
+# Offsets of the applications tone_applications makes: every layer of strokes in a direction
+# shifted against the others, so their strokes fall independently of one another. Layers of
+# one direction (even k: along u, odd k: swapped) lie at least 0.09 apart across their
+# strokes (v, circularly): the last eight were chosen greedily to be as far as they can.
+TONE_OFFSETS = (
+    (0.0, 0.0), (0.0, 0.0), (0.37, 0.61), (0.71, 0.23), (0.13, 0.47), (0.53, 0.89), (0.29, 0.17), (0.83, 0.41),
+    (0.69, 0.8), (0.2, 0.65), (0.7, 0.32), (0.51, 0.53), (0.41, 0.9), (0.81, 0.77), (0.97, 0.71), (0.3, 0.12),
+)  # fmt: skip
+
+
+def tone_intervals(n: int, floor: float, curve: str | float = "linear") -> tuple[tuple[float, float], ...]:
+    """Intensity intervals (start, end), lightest first, of `n` applications that each darken
+    by the same factor r = floor ** (1 / n): application k ends where the target tone
+    floor + (1 - floor) * g(I) is r ** k. With strokes that cover each interval's texels
+    linearly in the threshold, every application then takes the tone linearly from r ** k
+    to r ** (k + 1) (layers falling independently multiply), so the tone follows the target:
+    on the intervals' ends exactly, in between linearly (exactly for a linear target)."""
+    tones = floor ** (np.arange(n + 1) / n)
+    g = (tones - floor) / (1.0 - floor)
+    ends = g if curve == "linear" else g ** (1.0 / float(curve))
+    ends[0], ends[-1] = 1.0, 0.0
+    return tuple((float(ends[k + 1]), float(ends[k])) for k in range(n))
+
+
+def tone_applications(n: int, floor: float, curve: str | float = "linear") -> tuple[Application, ...]:
+    """`n` applications on `tone_intervals`, alternately horizontal and vertical (light tones:
+    one layer of horizontal strokes; then cross-hatching; dark tones add shifted layers)."""
+    if not 1 <= n <= MAX_APPLICATIONS:
+        raise InputError(f"a style needs 1 to {MAX_APPLICATIONS} applications, got {n}")
+    return tuple(
+        Application(start, end, swap=bool(k % 2), offset=TONE_OFFSETS[k])
+        for k, (start, end) in enumerate(tone_intervals(n, floor, curve))
+    )
+
+
+#: The default tone target's darkest tone (the thresholding scheme's four layers reach it).
+DEFAULT_TONE_FLOOR = 0.12
+DEFAULT_APPLICATIONS = tone_applications(4, DEFAULT_TONE_FLOOR)
+
+
+@dataclass(frozen=True)
+class HatchingStyle:
+    """Everything the hatching passes need besides the G-buffer and the lights.
+
+    scheme "threshold": one prioritized stroke texture, ink baked in (glsl/hatch.comp).
+    scheme "lookup": a stroke-lookup texture whose strokes draw the single strokes named
+    in `strokes` (built-in kinds or PNG paths) in colour `ink` (glsl/lookup_hatch.comp).
+    """
+
+    scheme: str = "threshold"
+    strokes: tuple[str, ...] = ("long_pencil",)
+    ink: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # Surface tone under the strokes: the paper colour, or the mesh's base colour
+    # (material x vertex colours x texture). Stroke colours: the texture's ink / `ink`, or
+    # darker and lighter shades of the surface tone (dark_shade x tone; tone mixed toward
+    # white by light_shade).
+    surface: str = "paper"
+    stroke_colors: str = "ink"
+    dark_shade: float = 0.3
+    light_shade: float = 0.7
+    dark_strokes: bool = True  # where intensity falls below the thresholds
+    light_strokes: bool = False  # where the specular highlight rises above one minus them
+    highlight: tuple[float, float, float] = (1.0, 1.0, 1.0)  # light-stroke colour, with stroke_colors "ink"
+    applications: tuple[Application, ...] = DEFAULT_APPLICATIONS
+    paper: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    ambient: float = 0.1
+    uv_scale: float = 1.0  # stroke-texture repeats per unit of mesh UV (of box units, for box / triplanar)
+    uv: str = "mesh"  # parametrization: one of UV_MODES
+    texture_size: int = 512
+    texture_levels: int = 6  # 512 down to 16 texels
+    stroke_width: float = 2.0  # texels, on every mip level, hence roughly pixels on screen
+    coverage: float = 0.48  # fraction of the texture one application covers at its darkest (tone.needed_coverage)
+    seed: int = 0
+    filter: str = "exact"  # one of FILTERS; "exact": hand-written trilinear; "hardware": the sampler
+    antialias: str = "none"  # one of ANTIALIAS: the hard step at each threshold, or a smooth one
+    # A quality preset (vkhatch/model/quality.py) the style asks for: its supersampling applies where
+    # the style is rendered (its filter and antialias are set with it by apply_quality); None: none.
+    quality: str | None = None
+    # Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
+    # turns by more than crease_angle; lines outline_width pixels wide at 1080p (scaled with
+    # the image height), thinner on lit sides, varied by outline_wobble (0: even lines).
+    outline: bool = False
+    outline_width: float = 3.0
+    crease_angle: float = 60.0  # degrees
+    outline_wobble: float = 0.0
+    # Uni-coloured strokes (glsl/brush.comp): None draws none; a BrushStyle paints the mesh
+    # with them, alone or over the hatching (BrushStyle.hatching).
+    brush: BrushStyle | None = None
+    # The tone the hatching should draw at intensity I (vkhatch/app/tone.py measures it):
+    # tone_floor + (1 - tone_floor) * g(I), g(I) = I ("linear") or I ** tone_curve (a gamma).
+    tone_curve: str | float = "linear"
+    tone_floor: float = DEFAULT_TONE_FLOOR
+
+    def texture_params(self) -> dict:
+        """The stroke-texture generator's arguments; equal params give the same texture."""
+        return dict(
+            size=self.texture_size,
+            n_levels=self.texture_levels,
+            stroke_width=self.stroke_width,
+            seed=self.seed,
+            max_coverage=self.coverage,
+        )
+
+    @property
+    def needs_base_color(self) -> bool:
+        """Whether the G-buffer must carry the base colour for this style."""
+        if self.brush is not None and self.brush.needs_base_color:
+            return True
+        return self.surface == "base"  # shades of the paper need no base colour
+
+    @property
+    def draws_hatching(self) -> bool:
+        """Whether the scheme's hatching pass runs (a brush style paints alone unless it asks for it)."""
+        return self.brush is None or self.brush.hatching
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__  # frozen: normalized values (floats, tuples) are stored once, here
+        applications = self.applications
+        if isinstance(applications, (Application, dict)):
+            applications = (applications,)
+        if not isinstance(applications, (tuple, list)):
+            raise InputError(f"applications must be a list of Application, got {applications!r}")
+        set_(self, "applications", tuple(as_application(a, f"applications[{i}]") for i, a in enumerate(applications)))
+        if not 1 <= len(self.applications) <= MAX_APPLICATIONS:
+            raise InputError(f"a style needs 1 to {MAX_APPLICATIONS} applications, got {len(self.applications)}")
+        for name in ("paper", "ink", "highlight"):
+            set_(self, name, colour(f"{name} colour", getattr(self, name)))
+        set_(self, "ambient", finite("ambient", self.ambient, 0.0, 1.0))
+        set_(self, "outline", flag("outline", self.outline))
+        set_(self, "outline_width", finite("outline_width", self.outline_width, 0.25, MAX_OUTLINE_WIDTH))
+        set_(self, "crease_angle", finite("crease_angle", self.crease_angle, 1.0, 179.0))
+        set_(self, "outline_wobble", finite("outline_wobble", self.outline_wobble, 0.0, 1.0))
+        set_(self, "brush", as_brush(self.brush))
+        set_(self, "tone_floor", finite("tone_floor", self.tone_floor, 0.0, 0.9))
+        if self.tone_curve != "linear":
+            if isinstance(self.tone_curve, str):
+                raise InputError(f'tone_curve must be "linear" or a gamma number, got {self.tone_curve!r}')
+            set_(self, "tone_curve", finite("tone_curve", self.tone_curve, 0.2, 5.0))
+        uv_scale = real("uv_scale", self.uv_scale)
+        if not (math.isfinite(uv_scale) and uv_scale > 0):
+            raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")
+        set_(self, "uv_scale", uv_scale)
+        choice("scheme", self.scheme, SCHEMES)
+        choice("uv", self.uv, UV_MODES)
+        strokes = (self.strokes,) if isinstance(self.strokes, str) else self.strokes
+        if not isinstance(strokes, (tuple, list)) or not 1 <= len(strokes) <= MAX_STROKE_KINDS:
+            strokes = None
+        if strokes is None or not all(isinstance(k, str) and k for k in strokes):
+            raise InputError(
+                f"a style needs 1 to {MAX_STROKE_KINDS} single strokes (names or PNG paths), got {self.strokes!r}"
+            )
+        set_(self, "strokes", tuple(strokes))
+        choice("surface", self.surface, SURFACES)
+        choice("stroke_colors", self.stroke_colors, STROKE_COLORS)
+        for name in ("dark_shade", "light_shade"):
+            set_(self, name, finite(name, getattr(self, name), 0.0, 1.0))
+        for name in ("dark_strokes", "light_strokes"):
+            set_(self, name, flag(name, getattr(self, name)))
+        choice("filter", self.filter, FILTERS)
+        if self.filter != "exact" and self.scheme == "lookup":
+            raise InputError(
+                f"filter {self.filter!r} applies to the threshold scheme only (lookup styles filter by hand)"
+            )
+        choice("antialias", self.antialias, ANTIALIAS)
+        if self.quality is not None:
+            choice("quality", self.quality, QUALITY_NAMES)
+        if self.antialias != "none" and self.scheme == "lookup":
+            raise InputError("antialias applies to the threshold scheme only")
+        # Both read the mesh UVs' derivatives; the projections carry only their rates.
+        if self.uv != "mesh" and self.antialias != "none":
+            raise InputError(
+                f"antialias = {self.antialias!r} needs uv = 'mesh' (the UV derivatives), got uv = {self.uv!r}"
+            )
+        if self.uv != "mesh" and self.filter == "aniso":
+            raise InputError(f"filter = 'aniso' needs uv = 'mesh' (the UV derivatives), got uv = {self.uv!r}")
+        size, levels = integer("texture_size", self.texture_size), integer("texture_levels", self.texture_levels)
+        if not MIN_TEXTURE_SIZE <= size <= MAX_TEXTURE_SIZE or size & (size - 1):
+            raise InputError(
+                f"texture_size must be a power of two from {MIN_TEXTURE_SIZE} to {MAX_TEXTURE_SIZE}, got {size}"
+            )
+        most_levels = (size // MIN_TEXTURE_SIZE).bit_length()  # the coarsest level keeps 16 texels
+        if not 1 <= levels <= most_levels:
+            raise InputError(f"texture_levels must be 1 to {most_levels} for texture_size {size}, got {levels}")
+        set_(self, "texture_size", size)
+        set_(self, "texture_levels", levels)
+        set_(self, "stroke_width", real("stroke_width", self.stroke_width))
+        set_(self, "coverage", real("coverage", self.coverage))
+        set_(self, "seed", integer("seed", self.seed))
+
+        try:
+            check_stroke_arguments(self.texture_size, self.texture_levels, self.stroke_width, self.seed, self.coverage)
+        except ValueError as exc:
+            raise InputError(f"style: {str(exc).replace('max_coverage', 'coverage')}") from None
+
+
+def as_application(value: object, argument: str = "application") -> Application:
+    """An Application, a (start, end[, swap[, offset]]) tuple or list, or a dict of those fields."""
+    if isinstance(value, Application):
+        return value
+    if isinstance(value, dict):
+        unknown = set(value) - {"start", "end", "swap", "offset"}
+        missing = {"start", "end"} - set(value)
+        if not unknown and not missing:
+            return Application(**value)
+    elif isinstance(value, (tuple, list)) and 2 <= len(value) <= 4:
+        return Application(*value)
+    raise InputError(
+        f"{argument} must be an Application, a (start, end[, swap[, offset]]) tuple or a dict of those, got {value!r}"
+    )

@@ -1,0 +1,669 @@
+"""The renderer: set up once, then many frames with no Vulkan object created per frame.
+
+A frame is at most three recorded command buffers submitted together: the raster pass
+and the tile classification (only when the mesh or camera changed since the last frame),
+and the frame graph's compute passes with the readback copy (always). Changing lights or
+style re-runs only the compute passes on the G-buffer and tile lists the renderer has.
+
+A scene (`set_scene`) is drawn by the same three command buffers: every object in one
+raster pass, the classification into one tile list per group of objects (those sharing a
+style and specular terms), and each group's own pass instances over its own tiles
+(vkhatch/plan/scene.py decides the groups).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+import vulkan as vk
+
+from vkhatch.errors import DeviceError, InputError
+from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, download_image, submit_and_wait
+from vkhatch.gpu.context import GpuContext
+from vkhatch.gpu.memory import FORMATS
+from vkhatch.graph.frame_graph import FrameGraph
+from vkhatch.graph.gbuffer import GBuffer, check_precision
+from vkhatch.graph.pass_interface import MESH_TEXTURE, ComputePass, FrameInputs
+from vkhatch.graph.registry import pass_class
+from vkhatch.graph.tiles import TileLists
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.io.style_file import as_style
+from vkhatch.model.camera import Camera, fit_camera
+from vkhatch.model.light import Light, Lighting, Material, as_material
+from vkhatch.model.mesh import MeshData
+from vkhatch.model.quality import quality_preset
+from vkhatch.model.scene import Scene, SceneObject
+from vkhatch.model.style import HatchingStyle
+from vkhatch.passes.brush import brush_texture_for
+from vkhatch.passes.lookup import single_strokes_for
+from vkhatch.plan.frame import SCHEME_PASSES, Plan, plan_frame
+from vkhatch.plan.scene import ONCE_PER_FRAME, ScenePlan, fit_scene_camera, plan_scene
+from vkhatch.plan.settings import LightSpec, MeshSource, as_lights, parse_size, styled_quality
+from vkhatch.rendering.billboards import cached_normal_map
+from vkhatch.rendering.raster import BillboardDraw, DrawItem, GBufferRaster
+
+
+class Renderer:
+    """Renders one image size. Reuse it for many frames; close it (or use `with`) when done.
+
+    `effects` adds registered passes (vkhatch.graph.registry.register_pass) by name to every frame;
+    `fuse_lighting` chooses lighting fused into the hatching pass (the default) or a pass of
+    its own whose "light" image other passes can read.
+
+    `quality` ("draft", "default", "high", "reference"; vkhatch/model/quality.py; by default the
+    style's own `quality`, if any) sets the stroke filter, the threshold antialiasing and the
+    supersampling; `supersample` (1, 2 or 4 per side) overrides the latter: the G-buffer and
+    every pass run at that many times the size and the resolve pass box-filters the picture
+    down. `precision` ("float16", "float32") overrides the preset's G-buffer precision: the
+    format of the normal and UV-derivative channels. A renderer keeps its supersampling and
+    precision for its life."""
+
+    def __init__(
+        self,
+        size: Sequence[int] = (1024, 768),
+        style: HatchingStyle | None = None,
+        device: str | int | None = None,
+        validation: bool | None = None,
+        context: GpuContext | None = None,
+        extra_channels: Iterable[str] = (),
+        effects: Iterable[str] = (),
+        fuse_lighting: bool | None = None,
+        quality: str | None = None,
+        supersample: int | None = None,
+        precision: str | None = None,
+    ) -> None:
+        self.stats: Counter[str] = Counter()
+        self._owns_context = context is None
+        self.ctx = context if context is not None else GpuContext(device=device, validation=validation)
+        self._resources: list = []
+        try:
+            self.width, self.height = parse_size(size, self.ctx.max_image_size)
+            self.style, self.supersample = styled_quality(as_style(style), quality, supersample)
+            preset = quality if quality is not None else self.style.quality
+            default_precision = quality_preset(preset).precision if preset is not None else "float16"
+            self.precision = check_precision(default_precision if precision is None else precision)
+            self.render_size = parse_size((self.width * self.supersample, self.height * self.supersample))
+            if max(self.render_size) > self.ctx.max_image_size:
+                raise InputError(
+                    f"image size {self.width}x{self.height} at {self.supersample}x{self.supersample} supersampling "
+                    f"exceeds the device limit of {self.ctx.max_image_size} pixels per side"
+                )
+            self.plan: Plan = plan_frame(self.style, extra_channels, effects, fuse_lighting, self.supersample)
+            self.material = Material()
+            self.camera: Camera | None = None
+            self.lighting = Lighting()
+            self._fitted: tuple | None = None  # (geometry, camera) of the last scene without a camera
+            self._setup()
+        except BaseException:
+            self.close()
+            raise
+        self.mesh: MeshData | None = None
+        self.scene: Scene | None = None  # set by set_scene; None: the single-mesh API
+        self.scene_plan: ScenePlan | None = None
+        self._auto_camera = True
+        self._view = np.eye(4)
+        self.lights: tuple[Light, ...] = (Light(),)
+        self._gbuffer_valid = False
+        self._tiles_valid = False
+        self.timings_ms: dict[str, float] = {}
+        self.dispatched: dict[str, int] = {}  # workgroups each pass of the last frame ran
+        self._upload_lights()
+
+    # -- set-up: every Vulkan object of the renderer is made here ------------------------------
+
+    def _setup(self) -> None:
+        ctx, (w, h) = self.ctx, self.render_size
+        self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels, self.precision))
+        self.raster = self._keep(GBufferRaster(self.gbuffer))
+        self.tiles = self._keep(TileLists(ctx, w, h))
+        self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles, (self.width, self.height)))
+        self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
+        self._pass_instances: dict[tuple, ComputePass] = {}
+        self._classified_groups: tuple | None = None
+        self.passes = self._passes_for(self.plan)
+        self._apply_variants(self.passes)
+        self.graph.build(self.passes)
+        self.raster_queries = self._keep(TimestampQueries(ctx, 2))
+        self.fence = self._keep(Fence(ctx))
+        self.raster_cmd = self._keep(CommandBuffer(ctx))
+
+    def _passes_for(
+        self, plan: Plan, style: HatchingStyle | None = None, group: int | None = None
+    ) -> list[ComputePass]:
+        """The plan's pass objects, each made (for `style`, by default the renderer's) the
+        first time a plan calls for it (per scene group: `group`)."""
+        style = self.style if style is None else style
+        passes = []
+        for name in plan.passes:
+            options = plan.options(name)
+            group_here = group if pass_class(name).grouped() else None  # one instance draws every group
+            key = (name, tuple(sorted(options.items())), group_here)
+            if key not in self._pass_instances:
+                instance = pass_class(name)(self.ctx, style, **options)
+                instance.group = group_here
+                self._pass_instances[key] = self._keep(instance)
+                self.stats["passes_made"] += 1
+            passes.append(self._pass_instances[key])
+        return passes
+
+    def _apply_variants(self, passes: Sequence[ComputePass]) -> bool:
+        """Give every lit pass the SPECULAR variant its objects' material calls for (no
+        specular: the highlight code is left out), and outlines OBJECT_BORDERS where the
+        object ids are rasterized; True when a variant changed (rebuild)."""
+        plan = getattr(self, "scene_plan", None)
+        changed = False
+        for p in passes:
+            if plan is not None and plan.groups:
+                material = plan.groups[p.group or 0].material
+            else:
+                material = self.material
+            want = material.specular > 0
+            changed |= p.specular != want
+            p.specular = want
+            if p.name == "outline":  # borders between objects, where the object ids are rasterized
+                borders = plan is not None and "object_id" in plan.channels
+                changed |= p.object_borders != borders
+                p.object_borders = borders
+        return changed
+
+    def _keep(self, resource):
+        self._resources.append(resource)
+        return resource
+
+    @property
+    def stroke_pass(self) -> ComputePass | None:
+        """The pass that draws the style's strokes (hatching or stroke lookup); None when a
+        brush style paints without hatching."""
+        return next((p for p in self.passes if p.name == SCHEME_PASSES[self.style.scheme]), None)
+
+    def _record_raster(self) -> None:
+        with self.raster_cmd.record() as cmd:
+            self.raster_queries.reset(cmd, 0, 2)
+            self.raster_queries.write(cmd, 0)
+            self.raster.record(cmd)
+            self.raster_queries.write(cmd, 1)
+
+    def _frame_inputs(self) -> FrameInputs | Callable[[ComputePass], FrameInputs]:
+        if self.scene_plan is not None:
+            return self._scene_inputs
+        textured = self.mesh is not None and self.mesh.texture is not None
+        return FrameInputs(
+            style=self.style,
+            lighting=self.lighting,
+            width=self.render_size[0],
+            height=self.render_size[1],
+            mesh_textured=textured,
+            supersample=self.supersample,
+        )
+
+    # -- scene changes ----------------------------------------------------------------------
+
+    def _check_open(self) -> None:
+        if not self._resources:
+            raise DeviceError("this renderer is closed")
+
+    def _check_texture(self, mesh_data: MeshData) -> None:
+        texture = mesh_data.texture
+        if texture is not None and (texture.ndim != 3 or texture.shape[2] != 4 or texture.dtype != np.uint8):
+            raise InputError(
+                f"the mesh's texture must be an (H, W, 4) uint8 RGBA array, got {texture.dtype} {texture.shape}"
+            )
+        if mesh_data.texture is not None and max(mesh_data.texture.shape[:2]) > self.ctx.max_image_size:
+            height, width = mesh_data.texture.shape[:2]
+            raise InputError(
+                f"the mesh's texture is {width}x{height} pixels, over the device limit of "
+                f"{self.ctx.max_image_size} pixels per side"
+            )
+
+    def set_mesh(self, mesh: MeshSource) -> None:
+        """Load a mesh (path, trimesh, MeshData, or None for the teapot); re-rasterizes next frame.
+        After a scene this is the one-object scene again."""
+        self._check_open()
+        mesh_data = load_mesh(mesh)
+        self._check_texture(mesh_data)
+        self._leave_scene()
+        self.mesh = mesh_data
+        if self.raster.set_mesh(self.mesh) or not self.raster_cmd.recorded:
+            self._record_raster()
+        # Passes that sample the mesh's texture (owner SCENE) are rebound if it was replaced.
+        self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
+        if self._auto_camera:
+            self._apply_camera(fit_camera(self.mesh, self.width / self.height))
+        self.graph.write_params(self._frame_inputs())  # e.g. whether the mesh has a texture
+        self._gbuffer_valid = False
+
+    def set_camera(self, camera: Camera | None) -> None:
+        """A fixed camera, or None to frame the mesh automatically."""
+        self._check_open()
+        if camera is not None and not isinstance(camera, Camera):
+            raise InputError(f"camera must be a vkhatch.Camera or None, got {type(camera).__name__} {camera!r}")
+        if self.scene is not None:
+            self.set_scene(dataclasses.replace(self.scene, camera=camera))
+            return
+        self._auto_camera = camera is None
+        if camera is None and self.mesh is not None:
+            camera = fit_camera(self.mesh, self.width / self.height)
+        if camera is not None:
+            self._apply_camera(camera)
+        self._gbuffer_valid = False
+
+    def _apply_camera(self, camera: Camera) -> None:
+        self.camera = camera
+        self._view = self.raster.set_camera(camera)
+        self._upload_lights()
+
+    def set_lights(self, lights: LightSpec) -> None:
+        """Relight: only the compute passes run again."""
+        self._check_open()
+        lights = as_lights(lights)
+        lighting = self._lighting_for(lights)  # refused (e.g. too many lights) before anything is stored
+        self.lights, self.lighting = lights, lighting
+        if self.scene is not None:
+            self.scene = dataclasses.replace(self.scene, lights=lights)
+        self.graph.write_params(self._frame_inputs())
+
+    def set_material(self, material: Material) -> None:
+        """Specular strength and shininess re-run only the compute passes; a new base colour
+        is part of the G-buffer, so it re-rasterizes when the style draws with base colours."""
+        self._check_open()
+        material = as_material(material)
+        if self.scene is not None:  # every object of the scene
+            self.material = material
+            self.set_scene(self.scene.with_every_object(material=material))
+            return
+        if material.color != self.material.color:
+            self.raster.set_material_color(material.color)
+            if "base_color" in self.gbuffer.images:
+                self._gbuffer_valid = False
+        self.material = material
+        if self._apply_variants(self.passes):  # specular turned on or off: another variant
+            self.graph.build(self.passes)
+        self._upload_lights()
+
+    def _lighting_for(self, lights: Sequence[Light]) -> Lighting:
+        view_lights = np.array([light.view_space(self._view) for light in lights]).reshape(-1, 8)
+        return Lighting(lights=view_lights, material=self.material, view_tan=self._view_tan())
+
+    def _upload_lights(self) -> None:
+        self.lighting = self._lighting_for(self.lights)
+        self.graph.write_params(self._frame_inputs())
+
+    def _view_tan(self) -> tuple[float, float]:
+        if self.camera is None:
+            return (1.0, 1.0)
+        tan_y = math.tan(math.radians(self.camera.fov_y_deg) / 2)
+        return (tan_y * self.width / self.height, tan_y)
+
+    def set_view_lighting(self, lights: np.ndarray, view_tan: Sequence[float] | None = None) -> None:
+        """Lights given directly in view space, (L, 8) as `Light.view_space` makes them, and
+        tan(fov/2) in x and y: how stored G-buffers carry their lighting."""
+        self._check_open()
+        tan = tuple(view_tan) if view_tan is not None else self.lighting.view_tan
+        self.lighting = Lighting(lights=lights, material=self.material, view_tan=tan)
+        self.graph.write_params(self._frame_inputs())
+
+    def set_style(self, style: HatchingStyle | str | Path) -> None:
+        """Restyle: only the compute passes run again. Data changes (stroke looks, colours,
+        intervals, seeds) reuse every Vulkan object; a scheme the renderer has not used yet
+        makes its pass once; a new stroke-texture size or filter variant re-records; a style
+        that needs a G-buffer channel the renderer lacks rebuilds the G-buffer once."""
+        self._check_open()
+        style = as_style(style)
+        if self.scene is not None:  # every object of the scene
+            self.set_scene(self.scene.with_every_object(style=style))
+            return
+        if style.scheme == "lookup":
+            single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
+        if style.brush is not None:
+            brush_texture_for(style)  # so does a bad brush (the texture is cached for the pass)
+        plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting, self.supersample)
+        if set(plan.channels) - set(self.gbuffer.channels):
+            self._rebuild(style, plan)  # e.g. the first style that draws with base colours
+            return
+        passes = self._passes_for(plan, style)  # may make a pass; nothing is changed yet if that fails
+        rebuild = plan.passes != self.plan.passes
+        self.style, self.plan, self.passes = style, plan, passes
+        for compute_pass in self.passes:
+            rebuild |= compute_pass.set_style(style)
+        rebuild |= self._apply_variants(self.passes)
+        if rebuild:
+            self.graph.build(self.passes)
+        self.graph.write_params(self._frame_inputs())
+
+    # -- scenes -----------------------------------------------------------------------------
+
+    def set_scene(self, scene: Scene) -> None:
+        """Draw a scene: several objects, each in its own style, in one frame.
+
+        What runs again follows from what changed since the last scene (README, Scenes):
+        styles or specular terms only: the compute passes (and the classification when the
+        objects' groups changed), no rasterization; objects' meshes, transforms, colours or
+        the camera: rasterization too. A style no group had before makes only its passes."""
+        self._check_open()
+        if not isinstance(scene, Scene):
+            raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__} {scene!r}")
+        for obj in scene.objects:  # refused before anything changes
+            self._check_texture(obj.mesh)
+            if obj.style.scheme == "lookup":
+                single_strokes_for(obj.style)
+            if obj.style.brush is not None:
+                brush_texture_for(obj.style)
+        lights = as_lights(scene.lights)
+        plan = plan_scene(scene, (self.width, self.height), self.plan.extra_channels, self.plan.effects,
+                          self.plan.fuse_lighting, self.supersample, self._fitted_camera(scene))  # fmt: skip
+        self._lighting_for(lights)  # e.g. nine lights: refused here
+        first = plan.groups[0] if plan.groups else None
+        style = first.style if first is not None else scene.objects[0].style
+        base = dataclasses.replace(first.plan if first is not None else self.plan, channels=plan.channels)
+        old = self.scene_plan
+        if set(plan.channels) - set(self.gbuffer.channels):
+            self.scene = self.scene_plan = old = None
+            self._rebuild(style, base)  # e.g. the first scene with several groups (object ids)
+        self.scene, self.scene_plan, self.style, self.plan = scene, plan, style, base
+        self.lights = lights
+        # Geometry: what the raster pass draws.
+        view = plan.camera.view_matrix()
+        items = [self._draw_item(scene.objects[i], i + 1, view) for i in plan.drawn]
+        self._record_raster_for(items)
+        self.mesh = scene.objects[0].mesh
+        self._auto_camera = scene.camera is None
+        geometry = self._geometry_key(scene, plan)
+        if old is None or geometry != self._geometry_key(old.scene, old):
+            self._gbuffer_valid = False
+        # Groups: which pass instances draw which objects.
+        grouped = plan.grouped
+        self.graph.set_group_count(len(plan.groups) if grouped else 0)
+        table = tuple(0xFFFFFFFF if plan.group_of(i) is None else plan.group_of(i) for i in range(len(scene.objects)))
+        if (grouped, table) != self._classified_groups:
+            self.tiles.set_object_groups(table)
+            self._classified_groups = (grouped, table)
+            self._tiles_valid = False
+        passes = self._passes_for(dataclasses.replace(base, passes=("paper",)), style)
+        for group in plan.groups:
+            group_plan = dataclasses.replace(
+                group.plan, passes=tuple(n for n in group.plan.passes if n not in ONCE_PER_FRAME)
+            )
+            passes += [
+                p
+                for p in self._passes_for(group_plan, group.style, group.index if grouped else None)
+                if p not in passes  # a pass that cannot be restricted to a group runs once
+            ]
+        if self.supersample > 1:  # one resolve for the whole frame (also of a page with nothing drawn)
+            passes += self._passes_for(dataclasses.replace(base, passes=("resolve",)), style)
+        rebuild = [id(p) for p in passes] != [id(p) for p in self.passes]
+        for compute_pass in passes:
+            once = compute_pass.name in ONCE_PER_FRAME or not plan.groups
+            group_style = style if once else plan.groups[compute_pass.group or 0].style
+            rebuild |= compute_pass.set_style(group_style)
+        rebuild |= self._apply_variants(passes)
+        self.passes = passes
+        if rebuild:
+            self.graph.build(self.passes)
+        self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
+        for group in plan.groups if grouped else ():  # each group's brush samples its own mesh's texture
+            texture = self.raster.texture_of(scene.objects[group.objects[0]].mesh)
+            self.graph.set_scene_texture(MESH_TEXTURE, texture, self.raster.sampler, group.index)
+        self._apply_camera(plan.camera)  # writes every pass's parameters
+
+    def _fitted_camera(self, scene: Scene) -> Camera | None:
+        """The camera framing a scene without one, fitted over every vertex once per geometry
+        (meshes and transforms) and kept: restyling or relighting the scene reuses it."""
+        if scene.camera is not None:
+            return None
+        key = tuple((o.mesh, o.transform.tobytes()) for o in scene.objects)  # the meshes held: ids stay theirs
+        if self._fitted is None or self._fitted[0] != key:
+            self._fitted = (key, fit_scene_camera(scene, self.width / self.height))
+        return self._fitted[1]
+
+    def _draw_item(self, obj: SceneObject, object_id: int, view: np.ndarray) -> DrawItem:
+        """An object as the raster pass draws it; a billboard turned for the camera, with its
+        normal map (evaluated once per billboard: the primitives' pass runs on this device)."""
+        if obj.billboard is None:
+            return DrawItem(obj.mesh, obj.transform, obj.material.color, object_id)
+        board = obj.billboard
+        extra = BillboardDraw(
+            cached_normal_map(board, self.ctx), board.texture_transform(), board.height, board.coverage
+        )
+        return DrawItem(obj.mesh, board.transform_for(view), obj.material.color, object_id, extra)
+
+    @staticmethod
+    def _geometry_key(scene: Scene, plan: ScenePlan) -> tuple:
+        """What the G-buffer depends on: the drawn objects' meshes and transforms, their
+        colours where the base colour is rasterized, and the camera."""
+        coloured = "base_color" in plan.channels
+        objects = tuple(
+            (
+                id(scene.objects[i].mesh),
+                scene.objects[i].transform.tobytes(),
+                scene.objects[i].material.color if coloured else None,
+            )
+            for i in plan.drawn
+        )
+        camera = plan.camera
+        return objects, (camera.eye, camera.target, camera.up, camera.fov_y_deg, camera.near, camera.far)
+
+    def _record_raster_for(self, items: list[DrawItem]) -> None:
+        if self.raster.set_objects(items) or not self.raster_cmd.recorded:
+            self._record_raster()  # no object in view: a render pass that only clears
+
+    def set_object_style(self, which: int | str, style: HatchingStyle | str | Path) -> None:
+        """Restyle one object of the scene (by index or name): only compute passes run again."""
+        self.set_scene(self._replace_object(which, style=as_style(style)))
+
+    def set_object_transform(self, which: int | str, transform) -> None:
+        """Move one object of the scene: the next frame re-rasterizes. A billboard's transform
+        follows the camera: move it with `move_billboard` (refused here, in one line)."""
+        obj = self._scene_object(which)
+        if obj.billboard is not None:
+            raise InputError(
+                f"object {obj.name!r} is a billboard, turned for the camera every frame: "
+                "move it with move_billboard(which, position)"
+            )
+        self.set_scene(self._replace_object(which, transform=transform))
+
+    def move_billboard(self, which: int | str, position) -> None:
+        """Move a billboard of the scene to `position` (world space; its drawing, shape,
+        normal map and facing stay): the next frame re-rasterizes."""
+        obj = self._scene_object(which)
+        if obj.billboard is None:
+            raise InputError(f"object {obj.name!r} is not a billboard: move it with set_object_transform")
+        board = obj.billboard.moved_to(position)
+        self.set_scene(self._replace_object(which, billboard=board, transform=board.transform_for(None)))
+
+    def add_object(self, obj: SceneObject) -> None:
+        """Add an object to the scene: re-rasterizes; a style new to the scene makes only its passes."""
+        if self.scene is None:
+            raise InputError("add_object needs a scene: call set_scene() first")
+        self.set_scene(dataclasses.replace(self.scene, objects=(*self.scene.objects, obj)))
+
+    def _object_index(self, which: int | str) -> int:
+        """The index of a scene object given by name or index (negative counts from the end)."""
+        if self.scene is None:
+            raise InputError("this renderer has no scene: call set_scene() first")
+        names = [o.name for o in self.scene.objects]
+        if isinstance(which, str):
+            if which not in names:
+                raise InputError(f"the scene has no object named {which!r}; it has {', '.join(names)}")
+            return names.index(which)
+        if isinstance(which, int) and not isinstance(which, bool) and -len(names) <= which < len(names):
+            return which % len(names)
+        raise InputError(f"object must be a name or an index below {len(names)}, got {which!r}")
+
+    def _scene_object(self, which: int | str) -> SceneObject:
+        return self.scene.objects[self._object_index(which)]
+
+    def _replace_object(self, which: int | str, **changes) -> Scene:
+        index = self._object_index(which)
+        objects = list(self.scene.objects)
+        objects[index] = dataclasses.replace(objects[index], **changes)  # checked again by __post_init__
+        return dataclasses.replace(self.scene, objects=tuple(objects))
+
+    def _scene_inputs(self, compute_pass: ComputePass) -> FrameInputs:
+        """A pass's inputs in a scene frame: its group's style and material terms."""
+        plan = self.scene_plan
+        group = plan.groups[compute_pass.group or 0] if plan.groups else None
+        if group is None or compute_pass.name == "paper":
+            style = self.style
+            material = self.lighting.material
+        else:
+            style, material = group.style, group.material
+        textured = group is not None and any(plan.scene.objects[i].mesh.texture is not None for i in group.objects)
+        lighting = Lighting(lights=self.lighting.lights, material=material, view_tan=self.lighting.view_tan)
+        width, height = self.render_size
+        return FrameInputs(style=style, lighting=lighting, width=width, height=height, mesh_textured=textured,
+                           supersample=self.supersample)  # fmt: skip
+
+    def _leave_scene(self) -> None:
+        """Back to the single-mesh API: one object, ungrouped passes."""
+        if self.scene is None:
+            return
+        self.scene, self.scene_plan = None, None
+        self._fitted = None  # its meshes are not held past the scene
+        self.graph.set_group_count(0)
+        self._classified_groups = None
+        self._tiles_valid = False
+        self.passes = self._passes_for(self.plan)
+        for compute_pass in self.passes:
+            compute_pass.set_style(self.style)
+        self._apply_variants(self.passes)
+        self.graph.build(self.passes)
+
+    def _rebuild(self, style: HatchingStyle, plan: Plan) -> None:
+        """Re-create the G-buffer and everything over it for a plan that needs more channels
+        (once per new channel set, not per frame); the next frame rasterizes again."""
+        self.ctx.wait_idle()
+        for resource in reversed(self._resources):
+            resource.close()
+        self._resources.clear()
+        self.style, self.plan = style, plan
+        try:
+            self._setup()
+        except BaseException:
+            for resource in reversed(self._resources):  # leave a closed renderer, not a broken one
+                resource.close()
+            self._resources.clear()
+            raise
+        self.raster.set_material_color(self.material.color)
+        if self.mesh is not None:
+            self.raster.set_mesh(self.mesh)
+            self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
+            self._record_raster()
+        if self.camera is not None:
+            self._apply_camera(self.camera)
+        self._upload_lights()
+        self._gbuffer_valid = False
+
+    def load_gbuffer(self, arrays: dict[str, np.ndarray]) -> None:
+        """Use stored G-buffer channels (e.g. a snapshot) instead of rasterizing a mesh."""
+        self._check_open()
+        self.gbuffer.upload(arrays)
+        self._gbuffer_valid = True
+        self._tiles_valid = False
+
+    # -- frames -----------------------------------------------------------------------------
+
+    @property
+    def view_lights(self) -> np.ndarray:
+        """The lights as the compute passes get them: (L, 8), see `Light.view_space`."""
+        return self.lighting.lights.copy()
+
+    def render(self, light: LightSpec | None = None, style: HatchingStyle | str | Path | None = None) -> np.ndarray:
+        """One frame as an (height, width, 3) uint8 RGB array."""
+        self._check_open()
+        if style is not None:
+            self.set_style(style)
+        if light is not None:
+            self.set_lights(light)
+        commands = [self.graph.command]
+        rasterized = not self._gbuffer_valid
+        if rasterized:
+            if self.mesh is None and self.scene is None:
+                raise InputError("nothing to render: call set_mesh() or load_gbuffer() first")
+            commands[:0] = [self.raster_cmd, self.graph.classify_command]
+        elif not self._tiles_valid:
+            commands.insert(0, self.graph.classify_command)
+        submit_and_wait(self.ctx, commands, self.fence)
+        self._record_timings(rasterized=rasterized, classified=len(commands) > 1)
+        self._gbuffer_valid = self._tiles_valid = True
+        self.stats["frames"] += 1
+        self.dispatched = self.graph.dispatched()
+        return self.graph.picture()  # supersampled: the resolve pass's output-size corner
+
+    def _record_timings(self, rasterized: bool, classified: bool) -> None:
+        if rasterized:
+            self.stats["raster_passes"] += 1
+        timings = self.graph.timings_ms()
+        if classified:
+            timings["classify"] = self.graph.classify_ms()
+        if rasterized:
+            start, end = self.raster_queries.read_ns(0, 2)
+            timings["raster"] = float(end - start) / 1e6
+        self.timings_ms = timings
+
+    def gbuffer_arrays(self) -> dict[str, np.ndarray]:
+        """Copies of the G-buffer channels of the last frame."""
+        self._check_open()
+        return self.gbuffer.download()
+
+    def image_arrays(self, name: str) -> np.ndarray:
+        """A copy of an image of the last frame by name: a transient ("light") or the picture."""
+        self._check_open()
+        image = self.graph.images[name]
+        fmt = next(f for f in FORMATS.values() if f.vk_format == image.vk_format)
+        return download_image(self.ctx, image, vk.VK_IMAGE_LAYOUT_GENERAL, fmt.dtype, fmt.channels)
+
+    # -- teardown ---------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Release every Vulkan object of this renderer (and its context if it made one).
+        Work still in flight (a frame interrupted by a signal) is waited for first; a device
+        whose work timed out is abandoned by the context instead."""
+        if self._resources and not self.ctx.stalled:
+            self.ctx.wait_idle()
+        for resource in reversed(self._resources):
+            resource.close()
+        self._resources.clear()
+        if self._owns_context:
+            self.ctx.close()
+
+    def __enter__(self) -> Renderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def render(
+    mesh: MeshSource = None,
+    size: Sequence[int] = (1024, 768),
+    light: LightSpec | None = None,
+    style: HatchingStyle | str | Path | None = None,
+    camera: Camera | None = None,
+    device: str | int | None = None,
+    material: Material | None = None,
+    quality: str | None = None,
+) -> np.ndarray:
+    """Render one picture: (height, width, 3) uint8 RGB. For many frames use a Renderer.
+
+    `style` is a HatchingStyle, a preset name ("pencil") or a style-file path; `quality` a
+    quality preset ("draft", "default", "high", "reference")."""
+    # Bad input fails here, before any device work.
+    mesh_data = load_mesh(mesh)
+    style = as_style(style)
+    material = as_material(material)
+    lights = as_lights(light) if light is not None else None
+    if camera is not None and not isinstance(camera, Camera):
+        raise InputError(f"camera must be a vkhatch.Camera, got {type(camera).__name__} {camera!r}")
+    parse_size(size)
+    styled_quality(style, quality, None)
+    with Renderer(size, style=style, device=device, quality=quality) as renderer:
+        renderer.set_material(material)
+        renderer.set_mesh(mesh_data)
+        if camera is not None:
+            renderer.set_camera(camera)
+        return renderer.render(light=lights)
