@@ -9,7 +9,6 @@ and its own descriptor set (its uniforms and its mesh's base-colour texture).
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -162,7 +161,6 @@ class GBufferRaster:
         self.normal_textures: dict[int, tuple[np.ndarray, Image]] = {}  # billboards', by id(normal map)
         self.slots: list[_ObjectSlot] = []
         self.items: list[DrawItem] = []
-        self._single_color: tuple = (1.0, 1.0, 1.0)
         self.stats = {"mesh_uploads": 0}
 
     def _pipeline(self, cull_back: bool) -> GraphicsPipeline:
@@ -202,17 +200,6 @@ class GBufferRaster:
         """The uploaded base-colour texture of a drawn mesh (1x1 white without one)."""
         slot = self.meshes[id(mesh)]
         return slot.texture if slot.texture is not None else self.white
-
-    def set_material_color(self, color) -> None:
-        """The one object's material colour (the single-mesh API)."""
-        self._single_color = tuple(color)
-        if len(self.items) == 1:
-            self.items[0] = dataclasses.replace(self.items[0], color=self._single_color)
-            self._write_object(0)
-
-    def set_mesh(self, mesh: MeshData) -> bool:
-        """The one-object scene: `mesh` untransformed. True when the recorded draws changed."""
-        return self.set_objects([DrawItem(mesh, np.eye(4), self._single_color, 1)])
 
     def set_objects(self, items: Sequence[DrawItem]) -> bool:
         """Upload what is new (meshes by identity) and write every object's uniforms; True

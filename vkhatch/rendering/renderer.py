@@ -1,13 +1,12 @@
 """The renderer: set up once, then many frames with no Vulkan object created per frame.
 
-A frame is at most three recorded command buffers submitted together: the raster pass
-and the tile classification (only when the mesh or camera changed since the last frame),
-and the frame graph's compute passes with the readback copy (always). Changing lights or
-style re-runs only the compute passes on the G-buffer and tile lists the renderer has.
-
-A scene (`set_scene`) is drawn by the same three command buffers: every object in one
-raster pass, the classification into one tile list per group of objects (those sharing a
-style and specular terms), and each group's own pass instances over its own tiles
+There is one render path: a scene (`set_scene`), of which one mesh (`set_mesh`) is the
+one-object case. A frame is at most three recorded command buffers submitted together:
+the raster pass drawing every object and the tile classification into one tile list per
+group of objects (those sharing a style and specular terms; only when the geometry or the
+camera changed since the last frame), and the frame graph's compute passes, each group's
+own pass instances over its own tiles, with the readback copy (always). Changing lights
+or style re-runs only the compute passes on the G-buffer and tile lists the renderer has
 (vkhatch/plan/scene.py decides the groups).
 """
 
@@ -16,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections import Counter
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +32,7 @@ from vkhatch.graph.registry import pass_class
 from vkhatch.graph.tiles import TileLists
 from vkhatch.io.mesh_file import load_mesh
 from vkhatch.io.style_file import as_style
-from vkhatch.model.camera import Camera, fit_camera
+from vkhatch.model.camera import Camera
 from vkhatch.model.light import Light, Lighting, Material, as_material
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.quality import quality_preset
@@ -102,8 +101,8 @@ class Renderer:
         except BaseException:
             self.close()
             raise
-        self.mesh: MeshData | None = None
-        self.scene: Scene | None = None  # set by set_scene; None: the single-mesh API
+        self.scene: Scene | None = None  # the scene set_scene was given; None after set_mesh
+        self._drawn: Scene | None = None  # what frames draw: `scene`, or set_mesh's one-object scene
         self.scene_plan: ScenePlan | None = None
         self._auto_camera = True
         self._view = np.eye(4)
@@ -125,7 +124,7 @@ class Renderer:
         self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
         self._pass_instances: dict[tuple, ComputePass] = {}
         self._classified_groups: tuple | None = None
-        self.passes = self._passes_for(self.plan)
+        self.passes = self._frame_passes(self.plan, self.style, None)
         self._apply_variants(self.passes)
         self.graph.build(self.passes)
         self.raster_queries = self._keep(TimestampQueries(ctx, 2))
@@ -188,18 +187,25 @@ class Renderer:
             self.raster.record(cmd)
             self.raster_queries.write(cmd, 1)
 
-    def _frame_inputs(self) -> FrameInputs | Callable[[ComputePass], FrameInputs]:
-        if self.scene_plan is not None:
-            return self._scene_inputs
-        textured = self.mesh is not None and self.mesh.texture is not None
-        return FrameInputs(
-            style=self.style,
-            lighting=self.lighting,
-            width=self.render_size[0],
-            height=self.render_size[1],
-            mesh_textured=textured,
-            supersample=self.supersample,
-        )
+    @property
+    def mesh(self) -> MeshData | None:
+        """The mesh drawn (a scene's first object's); None before any."""
+        return self._drawn.objects[0].mesh if self._drawn is not None else None
+
+    def _inputs(self, compute_pass: ComputePass) -> FrameInputs:
+        """A pass's inputs: its group's style and material terms, or (a pass run once per frame,
+        or frames of a stored G-buffer) the renderer's own."""
+        plan = self.scene_plan
+        group = plan.groups[compute_pass.group or 0] if plan is not None and plan.groups else None
+        if group is None or compute_pass.name == "paper":
+            style, material = self.style, self.lighting.material
+        else:
+            style, material = group.style, group.material
+        textured = group is not None and any(plan.scene.objects[i].mesh.texture is not None for i in group.objects)
+        lighting = Lighting(lights=self.lighting.lights, material=material, view_tan=self.lighting.view_tan)
+        width, height = self.render_size
+        return FrameInputs(style=style, lighting=lighting, width=width, height=height, mesh_textured=textured,
+                           supersample=self.supersample)  # fmt: skip
 
     # -- scene changes ----------------------------------------------------------------------
 
@@ -221,33 +227,24 @@ class Renderer:
             )
 
     def set_mesh(self, mesh: MeshSource) -> None:
-        """Load a mesh (path, trimesh, MeshData, or None for the teapot); re-rasterizes next frame.
-        After a scene this is the one-object scene again."""
+        """Load a mesh (path, trimesh, MeshData, or None for the teapot) and draw it as a
+        one-object scene in the renderer's style, material, lights and camera; re-rasterizes
+        next frame."""
         self._check_open()
         mesh_data = load_mesh(mesh)
-        self._check_texture(mesh_data)
-        self._leave_scene()
-        self.mesh = mesh_data
-        if self.raster.set_mesh(self.mesh) or not self.raster_cmd.recorded:
-            self._record_raster()
-        # Passes that sample the mesh's texture (owner SCENE) are rebound if it was replaced.
-        self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
-        if self._auto_camera:
-            self._apply_camera(fit_camera(self.mesh, self.width / self.height))
-        self.graph.write_params(self._frame_inputs())  # e.g. whether the mesh has a texture
-        self._gbuffer_valid = False
+        obj = SceneObject(mesh_data, style=self.style, material=self.material, name=mesh_data.name or "mesh")
+        camera = None if self._auto_camera else self.camera
+        self._draw(Scene((obj,), lights=self.lights, camera=camera), given=False)
 
     def set_camera(self, camera: Camera | None) -> None:
         """A fixed camera, or None to frame the mesh automatically."""
         self._check_open()
         if camera is not None and not isinstance(camera, Camera):
             raise InputError(f"camera must be a vkhatch.Camera or None, got {type(camera).__name__} {camera!r}")
-        if self.scene is not None:
-            self.set_scene(dataclasses.replace(self.scene, camera=camera))
+        if self._drawn is not None:
+            self._redraw(dataclasses.replace(self._drawn, camera=camera))
             return
-        self._auto_camera = camera is None
-        if camera is None and self.mesh is not None:
-            camera = fit_camera(self.mesh, self.width / self.height)
+        self._auto_camera = camera is None  # a stored G-buffer's frames: the camera gives the lights' view
         if camera is not None:
             self._apply_camera(camera)
         self._gbuffer_valid = False
@@ -263,23 +260,24 @@ class Renderer:
         lights = as_lights(lights)
         lighting = self._lighting_for(lights)  # refused (e.g. too many lights) before anything is stored
         self.lights, self.lighting = lights, lighting
-        if self.scene is not None:
-            self.scene = dataclasses.replace(self.scene, lights=lights)
-        self.graph.write_params(self._frame_inputs())
+        if self._drawn is not None:
+            self._drawn = dataclasses.replace(self._drawn, lights=lights)
+            self.scene = self._drawn if self.scene is not None else None
+        self.graph.write_params(self._inputs)
 
     def set_material(self, material: Material) -> None:
         """Specular strength and shininess re-run only the compute passes; a new base colour
         is part of the G-buffer, so it re-rasterizes when the style draws with base colours."""
         self._check_open()
         material = as_material(material)
-        if self.scene is not None:  # every object of the scene
-            self.material = material
-            self.set_scene(self.scene.with_every_object(material=material))
+        if self._drawn is not None:  # every object of the scene
+            old, self.material = self.material, material
+            try:
+                self._redraw(self._drawn.with_every_object(material=material))
+            except BaseException:
+                self.material = old
+                raise
             return
-        if material.color != self.material.color:
-            self.raster.set_material_color(material.color)
-            if "base_color" in self.gbuffer.images:
-                self._gbuffer_valid = False
         self.material = material
         if self._apply_variants(self.passes):  # specular turned on or off: another variant
             self.graph.build(self.passes)
@@ -291,7 +289,7 @@ class Renderer:
 
     def _upload_lights(self) -> None:
         self.lighting = self._lighting_for(self.lights)
-        self.graph.write_params(self._frame_inputs())
+        self.graph.write_params(self._inputs)
 
     def _view_tan(self) -> tuple[float, float]:
         if self.camera is None:
@@ -305,7 +303,7 @@ class Renderer:
         self._check_open()
         tan = tuple(view_tan) if view_tan is not None else self.lighting.view_tan
         self.lighting = Lighting(lights=lights, material=self.material, view_tan=tan)
-        self.graph.write_params(self._frame_inputs())
+        self.graph.write_params(self._inputs)
 
     def set_style(self, style: HatchingStyle | str | Path) -> None:
         """Restyle: only the compute passes run again. Data changes (stroke looks, colours,
@@ -314,8 +312,8 @@ class Renderer:
         that needs a G-buffer channel the renderer lacks rebuilds the G-buffer once."""
         self._check_open()
         style = as_style(style)
-        if self.scene is not None:  # every object of the scene
-            self.set_scene(self.scene.with_every_object(style=style))
+        if self._drawn is not None:  # every object of the scene
+            self._redraw(self._drawn.with_every_object(style=style))
             return
         if style.scheme == "lookup":
             single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
@@ -325,15 +323,10 @@ class Renderer:
         if set(plan.channels) - set(self.gbuffer.channels):
             self._rebuild(style, plan)  # e.g. the first style that draws with base colours
             return
-        passes = self._passes_for(plan, style)  # may make a pass; nothing is changed yet if that fails
-        rebuild = plan.passes != self.plan.passes
-        self.style, self.plan, self.passes = style, plan, passes
-        for compute_pass in self.passes:
-            rebuild |= compute_pass.set_style(style)
-        rebuild |= self._apply_variants(self.passes)
-        if rebuild:
-            self.graph.build(self.passes)
-        self.graph.write_params(self._frame_inputs())
+        passes = self._frame_passes(plan, style, None)  # may make a pass; nothing is changed yet if that fails
+        self.style, self.plan = style, plan
+        self._use_passes(passes, None)
+        self.graph.write_params(self._inputs)
 
     # -- scenes -----------------------------------------------------------------------------
 
@@ -347,6 +340,15 @@ class Renderer:
         self._check_open()
         if not isinstance(scene, Scene):
             raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__} {scene!r}")
+        self._draw(scene, given=True)
+
+    def _redraw(self, scene: Scene) -> None:
+        """Draw a changed version of what is drawn (restyled, moved, relit, ...)."""
+        self._draw(scene, given=self.scene is not None)
+
+    def _draw(self, scene: Scene, given: bool) -> None:
+        """Make `scene` what frames draw (`given`: set_scene's, else set_mesh's one-object
+        scene). Everything is checked before anything changes."""
         for obj in scene.objects:  # refused before anything changes
             self._check_texture(obj.mesh)
             if obj.style.scheme == "lookup":
@@ -362,15 +364,15 @@ class Renderer:
         base = dataclasses.replace(first.plan if first is not None else self.plan, channels=plan.channels)
         old = self.scene_plan
         if set(plan.channels) - set(self.gbuffer.channels):
-            self.scene = self.scene_plan = old = None
+            self.scene = self._drawn = self.scene_plan = old = None
             self._rebuild(style, base)  # e.g. the first scene with several groups (object ids)
-        self.scene, self.scene_plan, self.style, self.plan = scene, plan, style, base
+        self._drawn, self.scene_plan, self.style, self.plan = scene, plan, style, base
+        self.scene = scene if given else None
         self.lights = lights
         # Geometry: what the raster pass draws.
         view = plan.camera.view_matrix()
         items = [self._draw_item(scene.objects[i], i + 1, view) for i in plan.drawn]
         self._record_raster_for(items)
-        self.mesh = scene.objects[0].mesh
         self._auto_camera = scene.camera is None
         geometry = self._geometry_key(scene, plan)
         if old is None or geometry != self._geometry_key(old.scene, old):
@@ -383,32 +385,41 @@ class Renderer:
             self.tiles.set_object_groups(table)
             self._classified_groups = (grouped, table)
             self._tiles_valid = False
-        passes = self._passes_for(dataclasses.replace(base, passes=("paper",)), style)
-        for group in plan.groups:
-            group_plan = dataclasses.replace(
-                group.plan, passes=tuple(n for n in group.plan.passes if n not in ONCE_PER_FRAME)
-            )
-            passes += [
-                p
-                for p in self._passes_for(group_plan, group.style, group.index if grouped else None)
-                if p not in passes  # a pass that cannot be restricted to a group runs once
-            ]
-        if self.supersample > 1:  # one resolve for the whole frame (also of a page with nothing drawn)
-            passes += self._passes_for(dataclasses.replace(base, passes=("resolve",)), style)
-        rebuild = [id(p) for p in passes] != [id(p) for p in self.passes]
-        for compute_pass in passes:
-            once = compute_pass.name in ONCE_PER_FRAME or not plan.groups
-            group_style = style if once else plan.groups[compute_pass.group or 0].style
-            rebuild |= compute_pass.set_style(group_style)
-        rebuild |= self._apply_variants(passes)
-        self.passes = passes
-        if rebuild:
-            self.graph.build(self.passes)
+        self._use_passes(self._frame_passes(base, style, plan), plan)
         self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
         for group in plan.groups if grouped else ():  # each group's brush samples its own mesh's texture
             texture = self.raster.texture_of(scene.objects[group.objects[0]].mesh)
             self.graph.set_scene_texture(MESH_TEXTURE, texture, self.raster.sampler, group.index)
         self._apply_camera(plan.camera)  # writes every pass's parameters
+
+    def _frame_passes(self, base: Plan, style: HatchingStyle, plan: ScenePlan | None) -> list[ComputePass]:
+        """The frame's pass instances in order: the paper clear, each group's passes over its
+        tiles (a stored G-buffer's frames: `base`'s, in the renderer's style), the resolve."""
+        passes = self._passes_for(dataclasses.replace(base, passes=("paper",)), style)
+        if plan is None:
+            groups = [(base, style, None)]
+        else:
+            groups = [(g.plan, g.style, g.index if plan.grouped else None) for g in plan.groups]
+        for group_plan, group_style, index in groups:
+            group_plan = dataclasses.replace(
+                group_plan, passes=tuple(n for n in group_plan.passes if n not in ONCE_PER_FRAME)
+            )
+            passes += [p for p in self._passes_for(group_plan, group_style, index) if p not in passes]
+        if self.supersample > 1:  # one resolve for the whole frame (also of a page with nothing drawn)
+            passes += self._passes_for(dataclasses.replace(base, passes=("resolve",)), style)
+        return passes
+
+    def _use_passes(self, passes: list[ComputePass], plan: ScenePlan | None) -> None:
+        """Give each pass its style and variant; rebuild the graph where anything changed."""
+        rebuild = [id(p) for p in passes] != [id(p) for p in self.passes]
+        for compute_pass in passes:
+            once = compute_pass.name in ONCE_PER_FRAME or plan is None or not plan.groups
+            group_style = self.style if once else plan.groups[compute_pass.group or 0].style
+            rebuild |= compute_pass.set_style(group_style)
+        rebuild |= self._apply_variants(passes)
+        self.passes = passes
+        if rebuild:
+            self.graph.build(self.passes)
 
     def _fitted_camera(self, scene: Scene) -> Camera | None:
         """The camera framing a scene without one, fitted over every vertex once per geometry
@@ -453,7 +464,7 @@ class Renderer:
 
     def set_object_style(self, which: int | str, style: HatchingStyle | str | Path) -> None:
         """Restyle one object of the scene (by index or name): only compute passes run again."""
-        self.set_scene(self._replace_object(which, style=as_style(style)))
+        self._redraw(self._replace_object(which, style=as_style(style)))
 
     def set_object_transform(self, which: int | str, transform) -> None:
         """Move one object of the scene: the next frame re-rasterizes. A billboard's transform
@@ -464,7 +475,7 @@ class Renderer:
                 f"object {obj.name!r} is a billboard, turned for the camera every frame: "
                 "move it with move_billboard(which, position)"
             )
-        self.set_scene(self._replace_object(which, transform=transform))
+        self._redraw(self._replace_object(which, transform=transform))
 
     def move_billboard(self, which: int | str, position) -> None:
         """Move a billboard of the scene to `position` (world space; its drawing, shape,
@@ -473,13 +484,13 @@ class Renderer:
         if obj.billboard is None:
             raise InputError(f"object {obj.name!r} is not a billboard: move it with set_object_transform")
         board = obj.billboard.moved_to(position)
-        self.set_scene(self._replace_object(which, billboard=board, transform=board.transform_for(None)))
+        self._redraw(self._replace_object(which, billboard=board, transform=board.transform_for(None)))
 
     def add_object(self, obj: SceneObject) -> None:
         """Add an object to the scene: re-rasterizes; a style new to the scene makes only its passes."""
         if self.scene is None:
             raise InputError("add_object needs a scene: call set_scene() first")
-        self.set_scene(dataclasses.replace(self.scene, objects=(*self.scene.objects, obj)))
+        self._redraw(dataclasses.replace(self.scene, objects=(*self.scene.objects, obj)))
 
     def _object_index(self, which: int | str) -> int:
         """The index of a scene object given by name or index (negative counts from the end)."""
@@ -503,36 +514,6 @@ class Renderer:
         objects[index] = dataclasses.replace(objects[index], **changes)  # checked again by __post_init__
         return dataclasses.replace(self.scene, objects=tuple(objects))
 
-    def _scene_inputs(self, compute_pass: ComputePass) -> FrameInputs:
-        """A pass's inputs in a scene frame: its group's style and material terms."""
-        plan = self.scene_plan
-        group = plan.groups[compute_pass.group or 0] if plan.groups else None
-        if group is None or compute_pass.name == "paper":
-            style = self.style
-            material = self.lighting.material
-        else:
-            style, material = group.style, group.material
-        textured = group is not None and any(plan.scene.objects[i].mesh.texture is not None for i in group.objects)
-        lighting = Lighting(lights=self.lighting.lights, material=material, view_tan=self.lighting.view_tan)
-        width, height = self.render_size
-        return FrameInputs(style=style, lighting=lighting, width=width, height=height, mesh_textured=textured,
-                           supersample=self.supersample)  # fmt: skip
-
-    def _leave_scene(self) -> None:
-        """Back to the single-mesh API: one object, ungrouped passes."""
-        if self.scene is None:
-            return
-        self.scene, self.scene_plan = None, None
-        self._fitted = None  # its meshes are not held past the scene
-        self.graph.set_group_count(0)
-        self._classified_groups = None
-        self._tiles_valid = False
-        self.passes = self._passes_for(self.plan)
-        for compute_pass in self.passes:
-            compute_pass.set_style(self.style)
-        self._apply_variants(self.passes)
-        self.graph.build(self.passes)
-
     def _rebuild(self, style: HatchingStyle, plan: Plan) -> None:
         """Re-create the G-buffer and everything over it for a plan that needs more channels
         (once per new channel set, not per frame); the next frame rasterizes again."""
@@ -548,11 +529,6 @@ class Renderer:
                 resource.close()
             self._resources.clear()
             raise
-        self.raster.set_material_color(self.material.color)
-        if self.mesh is not None:
-            self.raster.set_mesh(self.mesh)
-            self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
-            self._record_raster()
         if self.camera is not None:
             self._apply_camera(self.camera)
         self._upload_lights()
@@ -582,7 +558,7 @@ class Renderer:
         commands = [self.graph.command]
         rasterized = not self._gbuffer_valid
         if rasterized:
-            if self.mesh is None and self.scene is None:
+            if self._drawn is None:
                 raise InputError("nothing to render: call set_mesh() or load_gbuffer() first")
             commands[:0] = [self.raster_cmd, self.graph.classify_command]
         elif not self._tiles_valid:
