@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import itertools
+
 from vkhatch.gpu.context import GpuContext
+
+_SERIALS = itertools.count(1)
 
 
 class GpuResource:
-    """Owns native handles on one context. `close()` is idempotent; the context closes leftovers."""
+    """Owns native handles on one context. `close()` is idempotent; the context closes leftovers.
+    `serial` tells resources apart for life (a Python id or a handle may be reused once freed)."""
 
     kind = "resource"
 
     def __init__(self, ctx: GpuContext) -> None:
         self.ctx = ctx
+        self.serial = next(_SERIALS)
         self._closed = False
         ctx.adopt(self, self.kind)
 

@@ -132,6 +132,7 @@ class FrameGraph:
         self._pipelines: dict[tuple, ComputePipeline] = {}
         self.scene_textures: dict[str, tuple[Image, Sampler]] = {}  # provided by the renderer, by name
         self._passes: list[ComputePass] = []
+        self._built: list[tuple] = []  # what each pass of the recorded frame was built from
         self.queries: TimestampQueries | None = None
         self.readback = Buffer(ctx, self.width * self.height * 4, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True)
         self.command = CommandBuffer(ctx)
@@ -144,9 +145,28 @@ class FrameGraph:
 
     # -- building -----------------------------------------------------------------------------
 
+    def update(self, passes: Sequence[ComputePass]) -> bool:
+        """Build the frame for `passes` if anything it was built from changed: the passes
+        themselves, or any pass's variant, reads, writes, textures, buffers or clear colour
+        (after a style, material or plan change); True when it was rebuilt."""
+        if [self._build_key(p) for p in passes] == self._built:
+            return False
+        self.build(passes)
+        return True
+
+    def _build_key(self, p: ComputePass) -> tuple:
+        """What the recorded frame takes from a pass: rebuilt when it differs."""
+        textures = tuple(
+            (name, image.serial, sampler.serial) for name, (image, sampler) in p.texture_resources().items()
+        )
+        buffers = tuple((name, buffer.serial) for name, buffer in p.buffer_resources().items())
+        clear = p.clear_color() if p.kind == "clear" else None
+        return (id(p), self._constants(p), p.reads(), p.writes(), textures, buffers, clear)
+
     def build(self, passes: Sequence[ComputePass]) -> None:
         """Order the passes, allocate what they need and record the frame (not per frame:
-        when the set of passes, a variant or a texture image changes)."""
+        `update` calls it when the set of passes, a variant or a texture image changes)."""
+        self._built = [self._build_key(p) for p in passes]
         ordered = order_passes(passes)
         self._check_reads(ordered)
         self._passes = list(passes)
@@ -292,8 +312,9 @@ class FrameGraph:
                 resources[numbers[slot.name]] = self.tiles.buffer(slot.name)
         pipeline.descriptors.write(resources)
 
-    def _pipeline_for(self, node: Node) -> ComputePipeline:
-        p = node.compute_pass
+    @staticmethod
+    def _constants(p: ComputePass) -> tuple[tuple[int, bool | int | float], ...]:
+        """The pass's specialization constants by id: its variant, TILED, GROUP and SPECULAR."""
         ids = p.constant_ids()
         constants = {ids[name]: value for name, value in p.variant().items()}
         constants[TILED_CONSTANT_ID] = p.tiles != "all"
@@ -301,6 +322,11 @@ class FrameGraph:
             constants[ids[GROUP.name]] = p.group
         if SPECULAR in p.constants:
             constants[ids[SPECULAR.name]] = p.specular
+        return tuple(sorted(constants.items()))
+
+    def _pipeline_for(self, node: Node) -> ComputePipeline:
+        p = node.compute_pass
+        constants = dict(self._constants(p))
         key = (id(p), tuple(sorted(constants.items())), tuple(sorted(p.reads())))
         pipeline = self._pipelines.get(key)
         if pipeline is None:

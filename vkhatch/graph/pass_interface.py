@@ -188,11 +188,11 @@ class ComputePass:
         """Storage buffers the pass owns, by the names of its `buffers` slots."""
         return {}
 
-    def set_style(self, style) -> bool:
-        """Apply a style; True if a texture image was replaced or the variant changed
-        (the graph then rewrites descriptors and re-records)."""
+    def set_style(self, style) -> None:
+        """Apply a style (a pass that owns textures replaces those the style changes). What
+        the recorded frame must be rebuilt for is the graph's to find (FrameGraph.update):
+        the variant, the reads and writes, the bound textures and buffers, the clear colour."""
         self.style = style
-        return False
 
     def clear_color(self) -> tuple[float, float, float, float]:
         """The colour a "clear" pass clears its image to (recorded into the command buffer)."""

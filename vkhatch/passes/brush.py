@@ -120,25 +120,21 @@ class BrushPass(ComputePass):
     def buffer_resources(self) -> dict:
         return {"brush_texels": self.texel_buffer}
 
-    def _upload(self, texture: BrushTexture) -> bool:
-        """Upload a brush texture; True if its buffer had to be replaced."""
+    def _upload(self, texture: BrushTexture) -> None:
+        """Upload a brush texture (into a new buffer where its size changed)."""
         texels = np.concatenate([np.ascontiguousarray(level, np.float32).reshape(-1) for level in texture.levels])
-        replace = self.texel_buffer is None or self.texel_buffer.size != texels.nbytes
-        if replace:
+        if self.texel_buffer is None or self.texel_buffer.size != texels.nbytes:
             if self.texel_buffer is not None:
                 self.texel_buffer.close()
             usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
             self.texel_buffer = Buffer(self.ctx, texels.nbytes, usage)
         upload_buffer(self.ctx, self.texel_buffer, texels)
         self.texture = texture
-        return replace
 
-    def set_style(self, style) -> bool:
+    def set_style(self, style) -> None:
         old, self.style = self.style, style
-        rerecord = style.brush.needs_base_color != old.brush.needs_base_color
         if style.brush.texture_params() != old.brush.texture_params():
-            rerecord |= self._upload(brush_texture_for(style))
-        return rerecord
+            self._upload(brush_texture_for(style))
 
     def params(self, frame: FrameInputs) -> BrushParams:
         style, brush = frame.style, frame.style.brush

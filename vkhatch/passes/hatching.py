@@ -61,11 +61,10 @@ class HatchingPass(StrokePass):
     def buffer_resources(self) -> dict:
         return {"stroke_texels": self.texel_buffer}
 
-    def _upload_texture(self, texture: StrokeTexture) -> bool:
-        """Upload a stroke texture; True if its image had to be replaced."""
+    def _upload_texture(self, texture: StrokeTexture) -> None:
+        """Upload a stroke texture (into new images and buffers where its size changed)."""
         image = self.texture_image
-        replace = image is None or image.width != texture.size or image.mip_levels != len(texture.levels)
-        if replace:
+        if image is None or image.width != texture.size or image.mip_levels != len(texture.levels):
             if image is not None:
                 image.close()
             self.texture_image = Image(
@@ -79,22 +78,13 @@ class HatchingPass(StrokePass):
                 self.texel_buffer.close()
             usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
             self.texel_buffer = Buffer(self.ctx, texels.nbytes, usage)
-            replace = True
         upload_buffer(self.ctx, self.texel_buffer, texels)
         self.texture = texture
-        return replace
 
-    def set_style(self, style: HatchingStyle) -> bool:
+    def set_style(self, style: HatchingStyle) -> None:
         old, self.style = self.style, style
-        rerecord = (
-            style.filter != old.filter
-            or style.antialias != old.antialias
-            or style.uv != old.uv
-            or (style.surface == "base") != (old.surface == "base")
-        )
         if style.texture_params() != old.texture_params():
-            rerecord |= self._upload_texture(stroke_texture_for(style))
-        return rerecord
+            self._upload_texture(stroke_texture_for(style))
 
     def close(self) -> None:
         for resource in (self.sampler, self.texture_image, self.texel_buffer):

@@ -108,11 +108,10 @@ class LookupHatchingPass(StrokePass):
             "single_strokes": (self.singles_image, self.sampler),
         }
 
-    def _upload_lookup(self, texture: StrokeLookupTexture) -> bool:
-        """Upload the lookup and index textures; True if their images had to be replaced."""
+    def _upload_lookup(self, texture: StrokeLookupTexture) -> None:
+        """Upload the lookup and index textures (into new images where their size changed)."""
         image = self.lookup_image
-        replace = image is None or image.width != texture.size or image.mip_levels != len(texture.levels)
-        if replace:
+        if image is None or image.width != texture.size or image.mip_levels != len(texture.levels):
             for old in (self.lookup_image, self.index_image):
                 if old is not None:
                     old.close()
@@ -124,7 +123,6 @@ class LookupHatchingPass(StrokePass):
         upload_image(self.ctx, self.lookup_image, texture.levels, READ_ONLY)
         upload_image(self.ctx, self.index_image, texture.index_levels, READ_ONLY)
         self.texture = texture
-        return replace
 
     def _upload_singles(self, style: HatchingStyle) -> None:
         singles = single_strokes_for(style)
@@ -134,15 +132,12 @@ class LookupHatchingPass(StrokePass):
         upload_image(self.ctx, self.singles_image, [layers], READ_ONLY)
         self.singles = singles
 
-    def set_style(self, style: HatchingStyle) -> bool:
-        """Apply a style; True only if an image had to be replaced (re-record needed)."""
+    def set_style(self, style: HatchingStyle) -> None:
         old, self.style = self.style, style
-        rerecord = style.uv != old.uv or (style.surface == "base") != (old.surface == "base")
         if lookup_texture_params(style) != lookup_texture_params(old):
-            rerecord |= self._upload_lookup(lookup_texture_for(style))
+            self._upload_lookup(lookup_texture_for(style))
         if strokes_key(style) != self._singles_key:  # other strokes, or a stroke image edited in place
             self._upload_singles(style)
-        return rerecord
 
     def close(self) -> None:
         for resource in (self.sampler, self.singles_image, self.lookup_image, self.index_image):

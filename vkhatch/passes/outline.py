@@ -96,10 +96,6 @@ class OutlinePass(ComputePass):
         base = ("base_color",) if style.surface == "base" else ()
         return ("normal", "depth", "uv", *base, OUTPUT)
 
-    def set_style(self, style) -> bool:
-        old, self.style = self.style, style
-        return (style.surface == "base") != (old.surface == "base")
-
     def params(self, frame: FrameInputs) -> OutlineParams:
         style = frame.style
         width = line_width(style, frame.height)

@@ -25,8 +25,3 @@ class PaperPass(ComputePass):
 
     def clear_color(self) -> tuple[float, float, float, float]:
         return (*self.style.paper, 1.0)
-
-    def set_style(self, style) -> bool:
-        """A new paper colour is recorded into the clear: re-record (no object is made)."""
-        old, self.style = self.style, style
-        return tuple(style.paper) != tuple(old.paper)

@@ -150,25 +150,19 @@ class Renderer:
             passes.append(self._pass_instances[key])
         return passes
 
-    def _apply_variants(self, passes: Sequence[ComputePass]) -> bool:
+    def _apply_variants(self, passes: Sequence[ComputePass]) -> None:
         """Give every lit pass the SPECULAR variant its objects' material calls for (no
         specular: the highlight code is left out), and outlines OBJECT_BORDERS where the
-        object ids are rasterized; True when a variant changed (rebuild)."""
+        object ids are rasterized."""
         plan = getattr(self, "scene_plan", None)
-        changed = False
         for p in passes:
             if plan is not None and plan.groups:
                 material = plan.groups[p.group or 0].material
             else:
                 material = self.material
-            want = material.specular > 0
-            changed |= p.specular != want
-            p.specular = want
+            p.specular = material.specular > 0
             if p.name == "outline":  # borders between objects, where the object ids are rasterized
-                borders = plan is not None and "object_id" in plan.channels
-                changed |= p.object_borders != borders
-                p.object_borders = borders
-        return changed
+                p.object_borders = plan is not None and "object_id" in plan.channels
 
     def _keep(self, resource):
         self._resources.append(resource)
@@ -279,8 +273,8 @@ class Renderer:
                 raise
             return
         self.material = material
-        if self._apply_variants(self.passes):  # specular turned on or off: another variant
-            self.graph.build(self.passes)
+        self._apply_variants(self.passes)  # specular turned on or off: another variant
+        self.graph.update(self.passes)
         self._upload_lights()
 
     def _lighting_for(self, lights: Sequence[Light]) -> Lighting:
@@ -411,15 +405,12 @@ class Renderer:
 
     def _use_passes(self, passes: list[ComputePass], plan: ScenePlan | None) -> None:
         """Give each pass its style and variant; rebuild the graph where anything changed."""
-        rebuild = [id(p) for p in passes] != [id(p) for p in self.passes]
         for compute_pass in passes:
             once = compute_pass.name in ONCE_PER_FRAME or plan is None or not plan.groups
-            group_style = self.style if once else plan.groups[compute_pass.group or 0].style
-            rebuild |= compute_pass.set_style(group_style)
-        rebuild |= self._apply_variants(passes)
+            compute_pass.set_style(self.style if once else plan.groups[compute_pass.group or 0].style)
+        self._apply_variants(passes)
         self.passes = passes
-        if rebuild:
-            self.graph.build(self.passes)
+        self.graph.update(self.passes)
 
     def _fitted_camera(self, scene: Scene) -> Camera | None:
         """The camera framing a scene without one, fitted over every vertex once per geometry
