@@ -50,7 +50,7 @@ vec4 filtered_stroke(vec2 uv, vec4 footprint, float lod) {
 // levels around the level of detail are thresholded each on its own and the results mixed
 // (as the lookup pass does). A stroke only the finer level holds fades out; thresholding one
 // trilinear sample mixed its threshold with the paper's 0 and lightened the tone between
-// whole levels by up to 0.06 (issue 11).
+// whole levels by up to 0.06.
 vec3 two_level_step(vec3 color, vec2 uv_k, float lod, float start, float end, bool dark_here, bool light_here,
                     bool shades, vec3 light_color, float intensity, float highlight) {
     int level0 = int(floor(lod));

@@ -1,4 +1,4 @@
-"""Billboards (issue 9): hand drawings lit in a scene. The primitive-normals pass against
+"""Billboards: hand drawings lit in a scene. The primitive-normals pass against
 its float64 twin and against closed forms; shape = "auto"; the drawing's coverage; bad input;
 and the lit drawing through a G-buffer of a camera-facing billboard."""
 

@@ -1,4 +1,4 @@
-"""Strokes keep their on-screen width however the UVs stretch (issue 11, item 3).
+"""Strokes keep their on-screen width however the UVs stretch.
 
 A camera-facing plane (a synthetic G-buffer) whose UVs change STRETCHES times faster along
 u or along v than the unstretched 1 texel per pixel: each application takes its level of

@@ -54,6 +54,7 @@ HATCHING_CHANGES = [
     ("pointillism", "brush", None),
     ("hatch", "tone_curve", 1.5),
     ("hatch", "tone_floor", 0.3),
+    ("hatch", "effects", ("floor",)),
 ]
 BRUSH_CHANGES = [
     ("shapes", ("tile",)),

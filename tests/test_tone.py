@@ -1,4 +1,4 @@
-"""Tone fidelity (issue 11): the hatched tone on a lit plane against each style's target.
+"""Tone fidelity: the hatched tone on a lit plane against each style's target.
 
 Measured by vkhatch/app/tone.py at 0.5 to 16 texels per pixel over 21 intensities (one light
 along the normal, ambient 0). Goals for every preset that hatches (brush-only presets,

@@ -1,4 +1,4 @@
-"""Surface parametrizations (issue 11, item 4): uv = "mesh" | "box" | "triplanar".
+"""Surface parametrizations: uv = "mesh" | "box" | "triplanar".
 
 The planner allocates the object-space channels only for box and triplanar; rasterized
 meshes drawn with each are held to the float64 twins; the triplanar weights are

@@ -2,7 +2,7 @@
 
 A compute pipeline here is what Kompute calls an Algorithm: one shader, its
 bindings, its specialization constants and one descriptor set, dispatched over
-an image in 8x8 workgroups (glsl/include/workgroup.glsl).
+an image in 8x8 workgroups (WORKGROUP in vkhatch/model/effects.py, TILE_SIZE in the shaders).
 """
 
 from __future__ import annotations

@@ -31,6 +31,7 @@ class ClassifyPass(ComputePass):
     constants = (GROUP_COUNT,)
     tiles = "all"
     twin = "vkhatch.reference.tiles:classify_tiles"
+    stage = None  # run by the graph after each rasterization, not planned
 
     def __init__(self, ctx, style, group_count: int = 0) -> None:
         super().__init__(ctx, style)

@@ -106,6 +106,20 @@ def group_list_words(tile_count: int) -> int:
     return -(-(4 + tile_count) // GROUP_LIST_ALIGN) * GROUP_LIST_ALIGN
 
 
+# When a planned pass runs: once before every group's passes, per group, once after them.
+FIRST, PER_GROUP, LAST = "first", "group", "last"
+EFFECTS_STAGE = 50  # a pass asked for by name (the style's `effects`, a renderer's effects=)
+
+
+@dataclass(frozen=True)
+class FrameRequest:
+    """What a frame is asked for besides its styles: what the planner tells each pass."""
+
+    fuse_lighting: bool = True  # lighting fused into the hatching pass, or a pass of its own
+    supersample: int = 1  # the passes run at this many times the size per side
+    effects: tuple[str, ...] = ()  # passes asked for by name, for every style
+
+
 @dataclass(frozen=True)
 class FrameInputs:
     """What a pass's parameters are made from, frame by frame."""
@@ -132,12 +146,60 @@ class ComputePass:
     order: ClassVar[int] = 0  # ties between passes that modify the same image in place
     result: ClassVar[bool] = False  # what it writes is read back (kept though no pass reads it)
 
-    group: int | None = None  # the scene group this instance draws (None: every covered pixel)
-    specular: bool = True  # the SPECULAR variant, for passes that declare it (set by the renderer)
+    # -- how the planner plans it (vkhatch/plan/frame.py names no pass) --
+    stage: ClassVar[int | None] = EFFECTS_STAGE  # where a planned pass runs, lowest first; None: never planned
+    runs: ClassVar[str] = PER_GROUP  # FIRST / LAST: once per frame, before / after every group's passes
+    style_key: ClassVar[str | None] = None  # the style key that turns it on (for plan explanations)
+    left_out_label: ClassVar[str | None] = None  # its name in a plan's "left out" rows, if not `name`
+    draws_strokes: ClassVar[bool] = False  # the pass drawing a style's strokes (Renderer.stroke_pass)
+    borders_from_object_ids: ClassVar[bool] = False  # reads the object ids, where rasterized, for borders
+    # GLSL constants (name -> (type, value, comment)) this pass's shader shares with Python,
+    # written into glsl/generated/constants.glsl with every other pass's.
+    shared_constants: ClassVar[Mapping[str, tuple[str, object, str]]] = {}
 
-    def __init__(self, ctx: GpuContext, style) -> None:
+    specular: bool = True  # the SPECULAR variant, for passes that declare it (see `configure`)
+
+    def __init__(self, ctx: GpuContext, style, group: int | None = None) -> None:
         self.ctx = ctx
         self.style = style
+        self.group = group  # the scene group this instance draws (None: every covered pixel)
+
+    # -- what the planner asks (before any instance exists) ------------------------------------
+
+    @classmethod
+    def wanted(cls, style, request: FrameRequest) -> bool:
+        """Whether a frame of `style` runs the pass; by default when asked for by name."""
+        return cls.name in request.effects or cls.name in style.effects
+
+    @classmethod
+    def plan_options(cls, request: FrameRequest) -> dict:
+        """The constructor options (beyond ctx, style and group) a planned pass is made with."""
+        return {}
+
+    @classmethod
+    def left_out(cls, style, request: FrameRequest) -> str | None:
+        """Why a frame of `style` runs no such pass, for the plan's explanation (None: no row)."""
+        return None
+
+    @classmethod
+    def check_style(cls, style) -> None:
+        """Refuse, in one line, a style the pass cannot draw (a stroke image that cannot be
+        read, a bad brush), before the renderer changes anything."""
+
+    @classmethod
+    def variant_label(cls, style, options: Mapping) -> list[str]:
+        """What the plan's explanation says of the variant: its options, `key=value`."""
+        return [f"{k}={v}" for k, v in options.items()]
+
+    @classmethod
+    def once_summary(cls, request: FrameRequest) -> str:
+        """A scene plan's row for a FIRST or LAST pass."""
+        return "once"
+
+    def configure(self, specular: bool, object_ids: bool) -> None:
+        """What the pass takes from the objects it draws: whether any material has specular
+        (the SPECULAR variant) and whether the object ids are rasterized."""
+        self.specular = specular
 
     @classmethod
     def grouped(cls) -> bool:

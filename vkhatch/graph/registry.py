@@ -40,3 +40,18 @@ def pass_class(name: str) -> type[ComputePass]:
     if name not in passes:
         raise KeyError(f"no pass named {name!r}; registered: {', '.join(sorted(passes))}")
     return passes[name]
+
+
+def frame_passes() -> list[type[ComputePass]]:
+    """The passes a frame may plan (those with a stage), in stage order."""
+    return sorted((c for c in _REGISTRY.values() if c.stage is not None), key=lambda c: c.stage)
+
+
+def shared_constants() -> dict[str, tuple[str, object, str]]:
+    """Every registered pass's `shared_constants` (one definition per name)."""
+    constants: dict[str, tuple[str, object, str]] = {}
+    for cls in _REGISTRY.values():
+        for name, value in cls.shared_constants.items():
+            if constants.setdefault(name, value) != value:
+                raise ValueError(f"pass {cls.name!r} defines the shared constant {name} differently")
+    return constants

@@ -27,6 +27,7 @@ A style file (all keys optional):
     light_strokes = true              # highlights as light strokes
     highlight = [1.0, 1.0, 1.0]       # light-stroke colour with stroke_colors = "ink"
 
+    effects = ["my_pass"]             # registered passes asked for by name (vkhatch.graph.registry)
     [[applications]]                  # replaces the preset's applications
     start = 0.5
     end = 1.0
@@ -92,6 +93,7 @@ FILE_FIELDS = {
     "outline_width": ("outline_width", "number"),
     "crease_angle": ("crease_angle", "number"),
     "outline_wobble": ("outline_wobble", "number"),
+    "effects": ("effects", "names"),
 }
 FILE_KEYS = {"base", "strokes", "applications", "brush", *FILE_FIELDS}
 APPLICATION_KEYS = {"start", "end", "swap", "offset"}
@@ -129,6 +131,8 @@ def _typed(key: str, value, kind: str):
         return value
     if kind == "text" and isinstance(value, str):
         return value
+    if kind == "names" and isinstance(value, list) and all(isinstance(v, str) for v in value):
+        return tuple(value)
     if kind == "curve" and (value == "linear" or is_number):
         return value if value == "linear" else float(value)
     lengths = {"colour": (3,), "pair": (2,), "numbers": range(1, 5)}
@@ -137,7 +141,7 @@ def _typed(key: str, value, kind: str):
             return tuple(float(v) for v in value)
     wanted = {"number": "a number", "integer": "a whole number", "boolean": "true or false", "text": "a string",
               "colour": "three numbers [r, g, b]", "pair": "two numbers [x, y]",
-              "numbers": "a list of 1 to 4 numbers", "curve": '"linear" or a gamma number'}[kind]  # fmt: skip
+              "numbers": "a list of 1 to 4 numbers", "names": "a list of pass names", "curve": '"linear" or a gamma number'}[kind]  # fmt: skip
     raise InputError(f"{key} must be {wanted}, got {value!r}")
 
 

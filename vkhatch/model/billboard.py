@@ -1,5 +1,5 @@
 """Billboards: hand-drawn illustrations placed in a 3D scene and lit like the meshes around
-them (the seed's "Lighting Hand-drawn Illustrations", Figure 6; issue 9).
+them (the seed's "Lighting Hand-drawn Illustrations", Figure 6).
 
 A `Billboard` is a drawing (an RGBA image, or ink on paper of a given colour), where it
 stands (`position`: the drawing's centre, in world space), how tall it is (`height`, world

@@ -11,7 +11,7 @@ from vkhatch.model.tone import stroke_darkening, toned_style
 # Lookup strokes are wider (3-4 texels) so the single stroke's shape shows; the coarsest
 # level must stay at least 8 stroke widths wide, hence 5 levels (512 down to 32).
 _LOOKUP = dict(scheme="lookup", stroke_width=3.0, texture_levels=5)
-#: Goals for the darkest tone (issue 11): dark styles and light ones.
+#: Goals for the darkest tone: dark styles and light ones.
 DARK_GOAL, LIGHT_GOAL = 0.15, 0.35
 #: The presets held to DARK_GOAL; the others that hatch are held to LIGHT_GOAL.
 DARK_PRESETS = ("hatch", "ink", "charcoal")

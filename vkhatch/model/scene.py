@@ -53,7 +53,7 @@ class SceneObject:
     style: HatchingStyle = field(default_factory=HatchingStyle)
     material: Material = field(default_factory=Material)
     name: str = "object"
-    # A vkhatch.model.billboard.Billboard when the object is one (issue 9): its mesh is the quad,
+    # A vkhatch.model.billboard.Billboard when the object is one: its mesh is the quad,
     # its transform is set per frame from the camera, its normals come from its normal map.
     billboard: object = None
 

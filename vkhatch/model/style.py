@@ -273,6 +273,9 @@ class HatchingStyle:
     # tone_floor + (1 - tone_floor) * g(I), g(I) = I ("linear") or I ** tone_curve (a gamma).
     tone_curve: str | float = "linear"
     tone_floor: float = DEFAULT_TONE_FLOOR
+    # Registered passes (vkhatch.graph.registry) this style asks for by name, e.g. a post
+    # effect of one's own; the planner refuses a name no frame can run.
+    effects: tuple[str, ...] = ()
 
     def texture_params(self) -> dict:
         """The stroke-texture generator's arguments; equal params give the same texture."""
@@ -314,6 +317,7 @@ class HatchingStyle:
         set_(self, "crease_angle", finite("crease_angle", self.crease_angle, 1.0, 179.0))
         set_(self, "outline_wobble", finite("outline_wobble", self.outline_wobble, 0.0, 1.0))
         set_(self, "brush", as_brush(self.brush))
+        set_(self, "effects", as_names("effects", self.effects))
         set_(self, "tone_floor", finite("tone_floor", self.tone_floor, 0.0, 0.9))
         if self.tone_curve != "linear":
             if isinstance(self.tone_curve, str):
@@ -374,6 +378,15 @@ class HatchingStyle:
             check_stroke_arguments(self.texture_size, self.texture_levels, self.stroke_width, self.seed, self.coverage)
         except ValueError as exc:
             raise InputError(f"style: {str(exc).replace('max_coverage', 'coverage')}") from None
+
+
+def as_names(what: str, value: object) -> tuple[str, ...]:
+    """A tuple of distinct non-empty names (a list or tuple of strings)."""
+    if isinstance(value, str) or not isinstance(value, (tuple, list)):
+        raise InputError(f"{what} must be a list of names, got {value!r}")
+    if not all(isinstance(v, str) and v for v in value) or len(set(value)) != len(value):
+        raise InputError(f"{what} must be distinct non-empty names, got {list(value)!r}")
+    return tuple(value)
 
 
 def as_application(value: object, argument: str = "application") -> Application:

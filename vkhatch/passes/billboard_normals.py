@@ -44,6 +44,11 @@ class BillboardNormalsPass(ComputePass):
     Params = BillboardNormalsParams
     tiles = "all"
     twin = "vkhatch.reference.billboard:primitive_normals"
+    stage = None  # run on its own, once per billboard shape, not in a frame
+    shared_constants = {
+        f"KIND_{kind.upper()}": ("int", code, f"billboard primitive kind (extent.w): {kind}")
+        for code, kind in enumerate(PRIMITIVE_KINDS)
+    }
 
 
 def normals_params(primitives: Sequence) -> BillboardNormalsParams:

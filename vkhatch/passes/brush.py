@@ -48,12 +48,13 @@ from vkhatch.graph.pass_interface import (
     BufferSlot,
     ComputePass,
     FrameInputs,
+    FrameRequest,
     ImageSlot,
     TextureSlot,
     channel,
 )
 from vkhatch.graph.registry import register_pass
-from vkhatch.model.effects import MAX_ANCHOR_REACH, SOURCE_TEXTURE, colour_source
+from vkhatch.model.effects import ANCHOR_STEPS, MAX_ANCHOR_REACH, SOURCE_SCREEN, SOURCE_TEXTURE, colour_source
 from vkhatch.passes.params import LightingParams, lighting_params
 from vkhatch.textures.brush_texture import BrushTexture, make_brush_texture
 
@@ -100,17 +101,36 @@ class BrushPass(ComputePass):
     Params = BrushParams
     order = 5  # over the hatching, under the outlines
     twin = "vkhatch.reference.brush:brush"
+    stage = 30
+    style_key = "brush"
+    shared_constants = {
+        "SOURCE_TEXTURE": ("int", SOURCE_TEXTURE, "brush colours: the mesh's texture at newTex"),
+        "SOURCE_SCREEN": ("int", SOURCE_SCREEN, "brush colours: the base colour at the anchor's pixel"),
+        "ANCHOR_STEPS": ("int", ANCHOR_STEPS, "Newton steps toward a brush stroke's anchor pixel"),
+    }
 
     texture: BrushTexture | None = None
     texel_buffer: Buffer | None = None
 
-    def __init__(self, ctx, style) -> None:
-        super().__init__(ctx, style)
+    def __init__(self, ctx, style, group: int | None = None) -> None:
+        super().__init__(ctx, style, group)
         try:
             self._upload(brush_texture_for(style))
         except BaseException:
             self.close()
             raise
+
+    @classmethod
+    def wanted(cls, style, request: FrameRequest) -> bool:
+        return style.brush is not None
+
+    @classmethod
+    def left_out(cls, style, request: FrameRequest) -> str | None:
+        return "the style has no brush"
+
+    @classmethod
+    def check_style(cls, style) -> None:
+        brush_texture_for(style)  # a bad brush fails here (the texture is cached for the pass)
 
     @classmethod
     def reads_for(cls, style, **options) -> tuple[str, ...]:

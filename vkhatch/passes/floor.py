@@ -24,6 +24,6 @@ class FloorPass(ComputePass):
     tiles = "all"
     twin = "vkhatch.reference.tiles:floor_pass"
 
-    def __init__(self, ctx, style, tiles: str = "all") -> None:
-        super().__init__(ctx, style)
+    def __init__(self, ctx, style, group: int | None = None, tiles: str = "all") -> None:
+        super().__init__(ctx, style, group)
         self.tiles = tiles  # which tiles it runs over; it reads the same whatever they are

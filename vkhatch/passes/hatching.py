@@ -9,6 +9,7 @@ from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, BufferSlot, Constant, TextureSlot
 from vkhatch.graph.registry import register_pass
+from vkhatch.model.effects import MAX_ANISO_TAPS
 from vkhatch.model.style import HatchingStyle
 from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass
 from vkhatch.textures import StrokeTexture, make_stroke_texture
@@ -33,20 +34,29 @@ class HatchingPass(StrokePass):
     buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"), OBJECT_GROUPS)
     constants = (FUSED_LIGHTING, FILTER, ANTIALIAS, GROUP, SPECULAR, UV_MODE)
     twin = "vkhatch.reference.hatching:hatch"
+    scheme = "threshold"
+    shared_constants = {
+        **{f"FILTER_{name.upper()}": ("int", code, f"stroke filter {name!r}") for name, code in FILTER_CODES.items()},
+        "MAX_ANISO_TAPS": ("int", MAX_ANISO_TAPS, "taps along the footprint's major axis, at most (filter aniso)"),
+    }
 
     sampler: Sampler | None = None
     texture_image: Image | None = None
     texture: StrokeTexture | None = None
     texel_buffer: Buffer | None = None
 
-    def __init__(self, ctx, style: HatchingStyle, fused_lighting: bool = False) -> None:
-        super().__init__(ctx, style, fused_lighting)
+    def __init__(self, ctx, style: HatchingStyle, group: int | None = None, fused_lighting: bool = False) -> None:
+        super().__init__(ctx, style, group, fused_lighting)
         try:
             self.sampler = Sampler(ctx, linear=True, max_lod=16.0)
             self._upload_texture(stroke_texture_for(style))
         except BaseException:
             self.close()
             raise
+
+    @classmethod
+    def variant_label(cls, style, options) -> list[str]:
+        return [*super().variant_label(style, options), f"filter={style.filter}"]
 
     def variant(self) -> dict:
         return {

@@ -12,6 +12,7 @@ from vkhatch.graph.pass_interface import (
     TILE_LIST,
     ComputePass,
     FrameInputs,
+    FrameRequest,
     ImageSlot,
     channel,
 )
@@ -30,6 +31,18 @@ class LightingPass(ComputePass):
     constants = (GROUP, SPECULAR)
     Params = LightingParams
     twin = "vkhatch.reference.lighting:light_image"
+    stage = 10
+    left_out_label = "lighting pass"
+
+    @classmethod
+    def wanted(cls, style, request: FrameRequest) -> bool:
+        return not request.fuse_lighting and style.draws_hatching  # else the hatching pass lights
+
+    @classmethod
+    def left_out(cls, style, request: FrameRequest) -> str | None:
+        if not style.draws_hatching:
+            return "no hatching pass: the brush pass lights what it reads itself"
+        return "fused into the hatching pass: no other pass reads light"
 
     def params(self, frame: FrameInputs) -> LightingParams:
         return LightingParams(**lighting_params(frame.style, frame.lighting))

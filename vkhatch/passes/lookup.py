@@ -28,6 +28,7 @@ from vkhatch.textures import (
     make_stroke_lookup_texture,
     single_stroke,
 )
+from vkhatch.textures.stroke_lookup import STENCIL_MIN
 
 SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
 READ_ONLY = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
@@ -79,6 +80,10 @@ class LookupHatchingPass(StrokePass):
     buffers = (TILE_LIST, OBJECT_GROUPS)
     constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE)
     twin = "vkhatch.reference.lookup:lookup_hatch"
+    scheme = "lookup"
+    shared_constants = {
+        "STENCIL_MIN": ("float", STENCIL_MIN, "the seed's a > 0.99: only texels whose neighbours are all stroke"),
+    }
 
     sampler: Sampler | None = None
     singles_image: Image | None = None
@@ -87,8 +92,8 @@ class LookupHatchingPass(StrokePass):
     texture: StrokeLookupTexture | None = None
     singles: np.ndarray | None = None
 
-    def __init__(self, ctx, style: HatchingStyle, fused_lighting: bool = False) -> None:
-        super().__init__(ctx, style, fused_lighting)
+    def __init__(self, ctx, style: HatchingStyle, group: int | None = None, fused_lighting: bool = False) -> None:
+        super().__init__(ctx, style, group, fused_lighting)
         try:
             self.sampler = Sampler(ctx)  # texelFetch only: nearest, no filtering of float/uint formats
             height, width = SINGLE_STROKE_SHAPE
@@ -100,6 +105,10 @@ class LookupHatchingPass(StrokePass):
         except BaseException:
             self.close()
             raise
+
+    @classmethod
+    def check_style(cls, style) -> None:
+        single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
 
     def texture_resources(self) -> dict:
         return {

@@ -32,6 +32,7 @@ from vkhatch.graph.pass_interface import (
     ComputePass,
     Constant,
     FrameInputs,
+    FrameRequest,
     ImageSlot,
     channel,
 )
@@ -81,8 +82,23 @@ class OutlinePass(ComputePass):
     Params = OutlineParams
     order = 10  # over the strokes
     twin = "vkhatch.reference.outline:outline"
+    stage = 40
+    style_key = "outline"
+    borders_from_object_ids = True
 
     object_borders = False  # scenes of several objects: borders between objects are silhouettes
+
+    @classmethod
+    def wanted(cls, style, request: FrameRequest) -> bool:
+        return style.outline
+
+    @classmethod
+    def left_out(cls, style, request: FrameRequest) -> str | None:
+        return "the style has outline = false"
+
+    def configure(self, specular: bool, object_ids: bool) -> None:
+        super().configure(specular, object_ids)
+        self.object_borders = object_ids  # borders between objects, where the object ids are rasterized
 
     def reads(self) -> tuple[str, ...]:
         own = super().reads()

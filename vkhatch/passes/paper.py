@@ -8,7 +8,7 @@ of 32400 workgroups, not of the stores). Twin: vkhatch/reference/tiles.py (paper
 
 from __future__ import annotations
 
-from vkhatch.graph.pass_interface import OUTPUT, ComputePass, ImageSlot
+from vkhatch.graph.pass_interface import FIRST, OUTPUT, ComputePass, FrameRequest, ImageSlot
 from vkhatch.graph.registry import register_pass
 
 
@@ -22,6 +22,15 @@ class PaperPass(ComputePass):
     tiles = "all"
     order = -1  # before any pass that draws into the picture in place
     twin = "vkhatch.reference.tiles:paper_image"
+    stage, runs = 0, FIRST  # every frame starts from the paper
+
+    @classmethod
+    def wanted(cls, style, request: FrameRequest) -> bool:
+        return True
+
+    @classmethod
+    def once_summary(cls, request: FrameRequest) -> str:
+        return "a clear of the picture, once"
 
     def clear_color(self) -> tuple[float, float, float, float]:
         return (*self.style.paper, 1.0)

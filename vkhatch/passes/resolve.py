@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from vkhatch.errors import InputError
 from vkhatch.gpu.std140 import uniform
-from vkhatch.graph.pass_interface import OUTPUT, ComputePass, FrameInputs, ImageSlot
+from vkhatch.graph.pass_interface import LAST, OUTPUT, ComputePass, FrameInputs, FrameRequest, ImageSlot
 from vkhatch.graph.registry import register_pass
 
 RESOLVED = "resolved"
@@ -41,10 +41,24 @@ class ResolvePass(ComputePass):
     result = True  # read back by the renderer: kept although no pass reads it
     order = 10  # after every pass that draws into the picture
     twin = "vkhatch.reference.resolve:box_resolve"
+    stage, runs = 90, LAST  # once, after every pass that draws into the picture
 
-    def __init__(self, ctx, style, factor: int = 2) -> None:
-        super().__init__(ctx, style)
+    def __init__(self, ctx, style, group: int | None = None, factor: int = 2) -> None:
+        super().__init__(ctx, style, group)
         self.factor = factor
+
+    @classmethod
+    def wanted(cls, style, request: FrameRequest) -> bool:
+        return request.supersample > 1
+
+    @classmethod
+    def plan_options(cls, request: FrameRequest) -> dict:
+        return {"factor": request.supersample}
+
+    @classmethod
+    def once_summary(cls, request: FrameRequest) -> str:
+        factor = request.supersample
+        return f"once, over every tile; box-filters each {factor}x{factor} block"
 
     def options(self) -> dict:
         return {"factor": self.factor}

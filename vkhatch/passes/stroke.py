@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
-from vkhatch.graph.pass_interface import GROUP_SLOTS, OUTPUT, ComputePass, Constant, FrameInputs, ImageSlot, channel
+from vkhatch.graph.pass_interface import (
+    GROUP_SLOTS,
+    OUTPUT,
+    ComputePass,
+    Constant,
+    FrameInputs,
+    FrameRequest,
+    ImageSlot,
+    channel,
+)
 from vkhatch.model.style import UV_MODES
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
@@ -35,10 +44,28 @@ class StrokePass(ComputePass):
         *GROUP_SLOTS,
     )
     Params = StrokeParams
+    stage = 20
+    style_key = "scheme"
+    draws_strokes = True
+    scheme = ""  # the style's scheme this pass draws
 
-    def __init__(self, ctx, style, fused_lighting: bool = False) -> None:
-        super().__init__(ctx, style)
+    def __init__(self, ctx, style, group: int | None = None, fused_lighting: bool = False) -> None:
+        super().__init__(ctx, style, group)
         self.fused_lighting = fused_lighting
+
+    @classmethod
+    def wanted(cls, style, request: FrameRequest) -> bool:
+        return style.draws_hatching and style.scheme == cls.scheme
+
+    @classmethod
+    def plan_options(cls, request: FrameRequest) -> dict:
+        return {"fused_lighting": request.fuse_lighting}
+
+    @classmethod
+    def left_out(cls, style, request: FrameRequest) -> str | None:
+        if not style.draws_hatching:
+            return "the brush paints without hatching (brush hatching = false)"
+        return f"the style's scheme is {style.scheme!r}"
 
     @classmethod
     def reads_for(cls, style, fused_lighting: bool = False) -> tuple[str, ...]:

@@ -8,13 +8,16 @@ import dataclasses
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+import vkhatch.passes  # noqa: F401 - registers every built-in pass
+from vkhatch.errors import InputError
 from vkhatch.gpu.memory import FORMATS
+from vkhatch.graph.classify import ClassifyPass
 from vkhatch.graph.gbuffer import CHANNELS, channel_format, ordered_channels
-from vkhatch.graph.registry import pass_class
+from vkhatch.graph.pass_interface import FrameRequest
+from vkhatch.graph.registry import frame_passes, pass_class
 from vkhatch.model.effects import WORKGROUP
 from vkhatch.model.style import HatchingStyle
 
-SCHEME_PASSES = {"threshold": "hatching", "lookup": "lookup_hatching"}
 # Lighting in a pass of its own (one "light" image any effect reads) or fused into the
 # hatching pass: tools/bench.py measures both; fused is the default where no other pass
 # reads the light image, since on lavapipe the extra pass and image cost more than they save.
@@ -23,18 +26,33 @@ FUSE_LIGHTING_DEFAULT = True
 
 @dataclass(frozen=True)
 class Plan:
-    passes: tuple[str, ...]  # registered pass names, in the order the planner lists them
+    passes: tuple[str, ...]  # registered pass names, in stage order
     channels: tuple[str, ...]  # union of the G-buffer channels they read, plus extra_channels
     extra_channels: tuple[str, ...] = ()
     effects: tuple[str, ...] = ()  # extra registered passes asked for
     fuse_lighting: bool = FUSE_LIGHTING_DEFAULT
     supersample: int = 1  # the passes run at this many times the size per side, then "resolve"
 
+    @property
+    def request(self) -> FrameRequest:
+        """What the frame was asked for besides the style, as each pass reads it."""
+        return FrameRequest(fuse_lighting=self.fuse_lighting, supersample=self.supersample, effects=self.effects)
+
     def options(self, name: str) -> dict:
         """Constructor options of one planned pass."""
-        if name == "resolve":
-            return {"factor": self.supersample}
-        return {"fused_lighting": self.fuse_lighting} if name in SCHEME_PASSES.values() else {}
+        return pass_class(name).plan_options(self.request)
+
+
+def check_effects(names: Iterable[str], what: str) -> tuple[str, ...]:
+    """Pass names asked for by name, each a registered pass a frame can plan."""
+    names = tuple(names)
+    planned = {cls.name for cls in frame_passes()}
+    for name in names:
+        if name not in planned:
+            raise InputError(
+                f"{what}: no pass named {name!r}; the passes a frame can run are {', '.join(sorted(planned))}"
+            )
+    return names
 
 
 def plan_frame(
@@ -44,24 +62,23 @@ def plan_frame(
     fuse_lighting: bool | None = None,
     supersample: int = 1,
 ) -> Plan:
-    """The passes a style needs. `effects` adds registered passes by name (e.g. a post
-    effect); `extra_channels` adds channels nobody reads (e.g. to capture a full G-buffer
-    for snapshot tests); `fuse_lighting` overrides the default lighting arrangement;
-    `supersample` > 1 adds the resolve pass, which box-filters the picture down."""
-    effects = tuple(effects)
-    for name in effects:
-        pass_class(name)  # unknown names fail here
+    """The passes a style needs: every registered pass that says a frame of this style wants
+    it (`ComputePass.wanted`), in stage order. `effects` adds registered passes by name (e.g.
+    a post effect); `extra_channels` adds channels nobody reads (e.g. to capture a full
+    G-buffer for snapshot tests); `fuse_lighting` overrides the default lighting arrangement;
+    `supersample` > 1 plans the resolve pass, which box-filters the picture down."""
+    effects = check_effects(effects, "effects")
+    check_effects(style.effects, "style effects")
     fuse = FUSE_LIGHTING_DEFAULT if fuse_lighting is None else bool(fuse_lighting)
-    hatching = (SCHEME_PASSES[style.scheme],) if style.draws_hatching else ()
-    brush = ("brush",) if style.brush is not None else ()
-    outline = ("outline",) if style.outline else ()
-    lighting = () if fuse or not hatching else ("lighting",)
-    resolve = ("resolve",) if supersample > 1 else ()
-    passes = ("paper", *lighting, *hatching, *brush, *outline, *effects, *resolve)
+    request = FrameRequest(fuse_lighting=fuse, supersample=supersample, effects=effects)
+    asked = (*effects, *style.effects)
+    planned = [cls for cls in frame_passes() if cls.wanted(style, request)]
+    planned.sort(key=lambda cls: (cls.stage, asked.index(cls.name) if cls.name in asked else 0))
+    passes = tuple(cls.name for cls in planned)
     extra = ordered_channels(extra_channels)
     plan = Plan(passes=passes, channels=(), extra_channels=extra, effects=effects, fuse_lighting=fuse,
                 supersample=supersample)  # fmt: skip
-    wanted = set(extra) | set(pass_class("classify").reads_for(style))
+    wanted = set(extra) | set(ClassifyPass.reads_for(style))
     for name in passes:
         wanted |= {c for c in pass_class(name).reads_for(style, **plan.options(name)) if c in CHANNELS}
     return dataclasses.replace(plan, channels=ordered_channels(wanted))
@@ -94,9 +111,7 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int], precision: 
     for name in plan.passes:
         cls = pass_class(name)
         options = plan.options(name)
-        variant = ", ".join(f"{k}={v}" for k, v in options.items())
-        if name == "hatching":
-            variant = ", ".join(filter(None, [variant, f"filter={style.filter}"]))
+        variant = ", ".join(cls.variant_label(style, options))
         where = "a clear of the picture" if cls.kind == "clear" else f"over the {cls.tiles} tiles"
         reads = ", ".join(cls.reads_for(style, **options)) or "nothing"
         rows.append(PlanRow("pass", name, f"{where}; reads {reads}" + (f"; {variant}" if variant else "")))
@@ -123,21 +138,10 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int], precision: 
         rows.append(PlanRow("left out", "base_color", why))
     if "object_position" not in plan.channels:
         rows.append(PlanRow("left out", "object_position, object_rate", f"the style's uv is {style.uv!r}"))
-    if "outline" not in plan.passes:
-        rows.append(PlanRow("left out", "outline", "the style has outline = false"))
-    if "brush" not in plan.passes:
-        rows.append(PlanRow("left out", "brush", "the style has no brush"))
-    if "lighting" not in plan.passes:
-        why = "fused into the hatching pass: no other pass reads light"
-        if not style.draws_hatching:
-            why = "no hatching pass: the brush pass lights what it reads itself"
-        rows.append(PlanRow("left out", "lighting pass", why))
-    other = set(SCHEME_PASSES.values()) - set(plan.passes)
-    for name in sorted(other):
-        why = f"the style's scheme is {style.scheme!r}"
-        if not style.draws_hatching:
-            why = "the brush paints without hatching (brush hatching = false)"
-        rows.append(PlanRow("left out", name, why))
+    for cls in frame_passes():
+        reason = None if cls.name in plan.passes else cls.left_out(style, plan.request)
+        if reason is not None:
+            rows.append(PlanRow("left out", cls.left_out_label or cls.name, reason))
     if style.filter != "hardware" and style.scheme == "threshold" and style.draws_hatching:
         rows.append(PlanRow("left out", "sampler filtering", "filter = exact: texels from a buffer, filtered by hand"))
     return rows

@@ -1,4 +1,4 @@
-"""The scene planner: from a Scene to what one frame runs (issue 8).
+"""The scene planner: from a Scene to what one frame runs.
 
 Objects are grouped by what their pixels need from the compute passes: the style and the
 material's specular terms (the colour is rasterized into the G-buffer, so objects that
@@ -22,21 +22,27 @@ import numpy as np
 
 from vkhatch.errors import InputError
 from vkhatch.gpu.memory import FORMATS
-from vkhatch.graph.gbuffer import ordered_channels
-from vkhatch.graph.pass_interface import MAX_GROUPS, OBJECT_ID, SPECULAR, group_list_words
-from vkhatch.graph.registry import pass_class
+from vkhatch.graph.gbuffer import CHANNELS, ordered_channels
+from vkhatch.graph.pass_interface import (
+    FIRST,
+    LAST,
+    MAX_GROUPS,
+    OBJECT_ID,
+    OUTPUT,
+    PER_GROUP,
+    SPECULAR,
+    FrameRequest,
+    group_list_words,
+)
+from vkhatch.graph.registry import frame_passes, pass_class
 from vkhatch.model.camera import Camera, fit_camera
 from vkhatch.model.effects import WORKGROUP
 from vkhatch.model.light import Material
 from vkhatch.model.quality import QUALITIES
 from vkhatch.model.scene import Scene, SceneObject
 from vkhatch.model.style import HatchingStyle
-from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.resolve import check_supersample
-from vkhatch.plan.frame import SCHEME_PASSES, Plan, PlanRow, channel_rows, plan_frame
-
-#: Passes a scene frame runs once, not per group: the paper clear first, the resolve last.
-ONCE_PER_FRAME = ("paper", "resolve")
+from vkhatch.plan.frame import Plan, PlanRow, channel_rows, plan_frame
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,7 +66,8 @@ class ScenePlan:
     left_out: tuple[tuple[str, str], ...]  # (object name, why)
     channels: tuple[str, ...]
     paper: tuple[float, float, float]
-    supersample: int = 1  # the frame runs at this many times `size` per side, then "resolve"
+    supersample: int = 1  # the frame runs at this many times `size` per side, then is resolved
+    once: tuple[str, ...] = ()  # the passes run once per frame (ComputePass.runs FIRST or LAST), in order
 
     @property
     def empty_reason(self) -> str | None:
@@ -90,13 +97,11 @@ class ScenePlan:
 
     @property
     def passes(self) -> tuple[tuple[str, int], ...]:
-        """(pass name, group index) of every effect pass, the paper clear once (group 0)."""
-        rows = [("paper", 0)]
+        """(pass name, group index) of every pass: those run once per frame as group 0."""
+        rows = [(name, 0) for name in self.once if pass_class(name).runs == FIRST]
         for group in self.groups:
-            rows += [(name, group.index) for name in group.plan.passes if name not in ONCE_PER_FRAME]
-        if self.supersample > 1:
-            rows.append(("resolve", 0))
-        return tuple(rows)
+            rows += [(name, group.index) for name in group.plan.passes if pass_class(name).runs == PER_GROUP]
+        return tuple(rows + [(name, 0) for name in self.once if pass_class(name).runs == LAST])
 
     @property
     def variants(self) -> dict[str, bool]:
@@ -106,8 +111,13 @@ class ScenePlan:
             "base_color": "base_color" in self.channels,
             "lookup_textures": any(g.style.scheme == "lookup" and g.style.draws_hatching for g in self.groups),
             "object_ids": OBJECT_ID in self.channels,
-            "object_borders": OBJECT_ID in self.channels and any("outline" in g.plan.passes for g in self.groups),
+            "object_borders": OBJECT_ID in self.channels and any(_draws_borders(g.plan) for g in self.groups),
         }
+
+
+def _draws_borders(plan: Plan) -> bool:
+    """Whether a pass of the plan draws borders between objects from their ids (outlines)."""
+    return any(pass_class(name).borders_from_object_ids for name in plan.passes)
 
 
 def group_key(obj: SceneObject) -> tuple:
@@ -211,13 +221,17 @@ def plan_scene(
     wanted = set(ordered_channels(extra_channels))
     for group in groups:
         wanted |= set(group.plan.channels)
+    frame = groups[0].plan if groups else plan_frame(scene.objects[0].style, extra_channels, effects, fuse_lighting,
+                                                     supersample)  # fmt: skip
     if not groups:
-        wanted |= set(plan_frame(scene.objects[0].style, extra_channels, effects, fuse_lighting).channels)
-    if len(groups) > 1 or (len(drawn) > 1 and any("outline" in g.plan.passes for g in groups)):
+        wanted |= set(frame.channels)
+    if len(groups) > 1 or (len(drawn) > 1 and any(_draws_borders(g.plan) for g in groups)):
         wanted.add(OBJECT_ID)  # groups' passes tell their pixels apart; outlines draw object borders
+    once = tuple(name for name in frame.passes if pass_class(name).runs != PER_GROUP)
     return ScenePlan(
         scene=scene, size=(width, height), camera=camera, groups=tuple(groups), drawn=tuple(drawn),
         left_out=tuple(left_out), channels=ordered_channels(wanted), paper=tuple(paper), supersample=supersample,
+        once=once,
     )  # fmt: skip
 
 
@@ -228,34 +242,44 @@ def explain_scene(plan: ScenePlan, precision: str = "float16") -> list[PlanRow]:
     width, height = plan.size[0] * factor, plan.size[1] * factor  # every image at the render size
     pixels = width * height
     scene = plan.scene
-    rows = [PlanRow("pass", "paper", "a clear of the picture, once")]
+    request = FrameRequest(supersample=factor)
+    first = [name for name in plan.once if pass_class(name).runs == FIRST]
+    rows = [PlanRow("pass", name, pass_class(name).once_summary(request)) for name in first]
     for group in plan.groups:
         names = ", ".join(scene.objects[i].name for i in group.objects)
         where = f"the tiles of group {group.index} ({names})" if plan.grouped else f"the covered tiles ({names})"
         for name in group.plan.passes:
-            if name in ONCE_PER_FRAME:
-                continue
             cls = pass_class(name)
+            if cls.runs != PER_GROUP:
+                continue
             options = group.plan.options(name)
-            uses_ids = plan.grouped or (name == "outline" and OBJECT_ID in plan.channels)
+            uses_ids = plan.grouped or (cls.borders_from_object_ids and OBJECT_ID in plan.channels)
             reads = (*cls.reads_for(group.style, **options), *((OBJECT_ID,) if uses_ids else ()))
-            variant = [f"{k}={v}" for k, v in options.items()]
-            if name == "hatching":
-                variant.append(f"filter={group.style.filter}")
+            variant = cls.variant_label(group.style, options)
             if SPECULAR in cls.constants:
                 variant.append(f"specular={'on' if group.material.specular > 0 else 'off'}")
             label = f"{name}:{group.index}" if plan.grouped else name
             rows.append(PlanRow("pass", label, f"over {where}; reads {', '.join(reads)}; {', '.join(variant)}"))
-    if factor > 1:
-        rows.append(PlanRow("pass", "resolve", f"once, over every tile; box-filters each {factor}x{factor} block"))
+    last = [name for name in plan.once if pass_class(name).runs == LAST]
+    rows += [PlanRow("pass", name, pass_class(name).once_summary(request)) for name in last]
     rows += channel_rows(plan.channels, pixels, precision)
-    light_read = any("lighting" in g.plan.passes for g in plan.groups)
-    if light_read:
-        rows.append(PlanRow("image", LIGHT.name, f"{LIGHT.format}, written by the frame",
-                            pixels * FORMATS[LIGHT.format].texel_bytes))  # fmt: skip
-    rows.append(PlanRow("image", "color", "rgba8, written by the frame", pixels * 4))
-    if factor > 1:
-        rows.append(PlanRow("image", "resolved", "rgba8, written by the resolve pass", pixels * 4))
+    planned = [pass_class(name) for name, _ in plan.passes]
+    read = {
+        r
+        for g in plan.groups
+        for name in g.plan.passes
+        for r in pass_class(name).reads_for(g.style, **g.plan.options(name))
+    }
+    transients = {s.name: s.format for cls in planned for s in cls.images
+                  if s.access == "write" and s.name in read and s.name not in CHANNELS and s.name != OUTPUT}  # fmt: skip
+    for name, fmt in transients.items():  # e.g. the light image of a lighting pass of its own
+        rows.append(PlanRow("image", name, f"{fmt}, written by the frame", pixels * FORMATS[fmt].texel_bytes))
+    rows.append(PlanRow("image", OUTPUT, "rgba8, written by the frame", pixels * 4))
+    for cls in planned:  # what a result pass writes is read back (the resolved picture)
+        for slot in cls.images if cls.result else ():
+            if slot.access != "read":
+                rows.append(PlanRow("image", slot.name, f"{slot.format}, written by the {cls.name} pass",
+                                    pixels * FORMATS[slot.format].texel_bytes))  # fmt: skip
     tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
     rows.append(PlanRow("image", "tile lists", f"covered and background, {tiles} tiles each", 2 * (16 + 4 * tiles)))
     if plan.grouped:
@@ -271,10 +295,10 @@ def explain_scene(plan: ScenePlan, precision: str = "float16") -> list[PlanRow]:
         rows.append(PlanRow("left out", "object_id", f"{why}: every pass draws every covered pixel"))
     if "base_color" not in plan.channels:
         rows.append(PlanRow("left out", "base_color", "no group's style draws on the base colour"))
-    planned = {name for name, _ in plan.passes}
-    for name in ("outline", "brush", *SCHEME_PASSES.values()):
-        if name not in planned:
-            rows.append(PlanRow("left out", name, "no visible object's style calls for it"))
+    planned_names = {name for name, _ in plan.passes}
+    for cls in frame_passes():  # the passes a style key turns on, which no group's style does
+        if cls.style_key is not None and cls.name not in planned_names:
+            rows.append(PlanRow("left out", cls.name, "no visible object's style calls for it"))
     if not plan.variants["highlights"]:
         rows.append(PlanRow("left out", "highlights", "no material has specular: SPECULAR = false in every lit pass"))
     return rows

@@ -21,13 +21,14 @@ from pathlib import Path
 import numpy as np
 import vulkan as vk
 
+import vkhatch.passes  # noqa: F401 - registers every built-in pass
 from vkhatch.errors import DeviceError, InputError
 from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, download_image, submit_and_wait
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.graph.frame_graph import FrameGraph
 from vkhatch.graph.gbuffer import GBuffer, check_precision
-from vkhatch.graph.pass_interface import MESH_TEXTURE, ComputePass, FrameInputs
+from vkhatch.graph.pass_interface import FIRST, LAST, MESH_TEXTURE, OBJECT_ID, PER_GROUP, ComputePass, FrameInputs
 from vkhatch.graph.registry import pass_class
 from vkhatch.graph.tiles import TileLists
 from vkhatch.io.mesh_file import load_mesh
@@ -38,10 +39,8 @@ from vkhatch.model.mesh import MeshData
 from vkhatch.model.quality import quality_preset
 from vkhatch.model.scene import Scene, SceneObject
 from vkhatch.model.style import HatchingStyle
-from vkhatch.passes.brush import brush_texture_for
-from vkhatch.passes.lookup import single_strokes_for
-from vkhatch.plan.frame import SCHEME_PASSES, Plan, plan_frame
-from vkhatch.plan.scene import ONCE_PER_FRAME, ScenePlan, fit_scene_camera, plan_scene
+from vkhatch.plan.frame import Plan, plan_frame
+from vkhatch.plan.scene import ScenePlan, fit_scene_camera, plan_scene
 from vkhatch.plan.settings import LightSpec, MeshSource, as_lights, parse_size, styled_quality
 from vkhatch.rendering.billboards import cached_normal_map
 from vkhatch.rendering.raster import BillboardDraw, DrawItem, GBufferRaster
@@ -143,26 +142,23 @@ class Renderer:
             group_here = group if pass_class(name).grouped() else None  # one instance draws every group
             key = (name, tuple(sorted(options.items())), group_here)
             if key not in self._pass_instances:
-                instance = pass_class(name)(self.ctx, style, **options)
-                instance.group = group_here
+                instance = pass_class(name)(self.ctx, style, group=group_here, **options)
                 self._pass_instances[key] = self._keep(instance)
                 self.stats["passes_made"] += 1
             passes.append(self._pass_instances[key])
         return passes
 
     def _apply_variants(self, passes: Sequence[ComputePass]) -> None:
-        """Give every lit pass the SPECULAR variant its objects' material calls for (no
-        specular: the highlight code is left out), and outlines OBJECT_BORDERS where the
-        object ids are rasterized."""
+        """Tell every pass what its objects call for (`ComputePass.configure`): whether a
+        material has specular (else the highlight code is left out), whether the object ids
+        are rasterized."""
         plan = getattr(self, "scene_plan", None)
         for p in passes:
             if plan is not None and plan.groups:
                 material = plan.groups[p.group or 0].material
             else:
                 material = self.material
-            p.specular = material.specular > 0
-            if p.name == "outline":  # borders between objects, where the object ids are rasterized
-                p.object_borders = plan is not None and "object_id" in plan.channels
+            p.configure(specular=material.specular > 0, object_ids=plan is not None and OBJECT_ID in plan.channels)
 
     def _keep(self, resource):
         self._resources.append(resource)
@@ -172,7 +168,7 @@ class Renderer:
     def stroke_pass(self) -> ComputePass | None:
         """The pass that draws the style's strokes (hatching or stroke lookup); None when a
         brush style paints without hatching."""
-        return next((p for p in self.passes if p.name == SCHEME_PASSES[self.style.scheme]), None)
+        return next((p for p in self.passes if p.draws_strokes and p.wanted(self.style, self.plan.request)), None)
 
     def _record_raster(self) -> None:
         with self.raster_cmd.record() as cmd:
@@ -191,7 +187,7 @@ class Renderer:
         or frames of a stored G-buffer) the renderer's own."""
         plan = self.scene_plan
         group = plan.groups[compute_pass.group or 0] if plan is not None and plan.groups else None
-        if group is None or compute_pass.name == "paper":
+        if group is None or compute_pass.runs != PER_GROUP:
             style, material = self.style, self.lighting.material
         else:
             style, material = group.style, group.material
@@ -309,11 +305,8 @@ class Renderer:
         if self._drawn is not None:  # every object of the scene
             self._redraw(self._drawn.with_every_object(style=style))
             return
-        if style.scheme == "lookup":
-            single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
-        if style.brush is not None:
-            brush_texture_for(style)  # so does a bad brush (the texture is cached for the pass)
         plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting, self.supersample)
+        self._check_styles([style])
         if set(plan.channels) - set(self.gbuffer.channels):
             self._rebuild(style, plan)  # e.g. the first style that draws with base colours
             return
@@ -336,6 +329,14 @@ class Renderer:
             raise InputError(f"scene must be a vkhatch.Scene, got {type(scene).__name__} {scene!r}")
         self._draw(scene, given=True)
 
+    def _check_styles(self, styles: Iterable[HatchingStyle]) -> None:
+        """Refuse, before anything changes, a style that a pass its frame plans cannot draw
+        (`ComputePass.check_style`: a stroke image that cannot be read, a bad brush)."""
+        for style in dict.fromkeys(styles):
+            plan = plan_frame(style, (), self.plan.effects, self.plan.fuse_lighting, self.supersample)
+            for name in plan.passes:
+                pass_class(name).check_style(style)
+
     def _redraw(self, scene: Scene) -> None:
         """Draw a changed version of what is drawn (restyled, moved, relit, ...)."""
         self._draw(scene, given=self.scene is not None)
@@ -345,10 +346,7 @@ class Renderer:
         scene). Everything is checked before anything changes."""
         for obj in scene.objects:  # refused before anything changes
             self._check_texture(obj.mesh)
-            if obj.style.scheme == "lookup":
-                single_strokes_for(obj.style)
-            if obj.style.brush is not None:
-                brush_texture_for(obj.style)
+        self._check_styles(obj.style for obj in scene.objects)
         lights = as_lights(scene.lights)
         plan = plan_scene(scene, (self.width, self.height), self.plan.extra_channels, self.plan.effects,
                           self.plan.fuse_lighting, self.supersample, self._fitted_camera(scene))  # fmt: skip
@@ -387,26 +385,25 @@ class Renderer:
         self._apply_camera(plan.camera)  # writes every pass's parameters
 
     def _frame_passes(self, base: Plan, style: HatchingStyle, plan: ScenePlan | None) -> list[ComputePass]:
-        """The frame's pass instances in order: the paper clear, each group's passes over its
-        tiles (a stored G-buffer's frames: `base`'s, in the renderer's style), the resolve."""
-        passes = self._passes_for(dataclasses.replace(base, passes=("paper",)), style)
+        """The frame's pass instances in order: the passes run once first (the paper), each
+        group's passes over its tiles (a stored G-buffer's frames: `base`'s, in the renderer's
+        style), the passes run once last (the resolve of a supersampled frame)."""
+        once = {runs: tuple(n for n in base.passes if pass_class(n).runs == runs) for runs in (FIRST, LAST)}
+        passes = self._passes_for(dataclasses.replace(base, passes=once[FIRST]), style)
         if plan is None:
             groups = [(base, style, None)]
         else:
             groups = [(g.plan, g.style, g.index if plan.grouped else None) for g in plan.groups]
         for group_plan, group_style, index in groups:
-            group_plan = dataclasses.replace(
-                group_plan, passes=tuple(n for n in group_plan.passes if n not in ONCE_PER_FRAME)
-            )
-            passes += [p for p in self._passes_for(group_plan, group_style, index) if p not in passes]
-        if self.supersample > 1:  # one resolve for the whole frame (also of a page with nothing drawn)
-            passes += self._passes_for(dataclasses.replace(base, passes=("resolve",)), style)
-        return passes
+            own = tuple(n for n in group_plan.passes if pass_class(n).runs == PER_GROUP)
+            passes += [p for p in self._passes_for(dataclasses.replace(group_plan, passes=own), group_style, index)
+                       if p not in passes]  # fmt: skip
+        return passes + self._passes_for(dataclasses.replace(base, passes=once[LAST]), style)
 
     def _use_passes(self, passes: list[ComputePass], plan: ScenePlan | None) -> None:
         """Give each pass its style and variant; rebuild the graph where anything changed."""
         for compute_pass in passes:
-            once = compute_pass.name in ONCE_PER_FRAME or plan is None or not plan.groups
+            once = compute_pass.runs != PER_GROUP or plan is None or not plan.groups
             compute_pass.set_style(self.style if once else plan.groups[compute_pass.group or 0].style)
         self._apply_variants(passes)
         self.passes = passes
