@@ -2,11 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // G-buffer raster pass, vertex stage: transform to view and clip space.
 #include "generated/gbuffer_camera.glsl"
-
-layout(location = 0) in vec3 in_position;
-layout(location = 1) in vec3 in_normal;
-layout(location = 2) in vec2 in_uv;
-layout(location = 3) in vec4 in_color;
+#include "generated/gbuffer_vertex.glsl"
 
 layout(location = 0) out vec3 v_normal;
 layout(location = 1) out vec2 v_uv;

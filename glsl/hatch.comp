@@ -136,29 +136,7 @@ vec3 hatch_layer(vec2 uv, vec2 rate, vec4 deriv, vec3 surface, vec3 light_color,
     return color;
 }
 
-void main() {
-    ivec2 pixel = pass_pixel();
-    ivec2 size = imageSize(color_image);
-    if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
-
-    vec3 color = params.paper;
-    float intensity, highlight;
-    if (surface_light(pixel, size, intensity, highlight)) {
-        vec3 surface = has_flag(FLAG_SURFACE_FROM_BASE) ? imageLoad(base_color_image, pixel).rgb : params.paper;
-        vec3 light_color = has_flag(FLAG_SHADES_OF_BASE) ? mix(surface, vec3(1.0), params.light_shade)
-                                                          : params.highlight;
-        // The aniso filter and the smooth step read the mesh UVs' derivatives (UV_MESH only).
-        vec4 deriv = UV_MODE == UV_MESH && (FILTER == FILTER_ANISO || ANTIALIAS)
-                         ? imageLoad(uv_deriv_image, pixel) * params.uv_scale
-                         : vec4(0.0);
-        vec2 uv[3], rate[3];
-        float weight[3];
-        int count = surface_uvs(pixel, uv, rate, weight);
-        color = vec3(0.0);
-        for (int i = 0; i < count; ++i) {
-            if (weight[i] == 0.0) continue;  // a projection of weight 0 adds nothing: skip its reads
-            color += weight[i] * hatch_layer(uv[i], rate[i], deriv, surface, light_color, intensity, highlight);
-        }
-    }
-    imageStore(color_image, pixel, vec4(color, 1.0));
-}
+// The aniso filter and the smooth step read the mesh UVs' derivatives (UV_MESH only).
+#define STROKE_DERIV (UV_MODE == UV_MESH && (FILTER == FILTER_ANISO || ANTIALIAS))
+#define stroke_layer hatch_layer
+#include "include/stroke_main.glsl"

@@ -236,19 +236,19 @@ class SlowWriter(FrameWriter):
 
 
 def test_encoding_overlaps_rendering():
-    """Ten frames that take 40 ms to render and 40 ms to encode: 0.8 s one after the other,
-    about 0.44 s overlapped."""
-    writer = SlowWriter(0.04)
+    """The writer thread encodes a frame while the next one renders: with the writer held
+    inside its first write, the renderer still hands over the next frames (no wall clock:
+    a synchronous writer would block the second put until the gate opens, and fail)."""
+    gate = threading.Event()
+    writer = SlowWriter(0.0, gate=gate)
     sink = AsyncWriter(writer)
-    start = time.perf_counter()
-    for _ in range(10):
-        time.sleep(0.04)  # "rendering"
+    sink.put(np.zeros((2, 2, 3), np.uint8))
+    for _ in range(3):  # "rendering" the next frames while the first is still being written
         sink.put(np.zeros((2, 2, 3), np.uint8))
+    assert writer.frames == 0  # none written yet: every put returned while the writer waited
+    gate.set()
     sink.close()
-    elapsed = time.perf_counter() - start
-    assert writer.frames == 10 and writer.committed
-    assert elapsed < 0.65, f"{elapsed:.2f} s: encoding did not overlap rendering"
-    assert sink.busy_s >= 0.38
+    assert writer.frames == 4 and writer.committed
 
 
 def test_the_queue_is_bounded_and_writer_errors_reach_the_renderer():

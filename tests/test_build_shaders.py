@@ -26,13 +26,13 @@ def test_check_names_a_file_that_differs(tmp_path):
     """Run --check on a copy of the tree with one shader changed: it fails and names it."""
     for part in ("glsl", "spirv", "tools"):
         shutil.copytree(ROOT / part, tmp_path / part)
-    source = tmp_path / "glsl" / "floor.comp"
-    source.write_text(source.read_text().replace("n.xyz * 0.5 + 0.5", "n.xyz * 0.25 + 0.5"))
+    source = tmp_path / "glsl" / "resolve.comp"
+    source.write_text(source.read_text().replace("sum / float(k * k)", "sum / float(k * k + 1)"))
     result = subprocess.run(
         [sys.executable, str(tmp_path / "tools" / "build_shaders.py"), "--check"], capture_output=True, text=True
     )
     assert result.returncode != 0
-    assert "floor.comp.spv differs" in result.stderr
+    assert "resolve.comp.spv differs" in result.stderr
     (tmp_path / "spirv" / "hatch.comp.spv").unlink()
     result = subprocess.run(
         [sys.executable, str(tmp_path / "tools" / "build_shaders.py"), "--check"], capture_output=True, text=True

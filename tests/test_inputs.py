@@ -4,7 +4,6 @@ device work; what users will pass (preset names, style-file paths, tuples) is ac
 from __future__ import annotations
 
 import math
-import time
 import warnings
 from pathlib import Path
 
@@ -17,6 +16,7 @@ from vkhatch.io.mesh_file import load_mesh, mesh_formats, prepare_mesh
 from vkhatch.io.style_file import as_style, load_style_file
 from vkhatch.model.camera import empty_picture_reason, fit_camera
 from vkhatch.model.light import as_material
+from vkhatch.textures import stroke_texture
 
 NAN = float("nan")
 
@@ -220,11 +220,11 @@ def test_as_style_refuses_anything_else_naming_the_argument(value, message, tmp_
 def test_style_file_values_are_refused_in_one_line(tmp_path, text, message):
     path = tmp_path / "bad.toml"
     path.write_text(text)
-    start = time.perf_counter()
+    made = stroke_texture._make_cached.cache_info().misses
     with pytest.raises(InputError) as info:
         load_style_file(path)
     assert message in one_line(info) and str(path) in str(info.value)
-    assert time.perf_counter() - start < 1.0  # refused, not generated
+    assert stroke_texture._make_cached.cache_info().misses == made  # refused, not generated
 
 
 # -- meshes -------------------------------------------------------------------------------------------------------
@@ -312,17 +312,14 @@ def _grid_mesh(side: int) -> trimesh.Trimesh:
     return trimesh.Trimesh(vertices, faces, process=False)
 
 
-def test_a_large_mesh_loads_in_seconds(tmp_path):
+def test_a_large_mesh_loads(tmp_path):
     """250k triangles without normals in the file: trimesh computes vertex normals, which
     without scipy is a per-vertex Python loop (100k triangles took about 40 s; 1M did not
     finish in 120 s). With scipy 1M triangles load in about 3-4 s on a 2-core machine."""
     path = tmp_path / "grid.ply"
     _grid_mesh(355).export(path)
-    start = time.perf_counter()
-    mesh = load_mesh(path)
-    elapsed = time.perf_counter() - start
-    assert mesh.face_count == 2 * 354**2
-    assert elapsed < 10.0, f"{mesh.face_count} triangles took {elapsed:.1f} s to load"
+    mesh = load_mesh(path)  # the suite's time limit is what would catch the per-vertex loop
+    assert mesh.face_count == 2 * 354**2 and np.isfinite(mesh.vertices).all()
 
 
 # -- empty pictures -----------------------------------------------------------------------------------------------

@@ -4,10 +4,12 @@ style. A pass whose pipeline, descriptors or recorded clear went stale would dif
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 
 import numpy as np
 import pytest
+from plugin_pass import plugin_pass
 
 from vkhatch.io.mesh_file import load_mesh
 from vkhatch.model.presets import PRESETS
@@ -54,7 +56,7 @@ HATCHING_CHANGES = [
     ("pointillism", "brush", None),
     ("hatch", "tone_curve", 1.5),
     ("hatch", "tone_floor", 0.3),
-    ("hatch", "effects", ("floor",)),
+    ("hatch", "effects", ("plugin_dim",)),  # a pass of one's own (tests/plugin_pass.py)
 ]
 BRUSH_CHANGES = [
     ("shapes", ("tile",)),
@@ -105,7 +107,12 @@ def used(gpu):
 
 
 @pytest.mark.parametrize(("base", "field", "value"), CASES, ids=[f"{b}-{f}" for b, f, _ in CASES])
-def test_a_style_change_draws_what_a_fresh_renderer_draws(gpu, used, base, field, value):
+def test_a_style_change_draws_what_a_fresh_renderer_draws(gpu, used, base, field, value, tmp_path):
+    with plugin_pass(tmp_path) if field == "effects" else contextlib.nullcontext():
+        check_change(gpu, used, base, field, value)
+
+
+def check_change(gpu, used: Renderer, base: str, field: str, value) -> None:
     style = changed(base, field, value)
     assert style != PRESETS[base]
     used.set_style(base)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 import trimesh
@@ -357,17 +355,14 @@ def test_uv_density_roughly_uniform(mesh: trimesh.Trimesh) -> None:
     assert max(old_medians.values()) / min(old_medians.values()) > 2.5
 
 
-def test_deterministic_and_fast() -> None:
-    teapot(SUB)  # warm up
-    start = time.perf_counter()
+def test_deterministic() -> None:
+    """The same mesh every time (how long it takes is tools/bench.py's to show)."""
     m1 = teapot(SUB)
-    elapsed = time.perf_counter() - start
     m2 = teapot(SUB)
     np.testing.assert_array_equal(m1.vertices, m2.vertices)
     np.testing.assert_array_equal(m1.faces, m2.faces)
     np.testing.assert_array_equal(m1.vertex_normals, m2.vertex_normals)
     np.testing.assert_array_equal(m1.visual.uv, m2.visual.uv)
-    assert elapsed < 0.5
 
 
 def test_rejects_bad_subdivisions() -> None:

@@ -24,13 +24,13 @@ from datetime import UTC, datetime
 
 import numpy as np
 import trimesh
+from floor_pass import FloorPass  # noqa: E402 - tools/floor_pass.py, beside this script
 
 from vkhatch import Camera, HatchingStyle, Light, Renderer, Scene, SceneObject, load_mesh, plan_scene
 from vkhatch.gpu.commands import Fence, submit_and_wait
 from vkhatch.graph.frame_graph import FrameGraph
 from vkhatch.graph.pass_interface import FrameInputs
 from vkhatch.model.presets import PRESETS
-from vkhatch.passes.floor import FloorPass
 from vkhatch.reference.hatching import hatch
 
 WARMUP_ITERATIONS = 2
@@ -65,6 +65,7 @@ class FloorBench:
 
     def __init__(self, renderer: Renderer, tiles: str) -> None:
         self.ctx = renderer.ctx
+        FloorPass.compile()
         self.graph = FrameGraph(renderer.ctx, renderer.gbuffer, renderer.tiles)
         self.floor = FloorPass(renderer.ctx, renderer.style, tiles=tiles)
         self.graph.build([self.floor])

@@ -23,11 +23,14 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # the declarations of this checkout, not an installed copy
+
+from vkhatch.graph.gbuffer import PRECISION_DEFINE, compute_spirv  # noqa: E402
+
 GLSL = ROOT / "glsl"
 GENERATED = GLSL / "generated"
 SPIRV = ROOT / "spirv"
 VERSION_FILE = SPIRV / "GLSLANG_VERSION"
-PRECISION_DEFINE = "GBUFFER_FLOAT32"  # vkhatch/graph/gbuffer.py: the float32 G-buffer's shader variants
 STAGES = (".vert", ".frag", ".comp")
 GLSLANG = "glslangValidator"
 TARGET_ENV = "vulkan1.2"
@@ -54,7 +57,7 @@ def targets() -> list[tuple[Path, str, tuple[str, ...]]]:
         out.append((source, spirv_name(source), ()))
         header = GENERATED / f"{source.stem}.glsl"
         if source.suffix == ".comp" and header.exists() and f"#ifdef {PRECISION_DEFINE}" in header.read_text():
-            out.append((source, f"{source.stem}.f32.comp.spv", (f"-D{PRECISION_DEFINE}",)))
+            out.append((source, compute_spirv(source.stem, float32=True), (f"-D{PRECISION_DEFINE}",)))
     return out
 
 

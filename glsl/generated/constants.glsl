@@ -19,6 +19,9 @@ const int KIND_CONE = 5;  // billboard primitive kind (extent.w): cone
 const int SOURCE_TEXTURE = 0;  // brush colours: the mesh's texture at newTex
 const int SOURCE_SCREEN = 1;  // brush colours: the base colour at the anchor's pixel
 const int ANCHOR_STEPS = 4;  // Newton steps toward a brush stroke's anchor pixel
+const int UV_MESH = 0;  // UV_MODE for uv = 'mesh'
+const int UV_BOX = 1;  // UV_MODE for uv = 'box'
+const int UV_TRIPLANAR = 2;  // UV_MODE for uv = 'triplanar'
 const int FILTER_EXACT = 0;  // stroke filter 'exact'
 const int FILTER_HARDWARE = 1;  // stroke filter 'hardware'
 const int FILTER_NEAREST = 2;  // stroke filter 'nearest'

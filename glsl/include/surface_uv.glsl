@@ -16,9 +16,7 @@
 // detail is chosen from, include/level_sampling.glsl: across_lod), and its weight.
 // Needs: const int UV_MODE, params.uv_scale and the uv, uv_deriv, object_position and
 //        object_rate images.
-const int UV_MESH = 0;
-const int UV_BOX = 1;
-const int UV_TRIPLANAR = 2;
+// UV_MESH, UV_BOX, UV_TRIPLANAR: glsl/generated/constants.glsl (vkhatch.model.style.UV_MODES).
 
 // The projection along `axis` of the position p (and of its per-axis rates r).
 vec2 projected(vec3 p, int axis) { return axis == 0 ? p.yz : (axis == 1 ? p.xz : p.xy); }

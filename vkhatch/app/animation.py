@@ -25,6 +25,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal, get_args
 
 import numpy as np
 
@@ -39,7 +40,8 @@ from vkhatch.plan.scene import Framing, scene_framing, scene_quality
 from vkhatch.plan.settings import as_lights, parse_size
 from vkhatch.rendering.renderer import Renderer
 
-ORBITS = ("camera", "light")
+Orbit = Literal["camera", "light"]  # what a turntable turns: the camera around the scene, or the lights
+ORBITS: tuple[str, ...] = get_args(Orbit)
 VIDEO_SUFFIXES = (".mp4", ".gif")
 FRAME_PREFIX = "frame_"
 TEMP_PREFIX = ".vkhatch-"

@@ -45,7 +45,7 @@ from vkhatch.gpu.pipelines import (
 )
 from vkhatch.gpu.std140 import pack
 from vkhatch.graph.classify import ClassifyPass
-from vkhatch.graph.gbuffer import CHANNELS, PRECISION_CHANNELS, GBuffer, channel_format
+from vkhatch.graph.gbuffer import CHANNELS, PRECISION_CHANNELS, GBuffer, channel_format, compute_spirv
 from vkhatch.graph.pass_interface import (
     GROUP,
     OUTPUT,
@@ -263,7 +263,7 @@ class FrameGraph:
         return self.gbuffer.precision == "float32" and any(s.name in PRECISION_CHANNELS for s in p.images)
 
     def _spirv(self, p: ComputePass) -> str:
-        return f"{p.shader}.f32.comp.spv" if self._float32(p) else f"{p.shader}.comp.spv"
+        return compute_spirv(p.shader, self._float32(p))
 
     def _slot_format(self, slot) -> str:
         """A placeholder's format: a G-buffer channel's at the G-buffer's precision."""

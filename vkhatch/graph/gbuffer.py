@@ -55,6 +55,12 @@ PRECISION_CHANNELS = {"normal": "rgba32f", "uv_deriv": "rgba32f"}  # their float
 PRECISION_DEFINE = "GBUFFER_FLOAT32"
 
 
+def compute_spirv(shader: str, float32: bool = False) -> str:
+    """The compiled compute shader's file name: its float32 G-buffer variant (built with
+    PRECISION_DEFINE by tools/build_shaders.py) or the plain one."""
+    return f"{shader}.f32.comp.spv" if float32 else f"{shader}.comp.spv"
+
+
 def channel_format(name: str, precision: str = "float16") -> str:
     """The format of a channel at a precision (only PRECISION_CHANNELS change)."""
     if precision == "float32" and name in PRECISION_CHANNELS:

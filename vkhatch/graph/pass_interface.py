@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Literal, get_args
 
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Image, Sampler
@@ -40,7 +40,8 @@ from vkhatch.graph.gbuffer import CHANNELS
 
 TILES_BINDING, PARAMS_BINDING, FIRST_RESOURCE_BINDING = 0, 1, 2
 OUTPUT = "color"  # the image the frame reads back
-TILE_KINDS = ("covered", "background", "all")
+TileKind = Literal["covered", "background", "all"]  # which tiles a pass is dispatched over
+TILE_KINDS: tuple[str, ...] = get_args(TileKind)
 
 
 @dataclass(frozen=True)
@@ -140,7 +141,7 @@ class ComputePass:
     buffers: ClassVar[tuple[BufferSlot, ...]] = (TILE_LIST,)
     constants: ClassVar[tuple[Constant, ...]] = ()
     Params: ClassVar[type | None] = None
-    tiles: ClassVar[str] = "covered"
+    tiles: ClassVar[TileKind] = "covered"
     twin: ClassVar[str] = ""
     kind: ClassVar[str] = "compute"  # or "clear": no shader, the graph clears the image it writes
     order: ClassVar[int] = 0  # ties between passes that modify the same image in place
@@ -158,6 +159,14 @@ class ComputePass:
     shared_constants: ClassVar[Mapping[str, tuple[str, object, str]]] = {}
 
     specular: bool = True  # the SPECULAR variant, for passes that declare it (see `configure`)
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        """A pass that declares an unknown tile kind or way of running is refused when it is defined."""
+        super().__init_subclass__(**kwargs)
+        if cls.tiles not in TILE_KINDS:
+            raise ValueError(f"pass {cls.__name__}: tiles must be one of {', '.join(TILE_KINDS)}, got {cls.tiles!r}")
+        if cls.runs not in (FIRST, PER_GROUP, LAST):
+            raise ValueError(f"pass {cls.__name__}: runs must be FIRST, PER_GROUP or LAST, got {cls.runs!r}")
 
     def __init__(self, ctx: GpuContext, style, group: int | None = None) -> None:
         self.ctx = ctx

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 import vulkan as vk
 
+from vkhatch.errors import DeviceError
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import Buffer
 from vkhatch.gpu.pipelines import (
@@ -71,6 +72,8 @@ class TileLists:
     def list_for(self, kind: str, group: int | None = None) -> Buffer | BufferRange:
         if group is not None:
             return BufferRange(self.group, group * self.group_stride, self.group_stride)
+        if kind not in ("covered", "background"):  # "all" is a grid, not a list
+            raise DeviceError(f"no tile list of kind {kind!r}: the lists are covered and background")
         return self.covered if kind == "covered" else self.background
 
     def buffer(self, name: str) -> Buffer:

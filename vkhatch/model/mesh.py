@@ -6,7 +6,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-VERTEX_FLOATS = 12  # position xyz, normal xyz, uv, colour rgba
+# The raster pass's vertex, float32, in this order: (name, GLSL type, floats). The raster
+# pipeline's attributes and glsl/generated/gbuffer_vertex.glsl (the vertex shader's inputs,
+# in_<name> at location i) are both made from it.
+VERTEX_ATTRIBUTES = (("position", "vec3", 3), ("normal", "vec3", 3), ("uv", "vec2", 2), ("color", "vec4", 4))
+VERTEX_FLOATS = sum(floats for _, _, floats in VERTEX_ATTRIBUTES)
 BOX_PROJECTION_REPEATS = 2.0
 
 

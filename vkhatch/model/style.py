@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Literal, get_args
 
 import numpy as np
 
@@ -24,19 +25,28 @@ MAX_STROKE_KINDS = 8  # single strokes one lookup style may mix
 # Stroke-texture filters (glsl/include/stroke_sampling.glsl, twins in vkhatch/reference/sampling.py):
 # "exact" trilinear by hand (the default), "hardware" the sampler, "nearest" the nearest texel of the
 # nearest level, "bilinear" in the nearest level, "aniso" trilinear taps along the footprint's major axis.
-FILTERS = ("exact", "hardware", "nearest", "bilinear", "aniso")
+Filter = Literal["exact", "hardware", "nearest", "bilinear", "aniso"]
+FILTERS: tuple[str, ...] = get_args(Filter)
 # Threshold antialiasing: "none" the hard step, "smooth" a ramp as wide as the threshold's
 # screen-space change (glsl/hatch.comp, after Freudenberg et al. 2002).
-ANTIALIAS = ("none", "smooth")
-QUALITY_NAMES = ("draft", "default", "high", "reference")  # vkhatch/model/quality.py QUALITIES
-SCHEMES = ("threshold", "lookup")
-SURFACES = ("paper", "base")
-STROKE_COLORS = ("ink", "shades")
-BRUSH_COLORS = ("auto", "texture", "screen")
-BRUSH_GROUNDS = ("paper", "surface")
+Antialias = Literal["none", "smooth"]
+ANTIALIAS: tuple[str, ...] = get_args(Antialias)
+QualityName = Literal["draft", "default", "high", "reference"]  # vkhatch/model/quality.py QUALITIES
+QUALITY_NAMES: tuple[str, ...] = get_args(QualityName)
+Scheme = Literal["threshold", "lookup"]  # strokes by thresholds of one texture, or by stroke lookup
+SCHEMES: tuple[str, ...] = get_args(Scheme)
+Surface = Literal["paper", "base"]  # what the strokes are drawn on: the paper or the base colour
+SURFACES: tuple[str, ...] = get_args(Surface)
+StrokeColors = Literal["ink", "shades"]  # the ink colour, or darker / lighter shades of the surface
+STROKE_COLORS: tuple[str, ...] = get_args(StrokeColors)
+BrushColors = Literal["auto", "texture", "screen"]
+BRUSH_COLORS: tuple[str, ...] = get_args(BrushColors)
+BrushGround = Literal["paper", "surface"]
+BRUSH_GROUNDS: tuple[str, ...] = get_args(BrushGround)
 # Surface parametrizations the hatching draws with (glsl/include/surface_uv.glsl): the mesh's
 # UVs (the box projection for meshes without), the object-space box projection, triplanar.
-UV_MODES = ("mesh", "box", "triplanar")
+UVMode = Literal["mesh", "box", "triplanar"]
+UV_MODES: tuple[str, ...] = get_args(UVMode)
 
 
 @dataclass(frozen=True)
@@ -106,11 +116,11 @@ class BrushStyle:
     coverage: float = 0.6
     overlap: float = 0.2
     angle: float = 0.0
-    colors: str = "auto"
+    colors: BrushColors = "auto"
     light: float = 0.0
     tone: bool = False
     jitter: float = 0.0
-    ground: str = "paper"
+    ground: BrushGround = "paper"
     hatching: bool = False
     texture_size: int = 512
     texture_levels: int = 5
@@ -230,15 +240,15 @@ class HatchingStyle:
     in `strokes` (built-in kinds or PNG paths) in colour `ink` (glsl/lookup_hatch.comp).
     """
 
-    scheme: str = "threshold"
+    scheme: Scheme = "threshold"
     strokes: tuple[str, ...] = ("long_pencil",)
     ink: tuple[float, float, float] = (0.0, 0.0, 0.0)
     # Surface tone under the strokes: the paper colour, or the mesh's base colour
     # (material x vertex colours x texture). Stroke colours: the texture's ink / `ink`, or
     # darker and lighter shades of the surface tone (dark_shade x tone; tone mixed toward
     # white by light_shade).
-    surface: str = "paper"
-    stroke_colors: str = "ink"
+    surface: Surface = "paper"
+    stroke_colors: StrokeColors = "ink"
     dark_shade: float = 0.3
     light_shade: float = 0.7
     dark_strokes: bool = True  # where intensity falls below the thresholds
@@ -248,17 +258,17 @@ class HatchingStyle:
     paper: tuple[float, float, float] = (1.0, 1.0, 1.0)
     ambient: float = 0.1
     uv_scale: float = 1.0  # stroke-texture repeats per unit of mesh UV (of box units, for box / triplanar)
-    uv: str = "mesh"  # parametrization: one of UV_MODES
+    uv: UVMode = "mesh"  # parametrization
     texture_size: int = 512
     texture_levels: int = 6  # 512 down to 16 texels
     stroke_width: float = 2.0  # texels, on every mip level, hence roughly pixels on screen
     coverage: float = 0.48  # fraction of the texture one application covers at its darkest (tone.needed_coverage)
     seed: int = 0
-    filter: str = "exact"  # one of FILTERS; "exact": hand-written trilinear; "hardware": the sampler
-    antialias: str = "none"  # one of ANTIALIAS: the hard step at each threshold, or a smooth one
+    filter: Filter = "exact"  # "exact": hand-written trilinear; "hardware": the sampler
+    antialias: Antialias = "none"  # the hard step at each threshold, or a smooth one
     # A quality preset (vkhatch/model/quality.py) the style asks for: its supersampling applies where
     # the style is rendered (its filter and antialias are set with it by apply_quality); None: none.
-    quality: str | None = None
+    quality: QualityName | None = None
     # Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
     # turns by more than crease_angle; lines outline_width pixels wide at 1080p (scaled with
     # the image height), thinner on lit sides, varied by outline_wobble (0: even lines).

@@ -5,7 +5,6 @@ every one of them (vkhatch/graph/registry.py). A pass is a `ComputePass`
 from vkhatch.passes import (  # noqa: F401 - each module registers the passes it defines
     billboard_normals,
     brush,
-    floor,
     hatching,
     lighting,
     lookup,

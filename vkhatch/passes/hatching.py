@@ -36,6 +36,7 @@ class HatchingPass(StrokePass):
     twin = "vkhatch.reference.hatching:hatch"
     scheme = "threshold"
     shared_constants = {
+        **StrokePass.shared_constants,
         **{f"FILTER_{name.upper()}": ("int", code, f"stroke filter {name!r}") for name, code in FILTER_CODES.items()},
         "MAX_ANISO_TAPS": ("int", MAX_ANISO_TAPS, "taps along the footprint's major axis, at most (filter aniso)"),
     }

@@ -82,6 +82,7 @@ class LookupHatchingPass(StrokePass):
     twin = "vkhatch.reference.lookup:lookup_hatch"
     scheme = "lookup"
     shared_constants = {
+        **StrokePass.shared_constants,
         "STENCIL_MIN": ("float", STENCIL_MIN, "the seed's a > 0.99: only texels whose neighbours are all stroke"),
     }
 

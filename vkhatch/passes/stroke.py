@@ -47,6 +47,9 @@ class StrokePass(ComputePass):
     stage = 20
     style_key = "scheme"
     draws_strokes = True
+    shared_constants = {
+        f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}") for code, mode in enumerate(UV_MODES)
+    }
     scheme = ""  # the style's scheme this pass draws
 
     def __init__(self, ctx, style, group: int | None = None, fused_lighting: bool = False) -> None:

@@ -38,16 +38,6 @@ def paper_image(width: int, height: int, paper) -> np.ndarray:
     return np.broadcast_to(np.asarray(paper, dtype=np.float64), (height, width, 3)).copy()
 
 
-def floor_pass(gbuffer: dict[str, np.ndarray]) -> np.ndarray:
-    """The floor's RGBA in float64: normal * 0.5 + 0.5 and the fraction of the sum of what it read."""
-    normal = gbuffer["normal"].astype(np.float64)
-    uv = gbuffer["uv"].astype(np.float64)
-    d = gbuffer["uv_deriv"].astype(np.float64)
-    depth = gbuffer["depth"][..., 0].astype(np.float64)
-    total = uv[..., 0] + uv[..., 1] + d.sum(axis=-1) + depth
-    return np.concatenate([normal[..., :3] * 0.5 + 0.5, (total - np.floor(total))[..., None]], axis=-1)
-
-
 def classify_group_tiles(
     normal: np.ndarray, object_id: np.ndarray, object_groups: dict[int, int], tile: int = WORKGROUP
 ) -> dict[int, set[tuple[int, int]]]:

@@ -22,7 +22,7 @@ from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, Descri
 from vkhatch.gpu.std140 import layout_of, pack, uniform
 from vkhatch.graph.gbuffer import GBuffer
 from vkhatch.model.camera import Camera
-from vkhatch.model.mesh import VERTEX_FLOATS, MeshData, box_frame
+from vkhatch.model.mesh import VERTEX_ATTRIBUTES, VERTEX_FLOATS, MeshData, box_frame
 from vkhatch.textures.resample import cutout_mip_chain, mip_chain
 
 CAMERA_BINDING, BASE_TEXTURE_BINDING, NORMAL_TEXTURE_BINDING = 0, 1, 2
@@ -33,6 +33,18 @@ BINDINGS = (
     Binding(NORMAL_TEXTURE_BINDING, SAMPLED_IMAGE),
 )
 STAGES = vk.VK_SHADER_STAGE_VERTEX_BIT | vk.VK_SHADER_STAGE_FRAGMENT_BIT
+
+
+FLOAT_FORMATS = {2: vk.VK_FORMAT_R32G32_SFLOAT, 3: vk.VK_FORMAT_R32G32B32_SFLOAT, 4: vk.VK_FORMAT_R32G32B32A32_SFLOAT}
+
+
+def vertex_attributes() -> list[VertexAttribute]:
+    """The vertex layout (vkhatch/model/mesh.py VERTEX_ATTRIBUTES) as the pipeline reads it."""
+    attributes, offset = [], 0
+    for location, (_, _, floats) in enumerate(VERTEX_ATTRIBUTES):
+        attributes.append(VertexAttribute(location, FLOAT_FORMATS[floats], offset))
+        offset += 4 * floats
+    return attributes
 
 
 @dataclass(frozen=True)
@@ -172,12 +184,7 @@ class GBufferRaster:
                 "gbuffer.vert.spv",
                 "gbuffer.frag.spv",
                 vertex_stride=4 * VERTEX_FLOATS,
-                attributes=[
-                    VertexAttribute(0, vk.VK_FORMAT_R32G32B32_SFLOAT, 0),
-                    VertexAttribute(1, vk.VK_FORMAT_R32G32B32_SFLOAT, 12),
-                    VertexAttribute(2, vk.VK_FORMAT_R32G32_SFLOAT, 24),
-                    VertexAttribute(3, vk.VK_FORMAT_R32G32B32A32_SFLOAT, 32),
-                ],
+                attributes=vertex_attributes(),
                 bindings=list(BINDINGS),
                 cull_back=cull_back,
             )

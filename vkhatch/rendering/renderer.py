@@ -233,6 +233,7 @@ class Renderer:
             raise InputError(f"camera must be a vkhatch.Camera or None, got {type(camera).__name__} {camera!r}")
         if self._drawn is not None:
             self._redraw(dataclasses.replace(self._drawn, camera=camera))
+            self._gbuffer_valid = False  # rasterized again, the same camera too (benchmarks and soaks rely on it)
             return
         self._auto_camera = camera is None  # a stored G-buffer's frames: the camera gives the lights' view
         if camera is not None:

@@ -28,6 +28,7 @@ from vkhatch.model.effects import (
     NO_SURFACE,
     WORKGROUP,
 )
+from vkhatch.model.mesh import VERTEX_ATTRIBUTES
 from vkhatch.model.style import MAX_APPLICATIONS, MAX_STROKE_KINDS
 from vkhatch.passes.params import FLAG_DARK_STROKES, FLAG_LIGHT_STROKES, FLAG_SHADES_OF_BASE, FLAG_SURFACE_FROM_BASE
 from vkhatch.rendering.raster import BASE_TEXTURE_BINDING, CAMERA_BINDING, NORMAL_TEXTURE_BINDING, CameraParams
@@ -139,8 +140,9 @@ def pass_header(cls: type[ComputePass]) -> str:
 
 
 def gbuffer_headers() -> dict[str, str]:
-    """The raster pass's interface: G-buffer output locations (vkhatch/graph/gbuffer.py CHANNELS)
-    and its uniform block and texture binding (vkhatch/rendering/raster.py)."""
+    """The raster pass's interface: G-buffer output locations (vkhatch/graph/gbuffer.py CHANNELS),
+    its uniform block and texture bindings (vkhatch/rendering/raster.py) and its vertex inputs
+    (vkhatch/model/mesh.py VERTEX_ATTRIBUTES)."""
     layout = [GENERATED_NOTE.format(source="vkhatch/graph/gbuffer.py: CHANNELS").rstrip()]
     for c in CHANNELS.values():
         layout.append(f"#define GBUFFER_{c.name.upper()} {c.location}  // {c.format}: {c.meaning}")
@@ -150,7 +152,14 @@ def gbuffer_headers() -> dict[str, str]:
         f"layout(binding = {BASE_TEXTURE_BINDING}) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white",
         f"layout(binding = {NORMAL_TEXTURE_BINDING}) uniform sampler2D normal_texture;  // a billboard's normal map",
     ]
-    return {"gbuffer_layout.glsl": "\n".join(layout) + "\n", "gbuffer_camera.glsl": "\n".join(camera) + "\n"}
+    vertex = [GENERATED_NOTE.format(source="vkhatch/model/mesh.py: VERTEX_ATTRIBUTES").rstrip()]
+    for location, (name, glsl, _) in enumerate(VERTEX_ATTRIBUTES):
+        vertex.append(f"layout(location = {location}) in {glsl} in_{name};")
+    return {
+        "gbuffer_layout.glsl": "\n".join(layout) + "\n",
+        "gbuffer_camera.glsl": "\n".join(camera) + "\n",
+        "gbuffer_vertex.glsl": "\n".join(vertex) + "\n",
+    }
 
 
 def generated_headers() -> dict[str, str]:

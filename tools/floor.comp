@@ -3,7 +3,7 @@
 // Pass-through floor for benchmarks: reads every G-buffer channel the (fused) hatching
 // pass reads and writes the picture, doing no hatching. Its time is the cost of moving
 // the hatching pass's data, over the whole screen or over the covered tiles.
-#include "generated/floor.glsl"
+#include "generated/floor.glsl"  // written by tools/floor_pass.py
 
 void main() {
     ivec2 pixel = pass_pixel();
