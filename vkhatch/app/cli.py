@@ -15,6 +15,7 @@ import contextlib
 import re
 import sys
 import threading
+import typing
 import warnings
 from pathlib import Path
 
@@ -33,12 +34,13 @@ from vkhatch.io.mesh_file import load_mesh, mesh_formats
 from vkhatch.io.output import write_image_atomically
 from vkhatch.io.scene_file import is_scene_file, load_scene
 from vkhatch.io.style_file import style_named
+from vkhatch.model import style as style_module
 from vkhatch.model.camera import Camera, camera_toward, empty_picture_reason, fit_camera
 from vkhatch.model.light import Light, Material
 from vkhatch.model.presets import PRESETS, with_brush_text
 from vkhatch.model.quality import QUALITIES, apply_quality, quality_preset
 from vkhatch.model.scene import Scene
-from vkhatch.model.style import ANTIALIAS, FILTERS, UV_MODES
+from vkhatch.model.style import HatchingStyle, schema
 from vkhatch.passes.brush import brush_texture_for
 from vkhatch.plan.frame import explain, plan_frame
 from vkhatch.plan.scene import explain_scene, plan_scene, scene_framing, scene_quality
@@ -124,6 +126,30 @@ def join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+def style_options() -> list[tuple[str, str, dict]]:
+    """(HatchingStyle field, option, add_argument keywords) of every style field the schema
+    gives a command-line option: its type, its choices (a Literal's values) and its help."""
+    hints = typing.get_type_hints(HatchingStyle, vars(style_module))
+    types = {"number": float, "integer": int}
+    options = []
+    for name, meta in schema(HatchingStyle):
+        if meta["cli"] is None:
+            continue
+        kwargs: dict = {"help": meta["help"]}
+        if meta["kind"] == "boolean":
+            kwargs["action"] = argparse.BooleanOptionalAction
+        elif typing.get_origin(hints[name]) is typing.Literal:
+            kwargs["choices"] = typing.get_args(hints[name])
+        elif meta["kind"] in types:
+            kwargs["type"] = types[meta["kind"]]
+        options.append((name, f"--{meta['cli']}", kwargs))
+    return options
+
+
+STYLE_OPTIONS = style_options()
+STYLE_DESTS = tuple((name, option[2:].replace("-", "_")) for name, option, _ in STYLE_OPTIONS)
+
+
 def add_look_options(parser: argparse.ArgumentParser) -> None:
     """The options that choose how a picture looks (render, turntable and batch share them)."""
     parser.add_argument(
@@ -154,32 +180,14 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--shades", action="store_true", help="stroke colours as darker / lighter shades of the base colour"
     )
-    parser.add_argument("--ambient", type=float, default=None, help="ambient intensity in [0, 1] (default 0.1)")
-    parser.add_argument("--scale", type=float, default=None, help="stroke-texture repeats per mesh UV unit (default 1)")
-    parser.add_argument("--seed", type=int, default=None, help="stroke texture seed (default 0)")
-    parser.add_argument("--filter", choices=FILTERS, default=None, help="stroke texture filtering")
-    parser.add_argument(
-        "--antialias", choices=ANTIALIAS, default=None, help="threshold antialiasing: the hard step or a smooth one"
-    )
+    for _, option, kwargs in STYLE_OPTIONS:  # from the style's schema (vkhatch.model.style.setting)
+        parser.add_argument(option, default=None, **kwargs)
     parser.add_argument(
         "--quality",
         choices=tuple(QUALITIES),
         default=None,
         help="quality preset: supersampling, filter, G-buffer precision, antialiasing (README: Accuracy vs time)",
     )
-    parser.add_argument(
-        "--uv",
-        choices=UV_MODES,
-        default=None,
-        help="surface parametrization: the mesh's UVs (box projection without), box projection, or triplanar",
-    )
-    parser.add_argument(
-        "--outline",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="draw silhouette and crease lines (default: as the style says; hatch and ink do)",
-    )
-    parser.add_argument("--outline-width", type=float, default=None, help="line width in pixels at 1080p (default 3)")
     parser.add_argument(
         "--brush-text", default=None, help="paint with a word brush: uni-coloured strokes in the form of TEXT"
     )
@@ -358,8 +366,8 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int],
 
 def look_options_given(args: argparse.Namespace) -> bool:
     """Whether any look option (add_look_options, but --device) was given."""
-    names = ("light", "style", "stroke", "background", "specular", "color", "shades", "ambient", "scale", "seed",
-             "filter", "antialias", "quality", "uv", "outline", "outline_width", "brush_text", "brush_scale")  # fmt: skip
+    names = ("light", "style", "stroke", "background", "specular", "color", "shades", "quality", "brush_text",
+             "brush_scale", *(dest for _, dest in STYLE_DESTS))  # fmt: skip
     return any(getattr(args, name, None) not in (None, False, []) for name in names)
 
 
@@ -375,12 +383,7 @@ def restyle_from_args(args: argparse.Namespace, style):
     its strokes and brush images read now so that a bad one fails before any device work."""
     import dataclasses
 
-    options = (
-        ("ambient", args.ambient), ("uv_scale", args.scale), ("seed", args.seed), ("filter", args.filter),
-        ("antialias", args.antialias), ("outline", args.outline), ("outline_width", args.outline_width),
-        ("uv", args.uv),
-    )  # fmt: skip
-    changes = {key: value for key, value in options if value is not None}
+    changes = {name: getattr(args, dest) for name, dest in STYLE_DESTS if getattr(args, dest) is not None}
     style = apply_quality(style, args.quality)  # --filter / --antialias override it
     if args.stroke:
         changes["strokes"] = tuple(args.stroke)

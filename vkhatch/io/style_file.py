@@ -27,6 +27,11 @@ A style file (all keys optional):
     light_strokes = true              # highlights as light strokes
     highlight = [1.0, 1.0, 1.0]       # light-stroke colour with stroke_colors = "ink"
 
+    uv = "box"                        # "mesh", "box" or "triplanar": what the strokes follow
+    outline = true                    # silhouette and crease lines
+    outline_width = 3                 # pixels at 1080p (scaled with the image height)
+    crease_angle = 60                 # degrees the normal turns at a crease
+    outline_wobble = 0.3              # 0: even lines; up to 1: varied by surface noise
     effects = ["my_pass"]             # registered passes asked for by name (vkhatch.graph.registry)
     [[applications]]                  # replaces the preset's applications
     start = 0.5
@@ -50,6 +55,9 @@ A style file (all keys optional):
     jitter = 0.1                      # per-stroke colour variation
     ground = "paper"                  # or "surface": the surface's own colour between strokes
     hatching = false                  # draw the style's hatching under the paint
+    texture_size = 512                # the brush texture's edge and mip level count
+    texture_levels = 5
+    seed = 0                          # where the strokes fall
 """
 
 from __future__ import annotations
@@ -62,60 +70,19 @@ from pathlib import Path
 from vkhatch.errors import InputError
 from vkhatch.model.presets import PRESETS, preset_style
 from vkhatch.model.quality import apply_quality
-from vkhatch.model.style import Application, BrushStyle, HatchingStyle
+from vkhatch.model.style import Application, BrushStyle, HatchingStyle, schema
 from vkhatch.model.tone import toned_style
 
-# Style-file key -> (HatchingStyle field, kind). Kinds are checked, not coerced.
+# Style-file key -> (HatchingStyle field, kind), from the fields' schema (vkhatch.model.style.setting);
+# kinds are checked, not coerced. "base", "strokes", "applications" and "brush" are read on their own.
 FILE_FIELDS = {
-    "ink": ("ink", "colour"),
-    "paper": ("paper", "colour"),
-    "highlight": ("highlight", "colour"),
-    "ambient": ("ambient", "number"),
-    "scale": ("uv_scale", "number"),
-    "stroke_width": ("stroke_width", "number"),
-    "coverage": ("coverage", "number"),
-    "dark_shade": ("dark_shade", "number"),
-    "light_shade": ("light_shade", "number"),
-    "seed": ("seed", "integer"),
-    "texture_size": ("texture_size", "integer"),
-    "texture_levels": ("texture_levels", "integer"),
-    "dark_strokes": ("dark_strokes", "boolean"),
-    "light_strokes": ("light_strokes", "boolean"),
-    "filter": ("filter", "text"),
-    "uv": ("uv", "text"),
-    "antialias": ("antialias", "text"),
-    "quality": ("quality", "text"),
-    "tone_floor": ("tone_floor", "number"),
-    "tone_curve": ("tone_curve", "curve"),
-    "surface": ("surface", "text"),
-    "stroke_colors": ("stroke_colors", "text"),
-    "outline": ("outline", "boolean"),
-    "outline_width": ("outline_width", "number"),
-    "crease_angle": ("crease_angle", "number"),
-    "outline_wobble": ("outline_wobble", "number"),
-    "effects": ("effects", "names"),
+    meta["file"] or name: (name, meta["kind"]) for name, meta in schema(HatchingStyle) if meta["file"] is not None
 }
 FILE_KEYS = {"base", "strokes", "applications", "brush", *FILE_FIELDS}
 APPLICATION_KEYS = {"start", "end", "swap", "offset"}
 # [brush] table key -> (BrushStyle field, kind); "shapes" are names or PNGs relative to the file.
 BRUSH_FIELDS = {
-    "text": ("text", "text"),
-    "sizes": ("sizes", "numbers"),
-    "offset_scale": ("offset_scale", "pair"),
-    "scale": ("scale", "number"),
-    "layout": ("layout", "text"),
-    "coverage": ("coverage", "number"),
-    "overlap": ("overlap", "number"),
-    "angle": ("angle", "number"),
-    "colors": ("colors", "text"),
-    "light": ("light", "number"),
-    "tone": ("tone", "boolean"),
-    "jitter": ("jitter", "number"),
-    "ground": ("ground", "text"),
-    "hatching": ("hatching", "boolean"),
-    "texture_size": ("texture_size", "integer"),
-    "texture_levels": ("texture_levels", "integer"),
-    "seed": ("seed", "integer"),
+    meta["file"] or name: (name, meta["kind"]) for name, meta in schema(BrushStyle) if meta["file"] is not None
 }
 BRUSH_KEYS = {"shapes", *BRUSH_FIELDS}
 

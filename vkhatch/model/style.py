@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 from typing import Literal, get_args
 
 import numpy as np
@@ -47,6 +47,19 @@ BRUSH_GROUNDS: tuple[str, ...] = get_args(BrushGround)
 # UVs (the box projection for meshes without), the object-space box projection, triplanar.
 UVMode = Literal["mesh", "box", "triplanar"]
 UV_MODES: tuple[str, ...] = get_args(UVMode)
+
+
+def setting(default, kind: str, file: str | None = "", cli: str | None = None, help: str = ""):
+    """A style field with its schema, the one place the style-file keys and the command
+    line's style options are made from (vkhatch/io/style_file.py, vkhatch/app/cli.py): the
+    style-file key (`file`; "" the field's own name; None: not a plain key) and the `kind` of
+    value it holds there, and the option --`cli` that sets it (None: none) with its `help`."""
+    return field(default=default, metadata={"kind": kind, "file": file, "cli": cli, "help": help})
+
+
+def schema(cls) -> list[tuple[str, dict]]:
+    """(field name, its schema) of every field of a style class declared with `setting`."""
+    return [(f.name, dict(f.metadata)) for f in fields(cls) if "kind" in f.metadata]
 
 
 @dataclass(frozen=True)
@@ -108,23 +121,23 @@ class BrushStyle:
     """
 
     shapes: tuple[str, ...] = ("dot",)
-    text: str = ""
-    sizes: tuple[float, ...] = (1.0,)
-    offset_scale: tuple[float, float] = (0.08, 0.08)
-    scale: float = 4.0
-    layout: str = "scatter"
-    coverage: float = 0.6
-    overlap: float = 0.2
-    angle: float = 0.0
-    colors: BrushColors = "auto"
-    light: float = 0.0
-    tone: bool = False
-    jitter: float = 0.0
-    ground: BrushGround = "paper"
-    hatching: bool = False
-    texture_size: int = 512
-    texture_levels: int = 5
-    seed: int = 0
+    text: str = setting("", "text")
+    sizes: tuple[float, ...] = setting((1.0,), "numbers")
+    offset_scale: tuple[float, float] = setting((0.08, 0.08), "pair")
+    scale: float = setting(4.0, "number")
+    layout: str = setting("scatter", "text")
+    coverage: float = setting(0.6, "number")
+    overlap: float = setting(0.2, "number")
+    angle: float = setting(0.0, "number")
+    colors: BrushColors = setting("auto", "text")
+    light: float = setting(0.0, "number")
+    tone: bool = setting(False, "boolean")
+    jitter: float = setting(0.0, "number")
+    ground: BrushGround = setting("paper", "text")
+    hatching: bool = setting(False, "boolean")
+    texture_size: int = setting(512, "integer")
+    texture_levels: int = setting(5, "integer")
+    seed: int = setting(0, "integer")
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -242,50 +255,70 @@ class HatchingStyle:
 
     scheme: Scheme = "threshold"
     strokes: tuple[str, ...] = ("long_pencil",)
-    ink: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ink: tuple[float, float, float] = setting((0.0, 0.0, 0.0), "colour")
     # Surface tone under the strokes: the paper colour, or the mesh's base colour
     # (material x vertex colours x texture). Stroke colours: the texture's ink / `ink`, or
     # darker and lighter shades of the surface tone (dark_shade x tone; tone mixed toward
     # white by light_shade).
-    surface: Surface = "paper"
-    stroke_colors: StrokeColors = "ink"
-    dark_shade: float = 0.3
-    light_shade: float = 0.7
-    dark_strokes: bool = True  # where intensity falls below the thresholds
-    light_strokes: bool = False  # where the specular highlight rises above one minus them
-    highlight: tuple[float, float, float] = (1.0, 1.0, 1.0)  # light-stroke colour, with stroke_colors "ink"
+    surface: Surface = setting("paper", "text")
+    stroke_colors: StrokeColors = setting("ink", "text")
+    dark_shade: float = setting(0.3, "number")
+    light_shade: float = setting(0.7, "number")
+    dark_strokes: bool = setting(True, "boolean")  # where intensity falls below the thresholds
+    light_strokes: bool = setting(False, "boolean")  # where the specular highlight rises above one minus them
+    highlight: tuple[float, float, float] = setting(
+        (1.0, 1.0, 1.0), "colour"
+    )  # light-stroke colour, with stroke_colors "ink"
     applications: tuple[Application, ...] = DEFAULT_APPLICATIONS
-    paper: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    ambient: float = 0.1
-    uv_scale: float = 1.0  # stroke-texture repeats per unit of mesh UV (of box units, for box / triplanar)
-    uv: UVMode = "mesh"  # parametrization
-    texture_size: int = 512
-    texture_levels: int = 6  # 512 down to 16 texels
-    stroke_width: float = 2.0  # texels, on every mip level, hence roughly pixels on screen
-    coverage: float = 0.48  # fraction of the texture one application covers at its darkest (tone.needed_coverage)
-    seed: int = 0
-    filter: Filter = "exact"  # "exact": hand-written trilinear; "hardware": the sampler
-    antialias: Antialias = "none"  # the hard step at each threshold, or a smooth one
+    paper: tuple[float, float, float] = setting((1.0, 1.0, 1.0), "colour")
+    ambient: float = setting(0.1, "number", cli="ambient", help="ambient intensity in [0, 1] (default 0.1)")
+    uv_scale: float = setting(
+        1.0, "number", file="scale", cli="scale", help="stroke-texture repeats per mesh UV unit (default 1)"
+    )  # stroke-texture repeats per unit of mesh UV (of box units, for box / triplanar)
+    uv: UVMode = setting(
+        "mesh",
+        "text",
+        cli="uv",
+        help="surface parametrization: the mesh's UVs (box projection without), box projection, or triplanar",
+    )  # parametrization
+    texture_size: int = setting(512, "integer")
+    texture_levels: int = setting(6, "integer")  # 512 down to 16 texels
+    stroke_width: float = setting(2.0, "number")  # texels, on every mip level, hence roughly pixels on screen
+    coverage: float = setting(
+        0.48, "number"
+    )  # fraction of the texture one application covers at its darkest (tone.needed_coverage)
+    seed: int = setting(0, "integer", cli="seed", help="stroke texture seed (default 0)")
+    filter: Filter = setting(
+        "exact", "text", cli="filter", help="stroke texture filtering"
+    )  # "exact": hand-written trilinear; "hardware": the sampler
+    antialias: Antialias = setting(
+        "none", "text", cli="antialias", help="threshold antialiasing: the hard step or a smooth one"
+    )  # the hard step at each threshold, or a smooth one
     # A quality preset (vkhatch/model/quality.py) the style asks for: its supersampling applies where
     # the style is rendered (its filter and antialias are set with it by apply_quality); None: none.
-    quality: QualityName | None = None
+    quality: QualityName | None = setting(None, "text")
     # Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
     # turns by more than crease_angle; lines outline_width pixels wide at 1080p (scaled with
     # the image height), thinner on lit sides, varied by outline_wobble (0: even lines).
-    outline: bool = False
-    outline_width: float = 3.0
-    crease_angle: float = 60.0  # degrees
-    outline_wobble: float = 0.0
+    outline: bool = setting(
+        False,
+        "boolean",
+        cli="outline",
+        help="draw silhouette and crease lines (default: as the style says; hatch and ink do)",
+    )
+    outline_width: float = setting(3.0, "number", cli="outline-width", help="line width in pixels at 1080p (default 3)")
+    crease_angle: float = setting(60.0, "number")  # degrees
+    outline_wobble: float = setting(0.0, "number")
     # Uni-coloured strokes (glsl/brush.comp): None draws none; a BrushStyle paints the mesh
     # with them, alone or over the hatching (BrushStyle.hatching).
     brush: BrushStyle | None = None
     # The tone the hatching should draw at intensity I (vkhatch/app/tone.py measures it):
     # tone_floor + (1 - tone_floor) * g(I), g(I) = I ("linear") or I ** tone_curve (a gamma).
-    tone_curve: str | float = "linear"
-    tone_floor: float = DEFAULT_TONE_FLOOR
+    tone_curve: str | float = setting("linear", "curve")
+    tone_floor: float = setting(DEFAULT_TONE_FLOOR, "number")
     # Registered passes (vkhatch.graph.registry) this style asks for by name, e.g. a post
     # effect of one's own; the planner refuses a name no frame can run.
-    effects: tuple[str, ...] = ()
+    effects: tuple[str, ...] = setting((), "names")
 
     def texture_params(self) -> dict:
         """The stroke-texture generator's arguments; equal params give the same texture."""
