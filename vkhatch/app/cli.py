@@ -38,13 +38,13 @@ from vkhatch.model import style as style_module
 from vkhatch.model.camera import Camera, camera_toward, empty_picture_reason, fit_camera
 from vkhatch.model.light import Light, Material
 from vkhatch.model.presets import PRESETS, with_brush_text
-from vkhatch.model.quality import QUALITIES, apply_quality, quality_preset
+from vkhatch.model.quality import QUALITIES, apply_quality
 from vkhatch.model.scene import Scene
 from vkhatch.model.style import HatchingStyle, schema
 from vkhatch.passes.brush import brush_texture_for
 from vkhatch.plan.frame import explain, plan_frame
 from vkhatch.plan.scene import explain_scene, plan_scene, scene_framing, scene_quality
-from vkhatch.plan.settings import styled_quality
+from vkhatch.plan.settings import frame_settings, quality_settings
 from vkhatch.rendering.renderer import Renderer, render
 from vkhatch.textures import SINGLE_STROKE_KINDS, load_stroke_image
 
@@ -292,17 +292,14 @@ def print_plan(args: argparse.Namespace) -> None:
                 scene, objects=tuple(dataclasses.replace(o, style=apply_quality(o.style, args.quality))
                                      for o in scene.objects),
             )  # fmt: skip
-        quality = scene_quality(scene)
-        factor = quality_preset(quality).supersample if quality is not None else 1
-        precision = quality_preset(quality).precision if quality is not None else "float16"
+        factor, precision = quality_settings(scene_quality(scene))
         rows = explain_scene(plan_scene(scene, size, supersample=factor), precision)
         count = len(scene.objects)
         title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
         title += supersampled_at(size, factor)
     else:
-        style, factor = styled_quality(style_named(args.style or "hatch"), args.quality, None)
-        quality = args.quality if args.quality is not None else style.quality
-        precision = quality_preset(quality).precision if quality is not None else "float16"
+        settings = frame_settings(style_named(args.style or "hatch"), args.quality)
+        style, factor, precision = settings.style, settings.supersample, settings.precision
         # Supersampled: every image at the render size, factor x the picture's per side.
         rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor), precision)
         title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{supersampled_at(size, factor)}"

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from vkhatch.errors import InputError
+from vkhatch.graph.gbuffer import check_precision
 from vkhatch.model.light import Light
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.quality import apply_quality, quality_preset
@@ -56,14 +58,40 @@ def _light_from_numbers(values: list) -> Light:
     return Light(direction=direction, intensity=float(values[3])) if len(values) == 4 else Light(direction=direction)
 
 
+def quality_settings(quality: str | None) -> tuple[int, str]:
+    """(supersampling per side, G-buffer precision) a quality preset asks for; none: (1, float16)."""
+    if quality is None:
+        return 1, "float16"
+    preset = quality_preset(quality)
+    return preset.supersample, preset.precision
+
+
+@dataclass(frozen=True)
+class FrameSettings:
+    """How a renderer draws, resolved once from a style and the quality asked for: the style
+    with the preset's filter and antialiasing, the supersampling and the G-buffer precision
+    (the renderer, `vkhatch plan` and the turntable and batch renderers all resolve it here)."""
+
+    style: HatchingStyle
+    supersample: int
+    precision: str
+
+
+def frame_settings(
+    style: HatchingStyle, quality: str | None = None, supersample: int | None = None, precision: str | None = None
+) -> FrameSettings:
+    """`quality` (a preset name; by default the style's own) sets the filter, antialiasing,
+    supersampling and precision; `supersample` and `precision` override the preset's."""
+    style, factor = styled_quality(style, quality, supersample)
+    _, preset_precision = quality_settings(quality if quality is not None else style.quality)
+    return FrameSettings(style, factor, check_precision(preset_precision if precision is None else precision))
+
+
 def styled_quality(style: HatchingStyle, quality: str | None, supersample: int | None) -> tuple[HatchingStyle, int]:
     """The style with the quality preset's filter and antialiasing (`quality`; a style's
     own `quality` was applied when it was made), and the supersampling factor
     (`supersample`, else the preset's, else 1)."""
-    name = quality if quality is not None else style.quality
-    factor = 1
-    if name is not None:
-        factor = quality_preset(name).supersample
+    factor, _ = quality_settings(quality if quality is not None else style.quality)
     if quality is not None:  # a style's own quality already set its filter (and a style file may override it)
         style = apply_quality(style, quality)
     if supersample is not None:

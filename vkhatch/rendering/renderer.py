@@ -27,7 +27,7 @@ from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, downloa
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.graph.frame_graph import FrameGraph
-from vkhatch.graph.gbuffer import GBuffer, check_precision
+from vkhatch.graph.gbuffer import GBuffer
 from vkhatch.graph.pass_interface import FIRST, LAST, MESH_TEXTURE, OBJECT_ID, PER_GROUP, ComputePass, FrameInputs
 from vkhatch.graph.registry import pass_class
 from vkhatch.graph.tiles import TileLists
@@ -36,12 +36,11 @@ from vkhatch.io.style_file import as_style
 from vkhatch.model.camera import Camera
 from vkhatch.model.light import Light, Lighting, Material, as_material
 from vkhatch.model.mesh import MeshData
-from vkhatch.model.quality import quality_preset
 from vkhatch.model.scene import Scene, SceneObject
 from vkhatch.model.style import HatchingStyle
 from vkhatch.plan.frame import Plan, plan_frame
 from vkhatch.plan.scene import ScenePlan, fit_scene_camera, plan_scene
-from vkhatch.plan.settings import LightSpec, MeshSource, as_lights, parse_size, styled_quality
+from vkhatch.plan.settings import LightSpec, MeshSource, as_lights, frame_settings, parse_size
 from vkhatch.rendering.billboards import cached_normal_map
 from vkhatch.rendering.raster import BillboardDraw, DrawItem, GBufferRaster
 
@@ -81,10 +80,8 @@ class Renderer:
         self._resources: list = []
         try:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
-            self.style, self.supersample = styled_quality(as_style(style), quality, supersample)
-            preset = quality if quality is not None else self.style.quality
-            default_precision = quality_preset(preset).precision if preset is not None else "float16"
-            self.precision = check_precision(default_precision if precision is None else precision)
+            settings = frame_settings(as_style(style), quality, supersample, precision)
+            self.style, self.supersample, self.precision = settings.style, settings.supersample, settings.precision
             self.render_size = parse_size((self.width * self.supersample, self.height * self.supersample))
             if max(self.render_size) > self.ctx.max_image_size:
                 raise InputError(
@@ -625,7 +622,7 @@ def render(
     if camera is not None and not isinstance(camera, Camera):
         raise InputError(f"camera must be a vkhatch.Camera, got {type(camera).__name__} {camera!r}")
     parse_size(size)
-    styled_quality(style, quality, None)
+    frame_settings(style, quality)  # a bad quality fails here
     with Renderer(size, style=style, device=device, quality=quality) as renderer:
         renderer.set_material(material)
         renderer.set_mesh(mesh_data)
