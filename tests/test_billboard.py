@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from cli_harness import run_in_process
 from reference_bounds import check_normal_map, normal_angles_deg
 
 from vkhatch import Camera, InputError, Light, Renderer
@@ -558,3 +559,26 @@ def test_the_depth_test_is_at_the_shape_s_surface_not_the_quad_s_plane(gpu):
             _, g = scene_frame(renderer, board, (0, 0, 1), FAR_CAMERA, plate)
         ids = np.rint(g["object_id"][..., 0]).astype(int)[centre]
         assert (ids == (1 if board_wins else 2)).all(), (z, np.unique(ids))
+
+
+@pytest.mark.parametrize("pixels", [(1, 1), (1, 7), (7, 1)])
+def test_a_drawing_one_texel_wide_or_high_renders(gpu, pixels):
+    """shape = "auto" of a 1x1 (or one-row, one-column) drawing: flat along its single texel, not a
+    numpy error; the billboard is drawn where it stands."""
+    board = Billboard(np.ones((*pixels, 4)), height=2.0)
+    normals = normal_map(board)
+    assert normals.shape == (*pixels, 4) and np.isfinite(normals).all()
+    with Renderer((32, 24), context=gpu) as renderer:
+        renderer.set_scene(Scene(objects=(SceneObject.from_billboard(board),), camera=FAR_CAMERA))
+        renderer.render()
+        assert (renderer.gbuffer_arrays()["normal"][..., 3] > 0.5).any()
+
+
+def test_a_scene_file_billboard_of_a_one_pixel_png_renders(tmp_path):
+    from imageio.v3 import imread, imwrite
+
+    imwrite(tmp_path / "dot.png", np.zeros((1, 1, 3), np.uint8))
+    (tmp_path / "s.toml").write_text('[[billboard]]\nimage = "dot.png"\nheight = 2.0\n')
+    result = run_in_process(["render", "s.toml", "-o", "out.png", "--size", "32x24"], tmp_path)
+    assert (result.returncode, result.stderr, result.crash) == (0, "", ""), result.stderr + result.crash
+    assert imread(tmp_path / "out.png").shape == (24, 32, 3)

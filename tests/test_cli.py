@@ -294,3 +294,52 @@ def test_plan_prints_what_a_frame_runs_and_allocates_without_a_device(tmp_path):
     assert "outline" in {r["name"] for r in rows if r["kind"] == "left out"}
     table = run_in_process(["plan"], tmp_path)
     assert table.returncode == 0 and "outline" in table.stdout and "total" in table.stdout
+
+
+def test_version_prints_the_package_version(tmp_path, monkeypatch):
+    import importlib.metadata
+    import tomllib
+
+    expected = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    result = run_in_process(["--version"], tmp_path)
+    assert (result.returncode, result.stdout, result.stderr) == (0, f"vkhatch {expected}\n", "")
+
+    def not_installed(name):
+        raise importlib.metadata.PackageNotFoundError(name)
+
+    monkeypatch.setattr(importlib.metadata, "version", not_installed)  # a checkout run without installing it
+    result = run_in_process(["--version"], tmp_path)
+    assert (result.returncode, result.stdout) == (0, f"vkhatch {expected}\n")
+
+
+@pytest.mark.parametrize("command", ["render", "turntable", "batch"])
+def test_a_negative_vector_is_a_value_not_an_option(tmp_path, command):
+    """`--camera -3,2,5` is the camera's value: it renders, or is checked as any value is."""
+    mesh = tmp_path / "tri.obj"
+    mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    output = {"render": ["-o", "out.png"], "turntable": ["-o", "frames", "--frames", "1"], "batch": ["-o", "out"]}
+    base = [command, str(mesh), *output[command]]
+    rendered = run_in_process([*base, "--size", "32x24", "--light", "-1,0.5,1", "--color", "-0,0.5,0.5"], tmp_path)
+    assert (rendered.returncode, rendered.crash) == (0, ""), rendered.stderr
+    refused = [
+        (["--light", "-1,2"], "--light must be"),
+        (["--color", "-0.5,0,0"], "--color must be r,g,b (or one grey value) in [0, 1], got '-0.5,0,0'"),
+        (["--background", "-1"], "--background must be r,g,b (or one grey value) in [0, 1], got '-1'"),
+        (["--specular", "-.5,20"], "specular strength must be a finite number >= 0, got -0.5"),
+        (["--size", "-32x24"], "image size must be positive, got -32x24"),
+    ]
+    for args, message in refused:
+        result = run_in_process([*base, "--size", "32x24", *args], tmp_path)
+        lines = result.stderr.strip().splitlines()
+        assert result.returncode == 2 and len(lines) == 1 and message in lines[0], (args, result.stderr)
+
+
+def test_a_negative_camera_and_plan_size(tmp_path):
+    result = run_in_process(["render", "--camera", "-3,2,5", "-o", "out.png", "--size", "32x24"], tmp_path)
+    assert (result.returncode, result.stderr) == (0, ""), result.stderr
+    assert (iio.imread(tmp_path / "out.png") < 128).any()  # the teapot, seen from -x
+    result = run_in_process(["render", "--camera", "-3,2,5,-.1,0,0,-20", "-o", "bad.png", "--size", "32x24"], tmp_path)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr  # fov -20: checked, not parsed
+    assert "expected one argument" not in result.stderr and not (tmp_path / "bad.png").exists()
+    result = run_in_process(["plan", "--size", "-32x24"], tmp_path)
+    assert result.returncode == 2 and "image size must be positive, got -32x24" in result.stderr, result.stderr

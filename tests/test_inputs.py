@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import trimesh
 
+import vkhatch
 from vkhatch import PRESETS, Application, Camera, HatchingStyle, InputError, Light, Material
 from vkhatch.io.mesh_file import load_mesh, mesh_formats, prepare_mesh
 from vkhatch.io.style_file import as_style, load_style_file
@@ -345,3 +346,39 @@ def test_empty_picture_reasons():
     assert "too small to cover a pixel" in empty_picture_reason(teapot, far, size)
     behind = Camera(eye=tuple(teapot.center), target=tuple(teapot.center + [0, 0, 1]))  # inside the mesh
     assert empty_picture_reason(teapot, behind, size) is None
+
+
+@pytest.mark.parametrize(
+    "light, message",
+    [
+        ([None], "light[0]: a light is (x, y, z) or (x, y, z, intensity), or a vkhatch.Light, got None"),
+        ([Light(), 5], "light[1]: a light is (x, y, z) or (x, y, z, intensity), or a vkhatch.Light, got 5"),
+        ([(1, 2)], "light[0]: a light is (x, y, z) or (x, y, z, intensity), or a vkhatch.Light, got (1, 2)"),
+        ([(1, "a", 2)], "light[0] direction must be a number, got 'a'"),
+        ([(1, 1, 1, None)], "light[0] intensity must be a number, got None"),
+    ],
+)
+def test_render_refuses_a_bad_light_in_a_list_naming_it(light, message):
+    with pytest.raises(InputError) as excinfo:
+        vkhatch.render(light=light, size=(32, 24))  # refused before any device work
+    assert one_line(excinfo) == message
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        ((None,), "plan must be a vkhatch.ScenePlan (from plan_scene), got NoneType None"),
+        (("scene.toml",), "plan must be a vkhatch.ScenePlan (from plan_scene), got str 'scene.toml'"),
+    ],
+)
+def test_explain_scene_refuses_what_is_not_a_plan_naming_the_argument(args, message):
+    with pytest.raises(InputError) as excinfo:
+        vkhatch.explain_scene(*args)
+    assert one_line(excinfo) == message
+
+
+def test_explain_scene_refuses_an_unknown_precision():
+    plan = vkhatch.plan_scene(vkhatch.Scene.single(load_mesh(None)), (32, 24))
+    with pytest.raises(InputError) as excinfo:
+        vkhatch.explain_scene(plan, "float8")
+    assert one_line(excinfo) == "precision must be one of float16, float32, got 'float8'"

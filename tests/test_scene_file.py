@@ -5,6 +5,8 @@ line naming the file, the object and the key."""
 from __future__ import annotations
 
 import dataclasses
+import re
+import warnings
 from pathlib import Path
 
 import imageio.v3 as iio
@@ -29,6 +31,7 @@ from vkhatch.io.style_file import load_style_file
 from vkhatch.model.camera import Camera
 from vkhatch.model.light import Light, Material
 from vkhatch.model.presets import PRESETS
+from vkhatch.model.scene import as_transform
 
 EVERY_KEY = """
 paper = [1.0, 0.98, 0.94]
@@ -587,3 +590,53 @@ def test_a_supersampling_quality_on_a_scene_supersamples_it(tmp_path):
     assert result.returncode == 0, result.stderr + result.crash
     assert "(rendered at 128x72, 2x2 supersampling)" in result.stdout
     assert sum(line.startswith("pass      resolve ") for line in result.stdout.splitlines()) == 1
+
+
+def test_a_tiny_uniform_scale_renders_as_the_unit_scale(tmp_path):
+    """Singular means flattened relative to the matrix's own scale: a micrometre scan scaled to metres
+    (1e-5, 1e-8) is framed and drawn as at scale 1."""
+    pictures = {}
+    for scale in ("1", "1e-5", "1e-8"):
+        (tmp_path / "s.toml").write_text(f'[[object]]\nmesh = "teapot"\nscale = {scale}\n')
+        result = run_in_process(["render", "s.toml", "-o", f"{scale}.png", "--size", "48x32"], tmp_path)
+        assert (result.returncode, result.stderr) == (0, ""), result.stderr
+        pictures[scale] = iio.imread(tmp_path / f"{scale}.png").astype(int)
+    for scale in ("1e-5", "1e-8"):
+        assert np.abs(pictures[scale] - pictures["1"]).mean() < 1.0, scale
+
+
+@pytest.mark.parametrize(
+    "matrix, expected",
+    [
+        (np.diag([1.0, 1e-10, 1.0, 1.0]), "is singular"),  # flat relative to its own scale
+        (np.diag([1e-8, 1e-8, 1e-18, 1.0]), "is singular"),
+        (np.diag([0.0, 0.0, 0.0, 1.0]), "is singular"),
+        (np.diag([1e300, 1e300, 1e300, 1.0]), "has entries too large: 1e+300"),
+        (np.diag([1e200, 1e200, 1e-200, 1.0]), "has entries too large: 1e+200"),
+    ],
+)
+def test_a_flat_or_huge_transform_is_refused_in_one_line(matrix, expected):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy overflow warning on the way
+        with pytest.raises(InputError, match=re.escape(expected)) as excinfo:
+            as_transform(matrix)
+    assert "\n" not in str(excinfo.value)
+    for scale in (1e-5, 1e-8, 1e-30, 1e30):
+        assert as_transform(np.diag([scale, scale, scale, 1.0]))[0, 0] == scale
+
+
+@pytest.mark.parametrize(
+    "placement, value",
+    [
+        ("scale = 1e300", "1e+300"),
+        ("translate = [1e308, 0, 0]", "1e+308"),
+        ("scale = [1e200, 1e200, 1e-200]", "1e+200"),
+    ],
+)
+def test_a_transform_near_the_float64_limit_is_one_line_naming_it(tmp_path, placement, value):
+    (tmp_path / "s.toml").write_text(f'[[object]]\nmesh = "teapot"\n{placement}\n')
+    result = run_in_process(["render", "s.toml", "-o", "out.png", "--size", "32x24"], tmp_path)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1, result.stderr  # no numpy warning before it
+    assert f"[[object]] 1: transform has entries too large: {value}" in lines[0], lines[0]
+    assert not (tmp_path / "out.png").exists()

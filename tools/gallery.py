@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Render the README's pictures into docs/ (small greyscale PNGs).
+"""Render the pictures of README.md and docs/ into docs/ (small greyscale PNGs).
 
     .venv/bin/python tools/gallery.py                 # every picture
     .venv/bin/python tools/gallery.py knot uv_modes   # only the named entries (ENTRIES)
@@ -161,7 +161,7 @@ def normals_picture(normals: np.ndarray, covered: np.ndarray) -> np.ndarray:
 
 
 def billboard_pictures() -> None:
-    """The Figure 6 analogue (README, Billboards): (a) the vase drawing (vkhatch/data/vase.py),
+    """The Figure 6 analogue (docs/scenes.md, Billboards): (a) the vase drawing (vkhatch/data/vase.py),
     (b) its primitives' normals from the GPU pass beside shape = "auto"'s, (c) docs/figure6.toml
     rendered, then the vase cropped from it under two lights and shaped "auto"."""
     from vkhatch.data.vase import PAPER, PRIMITIVES, vase_drawing
@@ -196,7 +196,7 @@ def billboard_pictures() -> None:
 
 
 def scene_picture() -> None:
-    """docs/example_scene.toml: four objects in four styles in one frame (README, Scene files)."""
+    """docs/example_scene.toml: four objects in four styles in one frame (docs/scenes.md, Scene files)."""
     with Renderer((960, 540)) as renderer:
         from vkhatch.io.scene_file import load_scene
 

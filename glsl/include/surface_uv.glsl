@@ -1,4 +1,4 @@
-// The surface parametrizations of one pixel that the hatching passes draw with (README
+// The surface parametrizations of one pixel that the hatching passes draw with (docs/styles.md,
 // "Parametrizations"; twin: vkhatch/reference/surface_uv.py), by the style's `uv`:
 //   UV_MESH       the uv channel (the mesh's UVs; the box projection for meshes without):
 //                 one parametrization of weight 1.

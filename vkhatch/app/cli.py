@@ -12,9 +12,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.metadata
 import re
 import sys
 import threading
+import tomllib
 import typing
 import warnings
 from pathlib import Path
@@ -115,15 +117,31 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+# The options whose value is a vector of numbers (comma-separated, or WIDTHxHEIGHT), in every subcommand.
+VECTOR_OPTIONS = ("--camera", "--light", "--color", "--background", "--specular", "--size")
+
+
 def join_negative_values(argv: list[str]) -> list[str]:
-    """`--light -1,0,1` would read as an option to argparse: pass it as `--light=-1,0,1`."""
+    """`--camera -3,2,5` would read as an option to argparse (it takes only plain numbers like -3
+    as values): pass a vector option's value that starts with a minus as `--camera=-3,2,5`."""
     out: list[str] = []
-    for arg in argv:
-        if out and out[-1] == "--light" and arg.startswith("-") and (arg[1:2].isdigit() or arg[1:2] == "."):
-            out[-1] = f"--light={arg}"
+    for i, arg in enumerate(argv):
+        if arg == "--":  # after `--` everything is positional
+            return out + argv[i:]
+        if out and out[-1] in VECTOR_OPTIONS and re.match(r"-\.?[0-9]", arg):
+            out[-1] = f"{out[-1]}={arg}"
         else:
             out.append(arg)
     return out
+
+
+def package_version() -> str:
+    """The installed package's version, or the checkout's pyproject.toml where it is not installed."""
+    try:
+        return importlib.metadata.version("vkhatch")
+    except importlib.metadata.PackageNotFoundError:
+        pyproject = Path(__file__).resolve().parents[2] / "pyproject.toml"
+        return tomllib.loads(pyproject.read_text())["project"]["version"]
 
 
 def style_options() -> list[tuple[str, str, dict]]:
@@ -186,7 +204,7 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
         "--quality",
         choices=tuple(QUALITIES),
         default=None,
-        help="quality preset: supersampling, filter, G-buffer precision, antialiasing (README: Accuracy vs time)",
+        help="quality preset: supersampling, filter, G-buffer precision, antialiasing (docs/accuracy.md)",
     )
     parser.add_argument(
         "--brush-text", default=None, help="paint with a word brush: uni-coloured strokes in the form of TEXT"
@@ -201,6 +219,7 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="vkhatch", description="Pen-and-ink hatching of 3D meshes on Vulkan.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     render = commands.add_parser("render", help="render a mesh to a picture")
     render.add_argument(

@@ -5,7 +5,7 @@ On a camera-facing plane (a synthetic G-buffer: constant normal, UVs ramping at 
 intensity is the light's strength I. The *tone* is the mean output luminance over whole
 texture tiles divided by the paper's luminance; a style's target is
 ``tone_floor + (1 - tone_floor) * g(I)`` with ``g(I) = I`` (``tone_curve = "linear"``) or
-``I ** gamma`` (a number). Used by tests/test_tone.py, tools/tone_figure.py and the README.
+``I ** gamma`` (a number). Used by tests/test_tone.py, tools/tone_figure.py and docs/styles.md (Tone).
 
 Whole tiles: a tile spans ``texture_size / density`` pixels; the plane is one tile (at 0.5
 and 1 texel per pixel for a 512-texel texture: 1024 and 512 pixels a side) or 256 pixels

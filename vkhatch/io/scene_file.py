@@ -1,6 +1,6 @@
 """Scenes read from files: TOML scene files and glTF scenes (`load_scene`).
 
-A TOML scene file (README "Scene files" is the reference):
+A TOML scene file (docs/scenes.md, "Scene files", is the reference):
 
     paper = [1.0, 0.98, 0.94]            # one sheet for the whole picture (default: each style's)
 

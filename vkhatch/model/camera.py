@@ -92,8 +92,9 @@ def fit_camera(
     tan_y = math.tan(math.radians(fov_y_deg) / 2) * margin
     tan_x = tan_y * aspect
     # A point at depth z (toward the camera) projects inside the frame if distance >= z + |x| / tan_x.
-    distance = float(max(np.max(z + np.abs(x) / tan_x), np.max(z + np.abs(y) / tan_y), 1e-6))
-    radius = max(mesh.radius, 1e-6)
+    # The floors only keep a mesh of no extent off zero: a tiny mesh (a scale of 1e-8) is framed as any other.
+    distance = float(max(np.max(z + np.abs(x) / tan_x), np.max(z + np.abs(y) / tan_y), 1e-30))
+    radius = max(mesh.radius, 1e-30)
     return Camera(
         eye=tuple(center + distance * toward_camera),
         target=tuple(center),

@@ -31,7 +31,7 @@ def _toned(goal: float, n: int = 4, **fields) -> HatchingStyle:
     """A preset built to its tone (vkhatch.model.tone.toned_style): `n` applications on the
     intervals of the tone target and the coverage they need to reach the `goal` floor, or,
     for a lookup style whose strokes cannot reach it, the darkest floor the most coverage
-    allows (the style then declares that lighter floor; the README and tests/test_tone.py
+    allows (the style then declares that lighter floor; docs/styles.md (Tone) and tests/test_tone.py
     report it against the goal)."""
     style = HatchingStyle(**fields)
     floor = goal

@@ -1,5 +1,5 @@
-"""Quality presets: named points of the accuracy-vs-time front (tools/accuracy.py, README
-"Accuracy vs time"). Each sets the supersampling of the G-buffer and passes, the stroke
+"""Quality presets: named points of the accuracy-vs-time front (tools/accuracy.py,
+docs/accuracy.md). Each sets the supersampling of the G-buffer and passes, the stroke
 filter and the threshold antialiasing; `Renderer(quality=...)`, `render(quality=...)`,
 `vkhatch render --quality` and the style-file key `quality` take them."""
 
@@ -20,7 +20,7 @@ class Quality:
     precision: str = "float16"  # of the G-buffer's normal and UV-derivative channels
 
 
-# Chosen from the front of tools/accuracy.py's study (README "Accuracy vs time"): draft is its
+# Chosen from the front of tools/accuracy.py's study (docs/accuracy.md): draft is its
 # fastest trilinear point; default is the renderer's own default (the exact filter the twin
 # holds to every pixel); high its 2x2 knee; reference the most accurate GPU configuration
 # (not the float64 twin). float32 G-buffers measured no more accurate. Since the

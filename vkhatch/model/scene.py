@@ -23,6 +23,8 @@ from vkhatch.model.presets import preset_style
 from vkhatch.model.style import HatchingStyle
 
 MAX_OBJECTS = 4096  # object ids are stored in the G-buffer's object-id channel
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+SINGULAR_RATIO = 1e-9  # smallest / largest singular value below it: flattened far below float32's precision
 
 
 def as_transform(value: object, argument: str = "transform") -> np.ndarray:
@@ -39,7 +41,15 @@ def as_transform(value: object, argument: str = "transform") -> np.ndarray:
         raise InputError(f"{argument} has a non-finite entry")
     if not np.allclose(matrix[3], (0, 0, 0, 1)):
         raise InputError(f"{argument} must be affine (last row 0 0 0 1), got {matrix[3].tolist()}")
-    if abs(np.linalg.det(matrix[:3, :3])) < 1e-12:
+    largest = float(np.abs(matrix).max())
+    if largest > FLOAT32_MAX:  # the GPU draws in float32 (and the framing would overflow first)
+        raise InputError(f"{argument} has entries too large: {largest:g}, beyond the float32 range the GPU uses")
+    # Singular relative to its own scale, so a tiny uniform scale (micrometres to metres) is not:
+    # its singular values, of the matrix scaled to entries at most 1 (no overflow or underflow).
+    linear = matrix[:3, :3]
+    size = float(np.abs(linear).max())
+    singular = np.linalg.svd(linear / size, compute_uv=False) if size > 0.0 else np.zeros(3)  # largest first
+    if size == 0.0 or singular[-1] < SINGULAR_RATIO * singular[0]:
         raise InputError(f"{argument} is singular (it flattens the object)")
     return matrix
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from vkhatch.errors import InputError
 from vkhatch.gpu.memory import FORMATS
-from vkhatch.graph.gbuffer import CHANNELS, ordered_channels
+from vkhatch.graph.gbuffer import CHANNELS, check_precision, ordered_channels
 from vkhatch.graph.pass_interface import (
     FIRST,
     LAST,
@@ -238,6 +238,9 @@ def plan_scene(
 def explain_scene(plan: ScenePlan, precision: str = "float16") -> list[PlanRow]:
     """The plan as rows (like `vkhatch.plan.frame.explain`): passes per group, allocations with
     their bytes (the G-buffer at `precision`), the variants, and what was left out and why."""
+    if not isinstance(plan, ScenePlan):
+        raise InputError(f"plan must be a vkhatch.ScenePlan (from plan_scene), got {type(plan).__name__} {plan!r}")
+    check_precision(precision)
     factor = plan.supersample
     width, height = plan.size[0] * factor, plan.size[1] * factor  # every image at the render size
     pixels = width * height

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from vkhatch.checks import real
 from vkhatch.errors import InputError
 from vkhatch.graph.gbuffer import check_precision
 from vkhatch.model.light import Light
@@ -46,16 +47,23 @@ def as_lights(spec: LightSpec | None) -> tuple[Light, ...]:
         raise InputError(f"light must be a Light, a direction (x, y, z) or a list of them, got {spec!r}")
     items = list(spec)
     if len(items) in (3, 4) and all(isinstance(v, (int, float, np.number)) for v in items):
-        return (_light_from_numbers(items),)
-    return tuple(item if isinstance(item, Light) else _light_from_numbers(list(item)) for item in items)
+        return (_light_from_numbers(items, "light"),)
+    return tuple(item if isinstance(item, Light) else _light_from_numbers(item, f"light[{i}]")
+                 for i, item in enumerate(items))  # fmt: skip
 
 
-def _light_from_numbers(values: list) -> Light:
-    """(x, y, z) or (x, y, z, intensity)."""
-    if len(values) not in (3, 4):
-        raise InputError(f"a light is (x, y, z) or (x, y, z, intensity), got {values!r}")
-    direction = tuple(float(v) for v in values[:3])
-    return Light(direction=direction, intensity=float(values[3])) if len(values) == 4 else Light(direction=direction)
+def _light_from_numbers(values: object, argument: str) -> Light:
+    """(x, y, z) or (x, y, z, intensity); anything else is refused naming `argument` (e.g. light[2])."""
+    usage = f"{argument}: a light is (x, y, z) or (x, y, z, intensity), or a vkhatch.Light"
+    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        raise InputError(f"{usage}, got {values!r}")
+    numbers = list(values)
+    if len(numbers) not in (3, 4):
+        raise InputError(f"{usage}, got {values!r}")
+    direction = tuple(real(f"{argument} direction", v) for v in numbers[:3])
+    if len(numbers) == 4:
+        return Light(direction=direction, intensity=real(f"{argument} intensity", numbers[3]))
+    return Light(direction=direction)
 
 
 def quality_settings(quality: str | None) -> tuple[int, str]:

@@ -318,7 +318,7 @@ class Renderer:
     def set_scene(self, scene: Scene) -> None:
         """Draw a scene: several objects, each in its own style, in one frame.
 
-        What runs again follows from what changed since the last scene (README, Scenes):
+        What runs again follows from what changed since the last scene (docs/scenes.md):
         styles or specular terms only: the compute passes (and the classification when the
         objects' groups changed), no rasterization; objects' meshes, transforms, colours or
         the camera: rasterization too. A style no group had before makes only its passes."""

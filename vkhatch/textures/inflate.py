@@ -47,7 +47,10 @@ def inflate_normals(coverage: np.ndarray, smoothing: float | None = None) -> np.
         radius[1:] = ndimage.maximum(distance, labels, index=np.arange(1, count + 1))
     r = radius[labels]
     height = np.sqrt(np.maximum(distance * (2.0 * r - distance), 0.0))
-    grad_row, grad_col = np.gradient(ndimage.gaussian_filter(distance, smoothing))
+    smoothed = ndimage.gaussian_filter(distance, smoothing)
+    # np.gradient needs two texels along an axis; a drawing one texel high or wide is flat along it.
+    grad_row, grad_col = (np.gradient(smoothed, axis=k) if smoothed.shape[k] > 1 else np.zeros_like(smoothed)
+                          for k in (0, 1))  # fmt: skip
     with np.errstate(divide="ignore", invalid="ignore"):
         slope = np.where(height > 0.0, (r - distance) / height, 1e6)  # h'(d); the edge: vertical
     # Drawing frame: x = column, y = -row; n ~ (-dh/dx, -dh/dy, 1).
