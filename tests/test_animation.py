@@ -107,6 +107,33 @@ def test_cli_turntable_writes_mp4_gif_and_frames(tmp_path, api_pictures):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frames", "spin.gif", "spin.mp4"]
 
 
+@pytest.mark.parametrize(
+    "size, frames, style",
+    [
+        ((160, 120), 3, None),
+        ((160, 120), 6, None),
+        ((64, 48), 4, None),
+        ((64, 48), 3, "pointillism"),
+        ((80, 60), 5, "pointillism"),
+    ],
+)
+def test_gif_frames_share_one_mode_and_read_back(tmp_path, size, frames, style):
+    """Pillow's optimizer gave some grey frames a palette of their own (mode P among L frames),
+    which imageio refused ("No packer found from P to L"). Every frame is now written in one mode."""
+    args = ["turntable", "-o", "t.gif", "--frames", str(frames), "--size", f"{size[0]}x{size[1]}", "--quiet"]
+    result = run_in_process(args + (["--style", style] if style else []), tmp_path)
+    assert result.returncode == 0, result.stderr + result.crash
+    gif = iio.imread(tmp_path / "t.gif", index=None)
+    gif = gif if gif.ndim == 4 else np.repeat(gif[..., None], 3, axis=3)
+    assert gif.shape == (frames, size[1], size[0], 3)
+    pictures = turntable(None, None, frames=frames, size=size, style=style).pictures
+    for g, p in zip(gif, pictures, strict=True):
+        if style is None:
+            assert np.array_equal(g, p)  # grey levels: lossless
+        else:
+            assert np.abs(g.astype(int) - p).mean() < 8  # one shared 256-colour palette
+
+
 def test_odd_sizes_make_an_mp4(tmp_path):
     import imageio_ffmpeg
 

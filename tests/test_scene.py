@@ -473,3 +473,30 @@ def test_restyling_a_scene_without_a_camera_fits_its_camera_once(gpu, meshes, mo
         renderer.set_object_transform("ball", moved(8.0))
         assert len(fitted) == 2
         assert renderer.scene_plan.camera == plan_scene(renderer.scene, SIZE).camera
+
+
+@pytest.mark.parametrize(
+    "offset",
+    [
+        (-0.4489235373761842, 1.1666248223613622, 0.42054635711005783),
+        (-0.3954233553418174, -0.5959045494616526, 1.8965377179459524),
+    ],
+)
+def test_a_zero_area_mesh_draws_nothing(gpu, meshes, offset):
+    """Collinear corners, rounded to float32 and projected, made a sliver that covered a pixel
+    with normal 0 (NaN once normalized), which the outline drew black. A zero-area face covers nothing."""
+    teapot = meshes[0]
+    line = load_mesh(trimesh.Trimesh([[0, 0, 0], [1, 0.5, 0.25], [2, 1, 0.5]], [[0, 1, 2]], process=False))
+    placed = np.eye(4)
+    placed[:3, 3] = offset  # where the sliver crossed a pixel centre
+    camera = vkhatch.Camera(eye=(3.0, 2.0, 5.0), target=(0.0, 0.5, 0.0))
+    alone = Scene((SceneObject(teapot, style="ink", name="teapot"),), camera=camera)
+    both = Scene(alone.objects + (SceneObject(line, placed, "ink", name="line"),), camera=camera)
+    with Renderer((96, 72), context=gpu) as renderer:
+        renderer.set_scene(alone)
+        expected = renderer.render()
+        renderer.set_scene(both)
+        picture = renderer.render()
+        gbuffer = renderer.gbuffer_arrays()
+    assert not any(np.isnan(v).any() for v in gbuffer.values() if v.dtype.kind == "f")
+    assert np.array_equal(picture, expected)

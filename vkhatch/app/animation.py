@@ -301,30 +301,41 @@ class Mp4Writer(VideoFile):
 
 
 class GifWriter(VideoFile):
-    """An endlessly looping GIF. Greyscale frames are kept as 8-bit grey, colour frames as
-    adaptive palettes; frame times are whole hundredths of a second (GIF's unit)."""
+    """An endlessly looping GIF, every frame in one mode: all-grey turntables as 8-bit grey
+    (lossless), colour ones as one adaptive palette shared by every frame; frame times are whole
+    hundredths of a second (GIF's unit)."""
 
     def __init__(self, path: Path, fps: float) -> None:
         super().__init__(path, fps)
-        self._images: list = []
+        self._frames: list[np.ndarray] = []  # grey frames kept as (h, w), colour ones as (h, w, 3)
 
     def write(self, frame: np.ndarray) -> None:
-        from PIL import Image
-
         if np.array_equal(frame[..., 0], frame[..., 1]) and np.array_equal(frame[..., 0], frame[..., 2]):
-            image = Image.fromarray(np.ascontiguousarray(frame[..., 0]), mode="L")
+            self._frames.append(np.ascontiguousarray(frame[..., 0]))
         else:
-            image = Image.fromarray(np.ascontiguousarray(frame), mode="RGB").quantize(colors=256)
-        self._images.append(image)
+            self._frames.append(np.ascontiguousarray(frame[..., :3]))
         self.frames += 1
 
+    def _images(self) -> list:
+        """The frames as Pillow images of one mode. Mixed modes (or per-frame palettes that Pillow's
+        optimizer makes grey for some frames only) give GIFs that readers such as imageio refuse."""
+        from PIL import Image
+
+        if all(f.ndim == 2 for f in self._frames):
+            return [Image.fromarray(f, mode="L") for f in self._frames]
+        rgb = [np.repeat(f[..., None], 3, axis=2) if f.ndim == 2 else f for f in self._frames]
+        sample = rgb[:: max(1, len(rgb) // 8)]  # a few frames spread over the orbit choose the palette
+        palette = Image.fromarray(np.concatenate(sample, axis=0), mode="RGB").quantize(colors=256)
+        return [Image.fromarray(f, mode="RGB").quantize(palette=palette, dither=Image.Dither.NONE) for f in rgb]
+
     def _finish(self) -> None:
-        if not self._images:
+        if not self._frames:
             raise InputError("no frames to write")
         duration = max(2, round(100.0 / self.fps)) * 10  # ms, in GIF's hundredths
-        first, *rest = self._images
-        first.save(self.tmp, format="GIF", save_all=True, append_images=rest, duration=duration, loop=0, optimize=True)
-        self._images = []
+        first, *rest = self._images()
+        # optimize=False: the optimizer would give each frame a palette of its own, grey for some only.
+        first.save(self.tmp, format="GIF", save_all=True, append_images=rest, duration=duration, loop=0, optimize=False)
+        self._frames = []
 
 
 class FrameFolder(FrameWriter):

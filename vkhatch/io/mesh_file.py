@@ -78,11 +78,18 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
     face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     lengths = np.linalg.norm(face_normals, axis=1, keepdims=True)
     face_normals = np.divide(face_normals, lengths, out=np.zeros_like(face_normals), where=lengths > 0)
+    # A zero-area face covers nothing, but its corners, rounded to float32 and projected, can make a
+    # sliver the rasterizer fills with a pixel of normal 0 (NaN once normalized): collapse it onto
+    # its first corner, which no rasterizer covers. The face stays, so empty_picture_reason sees it.
+    degenerate = lengths[:, 0] == 0
+    corners = np.where(degenerate[:, None, None], corners[:, :1], corners)
 
     normals = _vertex_normals(mesh)[faces]
     normal_len = np.linalg.norm(normals, axis=2, keepdims=True)
     broken = ~np.isfinite(normals).all(axis=2, keepdims=True) | (normal_len < 1e-12)
     normals = np.where(broken, face_normals[:, None, :], normals)
+    unset = np.linalg.norm(normals, axis=2, keepdims=True) < 1e-12  # a degenerate face's: finite all the same
+    normals = np.where(unset, np.array([0.0, 0.0, 1.0]), normals)
 
     uv = getattr(mesh.visual, "uv", None)
     has_uv = uv is not None and len(uv) == len(vertices) and bool(np.isfinite(uv).all())

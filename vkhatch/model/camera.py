@@ -92,9 +92,11 @@ def fit_camera(
     tan_y = math.tan(math.radians(fov_y_deg) / 2) * margin
     tan_x = tan_y * aspect
     # A point at depth z (toward the camera) projects inside the frame if distance >= z + |x| / tan_x.
-    # The floors only keep a mesh of no extent off zero: a tiny mesh (a scale of 1e-8) is framed as any other.
-    distance = float(max(np.max(z + np.abs(x) / tan_x), np.max(z + np.abs(y) / tan_y), 1e-30))
+    # The floors keep the eye off the target (relative to the mesh's size, so a tiny mesh, a
+    # scale of 1e-8, is framed as any other): every vertex may lie behind the centre, as for a
+    # mesh whose zero-area faces were collapsed onto points.
     radius = max(mesh.radius, 1e-30)
+    distance = float(max(np.max(z + np.abs(x) / tan_x), np.max(z + np.abs(y) / tan_y), 1e-6 * radius))
     return Camera(
         eye=tuple(center + distance * toward_camera),
         target=tuple(center),
