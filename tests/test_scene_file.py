@@ -640,3 +640,35 @@ def test_a_transform_near_the_float64_limit_is_one_line_naming_it(tmp_path, plac
     assert result.returncode == 2 and len(lines) == 1, result.stderr  # no numpy warning before it
     assert f"[[object]] 1: transform has entries too large: {value}" in lines[0], lines[0]
     assert not (tmp_path / "out.png").exists()
+
+
+@pytest.mark.parametrize(
+    "table, named",
+    [
+        ('[[object]]\nmesh = { primitive = "box", extents = [1e300, 1e300, 1e300] }\n', "mesh extents [1e+300"),
+        ('[[billboard]]\nimage = "vase"\nheight = 1e300\n', "height 1e+300 is beyond the float32 range"),
+    ],
+    ids=["box-extents", "billboard-height"],
+)
+def test_sizes_near_the_float64_limit_are_one_line_naming_them(tmp_path, table, named):
+    """Refused before trimesh or the quad's arithmetic overflows: no numpy warning first."""
+    (tmp_path / "s.toml").write_text(table)
+    result = run_in_process(["render", "s.toml", "-o", "out.png", "--size", "32x24"], tmp_path)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1, result.stderr
+    assert named in lines[0] and "float32 range" in lines[0], lines[0]
+    assert not (tmp_path / "out.png").exists()
+
+
+def test_a_gltf_node_near_the_float64_limit_is_one_line_naming_it(tmp_path):
+    scene = trimesh.Scene()
+    far = np.eye(4)
+    far[0, 3] = 1e300
+    scene.add_geometry(trimesh.creation.box(), transform=far)
+    scene.add_geometry(trimesh.creation.icosphere())
+    scene.export(tmp_path / "far.glb")
+    result = run_in_process(["render", "far.glb", "-o", "out.png", "--size", "32x24"], tmp_path)
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and len(lines) == 1, result.stderr
+    assert "entries too large: 1e+300" in lines[0], lines[0]
+    assert not (tmp_path / "out.png").exists()

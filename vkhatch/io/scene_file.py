@@ -66,7 +66,7 @@ from vkhatch.model.camera import Camera, camera_toward
 from vkhatch.model.light import Light, Material
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.presets import PRESETS
-from vkhatch.model.scene import Scene, SceneObject, as_transform
+from vkhatch.model.scene import FLOAT32_MAX, Scene, SceneObject, as_transform
 from vkhatch.model.style import HatchingStyle
 
 GLTF_SUFFIXES = (".glb", ".gltf")
@@ -324,6 +324,8 @@ class _SceneReader:
                     raise InputError(f"{what} must be from {low} to {high}, got {value!r}")
             elif not all(math.isfinite(v) and v > 0 for v in numbers):
                 raise InputError(f"{what} must be positive, got {table[key]!r}")
+            elif max(numbers) > FLOAT32_MAX:  # refused before trimesh builds it (its arithmetic overflows)
+                raise InputError(f"{what} {table[key]!r} is beyond the float32 range the GPU uses")
             arguments[key] = value
         cache_key = (kind, tuple(sorted(arguments.items())))
         if cache_key not in self.meshes:

@@ -32,6 +32,7 @@ from vkhatch.errors import InputError
 from vkhatch.model.mesh import VERTEX_FLOATS, MeshData
 from vkhatch.textures.image_file import read_image_file, unit_pixels
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 MAX_PRIMITIVES = 16  # the normal-map pass's uniform block holds this many
 
 PRIMITIVE_KINDS = ("sphere", "ellipsoid", "capsule", "cylinder", "box", "cone")
@@ -198,6 +199,8 @@ class Billboard:
         height = finite(f"{what} height", self.height)
         if height <= 0.0:
             raise InputError(f"{what} height must be positive, got {height:g}")
+        if height > FLOAT32_MAX:  # refused before the quad's vertices overflow (with numpy's warnings)
+            raise InputError(f"{what} height {height:g} is beyond the float32 range the GPU uses")
         set_(self, "height", height)
         set_(self, "facing", choice(f"{what} facing", self.facing, FACINGS))
         if self.uv_density is not None:
