@@ -121,7 +121,7 @@ class Renderer:
         self._pass_instances: dict[tuple, ComputePass] = {}
         self._classified_groups: tuple | None = None
         self.passes = self._frame_passes(self.plan, self.style, None)
-        self._apply_variants(self.passes)
+        self._configure_passes(self.passes)
         self.graph.build(self.passes)
         self.raster_queries = self._keep(TimestampQueries(ctx, 2))
         self.fence = self._keep(Fence(ctx))
@@ -145,7 +145,7 @@ class Renderer:
             passes.append(self._pass_instances[key])
         return passes
 
-    def _apply_variants(self, passes: Sequence[ComputePass]) -> None:
+    def _configure_passes(self, passes: Sequence[ComputePass]) -> None:
         """Tell every pass what its objects call for (`ComputePass.configure`): whether a
         material has specular (else the highlight code is left out), whether the object ids
         are rasterized."""
@@ -267,7 +267,7 @@ class Renderer:
                 raise
             return
         self.material = material
-        self._apply_variants(self.passes)  # specular turned on or off: another variant
+        self._configure_passes(self.passes)  # specular turned on or off: another variant
         self.graph.update(self.passes)
         self._upload_lights()
 
@@ -403,7 +403,7 @@ class Renderer:
         for compute_pass in passes:
             once = compute_pass.runs != PER_GROUP or plan is None or not plan.groups
             compute_pass.set_style(self.style if once else plan.groups[compute_pass.group or 0].style)
-        self._apply_variants(passes)
+        self._configure_passes(passes)
         self.passes = passes
         self.graph.update(self.passes)
 
