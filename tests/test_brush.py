@@ -516,8 +516,9 @@ def test_style_changes_rerun_compute_passes_only(gpu):
         assert renderer.stats["raster_passes"] == 1
         for kind in ("pipeline", "image"):
             assert gpu.created[kind] == created.get(kind, 0), f"a style change made a new {kind}"
-        # Each upload makes one staging buffer and one fence, and frees them: no buffer is kept.
-        assert gpu.created["buffer"] - created["buffer"] == gpu.created["fence"] - created["fence"] > 0
+        # Uploads go through the context's kept staging buffer, command buffer and fence: none is made.
+        for kind in ("buffer", "fence", "command_buffer"):
+            assert gpu.created[kind] == created.get(kind, 0), f"a style change made a new {kind}"
     assert all(not np.array_equal(a, b) for a, b in zip(pictures[:-1], pictures[1:], strict=True))
     assert np.array_equal(pictures[0], pictures[-1])  # back to pointillism: the same picture
 

@@ -15,6 +15,7 @@ from vkhatch.gpu import drivers, validation
 from vkhatch.gpu.commands import CommandBuffer, Fence, submit_and_wait
 from vkhatch.gpu.context import GpuContext, list_devices
 from vkhatch.gpu.memory import Buffer
+from vkhatch.model.presets import PRESETS
 from vkhatch.rendering.renderer import Renderer
 
 
@@ -215,3 +216,18 @@ def test_a_failing_vulkan_call_is_a_device_error_naming_it():
             r"(vkCreateBuffer|vkAllocateMemory) failed: VK_ERROR_OUT_OF_(DEVICE|HOST)_MEMORY", str(info.value)
         )
         assert ctx.live_resources == 0  # the half-made buffer was released
+
+
+def test_preset_changes_make_no_vulkan_object_once_every_preset_was_drawn(gpu):
+    """Restyling uploads stroke and brush textures: through the context's kept staging buffer,
+    command buffer and fence (vkhatch/gpu/commands.py Transfers), so a round of every preset,
+    once each has been drawn since the G-buffer last grew, creates no Vulkan object."""
+    with Renderer((64, 48), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        for _ in range(2):  # the first round grows the G-buffer (base colour), the second makes the passes again
+            for name in PRESETS:
+                renderer.render(style=name)
+        created = dict(gpu.created)
+        for name in PRESETS:
+            renderer.render(style=name)
+        assert dict(gpu.created) == created

@@ -178,17 +178,73 @@ def copy_image_to_buffer(
 
 @contextmanager
 def one_shot(ctx: GpuContext) -> Iterator[object]:
-    """Record commands, then submit them and wait. Creates (and frees) its own objects."""
-    with CommandBuffer(ctx) as command, Fence(ctx) as fence:
-        with command.record() as cmd:
+    """Record commands, then submit them and wait, on the context's kept command buffer and
+    fence (`Transfers`; a one_shot inside another makes its own)."""
+    kit = transfers(ctx)
+    if kit.recording:
+        with CommandBuffer(ctx) as command, Fence(ctx) as fence:
+            with command.record() as cmd:
+                yield cmd
+            submit_and_wait(ctx, [command], fence)
+        return
+    kit.recording = True
+    try:
+        with kit.command.record() as cmd:
             yield cmd
-        submit_and_wait(ctx, [command], fence)
+        submit_and_wait(ctx, [kit.command], kit.fence)
+    finally:
+        kit.recording = False
+
+
+STAGING_KEPT = 16 << 20  # bytes: a staging buffer up to this size is kept for the next transfer
+STAGING_USAGE = vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
+
+
+class Transfers:
+    """What a context's one-shot uploads and downloads reuse: one command buffer, one fence
+    and a host-visible staging buffer (grown as needed, up to STAGING_KEPT bytes), so that a
+    restyle that uploads textures makes no Vulkan object once warm. The context closes them."""
+
+    def __init__(self, ctx: GpuContext) -> None:
+        self.ctx = ctx
+        self.command = CommandBuffer(ctx)
+        self.fence = Fence(ctx)
+        self.staging: Buffer | None = None
+        self.recording = False
+        self.staging_in_use = False
+
+
+def transfers(ctx: GpuContext) -> Transfers:
+    """The context's Transfers, made with its first one-shot transfer."""
+    if ctx.transfers is None:
+        ctx.transfers = Transfers(ctx)
+    return ctx.transfers
+
+
+@contextmanager
+def staging_buffer(ctx: GpuContext, nbytes: int) -> Iterator[Buffer]:
+    """A host-visible buffer of at least `nbytes`: the kept one where it is free and small
+    enough, else one of its own, freed after."""
+    kit = transfers(ctx)
+    if nbytes > STAGING_KEPT or kit.staging_in_use:
+        with Buffer(ctx, nbytes, STAGING_USAGE, host=True) as own:
+            yield own
+        return
+    if kit.staging is None or kit.staging.size < nbytes:
+        if kit.staging is not None:
+            kit.staging.close()
+        kit.staging = Buffer(ctx, max(nbytes, 1 << 20), STAGING_USAGE, host=True)
+    kit.staging_in_use = True
+    try:
+        yield kit.staging
+    finally:
+        kit.staging_in_use = False
 
 
 def upload_buffer(ctx: GpuContext, buffer: Buffer, data: np.ndarray) -> None:
     """Fill a device buffer through a host-visible staging buffer."""
     raw = np.ascontiguousarray(data)
-    with Buffer(ctx, raw.nbytes, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, host=True) as staging:
+    with staging_buffer(ctx, raw.nbytes) as staging:
         staging.write(raw)
         with one_shot(ctx) as cmd:
             vk.vkCmdCopyBuffer(cmd, staging.handle, buffer.handle, 1, [vk.VkBufferCopy(size=raw.nbytes)])
@@ -203,7 +259,7 @@ def upload_image(ctx: GpuContext, image: Image, levels: Sequence[np.ndarray], fi
         raise ValueError(f"image has {image.mip_levels} levels, got {len(levels)} arrays")
     raws = [np.ascontiguousarray(level) for level in levels]
     offsets = np.cumsum([0] + [r.nbytes for r in raws])
-    with Buffer(ctx, int(offsets[-1]), vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT, host=True) as staging:
+    with staging_buffer(ctx, int(offsets[-1])) as staging:
         regions = []
         for level, (raw, offset) in enumerate(zip(raws, offsets[:-1], strict=True)):
             width, height = image.level_extent(level)
@@ -239,7 +295,7 @@ def upload_image(ctx: GpuContext, image: Image, levels: Sequence[np.ndarray], fi
 def download_image(ctx: GpuContext, image: Image, layout: int, dtype, channels: int) -> np.ndarray:
     """Read level 0 of an image that is in `layout`, returning (height, width, channels)."""
     nbytes = image.width * image.height * channels * np.dtype(dtype).itemsize
-    with Buffer(ctx, nbytes, vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT, host=True) as staging:
+    with staging_buffer(ctx, nbytes) as staging:
         with one_shot(ctx) as cmd:
             image_barrier(
                 cmd, image, layout, vk.VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
@@ -256,4 +312,5 @@ def download_image(ctx: GpuContext, image: Image, layout: int, dtype, channels: 
                 vk.VK_PIPELINE_STAGE_TRANSFER_BIT, vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
                 vk.VK_ACCESS_TRANSFER_READ_BIT, vk.VK_ACCESS_MEMORY_READ_BIT | vk.VK_ACCESS_MEMORY_WRITE_BIT,
             )  # fmt: skip
-        return staging.read(dtype).reshape(image.height, image.width, channels)
+        count = image.width * image.height * channels
+        return staging.read(dtype, count=count).reshape(image.height, image.width, channels)

@@ -74,6 +74,7 @@ class GpuContext:
         self._children: list[_Releasable] = []
         self.created: Counter[str] = Counter()  # Vulkan objects created, by kind
         self.stalled = False  # set while submitted work has outlived a fence timeout
+        self.transfers = None  # the one-shot transfers' kept objects (vkhatch/gpu/commands.py Transfers)
         self._closed = False
 
     def _create_instance(self, validation: bool) -> None:
