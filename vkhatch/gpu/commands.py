@@ -206,7 +206,6 @@ class Transfers:
     restyle that uploads textures makes no Vulkan object once warm. The context closes them."""
 
     def __init__(self, ctx: GpuContext) -> None:
-        self.ctx = ctx
         self.command = CommandBuffer(ctx)
         self.fence = Fence(ctx)
         self.staging: Buffer | None = None

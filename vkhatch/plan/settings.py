@@ -90,18 +90,9 @@ def frame_settings(
 ) -> FrameSettings:
     """`quality` (a preset name; by default the style's own) sets the filter, antialiasing,
     supersampling and precision; `supersample` and `precision` override the preset's."""
-    style, factor = styled_quality(style, quality, supersample)
-    _, preset_precision = quality_settings(quality if quality is not None else style.quality)
-    return FrameSettings(style, factor, check_precision(preset_precision if precision is None else precision))
-
-
-def styled_quality(style: HatchingStyle, quality: str | None, supersample: int | None) -> tuple[HatchingStyle, int]:
-    """The style with the quality preset's filter and antialiasing (`quality`; a style's
-    own `quality` was applied when it was made), and the supersampling factor
-    (`supersample`, else the preset's, else 1)."""
-    factor, _ = quality_settings(quality if quality is not None else style.quality)
+    factor, preset_precision = quality_settings(quality if quality is not None else style.quality)
     if quality is not None:  # a style's own quality already set its filter (and a style file may override it)
         style = apply_quality(style, quality)
     if supersample is not None:
         factor = check_supersample(supersample)
-    return style, factor
+    return FrameSettings(style, factor, check_precision(preset_precision if precision is None else precision))

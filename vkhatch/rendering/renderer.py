@@ -93,13 +93,13 @@ class Renderer:
             self.camera: Camera | None = None
             self.lighting = Lighting()
             self._fitted: tuple | None = None  # (geometry, camera) of the last scene without a camera
+            self.scene: Scene | None = None  # the scene set_scene was given; None after set_mesh
+            self._drawn: Scene | None = None  # what frames draw: `scene`, or set_mesh's one-object scene
+            self.scene_plan: ScenePlan | None = None
             self._setup()
         except BaseException:
             self.close()
             raise
-        self.scene: Scene | None = None  # the scene set_scene was given; None after set_mesh
-        self._drawn: Scene | None = None  # what frames draw: `scene`, or set_mesh's one-object scene
-        self.scene_plan: ScenePlan | None = None
         self._auto_camera = True
         self._view = np.eye(4)
         self.lights: tuple[Light, ...] = (Light(),)
@@ -149,7 +149,7 @@ class Renderer:
         """Tell every pass what its objects call for (`ComputePass.configure`): whether a
         material has specular (else the highlight code is left out), whether the object ids
         are rasterized."""
-        plan = getattr(self, "scene_plan", None)
+        plan = self.scene_plan
         for p in passes:
             if plan is not None and plan.groups:
                 material = plan.groups[p.group or 0].material
