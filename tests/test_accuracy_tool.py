@@ -16,9 +16,9 @@ SIZE = (24, 18)
 
 def test_the_study_runs_and_orders_its_configurations(gpu, tmp_path):
     configs = [
-        accuracy.Config(1, "nearest", "float16", "none"),
-        accuracy.Config(1, "exact", "float32", "smooth"),
-        accuracy.Config(4, "exact", "float16", "none"),
+        accuracy.Config(1, "nearest", "none"),
+        accuracy.Config(1, "exact", "smooth"),
+        accuracy.Config(4, "exact", "none"),
     ]
     rows, floor, names = accuracy.study(gpu, SIZE, configs, frames=2, repeats=1, scene_list=accuracy.scenes()[:1],
                                         log=lambda _: None)  # fmt: skip
@@ -33,7 +33,7 @@ def test_the_study_runs_and_orders_its_configurations(gpu, tmp_path):
     assert by[configs[2]].mae < by[configs[0]].mae
     text = accuracy.markdown(rows, floor, "header", names)
     assert text.count("\n| 1x1 ") + text.count("\n| 4x4 ") == 3  # one row per configuration
-    assert "| default | 1x1 exact f16 |" not in text  # the default preset (f16, hard step) was not measured
+    assert "| default | 1x1 exact |" not in text  # the default preset (hard step) was not measured
     out = tmp_path / "plot.png"
     accuracy.plot(rows, out, "test")
     assert out.stat().st_size > 1000
@@ -61,8 +61,8 @@ def test_errors_measure_what_they_say():
 
 
 def test_the_command_line_writes_the_table(tmp_path, monkeypatch):
-    monkeypatch.setattr(accuracy, "all_configs", lambda quick: [accuracy.Config(1, "exact", "float16", "none")])
+    monkeypatch.setattr(accuracy, "all_configs", lambda quick: [accuracy.Config(1, "exact", "none")])
     monkeypatch.setattr(accuracy, "scenes", lambda: [accuracy.StudyScene("teapot", None, accuracy.HatchingStyle())])
     assert accuracy.main(["--quick", "--size", "16x12", "--out", str(tmp_path), "--no-plot"]) == 0
     text = (tmp_path / "accuracy.md").read_text()
-    assert "| 1x1 exact f16 |" in text and "| default | 1x1 exact f16 |" in text
+    assert "| 1x1 exact |" in text and "| default | 1x1 exact |" in text

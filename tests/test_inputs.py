@@ -375,10 +375,3 @@ def test_explain_scene_refuses_what_is_not_a_plan_naming_the_argument(args, mess
     with pytest.raises(InputError) as excinfo:
         vkhatch.explain_scene(*args)
     assert one_line(excinfo) == message
-
-
-def test_explain_scene_refuses_an_unknown_precision():
-    plan = vkhatch.plan_scene(vkhatch.Scene.single(load_mesh(None)), (32, 24))
-    with pytest.raises(InputError) as excinfo:
-        vkhatch.explain_scene(plan, "float8")
-    assert one_line(excinfo) == "precision must be one of float16, float32, got 'float8'"

@@ -25,20 +25,20 @@ SIZE = (48, 36)
 
 def test_the_presets_are_what_the_docs_say():
     """docs/accuracy.md's preset table (Quality presets) lists each preset's
-    configuration: supersampling, filter, precision, antialiasing."""
+    configuration: supersampling, filter, antialiasing."""
     text = (TESTS.parent / "docs" / "accuracy.md").read_text()
-    pattern = r"^\| `(\w+)` \| (\d)x\d \| (\w+) \| (\w+) \| (\w+) \|"
+    pattern = r"^\| `(\w+)` \| (\d)x\d \| (\w+) \| (\w+) \|"
     rows = {m[0]: m[1:] for m in re.findall(pattern, text, re.M)}
     assert tuple(rows) == QUALITY_NAMES == tuple(QUALITIES)
     for name, preset in QUALITIES.items():
-        assert rows[name] == (str(preset.supersample), preset.filter, preset.precision, preset.antialias), name
+        assert rows[name] == (str(preset.supersample), preset.filter, preset.antialias), name
 
 
 @pytest.mark.parametrize("name", list(QUALITIES))
 def test_a_preset_configures_the_renderer(gpu, name):
     preset = QUALITIES[name]
     with Renderer(SIZE, context=gpu, quality=name, style=HatchingStyle()) as renderer:
-        assert (renderer.supersample, renderer.precision) == (preset.supersample, preset.precision)
+        assert renderer.supersample == preset.supersample
         assert (renderer.style.filter, renderer.style.antialias) == (preset.filter, preset.antialias)
         assert renderer.render_size == (SIZE[0] * preset.supersample, SIZE[1] * preset.supersample)
         renderer.set_mesh(None)
@@ -102,7 +102,7 @@ def test_high_is_closer_to_the_ground_truth_than_draft(gpu):
 
     style = HatchingStyle()
     camera = None
-    with Renderer((SIZE[0] * 8, SIZE[1] * 8), context=gpu, style=style, precision="float32") as renderer:
+    with Renderer((SIZE[0] * 8, SIZE[1] * 8), context=gpu, style=style) as renderer:
         renderer.set_mesh(None)
         camera = renderer.camera
         renderer.render()

@@ -6,13 +6,13 @@ scenes, against a float64 ground truth, with the GPU time of its frame.
                                        [--out docs] [--device NAME]
 
 Knobs (every combination): supersampling 1, 2x2, 4x4 (the resolve pass box-filters it down);
-the stroke filter (nearest, bilinear, exact, hardware, aniso); the G-buffer precision of
-normals and UV derivatives (float16, float32); threshold antialiasing (none, smooth).
+the stroke filter (nearest, bilinear, exact, hardware, aniso); threshold antialiasing (none,
+smooth).
 
 Scenes: the teapot; the torus knot (UVs stretched about 20:1); the teapot with highlights
 (specular material, light strokes on toned paper).
 
-Ground truth: the G-buffer rasterized at 8x the size per side (float32 channels), read back,
+Ground truth: the G-buffer rasterized at 8x the size per side, read back,
 run through the float64 twin (vkhatch/reference/hatching.py: exact filter, hard step, the
 level of detail of the output pixel) and box-filtered 8x8 down.
 
@@ -61,7 +61,6 @@ from vkhatch.reference.resolve import box_resolve  # noqa: E402
 GENERATED_MARKER = "<!-- Below: the output of tools/accuracy.py (docs/accuracy.md), unchanged. -->"
 GROUND_TRUTH_FACTOR = 8
 SUPERSAMPLING = (1, 2, 4)
-PRECISIONS = ("float16", "float32")
 BLUR_SIGMA = 1.5  # pixels: the tone error, what the eye sees from a distance
 ORBIT_STEP_DEG = 0.5  # per frame: a slow camera move
 
@@ -70,13 +69,12 @@ ORBIT_STEP_DEG = 0.5  # per frame: a slow camera move
 class Config:
     supersample: int
     filter: str
-    precision: str
     antialias: str
 
     @property
     def label(self) -> str:
         aa = ", smooth" if self.antialias == "smooth" else ""
-        return f"{self.supersample}x{self.supersample} {self.filter} f{self.precision[-2:]}{aa}"
+        return f"{self.supersample}x{self.supersample} {self.filter}{aa}"
 
 
 @dataclass(frozen=True)
@@ -102,11 +100,8 @@ def scenes() -> list[StudyScene]:
 
 def all_configs(quick: bool = False) -> list[Config]:
     if quick:
-        return [
-            Config(k, f, "float16", a)
-            for k, f, a in itertools.product((1, 2), ("nearest", "exact", "aniso"), ANTIALIAS)
-        ]
-    return [Config(*c) for c in itertools.product(SUPERSAMPLING, FILTERS, PRECISIONS, ANTIALIAS)]
+        return [Config(k, f, a) for k, f, a in itertools.product((1, 2), ("nearest", "exact", "aniso"), ANTIALIAS)]
+    return [Config(*c) for c in itertools.product(SUPERSAMPLING, FILTERS, ANTIALIAS)]
 
 
 def cameras(scene: StudyScene, size: tuple[int, int], frames: int) -> list[Camera]:
@@ -132,7 +127,7 @@ def ground_truth(ctx: GpuContext, scene: StudyScene, size: tuple[int, int], view
     big = (size[0] * factor, size[1] * factor)
     truths = []
     # The twin reads the G-buffer; the renderer runs the exact filter (its own picture is unused).
-    with Renderer(big, context=ctx, style=scene.style, precision="float32") as renderer:
+    with Renderer(big, context=ctx, style=scene.style) as renderer:
         renderer.set_material(scene.material)
         renderer.set_mesh(scene.mesh)
         for view in views:
@@ -168,22 +163,22 @@ def errors(pictures: Sequence[np.ndarray], truths: Sequence[np.ndarray]) -> dict
 def measure_scene(ctx, scene: StudyScene, size, configs: Sequence[Config], views, truths, repeats: int) -> dict:
     """Per configuration: errors, the fraction of pixels more than one 8-bit level off its own
     twin on the same G-buffer (first view), and the frame times (ms) of every frame rendered.
-    One renderer per supersampling and precision, all open together; every round renders each
+    One renderer per supersampling, all open together; every round renders each
     configuration once, so the machine's noise spreads over all of them alike."""
     out: dict[Config, dict] = {c: {"pictures": [], "times": []} for c in configs}
-    renderers: dict[tuple[int, str], Renderer] = {}
+    renderers: dict[int, Renderer] = {}
     try:
         for config in configs:
-            key = (config.supersample, config.precision)
+            key = config.supersample
             if key not in renderers:
-                renderer = Renderer(size, context=ctx, style=scene.style, supersample=key[0], precision=key[1])
+                renderer = Renderer(size, context=ctx, style=scene.style, supersample=key)
                 renderers[key] = renderer
                 renderer.set_material(scene.material)
                 renderer.set_mesh(scene.mesh)
                 renderer.set_lights(Light())
 
         def frame(config: Config, view: Camera) -> tuple[Renderer, np.ndarray]:
-            renderer = renderers[(config.supersample, config.precision)]
+            renderer = renderers[config.supersample]
             renderer.set_style(dataclasses.replace(scene.style, filter=config.filter, antialias=config.antialias))
             renderer.set_camera(view)  # each frame rasterizes: whole frames are timed
             picture = renderer.render()
@@ -271,10 +266,10 @@ def on_front(row: Row, rows: Sequence[Row], metric: str) -> bool:
 
 
 def preset_rows(rows: Sequence[Row]) -> list[tuple[str, Row | None]]:
-    by_config = {(r.config.supersample, r.config.filter, r.config.precision, r.config.antialias): r for r in rows}
+    by_config = {(r.config.supersample, r.config.filter, r.config.antialias): r for r in rows}
     out = []
     for name, q in QUALITIES.items():
-        out.append((name, by_config.get((q.supersample, q.filter, q.precision, q.antialias))))
+        out.append((name, by_config.get((q.supersample, q.filter, q.antialias))))
     return out
 
 
@@ -325,8 +320,7 @@ def plot(rows: Sequence[Row], path: Path, title: str) -> None:
     for ax, metric, name in ((axes[0], "mae", "luminance MAE"), (axes[1], "tone", "tone MAE (blur sigma 1.5 px)")):
         for r in rows:
             filled = r.config.antialias == "smooth"
-            ax.scatter(r.ms, getattr(r, metric), marker=markers[r.config.filter], s=46 if r.config.precision ==
-                       "float16" else 22, facecolors=colours[r.config.supersample] if filled else "none",
+            ax.scatter(r.ms, getattr(r, metric), marker=markers[r.config.filter], s=46, facecolors=colours[r.config.supersample] if filled else "none",
                        edgecolors=colours[r.config.supersample], linewidths=1.2, zorder=3)  # fmt: skip
         front = sorted((r for r in rows if on_front(r, rows, metric)), key=lambda r: r.ms)
         ax.plot([r.ms for r in front], [getattr(r, metric) for r in front], "k-", lw=1, zorder=2)
@@ -347,7 +341,6 @@ def plot(rows: Sequence[Row], path: Path, title: str) -> None:
                 for k, c in colours.items()]  # fmt: skip
     handles += [plt.Line2D([], [], ls="", marker="o", mfc="none", color="k", label="hard step (hollow)"),
                 plt.Line2D([], [], ls="", marker="o", color="k", label="smooth (filled)"),
-                plt.Line2D([], [], ls="", marker="o", color="k", ms=4, label="small: float32 G-buffer"),
                 plt.Line2D([], [], color="k", marker="o", mfc="none", ms=10,
                            label="Pareto front of each panel (ringed)")]  # fmt: skip
     fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=6)

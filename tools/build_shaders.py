@@ -23,10 +23,6 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))  # the declarations of this checkout, not an installed copy
-
-from vkhatch.graph.gbuffer import PRECISION_DEFINE, compute_spirv  # noqa: E402
-
 GLSL = ROOT / "glsl"
 GENERATED = GLSL / "generated"
 SPIRV = ROOT / "spirv"
@@ -50,15 +46,8 @@ def spirv_name(source: Path) -> str:
 
 
 def targets() -> list[tuple[Path, str, tuple[str, ...]]]:
-    """(source, spirv name, defines) of every shader to build: each source once, and a compute
-    shader whose generated header has a float32 G-buffer variant once more with it defined."""
-    out = []
-    for source in sources():
-        out.append((source, spirv_name(source), ()))
-        header = GENERATED / f"{source.stem}.glsl"
-        if source.suffix == ".comp" and header.exists() and f"#ifdef {PRECISION_DEFINE}" in header.read_text():
-            out.append((source, compute_spirv(source.stem, float32=True), (f"-D{PRECISION_DEFINE}",)))
-    return out
+    """(source, spirv name, defines) of every shader to build: each source once, no defines."""
+    return [(source, spirv_name(source), ()) for source in sources()]
 
 
 def compile_one(source: Path, out: Path, defines: tuple[str, ...] = ()) -> None:

@@ -40,18 +40,10 @@ layout(std140, binding = 1) uniform Params {
     float max_reach;                        // offset 344: pixels
 } params;
 
-#ifdef GBUFFER_FLOAT32
-layout(binding = 2, rgba32f) uniform readonly image2D normal_image;
-#else
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
-#endif
 layout(binding = 3, r32f) uniform readonly image2D depth_image;
 layout(binding = 4, rg32f) uniform readonly image2D uv_image;
-#ifdef GBUFFER_FLOAT32
-layout(binding = 5, rgba32f) uniform readonly image2D uv_deriv_image;
-#else
 layout(binding = 5, rgba16f) uniform readonly image2D uv_deriv_image;
-#endif
 layout(binding = 6, rgba8) uniform readonly image2D base_color_image;
 layout(binding = 7, rgba8) uniform image2D color_image;
 layout(binding = 8, r32f) uniform readonly image2D object_id_image;

@@ -28,11 +28,7 @@ layout(std140, binding = 1) uniform Params {
     vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2)
 } params;
 
-#ifdef GBUFFER_FLOAT32
-layout(binding = 2, rgba32f) uniform readonly image2D normal_image;
-#else
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
-#endif
 layout(binding = 3, r32f) uniform readonly image2D depth_image;
 layout(binding = 4, rg32f) uniform writeonly image2D light_image;
 layout(binding = 5, r32f) uniform readonly image2D object_id_image;

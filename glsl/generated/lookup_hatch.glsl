@@ -45,18 +45,10 @@ layout(std140, binding = 1) uniform Params {
 } params;
 
 layout(binding = 2, rg32f) uniform readonly image2D light_image;
-#ifdef GBUFFER_FLOAT32
-layout(binding = 3, rgba32f) uniform readonly image2D normal_image;
-#else
 layout(binding = 3, rgba16f) uniform readonly image2D normal_image;
-#endif
 layout(binding = 4, r32f) uniform readonly image2D depth_image;
 layout(binding = 5, rg32f) uniform readonly image2D uv_image;
-#ifdef GBUFFER_FLOAT32
-layout(binding = 6, rgba32f) uniform readonly image2D uv_deriv_image;
-#else
 layout(binding = 6, rgba16f) uniform readonly image2D uv_deriv_image;
-#endif
 layout(binding = 7, rgba32f) uniform readonly image2D object_position_image;
 layout(binding = 8, rgba16f) uniform readonly image2D object_rate_image;
 layout(binding = 9, rgba8) uniform readonly image2D base_color_image;

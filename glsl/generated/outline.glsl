@@ -40,11 +40,7 @@ layout(std140, binding = 1) uniform Params {
     vec3 paper;                             // offset 336: surface tone unless from base colour
 } params;
 
-#ifdef GBUFFER_FLOAT32
-layout(binding = 2, rgba32f) uniform readonly image2D normal_image;
-#else
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
-#endif
 layout(binding = 3, r32f) uniform readonly image2D depth_image;
 layout(binding = 4, rg32f) uniform readonly image2D uv_image;
 layout(binding = 5, rgba8) uniform readonly image2D base_color_image;

@@ -153,7 +153,7 @@ def _ignore_interrupts() -> None:
 def _renderer_for(settings: BatchSettings, scene=None):
     """This process's renderer for mesh files, made on its first file (or when the batch
     settings change). Scene files get renderers of their own, one per quality their objects
-    ask for (supersampling and precision are a renderer's for its life), so that a scene
+    ask for (supersampling is a renderer's for its life), so that a scene
     never leaves its styles on the mesh files' renderer."""
     if _worker.get("settings") != settings:
         close_worker_renderer()

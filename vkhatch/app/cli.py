@@ -46,7 +46,7 @@ from vkhatch.model.style import HatchingStyle, schema
 from vkhatch.passes.brush import brush_texture_for
 from vkhatch.plan.frame import explain, plan_frame
 from vkhatch.plan.scene import explain_scene, plan_scene, scene_framing, scene_quality
-from vkhatch.plan.settings import frame_settings, quality_settings
+from vkhatch.plan.settings import frame_settings, quality_supersample
 from vkhatch.rendering.renderer import Renderer, render
 from vkhatch.textures import SINGLE_STROKE_KINDS, load_stroke_image
 
@@ -204,7 +204,7 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
         "--quality",
         choices=tuple(QUALITIES),
         default=None,
-        help="quality preset: supersampling, filter, G-buffer precision, antialiasing (docs/accuracy.md)",
+        help="quality preset: supersampling, filter, antialiasing (docs/accuracy.md)",
     )
     parser.add_argument(
         "--brush-text", default=None, help="paint with a word brush: uni-coloured strokes in the form of TEXT"
@@ -311,16 +311,16 @@ def print_plan(args: argparse.Namespace) -> None:
                 scene, objects=tuple(dataclasses.replace(o, style=apply_quality(o.style, args.quality))
                                      for o in scene.objects),
             )  # fmt: skip
-        factor, precision = quality_settings(scene_quality(scene))
-        rows = explain_scene(plan_scene(scene, size, supersample=factor), precision)
+        factor = quality_supersample(scene_quality(scene))
+        rows = explain_scene(plan_scene(scene, size, supersample=factor))
         count = len(scene.objects)
         title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
         title += supersampled_at(size, factor)
     else:
         settings = frame_settings(style_named(args.style or "hatch"), args.quality)
-        style, factor, precision = settings.style, settings.supersample, settings.precision
+        style, factor = settings.style, settings.supersample
         # Supersampled: every image at the render size, factor x the picture's per side.
-        rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor), precision)
+        rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
         title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{supersampled_at(size, factor)}"
     print_plan_rows(rows, title, args.json)
 

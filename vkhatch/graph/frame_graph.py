@@ -45,7 +45,7 @@ from vkhatch.gpu.pipelines import (
 )
 from vkhatch.gpu.std140 import pack
 from vkhatch.graph.classify import ClassifyPass
-from vkhatch.graph.gbuffer import CHANNELS, PRECISION_CHANNELS, GBuffer, channel_format, compute_spirv
+from vkhatch.graph.gbuffer import CHANNELS, GBuffer, compute_spirv
 from vkhatch.graph.pass_interface import (
     GROUP,
     OUTPUT,
@@ -258,17 +258,6 @@ class FrameGraph:
         """A transient, the picture, or a G-buffer channel, by name."""
         return self.images.get(name) or self.gbuffer.images[name]
 
-    def _float32(self, p: ComputePass) -> bool:
-        """Whether the pass reads the float32 variant of a precision channel."""
-        return self.gbuffer.precision == "float32" and any(s.name in PRECISION_CHANNELS for s in p.images)
-
-    def _spirv(self, p: ComputePass) -> str:
-        return compute_spirv(p.shader, self._float32(p))
-
-    def _slot_format(self, slot) -> str:
-        """A placeholder's format: a G-buffer channel's at the G-buffer's precision."""
-        return channel_format(slot.name, self.gbuffer.precision) if slot.name in PRECISION_CHANNELS else slot.format
-
     def _make_pipeline(self, p: ComputePass, constants: dict) -> ComputePipeline:
         numbers = p.bindings()
         kinds = {TILE_LIST.name: STORAGE_BUFFER, "params": UNIFORM_BUFFER}
@@ -276,7 +265,7 @@ class FrameGraph:
         kinds |= {s.name: SAMPLED_IMAGE for s in p.textures}
         kinds |= {s.name: STORAGE_BUFFER for s in p.buffers}
         bindings = [Binding(number, kinds[name]) for name, number in numbers.items()]
-        pipeline = ComputePipeline(self.ctx, self._spirv(p), bindings, constants)
+        pipeline = ComputePipeline(self.ctx, compute_spirv(p.shader), bindings, constants)
         self._write_descriptors(p, pipeline)
         return pipeline
 
@@ -286,7 +275,7 @@ class FrameGraph:
         resources: dict[int, object] = {}
         for slot in p.images:
             resources[numbers[slot.name]] = (
-                self.image(slot.name) if slot.name in used else self._placeholder(self._slot_format(slot))
+                self.image(slot.name) if slot.name in used else self._placeholder(slot.format)
             )
         textures = p.texture_resources()
         for slot in p.textures:

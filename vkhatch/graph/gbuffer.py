@@ -47,31 +47,11 @@ CHANNELS = {
     )
 }
 LOCATIONS = max(c.location for c in CHANNELS.values()) + 1
-# G-buffer precision: the normal and UV-derivative channels as float16 (the default) or
-# float32. Shaders reading them are compiled twice (tools/build_shaders.py: NAME.f32.comp.spv
-# with GBUFFER_FLOAT32 defined, whose generated headers then declare rgba32f).
-PRECISIONS = ("float16", "float32")
-PRECISION_CHANNELS = {"normal": "rgba32f", "uv_deriv": "rgba32f"}  # their float32 formats
-PRECISION_DEFINE = "GBUFFER_FLOAT32"
 
 
-def compute_spirv(shader: str, float32: bool = False) -> str:
-    """The compiled compute shader's file name: its float32 G-buffer variant (built with
-    PRECISION_DEFINE by tools/build_shaders.py) or the plain one."""
-    return f"{shader}.f32.comp.spv" if float32 else f"{shader}.comp.spv"
-
-
-def channel_format(name: str, precision: str = "float16") -> str:
-    """The format of a channel at a precision (only PRECISION_CHANNELS change)."""
-    if precision == "float32" and name in PRECISION_CHANNELS:
-        return PRECISION_CHANNELS[name]
-    return CHANNELS[name].format
-
-
-def check_precision(precision: object) -> str:
-    if not isinstance(precision, str) or precision not in PRECISIONS:
-        raise InputError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
-    return precision
+def compute_spirv(shader: str) -> str:
+    """The compiled compute shader's file name (tools/build_shaders.py writes it)."""
+    return f"{shader}.comp.spv"
 
 
 USAGE = (
@@ -94,16 +74,13 @@ def ordered_channels(names: Iterable[str]) -> tuple[str, ...]:
 class GBuffer:
     """Images for a set of channels at one size; they live in GENERAL layout between passes."""
 
-    def __init__(
-        self, ctx: GpuContext, width: int, height: int, channels: Iterable[str], precision: str = "float16"
-    ) -> None:
+    def __init__(self, ctx: GpuContext, width: int, height: int, channels: Iterable[str]) -> None:
         self.ctx, self.width, self.height = ctx, width, height
-        self.precision = check_precision(precision)
         self.channels = ordered_channels(channels)
         self.images: dict[str, Image] = {}
         try:
             for name in self.channels:
-                fmt = FORMATS[channel_format(name, self.precision)]
+                fmt = FORMATS[CHANNELS[name].format]
                 self.images[name] = Image(ctx, width, height, fmt.vk_format, USAGE)
         except BaseException:
             self.close()
@@ -121,7 +98,7 @@ class GBuffer:
         for name in self.channels:
             if name not in arrays:
                 raise InputError(f"G-buffer data has no {name!r} channel")
-            fmt = FORMATS[channel_format(name, self.precision)]
+            fmt = FORMATS[CHANNELS[name].format]
             data = np.asarray(arrays[name])
             if data.ndim == 2:
                 data = data[:, :, None]
@@ -135,7 +112,7 @@ class GBuffer:
         """Copies of every allocated channel as numpy arrays (H, W, C)."""
         out = {}
         for name, image in self.images.items():
-            fmt = FORMATS[channel_format(name, self.precision)]
+            fmt = FORMATS[CHANNELS[name].format]
             out[name] = download_image(self.ctx, image, vk.VK_IMAGE_LAYOUT_GENERAL, fmt.dtype, fmt.channels)
         return out
 

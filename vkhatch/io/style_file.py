@@ -13,7 +13,7 @@ A style file (all keys optional):
     coverage = 0.3                    # fraction one application covers at its darkest
     filter = "exact"                  # threshold scheme only: exact, hardware, nearest, bilinear, aniso
     antialias = "none"                # threshold scheme only: none, smooth
-    quality = "high"                  # draft, default, high, reference: supersampling, filter, precision, antialias
+    quality = "high"                  # draft, default, high, reference: supersampling, filter, antialias
     tone_floor = 0.2                  # the darkest tone; with tone_curve (a gamma, or "linear"),
     tone_curve = 1.5                  # the target tone_floor + (1 - tone_floor) * I ** gamma: the
                                       # applications and coverage are rebuilt for it

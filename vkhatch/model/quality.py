@@ -17,13 +17,12 @@ class Quality:
     supersample: int  # per side: the passes run at this many times the size, then resolve
     filter: str  # the style's stroke filter
     antialias: str  # the style's threshold antialiasing
-    precision: str = "float16"  # of the G-buffer's normal and UV-derivative channels
 
 
 # Chosen from the front of tools/accuracy.py's study (docs/accuracy.md): draft is its
 # fastest trilinear point; default is the renderer's own default (the exact filter the twin
 # holds to every pixel); high its 2x2 knee; reference the most accurate GPU configuration
-# (not the float64 twin). float32 G-buffers measured no more accurate. Since the
+# (not the float64 twin). Since the
 # thresholding pass thresholds the two levels around the level of detail each on its own
 # (tone fidelity), the smooth step, which thresholds one blended sample, measures less
 # accurate than the hard step at every supersampling: no preset uses it.

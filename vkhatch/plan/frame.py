@@ -12,7 +12,7 @@ import vkhatch.passes  # noqa: F401 - registers every built-in pass
 from vkhatch.errors import InputError
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.graph.classify import ClassifyPass
-from vkhatch.graph.gbuffer import CHANNELS, channel_format, ordered_channels
+from vkhatch.graph.gbuffer import CHANNELS, ordered_channels
 from vkhatch.graph.pass_interface import FrameRequest
 from vkhatch.graph.registry import frame_passes, pass_class
 from vkhatch.model.effects import WORKGROUP
@@ -92,18 +92,17 @@ class PlanRow:
     bytes: int = 0
 
 
-def channel_rows(channels: Iterable[str], pixels: int, precision: str = "float16") -> list[PlanRow]:
-    """A row per G-buffer channel with its format at `precision` and its bytes."""
+def channel_rows(channels: Iterable[str], pixels: int) -> list[PlanRow]:
+    """A row per G-buffer channel with its format and its bytes."""
     rows = []
     for name in channels:
-        fmt = channel_format(name, precision)
+        fmt = CHANNELS[name].format
         rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
     return rows
 
 
-def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int], precision: str = "float16") -> list[PlanRow]:
-    """What a frame of `plan` runs and allocates at `size` (with the G-buffer at `precision`),
-    and what it leaves out and why, without making any Vulkan object (the planner's answer
+def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[PlanRow]:
+    """What a frame of `plan` runs and allocates at `size`, and what it leaves out and why, without making any Vulkan object (the planner's answer
     to "only what is called for")."""
     width, height = size
     pixels = width * height
@@ -115,7 +114,7 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int], precision: 
         where = "a clear of the picture" if cls.kind == "clear" else f"over the {cls.tiles} tiles"
         reads = ", ".join(cls.reads_for(style, **options)) or "nothing"
         rows.append(PlanRow("pass", name, f"{where}; reads {reads}" + (f"; {variant}" if variant else "")))
-    rows += channel_rows(plan.channels, pixels, precision)
+    rows += channel_rows(plan.channels, pixels)
     written: dict[str, str] = {}
     for name in plan.passes:
         cls = pass_class(name)

@@ -22,7 +22,7 @@ import numpy as np
 
 from vkhatch.errors import InputError
 from vkhatch.gpu.memory import FORMATS
-from vkhatch.graph.gbuffer import CHANNELS, check_precision, ordered_channels
+from vkhatch.graph.gbuffer import CHANNELS, ordered_channels
 from vkhatch.graph.pass_interface import (
     FIRST,
     LAST,
@@ -144,7 +144,7 @@ def scene_framing(scene: Scene) -> Framing:
 def scene_quality(scene: Scene) -> str | None:
     """The most accurate quality preset any object's style names (None: none names one): a
     frame is supersampled once for all its objects, so a renderer for the scene takes this
-    one's supersampling and precision."""
+    one's supersampling."""
     names = [o.style.quality for o in scene.objects if o.style.quality is not None]
     return max(names, key=list(QUALITIES).index) if names else None
 
@@ -235,12 +235,11 @@ def plan_scene(
     )  # fmt: skip
 
 
-def explain_scene(plan: ScenePlan, precision: str = "float16") -> list[PlanRow]:
+def explain_scene(plan: ScenePlan) -> list[PlanRow]:
     """The plan as rows (like `vkhatch.plan.frame.explain`): passes per group, allocations with
-    their bytes (the G-buffer at `precision`), the variants, and what was left out and why."""
+    their bytes, the variants, and what was left out and why."""
     if not isinstance(plan, ScenePlan):
         raise InputError(f"plan must be a vkhatch.ScenePlan (from plan_scene), got {type(plan).__name__} {plan!r}")
-    check_precision(precision)
     factor = plan.supersample
     width, height = plan.size[0] * factor, plan.size[1] * factor  # every image at the render size
     pixels = width * height
@@ -265,7 +264,7 @@ def explain_scene(plan: ScenePlan, precision: str = "float16") -> list[PlanRow]:
             rows.append(PlanRow("pass", label, f"over {where}; reads {', '.join(reads)}; {', '.join(variant)}"))
     last = [name for name in plan.once if pass_class(name).runs == LAST]
     rows += [PlanRow("pass", name, pass_class(name).once_summary(request)) for name in last]
-    rows += channel_rows(plan.channels, pixels, precision)
+    rows += channel_rows(plan.channels, pixels)
     planned = [pass_class(name) for name, _ in plan.passes]
     read = {
         r

@@ -11,7 +11,6 @@ import trimesh
 
 from vkhatch.checks import real
 from vkhatch.errors import InputError
-from vkhatch.graph.gbuffer import check_precision
 from vkhatch.model.light import Light
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.quality import apply_quality, quality_preset
@@ -66,33 +65,27 @@ def _light_from_numbers(values: object, argument: str) -> Light:
     return Light(direction=direction)
 
 
-def quality_settings(quality: str | None) -> tuple[int, str]:
-    """(supersampling per side, G-buffer precision) a quality preset asks for; none: (1, float16)."""
-    if quality is None:
-        return 1, "float16"
-    preset = quality_preset(quality)
-    return preset.supersample, preset.precision
+def quality_supersample(quality: str | None) -> int:
+    """The supersampling per side a quality preset asks for; none: 1."""
+    return 1 if quality is None else quality_preset(quality).supersample
 
 
 @dataclass(frozen=True)
 class FrameSettings:
     """How a renderer draws, resolved once from a style and the quality asked for: the style
-    with the preset's filter and antialiasing, the supersampling and the G-buffer precision
-    (the renderer, `vkhatch plan` and the turntable and batch renderers all resolve it here)."""
+    with the preset's filter and antialiasing, and the supersampling (the renderer, `vkhatch
+    plan` and the turntable and batch renderers all resolve it here)."""
 
     style: HatchingStyle
     supersample: int
-    precision: str
 
 
-def frame_settings(
-    style: HatchingStyle, quality: str | None = None, supersample: int | None = None, precision: str | None = None
-) -> FrameSettings:
-    """`quality` (a preset name; by default the style's own) sets the filter, antialiasing,
-    supersampling and precision; `supersample` and `precision` override the preset's."""
-    factor, preset_precision = quality_settings(quality if quality is not None else style.quality)
+def frame_settings(style: HatchingStyle, quality: str | None = None, supersample: int | None = None) -> FrameSettings:
+    """`quality` (a preset name; by default the style's own) sets the filter, antialiasing and
+    supersampling; `supersample` overrides the preset's."""
+    factor = quality_supersample(quality if quality is not None else style.quality)
     if quality is not None:  # a style's own quality already set its filter (and a style file may override it)
         style = apply_quality(style, quality)
     if supersample is not None:
         factor = check_supersample(supersample)
-    return FrameSettings(style, factor, check_precision(preset_precision if precision is None else precision))
+    return FrameSettings(style, factor)

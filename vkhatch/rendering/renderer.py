@@ -56,9 +56,7 @@ class Renderer:
     style's own `quality`, if any) sets the stroke filter, the threshold antialiasing and the
     supersampling; `supersample` (1, 2 or 4 per side) overrides the latter: the G-buffer and
     every pass run at that many times the size and the resolve pass box-filters the picture
-    down. `precision` ("float16", "float32") overrides the preset's G-buffer precision: the
-    format of the normal and UV-derivative channels. A renderer keeps its supersampling and
-    precision for its life."""
+    down. A renderer keeps its supersampling for its life."""
 
     def __init__(
         self,
@@ -72,7 +70,6 @@ class Renderer:
         fuse_lighting: bool | None = None,
         quality: str | None = None,
         supersample: int | None = None,
-        precision: str | None = None,
     ) -> None:
         self.stats: Counter[str] = Counter()
         self._owns_context = context is None
@@ -80,8 +77,8 @@ class Renderer:
         self._resources: list = []
         try:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
-            settings = frame_settings(as_style(style), quality, supersample, precision)
-            self.style, self.supersample, self.precision = settings.style, settings.supersample, settings.precision
+            settings = frame_settings(as_style(style), quality, supersample)
+            self.style, self.supersample = settings.style, settings.supersample
             self.render_size = parse_size((self.width * self.supersample, self.height * self.supersample))
             if max(self.render_size) > self.ctx.max_image_size:
                 raise InputError(
@@ -113,7 +110,7 @@ class Renderer:
 
     def _setup(self) -> None:
         ctx, (w, h) = self.ctx, self.render_size
-        self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels, self.precision))
+        self.gbuffer = self._keep(GBuffer(ctx, w, h, self.plan.channels))
         self.raster = self._keep(GBufferRaster(self.gbuffer))
         self.tiles = self._keep(TileLists(ctx, w, h))
         self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles, (self.width, self.height)))

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.gpu.std140 import layout_of
-from vkhatch.graph.gbuffer import CHANNELS, PRECISION_CHANNELS, PRECISION_DEFINE
+from vkhatch.graph.gbuffer import CHANNELS
 from vkhatch.graph.pass_interface import (
     GROUP_LIST_ALIGN,
     MAX_GROUPS,
@@ -106,15 +106,10 @@ def pass_header(cls: type[ComputePass]) -> str:
     if cls.images:
         lines.append("")
     for slot in cls.images:
-        line = "layout(binding = {binding}, {fmt}) uniform {access}image2D {name};".format(
-            binding=numbers[slot.name], access=_image_qualifier(slot.access), name=slot.glsl_name, fmt="{fmt}"
+        lines.append(
+            f"layout(binding = {numbers[slot.name]}, {FORMATS[slot.format].glsl}) uniform "
+            f"{_image_qualifier(slot.access)}image2D {slot.glsl_name};"
         )
-        if slot.name in PRECISION_CHANNELS:  # the float32 G-buffer's variant (NAME.f32.comp.spv)
-            lines += [f"#ifdef {PRECISION_DEFINE}", line.format(fmt=FORMATS[PRECISION_CHANNELS[slot.name]].glsl),
-                      "#else"]  # fmt: skip
-        lines.append(line.format(fmt=FORMATS[slot.format].glsl))
-        if slot.name in PRECISION_CHANNELS:
-            lines.append("#endif")
     for slot in cls.textures:
         lines.append(f"layout(binding = {numbers[slot.name]}) uniform {slot.sampler} {slot.name};")
     for slot in cls.buffers:
