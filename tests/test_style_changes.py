@@ -13,7 +13,7 @@ from plugin_pass import plugin_pass
 
 from vkhatch.io.mesh_file import load_mesh
 from vkhatch.model.presets import PRESETS
-from vkhatch.model.style import BrushStyle, HatchingStyle
+from vkhatch.model.style import STYLE_FIELDS, BrushStyle, HatchingStyle
 from vkhatch.rendering.renderer import Renderer
 
 SIZE = (64, 48)
@@ -94,7 +94,7 @@ def test_every_style_field_is_changed_by_a_case():
     """A field added to a style without a case here fails: its change would go untested."""
     hatching = {name for _, name, _ in HATCHING_CHANGES}
     brush = {name for name, _ in BRUSH_CHANGES}
-    assert hatching == {f.name for f in dataclasses.fields(HatchingStyle)}
+    assert hatching == {entry.name for entry in STYLE_FIELDS}
     assert brush == {f.name for f in dataclasses.fields(BrushStyle)}
 
 

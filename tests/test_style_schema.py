@@ -12,7 +12,7 @@ import vkhatch.io.style_file as style_file
 from vkhatch.app.cli import STYLE_OPTIONS, build_parser, restyle_from_args
 from vkhatch.io.style_file import BRUSH_KEYS, FILE_FIELDS, FILE_KEYS, load_style_file
 from vkhatch.model.presets import PRESETS
-from vkhatch.model.style import BrushStyle, HatchingStyle, schema
+from vkhatch.model.style import STYLE_FIELDS, BrushStyle, HatchingStyle, schema
 
 ROOT = Path(__file__).resolve().parents[1]
 READ_ON_THEIR_OWN = {"scheme", "strokes", "applications", "brush"}  # by the loader's own code
@@ -40,7 +40,7 @@ def keys_of(text: str, table: str | None) -> set[str]:
 
 def test_every_style_field_has_a_schema_or_is_read_on_its_own():
     hatching = {name for name, _ in schema(HatchingStyle)}
-    assert hatching | READ_ON_THEIR_OWN == {f.name for f in dataclasses.fields(HatchingStyle)}
+    assert hatching | READ_ON_THEIR_OWN == {entry.name for entry in STYLE_FIELDS}
     assert {name for name, _ in schema(BrushStyle)} | {"shapes"} == {f.name for f in dataclasses.fields(BrushStyle)}
 
 

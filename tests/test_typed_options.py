@@ -12,14 +12,18 @@ from vkhatch.errors import InputError
 from vkhatch.graph.pass_interface import TILE_KINDS, ComputePass
 from vkhatch.model import style as style_module
 from vkhatch.model.presets import PRESETS
-from vkhatch.model.style import BrushStyle, HatchingStyle
+from vkhatch.model.style import STYLE_FIELDS, BrushStyle, HatchingStyle
 
 SPECIAL_BASES = {"antialias": "hatch", "filter": "hatch"}  # fields checked on a threshold style
 
 
 def literal_fields(cls) -> dict[str, tuple[str, ...]]:
-    """The fields whose type is a Literal (or a Literal or None), with their values."""
-    hints = typing.get_type_hints(cls, vars(style_module))
+    """The fields whose type is a Literal (or a Literal or None), with their values (a
+    HatchingStyle's by their flat names, from its parts and its own fields)."""
+    if cls is HatchingStyle:
+        hints = {entry.name: entry.hint for entry in STYLE_FIELDS}
+    else:
+        hints = typing.get_type_hints(cls, vars(style_module))
     fields = {}
     for name, hint in hints.items():
         args = (

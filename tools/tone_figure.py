@@ -72,7 +72,7 @@ def main() -> None:
         goal = darkest_goal(name)
         darkest = report.darkest.max()
         print(
-            f"| `{name}` | {style.tone_floor:.2f} | {len(style.applications)} | {report.mae.max():.3f} | "
+            f"| `{name}` | {style.tone.floor:.2f} | {len(style.tone.applications)} | {report.mae.max():.3f} | "
             f"{report.max_error.max():.3f} | {darkest:.3f} | {goal:.2f} {'met' if darkest <= goal else 'missed'} |"
         )
 

@@ -36,13 +36,12 @@ from vkhatch.io.mesh_file import load_mesh, mesh_formats
 from vkhatch.io.output import write_image_atomically
 from vkhatch.io.scene_file import is_scene_file, load_scene
 from vkhatch.io.style_file import style_named
-from vkhatch.model import style as style_module
 from vkhatch.model.camera import Camera, camera_toward, empty_picture_reason, fit_camera
 from vkhatch.model.light import Light, Material
 from vkhatch.model.presets import PRESETS, with_brush_text
 from vkhatch.model.quality import QUALITIES, apply_quality
 from vkhatch.model.scene import Scene
-from vkhatch.model.style import HatchingStyle, schema
+from vkhatch.model.style import STYLE_FIELDS
 from vkhatch.passes.brush import brush_texture_for
 from vkhatch.plan.frame import explain, plan_frame
 from vkhatch.plan.scene import explain_scene, plan_scene, scene_framing, scene_quality
@@ -145,22 +144,22 @@ def package_version() -> str:
 
 
 def style_options() -> list[tuple[str, str, dict]]:
-    """(HatchingStyle field, option, add_argument keywords) of every style field the schema
-    gives a command-line option: its type, its choices (a Literal's values) and its help."""
-    hints = typing.get_type_hints(HatchingStyle, vars(style_module))
+    """(HatchingStyle flat field, option, add_argument keywords) of every style setting the
+    schema gives a command-line option: its type, its choices (a Literal's values) and its help."""
     types = {"number": float, "integer": int}
     options = []
-    for name, meta in schema(HatchingStyle):
-        if meta["cli"] is None:
+    for entry in STYLE_FIELDS:
+        meta = entry.meta
+        if meta.get("cli") is None:
             continue
         kwargs: dict = {"help": meta["help"]}
         if meta["kind"] == "boolean":
             kwargs["action"] = argparse.BooleanOptionalAction
-        elif typing.get_origin(hints[name]) is typing.Literal:
-            kwargs["choices"] = typing.get_args(hints[name])
+        elif typing.get_origin(entry.hint) is typing.Literal:
+            kwargs["choices"] = typing.get_args(entry.hint)
         elif meta["kind"] in types:
             kwargs["type"] = types[meta["kind"]]
-        options.append((name, f"--{meta['cli']}", kwargs))
+        options.append((entry.name, f"--{meta['cli']}", kwargs))
     return options
 
 
@@ -357,9 +356,9 @@ def print_formats() -> None:
 
 def check_strokes(style) -> None:
     """A lookup style's stroke images are read now, so a bad one fails before any device work."""
-    if style.scheme != "lookup":
+    if style.hatching.scheme != "lookup":
         return
-    for entry in style.strokes:
+    for entry in style.hatching.strokes:
         if entry in SINGLE_STROKE_KINDS:
             continue
         if not Path(entry).exists():
@@ -372,7 +371,7 @@ def check_strokes(style) -> None:
 def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int], camera=None) -> str | None:
     """One line saying why, when the picture is the bare page and the mesh explains it
     (degenerate faces, nothing in view, too small); None otherwise."""
-    paper = np.round(np.asarray(style.paper) * 255.0)
+    paper = np.round(np.asarray(style.colours.paper) * 255.0)
     if np.abs(image.astype(np.float64) - paper).max() > 1.0:
         return None  # something was drawn
     camera = camera or fit_camera(mesh, size[0] / size[1])  # the framing render() uses without --camera
@@ -403,7 +402,7 @@ def restyle_from_args(args: argparse.Namespace, style):
     style = apply_quality(style, args.quality)  # --filter / --antialias override it
     if args.stroke:
         changes["strokes"] = tuple(args.stroke)
-        if style.scheme != "lookup":  # strokes are drawn by the lookup scheme: switch only its settings
+        if style.hatching.scheme != "lookup":  # strokes are drawn by the lookup scheme: switch only its settings
             ink = PRESETS["ink"]
             scheme_fields = ("scheme", "stroke_width", "texture_levels", "coverage")
             style = dataclasses.replace(style, **{name: getattr(ink, name) for name in scheme_fields})

@@ -106,15 +106,15 @@ def measure_tones(
     only). `edge`: a fixed plane size instead of whole tiles (`plane_edge`); `most`: the
     largest plane (smaller is faster, and samples the sparser densities' tiles)."""
     style = _measured_style(style)
-    paper = float(np.dot(style.paper, LUMINANCE))
+    paper = float(np.dot(style.colours.paper, LUMINANCE))
     out = np.zeros((len(densities), len(intensities)))
-    edges = [edge or plane_edge(style.texture_size, density, most) for density in densities]
+    edges = [edge or plane_edge(style.texture.size, density, most) for density in densities]
     for size in sorted(set(edges)):
         with Renderer((size, size), context=context, style=style) as renderer:
             for row, density in enumerate(densities):
                 if edges[row] != size:
                     continue
-                renderer.load_gbuffer(plane_gbuffer(style.texture_size, style.uv_scale, density, size))
+                renderer.load_gbuffer(plane_gbuffer(style.texture.size, style.uv_scale, density, size))
                 for col, intensity in enumerate(intensities):
                     renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
                     picture = renderer.render().astype(np.float64) / 255.0

@@ -191,8 +191,8 @@ def style_from_table(data: dict, folder: Path, base_key: str = "base") -> Hatchi
     style = dataclasses.replace(PRESETS[base_name], **changes)
     if {"tone_floor", "tone_curve"} & set(data) and "applications" not in data and style.draws_hatching:
         # A new tone target: the base's number of applications, rebuilt for it.
-        toned = toned_style(style, len(style.applications))
-        style = toned if "coverage" not in data else dataclasses.replace(toned, coverage=style.coverage)
+        toned = toned_style(style, len(style.tone.applications))
+        style = toned if "coverage" not in data else dataclasses.replace(toned, coverage=style.texture.coverage)
     if style.quality is not None:  # the preset's filter and antialiasing, unless the table sets them
         own = {key: changes[key] for key in ("filter", "antialias") if key in changes}
         style = dataclasses.replace(apply_quality(style, style.quality), **own)

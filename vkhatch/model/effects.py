@@ -19,7 +19,7 @@ MAX_LINE_PIXELS = 16.0  # widest line on screen: the pass searches about this fa
 
 def line_width(style, height: int) -> float:
     """The line width in pixels at an image height (capped at MAX_LINE_PIXELS)."""
-    return min(style.outline_width * height / REFERENCE_HEIGHT, MAX_LINE_PIXELS)
+    return min(style.lines.width * height / REFERENCE_HEIGHT, MAX_LINE_PIXELS)
 
 
 def reach(width: float, wobble: float) -> int:

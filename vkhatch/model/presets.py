@@ -35,8 +35,8 @@ def _toned(goal: float, n: int = 4, **fields) -> HatchingStyle:
     report it against the goal)."""
     style = HatchingStyle(**fields)
     floor = goal
-    if style.scheme == "lookup":
-        most = LOOKUP_MOST[style.stroke_width]
+    if style.hatching.scheme == "lookup":
+        most = LOOKUP_MOST[style.texture.stroke_width]
         floor = max(goal, (1.0 - most * stroke_darkening(style)) ** n + 0.005)
     return toned_style(style, n, round(floor, 2))
 

@@ -45,7 +45,7 @@ def apply_quality(style: HatchingStyle, name: str | None) -> HatchingStyle:
     if name is None:
         return style
     preset = quality_preset(name)
-    if style.scheme == "lookup":
+    if style.hatching.scheme == "lookup":
         return dataclasses.replace(style, quality=name)
     # The smooth step reads the mesh UVs' derivatives: box and triplanar keep the hard step.
     antialias = preset.antialias if style.uv == "mesh" else "none"

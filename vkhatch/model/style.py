@@ -5,7 +5,8 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field, fields
-from typing import Literal, get_args
+from operator import attrgetter
+from typing import Literal, get_args, get_type_hints
 
 import numpy as np
 
@@ -49,17 +50,23 @@ UVMode = Literal["mesh", "box", "triplanar"]
 UV_MODES: tuple[str, ...] = get_args(UVMode)
 
 
-def setting(default, kind: str, file: str | None = "", cli: str | None = None, help: str = ""):
+def setting(default, kind: str, file: str | None = "", cli: str | None = None, help: str = "", flat: str | None = None):
     """A style field with its schema, the one place the style-file keys and the command
     line's style options are made from (vkhatch/io/style_file.py, vkhatch/app/cli.py): the
-    style-file key (`file`; "" the field's own name; None: not a plain key) and the `kind` of
-    value it holds there, and the option --`cli` that sets it (None: none) with its `help`."""
-    return field(default=default, metadata={"kind": kind, "file": file, "cli": cli, "help": help})
+    style-file key (`file`; "" the setting's flat name; None: not a plain key) and the `kind` of
+    value it holds there, the option --`cli` that sets it (None: none) with its `help`, and
+    for a part's field its `flat` name (the HatchingStyle keyword; None: the field's own name)."""
+    metadata = {"kind": kind, "file": file, "cli": cli, "help": help}
+    if flat is not None:
+        metadata["flat"] = flat
+    return field(default=default, metadata=metadata)
 
 
 def schema(cls) -> list[tuple[str, dict]]:
-    """(field name, its schema) of every field of a style class declared with `setting`."""
-    return [(f.name, dict(f.metadata)) for f in fields(cls) if "kind" in f.metadata]
+    """(flat name, its schema) of every setting of a style class declared with `setting`; a
+    HatchingStyle's come from its parts and its own fields (see STYLE_FIELDS)."""
+    entries = STYLE_FIELDS if cls is HatchingStyle else _part_fields(None, cls)
+    return [(e.name, e.meta) for e in entries if "kind" in e.meta]
 
 
 @dataclass(frozen=True)
@@ -244,185 +251,6 @@ DEFAULT_TONE_FLOOR = 0.12
 DEFAULT_APPLICATIONS = tone_applications(4, DEFAULT_TONE_FLOOR)
 
 
-@dataclass(frozen=True)
-class HatchingStyle:
-    """Everything the hatching passes need besides the G-buffer and the lights.
-
-    scheme "threshold": one prioritized stroke texture, ink baked in (glsl/hatch.comp).
-    scheme "lookup": a stroke-lookup texture whose strokes draw the single strokes named
-    in `strokes` (built-in kinds or PNG paths) in colour `ink` (glsl/lookup_hatch.comp).
-    """
-
-    scheme: Scheme = "threshold"
-    strokes: tuple[str, ...] = ("long_pencil",)
-    ink: tuple[float, float, float] = setting((0.0, 0.0, 0.0), "colour")
-    # Surface tone under the strokes: the paper colour, or the mesh's base colour
-    # (material x vertex colours x texture). Stroke colours: the texture's ink / `ink`, or
-    # darker and lighter shades of the surface tone (dark_shade x tone; tone mixed toward
-    # white by light_shade).
-    surface: Surface = setting("paper", "text")
-    stroke_colors: StrokeColors = setting("ink", "text")
-    dark_shade: float = setting(0.3, "number")
-    light_shade: float = setting(0.7, "number")
-    dark_strokes: bool = setting(True, "boolean")  # where intensity falls below the thresholds
-    light_strokes: bool = setting(False, "boolean")  # where the specular highlight rises above one minus them
-    highlight: tuple[float, float, float] = setting(
-        (1.0, 1.0, 1.0), "colour"
-    )  # light-stroke colour, with stroke_colors "ink"
-    applications: tuple[Application, ...] = DEFAULT_APPLICATIONS
-    paper: tuple[float, float, float] = setting((1.0, 1.0, 1.0), "colour")
-    ambient: float = setting(0.1, "number", cli="ambient", help="ambient intensity in [0, 1] (default 0.1)")
-    uv_scale: float = setting(
-        1.0, "number", file="scale", cli="scale", help="stroke-texture repeats per mesh UV unit (default 1)"
-    )  # stroke-texture repeats per unit of mesh UV (of box units, for box / triplanar)
-    uv: UVMode = setting(
-        "mesh",
-        "text",
-        cli="uv",
-        help="surface parametrization: the mesh's UVs (box projection without), box projection, or triplanar",
-    )  # parametrization
-    texture_size: int = setting(512, "integer")
-    texture_levels: int = setting(6, "integer")  # 512 down to 16 texels
-    stroke_width: float = setting(2.0, "number")  # texels, on every mip level, hence roughly pixels on screen
-    coverage: float = setting(
-        0.48, "number"
-    )  # fraction of the texture one application covers at its darkest (tone.needed_coverage)
-    seed: int = setting(0, "integer", cli="seed", help="stroke texture seed (default 0)")
-    filter: Filter = setting(
-        "exact", "text", cli="filter", help="stroke texture filtering"
-    )  # "exact": hand-written trilinear; "hardware": the sampler
-    antialias: Antialias = setting(
-        "none", "text", cli="antialias", help="threshold antialiasing: the hard step or a smooth one"
-    )  # the hard step at each threshold, or a smooth one
-    # A quality preset (vkhatch/model/quality.py) the style asks for: its supersampling applies where
-    # the style is rendered (its filter and antialias are set with it by apply_quality); None: none.
-    quality: QualityName | None = setting(None, "text")
-    # Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
-    # turns by more than crease_angle; lines outline_width pixels wide at 1080p (scaled with
-    # the image height), thinner on lit sides, varied by outline_wobble (0: even lines).
-    outline: bool = setting(
-        False,
-        "boolean",
-        cli="outline",
-        help="draw silhouette and crease lines (default: as the style says; hatch and ink do)",
-    )
-    outline_width: float = setting(3.0, "number", cli="outline-width", help="line width in pixels at 1080p (default 3)")
-    crease_angle: float = setting(60.0, "number")  # degrees
-    outline_wobble: float = setting(0.0, "number")
-    # Uni-coloured strokes (glsl/brush.comp): None draws none; a BrushStyle paints the mesh
-    # with them, alone or over the hatching (BrushStyle.hatching).
-    brush: BrushStyle | None = None
-    # The tone the hatching should draw at intensity I (vkhatch/app/tone.py measures it):
-    # tone_floor + (1 - tone_floor) * g(I), g(I) = I ("linear") or I ** tone_curve (a gamma).
-    tone_curve: str | float = setting("linear", "curve")
-    tone_floor: float = setting(DEFAULT_TONE_FLOOR, "number")
-    # Registered passes (vkhatch.graph.registry) this style asks for by name, e.g. a post
-    # effect of one's own; the planner refuses a name no frame can run.
-    effects: tuple[str, ...] = setting((), "names")
-
-    def texture_params(self) -> dict:
-        """The stroke-texture generator's arguments; equal params give the same texture."""
-        return dict(
-            size=self.texture_size,
-            n_levels=self.texture_levels,
-            stroke_width=self.stroke_width,
-            seed=self.seed,
-            max_coverage=self.coverage,
-        )
-
-    @property
-    def needs_base_color(self) -> bool:
-        """Whether the G-buffer must carry the base colour for this style."""
-        if self.brush is not None and self.brush.needs_base_color:
-            return True
-        return self.surface == "base"  # shades of the paper need no base colour
-
-    @property
-    def draws_hatching(self) -> bool:
-        """Whether the scheme's hatching pass runs (a brush style paints alone unless it asks for it)."""
-        return self.brush is None or self.brush.hatching
-
-    def __post_init__(self) -> None:
-        set_ = object.__setattr__  # frozen: normalized values (floats, tuples) are stored once, here
-        applications = self.applications
-        if isinstance(applications, (Application, dict)):
-            applications = (applications,)
-        if not isinstance(applications, (tuple, list)):
-            raise InputError(f"applications must be a list of Application, got {applications!r}")
-        set_(self, "applications", tuple(as_application(a, f"applications[{i}]") for i, a in enumerate(applications)))
-        if not 1 <= len(self.applications) <= MAX_APPLICATIONS:
-            raise InputError(f"a style needs 1 to {MAX_APPLICATIONS} applications, got {len(self.applications)}")
-        for name in ("paper", "ink", "highlight"):
-            set_(self, name, colour(f"{name} colour", getattr(self, name)))
-        set_(self, "ambient", finite("ambient", self.ambient, 0.0, 1.0))
-        set_(self, "outline", flag("outline", self.outline))
-        set_(self, "outline_width", finite("outline_width", self.outline_width, 0.25, MAX_OUTLINE_WIDTH))
-        set_(self, "crease_angle", finite("crease_angle", self.crease_angle, 1.0, 179.0))
-        set_(self, "outline_wobble", finite("outline_wobble", self.outline_wobble, 0.0, 1.0))
-        set_(self, "brush", as_brush(self.brush))
-        set_(self, "effects", as_names("effects", self.effects))
-        set_(self, "tone_floor", finite("tone_floor", self.tone_floor, 0.0, 0.9))
-        if self.tone_curve != "linear":
-            if isinstance(self.tone_curve, str):
-                raise InputError(f'tone_curve must be "linear" or a gamma number, got {self.tone_curve!r}')
-            set_(self, "tone_curve", finite("tone_curve", self.tone_curve, 0.2, 5.0))
-        uv_scale = real("uv_scale", self.uv_scale)
-        if not (math.isfinite(uv_scale) and uv_scale > 0):
-            raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")
-        set_(self, "uv_scale", uv_scale)
-        choice("scheme", self.scheme, SCHEMES)
-        choice("uv", self.uv, UV_MODES)
-        strokes = (self.strokes,) if isinstance(self.strokes, str) else self.strokes
-        if not isinstance(strokes, (tuple, list)) or not 1 <= len(strokes) <= MAX_STROKE_KINDS:
-            strokes = None
-        if strokes is None or not all(isinstance(k, str) and k for k in strokes):
-            raise InputError(
-                f"a style needs 1 to {MAX_STROKE_KINDS} single strokes (names or PNG paths), got {self.strokes!r}"
-            )
-        set_(self, "strokes", tuple(strokes))
-        choice("surface", self.surface, SURFACES)
-        choice("stroke_colors", self.stroke_colors, STROKE_COLORS)
-        for name in ("dark_shade", "light_shade"):
-            set_(self, name, finite(name, getattr(self, name), 0.0, 1.0))
-        for name in ("dark_strokes", "light_strokes"):
-            set_(self, name, flag(name, getattr(self, name)))
-        choice("filter", self.filter, FILTERS)
-        if self.filter != "exact" and self.scheme == "lookup":
-            raise InputError(
-                f"filter {self.filter!r} applies to the threshold scheme only (lookup styles filter by hand)"
-            )
-        choice("antialias", self.antialias, ANTIALIAS)
-        if self.quality is not None:
-            choice("quality", self.quality, QUALITY_NAMES)
-        if self.antialias != "none" and self.scheme == "lookup":
-            raise InputError("antialias applies to the threshold scheme only")
-        # Both read the mesh UVs' derivatives; the projections carry only their rates.
-        if self.uv != "mesh" and self.antialias != "none":
-            raise InputError(
-                f"antialias = {self.antialias!r} needs uv = 'mesh' (the UV derivatives), got uv = {self.uv!r}"
-            )
-        if self.uv != "mesh" and self.filter == "aniso":
-            raise InputError(f"filter = 'aniso' needs uv = 'mesh' (the UV derivatives), got uv = {self.uv!r}")
-        size, levels = integer("texture_size", self.texture_size), integer("texture_levels", self.texture_levels)
-        if not MIN_TEXTURE_SIZE <= size <= MAX_TEXTURE_SIZE or size & (size - 1):
-            raise InputError(
-                f"texture_size must be a power of two from {MIN_TEXTURE_SIZE} to {MAX_TEXTURE_SIZE}, got {size}"
-            )
-        most_levels = (size // MIN_TEXTURE_SIZE).bit_length()  # the coarsest level keeps 16 texels
-        if not 1 <= levels <= most_levels:
-            raise InputError(f"texture_levels must be 1 to {most_levels} for texture_size {size}, got {levels}")
-        set_(self, "texture_size", size)
-        set_(self, "texture_levels", levels)
-        set_(self, "stroke_width", real("stroke_width", self.stroke_width))
-        set_(self, "coverage", real("coverage", self.coverage))
-        set_(self, "seed", integer("seed", self.seed))
-
-        try:
-            check_stroke_arguments(self.texture_size, self.texture_levels, self.stroke_width, self.seed, self.coverage)
-        except ValueError as exc:
-            raise InputError(f"style: {str(exc).replace('max_coverage', 'coverage')}") from None
-
-
 def as_names(what: str, value: object) -> tuple[str, ...]:
     """A tuple of distinct non-empty names (a list or tuple of strings)."""
     if isinstance(value, str) or not isinstance(value, (tuple, list)):
@@ -446,3 +274,320 @@ def as_application(value: object, argument: str = "application") -> Application:
     raise InputError(
         f"{argument} must be an Application, a (start, end[, swap[, offset]]) tuple or a dict of those, got {value!r}"
     )
+
+
+@dataclass(frozen=True)
+class Hatching:
+    """How the strokes are drawn. scheme "threshold": one prioritized stroke texture, ink
+    baked in (glsl/hatch.comp), read through `filter` with `antialias` at each threshold.
+    scheme "lookup": a stroke-lookup texture whose strokes draw the single strokes named in
+    `strokes` (built-in kinds or PNG paths) (glsl/lookup_hatch.comp; it filters by hand).
+    `dark_strokes`: draw the strokes where the intensity falls below the thresholds."""
+
+    scheme: Scheme = "threshold"
+    strokes: tuple[str, ...] = ("long_pencil",)
+    filter: Filter = setting(
+        "exact", "text", cli="filter", help="stroke texture filtering"
+    )  # "exact": hand-written trilinear; "hardware": the sampler
+    antialias: Antialias = setting(
+        "none", "text", cli="antialias", help="threshold antialiasing: the hard step or a smooth one"
+    )  # the hard step at each threshold, or a smooth one
+    dark_strokes: bool = setting(True, "boolean")
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        choice("scheme", self.scheme, SCHEMES)
+        strokes = (self.strokes,) if isinstance(self.strokes, str) else self.strokes
+        if not isinstance(strokes, (tuple, list)) or not 1 <= len(strokes) <= MAX_STROKE_KINDS:
+            strokes = None
+        if strokes is None or not all(isinstance(k, str) and k for k in strokes):
+            raise InputError(
+                f"a style needs 1 to {MAX_STROKE_KINDS} single strokes (names or PNG paths), got {self.strokes!r}"
+            )
+        set_(self, "strokes", tuple(strokes))
+        set_(self, "dark_strokes", flag("dark_strokes", self.dark_strokes))
+        choice("filter", self.filter, FILTERS)
+        if self.filter != "exact" and self.scheme == "lookup":
+            raise InputError(
+                f"filter {self.filter!r} applies to the threshold scheme only (lookup styles filter by hand)"
+            )
+        choice("antialias", self.antialias, ANTIALIAS)
+        if self.antialias != "none" and self.scheme == "lookup":
+            raise InputError("antialias applies to the threshold scheme only")
+
+
+@dataclass(frozen=True)
+class StrokeTexture:
+    """The prioritized stroke texture both schemes draw from (vkhatch/textures/stroke_texture.py):
+    `size` texels at level 0 in `levels` mip levels (512 down to 16), strokes `stroke_width`
+    texels wide on every level (hence roughly pixels on screen), one application covering
+    `coverage` of the texture at its darkest (tone.needed_coverage), from `seed`."""
+
+    size: int = setting(512, "integer", flat="texture_size")
+    levels: int = setting(6, "integer", flat="texture_levels")
+    stroke_width: float = setting(2.0, "number")
+    coverage: float = setting(0.48, "number")
+    seed: int = setting(0, "integer", cli="seed", help="stroke texture seed (default 0)")
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        size, levels = integer("texture_size", self.size), integer("texture_levels", self.levels)
+        if not MIN_TEXTURE_SIZE <= size <= MAX_TEXTURE_SIZE or size & (size - 1):
+            raise InputError(
+                f"texture_size must be a power of two from {MIN_TEXTURE_SIZE} to {MAX_TEXTURE_SIZE}, got {size}"
+            )
+        most_levels = (size // MIN_TEXTURE_SIZE).bit_length()  # the coarsest level keeps 16 texels
+        if not 1 <= levels <= most_levels:
+            raise InputError(f"texture_levels must be 1 to {most_levels} for texture_size {size}, got {levels}")
+        set_(self, "size", size)
+        set_(self, "levels", levels)
+        set_(self, "stroke_width", real("stroke_width", self.stroke_width))
+        set_(self, "coverage", real("coverage", self.coverage))
+        set_(self, "seed", integer("seed", self.seed))
+        try:
+            check_stroke_arguments(self.size, self.levels, self.stroke_width, self.seed, self.coverage)
+        except ValueError as exc:
+            raise InputError(f"style: {str(exc).replace('max_coverage', 'coverage')}") from None
+
+    def texture_params(self) -> dict:
+        """The stroke-texture generator's arguments; equal params give the same texture."""
+        return dict(
+            size=self.size,
+            n_levels=self.levels,
+            stroke_width=self.stroke_width,
+            seed=self.seed,
+            max_coverage=self.coverage,
+        )
+
+
+@dataclass(frozen=True)
+class Tone:
+    """The tone the hatching draws: the applications of the stroke texture (Buchin &
+    Walther's Tex0..Tex3, lightest first), built for the target tone at intensity I
+    floor + (1 - floor) * g(I), g(I) = I ("linear") or I ** curve (a gamma); vkhatch/app/tone.py
+    measures it."""
+
+    applications: tuple[Application, ...] = DEFAULT_APPLICATIONS
+    curve: str | float = setting("linear", "curve", flat="tone_curve")
+    floor: float = setting(DEFAULT_TONE_FLOOR, "number", flat="tone_floor")
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        applications = self.applications
+        if isinstance(applications, (Application, dict)):
+            applications = (applications,)
+        if not isinstance(applications, (tuple, list)):
+            raise InputError(f"applications must be a list of Application, got {applications!r}")
+        set_(self, "applications", tuple(as_application(a, f"applications[{i}]") for i, a in enumerate(applications)))
+        if not 1 <= len(self.applications) <= MAX_APPLICATIONS:
+            raise InputError(f"a style needs 1 to {MAX_APPLICATIONS} applications, got {len(self.applications)}")
+        set_(self, "floor", finite("tone_floor", self.floor, 0.0, 0.9))
+        if self.curve != "linear":
+            if isinstance(self.curve, str):
+                raise InputError(f'tone_curve must be "linear" or a gamma number, got {self.curve!r}')
+            set_(self, "curve", finite("tone_curve", self.curve, 0.2, 5.0))
+
+
+@dataclass(frozen=True)
+class Colours:
+    """The surface tone under the strokes: the paper colour, or the mesh's base colour
+    (material x vertex colours x texture). Stroke colours: the texture's ink / `ink`, or
+    darker and lighter shades of the surface tone (dark_shade x tone; tone mixed toward
+    white by light_shade)."""
+
+    ink: tuple[float, float, float] = setting((0.0, 0.0, 0.0), "colour")
+    paper: tuple[float, float, float] = setting((1.0, 1.0, 1.0), "colour")
+    surface: Surface = setting("paper", "text")
+    stroke_colors: StrokeColors = setting("ink", "text")
+    dark_shade: float = setting(0.3, "number")
+    light_shade: float = setting(0.7, "number")
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        for name in ("paper", "ink"):
+            set_(self, name, colour(f"{name} colour", getattr(self, name)))
+        choice("surface", self.surface, SURFACES)
+        choice("stroke_colors", self.stroke_colors, STROKE_COLORS)
+        for name in ("dark_shade", "light_shade"):
+            set_(self, name, finite(name, getattr(self, name), 0.0, 1.0))
+
+
+@dataclass(frozen=True)
+class Highlights:
+    """Light strokes (Buchin & Walther's highlights): drawn where the specular highlight
+    rises above one minus the thresholds, in `colour` (with stroke_colors "ink")."""
+
+    draw: bool = setting(False, "boolean", flat="light_strokes")
+    colour: tuple[float, float, float] = setting((1.0, 1.0, 1.0), "colour", flat="highlight")
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "draw", flag("light_strokes", self.draw))
+        object.__setattr__(self, "colour", colour("highlight colour", self.colour))
+
+
+@dataclass(frozen=True)
+class Lines:
+    """Outlines (glsl/outline.comp): silhouettes where depth jumps, creases where the normal
+    turns by more than crease_angle degrees; lines `width` pixels wide at 1080p (scaled with
+    the image height), thinner on lit sides, varied by `wobble` (0: even lines)."""
+
+    draw: bool = setting(
+        False,
+        "boolean",
+        flat="outline",
+        cli="outline",
+        help="draw silhouette and crease lines (default: as the style says; hatch and ink do)",
+    )
+    width: float = setting(
+        3.0, "number", flat="outline_width", cli="outline-width", help="line width in pixels at 1080p (default 3)"
+    )
+    crease_angle: float = setting(60.0, "number")
+    wobble: float = setting(0.0, "number", flat="outline_wobble")
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "draw", flag("outline", self.draw))
+        set_(self, "width", finite("outline_width", self.width, 0.25, MAX_OUTLINE_WIDTH))
+        set_(self, "crease_angle", finite("crease_angle", self.crease_angle, 1.0, 179.0))
+        set_(self, "wobble", finite("outline_wobble", self.wobble, 0.0, 1.0))
+
+
+# The parts a HatchingStyle is composed of, by the name of the style's field that holds each.
+PARTS: dict[str, type] = {
+    "hatching": Hatching,
+    "texture": StrokeTexture,
+    "tone": Tone,
+    "colours": Colours,
+    "highlights": Highlights,
+    "lines": Lines,
+}
+
+
+@dataclass(frozen=True)
+class StyleField:
+    """One setting of a style as a style file and the flat keywords name it (`name`), where
+    it lives (the part's field `part`, None for the style's own fields, and its `attribute`
+    there), its type hint and its schema (vkhatch.model.style.setting; {} if none)."""
+
+    name: str
+    part: str | None
+    attribute: str
+    hint: object
+    meta: dict
+
+
+def _part_fields(part: str | None, cls: type) -> list[StyleField]:
+    hints = get_type_hints(cls)
+    return [
+        StyleField(f.metadata.get("flat") or f.name, part, f.name, hints[f.name], dict(f.metadata)) for f in fields(cls)
+    ]
+
+
+@dataclass(frozen=True, init=False)
+class HatchingStyle:
+    """Everything the hatching passes need besides the G-buffer and the lights, composed of
+    parts: `hatching` (the scheme: thresholds or stroke lookup), `texture` (the stroke
+    texture), `tone` (the applications and the target tone), `colours` (paper, ink, surface),
+    `highlights` (light strokes), `lines` (outlines) and `brush` (uni-coloured strokes, or
+    None); and its own `ambient`, `uv`, `uv_scale`, `quality` and `effects`.
+
+    A style is made from parts, from flat keywords (every setting of every part by its
+    style-file name: `HatchingStyle(scheme="lookup", outline=True, outline_width=2)`), or
+    both (flat keywords change the parts given); `dataclasses.replace` takes either too.
+    Every flat name reads back as an attribute (`style.outline_width` is
+    `style.lines.width`); `STYLE_FIELDS` lists them.
+    """
+
+    hatching: Hatching = Hatching()
+    texture: StrokeTexture = StrokeTexture()
+    tone: Tone = Tone()
+    colours: Colours = Colours()
+    highlights: Highlights = Highlights()
+    lines: Lines = Lines()
+    # Uni-coloured strokes (glsl/brush.comp): None draws none; a BrushStyle paints the mesh
+    # with them, alone or over the hatching (BrushStyle.hatching).
+    brush: BrushStyle | None = None
+    ambient: float = setting(0.1, "number", cli="ambient", help="ambient intensity in [0, 1] (default 0.1)")
+    uv_scale: float = setting(
+        1.0, "number", file="scale", cli="scale", help="stroke-texture repeats per mesh UV unit (default 1)"
+    )  # stroke-texture repeats per unit of mesh UV (of box units, for box / triplanar)
+    uv: UVMode = setting(
+        "mesh",
+        "text",
+        cli="uv",
+        help="surface parametrization: the mesh's UVs (box projection without), box projection, or triplanar",
+    )  # parametrization
+    # A quality preset (vkhatch/model/quality.py) the style asks for: its supersampling applies where
+    # the style is rendered (its filter and antialias are set with it by apply_quality); None: none.
+    quality: QualityName | None = setting(None, "text")
+    # Registered passes (vkhatch.graph.registry) this style asks for by name, e.g. a post
+    # effect of one's own; the planner refuses a name no frame can run.
+    effects: tuple[str, ...] = setting((), "names")
+
+    def __init__(self, **values) -> None:
+        changes: dict[str, dict] = {}
+        for key, value in values.items():
+            if key in OWN_FIELDS:
+                continue
+            where = FLAT_FIELDS.get(key)
+            if where is None:
+                raise TypeError(f"HatchingStyle() got an unexpected keyword argument {key!r}")
+            changes.setdefault(where.part, {})[where.attribute] = value
+        for f in fields(HatchingStyle):
+            value = values.get(f.name, f.default)
+            cls = PARTS.get(f.name)
+            if cls is not None:
+                if not isinstance(value, cls):
+                    raise InputError(f"{f.name} must be a vkhatch.model.style.{cls.__name__}, got {value!r}")
+                if f.name in changes:
+                    value = dataclasses.replace(value, **changes[f.name])
+            object.__setattr__(self, f.name, value)
+        self.__post_init__()
+
+    def texture_params(self) -> dict:
+        """The stroke-texture generator's arguments; equal params give the same texture."""
+        return self.texture.texture_params()
+
+    @property
+    def needs_base_color(self) -> bool:
+        """Whether the G-buffer must carry the base colour for this style."""
+        if self.brush is not None and self.brush.needs_base_color:
+            return True
+        return self.colours.surface == "base"  # shades of the paper need no base colour
+
+    @property
+    def draws_hatching(self) -> bool:
+        """Whether the scheme's hatching pass runs (a brush style paints alone unless it asks for it)."""
+        return self.brush is None or self.brush.hatching
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__  # frozen: normalized values (floats, tuples) are stored once, here
+        set_(self, "ambient", finite("ambient", self.ambient, 0.0, 1.0))
+        set_(self, "brush", as_brush(self.brush))
+        set_(self, "effects", as_names("effects", self.effects))
+        uv_scale = real("uv_scale", self.uv_scale)
+        if not (math.isfinite(uv_scale) and uv_scale > 0):
+            raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")
+        set_(self, "uv_scale", uv_scale)
+        choice("uv", self.uv, UV_MODES)
+        if self.quality is not None:
+            choice("quality", self.quality, QUALITY_NAMES)
+        # Both read the mesh UVs' derivatives; the projections carry only their rates.
+        if self.uv != "mesh" and self.hatching.antialias != "none":
+            raise InputError(
+                f"antialias = {self.hatching.antialias!r} needs uv = 'mesh' (the UV derivatives), got uv = {self.uv!r}"
+            )
+        if self.uv != "mesh" and self.hatching.filter == "aniso":
+            raise InputError(f"filter = 'aniso' needs uv = 'mesh' (the UV derivatives), got uv = {self.uv!r}")
+
+
+OWN_FIELDS = {f.name for f in fields(HatchingStyle)}
+#: Every setting of a style by its flat name, in declaration order: each part's, then the style's own.
+STYLE_FIELDS: tuple[StyleField, ...] = (
+    *(entry for name, cls in PARTS.items() for entry in _part_fields(name, cls)),
+    *(entry for entry in _part_fields(None, HatchingStyle) if entry.attribute not in PARTS),
+)
+FLAT_FIELDS: dict[str, StyleField] = {entry.name: entry for entry in STYLE_FIELDS if entry.part is not None}
+# Each part's setting reads back by its flat name too (style.outline_width is style.lines.width).
+for _entry in FLAT_FIELDS.values():
+    setattr(HatchingStyle, _entry.name, property(attrgetter(f"{_entry.part}.{_entry.attribute}")))

@@ -20,20 +20,20 @@ LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 def target_tone(style: HatchingStyle, intensity: np.ndarray | float) -> np.ndarray:
     """The tone the style declares for intensity I: floor + (1 - floor) * g(I)."""
     i = np.clip(np.asarray(intensity, dtype=np.float64), 0.0, 1.0)
-    g = i if style.tone_curve == "linear" else i ** float(style.tone_curve)
-    return style.tone_floor + (1.0 - style.tone_floor) * g
+    g = i if style.tone.curve == "linear" else i ** float(style.tone.curve)
+    return style.tone.floor + (1.0 - style.tone.floor) * g
 
 
 def stroke_darkening(style: HatchingStyle) -> float:
     """Mean darkening (1 - luminance factor) of a stroke texel at full coverage: the
     prioritized texture's ink range, or the style's single strokes in its ink colour over
     their whole band (the lookup scheme)."""
-    if style.scheme == "threshold":
+    if style.hatching.scheme == "threshold":
         return MEAN_INK_DARKENING
 
-    ink = 1.0 - np.asarray(style.ink, dtype=np.float64)
+    ink = 1.0 - np.asarray(style.colours.ink, dtype=np.float64)
     darkening = []
-    for entry in style.strokes:
+    for entry in style.hatching.strokes:
         image = single_stroke(entry) if entry in SINGLE_STROKE_KINDS else load_stroke_image(entry)
         darkening.append(float((((1.0 - image.astype(np.float64) / 255.0) * ink) @ LUMINANCE).mean()))
     return float(np.mean(darkening))
@@ -43,8 +43,8 @@ def needed_coverage(style: HatchingStyle, n: int | None = None, floor: float | N
     """The coverage each of `n` applications (default: the style's) needs so that their
     product reaches `floor` (default: the style's tone_floor): 1 - coverage * darkening is
     floor ** (1 / n)."""
-    n = len(style.applications) if n is None else n
-    floor = style.tone_floor if floor is None else floor
+    n = len(style.tone.applications) if n is None else n
+    floor = style.tone.floor if floor is None else floor
     return (1.0 - floor ** (1.0 / n)) / stroke_darkening(style)
 
 
@@ -54,8 +54,8 @@ def toned_style(
     """The style with `n` applications on the intervals of its tone target and the coverage
     they need (vkhatch.model.style.tone_intervals), rounded to 0.01 (at most 0.8, the generator's
     bound: a floor the strokes cannot reach stays unreached, and the generator warns)."""
-    floor = style.tone_floor if floor is None else floor
-    curve = style.tone_curve if curve is None else curve
+    floor = style.tone.floor if floor is None else floor
+    curve = style.tone.curve if curve is None else curve
     toned = dataclasses.replace(
         style, tone_floor=floor, tone_curve=curve, applications=tone_applications(n, floor, curve)
     )

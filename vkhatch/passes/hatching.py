@@ -57,13 +57,13 @@ class HatchingPass(StrokePass):
 
     @classmethod
     def variant_label(cls, style, options) -> list[str]:
-        return [*super().variant_label(style, options), f"filter={style.filter}"]
+        return [*super().variant_label(style, options), f"filter={style.hatching.filter}"]
 
     def variant(self) -> dict:
         return {
             **super().variant(),
-            FILTER.name: FILTER_CODES[self.style.filter],
-            ANTIALIAS.name: self.style.antialias == "smooth",
+            FILTER.name: FILTER_CODES[self.style.hatching.filter],
+            ANTIALIAS.name: self.style.hatching.antialias == "smooth",
         }
 
     def texture_resources(self) -> dict:

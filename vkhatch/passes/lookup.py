@@ -35,7 +35,7 @@ READ_ONLY = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
 
 
 def lookup_texture_params(style: HatchingStyle) -> dict:
-    return {**style.texture_params(), "kinds": len(style.strokes)}
+    return {**style.texture_params(), "kinds": len(style.hatching.strokes)}
 
 
 def lookup_texture_for(style: HatchingStyle) -> StrokeLookupTexture:
@@ -53,13 +53,13 @@ def _mtime(entry: str) -> float:
 
 
 def strokes_key(style: HatchingStyle) -> tuple:
-    return tuple((entry, _mtime(entry)) for entry in style.strokes)
+    return tuple((entry, _mtime(entry)) for entry in style.hatching.strokes)
 
 
 def single_strokes_for(style: HatchingStyle) -> np.ndarray:
     """The style's single strokes as (kinds, H, W, 3) uint8: built-in kinds or PNG paths."""
     images = []
-    for entry in style.strokes:
+    for entry in style.hatching.strokes:
         if entry not in SINGLE_STROKE_KINDS and not Path(entry).exists():
             raise InputError(
                 f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"

@@ -90,7 +90,7 @@ class OutlinePass(ComputePass):
 
     @classmethod
     def wanted(cls, style, request: FrameRequest) -> bool:
-        return style.outline
+        return style.lines.draw
 
     @classmethod
     def left_out(cls, style, request: FrameRequest) -> str | None:
@@ -109,7 +109,7 @@ class OutlinePass(ComputePass):
 
     @classmethod
     def reads_for(cls, style, **options) -> tuple[str, ...]:
-        base = ("base_color",) if style.surface == "base" else ()
+        base = ("base_color",) if style.colours.surface == "base" else ()
         return ("normal", "depth", "uv", *base, OUTPUT)
 
     def params(self, frame: FrameInputs) -> OutlineParams:
@@ -118,12 +118,12 @@ class OutlinePass(ComputePass):
         return OutlineParams(
             **lighting_params(style, frame.lighting),
             width=width,
-            cos_crease=math.cos(math.radians(style.crease_angle)),
-            wobble=style.outline_wobble,
-            reach=reach(width, style.outline_wobble),
+            cos_crease=math.cos(math.radians(style.lines.crease_angle)),
+            wobble=style.lines.wobble,
+            reach=reach(width, style.lines.wobble),
             flags=style_flags(style) & (FLAG_SURFACE_FROM_BASE | FLAG_SHADES_OF_BASE),
             noise_scale=NOISE_PER_REPEAT * style.uv_scale,
-            ink=style.ink,
-            dark_shade=style.dark_shade,
-            paper=style.paper,
+            ink=style.colours.ink,
+            dark_shade=style.colours.dark_shade,
+            paper=style.colours.paper,
         )

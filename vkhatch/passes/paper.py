@@ -33,4 +33,4 @@ class PaperPass(ComputePass):
         return "a clear of the picture, once"
 
     def clear_color(self) -> tuple[float, float, float, float]:
-        return (*self.style.paper, 1.0)
+        return (*self.style.colours.paper, 1.0)

@@ -60,10 +60,10 @@ class StrokeParams(LightingParams):
 
 
 def style_flags(style: HatchingStyle) -> int:
-    flags = FLAG_SURFACE_FROM_BASE if style.surface == "base" else 0
-    flags |= FLAG_SHADES_OF_BASE if style.stroke_colors == "shades" else 0
-    flags |= FLAG_DARK_STROKES if style.dark_strokes else 0
-    flags |= FLAG_LIGHT_STROKES if style.light_strokes else 0
+    flags = FLAG_SURFACE_FROM_BASE if style.colours.surface == "base" else 0
+    flags |= FLAG_SHADES_OF_BASE if style.colours.stroke_colors == "shades" else 0
+    flags |= FLAG_DARK_STROKES if style.hatching.dark_strokes else 0
+    flags |= FLAG_LIGHT_STROKES if style.highlights.draw else 0
     return flags
 
 
@@ -73,20 +73,20 @@ def stroke_params(
     """The stroke passes' parameters; `footprint_scale` (the supersampling factor) scales the
     UV derivatives the level of detail is chosen from, so that a supersampled frame draws the
     strokes of the output pixel's footprint, not finer ones."""
-    apps = style.applications
+    apps = style.tone.applications
     return StrokeParams(
         **lighting_params(style, lighting),
-        paper=style.paper,
+        paper=style.colours.paper,
         uv_scale=style.uv_scale,
-        ink=style.ink,
+        ink=style.colours.ink,
         texture_size=texture_size,
-        highlight=style.highlight,
+        highlight=style.highlights.colour,
         level_count=level_count,
-        dark_shade=style.dark_shade,
-        light_shade=style.light_shade,
+        dark_shade=style.colours.dark_shade,
+        light_shade=style.colours.light_shade,
         flags=style_flags(style),
         application_count=len(apps),
-        stroke_kinds=len(style.strokes),
+        stroke_kinds=len(style.hatching.strokes),
         footprint_scale=footprint_scale,
         app_transform=np.array([(a.offset[0], a.offset[1], 1.0 if a.swap else 0.0, 0.0) for a in apps]),
         app_interval=np.array([(a.start, a.end, 0.0, 0.0) for a in apps]),

@@ -58,7 +58,7 @@ class StrokePass(ComputePass):
 
     @classmethod
     def wanted(cls, style, request: FrameRequest) -> bool:
-        return style.draws_hatching and style.scheme == cls.scheme
+        return style.draws_hatching and style.hatching.scheme == cls.scheme
 
     @classmethod
     def plan_options(cls, request: FrameRequest) -> dict:
@@ -68,12 +68,12 @@ class StrokePass(ComputePass):
     def left_out(cls, style, request: FrameRequest) -> str | None:
         if not style.draws_hatching:
             return "the brush paints without hatching (brush hatching = false)"
-        return f"the style's scheme is {style.scheme!r}"
+        return f"the style's scheme is {style.hatching.scheme!r}"
 
     @classmethod
     def reads_for(cls, style, fused_lighting: bool = False) -> tuple[str, ...]:
         lit = ("normal", "depth") if fused_lighting else ("light",)
-        base = ("base_color",) if style.surface == "base" else ()
+        base = ("base_color",) if style.colours.surface == "base" else ()
         return (*lit, *UV_CHANNELS[style.uv], *base)
 
     def options(self) -> dict:

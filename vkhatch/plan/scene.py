@@ -109,7 +109,7 @@ class ScenePlan:
         return {
             "highlights": any(g.material.specular > 0 for g in self.groups),  # the SPECULAR constant
             "base_color": "base_color" in self.channels,
-            "lookup_textures": any(g.style.scheme == "lookup" and g.style.draws_hatching for g in self.groups),
+            "lookup_textures": any(g.style.hatching.scheme == "lookup" and g.style.draws_hatching for g in self.groups),
             "object_ids": OBJECT_ID in self.channels,
             "object_borders": OBJECT_ID in self.channels and any(_draws_borders(g.plan) for g in self.groups),
         }
@@ -210,7 +210,7 @@ def plan_scene(
         raise InputError(
             f"a scene frame draws at most {MAX_GROUPS} distinct styles and materials, this one has {len(keys)}"
         )
-    paper = scene.paper if scene.paper is not None else scene.objects[(drawn or [0])[0]].style.paper
+    paper = scene.paper if scene.paper is not None else scene.objects[(drawn or [0])[0]].style.colours.paper
     groups = []
     for index, ((style, specular, shininess, _), members) in enumerate(keys.items()):
         if scene.paper is not None:

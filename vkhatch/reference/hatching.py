@@ -43,29 +43,29 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
     lit, highlight, uv = pixels.intensity, pixels.highlight, pixels.uv
     # The aniso footprint of the output pixel (the smooth step steps by the render pixel's derivatives).
     footprint = None
-    if style.filter == "aniso":
+    if style.hatching.filter == "aniso":
         footprint = aniso_footprint(
             pixels.deriv * np.float32(footprint_scale), texture_size, len(levels), MAX_ANISO_TAPS
         )
 
     def sample(uv: np.ndarray, active: np.ndarray, lod: np.ndarray, swap: bool) -> np.ndarray:
         """The style's filter at uv for the active pixels (filtered_stroke in the shader)."""
-        if style.filter != "aniso":
-            return filtered_sample(levels, uv[active], lod[active], style.filter)
+        if style.hatching.filter != "aniso":
+            return filtered_sample(levels, uv[active], lod[active], style.hatching.filter)
         axis, taps, aniso_lod = (f[active] for f in footprint)
         return aniso_sample(levels, uv[active], axis[:, ::-1] if swap else axis, taps, aniso_lod)
 
     pixel_color = pixels.tone.copy()
     margin = np.full(len(lit), np.inf)
-    for app in style.applications:
-        dark_here = np.full(len(lit), style.dark_strokes) & (lit < app.end)
-        light_here = np.full(len(lit), style.light_strokes) & (highlight > 1.0 - app.end)
+    for app in style.tone.applications:
+        dark_here = np.full(len(lit), style.hatching.dark_strokes) & (lit < app.end)
+        light_here = np.full(len(lit), style.highlights.draw) & (highlight > 1.0 - app.end)
         active = dark_here | light_here
         if not np.any(active):
             continue
         uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
         lod = pixels.lods[1 if app.swap else 0]
-        if style.antialias != "smooth" and style.filter in ("exact", "hardware"):
+        if style.hatching.antialias != "smooth" and style.hatching.filter in ("exact", "hardware"):
             pixel_color, margin = _two_level_step(
                 pixels, levels, style, app, uv_k, lod, (dark_here, light_here), pixel_color, margin
             )
@@ -75,7 +75,7 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         coverage = 1.0 - stroke[:, :3].mean(axis=1)
         factor = dark_factor(stroke, coverage, style)
-        if style.antialias == "smooth":
+        if style.hatching.antialias == "smooth":
             deriv = pixels.deriv[:, [1, 0, 3, 2]] if app.swap else pixels.deriv
             width = np.zeros(len(lit))
             for step in (deriv[:, :2], deriv[:, 2:]):
@@ -103,8 +103,8 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
 def dark_factor(stroke: np.ndarray, coverage: np.ndarray, style: HatchingStyle) -> np.ndarray:
     """(N, 3): what a dark stroke multiplies the colour by (dark_factor in glsl/hatch.comp):
     the stroke's ink, or a darker shade of the surface as dark as the stroke's coverage."""
-    if style.stroke_colors == "shades":
-        return mix(1.0, style.dark_shade, coverage)[:, None] * np.ones(3)
+    if style.colours.stroke_colors == "shades":
+        return mix(1.0, style.colours.dark_shade, coverage)[:, None] * np.ones(3)
     return stroke[:, :3]
 
 
@@ -121,7 +121,7 @@ def _two_level_step(pixels: LayerPixels, levels, style: HatchingStyle, app, uv_k
     per_level = []
     for level, read in ((level0, active), (level1, active & (t > 0.0))):
         stroke = np.ones((len(lit), 4))
-        stroke[read] = filtered_sample(levels, uv_k[read], level[read], style.filter)
+        stroke[read] = filtered_sample(levels, uv_k[read], level[read], style.hatching.filter)
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         coverage = 1.0 - stroke[:, :3].mean(axis=1)
         factor = np.where((dark_here & (lit < threshold))[:, None], dark_factor(stroke, coverage, style), 1.0)

@@ -38,8 +38,8 @@ def level_stroke(levels, index, singles, uv, lit, highlight, unclamped, app, sty
     lookup = bilinear_level(levels, uv)
     stencil = lookup[:, 3] > STENCIL_MIN
     threshold = app.start + lookup[:, 2] * (app.end - app.start)
-    dark = stencil & style.dark_strokes & (lit < threshold)
-    light = stencil & style.light_strokes & (highlight > 1.0 - threshold)
+    dark = stencil & style.hatching.dark_strokes & (lit < threshold)
+    light = stencil & style.highlights.draw & (highlight > 1.0 - threshold)
     everywhere = np.ones(len(uv), bool)
     margin = np.minimum(
         np.abs(lookup[:, 3] - STENCIL_MIN),
@@ -50,13 +50,13 @@ def level_stroke(levels, index, singles, uv, lit, highlight, unclamped, app, sty
     drawn = dark | light
     if np.any(drawn):
         texel = np.floor((uv[drawn] - np.floor(uv[drawn])) * size).astype(np.int64) & (size - 1)
-        kind = np.minimum(index[texel[:, 1], texel[:, 0]].astype(np.int64), len(style.strokes) - 1)
+        kind = np.minimum(index[texel[:, 1], texel[:, 0]].astype(np.int64), len(style.hatching.strokes) - 1)
         stroke = single_stroke(singles, (lookup[drawn, :2] - 0.25) * 2.0, kind)
         cov = 1.0 - stroke.mean(axis=1)
-        if style.stroke_colors == "shades":
-            dark_factor = mix(1.0, style.dark_shade, cov)[:, None] * np.ones(3)
+        if style.colours.stroke_colors == "shades":
+            dark_factor = mix(1.0, style.colours.dark_shade, cov)[:, None] * np.ones(3)
         else:
-            dark_factor = mix(np.ones(3), np.asarray(style.ink, dtype=np.float64), 1.0 - stroke)
+            dark_factor = mix(np.ones(3), np.asarray(style.colours.ink, dtype=np.float64), 1.0 - stroke)
         factor[drawn] = np.where(dark[drawn][:, None], dark_factor, 1.0)
         coverage[drawn] = np.where(light[drawn], cov, 0.0)
     return factor, coverage, margin
@@ -94,8 +94,8 @@ def _lookup_layer(pixels: LayerPixels, levels, strokes, texture, style: Hatching
     lit, highlight, uv = pixels.intensity, pixels.highlight, pixels.uv
     pixel_color = pixels.tone.copy()
     margin = np.full(len(lit), np.inf)
-    for app in style.applications:
-        active = (style.dark_strokes & (lit < app.end)) | (style.light_strokes & (highlight > 1.0 - app.end))
+    for app in style.tone.applications:
+        active = (style.hatching.dark_strokes & (lit < app.end)) | (style.highlights.draw & (highlight > 1.0 - app.end))
         margin = np.minimum(margin, decision_margins(style, *pixels.unclamped, app.end, None, None, None))
         uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
         lod = pixels.lods[1 if app.swap else 0]

@@ -112,8 +112,8 @@ def outline(
     decision from flipping, per pixel (inf where no decision was made)."""
     height, width = picture.shape[:2]
     w = line_width(style, height)
-    cos_crease = math.cos(math.radians(style.crease_angle))
-    steps = reach(w, style.outline_wobble)
+    cos_crease = math.cos(math.radians(style.lines.crease_angle))
+    steps = reach(w, style.lines.wobble)
     covered, silhouette, crease, margin = edge_distances(gbuffer, cos_crease, steps, object_borders)
     lined = covered & ((silhouette < NO_EDGE) | (crease < NO_EDGE))
     rows, cols = np.nonzero(lined)
@@ -126,22 +126,22 @@ def outline(
         intensity, _ = light_surface(normal[:, :3], positions, style.ambient, lighting)
         line = w * (1.0 - LIT_THINNING * intensity)
         shift = np.zeros(len(rows))
-        if style.outline_wobble > 0.0:
+        if style.lines.wobble > 0.0:
             uv = gbuffer["uv"][rows, cols, :2].astype(np.float64) * (NOISE_PER_REPEAT * style.uv_scale)
-            line = line * (1.0 + style.outline_wobble * (2.0 * value_noise(uv) - 1.0))
-            shift = 0.5 * style.outline_wobble * w * (2.0 * value_noise(uv + np.array([17.25, 5.5])) - 1.0)
+            line = line * (1.0 + style.lines.wobble * (2.0 * value_noise(uv) - 1.0))
+            shift = 0.5 * style.lines.wobble * w * (2.0 * value_noise(uv + np.array([17.25, 5.5])) - 1.0)
         coverage = np.maximum(
             np.clip(line - (silhouette[rows, cols] - shift) + 0.5, 0.0, 1.0),
             np.clip(0.5 * line - (crease[rows, cols] - shift) + 0.5, 0.0, 1.0),
         )
-        if style.surface == "base":
+        if style.colours.surface == "base":
             surface = gbuffer["base_color"][rows, cols, :3].astype(np.float64) / 255.0
         else:
-            surface = np.broadcast_to(np.asarray(style.paper, np.float64), (len(rows), 3))
+            surface = np.broadcast_to(np.asarray(style.colours.paper, np.float64), (len(rows), 3))
         ink = (
-            style.dark_shade * surface
-            if style.stroke_colors == "shades"
-            else np.broadcast_to(style.ink, (len(rows), 3))
+            style.colours.dark_shade * surface
+            if style.colours.stroke_colors == "shades"
+            else np.broadcast_to(style.colours.ink, (len(rows), 3))
         )
         out[rows, cols] = out[rows, cols] + (ink - out[rows, cols]) * coverage[:, None]
     if not return_margin:

@@ -35,14 +35,14 @@ def lit_surface(gbuffer: dict[str, np.ndarray], style: HatchingStyle, lighting: 
     )
     unclamped = unclamped_light_surface(normal[covered, :3], positions, style.ambient, lighting)
     intensity, highlight = (np.clip(v, 0.0, 1.0) for v in unclamped)
-    if style.surface == "base":
+    if style.colours.surface == "base":
         tone = gbuffer["base_color"][covered, :3].astype(np.float64) / 255.0
     else:
-        tone = np.broadcast_to(np.asarray(style.paper, dtype=np.float64), (len(rows), 3)).copy()
-    if style.stroke_colors == "shades":
-        light_color = tone * (1.0 - style.light_shade) + style.light_shade
+        tone = np.broadcast_to(np.asarray(style.colours.paper, dtype=np.float64), (len(rows), 3)).copy()
+    if style.colours.stroke_colors == "shades":
+        light_color = tone * (1.0 - style.colours.light_shade) + style.colours.light_shade
     else:
-        light_color = np.broadcast_to(np.asarray(style.highlight, dtype=np.float64), tone.shape)
+        light_color = np.broadcast_to(np.asarray(style.highlights.colour, dtype=np.float64), tone.shape)
     return Surface(
         covered=covered,
         intensity=intensity,
@@ -97,7 +97,7 @@ def blend_layers(
         color, layer_margin = draw(pixels)
         pixel_color[drawn] += layer.weight[drawn, None] * color
         margin[drawn] = np.minimum(margin[drawn], layer_margin)
-    return finish(style.paper, surface, pixel_color, margin, return_margin)
+    return finish(style.colours.paper, surface, pixel_color, margin, return_margin)
 
 
 def finish(paper, surface: Surface, pixel_color: np.ndarray, margin: np.ndarray, return_margin: bool):
@@ -131,11 +131,11 @@ def decision_margins(style, lit, highlight, end, threshold, dark_here, light_her
     where clamping changes no decision (clamp(x) < b exactly when x < b for b > 0, and
     clamp(x) > b exactly when x > b for b < 1; the other two never hold in either precision)."""
     margin = np.full(len(lit), np.inf)
-    if style.dark_strokes:
+    if style.hatching.dark_strokes:
         margin = np.minimum(margin, np.abs(lit - end))
         if threshold is not None:
             margin = np.minimum(margin, np.where(dark_here, np.abs(lit - threshold), np.inf))
-    if style.light_strokes:
+    if style.highlights.draw:
         margin = np.minimum(margin, _distance(highlight, 1.0 - end))
         if threshold is not None:
             margin = np.minimum(margin, np.where(light_here, _distance(highlight, 1.0 - threshold), np.inf))
