@@ -17,6 +17,7 @@ from vkhatch.io.mesh_file import load_mesh, mesh_formats, prepare_mesh
 from vkhatch.io.style_file import as_style, load_style_file
 from vkhatch.model.camera import empty_picture_reason, fit_camera
 from vkhatch.model.light import as_material
+from vkhatch.plan.frame import explain, plan_frame
 from vkhatch.textures import stroke_texture
 
 NAN = float("nan")
@@ -375,3 +376,20 @@ def test_explain_scene_refuses_what_is_not_a_plan_naming_the_argument(args, mess
     with pytest.raises(InputError) as excinfo:
         vkhatch.explain_scene(*args)
     assert one_line(excinfo) == message
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (
+            (None, HatchingStyle(), (64, 48)),
+            "plan must be a vkhatch.plan.frame.Plan (from plan_frame), got NoneType None",
+        ),
+        ((plan_frame(HatchingStyle()), "hatch", (64, 48)), "style must be a vkhatch.HatchingStyle, got str 'hatch'"),
+        ((plan_frame(HatchingStyle()), HatchingStyle(), (0, 48)), "image size must be positive, got 0x48"),
+    ],
+)
+def test_explain_refuses_bad_arguments_naming_them(args, message):
+    with pytest.raises(InputError) as excinfo:
+        explain(*args)
+    assert one_line(excinfo).startswith(message)

@@ -17,6 +17,7 @@ from vkhatch.graph.pass_interface import FrameRequest
 from vkhatch.graph.registry import frame_passes, pass_class
 from vkhatch.model.effects import WORKGROUP
 from vkhatch.model.style import HatchingStyle
+from vkhatch.plan.settings import parse_size
 
 # Lighting in a pass of its own (one "light" image any effect reads) or fused into the
 # hatching pass: tools/bench.py measures both; fused is the default where no other pass
@@ -102,9 +103,15 @@ def channel_rows(channels: Iterable[str], pixels: int) -> list[PlanRow]:
 
 
 def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[PlanRow]:
-    """What a frame of `plan` runs and allocates at `size`, and what it leaves out and why, without making any Vulkan object (the planner's answer
-    to "only what is called for")."""
-    width, height = size
+    """What a frame of `plan` runs and allocates at `size`, and what it leaves out and why,
+    without making any Vulkan object (the planner's answer to "only what is called for")."""
+    if not isinstance(plan, Plan):
+        raise InputError(
+            f"plan must be a vkhatch.plan.frame.Plan (from plan_frame), got {type(plan).__name__} {plan!r}"
+        )
+    if not isinstance(style, HatchingStyle):
+        raise InputError(f"style must be a vkhatch.HatchingStyle, got {type(style).__name__} {style!r}")
+    width, height = parse_size(size)
     pixels = width * height
     rows = []
     for name in plan.passes:
