@@ -4,12 +4,16 @@ and snapshot comparison with `pytest --update-snapshots`."""
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 os.environ["VKHATCH_VALIDATION"] = "1"  # before any context exists: every context in the tests validates
+# Generated textures are cached on disk (vkhatch.textures.disk_cache): in a folder of this
+# session's, so the suite neither reads nor fills the user's cache (subprocesses inherit it).
+os.environ["VKHATCH_CACHE_DIR"] = tempfile.mkdtemp(prefix="vkhatch-test-cache-")
 
 from vkhatch.gpu import validation  # noqa: E402
 from vkhatch.gpu.context import GpuContext  # noqa: E402

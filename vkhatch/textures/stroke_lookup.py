@@ -47,10 +47,12 @@ from __future__ import annotations
 import functools
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from vkhatch.textures import stroke_texture as _st
+from vkhatch.textures.disk_cache import cached_arrays
 
 __all__ = ["LOOKUP_GAP", "StrokeLookupTexture", "make_stroke_lookup_texture"]
 
@@ -161,27 +163,31 @@ def _make_cached(
 def _layout_cached(
     size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float
 ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], int]:
-    """The lookup levels, per-level stroke ids of the regions (-1 outside) and the stroke count."""
-    builder = _st._Builder(size, n_levels, stroke_width, seed, max_coverage, gap=LOOKUP_GAP, overshoot=LOOKUP_OVERSHOOT)
-    builder.build()
-    achieved = builder.coverage()[0]
-    if achieved < 0.8 * max_coverage:
-        warnings.warn(
-            f"stroke-lookup texture level 0 is full at coverage {achieved:.3f} (max_coverage "
-            f"{max_coverage:.3f}); the {LOOKUP_GAP}-texel gap allows about "
-            f"{builder.rows / (builder.rows + LOOKUP_GAP):.2f} at best: use a larger stroke_width "
-            f"or a smaller max_coverage",
-            RuntimeWarning,
-            stacklevel=4,
+    """The lookup levels, per-level stroke ids of the regions (-1 outside) and the stroke
+    count; kept on disk between processes too (vkhatch.textures.disk_cache)."""
+
+    def build() -> list[np.ndarray]:
+        builder = _st._Builder(
+            size, n_levels, stroke_width, seed, max_coverage, gap=LOOKUP_GAP, overshoot=LOOKUP_OVERSHOOT
         )
-    levels = []
-    sids = []
-    for lv in range(n_levels):
-        texels, sid = _rasterize(builder, lv)
-        texels.setflags(write=False)
-        levels.append(texels)
-        sids.append(sid)
-    return tuple(levels), tuple(sids), builder.n_strokes
+        builder.build()
+        achieved = builder.coverage()[0]
+        if achieved < 0.8 * max_coverage:
+            warnings.warn(
+                f"stroke-lookup texture level 0 is full at coverage {achieved:.3f} (max_coverage "
+                f"{max_coverage:.3f}); the {LOOKUP_GAP}-texel gap allows about "
+                f"{builder.rows / (builder.rows + LOOKUP_GAP):.2f} at best: use a larger stroke_width "
+                f"or a smaller max_coverage",
+                RuntimeWarning,
+                stacklevel=6,
+            )
+        rasterized = [_rasterize(builder, lv) for lv in range(n_levels)]
+        return [*(t for t, _ in rasterized), *(sid for _, sid in rasterized), np.array(builder.n_strokes)]
+
+    arguments = (size, n_levels, stroke_width, seed, max_coverage)
+    sources = (Path(__file__), Path(_st.__file__))
+    arrays = cached_arrays("stroke-lookup-layout", arguments, sources, build, stacklevel=4)
+    return tuple(arrays[:n_levels]), tuple(arrays[n_levels : 2 * n_levels]), int(arrays[-1])
 
 
 def _rasterize(builder: _st._Builder, lv: int) -> tuple[np.ndarray, np.ndarray]:

@@ -33,8 +33,11 @@ import math
 import operator
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+
+from vkhatch.textures.disk_cache import cached_arrays
 
 __all__ = ["StrokePath", "StrokeTexture", "make_stroke_texture"]
 
@@ -277,21 +280,28 @@ def _as_float(name: str, value: object) -> float:
 
 @functools.lru_cache(maxsize=16)
 def _make_cached(size: int, n_levels: int, stroke_width: float, seed: int, max_coverage: float) -> StrokeTexture:
-    """Cached core of :func:`make_stroke_texture` (arguments already normalized)."""
-    builder = _Builder(size, n_levels, stroke_width, seed, max_coverage, weigh_ink=True, touch_small=True)
-    builder.build()
-    for lv, achieved in enumerate(builder.coverage()):
-        # Levels under WARN_FROM texels (but level 0) are exempt: their few strokes jam first,
-        # and they serve only surfaces seen at 16 or more texels per pixel.
-        if achieved < max_coverage - 0.02 and (lv == 0 or builder.sizes[lv] >= WARN_FROM):
-            warnings.warn(
-                f"stroke texture level {lv} is full at coverage {achieved:.3f} "
-                f"(max_coverage {max_coverage:.3f}); use thinner gaps: a larger "
-                f"stroke_width or a smaller max_coverage",
-                RuntimeWarning,
-                stacklevel=3,
-            )
-    return StrokeTexture(levels=builder.rgba(), seed=seed, stroke_width=stroke_width)
+    """Cached core of :func:`make_stroke_texture` (arguments already normalized), kept on
+    disk between processes too (vkhatch.textures.disk_cache)."""
+
+    def build() -> list[np.ndarray]:
+        builder = _Builder(size, n_levels, stroke_width, seed, max_coverage, weigh_ink=True, touch_small=True)
+        builder.build()
+        for lv, achieved in enumerate(builder.coverage()):
+            # Levels under WARN_FROM texels (but level 0) are exempt: their few strokes jam first,
+            # and they serve only surfaces seen at 16 or more texels per pixel.
+            if achieved < max_coverage - 0.02 and (lv == 0 or builder.sizes[lv] >= WARN_FROM):
+                warnings.warn(
+                    f"stroke texture level {lv} is full at coverage {achieved:.3f} "
+                    f"(max_coverage {max_coverage:.3f}); use thinner gaps: a larger "
+                    f"stroke_width or a smaller max_coverage",
+                    RuntimeWarning,
+                    stacklevel=5,
+                )
+        return list(builder.rgba())
+
+    arguments = (size, n_levels, stroke_width, seed, max_coverage)
+    levels = cached_arrays("stroke-texture", arguments, (Path(__file__),), build, stacklevel=3)
+    return StrokeTexture(levels=tuple(levels), seed=seed, stroke_width=stroke_width)
 
 
 class _Builder:
