@@ -21,11 +21,20 @@ layout(location = GBUFFER_OBJECT_ID) out float out_object_id;
 layout(location = GBUFFER_OBJECT_POSITION) out vec4 out_object_position;
 layout(location = GBUFFER_OBJECT_RATE) out vec4 out_object_rate;
 
+// v scaled by a power of two to a largest component in [0.5, 1): exactly, so only signs of
+// products of such vectors are kept, without the float32 overflow or underflow of a product
+// of three view-space lengths (a scene 1e13 or 1e-13 units across).
+vec3 unit_scaled(vec3 v) {
+    int e;
+    frexp(max(max(abs(v.x), abs(v.y)), abs(v.z)), e);
+    return ldexp(v, ivec3(-e));
+}
+
 void main() {
     // Meshes come with either winding: orient the shading normal to the side of the
     // triangle that faces the camera (the geometric normal from position derivatives).
-    vec3 geometric = cross(dFdx(v_position), dFdy(v_position));
-    vec3 to_camera = -v_position;
+    vec3 geometric = unit_scaled(cross(unit_scaled(dFdx(v_position)), unit_scaled(dFdy(v_position))));
+    vec3 to_camera = unit_scaled(-v_position);
     if (dot(geometric, to_camera) < 0.0) geometric = -geometric;
     vec3 n = normalize(v_normal);
     if (dot(n, geometric) < 0.0) n = -n;

@@ -605,6 +605,82 @@ def test_a_tiny_uniform_scale_renders_as_the_unit_scale(tmp_path):
         assert np.abs(pictures[scale] - pictures["1"]).mean() < 1.0, scale
 
 
+def scaled_scene(scale: str, style: str = "hatch", camera: bool = False) -> str:
+    """The teapot at `scale` in `style`, under a shiny material and a point light that scale with
+    it; with `camera`, an eye given in the file (its planes fitted around the scene)."""
+    s = float(scale)
+    text = f'[[object]]\nmesh = "teapot"\nscale = {scale}\nstyle = "{style}"\n'
+    text += "material = { specular = 0.6, shininess = 20.0 }\n"
+    text += f"[[light]]\nposition = [{3 * s!r}, {4 * s!r}, {5 * s!r}]\nrange = {10 * s!r}\n[[light]]\ndirection = [-1, 1, 1]\n"
+    if camera:
+        text += f"[camera]\neye = [{-3 * s!r}, {2 * s!r}, {5 * s!r}]\n"
+    return text
+
+
+@pytest.mark.parametrize("camera", [False, True], ids=["framed", "given-eye"])
+@pytest.mark.parametrize("style", ["hatch", "ink"])
+def test_tiny_and_huge_scenes_draw_as_at_scale_one(tmp_path, style, camera):
+    """Everything scaled alike (the mesh, the light, the camera) draws the same picture, from
+    1e-13 to 1e13: the raster pass's facing test takes only signs (its product of three view-space
+    lengths overflowed float32 from about 1e13 and underflowed below 1e-13, turning normals away),
+    and a camera's near and far planes are in proportion to the scene (the near plane was at
+    least 1e-4, in front of everything a scene 1e-8 across holds)."""
+    pictures = {}
+    for scale in ("1", "1e-13", "1e-8", "1e8", "1e13"):
+        (tmp_path / "s.toml").write_text(scaled_scene(scale, style, camera))
+        result = run_in_process(["render", "s.toml", "-o", f"{scale}.png", "--size", "48x32"], tmp_path)
+        assert (result.returncode, result.stderr) == (0, ""), (scale, result.stderr)
+        pictures[scale] = iio.imread(tmp_path / f"{scale}.png").astype(int)
+    assert (pictures["1"] < 128).mean() > 0.05  # the teapot is there
+    for scale, picture in pictures.items():
+        assert np.abs(picture - pictures["1"]).mean() < 0.5, scale
+
+
+def test_a_given_camera_on_a_tiny_mesh_sees_it(tmp_path):
+    """`--camera` on a mesh 1e-8 across: planes around the mesh, not a near plane at 1e-4."""
+    from vkhatch.model.camera import camera_toward
+
+    pictures = {}
+    for scale in (1.0, 1e-8):
+        mesh = trimesh.creation.icosphere(subdivisions=2, radius=scale)
+        mesh.export(tmp_path / "ball.ply")  # binary: an OBJ keeps too few digits of 1e-8
+        camera = ",".join(repr(v * scale) for v in (-3.0, 2.0, 5.0))
+        result = run_in_process(
+            ["render", "ball.ply", "--camera", camera, "-o", "out.png", "--size", "32x24"], tmp_path
+        )
+        assert (result.returncode, result.stderr) == (0, ""), result.stderr
+        pictures[scale] = iio.imread(tmp_path / "out.png").astype(int)
+    assert (pictures[1.0] < 128).mean() > 0.02 and (pictures[1e-8] < 128).mean() > 0.02  # the ball, in both
+    assert np.abs(pictures[1e-8] - pictures[1.0]).mean() < 3  # its float32 vertices round alike only to 1e-7
+    for scale in (1e-12, 1.0, 1e12):  # the planes scale with the scene, whatever its size
+        camera = camera_toward((3 * scale, 0.0, 0.0), (0.0, 0.0, 0.0), np.zeros(3), scale)
+        assert camera.near == pytest.approx(5e-4 * scale) and camera.far == pytest.approx(5.05 * scale)
+
+
+@pytest.mark.parametrize(
+    "placement, named",
+    [
+        ("scale = 1e37", "object 'teapot 1' reaches 3.43404e+37"),
+        ("scale = 1e38", "object 'teapot 1' reaches 3.43404e+38"),
+        ("scale = 1e-40", "object 'teapot 1' is 6.4"),
+        ("scale = 1e-16", "object 'teapot 1' is 6.4"),
+        ("translate = [3e15, 0, 0]", "object 'teapot 1' reaches 3e+15"),
+    ],
+)
+def test_an_object_beyond_what_float32_draws_is_one_line_naming_it(tmp_path, placement, named):
+    """A mesh scaled by 1e37 rendered with numpy's cast warnings (1e38: 'overflow encountered in
+    cast', exit 0); objects reaching beyond 1e15 world units, or less than 1e-15 across, are
+    refused in one line naming the object and its size, before any device work."""
+    (tmp_path / "s.toml").write_text(f'[[object]]\nmesh = "teapot"\n{placement}\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = run_in_process(["render", "s.toml", "-o", "out.png", "--size", "32x24"], tmp_path)
+    lines = result.stderr.splitlines()
+    assert result.returncode == 2 and len(lines) == 1 and not result.crash, result.stderr + result.crash
+    assert f"[[object]] 1: {named}" in lines[0] and "float32" in lines[0], lines[0]
+    assert not (tmp_path / "out.png").exists()
+
+
 @pytest.mark.parametrize(
     "matrix, expected",
     [
@@ -646,7 +722,7 @@ def test_a_transform_near_the_float64_limit_is_one_line_naming_it(tmp_path, plac
     "table, named",
     [
         ('[[object]]\nmesh = { primitive = "box", extents = [1e300, 1e300, 1e300] }\n', "mesh extents [1e+300"),
-        ('[[billboard]]\nimage = "vase"\nheight = 1e300\n', "height 1e+300 is beyond the float32 range"),
+        ('[[billboard]]\nimage = "vase"\nheight = 1e300\n', "height 1e+300 is outside the 1e-15 to 1e+15 world units"),
     ],
     ids=["box-extents", "billboard-height"],
 )
@@ -656,7 +732,7 @@ def test_sizes_near_the_float64_limit_are_one_line_naming_them(tmp_path, table, 
     result = run_in_process(["render", "s.toml", "-o", "out.png", "--size", "32x24"], tmp_path)
     lines = result.stderr.strip().splitlines()
     assert result.returncode == 2 and len(lines) == 1, result.stderr
-    assert named in lines[0] and "float32 range" in lines[0], lines[0]
+    assert named in lines[0] and "float32" in lines[0], lines[0]
     assert not (tmp_path / "out.png").exists()
 
 

@@ -77,3 +77,33 @@ def choice(name: str, value: object, options: tuple[str, ...]) -> str:
     if not isinstance(value, str) or value not in options:
         raise InputError(f"{name} must be one of {', '.join(options)}, got {value!r}")
     return value
+
+
+# The GPU draws in float32. World coordinates, sizes and distances are kept to WORLD_LIMIT in
+# magnitude and objects to at least 1 / WORLD_LIMIT across: within that range every product
+# the passes form (squared view-space distances, 1 / range^2) stays a normal float32, and a
+# scene draws as the same scene at scale 1 (tests/test_fuzz.py).
+WORLD_LIMIT = 1e15
+FLOAT32_MAX = 3.4028234663852886e38
+
+
+def world_vector(name: str, value: object) -> tuple[float, float, float]:
+    """Three finite numbers of at most WORLD_LIMIT in magnitude (a world position)."""
+    xyz = vector(name, value)
+    largest = max(abs(v) for v in xyz)
+    if largest > WORLD_LIMIT:
+        raise InputError(f"{name} {largest:g} is beyond the ±{WORLD_LIMIT:g} world units the GPU draws in float32")
+    return xyz  # type: ignore[return-value]
+
+
+def world_length(name: str, value: object) -> float:
+    """A world-space length: a number from 1 / WORLD_LIMIT to WORLD_LIMIT."""
+    number = real(name, value)
+    if not (math.isfinite(number) and number > 0):
+        raise InputError(f"{name} must be a positive number, got {value!r}")
+    if not 1.0 / WORLD_LIMIT <= number <= WORLD_LIMIT:
+        raise InputError(
+            f"{name} {number:g} is outside the {1.0 / WORLD_LIMIT:g} to {WORLD_LIMIT:g} world units "
+            "the GPU draws in float32"
+        )
+    return number

@@ -102,7 +102,7 @@ def orbit_cameras(
     fitted = [fit_camera(mesh, aspect, azimuth_deg + a, elevation_deg, fov_y_deg) for a in samples]
     center = np.asarray(fitted[0].target)
     distance = max(float(np.linalg.norm(np.asarray(c.eye) - center)) for c in fitted)
-    radius = max(mesh.radius, 1e-6)
+    radius = max(mesh.radius, 1e-30)  # a floor for a single point only: tiny meshes keep planes of their size
     near, far = max(distance - 1.5 * radius, distance * 1e-3), distance + 1.5 * radius
     cameras = []
     el = math.radians(elevation_deg)

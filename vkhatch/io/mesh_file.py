@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from vkhatch.checks import WORLD_LIMIT
 from vkhatch.data.teapot import teapot
 from vkhatch.errors import InputError
 from vkhatch.model.mesh import (
@@ -59,13 +60,16 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if len(faces) == 0 or len(vertices) == 0:
         raise InputError(f"mesh {name!r} has no triangles")
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3:
+        raise InputError(f"mesh {name!r} has vertices of shape {vertices.shape[1:]}, not 3D positions")
     bad = int(np.count_nonzero(~np.isfinite(vertices).all(axis=1)))
     if bad:
         raise InputError(f"mesh {name!r} has {bad} vertices with NaN or infinite coordinates")
-    with np.errstate(over="ignore"):
-        too_large = int(np.count_nonzero(~np.isfinite(vertices.astype(np.float32)).all(axis=1)))
+    too_large = int(np.count_nonzero((np.abs(vertices) > WORLD_LIMIT).any(axis=1)))
     if too_large:
-        raise InputError(f"mesh {name!r} has {too_large} vertices beyond the float32 range the GPU uses")
+        raise InputError(
+            f"mesh {name!r} has {too_large} vertices beyond ±{WORLD_LIMIT:g}, the world units the GPU draws in float32"
+        )
     if faces.min() < 0 or faces.max() >= len(vertices):
         raise InputError(f"mesh {name!r} has face indices outside its {len(vertices)} vertices")
     bounds = np.stack([vertices.min(axis=0), vertices.max(axis=0)])

@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from vkhatch.checks import colour, finite, vector
+from vkhatch.checks import WORLD_LIMIT, colour, finite, vector, world_vector
 from vkhatch.data import vase
 from vkhatch.data.knot import torus_knot
 from vkhatch.errors import InputError
@@ -66,7 +66,7 @@ from vkhatch.model.camera import Camera, camera_toward
 from vkhatch.model.light import Light, Material
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.presets import PRESETS
-from vkhatch.model.scene import FLOAT32_MAX, Scene, SceneObject, as_transform
+from vkhatch.model.scene import Scene, SceneObject, as_transform
 from vkhatch.model.style import HatchingStyle
 
 GLTF_SUFFIXES = (".glb", ".gltf")
@@ -324,8 +324,11 @@ class _SceneReader:
                     raise InputError(f"{what} must be from {low} to {high}, got {value!r}")
             elif not all(math.isfinite(v) and v > 0 for v in numbers):
                 raise InputError(f"{what} must be positive, got {table[key]!r}")
-            elif max(numbers) > FLOAT32_MAX:  # refused before trimesh builds it (its arithmetic overflows)
-                raise InputError(f"{what} {table[key]!r} is beyond the float32 range the GPU uses")
+            elif not all(1.0 / WORLD_LIMIT <= v <= WORLD_LIMIT for v in numbers):  # before trimesh's arithmetic
+                raise InputError(
+                    f"{what} {table[key]!r} is outside the {1.0 / WORLD_LIMIT:g} to {WORLD_LIMIT:g} world units "
+                    "the GPU draws in float32"
+                )
             arguments[key] = value
         cache_key = (kind, tuple(sorted(arguments.items())))
         if cache_key not in self.meshes:
@@ -465,15 +468,26 @@ def load_gltf_scene(path: Path) -> Scene:
 def _gltf_camera(loaded: trimesh.Scene, bounds: np.ndarray, where: str) -> Camera:
     """The file's camera: at its node's origin, looking down the node's -z with +y up
     (glTF's convention), with the file's vertical field of view; near and far around the scene."""
-    pose = np.asarray(loaded.camera_transform, dtype=np.float64)
+    try:
+        with np.errstate(all="ignore"):  # refused below when not finite
+            pose = np.asarray(loaded.camera_transform, dtype=np.float64)
+    except Exception as exc:  # noqa: BLE001 - a camera node trimesh cannot place
+        raise InputError(f"cannot read {where}: camera: {_reason(exc)}") from None
     eye, forward, up = pose[:3, 3], -pose[:3, 2], pose[:3, 1]
     center = bounds.mean(axis=0)
     radius = float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
+    if not np.isfinite(pose).all():
+        raise InputError(f"{where}: the camera's node transform is not usable")
+    try:
+        eye = np.asarray(world_vector("camera position", eye))  # before any arithmetic with it
+    except InputError as exc:
+        raise InputError(f"{where}, camera: {exc}") from None
+    forward = forward / np.abs(forward).max() if np.abs(forward).max() > 0 else forward  # no overflow below
     length = float(np.linalg.norm(forward))
-    if not np.isfinite(pose).all() or length == 0:
+    if length == 0:
         raise InputError(f"{where}: the camera's node transform is not usable")
     forward = forward / length
-    distance = max(float(np.dot(center - eye, forward)), radius, 1e-6)
+    distance = max(float(np.dot(center - eye, forward)), radius)  # radius > 0: objects have a size
     fov = float(loaded.camera.fov[1])
     try:
         return camera_toward(tuple(eye), tuple(eye + distance * forward), center, radius, fov=fov, up=tuple(up))

@@ -27,12 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from vkhatch.checks import choice, colour, finite, vector
+from vkhatch.checks import choice, colour, finite, vector, world_length, world_vector
 from vkhatch.errors import InputError
 from vkhatch.model.mesh import VERTEX_FLOATS, MeshData
+from vkhatch.model.style import MAX_REPEATS
 from vkhatch.textures.image_file import read_image_file, unit_pixels
 
-FLOAT32_MAX = float(np.finfo(np.float32).max)
 MAX_PRIMITIVES = 16  # the normal-map pass's uniform block holds this many
 
 PRIMITIVE_KINDS = ("sphere", "ellipsoid", "capsule", "cylinder", "box", "cone")
@@ -194,19 +194,22 @@ class Billboard:
         if not isinstance(self.name, str) or not self.name:
             raise InputError(f"a billboard's name must be a non-empty string, got {self.name!r}")
         what = f"billboard {self.name!r}"
-        set_(self, "position", vector(f"{what} position", self.position))
+        set_(self, "position", world_vector(f"{what} position", self.position))
         set_(self, "rotation", vector(f"{what} rotation", self.rotation))
         height = finite(f"{what} height", self.height)
         if height <= 0.0:
             raise InputError(f"{what} height must be positive, got {height:g}")
-        if height > FLOAT32_MAX:  # refused before the quad's vertices overflow (with numpy's warnings)
-            raise InputError(f"{what} height {height:g} is beyond the float32 range the GPU uses")
-        set_(self, "height", height)
+        set_(self, "height", world_length(f"{what} height", height))  # before the quad's arithmetic overflows
         set_(self, "facing", choice(f"{what} facing", self.facing, FACINGS))
         if self.uv_density is not None:
             density = finite(f"{what} uv_density", self.uv_density)
             if density <= 0.0:
                 raise InputError(f"{what} uv_density must be positive, got {density:g}")
+            if not 1.0 / MAX_REPEATS <= density * height <= MAX_REPEATS:  # the quad's UVs, in float32
+                raise InputError(
+                    f"{what} uv_density {density:g} gives {density * height:g} UV units along its height, "
+                    f"outside {1.0 / MAX_REPEATS:g} to {MAX_REPEATS:g}"
+                )
             set_(self, "uv_density", density)
         if self.paper is not None:
             set_(self, "paper", colour(f"{what} paper colour", self.paper))

@@ -7,10 +7,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vkhatch.checks import real, vector
+from vkhatch.checks import real, vector, world_vector
 from vkhatch.errors import InputError
 from vkhatch.model.light import _unit
 from vkhatch.model.mesh import MeshData
+
+MIN_FOV = 1e-3  # degrees: 1 / tan(fov / 2) stays a float32 for any smaller picture detail
+# near and far: well beyond what scenes within WORLD_LIMIT need (the near plane of one 1e-15
+# across is about 1e-19), inside float32's normal range (the projection holds near and far).
+NEAR_FAR_RANGE = (1e-30, 1e30)
 
 
 @dataclass(frozen=True)
@@ -25,17 +30,25 @@ class Camera:
     far: float = 100.0
 
     def __post_init__(self) -> None:
-        for name in ("eye", "target", "up"):
-            object.__setattr__(self, name, vector(f"camera {name}", getattr(self, name)))
+        for name in ("eye", "target"):
+            object.__setattr__(self, name, world_vector(f"camera {name}", getattr(self, name)))
+        object.__setattr__(self, "up", vector("camera up", self.up))
         fov = real("camera fov_y_deg", self.fov_y_deg)
-        if not 0.0 < fov < 180.0:  # NaN fails too
-            raise InputError(f"camera fov_y_deg must be between 0 and 180 degrees (exclusive), got {self.fov_y_deg!r}")
+        if not MIN_FOV <= fov < 180.0:  # NaN fails too
+            raise InputError(
+                f"camera fov_y_deg must be from {MIN_FOV:g} to 180 degrees (exclusive), got {self.fov_y_deg!r}"
+            )
         near = real("camera near", self.near)
         if not (math.isfinite(near) and near > 0):
             raise InputError(f"camera near must be a positive number, got {self.near!r}")
         far = real("camera far", self.far)
         if not (math.isfinite(far) and far > near):
             raise InputError(f"camera far must be a finite number greater than near ({near:g}), got {self.far!r}")
+        if near < NEAR_FAR_RANGE[0] or far > NEAR_FAR_RANGE[1]:  # the projection's entries stay normal float32s
+            raise InputError(
+                f"camera near and far must lie from {NEAR_FAR_RANGE[0]:g} to {NEAR_FAR_RANGE[1]:g}, "
+                f"got near {near:g}, far {far:g}"
+            )
         object.__setattr__(self, "fov_y_deg", fov)
         object.__setattr__(self, "near", near)
         object.__setattr__(self, "far", far)
@@ -117,16 +130,18 @@ def camera_toward(
     far: float | None = None,
 ) -> Camera:
     """A camera at `eye` looking at `target`; near and far (unless given) are planes around
-    what is drawn (the sphere of `radius` about `center`) wherever the eye stands."""
-    distance = float(np.linalg.norm(np.asarray(target) - np.asarray(eye)))
-    reach = distance + 2.0 * radius + float(np.linalg.norm(np.asarray(target) - center))
+    what is drawn (the sphere of `radius` about `center`) wherever the eye stands, in
+    proportion to the scene: a scene 1e-8 across gets planes 1e-8 as far as one 1 across."""
+    eye, target = world_vector("camera eye", eye), world_vector("camera target", target)  # before any arithmetic
+    distance = float(np.linalg.norm(np.subtract(target, eye)))
+    reach = distance + 2.0 * radius + float(np.linalg.norm(np.asarray(target) - center))  # the farthest drawn point
     return Camera(
         eye=eye,
         target=target,
         up=up,
         fov_y_deg=fov,
-        near=max(reach * 1e-4, 1e-4) if near is None else near,
-        far=reach * 1.01 + 1e-3 if far is None else far,
+        near=reach * 1e-4 if near is None else near,
+        far=reach * 1.01 if far is None else far,
     )
 
 

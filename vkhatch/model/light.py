@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vkhatch.checks import colour, real, vector
+from vkhatch.checks import FLOAT32_MAX, colour, real, vector, world_length, world_vector
 from vkhatch.errors import InputError
 from vkhatch.model.effects import MAX_LIGHTS
 
@@ -40,14 +40,13 @@ class Light:
         intensity = real("light intensity", self.intensity)
         if not (math.isfinite(intensity) and intensity >= 0):
             raise InputError(f"light intensity must be a finite number >= 0, got {self.intensity!r}")
+        if intensity > FLOAT32_MAX:
+            raise InputError(f"light intensity {intensity:g} is beyond the float32 range the GPU uses")
         object.__setattr__(self, "intensity", intensity)
         if self.position is not None:
-            object.__setattr__(self, "position", vector("light position", self.position))
-        if self.range is not None:
-            light_range = real("light range", self.range)
-            if not (math.isfinite(light_range) and light_range > 0):
-                raise InputError(f"light range must be a positive number, got {self.range!r}")
-            object.__setattr__(self, "range", light_range)
+            object.__setattr__(self, "position", world_vector("light position", self.position))
+        if self.range is not None:  # 1 / range^2 goes to the GPU
+            object.__setattr__(self, "range", world_length("light range", self.range))
 
     @property
     def is_point(self) -> bool:
@@ -78,6 +77,8 @@ class Material:
         specular = real("specular strength", self.specular)
         if not (math.isfinite(specular) and specular >= 0):
             raise InputError(f"specular strength must be a finite number >= 0, got {self.specular!r}")
+        if specular > FLOAT32_MAX:
+            raise InputError(f"specular strength {specular:g} is beyond the float32 range the GPU uses")
         shininess = real("shininess", self.shininess)
         if not (math.isfinite(shininess) and 1.0 <= shininess <= 4096.0):
             raise InputError(f"shininess must be in [1, 4096], got {self.shininess!r}")

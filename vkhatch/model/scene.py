@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vkhatch.checks import colour
+from vkhatch.checks import WORLD_LIMIT, colour
 from vkhatch.errors import InputError
 from vkhatch.model.billboard import Billboard
 from vkhatch.model.camera import Camera
@@ -54,6 +54,21 @@ def as_transform(value: object, argument: str = "transform") -> np.ndarray:
     return matrix
 
 
+def check_world_size(box: np.ndarray, what: str) -> None:
+    """Refuse a world box the GPU cannot draw faithfully in float32: reaching beyond
+    WORLD_LIMIT from the origin, or less than 1 / WORLD_LIMIT across (vkhatch.checks)."""
+    reach = float(np.abs(box).max())
+    if not reach <= WORLD_LIMIT:
+        raise InputError(
+            f"{what} reaches {reach:g} world units from the origin, beyond the ±{WORLD_LIMIT:g} the GPU draws in float32"
+        )
+    size = float(np.max(box[1] - box[0]))
+    if size < 1.0 / WORLD_LIMIT:
+        raise InputError(
+            f"{what} is {size:g} world units across, less than the {1.0 / WORLD_LIMIT:g} the GPU draws in float32"
+        )
+
+
 @dataclass(frozen=True, eq=False)
 class SceneObject:
     """One object of a scene: `mesh` drawn at `transform` (object -> world) in `style`."""
@@ -78,6 +93,7 @@ class SceneObject:
                 f"got {type(self.mesh).__name__}"
             )
         set_(self, "transform", as_transform(self.transform, f"transform of object {self.name!r}"))
+        check_world_size(self.world_bounds, f"object {self.name!r}")
         set_(self, "style", preset_style(self.style, f"style of object {self.name!r}"))
         set_(self, "material", as_material(self.material, f"material of object {self.name!r}"))
         if not isinstance(self.name, str) or not self.name:

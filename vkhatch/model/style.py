@@ -92,6 +92,21 @@ class Application:
         return self.start + t * (self.end - self.start)
 
 
+MAX_REPEATS = 1e6  # texture repeats per UV unit: beyond it (or below its inverse) the float32 UVs lose the strokes
+
+
+def repeats(name: str, value: object) -> float:
+    """A texture's repeats per UV unit: a number from 1 / MAX_REPEATS to MAX_REPEATS."""
+    number = real(name, value)
+    if not (math.isfinite(number) and number > 0):
+        raise InputError(f"{name} must be a positive number, got {value!r}")
+    if not 1.0 / MAX_REPEATS <= number <= MAX_REPEATS:
+        raise InputError(
+            f"{name} must be from {1.0 / MAX_REPEATS:g} to {MAX_REPEATS:g} repeats per UV unit, got {number:g}"
+        )
+    return number
+
+
 @dataclass(frozen=True)
 class BrushStyle:
     """Uni-coloured strokes from an offset brush texture (Buchin & Walther, "Stroke Colors &
@@ -157,10 +172,7 @@ class BrushStyle:
              "seed"), args, strict=True
         ):  # fmt: skip
             set_(self, name, value)
-        scale = real("brush scale", self.scale)
-        if not (math.isfinite(scale) and scale > 0):
-            raise InputError(f"brush scale must be a positive number, got {self.scale!r}")
-        set_(self, "scale", scale)
+        set_(self, "scale", repeats("brush scale", self.scale))
         choice("brush colors", self.colors, BRUSH_COLORS)
         choice("brush ground", self.ground, BRUSH_GROUNDS)
         set_(self, "light", finite("brush light", self.light, 0.0, 1.0))
@@ -366,10 +378,7 @@ class HatchingStyle:
             if isinstance(self.tone_curve, str):
                 raise InputError(f'tone_curve must be "linear" or a gamma number, got {self.tone_curve!r}')
             set_(self, "tone_curve", finite("tone_curve", self.tone_curve, 0.2, 5.0))
-        uv_scale = real("uv_scale", self.uv_scale)
-        if not (math.isfinite(uv_scale) and uv_scale > 0):
-            raise InputError(f"uv_scale must be a positive number, got {self.uv_scale!r}")
-        set_(self, "uv_scale", uv_scale)
+        set_(self, "uv_scale", repeats("uv_scale", self.uv_scale))
         choice("scheme", self.scheme, SCHEMES)
         choice("uv", self.uv, UV_MODES)
         strokes = (self.strokes,) if isinstance(self.strokes, str) else self.strokes

@@ -9,6 +9,7 @@ and its own descriptor set (its uniforms and its mesh's base-colour texture).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -146,6 +147,16 @@ class _ObjectSlot:
         self.buffer.close()
 
 
+def _comfortably_scaled(matrix: np.ndarray) -> np.ndarray:
+    """The normal matrix scaled by a power of two (exactly) to entries near 1 when they are far
+    from it: the shader normalizes what it gives, and an object scaled by 1e-20 would give
+    entries of 1e20, whose squares overflow float32 (by 1e20 ones that underflow)."""
+    largest = float(np.abs(matrix).max())
+    if largest == 0.0 or 2.0**-20 <= largest <= 2.0**20:
+        return matrix
+    return np.ldexp(matrix, -math.frexp(largest)[1])
+
+
 class GBufferRaster:
     """Owns the depth buffer, render pass, pipelines, the uploaded meshes and one uniform
     block and descriptor set per object.
@@ -274,7 +285,7 @@ class GBufferRaster:
         item = self.items[index]
         model_view = self._view @ item.transform
         normal_matrix = np.eye(4)
-        normal_matrix[:3, :3] = np.linalg.inv(model_view[:3, :3]).T
+        normal_matrix[:3, :3] = _comfortably_scaled(np.linalg.inv(model_view[:3, :3]).T)
         # The mesh's float32 positions are measured from its origin: put it back in float64.
         translate = np.eye(4)
         translate[:3, 3] = item.mesh.origin
