@@ -382,3 +382,38 @@ def test_explain_scene_refuses_an_unknown_precision():
     with pytest.raises(InputError) as excinfo:
         vkhatch.explain_scene(plan, "float8")
     assert one_line(excinfo) == "precision must be one of float16, float32, got 'float8'"
+
+
+# -- names the system refuses -------------------------------------------------------------------------------------
+
+LONG = "a" * 300  # longer than a file name may be (ENAMETOOLONG)
+
+
+@pytest.mark.parametrize(
+    "load",
+    [
+        lambda folder: load_mesh(folder / f"{LONG}.obj"),
+        lambda folder: vkhatch.Billboard(image=folder / f"{LONG}.png"),
+        lambda folder: vkhatch.as_style(str(folder / f"{LONG}.png")),
+        lambda folder: scene(folder, f'[[object]]\nmesh = "{LONG}.obj"\n'),
+        lambda folder: scene(folder, '[[object]]\nmesh = "bad\\u0000name.obj"\n'),
+        lambda folder: scene(folder, f'[[object]]\nmesh = "teapot"\nstyle = "{LONG}"\n'),
+        lambda folder: scene(folder, f'[[billboard]]\nimage = "{LONG}.png"\n'),
+        lambda folder: scene(
+            folder, '[[object]]\nmesh = "teapot"\nstyle = { preset = "ink", strokes = ["a\\u0000.png"] }\n'
+        ),
+    ],
+    ids=["mesh", "billboard", "style", "scene-mesh", "scene-mesh-nul", "scene-style", "scene-drawing", "scene-stroke"],
+)
+def test_a_name_the_system_refuses_is_one_line(tmp_path, load):
+    """A file name too long for the system, or holding a NUL character, was an OSError or
+    ValueError (a traceback from the command line); it is an InputError naming the path."""
+    with pytest.raises(InputError) as excinfo:
+        load(tmp_path)
+    message = one_line(excinfo)
+    assert "aaaaaaaa" in message or "\\x00" in message, message
+
+
+def scene(folder: Path, text: str):
+    (folder / "scene.toml").write_text(text)
+    return vkhatch.load_scene(folder / "scene.toml")

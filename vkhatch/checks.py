@@ -3,9 +3,11 @@ floats, tuples) or raises a one-line InputError naming the argument."""
 
 from __future__ import annotations
 
+import errno
 import math
 import numbers
 import operator
+import os
 
 from vkhatch.errors import InputError
 
@@ -107,3 +109,17 @@ def world_length(name: str, value: object) -> float:
             "the GPU draws in float32"
         )
     return number
+
+
+def path_exists(path: str | os.PathLike, what: str) -> bool:
+    """Whether `path` exists. A name the system cannot look up (too long, a NUL character) is
+    refused in one line naming `what` and the path, not raised as an OSError or ValueError."""
+    try:
+        os.stat(path)
+    except ValueError:
+        raise InputError(f"{what} {os.fspath(path)!r} is not a usable path (it holds a NUL character)") from None
+    except OSError as exc:
+        if exc.errno in (errno.ENOENT, errno.ENOTDIR, errno.ELOOP):
+            return False
+        raise InputError(f"cannot look up {what} {os.fspath(path)!r}: {exc.strerror or exc}") from None
+    return True

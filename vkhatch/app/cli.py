@@ -28,6 +28,7 @@ from vkhatch.app.animation import ORBITS, check_output, orbit, progress_bar
 from vkhatch.app.animation import run_turntable as encode_turntable
 from vkhatch.app.batch import MANIFEST, BatchSettings, collect_jobs, is_scene_job, validation_lines, write_manifest
 from vkhatch.app.batch import run_batch as run_jobs
+from vkhatch.checks import path_exists
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.gpu import validation
 from vkhatch.gpu.context import list_devices
@@ -362,7 +363,7 @@ def check_strokes(style) -> None:
     for entry in style.strokes:
         if entry in SINGLE_STROKE_KINDS:
             continue
-        if not Path(entry).exists():
+        if not path_exists(entry, "stroke image"):
             raise InputError(
                 f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"
             )

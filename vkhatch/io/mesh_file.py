@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from vkhatch.checks import WORLD_LIMIT
+from vkhatch.checks import WORLD_LIMIT, path_exists
 from vkhatch.data.teapot import teapot
 from vkhatch.errors import InputError
 from vkhatch.model.mesh import (
@@ -251,7 +251,7 @@ def _reason(exc: BaseException) -> str:
 def check_mesh_path(path: Path) -> str:
     """The format of a mesh file that exists, is not empty and has a loader here; else the
     one line saying which of those it is not."""
-    if not path.exists():
+    if not path_exists(path, "mesh file"):
         raise InputError(f"mesh file {str(path)!r} does not exist")
     if not path.is_file():
         raise InputError(f"mesh path {str(path)!r} is not a file")

@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from vkhatch.checks import WORLD_LIMIT, colour, finite, vector, world_vector
+from vkhatch.checks import WORLD_LIMIT, colour, finite, path_exists, vector, world_vector
 from vkhatch.data import vase
 from vkhatch.data.knot import torus_knot
 from vkhatch.errors import InputError
@@ -287,6 +287,7 @@ class _SceneReader:
             key: object = value
         else:
             path = self.folder / value
+            path_exists(path, "mesh file")  # a name the system refuses (NUL, too long): one line here
             key = path.resolve()
         if key not in self.meshes:
             try:
@@ -376,7 +377,7 @@ class _SceneReader:
         if value in PRESETS:
             return PRESETS[value]
         path = self.folder / value
-        if path.suffix.lower() != ".toml" and not path.exists():
+        if not path_exists(path, "style file") and path.suffix.lower() != ".toml":
             raise InputError(f"unknown style {value!r}: presets are {', '.join(PRESETS)}, or give a .toml style file")
         if path.resolve() not in self.style_files:
             try:

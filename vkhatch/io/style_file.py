@@ -67,6 +67,7 @@ import os
 import tomllib
 from pathlib import Path
 
+from vkhatch.checks import path_exists
 from vkhatch.errors import InputError
 from vkhatch.model.presets import PRESETS, preset_style
 from vkhatch.model.quality import apply_quality
@@ -117,7 +118,7 @@ def style_named(name: str) -> HatchingStyle:
     if name in PRESETS:
         return PRESETS[name]
     path = Path(name)
-    if path.suffix.lower() == ".toml" or path.exists():
+    if path.suffix.lower() == ".toml" or path_exists(path, "style file"):
         return load_style_file(path)
     raise InputError(f"unknown style {name!r}: presets are {', '.join(PRESETS)}, or give a .toml style file")
 
@@ -202,6 +203,7 @@ def style_from_table(data: dict, folder: Path, base_key: str = "base") -> Hatchi
 def _stroke_entry(entry: str, folder: Path) -> str:
     """Built-in names stay names; anything that looks like a file is resolved next to the style file."""
     if entry.lower().endswith(".png") or "/" in entry:
+        path_exists(folder / entry, "stroke image")  # a name the system refuses (NUL, too long): one line here
         return str((folder / entry).resolve())
     return entry
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import vulkan as vk
 
+from vkhatch.checks import path_exists
 from vkhatch.errors import InputError
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.memory import Image, Sampler
@@ -49,7 +50,7 @@ def _stroke_image(entry: str, mtime: float) -> np.ndarray:
 
 def _mtime(entry: str) -> float:
     path = Path(entry)
-    return path.stat().st_mtime if entry not in SINGLE_STROKE_KINDS and path.exists() else 0.0
+    return path.stat().st_mtime if entry not in SINGLE_STROKE_KINDS and path_exists(path, "stroke image") else 0.0
 
 
 def strokes_key(style: HatchingStyle) -> tuple:
@@ -60,7 +61,7 @@ def single_strokes_for(style: HatchingStyle) -> np.ndarray:
     """The style's single strokes as (kinds, H, W, 3) uint8: built-in kinds or PNG paths."""
     images = []
     for entry in style.strokes:
-        if entry not in SINGLE_STROKE_KINDS and not Path(entry).exists():
+        if entry not in SINGLE_STROKE_KINDS and not path_exists(entry, "stroke image"):
             raise InputError(
                 f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"
             )

@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vkhatch.checks import path_exists
 from vkhatch.errors import InputError
 from vkhatch.textures.image_file import read_image_file, unit_pixels
 
@@ -179,6 +180,6 @@ def brush(entry: str) -> Brush:
     if entry in BRUSH_SHAPES:
         return _brush_cached(entry, 0.0)
     path = Path(entry)
-    if not path.exists():
+    if not path_exists(path, "brush image"):
         raise InputError(f"unknown brush {entry!r}: built-in brushes are {', '.join(BRUSH_SHAPES)}, or give a PNG file")
     return _brush_cached(entry, path.stat().st_mtime)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vkhatch.checks import path_exists
 from vkhatch.errors import InputError
 
 MAX_IMAGE_SIDE = 4096  # pixels per side of any image file vkhatch reads
@@ -22,7 +23,7 @@ def read_image_file(path: str | Path, what: str, max_side: int = MAX_IMAGE_SIDE)
     from PIL import Image
 
     path = Path(path)
-    if not path.exists():
+    if not path_exists(path, what):
         raise InputError(f"{what} {path}: no such file")
     if not path.is_file():
         raise InputError(f"{what} {path}: not a file")
