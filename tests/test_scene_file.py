@@ -270,6 +270,9 @@ BAD = [
     ("object = []\n", ["object must be one or more [[object]] tables"]),
     ('object = "teapot"\n', ["object must be one or more [[object]] tables"]),
     ('[[object]\nmesh = "teapot"\n', ["is not valid TOML"]),
+    ("[[object]]\nmesh = { primitive = [] }\n", ["mesh primitive must be one of"]),  # was a TypeError traceback
+    ('[[object]]\nmesh = "teapot"\n' + "[[light]]\ndirection = [0, 1, 0]\n" * 9, ["at most 8 [[light]] tables"]),
+    ('[[object]]\nmesh = { primitive = "box" }\n' * 4097, ["a scene holds at most 4096 objects"]),
 ]
 
 

@@ -63,6 +63,7 @@ from vkhatch.io.mesh_file import _quiet_trimesh, _reason, check_mesh_path, load_
 from vkhatch.io.style_file import FILE_KEYS, _typed, load_style_file, read_toml, style_from_table
 from vkhatch.model.billboard import Billboard
 from vkhatch.model.camera import Camera, camera_toward
+from vkhatch.model.effects import MAX_LIGHTS
 from vkhatch.model.light import Light, Material
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.presets import PRESETS
@@ -178,6 +179,8 @@ class _SceneReader:
             lights = data.get("light")
             if lights is not None and (not isinstance(lights, list) or not all(isinstance(t, dict) for t in lights)):
                 raise InputError("light must be [[light]] tables")
+            if lights is not None and len(lights) > MAX_LIGHTS:
+                raise InputError(f"at most {MAX_LIGHTS} [[light]] tables, got {len(lights)}")
             paper = None if "paper" not in data else colour("paper", _typed("paper", data["paper"], "colour"))
         except InputError as exc:
             raise InputError(f"{self.where}: {exc}") from None
@@ -191,10 +194,11 @@ class _SceneReader:
                 raise InputError(f"{self.where}, {label}: name {obj.name!r} is taken by {first[obj.name]}")
             first[obj.name] = label
         scene_lights = (Light(),) if lights is None else tuple(self.light(t, i) for i, t in enumerate(lights, 1))
-        camera = None
-        if "camera" in data:
-            bounds = Scene(objects=scene_objects).bounds
-            camera = self.camera(data["camera"], bounds)
+        try:
+            bounds = Scene(objects=scene_objects).bounds  # e.g. too many objects: refused here, naming the file
+        except InputError as exc:
+            raise InputError(f"{self.where}: {exc}") from None
+        camera = self.camera(data["camera"], bounds) if "camera" in data else None
         return Scene(objects=scene_objects, lights=scene_lights, camera=camera, paper=paper)
 
     def object(self, table: dict, index: int) -> SceneObject:
@@ -303,7 +307,7 @@ class _SceneReader:
 
     def primitive(self, table: dict) -> MeshData:
         kind = table.get("primitive")
-        if kind not in PRIMITIVES:
+        if not isinstance(kind, str) or kind not in PRIMITIVES:
             raise InputError(f"mesh primitive must be one of {', '.join(PRIMITIVES)}, got {kind!r}")
         keys, build = PRIMITIVES[kind]
         _unknown(table, {"primitive", *keys}, f"mesh primitive {kind}")
@@ -447,7 +451,11 @@ def load_gltf_scene(path: Path) -> Scene:
     meshes: dict[str, MeshData] = {}
     objects = []
     for node in loaded.graph.nodes_geometry:
-        transform, geometry_name = loaded.graph.get(node)
+        try:  # the node graph is resolved lazily: a node naming a mesh or child that is not there fails here
+            with np.errstate(all="ignore"):  # a transform that overflows is refused below, by its entries
+                transform, geometry_name = loaded.graph.get(node)
+        except Exception as exc:  # noqa: BLE001 - trimesh raises many kinds; all mean a broken file
+            raise InputError(f"cannot read {where}: node {str(node)!r}: {_reason(exc)}") from None
         geometry = loaded.geometry.get(geometry_name)
         if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
             continue  # points and lines: nothing to hatch
