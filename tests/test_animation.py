@@ -155,6 +155,7 @@ def test_odd_sizes_make_an_mp4(tmp_path):
         (["--frames", "0"], "--frames"),
         (["--fps", "0"], "--fps"),
         (["--fps", "nan"], "--fps"),
+        (["--fps", "1e-300", "-o", "spin.gif"], "--fps must be a number in [0.01, 240]"),  # was an OverflowError
         (["--elevation", "95"], "--elevation"),
         (["--orbit", "zoom"], "invalid choice"),
         (["--size", "0x10"], "image size"),

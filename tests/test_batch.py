@@ -150,6 +150,8 @@ def test_inputs_are_files_folders_and_globs(meshes, tmp_path):
         (["meshes", "-o", "out", "--workers", "0"], "--workers"),
         (["meshes", "-o", "out", "--size", "1x"], "--size"),
         (["meshes", "-o", "out", "--style", "nosuch"], "nosuch"),
+        (["", "-o", "out"], "an input is an empty name"),  # was the current folder, rendered
+        (["meshes/box.obj", "-o", "out", "--size", "99999x16"], "exceeds the device limit"),  # was exit 3, two lines
     ],
 )
 def test_batch_bad_input_is_one_line_and_leaves_nothing(meshes, args, message):

@@ -371,11 +371,16 @@ class FrameFolder(FrameWriter):
         shutil.rmtree(self.tmp, ignore_errors=True)
 
 
+# Frames per second: a GIF frame lasts at most 655.35 s (hundredths in 16 bits), and past 240 a
+# video player drops frames.
+MIN_FPS, MAX_FPS = 0.01, 240.0
+
+
 def open_writer(path: str | os.PathLike, fps: float = 30.0, frame_count: int = 1) -> FrameWriter:
     """The writer for `path`'s kind (checked as `check_output` does)."""
     path, kind = check_output(path)
-    if not (isinstance(fps, (int, float, np.number)) and math.isfinite(fps) and 0 < fps <= 240):
-        raise InputError(f"fps must be a number in (0, 240], got {fps!r}")
+    if not (isinstance(fps, (int, float, np.number)) and math.isfinite(fps) and MIN_FPS <= fps <= MAX_FPS):
+        raise InputError(f"fps must be a number in [{MIN_FPS:g}, {MAX_FPS:g}], got {fps!r}")
     if kind == "mp4":
         return Mp4Writer(path, float(fps))
     if kind == "gif":

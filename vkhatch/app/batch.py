@@ -89,6 +89,8 @@ def collect_jobs(inputs: Sequence[str | os.PathLike], outdir: str | os.PathLike)
     found: list[tuple[Path, Path]] = []  # (input, output relative to outdir)
     for entry in inputs:
         text = os.fspath(entry)
+        if not text:  # Path("") is the current folder: an empty name is a mistake, not "render everything here"
+            raise InputError("an input is an empty name")
         path = Path(text)
         if path.is_dir():
             found += [(p, p.relative_to(path).with_suffix(".png")) for p in _scan_folder(path, suffixes)]
@@ -181,7 +183,8 @@ def close_worker_renderer() -> None:
 
 def render_job(job: Job, settings: BatchSettings) -> dict:
     """Render one file; never raises: the record says what happened. `fatal` is set when no
-    renderer could be made (no device): the batch stops then."""
+    renderer could be made: "device" (no device), or "input" (settings no renderer takes, such
+    as a size beyond the device's limit); the batch stops then."""
     import vulkan as vk
 
     start = time.perf_counter()
@@ -195,8 +198,10 @@ def render_job(job: Job, settings: BatchSettings) -> dict:
         return _finish(record, start)
     try:
         renderer = _renderer_for(settings, scene)
+    except InputError as exc:  # the mesh files' renderer: every one would fail alike; a scene's: this scene
+        record.update(status="failed", error=str(exc), **({"fatal": "input"} if scene is None else {}))
     except Exception as exc:  # noqa: BLE001
-        record.update(status="failed", error=f"device error: {_describe(exc)}", fatal=True)
+        record.update(status="failed", error=f"device error: {_describe(exc)}", fatal="device")
     else:
         try:
             if scene is not None:
@@ -240,7 +245,8 @@ def _describe(exc: BaseException) -> str:
 class BatchSummary:
     records: list[dict]  # in input order, one per job
     wall_s: float
-    stopped: str | None = None  # why the batch stopped early (a device error), if it did
+    stopped: str | None = None  # why the batch stopped early, if it did (no renderer could be made)
+    stopped_by: str | None = None  # what stopped it: "device", or "input" (the batch's settings)
 
     def count(self, status: str) -> int:
         return sum(r["status"] == status for r in self.records)
@@ -390,7 +396,7 @@ def run_batch(
     index_of = {id(job): i for i, job in enumerate(jobs)}
     sent = [Job(os.path.abspath(job.input), os.path.abspath(job.output)) for job in todo] if ray else todo
     by_key = {(s.input, s.output): index_of[id(job)] for s, job in zip(sent, todo, strict=True)}
-    stopped = None
+    stopped = stopped_by = None
     if todo:
         if ray:
             results = _run_ray(sent, settings, workers, ray_address)
@@ -406,13 +412,13 @@ def run_batch(
                 if on_record is not None:
                     on_record(record)
                 if record.get("fatal"):
-                    stopped = record["error"]
+                    stopped, stopped_by = record["error"], record["fatal"]
                     break
         finally:
             if hasattr(results, "close"):
                 results.close()
     ordered = [records[i] for i in sorted(records)]
-    return BatchSummary(ordered, time.perf_counter() - start, stopped)
+    return BatchSummary(ordered, time.perf_counter() - start, stopped, stopped_by)
 
 
 def manifest_lines(records: Iterable[dict]) -> list[str]:

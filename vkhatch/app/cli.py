@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import vulkan as vk
 
-from vkhatch.app.animation import ORBITS, check_output, orbit, progress_bar
+from vkhatch.app.animation import MAX_FPS, MIN_FPS, ORBITS, check_output, orbit, progress_bar
 from vkhatch.app.animation import run_turntable as encode_turntable
 from vkhatch.app.batch import MANIFEST, BatchSettings, collect_jobs, is_scene_job, validation_lines, write_manifest
 from vkhatch.app.batch import run_batch as run_jobs
@@ -522,8 +522,8 @@ def run_turntable(args: argparse.Namespace) -> None:
     size = parse_size_arg(args.size)
     if args.frames < 1 or args.frames > 100_000:
         raise InputError(f"--frames must be from 1 to 100000, got {args.frames}")
-    if not (math.isfinite(args.fps) and 0 < args.fps <= 240):
-        raise InputError(f"--fps must be a number in (0, 240], got {args.fps:g}")
+    if not (math.isfinite(args.fps) and MIN_FPS <= args.fps <= MAX_FPS):
+        raise InputError(f"--fps must be a number in [{MIN_FPS:g}, {MAX_FPS:g}], got {args.fps:g}")
     for option, value in (("--degrees", args.degrees), ("--elevation", args.elevation)):
         if not math.isfinite(value):
             raise InputError(f"{option} must be a finite number, got {value:g}")
@@ -572,6 +572,7 @@ def run_batch(args: argparse.Namespace) -> int:
         print("vkhatch: note: scene files keep their objects' own styles, materials and lights; "
               "the look options apply to the mesh files", file=sys.stderr)  # fmt: skip
     outdir = Path(args.output)
+    made = not outdir.exists()
     try:
         outdir.mkdir(exist_ok=True)
     except OSError as exc:
@@ -584,6 +585,8 @@ def run_batch(args: argparse.Namespace) -> int:
 
     def report(record: dict) -> None:
         bar.update(1)
+        if record.get("fatal"):
+            return  # no renderer could be made: the batch stops, reported once below
         if record["status"] == "failed":
             error = record["error"]
             named = error if record["input"] in error else f"{record['input']}: {error}"
@@ -604,9 +607,16 @@ def run_batch(args: argparse.Namespace) -> int:
         )
     finally:
         bar.close()
+    if summary.stopped_by == "input":  # settings no renderer takes (a size beyond the device's): refused whole
+        if summary.rendered == 0 and made:
+            with contextlib.suppress(OSError):
+                outdir.rmdir()  # nothing was rendered into it
+        else:
+            write_manifest(outdir / MANIFEST, summary.records)
+        raise InputError(summary.stopped)
     write_manifest(outdir / MANIFEST, summary.records)
     if summary.stopped:
-        print(f"vkhatch: device error: {summary.stopped}", file=sys.stderr)
+        print(f"vkhatch: device error: {summary.stopped.removeprefix('device error: ')}", file=sys.stderr)
     if not args.quiet:
         rate = summary.rendered / summary.wall_s if summary.wall_s > 0 else 0.0
         print(
