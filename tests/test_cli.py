@@ -343,3 +343,35 @@ def test_a_negative_camera_and_plan_size(tmp_path):
     assert "expected one argument" not in result.stderr and not (tmp_path / "bad.png").exists()
     result = run_in_process(["plan", "--size", "-32x24"], tmp_path)
     assert result.returncode == 2 and "image size must be positive, got -32x24" in result.stderr, result.stderr
+
+
+def test_an_abbreviated_option_takes_a_negative_value_as_the_full_one(tmp_path):
+    """argparse accepts a unique prefix of an option (`--cam` for `--camera`); a negative value
+    after it read as an option ("expected one argument"). Any option that takes a value takes
+    one starting with a minus, spelled out or abbreviated, with an exponent, inf or nan too."""
+    pictures = {}
+    for option in ("--camera", "--cam", "--came"):
+        result = run_in_process(["render", option, "-3,2,5", "-o", f"{option[2:]}.png", "--size", "32x24"], tmp_path)
+        assert (result.returncode, result.stderr) == (0, ""), (option, result.stderr)
+        pictures[option] = iio.imread(tmp_path / f"{option[2:]}.png")
+    assert np.array_equal(pictures["--cam"], pictures["--camera"]) and np.array_equal(
+        pictures["--came"], pictures["--camera"]
+    )
+    refused = [
+        (["render", "--cam", "-3,2"], "--camera must be"),  # the value reached the camera's own check
+        (["render", "--backg", "-1"], "--background must be r,g,b"),
+        (["render", "--seed", "-1e3"], "argument --seed: invalid int value: '-1e3'"),
+        (["turntable", "--elev", "-1e300"], "--elevation must be in [-89, 89] degrees"),
+        (["turntable", "--degrees", "-inf"], "--degrees must be a finite number"),
+        (["turntable", "--fps", "-nan"], "--fps must be a number"),
+        (["render", "--s", "-3,2,5"], "ambiguous option: --s"),  # --size, --style, --seed, ...: argparse's own error
+    ]
+    for args, message in refused:
+        extra = ["-o", "out.gif", "--frames", "1"] if args[0] == "turntable" else ["-o", "out.png"]
+        result = run_in_process([*args, *extra, "--size", "32x24"], tmp_path)
+        lines = result.stderr.splitlines()
+        assert result.returncode == 2 and len(lines) == 1 and message in lines[0], (args, result.stderr)
+        assert "expected one argument" not in lines[0]
+    assert not (tmp_path / "out.png").exists() and not (tmp_path / "out.gif").exists()
+    result = run_in_process(["render", "-o", "-1.png", "--size", "32x24"], tmp_path)  # a short option's value
+    assert (result.returncode, result.stderr) == (0, "") and (tmp_path / "-1.png").exists(), result.stderr

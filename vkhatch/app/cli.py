@@ -118,19 +118,50 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-# The options whose value is a vector of numbers (comma-separated, or WIDTHxHEIGHT), in every subcommand.
-VECTOR_OPTIONS = ("--camera", "--light", "--color", "--background", "--specular", "--size")
+# A value that argparse would read as an option: a minus, then a digit, a point or inf / nan
+# (`-3,2,5`, `-.5`, `-1e300`, `-inf`). argparse takes only plain numbers such as -3 as values.
+NEGATIVE_VALUE = re.compile(r"-(\.?[0-9]|inf|nan)", re.IGNORECASE)
 
 
-def join_negative_values(argv: list[str]) -> list[str]:
+def value_options(parser: argparse.ArgumentParser) -> dict[str | None, dict[str, bool]]:
+    """For the top-level parser (None) and each subcommand: its option strings -> whether the
+    option takes one value."""
+
+    def of(p: argparse.ArgumentParser) -> dict[str, bool]:
+        return {o: a.nargs is None for a in p._actions for o in a.option_strings}
+
+    table: dict[str | None, dict[str, bool]] = {None: of(parser)}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            table.update({name: of(sub) for name, sub in action.choices.items()})
+    return table
+
+
+def takes_value(option: str, options: dict[str, bool]) -> bool:
+    """Whether `option` as typed names an option taking one value: exactly, or as the unique
+    prefix argparse accepts for it (`--cam` for `--camera`)."""
+    if option in options:
+        return options[option]
+    if not option.startswith("--") or "=" in option:
+        return False
+    matches = [o for o in options if o.startswith(option)]
+    return len(matches) == 1 and options[matches[0]]
+
+
+def join_negative_values(argv: list[str], parser: argparse.ArgumentParser | None = None) -> list[str]:
     """`--camera -3,2,5` would read as an option to argparse (it takes only plain numbers like -3
-    as values): pass a vector option's value that starts with a minus as `--camera=-3,2,5`."""
+    as values): pass a value that starts with a minus as `--camera=-3,2,5`, for every option
+    that takes a value, spelled out or abbreviated (`--cam -3,2,5`)."""
+    table = value_options(parser or build_parser())
+    options = table[None]
     out: list[str] = []
     for i, arg in enumerate(argv):
         if arg == "--":  # after `--` everything is positional
             return out + argv[i:]
-        if out and out[-1] in VECTOR_OPTIONS and re.match(r"-\.?[0-9]", arg):
-            out[-1] = f"{out[-1]}={arg}"
+        if options is table[None] and arg in table and not arg.startswith("-"):
+            options = table[arg]  # the subcommand's options from here on
+        if out and NEGATIVE_VALUE.match(arg) and takes_value(out[-1], options) and "=" not in out[-1]:
+            out[-1] = f"{out[-1]}={arg}" if out[-1].startswith("--") else f"{out[-1]}{arg}"  # -o-1.png
         else:
             out.append(arg)
     return out
@@ -640,7 +671,8 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
+    parser = build_parser()
+    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, parser))
     with warnings.catch_warnings():
         warnings.showwarning = _one_line_warning
         try:
