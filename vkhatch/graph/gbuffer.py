@@ -117,7 +117,9 @@ class GBuffer:
         return slots
 
     def upload(self, arrays: dict[str, np.ndarray]) -> None:
-        """Fill channels from arrays (H, W, C) (e.g. a stored G-buffer); layout becomes GENERAL."""
+        """Fill channels from arrays (H, W, C) (e.g. a stored G-buffer); layout becomes GENERAL.
+        Every channel is checked before any is uploaded: a refused call leaves the G-buffer as it was."""
+        checked = {}
         for name in self.channels:
             if name not in arrays:
                 raise InputError(f"G-buffer data has no {name!r} channel")
@@ -129,7 +131,9 @@ class GBuffer:
                 raise InputError(
                     f"G-buffer channel {name!r} must be {self.height}x{self.width}x{fmt.channels}, got {data.shape}"
                 )
-            upload_image(self.ctx, self.images[name], [data.astype(fmt.dtype)], vk.VK_IMAGE_LAYOUT_GENERAL)
+            checked[name] = data.astype(fmt.dtype)
+        for name, data in checked.items():
+            upload_image(self.ctx, self.images[name], [data], vk.VK_IMAGE_LAYOUT_GENERAL)
 
     def download(self) -> dict[str, np.ndarray]:
         """Copies of every allocated channel as numpy arrays (H, W, C)."""

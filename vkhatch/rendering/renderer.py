@@ -492,7 +492,8 @@ class Renderer:
         raise InputError(f"object must be a name or an index below {len(names)}, got {which!r}")
 
     def _scene_object(self, which: int | str) -> SceneObject:
-        return self.scene.objects[self._object_index(which)]
+        index = self._object_index(which)  # first: without a scene it says so (self.scene is None)
+        return self.scene.objects[index]
 
     def _replace_object(self, which: int | str, **changes) -> Scene:
         index = self._object_index(which)
@@ -537,6 +538,9 @@ class Renderer:
     def render(self, light: LightSpec | None = None, style: HatchingStyle | str | Path | None = None) -> np.ndarray:
         """One frame as an (height, width, 3) uint8 RGB array."""
         self._check_open()
+        if light is not None:
+            light = as_lights(light)
+            self._lighting_for(light)  # refused (e.g. nine lights) before the style changes anything
         if style is not None:
             self.set_style(style)
         if light is not None:
