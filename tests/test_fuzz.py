@@ -1,6 +1,9 @@
 """The command line under malformed input: generated meshes (random bytes, empty, truncated,
 wrong indices, NaN and infinite coordinates, degenerate), style files, stroke images and
-option strings. Every case must end in one of three ways:
+option strings; and (tests/fuzz_inputs.py) scene files, glTF files, batch folders and
+turntable options, each key or field of a valid one missing, of the wrong type, NaN,
+infinite, huge, tiny or beyond float32, the files truncated or of the wrong magic. Every
+case must end in one of three ways:
 
 - error: exit status 2, exactly one line on stderr naming the problem, no new file in the
   folder (not the picture, not a temporary file);
@@ -9,16 +12,23 @@ option strings. Every case must end in one of three ways:
 
 and never a traceback or a validation message. Cases run in-process through
 `vkhatch.app.cli.main` (tests/cli_harness.py); a sample also runs as real processes, to show
-that the in-process harness reports what a process would.
+that the in-process harness reports what a process would. The scene files the reader accepts
+are drawn by one in-process `vkhatch batch` (a whole picture each, or one line naming the
+file); those it refuses run as `vkhatch render`, whose one line must be the reader's. A batch
+refused as a whole is one line, exit 2, nothing written; a file refused within it one line
+naming it, exit 1, no picture for it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import io
+import json
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+import fuzz_inputs
 import imageio.v3 as iio
 import numpy as np
 import pytest
@@ -27,6 +37,10 @@ from cli_harness import CliResult, run_in_process, run_subprocess
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from PIL import Image
+
+from vkhatch.app.batch import is_complete
+from vkhatch.errors import InputError
+from vkhatch.io.scene_file import load_scene
 
 ERROR, WARNING, ANY = "error", "warning", "any"
 SIZE = ["--size", "16x16"]
@@ -359,3 +373,220 @@ def test_generated_option_values(option: str, value: str, joined: bool, fuzz_fol
     before = {p.name for p in fuzz_folder.iterdir()}
     result = run_in_process(argv, fuzz_folder)
     assert_rules(result, fuzz_folder, before, ERROR, None)
+
+
+# -- scene files, glTF files, batch folders and turntable options (tests/fuzz_inputs.py) -------------------------
+
+
+def write_files(files: dict[str, bytes], folder: Path) -> None:
+    """A case's files: "name/" makes a folder, "name@" a symbolic link to the bytes' path."""
+    for name, data in sorted(files.items()):  # folders before what they hold
+        if name.endswith("/"):
+            (folder / name).mkdir(parents=True, exist_ok=True)
+        elif name.endswith("@"):
+            (folder / name[:-1]).symlink_to(data.decode())
+        else:
+            (folder / name).write_bytes(data)
+
+
+def tree(folder: Path) -> set[str]:
+    return {str(p.relative_to(folder)) for p in folder.rglob("*")}
+
+
+def assert_refused(result: CliResult, folder: Path, before: set[str], mention: str | None = None) -> str:
+    """One line on stderr naming the problem, exit status 2, nothing new in the folder (at any depth)."""
+    assert result.crash == "", result.crash
+    assert "Traceback" not in result.stderr and "vkhatch: validation" not in result.stderr, result.stderr
+    assert result.stderr.endswith("\n") and result.stderr.count("\n") == 1, f"not one line: {result.stderr!r}"
+    line = result.stderr.rstrip("\n")
+    assert result.returncode == 2, (result.returncode, line)
+    assert line.startswith(("vkhatch: error: ", "vkhatch render: error: ", "vkhatch turntable: error: ",
+                            "vkhatch batch: error: ")), line  # fmt: skip
+    assert tree(folder) == before, f"left behind: {tree(folder) - before}"
+    if mention is not None:
+        assert mention in line, line
+    return line
+
+
+def assert_drawn(result: CliResult, folder: Path, before: set[str], output: str) -> None:
+    """A clean picture (or the empty-picture warning): status 0, the output and nothing else new."""
+    assert result.crash == "", result.crash
+    lines = result.stderr.splitlines()
+    assert lines == [] or (len(lines) == 1 and lines[0].startswith("vkhatch: warning: the picture is empty: ")), lines
+    assert result.returncode == 0, result.stderr
+    new = tree(folder) - before
+    assert output in new and all(n == output or n.startswith(f"{output}/") for n in new), new
+
+
+SCENE_CASES = fuzz_inputs.scene_cases()
+
+
+@pytest.fixture(scope="module")
+def scene_batch(tmp_path_factory) -> dict:
+    """Every scene case in a folder of its own; each read with `load_scene` (in its folder, as
+    the command line names it); those it accepts drawn by one in-process `vkhatch batch` (one
+    renderer for all: a few seconds for what would take a minute as separate renders)."""
+    root = tmp_path_factory.mktemp("scenes")
+    problems: dict[str, str | None] = {}
+    folders: dict[str, str] = {}
+    for index, (case_id, files, _) in enumerate(SCENE_CASES):
+        folder = root / f"case{index:04d}"
+        folder.mkdir()
+        write_files(files, folder)
+        folders[case_id] = folder.name
+        with contextlib.chdir(folder):
+            try:
+                load_scene("scene.toml")
+                problems[case_id] = None
+            except InputError as exc:
+                problems[case_id] = str(exc)
+    inputs = [f"{folders[c]}/scene.toml" for c, problem in problems.items() if problem is None]
+    result = run_in_process(["batch", *inputs, "-o", "out", "--size", "16x16", "--quiet"], root)
+    manifest = [json.loads(line) for line in (root / "out" / "manifest.jsonl").read_text().splitlines()]
+    records = {Path(r["input"]).parent.name: r for r in manifest}
+    return {"root": root, "problems": problems, "folders": folders, "result": result, "records": records}
+
+
+def test_there_are_enough_scene_cases(scene_batch):
+    problems = scene_batch["problems"]
+    assert len(SCENE_CASES) >= 500
+    assert sum(p is None for p in problems.values()) >= 50  # drawn in the batch
+    assert sum(p is not None for p in problems.values()) >= 400  # refused when read
+
+
+def test_the_scene_batch_names_each_refused_file_in_one_line(scene_batch):
+    """Drawn together, the scenes the reader accepts: each a whole picture, or (refused when
+    drawn) one line naming its file; no warning, traceback or validation message."""
+    result, records, root = scene_batch["result"], scene_batch["records"], scene_batch["root"]
+    assert result.crash == "", result.crash
+    failed = [r for r in records.values() if r["status"] == "failed"]
+    lines = result.stderr.splitlines()
+    assert len(lines) == len(failed), "\n".join(lines)
+    for record in failed:
+        assert sum(record["input"] in line and line.endswith("(skipped)") for line in lines) == 1, record
+        assert not (root / record["output"]).exists()
+    assert result.returncode == (1 if failed else 0)
+    assert {r["status"] for r in records.values()} <= {"ok", "failed"}
+    pictures = {p.relative_to(root).as_posix() for p in (root / "out").rglob("*.png")}
+    assert pictures == {r["output"] for r in records.values() if r["status"] == "ok"}  # no temporary file left
+    for record in records.values():
+        if record["status"] == "ok":
+            assert is_complete(root / record["output"], (16, 16)), record
+
+
+@pytest.mark.parametrize("case", SCENE_CASES, ids=[c[0] for c in SCENE_CASES])
+def test_malformed_scene_file(case, scene_batch, tmp_path):
+    """`vkhatch render scene.toml`: a scene the reader refuses is one line, the reader's own,
+    naming the file; one refused when drawn is one line; one the batch drew is a picture."""
+    case_id, files, args = case
+    problem = scene_batch["problems"][case_id]
+    if problem is None:
+        record = scene_batch["records"][scene_batch["folders"][case_id]]
+        if record["status"] == "ok":
+            return  # drawn, whole and silently, by the batch (test above)
+    write_files(files, tmp_path)
+    before = tree(tmp_path)
+    result = run_in_process(["render", *args, "-o", "out.png", "--size", "16x16"], tmp_path)
+    line = assert_refused(result, tmp_path, before, "scene.toml" if problem is not None else None)
+    if problem is not None:
+        assert line == f"vkhatch: error: {problem}"
+
+
+SCENE_SAMPLE = ["scene-paper-missing", "scene-object.0.scale=1e-30", "scene-light.1.range=1e+300",
+                "scene-camera.fov=1e-300", "scene-object.0.mesh=\"\\u0000\"", "scene-drawing-1x1"]  # fmt: skip
+
+
+@pytest.mark.parametrize("case_id", SCENE_SAMPLE)
+def test_a_scene_renders_or_is_refused_alike_by_render_and_turntable(case_id, scene_batch, tmp_path):
+    """A sample of the scene cases through `render` and `turntable`: drawn by both (as by the
+    batch), or refused by both with the same line."""
+    _, files, args = next(c for c in SCENE_CASES if c[0] == case_id)
+    outcomes = []
+    for command, output, extra in [("render", "out.png", ()), ("turntable", "out.gif", ("--frames", "2"))]:
+        folder = tmp_path / command
+        folder.mkdir()
+        write_files(files, folder)
+        before = tree(folder)
+        result = run_in_process([command, *args, "-o", output, "--size", "16x16", *extra], folder)
+        if result.returncode == 0 and command == "turntable":
+            result.stdout = ""
+        if result.returncode == 0:
+            assert_drawn(result, folder, before, output)
+            outcomes.append("drawn")
+        else:
+            outcomes.append(assert_refused(result, folder, before))
+    assert outcomes[0] == outcomes[1]
+    record = scene_batch["records"].get(scene_batch["folders"][case_id])
+    assert (outcomes[0] == "drawn") == (record is not None and record["status"] == "ok")
+
+
+GLTF_CASES = fuzz_inputs.gltf_cases()
+
+
+@pytest.mark.parametrize("case", GLTF_CASES, ids=[c[0] for c in GLTF_CASES])
+def test_malformed_gltf_file(case, tmp_path):
+    """`vkhatch render scene.glb`: one line naming the file, or a picture."""
+    _, files, args = case
+    write_files(files, tmp_path)
+    before = tree(tmp_path)
+    result = run_in_process(["render", *args, "-o", "out.png", "--size", "16x16"], tmp_path)
+    if result.returncode == 0:
+        assert_drawn(result, tmp_path, before, "out.png")
+    else:
+        assert_refused(result, tmp_path, before, args[0])
+
+
+def test_there_are_enough_gltf_cases():
+    assert len(GLTF_CASES) >= 120
+
+
+BATCH_CASES = fuzz_inputs.batch_cases()
+
+
+@pytest.mark.parametrize("case", BATCH_CASES, ids=[c[0] for c in BATCH_CASES])
+def test_malformed_batch(case, tmp_path):
+    """`vkhatch batch`: a batch refused as a whole is one line, exit 2, no output folder; a
+    refused file is one line naming it (exit 1), in the manifest, with no picture."""
+    _, files, args, expect = case
+    write_files(files, tmp_path)
+    before = tree(tmp_path)
+    argv = ["batch", *args, "--size", "16x16", "--quiet"] if "--size" not in args else ["batch", *args, "--quiet"]
+    if "-o" not in args:
+        argv += ["-o", "out"]
+    result = run_in_process(argv, tmp_path)
+    if expect == "error":
+        assert_refused(result, tmp_path, before)
+        return
+    assert result.crash == "" and "Traceback" not in result.stderr, result.crash + result.stderr
+    records = [json.loads(line) for line in (tmp_path / "out" / "manifest.jsonl").read_text().splitlines()]
+    failed = [r for r in records if r["status"] == "failed"]
+    lines = result.stderr.splitlines()
+    assert len(lines) == len(failed) and result.returncode == (1 if failed else 0), result.stderr
+    assert bool(failed) == (expect == "failed"), records
+    for record in failed:
+        assert sum(record["input"] in line and line.startswith("vkhatch: error: ") for line in lines) == 1
+        assert not (tmp_path / record["output"]).exists()
+    pictures = {p.relative_to(tmp_path).as_posix() for p in (tmp_path / "out").rglob("*") if p.is_file()}
+    assert pictures == {r["output"] for r in records if r["status"] == "ok"} | {"out/manifest.jsonl"}
+
+
+TURNTABLE_CASES = fuzz_inputs.turntable_cases()
+
+
+@pytest.mark.parametrize("case", TURNTABLE_CASES, ids=[c[0] for c in TURNTABLE_CASES])
+def test_malformed_turntable(case, tmp_path):
+    """`vkhatch turntable`: impossible frame counts, rates, angles, sizes and outputs are one
+    line, exit 2, and leave nothing (not the video, not a temporary file or frame)."""
+    _, files, args, expect = case
+    write_files(files, tmp_path)
+    before = tree(tmp_path)
+    argv = ["turntable", *args, "--quiet"]
+    for option, value in (("--frames", "2"), ("--size", "16x16"), ("-o", "out.gif")):
+        if not any(a == option or a.startswith(f"{option}=") for a in args):
+            argv += [option, value]
+    result = run_in_process(argv, tmp_path)
+    if expect == "error":
+        assert_refused(result, tmp_path, before)
+    else:
+        output = next((argv[i + 1] for i, a in enumerate(argv) if a == "-o"), "out.gif")
+        assert_drawn(result, tmp_path, before, output)
