@@ -24,10 +24,11 @@ from pathlib import Path
 import numpy as np
 import vulkan as vk
 
-from vkhatch.app.animation import ORBITS, check_output, orbit, progress_bar
+from vkhatch.app.animation import MAX_FPS, MIN_FPS, ORBITS, check_output, orbit, progress_bar
 from vkhatch.app.animation import run_turntable as encode_turntable
 from vkhatch.app.batch import MANIFEST, BatchSettings, collect_jobs, is_scene_job, validation_lines, write_manifest
 from vkhatch.app.batch import run_batch as run_jobs
+from vkhatch.checks import path_exists
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.gpu import validation
 from vkhatch.gpu.context import list_devices
@@ -116,19 +117,50 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-# The options whose value is a vector of numbers (comma-separated, or WIDTHxHEIGHT), in every subcommand.
-VECTOR_OPTIONS = ("--camera", "--light", "--color", "--background", "--specular", "--size")
+# A value that argparse would read as an option: a minus, then a digit, a point or inf / nan
+# (`-3,2,5`, `-.5`, `-1e300`, `-inf`). argparse takes only plain numbers such as -3 as values.
+NEGATIVE_VALUE = re.compile(r"-(\.?[0-9]|inf|nan)", re.IGNORECASE)
 
 
-def join_negative_values(argv: list[str]) -> list[str]:
+def value_options(parser: argparse.ArgumentParser) -> dict[str | None, dict[str, bool]]:
+    """For the top-level parser (None) and each subcommand: its option strings -> whether the
+    option takes one value."""
+
+    def of(p: argparse.ArgumentParser) -> dict[str, bool]:
+        return {o: a.nargs is None for a in p._actions for o in a.option_strings}
+
+    table: dict[str | None, dict[str, bool]] = {None: of(parser)}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            table.update({name: of(sub) for name, sub in action.choices.items()})
+    return table
+
+
+def takes_value(option: str, options: dict[str, bool]) -> bool:
+    """Whether `option` as typed names an option taking one value: exactly, or as the unique
+    prefix argparse accepts for it (`--cam` for `--camera`)."""
+    if option in options:
+        return options[option]
+    if not option.startswith("--") or "=" in option:
+        return False
+    matches = [o for o in options if o.startswith(option)]
+    return len(matches) == 1 and options[matches[0]]
+
+
+def join_negative_values(argv: list[str], parser: argparse.ArgumentParser | None = None) -> list[str]:
     """`--camera -3,2,5` would read as an option to argparse (it takes only plain numbers like -3
-    as values): pass a vector option's value that starts with a minus as `--camera=-3,2,5`."""
+    as values): pass a value that starts with a minus as `--camera=-3,2,5`, for every option
+    that takes a value, spelled out or abbreviated (`--cam -3,2,5`)."""
+    table = value_options(parser or build_parser())
+    options = table[None]
     out: list[str] = []
     for i, arg in enumerate(argv):
         if arg == "--":  # after `--` everything is positional
             return out + argv[i:]
-        if out and out[-1] in VECTOR_OPTIONS and re.match(r"-\.?[0-9]", arg):
-            out[-1] = f"{out[-1]}={arg}"
+        if options is table[None] and arg in table and not arg.startswith("-"):
+            options = table[arg]  # the subcommand's options from here on
+        if out and NEGATIVE_VALUE.match(arg) and takes_value(out[-1], options) and "=" not in out[-1]:
+            out[-1] = f"{out[-1]}={arg}" if out[-1].startswith("--") else f"{out[-1]}{arg}"  # -o-1.png
         else:
             out.append(arg)
     return out
@@ -361,7 +393,7 @@ def check_strokes(style) -> None:
     for entry in style.hatching.strokes:
         if entry in SINGLE_STROKE_KINDS:
             continue
-        if not Path(entry).exists():
+        if not path_exists(entry, "stroke image"):
             raise InputError(
                 f"unknown stroke {entry!r}: built-in strokes are {', '.join(SINGLE_STROKE_KINDS)}, or give a PNG file"
             )
@@ -520,8 +552,8 @@ def run_turntable(args: argparse.Namespace) -> None:
     size = parse_size_arg(args.size)
     if args.frames < 1 or args.frames > 100_000:
         raise InputError(f"--frames must be from 1 to 100000, got {args.frames}")
-    if not (math.isfinite(args.fps) and 0 < args.fps <= 240):
-        raise InputError(f"--fps must be a number in (0, 240], got {args.fps:g}")
+    if not (math.isfinite(args.fps) and MIN_FPS <= args.fps <= MAX_FPS):
+        raise InputError(f"--fps must be a number in [{MIN_FPS:g}, {MAX_FPS:g}], got {args.fps:g}")
     for option, value in (("--degrees", args.degrees), ("--elevation", args.elevation)):
         if not math.isfinite(value):
             raise InputError(f"{option} must be a finite number, got {value:g}")
@@ -570,6 +602,7 @@ def run_batch(args: argparse.Namespace) -> int:
         print("vkhatch: note: scene files keep their objects' own styles, materials and lights; "
               "the look options apply to the mesh files", file=sys.stderr)  # fmt: skip
     outdir = Path(args.output)
+    made = not outdir.exists()
     try:
         outdir.mkdir(exist_ok=True)
     except OSError as exc:
@@ -582,6 +615,8 @@ def run_batch(args: argparse.Namespace) -> int:
 
     def report(record: dict) -> None:
         bar.update(1)
+        if record.get("fatal"):
+            return  # no renderer could be made: the batch stops, reported once below
         if record["status"] == "failed":
             error = record["error"]
             named = error if record["input"] in error else f"{record['input']}: {error}"
@@ -602,9 +637,16 @@ def run_batch(args: argparse.Namespace) -> int:
         )
     finally:
         bar.close()
+    if summary.stopped_by == "input":  # settings no renderer takes (a size beyond the device's): refused whole
+        if summary.rendered == 0 and made:
+            with contextlib.suppress(OSError):
+                outdir.rmdir()  # nothing was rendered into it
+        else:
+            write_manifest(outdir / MANIFEST, summary.records)
+        raise InputError(summary.stopped)
     write_manifest(outdir / MANIFEST, summary.records)
     if summary.stopped:
-        print(f"vkhatch: device error: {summary.stopped}", file=sys.stderr)
+        print(f"vkhatch: device error: {summary.stopped.removeprefix('device error: ')}", file=sys.stderr)
     if not args.quiet:
         rate = summary.rendered / summary.wall_s if summary.wall_s > 0 else 0.0
         print(
@@ -628,7 +670,8 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
+    parser = build_parser()
+    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv, parser))
     with warnings.catch_warnings():
         warnings.showwarning = _one_line_warning
         try:

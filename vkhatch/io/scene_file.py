@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from vkhatch.checks import colour, finite, vector
+from vkhatch.checks import WORLD_LIMIT, colour, finite, path_exists, vector, world_vector
 from vkhatch.data import vase
 from vkhatch.data.knot import torus_knot
 from vkhatch.errors import InputError
@@ -63,10 +63,11 @@ from vkhatch.io.mesh_file import _quiet_trimesh, _reason, check_mesh_path, load_
 from vkhatch.io.style_file import FILE_KEYS, _typed, load_style_file, read_toml, style_from_table
 from vkhatch.model.billboard import Billboard
 from vkhatch.model.camera import Camera, camera_toward
+from vkhatch.model.effects import MAX_LIGHTS
 from vkhatch.model.light import Light, Material
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.presets import PRESETS
-from vkhatch.model.scene import FLOAT32_MAX, Scene, SceneObject, as_transform
+from vkhatch.model.scene import Scene, SceneObject, as_transform
 from vkhatch.model.style import HatchingStyle
 
 GLTF_SUFFIXES = (".glb", ".gltf")
@@ -178,6 +179,8 @@ class _SceneReader:
             lights = data.get("light")
             if lights is not None and (not isinstance(lights, list) or not all(isinstance(t, dict) for t in lights)):
                 raise InputError("light must be [[light]] tables")
+            if lights is not None and len(lights) > MAX_LIGHTS:
+                raise InputError(f"at most {MAX_LIGHTS} [[light]] tables, got {len(lights)}")
             paper = None if "paper" not in data else colour("paper", _typed("paper", data["paper"], "colour"))
         except InputError as exc:
             raise InputError(f"{self.where}: {exc}") from None
@@ -191,10 +194,11 @@ class _SceneReader:
                 raise InputError(f"{self.where}, {label}: name {obj.name!r} is taken by {first[obj.name]}")
             first[obj.name] = label
         scene_lights = (Light(),) if lights is None else tuple(self.light(t, i) for i, t in enumerate(lights, 1))
-        camera = None
-        if "camera" in data:
-            bounds = Scene(objects=scene_objects).bounds
-            camera = self.camera(data["camera"], bounds)
+        try:
+            bounds = Scene(objects=scene_objects).bounds  # e.g. too many objects: refused here, naming the file
+        except InputError as exc:
+            raise InputError(f"{self.where}: {exc}") from None
+        camera = self.camera(data["camera"], bounds) if "camera" in data else None
         return Scene(objects=scene_objects, lights=scene_lights, camera=camera, paper=paper)
 
     def object(self, table: dict, index: int) -> SceneObject:
@@ -287,6 +291,7 @@ class _SceneReader:
             key: object = value
         else:
             path = self.folder / value
+            path_exists(path, "mesh file")  # a name the system refuses (NUL, too long): one line here
             key = path.resolve()
         if key not in self.meshes:
             try:
@@ -302,7 +307,7 @@ class _SceneReader:
 
     def primitive(self, table: dict) -> MeshData:
         kind = table.get("primitive")
-        if kind not in PRIMITIVES:
+        if not isinstance(kind, str) or kind not in PRIMITIVES:
             raise InputError(f"mesh primitive must be one of {', '.join(PRIMITIVES)}, got {kind!r}")
         keys, build = PRIMITIVES[kind]
         _unknown(table, {"primitive", *keys}, f"mesh primitive {kind}")
@@ -324,8 +329,11 @@ class _SceneReader:
                     raise InputError(f"{what} must be from {low} to {high}, got {value!r}")
             elif not all(math.isfinite(v) and v > 0 for v in numbers):
                 raise InputError(f"{what} must be positive, got {table[key]!r}")
-            elif max(numbers) > FLOAT32_MAX:  # refused before trimesh builds it (its arithmetic overflows)
-                raise InputError(f"{what} {table[key]!r} is beyond the float32 range the GPU uses")
+            elif not all(1.0 / WORLD_LIMIT <= v <= WORLD_LIMIT for v in numbers):  # before trimesh's arithmetic
+                raise InputError(
+                    f"{what} {table[key]!r} is outside the {1.0 / WORLD_LIMIT:g} to {WORLD_LIMIT:g} world units "
+                    "the GPU draws in float32"
+                )
             arguments[key] = value
         cache_key = (kind, tuple(sorted(arguments.items())))
         if cache_key not in self.meshes:
@@ -373,7 +381,7 @@ class _SceneReader:
         if value in PRESETS:
             return PRESETS[value]
         path = self.folder / value
-        if path.suffix.lower() != ".toml" and not path.exists():
+        if not path_exists(path, "style file") and path.suffix.lower() != ".toml":
             raise InputError(f"unknown style {value!r}: presets are {', '.join(PRESETS)}, or give a .toml style file")
         if path.resolve() not in self.style_files:
             try:
@@ -443,7 +451,11 @@ def load_gltf_scene(path: Path) -> Scene:
     meshes: dict[str, MeshData] = {}
     objects = []
     for node in loaded.graph.nodes_geometry:
-        transform, geometry_name = loaded.graph.get(node)
+        try:  # the node graph is resolved lazily: a node naming a mesh or child that is not there fails here
+            with np.errstate(all="ignore"):  # a transform that overflows is refused below, by its entries
+                transform, geometry_name = loaded.graph.get(node)
+        except Exception as exc:  # noqa: BLE001 - trimesh raises many kinds; all mean a broken file
+            raise InputError(f"cannot read {where}: node {str(node)!r}: {_reason(exc)}") from None
         geometry = loaded.geometry.get(geometry_name)
         if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
             continue  # points and lines: nothing to hatch
@@ -465,15 +477,26 @@ def load_gltf_scene(path: Path) -> Scene:
 def _gltf_camera(loaded: trimesh.Scene, bounds: np.ndarray, where: str) -> Camera:
     """The file's camera: at its node's origin, looking down the node's -z with +y up
     (glTF's convention), with the file's vertical field of view; near and far around the scene."""
-    pose = np.asarray(loaded.camera_transform, dtype=np.float64)
+    try:
+        with np.errstate(all="ignore"):  # refused below when not finite
+            pose = np.asarray(loaded.camera_transform, dtype=np.float64)
+    except Exception as exc:  # noqa: BLE001 - a camera node trimesh cannot place
+        raise InputError(f"cannot read {where}: camera: {_reason(exc)}") from None
     eye, forward, up = pose[:3, 3], -pose[:3, 2], pose[:3, 1]
     center = bounds.mean(axis=0)
     radius = float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
+    if not np.isfinite(pose).all():
+        raise InputError(f"{where}: the camera's node transform is not usable")
+    try:
+        eye = np.asarray(world_vector("camera position", eye))  # before any arithmetic with it
+    except InputError as exc:
+        raise InputError(f"{where}, camera: {exc}") from None
+    forward = forward / np.abs(forward).max() if np.abs(forward).max() > 0 else forward  # no overflow below
     length = float(np.linalg.norm(forward))
-    if not np.isfinite(pose).all() or length == 0:
+    if length == 0:
         raise InputError(f"{where}: the camera's node transform is not usable")
     forward = forward / length
-    distance = max(float(np.dot(center - eye, forward)), radius, 1e-6)
+    distance = max(float(np.dot(center - eye, forward)), radius)  # radius > 0: objects have a size
     fov = float(loaded.camera.fov[1])
     try:
         return camera_toward(tuple(eye), tuple(eye + distance * forward), center, radius, fov=fov, up=tuple(up))
