@@ -12,15 +12,36 @@
 #include "generated/outline.glsl"
 #include "include/lighting.glsl"
 #include "include/value_noise.glsl"
+#include "include/ordered_float.glsl"
 
 const ivec2 DIRECTIONS[8] = ivec2[8](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1),
                                      ivec2(1, 1), ivec2(-1, 1), ivec2(1, -1), ivec2(-1, -1));
 const float NO_EDGE = 1e9;
+const int TILE = int(TILE_SIZE);
+
+// Whether a tile within reach of this pixel's tile holds a boundary or a crease sharper than
+// the crease angle, or has no covered pixel (glsl/edge_tiles.comp, run after each
+// classification): if none does, no walk from here can find an edge; the pixel stays as it is.
+bool edge_within_reach(ivec2 pixel, ivec2 size) {
+    ivec2 tiles = (size + ivec2(TILE - 1)) / TILE;
+    ivec2 tile = pixel / TILE;
+    int r = (params.reach + TILE - 1) / TILE;
+    int total = tiles.x * tiles.y;
+    uint crease = ordered_float(params.cos_crease);
+    for (int y = max(tile.y - r, 0); y <= min(tile.y + r, tiles.y - 1); ++y) {
+        for (int x = max(tile.x - r, 0); x <= min(tile.x + r, tiles.x - 1); ++x) {
+            int i = y * tiles.x + x;
+            uint flags = edge_tiles.words[i];  // a tile not looked at may hold a silhouette
+            if (flags != COVERED_TILE || edge_tiles.words[total + i] < crease) return true;
+        }
+    }
+    return false;
+}
 
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
-    if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
+    if (any(greaterThanEqual(pixel, size)) || !edge_within_reach(pixel, size) || !pass_in_group(pixel)) return;
     vec4 normal = imageLoad(normal_image, pixel);
     if (normal.w <= 0.5) return;
     float depth = imageLoad(depth_image, pixel).r;

@@ -41,6 +41,8 @@ GOALS = {  # measurement / its floor, at most
     "light change / full-screen floor": 1.5,
     "whole frame / full-screen floor": 3.0,
     "hatching pass per covered tile / floor over the same tiles": 2.0,
+    "outline pass / hatching pass (exact)": 0.35,
+    "light change, hatch preset with outlines / light change": 1.4,
 }
 REFERENCE_GOAL = 20.0  # whole frame at least this many times faster than the NumPy reference
 
@@ -134,6 +136,8 @@ def measure_iteration(
     # The default style: hatching with outlines (one more pass over the covered tiles).
     s["light change, hatch preset with outlines"].append(relight(lined, i))
     s["outline pass"].append(lined.timings_ms["outline"])
+    rasterize(lined)  # the classification finds the edge tiles the outline pass walks from
+    s["classification with the edge tiles (outlines)"].append(lined.timings_ms["classify"])
 
     # A view with no mesh pixel: every tile gets the paper, nothing else runs.
     s["empty view: whole frame"].append(rasterize(empty))
@@ -263,6 +267,7 @@ ROWS = [  # (sample key, how it was timed)
     ("stroke-lookup pass (ink)", "GPU"),
     ("stroke-lookup pass (pencil)", "GPU"),
     ("outline pass", "GPU"),
+    ("classification with the edge tiles (outlines)", "GPU"),
     ("whole frame", "host"),
     ("light change", "host"),
     ("light change, lighting pass of its own", "host"),
@@ -353,6 +358,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         "whole frame / full-screen floor": ratio(s, "whole frame", "full-screen floor"),
         "hatching pass per covered tile / floor over the same tiles": ratio(
             s, "hatching pass (exact)", "floor over the covered tiles"
+        ),
+        "outline pass / hatching pass (exact)": ratio(s, "outline pass", "hatching pass (exact)"),
+        "light change, hatch preset with outlines / light change": ratio(
+            s, "light change, hatch preset with outlines", "light change"
         ),
     }
     print("### Goals (medians of per-iteration ratios, same run)")

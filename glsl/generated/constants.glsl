@@ -29,3 +29,7 @@ const int FILTER_BILINEAR = 3;  // stroke filter 'bilinear'
 const int FILTER_ANISO = 4;  // stroke filter 'aniso'
 const int MAX_ANISO_TAPS = 8;  // taps along the footprint's major axis, at most (filter aniso)
 const float STENCIL_MIN = 0.99;  // the seed's a > 0.99: only texels whose neighbours are all stroke
+const float DEPTH_JUMP = 0.05;  // a neighbour this much farther (relative) is across a silhouette
+const float LEAST_CREASE_COS = 0.9998477101325989;  // cosine of the smallest crease angle a style may set
+const uint BOUNDARY_TILE = 1u;  // edge_tiles flag: a boundary pair is looked at from the tile
+const uint COVERED_TILE = 2u;  // edge_tiles flag: the tile was looked at (it has a covered pixel)

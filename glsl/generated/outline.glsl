@@ -47,6 +47,7 @@ layout(binding = 5, rgba8) uniform readonly image2D base_color_image;
 layout(binding = 6, rgba8) uniform image2D color_image;
 layout(binding = 7, r32f) uniform readonly image2D object_id_image;
 layout(std430, binding = 8) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+layout(std430, binding = 9) buffer EdgeTiles { uint words[]; } edge_tiles;
 
 // Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
 // the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).

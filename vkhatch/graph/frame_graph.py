@@ -45,6 +45,7 @@ from vkhatch.gpu.pipelines import (
 )
 from vkhatch.gpu.std140 import pack
 from vkhatch.graph.classify import ClassifyPass
+from vkhatch.graph.edges import EDGE_TILES, EdgeTilesPass
 from vkhatch.graph.gbuffer import CHANNELS, GBuffer, compute_spirv
 from vkhatch.graph.pass_interface import (
     GROUP,
@@ -141,6 +142,12 @@ class FrameGraph:
         self.classify_pipeline = self._make_pipeline(self.classify, {})
         self.classify_command = CommandBuffer(ctx)
         self.classify_queries = TimestampQueries(ctx, 2)
+        # The edge tiles (vkhatch/graph/edges.py) are found after the classification while a
+        # pass of the frame binds them; `classify_needed`: the classification command changed
+        # since it last ran (a frame that newly binds them must run it before its passes).
+        self.edges_wanted = False
+        self.classify_needed = False
+        self._edge_pipelines: dict[bool, ComputePipeline] = {}
         self._record_classify()
 
     # -- building -----------------------------------------------------------------------------
@@ -171,6 +178,11 @@ class FrameGraph:
         self._check_reads(ordered)
         self._passes = list(passes)
         self._allocate_transients(ordered)
+        edges = any(EDGE_TILES in p.buffers for p in ordered)
+        if edges != self.edges_wanted:
+            self.edges_wanted = edges
+            self._record_classify()
+            self.classify_needed = edges
         self.nodes = []
         for p in ordered:
             if id(p) not in self._params and p.Params is not None:
@@ -355,13 +367,32 @@ class FrameGraph:
             for group in range(self.classify.group_count):
                 offset = group * self.tiles.group_stride
                 vk.vkCmdUpdateBuffer(cmd, self.tiles.group.handle, offset, vk.ffi.sizeof(args), args)
+            if self.edges_wanted:  # no boundary (0), no crease (the largest code) until found
+                half = 4 * self.tiles.total
+                vk.vkCmdFillBuffer(cmd, self.tiles.edges.handle, 0, half, 0)
+                vk.vkCmdFillBuffer(cmd, self.tiles.edges.handle, half, half, 0xFFFFFFFF)
             memory_barrier(cmd, TRANSFER, COMPUTE, vk.VK_ACCESS_TRANSFER_WRITE_BIT, SHADER_RW)
             self.classify_queries.write(cmd, 0)
             # One invocation per tile: a grid of tiles over the tile grid.
             self.classify_pipeline.dispatch(cmd, self.tiles.columns, self.tiles.rows)
-            self.classify_queries.write(cmd, 1)
             memory_barrier(cmd, COMPUTE, COMPUTE | INDIRECT, vk.VK_ACCESS_SHADER_WRITE_BIT,
                            vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT)  # fmt: skip
+            if self.edges_wanted:  # over the covered tiles the classification just listed
+                self._edge_pipeline().dispatch_indirect(cmd, self.tiles.covered, 0)
+                memory_barrier(cmd, COMPUTE, COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT, SHADER_RW)
+            self.classify_queries.write(cmd, 1)
+
+    def _edge_pipeline(self) -> ComputePipeline:
+        """The edge-tiles pipeline for this G-buffer (reading object ids where it has them)."""
+        has_ids = "object_id" in self.gbuffer.images
+        pipeline = self._edge_pipelines.get(has_ids)
+        if pipeline is None:
+            edges = EdgeTilesPass(self.ctx, None, has_ids=has_ids)
+            constants = {edges.constant_ids()[k]: v for k, v in edges.variant().items()}
+            constants[TILED_CONSTANT_ID] = True
+            pipeline = self._make_pipeline(edges, constants)
+            self._edge_pipelines[has_ids] = pipeline
+        return pipeline
 
     def _record_frame(self) -> None:
         result = next((name for n in self.nodes if n.compute_pass.result for name in n.compute_pass.writes()), OUTPUT)
@@ -432,9 +463,10 @@ class FrameGraph:
         return self.readback.read_rgb(*self.picture_size)
 
     def close(self) -> None:
-        for pipeline in self._pipelines.values():
+        for pipeline in (*self._pipelines.values(), *self._edge_pipelines.values()):
             pipeline.close()
         self._pipelines.clear()
+        self._edge_pipelines.clear()
         resources = [
             *self._params.values(), *self.images.values(), *self._placeholders.values(),
             self.classify_pipeline, self.classify_command, self.classify_queries,

@@ -44,6 +44,8 @@ class TileLists:
         self.object_groups.write(np.full(MAX_OBJECTS + 1, 0xFFFFFFFF, np.uint32))
         self.group_capacity = 0
         self.group = Buffer(ctx, 16, self.USAGE, host=True)  # grown by ensure_groups
+        # Per tile: boundary flags, then the smallest normal cosine (vkhatch/graph/edges.py).
+        self.edges = Buffer(ctx, 8 * self.columns * self.rows, self.USAGE, host=True)
 
     @property
     def total(self) -> int:
@@ -78,8 +80,8 @@ class TileLists:
 
     def buffer(self, name: str) -> Buffer:
         """A buffer the classification pass writes or reads, by its slot name."""
-        return {"covered_tiles": self.covered, "background_tiles": self.background,
-                "group_tiles": self.group, "object_groups": self.object_groups}[name]  # fmt: skip
+        return {"covered_tiles": self.covered, "background_tiles": self.background, "group_tiles": self.group,
+                "object_groups": self.object_groups, "edge_tiles": self.edges}[name]  # fmt: skip
 
     def located(self, kind: str, group: int | None) -> tuple[Buffer, int]:
         where = self.list_for(kind, group)
@@ -97,6 +99,16 @@ class TileLists:
         packed = buffer.read(np.uint32, count=self.count(kind, group), offset=offset + 16)
         return {(int(p & 0xFFFF), int(p >> 16)) for p in packed}
 
+    def edge_tiles(self) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, columns) boundary flags and smallest normal cosines (NaN: no covered pair), for tests."""
+        words = self.edges.read(np.uint32, count=2 * self.total)
+        codes = words[self.total :]
+        bits = np.where(codes & 0x80000000, codes & 0x7FFFFFFF, ~codes).astype(np.uint32)
+        least = bits.view(np.float32).astype(np.float64)
+        least[codes == 0xFFFFFFFF] = np.nan
+        shape = (self.rows, self.columns)
+        return words[: self.total].reshape(shape), least.reshape(shape)
+
     def close(self) -> None:
-        for buffer in (self.covered, self.background, self.object_groups, self.group):
+        for buffer in (self.covered, self.background, self.object_groups, self.group, self.edges):
             buffer.close()

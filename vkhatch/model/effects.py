@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 MAX_LIGHTS = 8
 NO_SURFACE = -1.0  # the light image's intensity where no mesh is (real intensities are in [0, 1])
 MAX_ANISO_TAPS = 8  # taps along the major axis of the footprint, at most
@@ -14,6 +16,10 @@ REFERENCE_HEIGHT = 1080  # outline_width is given in pixels at this image height
 DEPTH_JUMP = 0.05  # a neighbour this much farther (relative to the depth) is across a silhouette
 LIT_THINNING = 0.5  # lines at intensity 1 are this much thinner than at intensity 0
 NOISE_PER_REPEAT = 6.0  # wobble: noise cells per stroke-texture repeat
+MIN_CREASE_ANGLE = 1.0  # degrees: the smallest crease angle a style may set
+# Its cosine in float32 (as the outline pass's cos_crease is stored): neighbouring normals
+# at least this close never crease in any style (vkhatch/graph/edges.py).
+LEAST_CREASE_COS = float(np.float32(math.cos(math.radians(MIN_CREASE_ANGLE))))
 MAX_LINE_PIXELS = 16.0  # widest line on screen: the pass searches about this far around each pixel
 
 

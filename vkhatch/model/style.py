@@ -12,6 +12,7 @@ import numpy as np
 
 from vkhatch.checks import choice, colour, finite, flag, integer, real, vector
 from vkhatch.errors import InputError
+from vkhatch.model.effects import MIN_CREASE_ANGLE
 from vkhatch.textures.brush_texture import check_brush_arguments
 from vkhatch.textures.brushes import check_text
 from vkhatch.textures.stroke_texture import (
@@ -460,7 +461,7 @@ class Lines:
         set_ = object.__setattr__
         set_(self, "draw", flag("outline", self.draw))
         set_(self, "width", finite("outline_width", self.width, 0.25, MAX_OUTLINE_WIDTH))
-        set_(self, "crease_angle", finite("crease_angle", self.crease_angle, 1.0, 179.0))
+        set_(self, "crease_angle", finite("crease_angle", self.crease_angle, MIN_CREASE_ANGLE, 179.0))
         set_(self, "wobble", finite("outline_wobble", self.wobble, 0.0, 1.0))
 
 

@@ -21,6 +21,7 @@ import math
 from dataclasses import dataclass
 
 from vkhatch.gpu.std140 import uniform
+from vkhatch.graph.edges import EDGE_TILES
 from vkhatch.graph.pass_interface import (
     GROUP,
     GROUP_SLOTS,
@@ -77,7 +78,7 @@ class OutlinePass(ComputePass):
         ImageSlot(OUTPUT, "rgba8", "read_write"),
         *GROUP_SLOTS,
     )
-    buffers = (TILE_LIST, OBJECT_GROUPS)
+    buffers = (TILE_LIST, OBJECT_GROUPS, EDGE_TILES)  # edge_tiles: where walks may find an edge
     constants = (GROUP, SPECULAR, OBJECT_BORDERS)
     Params = OutlineParams
     order = 10  # over the strokes

@@ -1,11 +1,11 @@
-"""Twins of the tile passes: classification (glsl/classify.comp), paper (a clear)
-and the pass-through floor (glsl/floor.comp)."""
+"""Twins of the tile passes: classification (glsl/classify.comp), the edge tiles
+(glsl/edge_tiles.comp), paper (a clear) and the pass-through floor (glsl/floor.comp)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.model.effects import WORKGROUP
+from vkhatch.model.effects import DEPTH_JUMP, LEAST_CREASE_COS, WORKGROUP
 
 
 def tile_grid(width: int, height: int, tile: int = WORKGROUP) -> tuple[int, int]:
@@ -55,3 +55,58 @@ def classify_group_tiles(
         grid = padded.reshape(rows, tile, columns, tile).any(axis=(1, 3))
         out[group] = {(int(x), int(y)) for y, x in zip(*np.nonzero(grid), strict=True)}
     return out
+
+
+FORWARD = ((1, 0), (0, 1), (1, 1), (-1, 1))
+BOUNDARY_TILE, COVERED_TILE = 1, 2  # as vkhatch/graph/edges.py has them
+
+
+def edge_tiles(
+    arrays: dict[str, np.ndarray], tile: int = WORKGROUP, directions: tuple = FORWARD
+) -> tuple[np.ndarray, np.ndarray]:
+    """Twin of glsl/edge_tiles.comp: (rows, columns) flags (COVERED_TILE on the covered
+    tiles, BOUNDARY_TILE where a pair looked at from the tile is one covered and one not, a
+    depth jump either way, or two objects) and the smallest cosine below LEAST_CREASE_COS
+    between the normals of two neighbouring covered pixels looked at from it (NaN: none). A
+    pixel looks at its neighbours in `directions` (the four forward ones; fewer: a broken
+    twin, for the test that proves the check can fail). Compared in float32, as the shader
+    compares (the walk's own comparisons)."""
+    normal = arrays["normal"].astype(np.float32)
+    depth = arrays["depth"][..., 0].astype(np.float32)
+    ids = arrays["object_id"][..., 0].astype(np.float32) if "object_id" in arrays else None
+    height, width = depth.shape
+    columns, rows = tile_grid(width, height, tile)
+    covered_tiles, _ = classify_tiles(normal, tile)
+    run = tile_mask(covered_tiles, width, height, tile)
+    covered = normal[..., 3] > 0.5
+    jump = np.float32(1.0) + np.float32(DEPTH_JUMP)
+    boundary = np.zeros((height, width), bool)
+    least = np.full((height, width), np.inf, np.float32)
+    ys, xs = np.mgrid[0:height, 0:width]
+    for dx, dy in directions:
+        qx, qy = xs + dx, ys + dy
+        inside = (qx >= 0) & (qx < width) & (qy >= 0) & (qy < height)
+        qx, qy = np.clip(qx, 0, width - 1), np.clip(qy, 0, height - 1)
+        covered_q = covered[qy, qx]
+        both = inside & covered & covered_q
+        dq = depth[qy, qx]
+        with np.errstate(invalid="ignore", over="ignore"):
+            pair = (inside & (covered != covered_q)) | (both & ((dq > depth * jump) | (depth > dq * jump)))
+            if ids is not None:
+                pair |= both & (ids[qy, qx] != ids)
+            cosine = np.einsum("hwc,hwc->hw", normal[..., :3], normal[qy, qx, :3], dtype=np.float32)
+            least = np.where(both & (cosine < least), cosine, least)
+        boundary |= pair
+    boundary &= run
+    least = np.where(run, least, np.inf)
+    padded_b = np.zeros((rows * tile, columns * tile), bool)
+    padded_b[:height, :width] = boundary
+    padded_l = np.full((rows * tile, columns * tile), np.inf, np.float32)
+    padded_l[:height, :width] = least
+    flags = np.zeros((rows, columns), np.uint32)
+    for x, y in covered_tiles:
+        flags[y, x] = COVERED_TILE
+    flags |= np.where(padded_b.reshape(rows, tile, columns, tile).any(axis=(1, 3)), BOUNDARY_TILE, 0).astype(np.uint32)
+    smallest = padded_l.reshape(rows, tile, columns, tile).min(axis=(1, 3)).astype(np.float64)
+    smallest[np.isinf(smallest) | (smallest >= LEAST_CREASE_COS)] = np.nan  # never a crease: not recorded
+    return flags, smallest

@@ -548,9 +548,10 @@ class Renderer:
             if self._drawn is None:
                 raise InputError("nothing to render: call set_mesh() or load_gbuffer() first")
             commands[:0] = [self.raster_cmd, self.graph.classify_command]
-        elif not self._tiles_valid:
+        elif not self._tiles_valid or self.graph.classify_needed:  # e.g. the first style with outlines
             commands.insert(0, self.graph.classify_command)
         submit_and_wait(self.ctx, commands, self.fence)
+        self.graph.classify_needed = False
         self._record_timings(rasterized=rasterized, classified=len(commands) > 1)
         self._gbuffer_valid = self._tiles_valid = True
         self.stats["frames"] += 1

@@ -1,0 +1,57 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Where outlines may fall: per covered tile, whether a pair of neighbouring pixels looked at
+// from it is a boundary (one pixel covered and one not, a depth jump either way, two
+// objects), and the smallest cosine between the normals of two neighbouring covered pixels.
+// Each pixel looks at its four forward neighbours; a pair whose first pixel lies in a tile
+// this pass does not run over (no covered pixel) is the outline pass's to assume, from that
+// tile's missing COVERED_TILE bit. The comparisons are the walk's own, so a pair the walk
+// stops at is always recorded (vkhatch/graph/edges.py; twin: vkhatch/reference/tiles.py).
+#include "generated/edge_tiles.glsl"
+#include "include/ordered_float.glsl"
+
+const int TILE = int(TILE_SIZE);
+const ivec2 FORWARD[4] = ivec2[4](ivec2(1, 0), ivec2(0, 1), ivec2(1, 1), ivec2(-1, 1));
+
+void main() {
+    ivec2 pixel = pass_pixel();
+    ivec2 size = imageSize(normal_image);
+    if (any(greaterThanEqual(pixel, size))) return;
+    ivec2 origin = pixel - ivec2(gl_LocalInvocationID.xy);
+    vec4 normal = imageLoad(normal_image, pixel);
+    bool covered = normal.w > 0.5;
+    float depth = imageLoad(depth_image, pixel).r;
+    float id = HAS_IDS ? imageLoad(object_id_image, pixel).x : 0.0;
+    bool boundary = false;
+    bool creased = false;
+    float least = 0.0;  // the smallest cosine to a covered neighbour, where `creased`
+    for (int k = 0; k < 4; ++k) {
+        ivec2 q = pixel + FORWARD[k];
+        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;  // walks stop at the border
+        vec4 nq = imageLoad(normal_image, q);
+        bool covered_q = nq.w > 0.5;
+        if (covered != covered_q) {
+            boundary = true;
+            continue;
+        }
+        if (!covered) continue;
+        float dq = imageLoad(depth_image, q).r;
+        if (dq > depth * (1.0 + DEPTH_JUMP) || depth > dq * (1.0 + DEPTH_JUMP)) boundary = true;
+        if (HAS_IDS && imageLoad(object_id_image, q).x != id) boundary = true;
+        float c = dot(normal.xyz, nq.xyz);
+        if (!creased || c < least) {  // a NaN cosine never creases: it is not recorded
+            if (!(c < 2.0)) continue;
+            least = c;
+            creased = true;
+        }
+    }
+    uvec2 tiles = (uvec2(size) + TILE_SIZE - 1u) / TILE_SIZE;
+    uvec2 tile = uvec2(origin) / TILE_SIZE;
+    uint index = tile.y * tiles.x + tile.x;
+    uint bits = (boundary ? BOUNDARY_TILE : 0u) | (gl_LocalInvocationIndex == 0u ? COVERED_TILE : 0u);
+    if (bits != 0u) atomicOr(edge_tiles.words[index], bits);
+    if (creased && least < LEAST_CREASE_COS) {  // else no style's crease angle makes it a crease
+        uint code = ordered_float(least);
+        atomicMin(edge_tiles.words[tiles.x * tiles.y + index], code);
+    }
+}

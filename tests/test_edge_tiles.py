@@ -1,0 +1,107 @@
+"""The edge tiles (glsl/edge_tiles.comp, vkhatch/graph/edges.py): where the outline pass may
+find an edge. The GPU's tiles match their twin, skipping the others changes no pixel, most
+tiles are skipped, and a twin that leaves out the diagonal pairs is caught."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import trimesh
+from conftest import DATA
+from snapshot_scenes import BY_NAME, use_stored
+
+from vkhatch.io.gbuffer_file import load_gbuffer
+from vkhatch.io.mesh_file import load_mesh
+from vkhatch.model.presets import PRESETS
+from vkhatch.model.scene import Scene, SceneObject
+from vkhatch.reference import tiles as tile_twins
+from vkhatch.rendering.renderer import Renderer
+
+HATCH = PRESETS["hatch"]  # with outlines
+TRANSLATED = np.array([[1.0, 0, 0, 1.2], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+
+
+def assert_matches_twin(renderer: Renderer, twin=tile_twins.edge_tiles) -> None:
+    flags, least = renderer.tiles.edge_tiles()
+    expected_flags, expected_least = twin(renderer.gbuffer_arrays())
+    assert np.array_equal(flags, expected_flags), f"{int((flags != expected_flags).sum())} tiles' boundary flags differ"
+    assert np.array_equal(np.isnan(least), np.isnan(expected_least))
+    both = ~np.isnan(least)
+    assert np.abs(least[both] - expected_least[both]).max(initial=0.0) <= 1e-6  # float32 dot products
+
+
+@pytest.mark.parametrize("name", ["teapot", "teapot_side", "knot"])
+def test_the_edge_tiles_match_their_twin_on_stored_g_buffers(gpu, name):
+    scene = BY_NAME[name]
+    with Renderer(scene.size, context=gpu, style=HATCH) as renderer:
+        use_stored(renderer, load_gbuffer(DATA / f"gbuffer_{scene.name}.npz"))
+        renderer.render()
+        assert_matches_twin(renderer)
+
+
+def test_the_edge_tiles_match_their_twin_in_a_scene_of_objects(gpu):
+    """Object ids: the border between two objects is a boundary; a box's faces are creases."""
+    box = load_mesh(trimesh.creation.box(extents=(1.2, 1.2, 1.2)))
+    scene = Scene(objects=(
+        SceneObject(load_mesh(None), style="hatch", name="teapot"),
+        SceneObject(box, style="ink", name="box", transform=TRANSLATED),
+    ))  # fmt: skip
+    with Renderer((160, 120), context=gpu) as renderer:
+        renderer.set_scene(scene)
+        renderer.render()
+        assert "object_id" in renderer.gbuffer.images
+        assert_matches_twin(renderer)
+        flags, _ = renderer.tiles.edge_tiles()
+        assert flags.sum() > 0
+
+
+def test_skipping_the_tiles_without_edges_changes_no_pixel(gpu):
+    """The same frame with every tile marked as near an edge (every pixel walks) is the same
+    picture, and most of the teapot's tiles are skipped."""
+    with Renderer((320, 240), context=gpu, style=dataclasses.replace(HATCH, outline_wobble=0.5)) as renderer:
+        renderer.set_mesh(None)
+        skipped = renderer.render()
+        flags, least = renderer.tiles.edge_tiles()
+        covered, _ = tile_twins.classify_tiles(renderer.gbuffer_arrays()["normal"])
+        quiet = sum(
+            flags[y, x] == tile_twins.COVERED_TILE and not least[y, x] < np.cos(np.radians(60.0)) for x, y in covered
+        )
+        assert quiet > 0.5 * len(covered)
+        renderer.tiles.edges.write(np.ones(2 * renderer.tiles.total, np.uint32))  # boundaries everywhere
+        renderer.set_lights(renderer.lights)  # a frame of compute passes only: the tiles are kept
+        walked = renderer.render()
+        assert "classify" not in renderer.timings_ms
+    assert np.array_equal(skipped, walked)
+
+
+def test_a_twin_without_the_diagonal_pairs_is_caught(gpu):
+    scene = BY_NAME["teapot"]
+    with Renderer(scene.size, context=gpu, style=HATCH) as renderer:
+        use_stored(renderer, load_gbuffer(DATA / f"gbuffer_{scene.name}.npz"))
+        renderer.render()
+        with pytest.raises(AssertionError, match="boundary flags differ"):
+            assert_matches_twin(renderer, broken_edge_twin)
+
+
+def broken_edge_twin(arrays, tile=8):
+    """The twin with the diagonal pairs left out."""
+    return tile_twins.edge_tiles(arrays, tile, directions=tile_twins.FORWARD[:2])
+
+
+def test_outlines_turned_on_without_rasterizing_find_their_edge_tiles(gpu):
+    """A renderer that drew without outlines, then restyled to outlines: the classification
+    runs again once (the edge tiles were not kept), and the picture is a fresh renderer's."""
+    plain = dataclasses.replace(HATCH, outline=False)
+    with Renderer((160, 120), context=gpu, style=plain) as renderer:
+        renderer.set_mesh(None)
+        renderer.render()
+        renderer.set_style(HATCH)
+        restyled = renderer.render()
+        assert "classify" in renderer.timings_ms and "raster" not in renderer.timings_ms
+        renderer.render(light=renderer.lights)
+        assert "classify" not in renderer.timings_ms
+    with Renderer((160, 120), context=gpu, style=HATCH) as fresh:
+        fresh.set_mesh(None)
+        assert np.array_equal(restyled, fresh.render())

@@ -1,0 +1,56 @@
+"""Where outlines may fall (glsl/edge_tiles.comp): per covered tile, whether a pair of
+neighbouring pixels looked at from it is a boundary (one covered and one not, a depth jump
+either way, or two objects), and the smallest cosine between the normals of two
+neighbouring covered pixels there. The outline pass walks from a pixel only where a tile
+within its reach holds such a pair, or was not looked at (it has no covered pixel, so a
+pair of its pixels may be a silhouette): elsewhere no walk can find an edge, so the tiles it
+skips are left exactly as a walk would leave them.
+
+Run by the graph after the classification (over the covered tiles), when a pass of the
+frame binds `edge_tiles`. Each pixel looks at its four forward neighbours, so every pair a
+walk can cross is looked at from the tile of its first pixel. Twin: vkhatch/reference/tiles.py
+(edge_tiles).
+"""
+
+from __future__ import annotations
+
+from vkhatch.graph.pass_interface import TILE_LIST, BufferSlot, ComputePass, Constant, channel
+from vkhatch.graph.registry import register_pass
+from vkhatch.model.effects import DEPTH_JUMP, LEAST_CREASE_COS
+
+# One word per tile of flags (BOUNDARY_TILE, COVERED_TILE), then one per tile of the
+# smallest cosine as an order-preserving integer (include/ordered_float.glsl); the graph
+# fills them with 0 and 0xFFFFFFFF (no pair) before each run.
+EDGE_TILES = BufferSlot("edge_tiles", "uint words[];", "read_write")
+HAS_IDS = Constant("HAS_IDS", "bool", False)
+BOUNDARY_TILE, COVERED_TILE = 1, 2
+
+
+@register_pass
+class EdgeTilesPass(ComputePass):
+    name = "edge_tiles"
+    shader = "edge_tiles"
+    images = (channel("normal"), channel("depth"), channel("object_id"))
+    buffers = (TILE_LIST, EDGE_TILES)
+    constants = (HAS_IDS,)
+    tiles = "covered"
+    twin = "vkhatch.reference.tiles:edge_tiles"
+    stage = None  # run by the graph after each classification, not planned
+    shared_constants = {
+        "DEPTH_JUMP": ("float", DEPTH_JUMP, "a neighbour this much farther (relative) is across a silhouette"),
+        # No style creases where two normals' cosine is at least cos(MIN_CREASE_ANGLE): such
+        # pairs are not recorded (most pixels of a smooth surface: no atomic for them).
+        "LEAST_CREASE_COS": ("float", LEAST_CREASE_COS, "cosine of the smallest crease angle a style may set"),
+        "BOUNDARY_TILE": ("uint", BOUNDARY_TILE, "edge_tiles flag: a boundary pair is looked at from the tile"),
+        "COVERED_TILE": ("uint", COVERED_TILE, "edge_tiles flag: the tile was looked at (it has a covered pixel)"),
+    }
+
+    def __init__(self, ctx, style, has_ids: bool = False) -> None:
+        super().__init__(ctx, style)
+        self.has_ids = has_ids
+
+    def reads(self) -> tuple[str, ...]:
+        return ("normal", "depth", "object_id") if self.has_ids else ("normal", "depth")
+
+    def variant(self) -> dict:
+        return {HAS_IDS.name: self.has_ids}
