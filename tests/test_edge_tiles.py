@@ -105,3 +105,23 @@ def test_outlines_turned_on_without_rasterizing_find_their_edge_tiles(gpu):
     with Renderer((160, 120), context=gpu, style=HATCH) as fresh:
         fresh.set_mesh(None)
         assert np.array_equal(restyled, fresh.render())
+
+
+def test_a_renderer_that_gains_object_ids_finds_object_borders(gpu):
+    """The first scene of several objects adds the object ids to the G-buffer: the edge tiles
+    are found with them from then on (borders between objects are boundaries)."""
+    box = load_mesh(trimesh.creation.box(extents=(1.2, 1.2, 1.2)))
+    scene = Scene(objects=(
+        SceneObject(load_mesh(None), style="hatch", name="teapot"),
+        SceneObject(box, style="hatch", name="box", transform=TRANSLATED),
+    ))  # fmt: skip
+    with Renderer((160, 120), context=gpu, style=HATCH) as renderer:
+        renderer.set_mesh(None)
+        renderer.render()
+        renderer.set_scene(scene)
+        picture = renderer.render()
+        assert "object_id" in renderer.gbuffer.images
+        assert_matches_twin(renderer)
+    with Renderer((160, 120), context=gpu) as fresh:
+        fresh.set_scene(scene)
+        assert np.array_equal(picture, fresh.render())

@@ -147,6 +147,7 @@ class FrameGraph:
         # since it last ran (a frame that newly binds them must run it before its passes).
         self.edges_wanted = False
         self.classify_needed = False
+        self._edges_recorded: tuple[bool, bool] | None = None  # (edges, object ids) of the recorded classification
         self._edge_pipelines: dict[bool, ComputePipeline] = {}
         self._record_classify()
 
@@ -179,7 +180,7 @@ class FrameGraph:
         self._passes = list(passes)
         self._allocate_transients(ordered)
         edges = any(EDGE_TILES in p.buffers for p in ordered)
-        if edges != self.edges_wanted:
+        if (edges, "object_id" in self.gbuffer.images) != self._edges_recorded:  # or the G-buffer grew ids
             self.edges_wanted = edges
             self._record_classify()
             self.classify_needed = edges
@@ -381,6 +382,7 @@ class FrameGraph:
                 self._edge_pipeline().dispatch_indirect(cmd, self.tiles.covered, 0)
                 memory_barrier(cmd, COMPUTE, COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT, SHADER_RW)
             self.classify_queries.write(cmd, 1)
+        self._edges_recorded = (self.edges_wanted, "object_id" in self.gbuffer.images)
 
     def _edge_pipeline(self) -> ComputePipeline:
         """The edge-tiles pipeline for this G-buffer (reading object ids where it has them)."""
