@@ -218,15 +218,16 @@ def test_a_failing_vulkan_call_is_a_device_error_naming_it():
         assert ctx.live_resources == 0  # the half-made buffer was released
 
 
-def test_preset_changes_make_no_vulkan_object_once_every_preset_was_drawn(gpu):
+def test_preset_changes_make_no_vulkan_object_after_one_round_of_presets(gpu):
     """Restyling uploads stroke and brush textures: through the context's kept staging buffer,
-    command buffer and fence (vkhatch/gpu/commands.py Transfers), so a round of every preset,
-    once each has been drawn since the G-buffer last grew, creates no Vulkan object."""
+    command buffer and fence (vkhatch/gpu/commands.py Transfers), so once every preset has
+    been drawn, a round of them creates no Vulkan object. One round is enough: the G-buffer
+    grows in place for the presets that draw on the base colour (Renderer._grow_gbuffer),
+    keeping the pass instances and pipelines made before it grew."""
     with Renderer((64, 48), context=gpu) as renderer:
         renderer.set_mesh(None)
-        for _ in range(2):  # the first round grows the G-buffer (base colour), the second makes the passes again
-            for name in PRESETS:
-                renderer.render(style=name)
+        for name in PRESETS:  # grows the G-buffer (base colour) on the way
+            renderer.render(style=name)
         created = dict(gpu.created)
         for name in PRESETS:
             renderer.render(style=name)

@@ -9,8 +9,9 @@ import pytest
 import trimesh
 
 import vkhatch
-from vkhatch.errors import InputError
+from vkhatch.errors import DeviceError, InputError
 from vkhatch.io.mesh_file import load_mesh
+from vkhatch.rendering import raster
 from vkhatch.rendering.renderer import Renderer
 
 
@@ -37,6 +38,32 @@ def test_only_the_channels_the_passes_read_are_rasterized(gpu):
         assert renderer.stats["raster_passes"] == 2
     assert np.abs(plain[..., 0].astype(int) - plain[..., 2]).max() <= 2
     assert (red[..., 0].astype(int) - red[..., 2] > 60).any()
+
+
+def test_the_gbuffer_grows_in_place_and_a_failed_growth_changes_nothing(gpu, monkeypatch):
+    """A style needing a channel the G-buffer lacks adds only that image (and the raster
+    pass's render target): the channels, passes and pipelines made before are kept, and a
+    later style without it keeps it. A growth that fails leaves the renderer as it was."""
+    with Renderer((48, 32), context=gpu) as renderer:
+        renderer.set_mesh(None)
+        ink = renderer.render(style="ink")
+        images, made = dict(renderer.gbuffer.images), renderer.stats["passes_made"]
+
+        def no_target(*args, **kwargs):
+            raise DeviceError("vkCreateRenderPass failed: VK_ERROR_OUT_OF_HOST_MEMORY")
+
+        monkeypatch.setattr(raster, "RenderTarget", no_target)
+        with pytest.raises(DeviceError, match="vkCreateRenderPass"):
+            renderer.render(style="pointillism")
+        monkeypatch.undo()
+        assert renderer.gbuffer.images == images and renderer.style == vkhatch.as_style("ink")
+        assert np.array_equal(renderer.render(), ink)
+        renderer.render(style="pointillism")
+        assert renderer.gbuffer.channels == ("normal", "uv", "uv_deriv", "depth", "base_color")
+        assert all(renderer.gbuffer.images[name] is image for name, image in images.items())
+        made_after = renderer.stats["passes_made"]
+        assert np.array_equal(renderer.render(style="ink"), ink)  # through the kept pass
+        assert renderer.stats["passes_made"] == made_after > made and "base_color" in renderer.gbuffer.images
 
 
 @pytest.mark.parametrize("size", [(1, 1), (9, 7), (33, 17), (8, 16)])

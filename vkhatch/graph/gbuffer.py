@@ -109,6 +109,30 @@ class GBuffer:
             self.close()
             raise
 
+    def grow(self, channels: Iterable[str]) -> tuple[str, ...]:
+        """Allocate those of `channels` not allocated yet, keeping the images already here
+        (and what is bound to them); returns the names added. All or nothing: an image that
+        cannot be made leaves the G-buffer as it was."""
+        added = tuple(name for name in ordered_channels(channels) if name not in self.images)
+        made: dict[str, Image] = {}
+        try:
+            for name in added:
+                fmt = FORMATS[channel_format(name, self.precision)]
+                made[name] = Image(self.ctx, self.width, self.height, fmt.vk_format, USAGE)
+        except BaseException:
+            for image in made.values():
+                image.close()
+            raise
+        self.images.update(made)
+        self.channels = ordered_channels(self.images)
+        return added
+
+    def shrink(self, names: Iterable[str]) -> None:
+        """Release channels `grow` added (undoing it when what depends on them failed)."""
+        for name in names:
+            self.images.pop(name).close()
+        self.channels = ordered_channels(self.images)
+
     def by_location(self) -> list[Image | None]:
         """Images indexed by output location, None where a channel is not allocated."""
         slots: list[Image | None] = [None] * LOCATIONS

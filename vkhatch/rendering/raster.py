@@ -178,17 +178,39 @@ class GBufferRaster:
     def _pipeline(self, cull_back: bool) -> GraphicsPipeline:
         """The pipeline variant, made the first time it is asked for."""
         if cull_back not in self.pipelines:
-            self.pipelines[cull_back] = GraphicsPipeline(
-                self.ctx,
-                self.target,
-                "gbuffer.vert.spv",
-                "gbuffer.frag.spv",
-                vertex_stride=4 * VERTEX_FLOATS,
-                attributes=vertex_attributes(),
-                bindings=list(BINDINGS),
-                cull_back=cull_back,
-            )
+            self.pipelines[cull_back] = self._make_pipeline(self.target, cull_back)
         return self.pipelines[cull_back]
+
+    def _make_pipeline(self, target: RenderTarget, cull_back: bool) -> GraphicsPipeline:
+        return GraphicsPipeline(
+            self.ctx,
+            target,
+            "gbuffer.vert.spv",
+            "gbuffer.frag.spv",
+            vertex_stride=4 * VERTEX_FLOATS,
+            attributes=vertex_attributes(),
+            bindings=list(BINDINGS),
+            cull_back=cull_back,
+        )
+
+    def retarget(self) -> None:
+        """Draw into the G-buffer's channels as they are now (after `GBuffer.grow`): a new
+        render target and pipeline variants; the meshes, textures, object slots and depth
+        buffer are kept. All or nothing. The caller re-records the draws (`record`)."""
+        target = RenderTarget(self.ctx, self.gbuffer.by_location(), self.depth)
+        pipelines: dict[bool, GraphicsPipeline] = {}
+        try:
+            for cull_back in self.pipelines:
+                pipelines[cull_back] = self._make_pipeline(target, cull_back)
+        except BaseException:
+            for resource in (*pipelines.values(), target):
+                resource.close()
+            raise
+        current = next(cull for cull, pipeline in self.pipelines.items() if pipeline is self.pipeline)
+        old = (*self.pipelines.values(), self.target)
+        self.target, self.pipelines, self.pipeline = target, pipelines, pipelines[current]
+        for resource in old:
+            resource.close()
 
     @property
     def cull_mode(self) -> int:

@@ -297,7 +297,7 @@ class Renderer:
         """Restyle: only the compute passes run again. Data changes (stroke looks, colours,
         intervals, seeds) reuse every Vulkan object; a scheme the renderer has not used yet
         makes its pass once; a new stroke-texture size or filter variant re-records; a style
-        that needs a G-buffer channel the renderer lacks rebuilds the G-buffer once."""
+        that needs a G-buffer channel the renderer lacks adds it to the G-buffer once."""
         self._check_open()
         style = as_style(style)
         if self._drawn is not None:  # every object of the scene
@@ -306,8 +306,7 @@ class Renderer:
         plan = plan_frame(style, self.plan.extra_channels, self.plan.effects, self.plan.fuse_lighting, self.supersample)
         self._check_styles([style])
         if set(plan.channels) - set(self.gbuffer.channels):
-            self._rebuild(style, plan)  # e.g. the first style that draws with base colours
-            return
+            self._grow_gbuffer(plan.channels)  # e.g. the first style that draws with base colours
         passes = self._frame_passes(plan, style, None)  # may make a pass; nothing is changed yet if that fails
         self.style, self.plan = style, plan
         self._use_passes(passes, None)
@@ -354,8 +353,8 @@ class Renderer:
         base = dataclasses.replace(first.plan if first is not None else self.plan, channels=plan.channels)
         old = self.scene_plan
         if set(plan.channels) - set(self.gbuffer.channels):
-            self.scene = self._drawn = self.scene_plan = old = None
-            self._rebuild(style, base)  # e.g. the first scene with several groups (object ids)
+            self._grow_gbuffer(plan.channels)  # e.g. the first scene with several groups (object ids)
+            old = None  # rasterized again
         self._drawn, self.scene_plan, self.style, self.plan = scene, plan, style, base
         self.scene = scene if given else None
         self.lights = lights
@@ -500,24 +499,21 @@ class Renderer:
         objects[index] = dataclasses.replace(objects[index], **changes)  # checked again by __post_init__
         return dataclasses.replace(self.scene, objects=tuple(objects))
 
-    def _rebuild(self, style: HatchingStyle, plan: Plan) -> None:
-        """Re-create the G-buffer and everything over it for a plan that needs more channels
-        (once per new channel set, not per frame); the next frame rasterizes again."""
-        self.ctx.wait_idle()
-        for resource in reversed(self._resources):
-            resource.close()
-        self._resources.clear()
-        self.style, self.plan = style, plan
+    def _grow_gbuffer(self, channels: Iterable[str]) -> None:
+        """Allocate the G-buffer channels a plan needs that the renderer lacks (once per new
+        channel, not per frame). Only the new images, the raster pass's render target and its
+        pipelines are made: the channels already allocated, the pass instances, the frame
+        graph's pipelines and the tile lists are kept (a pass that now reads a new channel is
+        rebound by FrameGraph.update). The G-buffer only grows, to the union of what the
+        renderer's plans have asked for; the next frame rasterizes again."""
+        self.ctx.wait_idle()  # the recorded raster pass names the render target replaced here
+        added = self.gbuffer.grow(channels)
         try:
-            self._setup()
+            self.raster.retarget()
         except BaseException:
-            for resource in reversed(self._resources):  # leave a closed renderer, not a broken one
-                resource.close()
-            self._resources.clear()
+            self.gbuffer.shrink(added)
             raise
-        if self.camera is not None:
-            self._apply_camera(self.camera)
-        self._upload_lights()
+        self._record_raster()
         self._gbuffer_valid = False
 
     def load_gbuffer(self, arrays: dict[str, np.ndarray]) -> None:
