@@ -3,21 +3,26 @@
 Measured by vkhatch/app/tone.py at 0.5 to 16 texels per pixel over 21 intensities (one light
 along the normal, ambient 0). Goals for every preset that hatches (brush-only presets,
 pointillism, mosaic and oil, paint shaded colours without thresholding and are not held to
-a tone curve): mean absolute error <= 0.03 and maximum <= 0.08 against the style's target,
-monotone in the intensity, continuous in the level of detail (<= 0.03 per tenth of a
-level), and a darkest tone of at most 0.15 (hatch, ink, charcoal) or 0.35 (the others),
-which no preset may dodge by declaring a lighter floor."""
+a tone curve), on the plane whose blocks meet the texels at a spread of sub-texel phases
+(averaged over phases): mean absolute error <= 0.03 and maximum <= 0.08 against the style's
+target, monotone in the intensity, continuous in the level of detail (<= 0.03 per tenth of
+a level), and a darkest tone of at most 0.15 (hatch, ink, charcoal) or 0.35 (the others),
+which no preset may dodge by declaring a lighter floor. With the whole plane at one phase,
+the worst of tone.PHASES, (0, 0) and (1/2, 1/2): the same error goals, and the numbers
+docs/styles.md (Tone) shows for it, within DOC_MARGIN, for the cells measured here (the
+16-texel column, hatch at 1 texel per pixel, the level-of-detail table)."""
 
 from __future__ import annotations
 
 import dataclasses
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
 from reference_bounds import EPSILON
 
-from vkhatch.app.tone import DENSITIES, INTENSITIES, measure_tones, tone_report
+from vkhatch.app.tone import DENSITIES, INTENSITIES, PHASES, lod_steps, lod_sweep, phase_report, tone_report
 from vkhatch.errors import InputError
 from vkhatch.io.style_file import load_style_file
 from vkhatch.model.presets import PRESETS, darkest_goal
@@ -33,6 +38,30 @@ MAE, MAX_ERROR, LOD_STEP = 0.03, 0.08, 0.03
 #: stratified quarter of the tile (its sampling error is about 0.01; tools/tone_figure.py
 #: measures the whole tile there too).
 PLANE = 512
+STYLES_DOC = Path(__file__).resolve().parents[1] / "docs" / "styles.md"
+#: How far a measured number may be from the one docs/styles.md shows for it.
+DOC_MARGIN = 0.005
+#: The cells of the per-phase table measured here: every preset at 16 texels per pixel (the
+#: lookup presets' worst), and hatch at 1 (256- and 512-pixel planes: whole tiles).
+PHASE_CELLS = {name: (16.0,) for name in TONED} | {"hatch": (1.0, 16.0)}
+
+
+def doc_table(header: str) -> dict[str, list[float]]:
+    """The numbers of each preset's row in the docs/styles.md table whose header row starts
+    with `header`."""
+    lines = STYLES_DOC.read_text(encoding="utf-8").splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(header))
+    rows = {}
+    for line in lines[start + 2 :]:
+        if not line.startswith("|"):
+            break
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        rows[cells[0].strip("`")] = [float(c) for c in cells[1:]]
+    return rows
+
+
+PHASE_TABLE = "| preset | 0.5 texels/px |"
+LOD_TABLE = "| preset | averaged over phases |"
 
 
 @pytest.fixture(scope="module")
@@ -66,17 +95,37 @@ def test_darkest_tone_reaches_the_goal(reports, name):
 
 
 @pytest.mark.parametrize("name", TONED)
-def test_tone_is_continuous_in_the_level_of_detail(gpu, name):
-    """Swept through four levels in tenths of a level (across the integers), at three
-    intensities: the tone changes by at most 0.03 per step."""
-    densities = 2.0 ** np.arange(0.0, 4.01, 0.1)
+def test_tone_at_one_phase_is_what_the_docs_say(gpu, name):
+    """The whole plane at (0, 0), then at (1/2, 1/2): the worst of the two meets the error
+    goals, and is docs/styles.md's per-phase table at the cells measured (PHASE_CELLS)."""
+    densities = PHASE_CELLS[name]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        tones = measure_tones(PRESETS[name], densities, (0.15, 0.45, 0.75), context=gpu, edge=128)
-    steps = np.abs(np.diff(tones, axis=0))
-    print(f"{name}: largest change per tenth of a level {steps.max():.3f}")
-    assert steps.max() <= LOD_STEP
-    assert (tones[:, 0] < 0.9).all()  # strokes are drawn at all
+        report = phase_report(PRESETS[name], densities, phases=PHASES, context=gpu, most=PLANE)
+    documented = doc_table(PHASE_TABLE)[name]
+    for density, worst, mae, phase in zip(densities, report.max_error, report.mae, report.worst_phase, strict=True):
+        shown = documented[DENSITIES.index(density)]
+        print(f"{name} {density:g} texels/px, worst phase {phase}: max {worst:.3f} (docs {shown}), MAE {mae:.3f}")
+        assert abs(worst - shown) <= DOC_MARGIN, f"{name} at {density:g} texels/px: {worst:.3f}, docs say {shown}"
+        assert mae <= min(MAE, documented[-1] + DOC_MARGIN)
+    assert (report.max_error <= MAX_ERROR).all()
+
+
+@pytest.mark.parametrize("name", TONED)
+def test_tone_is_continuous_in_the_level_of_detail(gpu, name):
+    """Swept through four levels in tenths of a level (across the integers), at three
+    intensities (tone.lod_steps): averaged over phases the tone changes by at most 0.03 per
+    step; averaged and at each phase, by what docs/styles.md's table shows."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        tones = lod_sweep(PRESETS[name], (None, *PHASES), context=gpu)
+    steps = lod_steps(tones)
+    documented = doc_table(LOD_TABLE)[name]
+    print(f"{name}: largest change per tenth of a level, averaged and at {PHASES}: {np.round(steps, 3)}"
+          f" (docs {documented})")  # fmt: skip
+    assert steps[0] <= LOD_STEP
+    assert np.abs(steps - documented).max() <= DOC_MARGIN
+    assert (tones[:, :, 0] < 0.9).all()  # strokes are drawn at all
 
 
 def test_a_declared_curve_is_measured_and_met(gpu, tmp_path):

@@ -1,11 +1,15 @@
-"""Tone ramps of every hatching preset: docs/tone.png (target against measured) and the table.
+"""Tone ramps of every hatching preset: docs/tone.png (target against measured) and the tables.
 
-    .venv/bin/python tools/tone_figure.py [--out docs/tone.png]
+    .venv/bin/python tools/tone_figure.py [--out docs/tone.png] [--grid]
 
-Measures each preset that hatches with vkhatch.tone (a lit plane at 0.5 to 16 texels per
-pixel, 21 intensities) and prints, per preset, the worst over the densities of the mean
-absolute error, the largest error and the darkest tone, as a Markdown table (docs/styles.md, Tone).
-Needs matplotlib (`pip install -e '.[tools]'`).
+Measures each preset that hatches with vkhatch.app.tone (a lit plane at 0.5 to 16 texels per
+pixel, 21 intensities) and prints Markdown tables (docs/styles.md, Tone): per preset, the
+worst over the densities of the mean absolute error, the largest error and the darkest tone
+with the plane's blocks at a spread of sub-texel phases (averaged over phases); the largest
+error with the whole plane at one phase, the worst of `tone.PHASES` (with --grid: of the 16
+`tone.GRID_PHASES`, about 8 times as long), per density; and the level-of-detail sweep's
+largest step per tenth of a level, averaged and at each phase. Needs matplotlib
+(`pip install -e '.[tools]'`).
 """
 
 from __future__ import annotations
@@ -16,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vkhatch.app.tone import tone_report
+from vkhatch.app import tone
+from vkhatch.app.tone import lod_steps, lod_sweep, phase_report, tone_report
 from vkhatch.gpu.context import GpuContext
 from vkhatch.model.presets import PRESETS, darkest_goal
 
@@ -26,7 +31,9 @@ ROOT = Path(__file__).resolve().parent.parent
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "tone.png")
+    parser.add_argument("--grid", action="store_true", help="the worst of 16 phases, not of tone.PHASES")
     args = parser.parse_args()
+    phases = tone.GRID_PHASES if args.grid else tone.PHASES
     import matplotlib
 
     matplotlib.use("Agg")
@@ -36,6 +43,8 @@ def main() -> None:
     with GpuContext() as ctx, warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # full coarse levels: what the tone shows
         reports = {name: tone_report(PRESETS[name], context=ctx) for name in names}
+        by_phase = {name: phase_report(PRESETS[name], phases=phases, context=ctx) for name in names}
+        steps = {name: lod_steps(lod_sweep(PRESETS[name], (None, *phases), context=ctx)) for name in names}
 
     cols = 3
     rows = -(-len(names) // cols)
@@ -65,7 +74,9 @@ def main() -> None:
     fig.savefig(args.out, dpi=80)
     print(f"wrote {args.out}")
 
-    print("| preset | target floor | applications | MAE (worst density) | max error | darkest tone | goal |")
+    print(
+        "| preset | target floor | applications | MAE (worst density) | max error (worst density) | darkest tone | goal |"
+    )
     print("|---|---|---|---|---|---|---|")
     for name in names:
         report, style = reports[name], PRESETS[name]
@@ -75,6 +86,19 @@ def main() -> None:
             f"| `{name}` | {style.tone_floor:.2f} | {len(style.applications)} | {report.mae.max():.3f} | "
             f"{report.max_error.max():.3f} | {darkest:.3f} | {goal:.2f} {'met' if darkest <= goal else 'missed'} |"
         )
+    label = "16 phases (i/4, j/4)" if args.grid else " and ".join(f"({u:g}, {v:g})" for u, v in phases)
+    print(f"\nThe whole plane at one phase, the worst of {label}: the largest error by density, the worst MAE\n")
+    print("| preset | " + " | ".join(f"{d:g} texels/px" for d in tone.DENSITIES) + " | MAE (worst density) |")
+    print("|---|" + "---:|" * (len(tone.DENSITIES) + 1))
+    for name in names:
+        report = by_phase[name]
+        cells = " | ".join(f"{e:.3f}" for e in report.max_error)
+        print(f"| `{name}` | {cells} | {report.mae.max():.3f} |")
+    print("\nThe level-of-detail sweep: the largest change of tone per tenth of a level\n")
+    print("| preset | averaged over phases | " + " | ".join(f"at ({u:g}, {v:g})" for u, v in phases) + " |")
+    print("|---|" + "---:|" * (len(phases) + 1))
+    for name in names:
+        print(f"| `{name}` | " + " | ".join(f"{step:.3f}" for step in steps[name]) + " |")
 
 
 if __name__ == "__main__":

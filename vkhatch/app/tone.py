@@ -13,12 +13,19 @@ holding a whole number of tiles. It is a mosaic of square blocks, each an exact 
 the density shifted by its own fraction of a texel (see `plane_gbuffer`); a plane too small
 for whole tiles (a fixed `edge`, or beyond `MAX_EDGE`) spreads its blocks' origins evenly
 over one tile: a stratified sample of it.
+
+The blocks are shifted by fractions of a texel spread over [0, 1)^2, so the tone measured is
+averaged over the sub-texel phases at which the pixels meet the texels. `phase` puts the
+whole plane at one phase instead (`PHASES`: on texel centres and on texel corners), where
+the thresholds, placed for the filtered profile averaged over phases, err more (`phase_report`,
+`lod_sweep`; docs/styles.md, Tone).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,9 +36,17 @@ from vkhatch.rendering.renderer import Renderer
 
 __all__ = [
     "DENSITIES",
+    "GRID_PHASES",
     "INTENSITIES",
+    "LOD_LEVELS",
+    "PHASES",
+    "PhaseReport",
     "ToneReport",
+    "lod_steps",
+    "lod_sweep",
+    "measure_phase_tones",
     "measure_tones",
+    "phase_report",
     "plane_gbuffer",
     "tone_report",
 ]
@@ -46,16 +61,36 @@ MIN_EDGE = 256
 MAX_EDGE = 1024
 #: Block edge (pixels) of the mosaic.
 BLOCK = 32
+#: The two sub-texel phases the tone is also measured at, the whole plane at one (`phase`):
+#: pixel centres on texel centres (0, 0), where bilinear filtering reads one texel, and on
+#: texel corners (1/2, 1/2), where it weighs four alike (docs/styles.md, Tone).
+PHASES = ((0.0, 0.0), (0.5, 0.5))
+#: A finer set: (u, v) in quarters of a texel of the level sampled, 16 in all.
+GRID_PHASES = tuple((i / 4, j / 4) for i in range(4) for j in range(4))
+#: The level-of-detail sweep (`lod_sweep`): levels 0 to 4 in tenths (2**level texels per
+#: pixel), three intensities, a 128-pixel plane (a stratified sample of the coarser tiles).
+LOD_LEVELS = tuple(round(0.1 * k, 1) for k in range(41))
+LOD_INTENSITIES = (0.15, 0.45, 0.75)
+LOD_EDGE = 128
 
 
-def plane_gbuffer(texture_size: int, uv_scale: float, density: float, edge: int = MAX_EDGE) -> dict:
+def plane_gbuffer(
+    texture_size: int, uv_scale: float, density: float, edge: int = MAX_EDGE, phase: Sequence[float] | None = None
+) -> dict:
     """An `edge`-pixel camera-facing plane at `density` level-0 texels per pixel: G-buffer
     channels for `Renderer.load_gbuffer`. It is a mosaic of `BLOCK`-pixel ramps, each at the
     density, whose origins cover whole tiles where a whole number of tiles fits the edge and
     are otherwise spread evenly over one tile (see the module docstring). Each block is
     shifted by its own fraction of a texel of the level sampled, so the pixels meet the
-    texels at every phase, as on a mesh (pixel centres on texel centres would draw each
-    stroke's texels unfiltered: darker than anywhere else)."""
+    texels at every phase, as on a mesh: the tone measured is the average over phases.
+
+    `phase` = (u, v), fractions of a texel of the level sampled: every block shifted by
+    that same fraction instead, so that the whole plane meets the texels at one phase
+    (pixel centres sit at `phase + (x + 0.5) * density / 2**level` texels of that level;
+    (0, 0) at a power-of-two density puts them on texel centres, which reads each stroke's
+    texels unfiltered). The blocks' origins stay on whole texels of the level sampled where
+    they are spread (`texture_size / blocks` texels apart: a multiple of its texel for every
+    preset)."""
     tile = texture_size / density  # pixels per tile
     step = density / (texture_size * uv_scale)  # UV per pixel
     ys, xs = np.mgrid[0:edge, 0:edge].astype(np.float64)
@@ -67,8 +102,11 @@ def plane_gbuffer(texture_size: int, uv_scale: float, density: float, edge: int 
         origin = 1.0 / (blocks * uv_scale)  # block origins spread evenly over the tile
     index = by * blocks + bx
     texel = max(1.0, 2.0 ** math.floor(math.log2(density))) / (texture_size * uv_scale)  # of the level sampled
-    phase_u = (index * 0.6180339887) % 1.0 * texel
-    phase_v = (index * 0.7548776662 + 0.5) % 1.0 * texel
+    if phase is None:
+        phase_u = (index * 0.6180339887) % 1.0 * texel
+        phase_v = (index * 0.7548776662 + 0.5) % 1.0 * texel
+    else:
+        phase_u, phase_v = phase[0] * texel, phase[1] * texel
     u = bx * origin + phase_u + (xs - bx * BLOCK + 0.5) * step
     v = by * origin + phase_v + (ys - by * BLOCK + 0.5) * step
     normal = np.zeros((edge, edge, 4), np.float32)
@@ -100,25 +138,47 @@ def measure_tones(
     context=None,
     edge: int | None = None,
     most: int = MAX_EDGE,
+    phase: Sequence[float] | None = None,
 ) -> np.ndarray:
     """Measured tone, (len(densities), len(intensities)): one renderer per plane size, one
     G-buffer per density, one frame per intensity (relighting re-runs the compute passes
     only). `edge`: a fixed plane size instead of whole tiles (`plane_edge`); `most`: the
-    largest plane (smaller is faster, and samples the sparser densities' tiles)."""
+    largest plane (smaller is faster, and samples the sparser densities' tiles); `phase`:
+    the whole plane at one sub-texel phase (`plane_gbuffer`), not averaged over phases."""
+    return _measure(style, densities, intensities, context, edge, most, [phase])[0]
+
+
+def measure_phase_tones(
+    style: HatchingStyle,
+    densities=DENSITIES,
+    intensities=INTENSITIES,
+    phases: Sequence[Sequence[float]] = PHASES,
+    context=None,
+    edge: int | None = None,
+    most: int = MAX_EDGE,
+) -> np.ndarray:
+    """Measured tone with the whole plane at each phase (None: the mosaic, averaged over
+    phases), (len(phases), len(densities), len(intensities)); as `measure_tones` otherwise."""
+    return _measure(style, densities, intensities, context, edge, most, list(phases))
+
+
+def _measure(style, densities, intensities, context, edge, most, phases) -> np.ndarray:
     style = _measured_style(style)
     paper = float(np.dot(style.paper, LUMINANCE))
-    out = np.zeros((len(densities), len(intensities)))
+    out = np.zeros((len(phases), len(densities), len(intensities)))
     edges = [edge or plane_edge(style.texture_size, density, most) for density in densities]
     for size in sorted(set(edges)):
         with Renderer((size, size), context=context, style=style) as renderer:
             for row, density in enumerate(densities):
                 if edges[row] != size:
                     continue
-                renderer.load_gbuffer(plane_gbuffer(style.texture_size, style.uv_scale, density, size))
-                for col, intensity in enumerate(intensities):
-                    renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
-                    picture = renderer.render().astype(np.float64) / 255.0
-                    out[row, col] = float(np.tensordot(picture, LUMINANCE, axes=([-1], [0])).mean()) / paper
+                for index, phase in enumerate(phases):
+                    renderer.load_gbuffer(plane_gbuffer(style.texture_size, style.uv_scale, density, size, phase))
+                    for col, intensity in enumerate(intensities):
+                        renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
+                        picture = renderer.render().astype(np.float64) / 255.0
+                        luminance = np.tensordot(picture, LUMINANCE, axes=([-1], [0]))
+                        out[index, row, col] = float(luminance.mean()) / paper
     return out
 
 
@@ -155,3 +215,59 @@ def tone_report(
     """Measure the style at every density and compare with its target curve."""
     measured = measure_tones(style, densities, intensities, context, most=most)
     return ToneReport(tuple(densities), np.asarray(intensities), measured, target_tone(style, intensities))
+
+
+@dataclass(frozen=True)
+class PhaseReport:
+    """Measured tones with the whole plane at each of several phases, against the target:
+    per density, the worst phase's errors."""
+
+    densities: tuple[float, ...]
+    intensities: np.ndarray
+    phases: tuple[tuple[float, float], ...]
+    measured: np.ndarray  # (phases, densities, intensities)
+    target: np.ndarray  # (intensities,)
+
+    @property
+    def errors(self) -> np.ndarray:
+        return np.abs(self.measured - self.target)
+
+    @property
+    def max_error(self) -> np.ndarray:
+        """Per density: the largest error over the intensities, at the worst phase."""
+        return self.errors.max(axis=(0, 2))
+
+    @property
+    def mae(self) -> np.ndarray:
+        """Per density: the mean absolute error over the intensities, at the worst phase."""
+        return self.errors.mean(axis=2).max(axis=0)
+
+    @property
+    def worst_phase(self) -> list[tuple[float, float]]:
+        """Per density: the phase of the largest error."""
+        return [self.phases[i] for i in self.errors.max(axis=2).argmax(axis=0)]
+
+
+def phase_report(
+    style: HatchingStyle, densities=DENSITIES, intensities=INTENSITIES, phases=PHASES, context=None,
+    most: int = MAX_EDGE,
+) -> PhaseReport:  # fmt: skip
+    """Measure the style with the plane at each phase and compare with its target curve."""
+    measured = measure_phase_tones(style, densities, intensities, phases, context, most=most)
+    return PhaseReport(tuple(densities), np.asarray(intensities), tuple(phases), measured,
+                       target_tone(style, intensities))  # fmt: skip
+
+
+def lod_sweep(style: HatchingStyle, phases=(None, *PHASES), context=None) -> np.ndarray:
+    """Measured tone over the level-of-detail sweep (LOD_LEVELS, LOD_INTENSITIES, a
+    LOD_EDGE-pixel plane), (len(phases), len(LOD_LEVELS), len(LOD_INTENSITIES)), per phase:
+    None for the mosaic (averaged over phases), else the whole plane at that phase."""
+    densities = 2.0 ** np.array(LOD_LEVELS)
+    return measure_phase_tones(style, densities, LOD_INTENSITIES, phases, context, edge=LOD_EDGE)
+
+
+def lod_steps(tones: np.ndarray) -> np.ndarray:
+    """Per phase of a `lod_sweep`, the largest change of tone from one tenth of a level to
+    the next. At one phase the tone moves most where the level crosses an integer: there the
+    pixels meet that level's texels at the phase, between integers at a spread of phases."""
+    return np.abs(np.diff(tones, axis=1)).max(axis=(1, 2))
