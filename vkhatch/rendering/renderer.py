@@ -109,7 +109,7 @@ class Renderer:
         self.dispatched: dict[str, int] = {}  # workgroups each pass of the last frame ran
         self._upload_lights()
 
-    # -- set-up: every Vulkan object of the renderer is made here ------------------------------
+    # -- set-up: the Vulkan objects of the renderer are made here (and in _grow_gbuffer) -------
 
     def _setup(self) -> None:
         ctx, (w, h) = self.ctx, self.render_size
