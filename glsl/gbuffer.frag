@@ -2,6 +2,9 @@
 #extension GL_GOOGLE_include_directive : require
 // G-buffer raster pass, fragment stage: one output per channel. The render pass
 // attaches only the channels the planned compute passes read; the rest are unused.
+// Compiled twice (tools/build_shaders.py): for meshes, and with BILLBOARD defined for
+// billboards (gbuffer_billboard.frag.spv), the only ones that discard and write their own
+// depth: a shader writing gl_FragDepth turns off the early depth test for all it draws.
 #include "generated/gbuffer_layout.glsl"
 #include "generated/gbuffer_camera.glsl"
 
@@ -42,8 +45,8 @@ void main() {
     vec2 texcoord = v_uv * camera.texture_transform.xy + camera.texture_transform.zw;
     vec4 base = v_color * texture(base_texture, texcoord);
     float depth = -v_position.z;
-    float test_depth = gl_FragCoord.z;  // what the depth test compares: the triangle's own, for meshes
-    if (camera.billboard.x > 0.5) {
+#ifdef BILLBOARD
+    {
         // A billboard (vkhatch/model/billboard.py): its drawing's coverage cuts the quad out, and
         // its normal map (drawing frame: x right, y up, z out of the drawing) turns with it
         // to view space; seen from behind, the map is mirrored through the quad's plane.
@@ -57,9 +60,9 @@ void main() {
         // The depth test at the shape's surface, not at the quad's plane: the point of the view
         // ray at that depth, projected (a mesh through the bulge is hidden where it is behind it).
         vec4 clip = camera.projection * vec4(v_position * (depth / -v_position.z), 1.0);
-        test_depth = clamp(clip.z / clip.w, 0.0, 1.0);
+        gl_FragDepth = clamp(clip.z / clip.w, 0.0, 1.0);
     }
-    gl_FragDepth = test_depth;
+#endif
 
     out_normal = vec4(n, 1.0);
     out_uv = v_uv;

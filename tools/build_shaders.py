@@ -45,9 +45,18 @@ def spirv_name(source: Path) -> str:
     return f"{source.stem}.{source.suffix[1:]}.spv"
 
 
+# Sources compiled more than once: (spirv name, defines) of each further variant.
+VARIANTS = {"gbuffer.frag": (("gbuffer_billboard.frag.spv", ("-DBILLBOARD",)),)}
+
+
 def targets() -> list[tuple[Path, str, tuple[str, ...]]]:
-    """(source, spirv name, defines) of every shader to build: each source once, no defines."""
-    return [(source, spirv_name(source), ()) for source in sources()]
+    """(source, spirv name, defines) of every shader to build: each source once without
+    defines, and the VARIANTS with theirs."""
+    out = []
+    for source in sources():
+        out.append((source, spirv_name(source), ()))
+        out += [(source, name, defines) for name, defines in VARIANTS.get(source.name, ())]
+    return out
 
 
 def compile_one(source: Path, out: Path, defines: tuple[str, ...] = ()) -> None:

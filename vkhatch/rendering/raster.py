@@ -161,9 +161,11 @@ class GBufferRaster:
     """Owns the depth buffer, render pass, pipelines, the uploaded meshes and one uniform
     block and descriptor set per object.
 
-    Two pipeline variants, each made the first time an object calls for it: back faces
-    culled for closed meshes (MeshData.closed) under a transform that keeps their winding,
-    nothing culled for open or mirrored ones."""
+    Pipeline variants, each made the first time an object calls for it: back faces culled
+    for closed meshes (MeshData.closed) under a transform that keeps their winding, nothing
+    culled for open or mirrored ones; and billboards' own fragment shader
+    (gbuffer_billboard.frag.spv: the drawing's cut-out and its depth), since a shader that
+    writes gl_FragDepth turns off the early depth test for everything it draws."""
 
     def __init__(self, gbuffer: GBuffer) -> None:
         ctx = gbuffer.ctx
@@ -178,26 +180,27 @@ class GBufferRaster:
         self._projection = np.eye(4)
         self.sampler = Sampler(ctx, linear=True, max_lod=vk.VK_LOD_CLAMP_NONE)  # trilinear over the mip chains
         self.white = _texture(ctx, [WHITE])
-        self.pipelines: dict[bool, GraphicsPipeline] = {}  # by cull_back
-        self.pipeline = self._pipeline(cull_back=False)
+        self.pipelines: dict[tuple[bool, bool], GraphicsPipeline] = {}  # by (cull_back, billboard)
+        self.pipeline = self._pipeline((False, False))
         self.meshes: dict[int, _MeshSlot] = {}  # by id(MeshData)
         self.normal_textures: dict[int, tuple[np.ndarray, Image]] = {}  # billboards', by id(normal map)
         self.slots: list[_ObjectSlot] = []
         self.items: list[DrawItem] = []
         self.stats = {"mesh_uploads": 0}
 
-    def _pipeline(self, cull_back: bool) -> GraphicsPipeline:
-        """The pipeline variant, made the first time it is asked for."""
-        if cull_back not in self.pipelines:
-            self.pipelines[cull_back] = self._make_pipeline(self.target, cull_back)
-        return self.pipelines[cull_back]
+    def _pipeline(self, variant: tuple[bool, bool]) -> GraphicsPipeline:
+        """The pipeline variant (cull_back, billboard), made the first time it is asked for."""
+        if variant not in self.pipelines:
+            self.pipelines[variant] = self._make_pipeline(self.target, variant)
+        return self.pipelines[variant]
 
-    def _make_pipeline(self, target: RenderTarget, cull_back: bool) -> GraphicsPipeline:
+    def _make_pipeline(self, target: RenderTarget, variant: tuple[bool, bool]) -> GraphicsPipeline:
+        cull_back, billboard = variant
         return GraphicsPipeline(
             self.ctx,
             target,
             "gbuffer.vert.spv",
-            "gbuffer.frag.spv",
+            "gbuffer_billboard.frag.spv" if billboard else "gbuffer.frag.spv",
             vertex_stride=4 * VERTEX_FLOATS,
             attributes=vertex_attributes(),
             bindings=list(BINDINGS),
@@ -209,10 +212,10 @@ class GBufferRaster:
         render target and pipeline variants; the meshes, textures, object slots and depth
         buffer are kept. All or nothing. The caller re-records the draws (`record`)."""
         target = RenderTarget(self.ctx, self.gbuffer.by_location(), self.depth)
-        pipelines: dict[bool, GraphicsPipeline] = {}
+        pipelines: dict[tuple[bool, bool], GraphicsPipeline] = {}
         try:
-            for cull_back in self.pipelines:
-                pipelines[cull_back] = self._make_pipeline(target, cull_back)
+            for variant in self.pipelines:
+                pipelines[variant] = self._make_pipeline(target, variant)
         except BaseException:
             for resource in (*pipelines.values(), target):
                 resource.close()
@@ -282,17 +285,19 @@ class GBufferRaster:
                 })  # fmt: skip
                 slot.mesh, slot.normals = mesh, normals
                 changed = True
-            if i >= len(old) or self._cull_back(old[i]) != self._cull_back(item):
+            if i >= len(old) or self._variant(old[i]) != self._variant(item):
                 changed = True
             self._write_object(i)
         if items:
-            self.pipeline = self._pipeline(self._cull_back(items[0]))
+            self.pipeline = self._pipeline(self._variant(items[0]))
         return changed
 
     @staticmethod
-    def _cull_back(item: DrawItem) -> bool:
-        # A mirroring transform turns the winding around: draw such an object from both sides.
-        return bool(item.mesh.closed and np.linalg.det(item.transform[:3, :3]) > 0)
+    def _variant(item: DrawItem) -> tuple[bool, bool]:
+        """(cull back faces, a billboard) for an object. A mirroring transform turns the winding
+        around: such an object is drawn from both sides."""
+        cull_back = bool(item.mesh.closed and np.linalg.det(item.transform[:3, :3]) > 0)
+        return cull_back, item.billboard is not None
 
     def set_camera(self, camera: Camera) -> np.ndarray:
         """Write every object's uniforms for a camera; returns the view matrix (lights go to
@@ -335,7 +340,7 @@ class GBufferRaster:
     def record(self, cmd) -> None:
         self.target.begin(cmd)
         for item, slot in zip(self.items, self.slots, strict=True):
-            pipeline = self._pipeline(self._cull_back(item))
+            pipeline = self._pipeline(self._variant(item))
             vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.handle)
             vk.vkCmdBindDescriptorSets(
                 cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.layout, 0, 1, [slot.descriptors.handle], 0, None
