@@ -25,6 +25,7 @@ from datetime import UTC, datetime
 import numpy as np
 import trimesh
 from floor_pass import FloorPass  # noqa: E402 - tools/floor_pass.py, beside this script
+from raster_floor import use_raster_floor  # noqa: E402 - tools/raster_floor.py, beside this script
 
 from vkhatch import Camera, HatchingStyle, Light, Renderer, Scene, SceneObject, load_mesh, plan_scene
 from vkhatch.gpu.commands import Fence, submit_and_wait
@@ -43,6 +44,7 @@ GOALS = {  # measurement / its floor, at most
     "hatching pass per covered tile / floor over the same tiles": 2.0,
     "outline pass / hatching pass (exact)": 0.35,
     "light change, hatch preset with outlines / light change": 1.4,
+    "raster pass / raster floor": 1.2,
 }
 REFERENCE_GOAL = 20.0  # whole frame at least this many times faster than the NumPy reference
 
@@ -100,7 +102,15 @@ def relight(r: Renderer, i: int) -> float:
 
 
 def measure_iteration(
-    r: Renderer, split: Renderer, empty: Renderer, lined: Renderer, planar: dict, floors: dict, i: int, s
+    r: Renderer,
+    split: Renderer,
+    empty: Renderer,
+    lined: Renderer,
+    planar: dict,
+    floors: dict,
+    raster_floor: Renderer,
+    i: int,
+    s,
 ) -> None:
     """One of each measurement, appended to s (a defaultdict(list)). `planar`: renderers by
     parametrization ("box", "triplanar"), whose G-buffers carry the object channels."""
@@ -109,6 +119,8 @@ def measure_iteration(
 
     s["whole frame"].append(rasterize(r))
     s["raster pass"].append(r.timings_ms["raster"])
+    rasterize(raster_floor)  # the same mesh and attachments, a fragment shader computing nothing
+    s["raster floor"].append(raster_floor.timings_ms["raster"])
     s["classification pass"].append(r.timings_ms["classify"])
     s["light change"].append(relight(r, i))
     s["hatching pass (exact)"].append(r.timings_ms["hatching"])
@@ -253,6 +265,7 @@ def met(ok: bool) -> str:
 
 ROWS = [  # (sample key, how it was timed)
     ("raster pass", "GPU"),
+    ("raster floor", "GPU"),
     ("classification pass", "GPU"),
     ("hatching pass (exact)", "GPU"),
     ("hatching pass (hardware)", "GPU"),
@@ -303,9 +316,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         Renderer(size, style=PRESETS["hatch"], context=r.ctx) as lined,  # the default: with outlines
         Renderer(size, style=HatchingStyle(uv="box"), context=r.ctx) as box,
         Renderer(size, style=HatchingStyle(uv="triplanar"), context=r.ctx) as triplanar,
+        Renderer(size, style=HatchingStyle(), context=r.ctx) as raster_floor,
     ):
         planar = {"box": box, "triplanar": triplanar}
-        for renderer in (r, split, empty, lined, box, triplanar):
+        use_raster_floor(raster_floor)
+        for renderer in (r, split, empty, lined, box, triplanar, raster_floor):
             renderer.set_mesh(None)
         camera = r.camera
         empty.set_camera(Camera(eye=camera.eye, target=tuple(2 * np.asarray(camera.eye) - camera.target)))
@@ -314,9 +329,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         floors = {kind: FloorBench(r, kind) for kind in ("all", "covered")}
         try:
             for i in range(WARMUP_ITERATIONS):
-                measure_iteration(r, split, empty, lined, planar, floors, i, defaultdict(list))
+                measure_iteration(r, split, empty, lined, planar, floors, raster_floor, i, defaultdict(list))
             for i in range(args.frames):
-                measure_iteration(r, split, empty, lined, planar, floors, i, s)
+                measure_iteration(r, split, empty, lined, planar, floors, raster_floor, i, s)
 
             gbuffer = r.gbuffer_arrays()
             texture, style, lighting = r.stroke_pass.texture, r.style, r.lighting
@@ -363,6 +378,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         "light change, hatch preset with outlines / light change": ratio(
             s, "light change, hatch preset with outlines", "light change"
         ),
+        "raster pass / raster floor": ratio(s, "raster pass", "raster floor"),
     }
     print("### Goals (medians of per-iteration ratios, same run)")
     print()

@@ -1,0 +1,33 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// The benchmark's raster floor (tools/raster_floor.py): the G-buffer raster pass's inputs
+// and outputs with nothing computed between them (no derivatives, no texture, no facing
+// test), so tools/bench.py can time the raster pass against what its attachments cost.
+#include "generated/gbuffer_layout.glsl"
+
+layout(location = 0) in vec3 v_normal;
+layout(location = 1) in vec2 v_uv;
+layout(location = 2) in vec3 v_position;
+layout(location = 3) in vec4 v_color;
+layout(location = 4) in vec3 v_box;
+layout(location = 5) in vec3 v_object_normal;
+
+layout(location = GBUFFER_NORMAL) out vec4 out_normal;
+layout(location = GBUFFER_UV) out vec2 out_uv;
+layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
+layout(location = GBUFFER_DEPTH) out float out_depth;
+layout(location = GBUFFER_BASE_COLOR) out vec4 out_base_color;
+layout(location = GBUFFER_OBJECT_ID) out float out_object_id;
+layout(location = GBUFFER_OBJECT_POSITION) out vec4 out_object_position;
+layout(location = GBUFFER_OBJECT_RATE) out vec4 out_object_rate;
+
+void main() {
+    out_normal = vec4(v_normal, 1.0);
+    out_uv = v_uv;
+    out_uv_deriv = vec4(v_uv, v_uv);
+    out_depth = -v_position.z;
+    out_base_color = v_color;
+    out_object_id = 1.0;
+    out_object_position = vec4(v_box, v_object_normal.x);
+    out_object_rate = vec4(v_object_normal, 0.0);
+}
