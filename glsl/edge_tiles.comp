@@ -23,8 +23,9 @@ void main() {
     float depth = imageLoad(depth_image, pixel).r;
     float id = HAS_IDS ? imageLoad(object_id_image, pixel).x : 0.0;
     bool boundary = false;
-    bool creased = false;
-    float least = 0.0;  // the smallest cosine to a covered neighbour, where `creased`
+    // The smallest cosine to a covered neighbour below the bound no style creases above (a
+    // NaN cosine never creases, and never compares below it: it is not recorded).
+    float least = LEAST_CREASE_COS;
     for (int k = 0; k < 4; ++k) {
         ivec2 q = pixel + FORWARD[k];
         if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;  // walks stop at the border
@@ -39,18 +40,14 @@ void main() {
         if (dq > depth * (1.0 + DEPTH_JUMP) || depth > dq * (1.0 + DEPTH_JUMP)) boundary = true;
         if (HAS_IDS && imageLoad(object_id_image, q).x != id) boundary = true;
         float c = dot(normal.xyz, nq.xyz);
-        if (!creased || c < least) {  // a NaN cosine never creases: it is not recorded
-            if (!(c < 2.0)) continue;
-            least = c;
-            creased = true;
-        }
+        if (c < least) least = c;
     }
     uvec2 tiles = (uvec2(size) + TILE_SIZE - 1u) / TILE_SIZE;
     uvec2 tile = uvec2(origin) / TILE_SIZE;
     uint index = tile.y * tiles.x + tile.x;
     uint bits = (boundary ? BOUNDARY_TILE : 0u) | (gl_LocalInvocationIndex == 0u ? COVERED_TILE : 0u);
     if (bits != 0u) atomicOr(edge_tiles.words[index], bits);
-    if (creased && least < LEAST_CREASE_COS) {  // else no style's crease angle makes it a crease
+    if (least < LEAST_CREASE_COS) {  // else no style's crease angle makes it a crease
         uint code = ordered_float(least);
         atomicMin(edge_tiles.words[tiles.x * tiles.y + index], code);
     }

@@ -12,12 +12,9 @@ from __future__ import annotations
 import shutil
 import subprocess
 import tempfile
-import types
 from pathlib import Path
 
 from vkhatch.errors import DeviceError
-from vkhatch.gpu.graphics import GraphicsPipeline
-from vkhatch.rendering import raster
 from vkhatch.rendering.renderer import Renderer
 
 TOOLS = Path(__file__).resolve().parent
@@ -42,12 +39,5 @@ def compile_floor() -> Path:
 def use_raster_floor(renderer: Renderer) -> None:
     """Draw the renderer's raster pass with the floor shader from now on."""
     spirv = str(compile_floor())
-
-    def make_pipeline(self, target, variant: tuple[bool, bool]) -> GraphicsPipeline:
-        return GraphicsPipeline(
-            self.ctx, target, "gbuffer.vert.spv", spirv, vertex_stride=4 * raster.VERTEX_FLOATS,
-            attributes=raster.vertex_attributes(), bindings=list(raster.BINDINGS), cull_back=variant[0],
-        )  # fmt: skip
-
-    renderer.raster._make_pipeline = types.MethodType(make_pipeline, renderer.raster)
+    renderer.raster.fragment_shaders = {False: spirv, True: spirv}
     renderer.raster.retarget()  # the pipelines made so far, again with the floor shader

@@ -89,6 +89,14 @@ WORLD_LIMIT = 1e15
 FLOAT32_MAX = 3.4028234663852886e38
 
 
+def positive(name: str, value: object) -> float:
+    """A finite number above 0."""
+    number = real(name, value)
+    if not (math.isfinite(number) and number > 0):
+        raise InputError(f"{name} must be a positive number, got {value!r}")
+    return number
+
+
 def world_vector(name: str, value: object) -> tuple[float, float, float]:
     """Three finite numbers of at most WORLD_LIMIT in magnitude (a world position)."""
     xyz = vector(name, value)
@@ -100,9 +108,7 @@ def world_vector(name: str, value: object) -> tuple[float, float, float]:
 
 def world_length(name: str, value: object) -> float:
     """A world-space length: a number from 1 / WORLD_LIMIT to WORLD_LIMIT."""
-    number = real(name, value)
-    if not (math.isfinite(number) and number > 0):
-        raise InputError(f"{name} must be a positive number, got {value!r}")
+    number = positive(name, value)
     if not 1.0 / WORLD_LIMIT <= number <= WORLD_LIMIT:
         raise InputError(
             f"{name} {number:g} is outside the {1.0 / WORLD_LIMIT:g} to {WORLD_LIMIT:g} world units "

@@ -16,14 +16,13 @@ from __future__ import annotations
 
 from vkhatch.graph.pass_interface import TILE_LIST, BufferSlot, ComputePass, Constant, channel
 from vkhatch.graph.registry import register_pass
-from vkhatch.model.effects import DEPTH_JUMP, LEAST_CREASE_COS
+from vkhatch.model.effects import BOUNDARY_TILE, COVERED_TILE, DEPTH_JUMP, LEAST_CREASE_COS
 
 # One word per tile of flags (BOUNDARY_TILE, COVERED_TILE), then one per tile of the
 # smallest cosine as an order-preserving integer (include/ordered_float.glsl); the graph
 # fills them with 0 and 0xFFFFFFFF (no pair) before each run.
 EDGE_TILES = BufferSlot("edge_tiles", "uint words[];", "read_write")
 HAS_IDS = Constant("HAS_IDS", "bool", False)
-BOUNDARY_TILE, COVERED_TILE = 1, 2
 
 
 @register_pass

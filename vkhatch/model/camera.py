@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vkhatch.checks import real, vector, world_vector
+from vkhatch.checks import positive, real, vector, world_vector
 from vkhatch.errors import InputError
 from vkhatch.model.light import _unit
 from vkhatch.model.mesh import MeshData
@@ -38,9 +38,7 @@ class Camera:
             raise InputError(
                 f"camera fov_y_deg must be from {MIN_FOV:g} to 180 degrees (exclusive), got {self.fov_y_deg!r}"
             )
-        near = real("camera near", self.near)
-        if not (math.isfinite(near) and near > 0):
-            raise InputError(f"camera near must be a positive number, got {self.near!r}")
+        near = positive("camera near", self.near)
         far = real("camera far", self.far)
         if not (math.isfinite(far) and far > near):
             raise InputError(f"camera far must be a finite number greater than near ({near:g}), got {self.far!r}")

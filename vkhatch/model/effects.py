@@ -20,6 +20,9 @@ MIN_CREASE_ANGLE = 1.0  # degrees: the smallest crease angle a style may set
 # Its cosine in float32 (as the outline pass's cos_crease is stored): neighbouring normals
 # at least this close never crease in any style (vkhatch/graph/edges.py).
 LEAST_CREASE_COS = float(np.float32(math.cos(math.radians(MIN_CREASE_ANGLE))))
+# Flags of the edge tiles (vkhatch/graph/edges.py, its twin, its shader): a boundary pair
+# is looked at from the tile; the tile was looked at (it has a covered pixel).
+BOUNDARY_TILE, COVERED_TILE = 1, 2
 MAX_LINE_PIXELS = 16.0  # widest line on screen: the pass searches about this far around each pixel
 
 

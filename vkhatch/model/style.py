@@ -10,7 +10,7 @@ from typing import Literal, get_args, get_type_hints
 
 import numpy as np
 
-from vkhatch.checks import choice, colour, finite, flag, integer, real, vector
+from vkhatch.checks import choice, colour, finite, flag, integer, positive, real, vector
 from vkhatch.errors import InputError
 from vkhatch.model.effects import MIN_CREASE_ANGLE
 from vkhatch.textures.brush_texture import check_brush_arguments
@@ -105,9 +105,7 @@ MAX_REPEATS = 1e6  # texture repeats per UV unit: beyond it (or below its invers
 
 def repeats(name: str, value: object) -> float:
     """A texture's repeats per UV unit: a number from 1 / MAX_REPEATS to MAX_REPEATS."""
-    number = real(name, value)
-    if not (math.isfinite(number) and number > 0):
-        raise InputError(f"{name} must be a positive number, got {value!r}")
+    number = positive(name, value)
     if not 1.0 / MAX_REPEATS <= number <= MAX_REPEATS:
         raise InputError(
             f"{name} must be from {1.0 / MAX_REPEATS:g} to {MAX_REPEATS:g} repeats per UV unit, got {number:g}"

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.model.effects import DEPTH_JUMP, LEAST_CREASE_COS, WORKGROUP
+from vkhatch.model.effects import BOUNDARY_TILE, COVERED_TILE, DEPTH_JUMP, LEAST_CREASE_COS, WORKGROUP
 
 
 def tile_grid(width: int, height: int, tile: int = WORKGROUP) -> tuple[int, int]:
@@ -58,7 +58,6 @@ def classify_group_tiles(
 
 
 FORWARD = ((1, 0), (0, 1), (1, 1), (-1, 1))
-BOUNDARY_TILE, COVERED_TILE = 1, 2  # as vkhatch/graph/edges.py has them
 
 
 def edge_tiles(

@@ -180,6 +180,9 @@ class GBufferRaster:
         self._projection = np.eye(4)
         self.sampler = Sampler(ctx, linear=True, max_lod=vk.VK_LOD_CLAMP_NONE)  # trilinear over the mip chains
         self.white = _texture(ctx, [WHITE])
+        # The fragment shader of meshes (False) and of billboards (True); tools/raster_floor.py
+        # swaps in its own.
+        self.fragment_shaders = {False: "gbuffer.frag.spv", True: "gbuffer_billboard.frag.spv"}
         self.pipelines: dict[tuple[bool, bool], GraphicsPipeline] = {}  # by (cull_back, billboard)
         self.pipeline = self._pipeline((False, False))
         self.meshes: dict[int, _MeshSlot] = {}  # by id(MeshData)
@@ -200,7 +203,7 @@ class GBufferRaster:
             self.ctx,
             target,
             "gbuffer.vert.spv",
-            "gbuffer_billboard.frag.spv" if billboard else "gbuffer.frag.spv",
+            self.fragment_shaders[billboard],
             vertex_stride=4 * VERTEX_FLOATS,
             attributes=vertex_attributes(),
             bindings=list(BINDINGS),
