@@ -4,6 +4,7 @@ build; a changed generator or argument never reads another's texture; warnings s
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import warnings
@@ -139,3 +140,46 @@ def test_a_second_process_reads_what_the_first_wrote(cache):
     sums = [subprocess.run([sys.executable, "-c", code, step], capture_output=True, text=True, check=True).stdout
             for step in ("write", "read")]  # fmt: skip
     assert sums[0] == sums[1] and sums[0].strip().isdigit()
+
+
+def test_the_cached_teapot_is_the_built_one(cache):
+    """The embedded teapot read back from the disk cache equals the one prepare_mesh builds."""
+    from vkhatch.data.teapot import teapot
+    from vkhatch.io.mesh_file import embedded_teapot, prepare_mesh
+
+    built = prepare_mesh(teapot(), name="teapot")
+    first = embedded_teapot()  # builds and stores
+    assert list(cache.glob("teapot-*.npz")), "the teapot was not stored"
+    again = embedded_teapot()  # reads
+    for mesh in (first, again):
+        assert np.array_equal(mesh.vertices, built.vertices) and mesh.vertices.dtype == built.vertices.dtype
+        assert np.array_equal(mesh.bounds, built.bounds) and np.array_equal(mesh.origin, built.origin)
+        assert (mesh.has_uv, mesh.has_colors, mesh.closed, mesh.name) == (
+            built.has_uv,
+            built.has_colors,
+            built.closed,
+            "teapot",
+        )
+
+
+RENDER_TEAPOT = """
+import sys
+import vkhatch
+picture = vkhatch.render(size=(64, 48))
+assert picture.shape[:2] == (48, 64)
+loaded = [name for name in ("trimesh", "scipy", "networkx") if name in sys.modules
+          and type(sys.modules[name]).__name__ != "_LazyModule"]
+print(",".join(loaded) or "none")
+"""
+
+
+def test_rendering_the_teapot_imports_no_mesh_library_once_cached(tmp_path):
+    """Start-up: with the teapot and its stroke texture in the disk cache, a process that
+    imports vkhatch and renders the teapot never imports trimesh, scipy or networkx (trimesh
+    alone cost more to import than the rest of vkhatch)."""
+    env = {**os.environ, disk_cache.CACHE_ENV: str(tmp_path)}
+    run = [sys.executable, "-c", RENDER_TEAPOT]
+    first = subprocess.run(run, env=env, capture_output=True, text=True, check=True)
+    assert "trimesh" in first.stdout  # building the teapot needs it: the check can fail
+    second = subprocess.run(run, env=env, capture_output=True, text=True, check=True)
+    assert second.stdout.strip() == "none", second.stdout

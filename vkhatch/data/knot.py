@@ -5,7 +5,10 @@ whole knot (0 to 1), v once around the tube. Strokes along u are therefore stret
 from __future__ import annotations
 
 import numpy as np
-import trimesh
+
+from vkhatch.lazy import lazy_module
+
+trimesh = lazy_module("trimesh")
 
 
 def _frames(curve: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

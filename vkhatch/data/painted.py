@@ -11,7 +11,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import trimesh
+
+from vkhatch.lazy import lazy_module
+
+trimesh = lazy_module("trimesh")
 
 TAU = 2.0 * math.pi
 

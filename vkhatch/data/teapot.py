@@ -69,7 +69,10 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
-import trimesh
+
+from vkhatch.lazy import lazy_module
+
+trimesh = lazy_module("trimesh")
 
 __all__ = [
     "TEAPOT_PARTS",

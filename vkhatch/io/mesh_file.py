@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import contextlib
+import importlib.metadata
+import inspect
 import logging
 import os
 import re
@@ -10,11 +12,11 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from vkhatch.checks import WORLD_LIMIT, path_exists
 from vkhatch.data.teapot import teapot
 from vkhatch.errors import InputError
+from vkhatch.lazy import lazy_module
 from vkhatch.model.mesh import (
     VERTEX_FLOATS,
     MeshData,
@@ -23,6 +25,9 @@ from vkhatch.model.mesh import (
     recentring_origin,
     uv_shift,
 )
+from vkhatch.textures.disk_cache import cached_arrays
+
+trimesh = lazy_module("trimesh")
 
 # Python modules that trimesh's optional loaders import -> the pip package providing each.
 
@@ -113,6 +118,31 @@ def prepare_mesh(mesh: trimesh.Trimesh, name: str = "mesh") -> MeshData:
         has_uv=has_uv,
         name=name,
         texture=texture,
+        has_colors=has_colors,
+        closed=closed,
+        origin=origin,
+    )
+
+
+def embedded_teapot() -> MeshData:
+    """The embedded Utah teapot, prepared. Building it takes trimesh (to tell that it is
+    closed) and half a second; the disk cache keeps the result, so a `vkhatch render` of the
+    teapot imports no mesh library."""
+
+    def build() -> list[np.ndarray]:
+        mesh = prepare_mesh(teapot(), name="teapot")
+        flags = np.array([mesh.has_uv, mesh.has_colors, mesh.closed])
+        return [mesh.vertices, mesh.bounds, mesh.origin, flags]
+
+    sources = (Path(__file__), Path(inspect.getfile(teapot)), Path(inspect.getfile(MeshData)))
+    arguments = (importlib.metadata.version("trimesh"),)
+    vertices, bounds, origin, flags = cached_arrays("teapot", arguments, sources, build)
+    has_uv, has_colors, closed = (bool(f) for f in flags)
+    return MeshData(
+        vertices=vertices,
+        bounds=bounds,
+        has_uv=has_uv,
+        name="teapot",
         has_colors=has_colors,
         closed=closed,
         origin=origin,
@@ -274,7 +304,7 @@ def load_mesh(source: str | Path | trimesh.Trimesh | MeshData | None = None) -> 
     if isinstance(source, MeshData):
         return source
     if source is None:
-        return prepare_mesh(teapot(), name="teapot")
+        return embedded_teapot()
     if isinstance(source, trimesh.Trimesh):
         return prepare_mesh(source)
     if isinstance(source, trimesh.Scene):

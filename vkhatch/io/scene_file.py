@@ -53,7 +53,6 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from vkhatch.checks import WORLD_LIMIT, colour, finite, path_exists, vector, world_vector
 from vkhatch.data import vase
@@ -61,6 +60,7 @@ from vkhatch.data.knot import torus_knot
 from vkhatch.errors import InputError
 from vkhatch.io.mesh_file import _quiet_trimesh, _reason, check_mesh_path, load_mesh, prepare_mesh
 from vkhatch.io.style_file import FILE_KEYS, _typed, load_style_file, read_toml, style_from_table
+from vkhatch.lazy import lazy_module
 from vkhatch.model.billboard import Billboard
 from vkhatch.model.camera import Camera, camera_toward
 from vkhatch.model.effects import MAX_LIGHTS
@@ -69,6 +69,8 @@ from vkhatch.model.mesh import MeshData
 from vkhatch.model.presets import PRESETS
 from vkhatch.model.scene import Scene, SceneObject, as_transform
 from vkhatch.model.style import HatchingStyle
+
+trimesh = lazy_module("trimesh")
 
 GLTF_SUFFIXES = (".glb", ".gltf")
 SCENE_KEYS = {"object", "billboard", "light", "camera", "paper"}

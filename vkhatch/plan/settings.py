@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Union
 
 import numpy as np
-import trimesh
 
 from vkhatch.checks import real
 from vkhatch.errors import InputError
@@ -17,7 +17,10 @@ from vkhatch.model.quality import apply_quality, quality_preset
 from vkhatch.model.style import HatchingStyle
 from vkhatch.passes.resolve import check_supersample
 
-MeshSource = str | Path | trimesh.Trimesh | MeshData | None
+if TYPE_CHECKING:
+    import trimesh
+
+MeshSource = Union[str, Path, "trimesh.Trimesh", MeshData, None]  # noqa: UP007 - a forward reference
 LightSpec = Light | Sequence[float] | Iterable[Light | Sequence[float]]
 
 
