@@ -16,6 +16,7 @@ from typing import Protocol
 from vkhatch.errors import DeviceError
 from vkhatch.gpu import drivers, vk
 from vkhatch.gpu import validation as val
+from vkhatch.gpu.pipeline_cache import PipelineCache
 
 DEFAULT_FENCE_TIMEOUT_S = 60.0
 
@@ -74,6 +75,7 @@ class GpuContext:
         self._children: list[_Releasable] = []
         self.created: Counter[str] = Counter()  # Vulkan objects created, by kind
         self.stalled = False  # set while submitted work has outlived a fence timeout
+        self.pipeline_cache = None  # every pipeline is made through it (gpu/pipeline_cache.py)
         self.transfers = None  # the one-shot transfers' kept objects (vkhatch/gpu/commands.py Transfers)
         self._closed = False
 
@@ -156,6 +158,7 @@ class GpuContext:
             ),
             None,
         )
+        self.pipeline_cache = PipelineCache(self.device, self.properties)
 
     # -- bookkeeping shared by resources ---------------------------------------------------
 
@@ -214,6 +217,7 @@ class GpuContext:
             for child in reversed(list(self._children)):
                 child.close()
             self._children.clear()
+            self.pipeline_cache.close()
             vk.vkDestroyCommandPool(self.device, self.command_pool, None)
             vk.vkDestroyDevice(self.device, None)
             self.device = None

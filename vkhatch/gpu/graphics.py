@@ -214,5 +214,5 @@ class GraphicsPipeline(Pipeline):
                 renderPass=target.render_pass,
                 subpass=0,
             )
-            self.handle = vk.vkCreateGraphicsPipelines(ctx.device, None, 1, [info], None)[0]
+            self.handle = vk.vkCreateGraphicsPipelines(ctx.device, ctx.pipeline_cache.handle, 1, [info], None)[0]
         super().__init__(ctx)

@@ -203,7 +203,11 @@ class ComputePipeline(Pipeline):
                 pSpecializationInfo=spec[0] if spec else None,
             )
             self.handle = vk.vkCreateComputePipelines(
-                ctx.device, None, 1, [vk.VkComputePipelineCreateInfo(stage=stage, layout=self.layout)], None
+                ctx.device,
+                ctx.pipeline_cache.handle,
+                1,
+                [vk.VkComputePipelineCreateInfo(stage=stage, layout=self.layout)],
+                None,
             )[0]
         super().__init__(ctx)
 
