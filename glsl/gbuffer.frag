@@ -5,6 +5,8 @@
 // Compiled twice (tools/build_shaders.py): for meshes, and with BILLBOARD defined for
 // billboards (gbuffer_billboard.frag.spv), the only ones that discard and write their own
 // depth: a shader writing gl_FragDepth turns off the early depth test for all it draws.
+// WRITES_<CHANNEL> (specialization constants, generated/gbuffer_layout.glsl) say which
+// channels the render pass attaches: what no attached channel needs is not computed.
 #include "generated/gbuffer_layout.glsl"
 #include "generated/gbuffer_camera.glsl"
 
@@ -43,10 +45,14 @@ void main() {
     if (dot(n, geometric) < 0.0) n = -n;
 
     vec2 texcoord = v_uv * camera.texture_transform.xy + camera.texture_transform.zw;
-    vec4 base = v_color * texture(base_texture, texcoord);
+    vec4 base = vec4(1.0);
+#ifndef BILLBOARD
+    if (WRITES_BASE_COLOR) base = v_color * texture(base_texture, texcoord);
+#endif
     float depth = -v_position.z;
 #ifdef BILLBOARD
     {
+        base = v_color * texture(base_texture, texcoord);
         // A billboard (vkhatch/model/billboard.py): its drawing's coverage cuts the quad out, and
         // its normal map (drawing frame: x right, y up, z out of the drawing) turns with it
         // to view space; seen from behind, the map is mirrored through the quad's plane.
@@ -64,21 +70,23 @@ void main() {
     }
 #endif
 
-    out_normal = vec4(n, 1.0);
-    out_uv = v_uv;
+    if (WRITES_NORMAL) out_normal = vec4(n, 1.0);
+    if (WRITES_UV) out_uv = v_uv;
     // Compute shaders have no implicit derivatives: the hatching pass picks its
     // stroke-texture mip level from these.
-    out_uv_deriv = vec4(dFdx(v_uv), dFdy(v_uv));
-    out_depth = depth;
-    out_base_color = base;
-    out_object_id = camera.object_id;
-    // Box and triplanar parametrizations (include/surface_uv.glsl): the position in box
-    // units, the screen-space rate of each of its coordinates, and the object-space normal's
-    // x and y (a normal interpolated to zero has no direction: 0, 0 reads as along z).
-    float normal_length = length(v_object_normal);
-    vec3 object_normal = normal_length > 0.0 ? v_object_normal / normal_length : vec3(0.0);
-    vec3 dx = dFdx(v_box);
-    vec3 dy = dFdy(v_box);
-    out_object_position = vec4(v_box, object_normal.x);
-    out_object_rate = vec4(sqrt(dx * dx + dy * dy), object_normal.y);
+    if (WRITES_UV_DERIV) out_uv_deriv = vec4(dFdx(v_uv), dFdy(v_uv));
+    if (WRITES_DEPTH) out_depth = depth;
+    if (WRITES_BASE_COLOR) out_base_color = base;
+    if (WRITES_OBJECT_ID) out_object_id = camera.object_id;
+    if (WRITES_OBJECT_POSITION || WRITES_OBJECT_RATE) {
+        // Box and triplanar parametrizations (include/surface_uv.glsl): the position in box
+        // units, the screen-space rate of each of its coordinates, and the object-space normal's
+        // x and y (a normal interpolated to zero has no direction: 0, 0 reads as along z).
+        float normal_length = length(v_object_normal);
+        vec3 object_normal = normal_length > 0.0 ? v_object_normal / normal_length : vec3(0.0);
+        vec3 dx = dFdx(v_box);
+        vec3 dy = dFdy(v_box);
+        out_object_position = vec4(v_box, object_normal.x);
+        out_object_rate = vec4(sqrt(dx * dx + dy * dy), object_normal.y);
+    }
 }

@@ -1,11 +1,16 @@
 #!/usr/bin/env python3
-"""How long large meshes take: loading, and a whole `vkhatch render` through the CLI.
+"""How long large meshes take: loading, a whole `vkhatch render` through the CLI, and a
+frame against the teapot's.
 
     .venv/bin/python tools/bench_meshes.py [--triangles 10000,100000,1000000] [--size 1920x1080] [--runs 3]
 
 Generates a subdivided sphere per triangle count (a PLY without normals, so vkhatch
 computes them), then times `load_mesh` in this process and `vkhatch render` as a new
-process (process start included: what a user waits for). Medians over the runs.
+process (process start included: what a user waits for). Medians over the runs. Then, in
+one process, whole frames (raster, classification, every pass of the default preset,
+readback) of the largest sphere and of the teapot, alternately, each framed by the
+default camera: the speed issue's goal is the largest at most 2x the teapot's at 1M
+triangles.
 """
 
 from __future__ import annotations
@@ -22,6 +27,9 @@ import numpy as np
 import trimesh
 
 from vkhatch.io.mesh_file import load_mesh
+from vkhatch.rendering.renderer import Renderer
+
+FRAME_GOAL = 2.0  # the speed issue: a 1M-triangle mesh's whole frame at most 2x the teapot's
 
 
 def sphere_with_triangles(count: int) -> trimesh.Trimesh:
@@ -36,6 +44,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--triangles", default="10000,100000,1000000")
     parser.add_argument("--size", default="1920x1080")
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--frames", type=int, default=9, help="alternated whole frames per mesh (default 9)")
     args = parser.parse_args(argv)
     counts = [int(v) for v in args.triangles.split(",")]
     print(f"## vkhatch large meshes: PLY without normals, render at {args.size}, median of {args.runs} runs")
@@ -61,6 +70,46 @@ def main(argv: list[str] | None = None) -> None:
                 f"| {len(mesh.faces):,} | {path.stat().st_size / 1e6:.1f} | {statistics.median(loads):.2f} "
                 f"| {statistics.median(renders):.2f} |"
             )
+    frame_against_teapot(sphere_with_triangles(max(counts)), args.size, args.frames)
+
+
+def frame_against_teapot(mesh: trimesh.Trimesh, size: str, frames: int) -> None:
+    """Whole frames of `mesh` and of the teapot in two renderers of one process, alternated,
+    so the machine's noise falls on both alike; prints the medians and the median ratio."""
+    width, height = (int(v) for v in size.split("x"))
+    renderers = {
+        "teapot": Renderer(size=(width, height)),
+        f"{len(mesh.faces):,} triangles": Renderer(size=(width, height)),
+    }
+    renderers["teapot"].set_mesh(None)
+    list(renderers.values())[1].set_mesh(load_mesh(mesh))
+    times: dict[str, list[float]] = {name: [] for name in renderers}
+    raster: dict[str, list[float]] = {name: [] for name in renderers}
+    for r in renderers.values():
+        r.render()
+    for _ in range(frames):
+        for name, r in renderers.items():
+            r.set_camera(r.camera)  # the camera "changes": a whole frame, rasterized again
+            start = time.perf_counter()
+            r.render()
+            times[name].append((time.perf_counter() - start) * 1000)
+            raster[name].append(r.timings_ms["raster"])
+    big = list(renderers)[1]
+    ratio = statistics.median(b / t for b, t in zip(times[big], times["teapot"], strict=True))
+    print()
+    print(f"## whole frame at {size}, default preset, medians of {frames} alternated frames")
+    print()
+    print("| mesh | whole frame ms | raster pass ms | frame against the teapot's |")
+    print("|---|---:|---:|---:|")
+    for name in renderers:
+        own = statistics.median(a / t for a, t in zip(times[name], times["teapot"], strict=True))
+        print(f"| {name} | {statistics.median(times[name]):.0f} | {statistics.median(raster[name]):.0f} | {own:.2f}x |")
+    print()
+    print(
+        f"goal: {big} at most {FRAME_GOAL}x the teapot's frame: {ratio:.2f}x ({'met' if ratio <= FRAME_GOAL else 'not met'})"
+    )
+    for r in renderers.values():
+        r.close()
 
 
 if __name__ == "__main__":

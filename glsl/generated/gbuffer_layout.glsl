@@ -7,3 +7,13 @@
 #define GBUFFER_OBJECT_ID 5  // r32f: scene object index + 1 (exact in float32); 0 = background
 #define GBUFFER_OBJECT_POSITION 6  // rgba32f: object-space position in box units (xyz); w = normal x
 #define GBUFFER_OBJECT_RATE 7  // rgba16f: screen-space gradient lengths of object_position x, y, z; w = normal y
+// Whether the render pass attaches a channel (specialization constants, one per location:
+// the raster pass sets them from the planned channels, so nothing unplanned is computed).
+layout(constant_id = 0) const bool WRITES_NORMAL = true;
+layout(constant_id = 1) const bool WRITES_UV = true;
+layout(constant_id = 2) const bool WRITES_UV_DERIV = true;
+layout(constant_id = 3) const bool WRITES_DEPTH = true;
+layout(constant_id = 4) const bool WRITES_BASE_COLOR = true;
+layout(constant_id = 5) const bool WRITES_OBJECT_ID = true;
+layout(constant_id = 6) const bool WRITES_OBJECT_POSITION = true;
+layout(constant_id = 7) const bool WRITES_OBJECT_RATE = true;

@@ -7,13 +7,13 @@ channels that are called for.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from vkhatch.gpu import vk
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import DEPTH_FORMAT, Image
-from vkhatch.gpu.pipelines import Binding, DescriptorSet, Pipeline, ShaderModule
+from vkhatch.gpu.pipelines import Binding, DescriptorSet, Pipeline, ShaderModule, specialization_info
 from vkhatch.gpu.resource import GpuResource
 
 COLOR_STAGE = vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
@@ -144,19 +144,25 @@ class GraphicsPipeline(Pipeline):
         attributes: Sequence[VertexAttribute],
         bindings: Sequence[Binding],
         cull_back: bool = False,
+        fragment_constants: Mapping[int, bool | int | float] | None = None,
     ) -> None:
+        """`fragment_constants`: the fragment shader's specialization constants by constant_id."""
         self.cull_mode = vk.VK_CULL_MODE_BACK_BIT if cull_back else vk.VK_CULL_MODE_NONE
         self.descriptors = DescriptorSet(ctx, bindings, vk.VK_SHADER_STAGE_VERTEX_BIT | vk.VK_SHADER_STAGE_FRAGMENT_BIT)
         self.layout = vk.vkCreatePipelineLayout(
             ctx.device, vk.VkPipelineLayoutCreateInfo(pSetLayouts=[self.descriptors.layout]), None
         )
+        spec = specialization_info(fragment_constants or {})
         with ShaderModule(ctx, vertex_shader) as vert, ShaderModule(ctx, fragment_shader) as frag:
             stages = [
                 vk.VkPipelineShaderStageCreateInfo(
                     stage=vk.VK_SHADER_STAGE_VERTEX_BIT, module=vert.handle, pName="main"
                 ),
                 vk.VkPipelineShaderStageCreateInfo(
-                    stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT, module=frag.handle, pName="main"
+                    stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT,
+                    module=frag.handle,
+                    pName="main",
+                    pSpecializationInfo=spec[0] if spec else None,
                 ),
             ]
             vertex_input = vk.VkPipelineVertexInputStateCreateInfo(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -49,6 +50,46 @@ class MeshData:
     def radius(self) -> float:
         """Radius of the sphere around the bounding box: what camera framing must fit."""
         return float(np.linalg.norm(self.bounds[1] - self.bounds[0]) / 2)
+
+    @functools.cached_property
+    def indexed(self) -> tuple[np.ndarray, np.ndarray]:
+        """(vertices, indices): the soup with each distinct row once, what the raster pass
+        uploads and draws indexed (`index_soup`); made on first use, kept with the mesh."""
+        return index_soup(self.vertices)
+
+
+def row_hash(words: np.ndarray) -> np.ndarray:
+    """A 64-bit hash of each row of unsigned integers (FNV-style: the multiplication wraps)."""
+    key = np.zeros(len(words), np.uint64)
+    with np.errstate(over="ignore"):
+        for column in words.T:
+            key = (key ^ column.astype(np.uint64)) * np.uint64(0x100000001B3)
+    return key
+
+
+def index_soup(soup: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, indices): `vertices[indices]` is the soup bit for bit, each distinct row
+    drawn once. The vertices come in the order of their first use, so the rasterizer's vertex
+    cache finds a shared corner again while it is still there: on lavapipe a 1M-triangle
+    sphere rasterizes in about 0.7x the soup's time this way, and in 1.6x with the vertices
+    sorted by value instead (docs/benchmarks.md). Rows are grouped by a hash of their bits
+    and then compared whole, so a hash collision costs a duplicate row, never a wrong one."""
+    words = np.ascontiguousarray(soup, dtype=np.float32).view(np.uint32)
+    if words.shape[1] % 2 == 0:
+        words = words.view(np.uint64)  # half as many columns to hash and compare
+    key = row_hash(words)
+    order = np.argsort(key, kind="stable")  # equal rows next to each other, first use first
+    ordered, keys = words[order], key[order]
+    starts = np.ones(len(order), bool)
+    starts[1:] = (keys[1:] != keys[:-1]) | np.any(ordered[1:] != ordered[:-1], axis=1)
+    first_use = order[starts]  # per distinct row: the soup row that first uses it
+    rank = np.empty(len(first_use), np.int64)
+    rank[np.argsort(first_use)] = np.arange(len(first_use))  # first-use order
+    indices = np.empty(len(order), np.uint32)
+    indices[order] = rank[np.cumsum(starts) - 1]
+    vertices = np.empty((len(first_use), soup.shape[1]), np.float32)
+    vertices[rank] = soup[first_use]
+    return vertices, indices
 
 
 def box_frame(bounds: np.ndarray) -> tuple[np.ndarray, float]:

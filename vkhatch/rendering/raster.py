@@ -21,7 +21,7 @@ from vkhatch.gpu.graphics import GraphicsPipeline, RenderTarget, VertexAttribute
 from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, DescriptorSet
 from vkhatch.gpu.std140 import layout_of, pack, uniform
-from vkhatch.graph.gbuffer import GBuffer
+from vkhatch.graph.gbuffer import CHANNELS, GBuffer
 from vkhatch.model.camera import Camera
 from vkhatch.model.mesh import VERTEX_ATTRIBUTES, VERTEX_FLOATS, MeshData, box_frame
 from vkhatch.textures.resample import cutout_mip_chain, mip_chain
@@ -94,12 +94,16 @@ class _MeshSlot:
     def __init__(self, ctx, mesh: MeshData, cutout: bool = False) -> None:
         """`cutout`: the texture's alpha cuts the surface out (a billboard's drawing)."""
         self.mesh = mesh  # held so that id(mesh) stays this mesh's
-        data = mesh.vertices
-        self.vertex_count = len(data)
+        vertices, indices = mesh.indexed  # each shared corner once: drawn indexed
+        self.index_count = len(indices)
         self.vertex_buffer = Buffer(
-            ctx, data.nbytes, vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
+            ctx, vertices.nbytes, vk.VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
         )
-        upload_buffer(ctx, self.vertex_buffer, data)
+        upload_buffer(ctx, self.vertex_buffer, vertices)
+        self.index_buffer = Buffer(
+            ctx, indices.nbytes, vk.VK_BUFFER_USAGE_INDEX_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
+        )
+        upload_buffer(ctx, self.index_buffer, indices)
         self.texture: Image | None = None
         if mesh.texture is not None:
             chain = cutout_mip_chain if cutout else mip_chain
@@ -107,6 +111,7 @@ class _MeshSlot:
 
     def close(self) -> None:
         self.vertex_buffer.close()
+        self.index_buffer.close()
         if self.texture is not None:
             self.texture.close()
 
@@ -208,6 +213,8 @@ class GBufferRaster:
             attributes=vertex_attributes(),
             bindings=list(BINDINGS),
             cull_back=cull_back,
+            # WRITES_<CHANNEL>: the shader computes only the channels this target attaches.
+            fragment_constants={c.location: c.name in self.gbuffer.channels for c in CHANNELS.values()},
         )
 
     def retarget(self) -> None:
@@ -349,7 +356,8 @@ class GBufferRaster:
                 cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.layout, 0, 1, [slot.descriptors.handle], 0, None
             )
             vk.vkCmdBindVertexBuffers(cmd, 0, 1, [slot.mesh.vertex_buffer.handle], [0])
-            vk.vkCmdDraw(cmd, slot.mesh.vertex_count, 1, 0, 0)
+            vk.vkCmdBindIndexBuffer(cmd, slot.mesh.index_buffer.handle, 0, vk.VK_INDEX_TYPE_UINT32)
+            vk.vkCmdDrawIndexed(cmd, slot.mesh.index_count, 1, 0, 0, 0)
         self.target.end(cmd)
 
     def close(self) -> None:

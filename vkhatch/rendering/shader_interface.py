@@ -141,6 +141,10 @@ def gbuffer_headers() -> dict[str, str]:
     layout = [GENERATED_NOTE.format(source="vkhatch/graph/gbuffer.py: CHANNELS").rstrip()]
     for c in CHANNELS.values():
         layout.append(f"#define GBUFFER_{c.name.upper()} {c.location}  // {c.format}: {c.meaning}")
+    layout.append("// Whether the render pass attaches a channel (specialization constants, one per location:")
+    layout.append("// the raster pass sets them from the planned channels, so nothing unplanned is computed).")
+    for c in CHANNELS.values():
+        layout.append(f"layout(constant_id = {c.location}) const bool WRITES_{c.name.upper()} = true;")
     camera = [
         GENERATED_NOTE.format(source="vkhatch/rendering/raster.py: CameraParams").rstrip(),
         layout_of(CameraParams).glsl("Camera", CAMERA_BINDING, "camera"),
