@@ -19,20 +19,23 @@ const ivec2 DIRECTIONS[8] = ivec2[8](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ive
 const float NO_EDGE = 1e9;
 const int TILE = int(TILE_SIZE);
 
-// Whether a tile within reach of this pixel's tile holds a boundary or a crease sharper than
-// the crease angle, or has no covered pixel (glsl/edge_tiles.comp, run after each
-// classification): if none does, no walk from here can find an edge; the pixel stays as it is.
-bool edge_within_reach(ivec2 pixel, ivec2 size) {
-    ivec2 tiles = (size + ivec2(TILE - 1)) / TILE;
-    ivec2 tile = pixel / TILE;
-    int r = (params.reach + TILE - 1) / TILE;
+// Whether tile `t` may hold an edge a walk stops at: it holds a boundary pair or a crease
+// sharper than the crease angle, or has no covered pixel (glsl/edge_tiles.comp, run after
+// each classification; a tile not looked at may hold a silhouette).
+bool tile_may_hold_edge(int t, int total, uint crease) {
+    return edge_tiles.words[t] != COVERED_TILE || edge_tiles.words[total + t] < crease;
+}
+
+// Whether a tile of the rectangle from tile a to tile b (inclusive, clamped to the grid) may
+// hold an edge. A pair of pixels is recorded in the tile of one of them, so a walk whose
+// pixels all lie in tiles that hold none finds no edge.
+bool edge_in_tiles(ivec2 a, ivec2 b, ivec2 tiles, uint crease) {
+    ivec2 lo = clamp(min(a, b), ivec2(0), tiles - 1);
+    ivec2 hi = clamp(max(a, b), ivec2(0), tiles - 1);
     int total = tiles.x * tiles.y;
-    uint crease = ordered_float(params.cos_crease);
-    for (int y = max(tile.y - r, 0); y <= min(tile.y + r, tiles.y - 1); ++y) {
-        for (int x = max(tile.x - r, 0); x <= min(tile.x + r, tiles.x - 1); ++x) {
-            int i = y * tiles.x + x;
-            uint flags = edge_tiles.words[i];  // a tile not looked at may hold a silhouette
-            if (flags != COVERED_TILE || edge_tiles.words[total + i] < crease) return true;
+    for (int y = lo.y; y <= hi.y; ++y) {
+        for (int x = lo.x; x <= hi.x; ++x) {
+            if (tile_may_hold_edge(y * tiles.x + x, total, crease)) return true;
         }
     }
     return false;
@@ -41,7 +44,13 @@ bool edge_within_reach(ivec2 pixel, ivec2 size) {
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
-    if (any(greaterThanEqual(pixel, size)) || !edge_within_reach(pixel, size) || !pass_in_group(pixel)) return;
+    ivec2 tiles = (size + ivec2(TILE - 1)) / TILE;
+    ivec2 tile = pixel / TILE;
+    uint cos_crease_code = ordered_float(params.cos_crease);
+    ivec2 reach_tiles = ivec2((params.reach + TILE - 1) / TILE);
+    // No tile within reach may hold an edge (most of a mesh's tiles): nothing to draw here.
+    if (any(greaterThanEqual(pixel, size)) || !edge_in_tiles(tile - reach_tiles, tile + reach_tiles, tiles, cos_crease_code)
+        || !pass_in_group(pixel)) return;
     vec4 normal = imageLoad(normal_image, pixel);
     if (normal.w <= 0.5) return;
     float depth = imageLoad(depth_image, pixel).r;
@@ -50,6 +59,8 @@ void main() {
     float silhouette = NO_EDGE;  // distance to the nearest silhouette, pixel centre to edge
     float crease = NO_EDGE;
     for (int j = 0; j < 8; ++j) {
+        // A walk through tiles none of which may hold an edge finds none: skip its loads.
+        if (!edge_in_tiles(tile, (pixel + DIRECTIONS[j] * params.reach) / TILE, tiles, cos_crease_code)) continue;
         float step_length = j < 4 ? 1.0 : 1.4142135623730951;
         vec3 n_prev = normal.xyz;  // the edge is looked for between consecutive pixels of the walk
         float d_prev = depth;

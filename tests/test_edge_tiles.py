@@ -1,6 +1,8 @@
 """The edge tiles (glsl/edge_tiles.comp, vkhatch/graph/edges.py): where the outline pass may
-find an edge. The GPU's tiles match their twin, skipping the others changes no pixel, most
-tiles are skipped, and a twin that leaves out the diagonal pairs is caught."""
+find an edge, and the near-edge tiles (glsl/near_edge_tiles.comp) the outline pass is
+dispatched over. The GPU's tiles match their twins, skipping the others changes no pixel,
+most tiles are skipped, a wider outline or a smaller crease angle lists more tiles, and
+twins that leave out the diagonal pairs or a ring of tiles are caught."""
 
 from __future__ import annotations
 
@@ -69,10 +71,13 @@ def test_skipping_the_tiles_without_edges_changes_no_pixel(gpu):
             flags[y, x] == tile_twins.COVERED_TILE and not least[y, x] < np.cos(np.radians(60.0)) for x, y in covered
         )
         assert quiet > 0.5 * len(covered)
+        assert renderer.dispatched["outline"] < 0.75 * len(covered)  # the near-edge tiles only
         renderer.tiles.edges.write(np.ones(2 * renderer.tiles.total, np.uint32))  # boundaries everywhere
+        every = renderer.tiles.covered.read(np.uint32, count=4 + len(covered))
+        renderer.tiles.near_edge.write(every)  # and every covered tile near one
         renderer.set_lights(renderer.lights)  # a frame of compute passes only: the tiles are kept
         walked = renderer.render()
-        assert "classify" not in renderer.timings_ms
+        assert "classify" not in renderer.timings_ms and renderer.dispatched["outline"] == len(covered)
     assert np.array_equal(skipped, walked)
 
 
@@ -125,3 +130,52 @@ def test_a_renderer_that_gains_object_ids_finds_object_borders(gpu):
     with Renderer((160, 120), context=gpu) as fresh:
         fresh.set_scene(scene)
         assert np.array_equal(picture, fresh.render())
+
+
+def assert_near_edge_matches_twin(renderer: Renderer, twin=tile_twins.near_edge_tiles) -> None:
+    flags, least = renderer.tiles.edge_tiles()
+    radius, cos_crease = renderer.graph.near_edge
+    expected = twin(flags, least, radius, cos_crease)
+    found = renderer.tiles.tiles("near_edge")
+    assert found == expected, f"{len(found ^ expected)} near-edge tiles differ"
+
+
+@pytest.mark.parametrize("name", ["teapot", "teapot_side", "knot"])
+def test_the_near_edge_tiles_match_their_twin(gpu, name):
+    scene = BY_NAME[name]
+    with Renderer(scene.size, context=gpu, style=HATCH) as renderer:
+        use_stored(renderer, load_gbuffer(DATA / f"gbuffer_{scene.name}.npz"))
+        renderer.render()
+        assert_near_edge_matches_twin(renderer)
+        assert renderer.dispatched["outline"] == len(renderer.tiles.tiles("near_edge"))
+
+
+def test_a_twin_missing_a_ring_of_near_edge_tiles_is_caught(gpu):
+    scene = BY_NAME["teapot"]
+    with Renderer(scene.size, context=gpu, style=HATCH) as renderer:
+        use_stored(renderer, load_gbuffer(DATA / f"gbuffer_{scene.name}.npz"))
+        renderer.render()
+        narrower = lambda flags, least, radius, cos: tile_twins.near_edge_tiles(flags, least, radius - 1, cos)  # noqa: E731
+        with pytest.raises(AssertionError, match="near-edge tiles differ"):
+            assert_near_edge_matches_twin(renderer, narrower)
+
+
+def test_a_wider_outline_or_a_smaller_crease_angle_lists_more_tiles(gpu):
+    """Restyled to lines much wider (a walk reaches farther) or creases at a smaller angle,
+    the classification runs again (not the raster pass), the near-edge list grows and
+    matches its twin, and the picture is a fresh renderer's."""
+    size = (640, 360)
+    with Renderer(size, context=gpu, style=HATCH) as renderer:
+        renderer.set_mesh(None)
+        renderer.render()
+        before = renderer.dispatched["outline"]
+        for change in ({"outline_width": 40.0}, {"crease_angle": 5.0}):  # walks of 3 tiles, not 1
+            style = dataclasses.replace(HATCH, **change)
+            restyled = renderer.render(style=style)
+            assert "classify" in renderer.timings_ms and "raster" not in renderer.timings_ms, change
+            assert renderer.dispatched["outline"] > before, change
+            assert_near_edge_matches_twin(renderer)
+            with Renderer(size, context=gpu, style=style) as fresh:
+                fresh.set_mesh(None)
+                assert np.array_equal(restyled, fresh.render()), change
+            renderer.render(style=HATCH)

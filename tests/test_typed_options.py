@@ -69,6 +69,6 @@ def test_a_pass_with_an_unknown_tile_kind_is_refused_when_defined():
 
     class Fine(ComputePass):
         name = "fine"
-        tiles = TILE_KINDS[-1]
+        tiles = "all"
 
-    assert Fine.tiles == "all"
+    assert Fine.tiles == "all" and set(TILE_KINDS) == {"covered", "background", "all", "near_edge"}

@@ -53,3 +53,34 @@ class EdgeTilesPass(ComputePass):
 
     def variant(self) -> dict:
         return {HAS_IDS.name: self.has_ids}
+
+
+NEAR_EDGE_TILES = BufferSlot("near_edge_tiles", "uvec4 tile_count; uint tile_list[];", "read_write")
+RADIUS = Constant("RADIUS", "int", 1)
+COS_CREASE = Constant("COS_CREASE", "float", 1.0)
+
+
+@register_pass
+class NearEdgeTilesPass(ComputePass):
+    """The tiles near an edge (glsl/near_edge_tiles.comp): the covered tiles within `radius`
+    tiles of one that may hold an edge (a boundary pair, two normals whose cosine is below
+    `cos_crease`, or no covered pixel), listed for the passes dispatched over "near_edge"
+    tiles (the outline pass). Run by the graph after the edge tiles, with the largest radius
+    and cosine the frame's passes ask for (`ComputePass.near_edge`). Twin:
+    vkhatch/reference/tiles.py (near_edge_tiles)."""
+
+    name = "near_edge_tiles"
+    shader = "near_edge_tiles"
+    images = (channel("normal"),)
+    buffers = (EDGE_TILES, NEAR_EDGE_TILES)
+    constants = (RADIUS, COS_CREASE)
+    tiles = "all"
+    twin = "vkhatch.reference.tiles:near_edge_tiles"
+    stage = None  # run by the graph after the edge tiles, not planned
+
+    def __init__(self, ctx, style, radius: int = 1, cos_crease: float = 1.0) -> None:
+        super().__init__(ctx, style)
+        self.radius, self.cos_crease = radius, cos_crease
+
+    def variant(self) -> dict:
+        return {RADIUS.name: self.radius, COS_CREASE.name: float(self.cos_crease)}

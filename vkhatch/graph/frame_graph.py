@@ -45,7 +45,7 @@ from vkhatch.gpu.pipelines import (
 )
 from vkhatch.gpu.std140 import pack
 from vkhatch.graph.classify import ClassifyPass
-from vkhatch.graph.edges import EDGE_TILES, EdgeTilesPass
+from vkhatch.graph.edges import EDGE_TILES, EdgeTilesPass, NearEdgeTilesPass
 from vkhatch.graph.gbuffer import CHANNELS, GBuffer, compute_spirv
 from vkhatch.graph.pass_interface import (
     GROUP,
@@ -147,8 +147,11 @@ class FrameGraph:
         # since it last ran (a frame that newly binds them must run it before its passes).
         self.edges_wanted = False
         self.classify_needed = False
-        self._edges_recorded: tuple[bool, bool] | None = None  # (edges, object ids) of the recorded classification
+        # (edges, object ids, near-edge radius and cosine) of the recorded classification
+        self._edges_recorded: tuple | None = None
+        self.near_edge: tuple[int, float] | None = None  # the near-edge list's (radius, crease cosine); None: no list
         self._edge_pipelines: dict[bool, ComputePipeline] = {}
+        self._near_edge_pipelines: dict[tuple[int, float], ComputePipeline] = {}
         self._record_classify()
 
     # -- building -----------------------------------------------------------------------------
@@ -180,10 +183,13 @@ class FrameGraph:
         self._passes = list(passes)
         self._allocate_transients(ordered)
         edges = any(EDGE_TILES in p.buffers for p in ordered)
-        if (edges, "object_id" in self.gbuffer.images) != self._edges_recorded:  # or the G-buffer grew ids
-            self.edges_wanted = edges
+        # The classification changes with the edge tiles wanted or the object ids (the G-buffer
+        # grew them): record and run it again. (The near-edge list's reach: write_params.)
+        near = self.near_edge if any(p.tiles == "near_edge" for p in ordered) else None
+        if (edges, "object_id" in self.gbuffer.images, near) != self._edges_recorded:
+            self.edges_wanted, self.near_edge = edges, near
             self._record_classify()
-            self.classify_needed = edges
+            self.classify_needed = self.edges_wanted
         self.nodes = []
         for p in ordered:
             if id(p) not in self._params and p.Params is not None:
@@ -363,7 +369,7 @@ class FrameGraph:
             memory_barrier(cmd, COMPUTE | INDIRECT, TRANSFER,
                            vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT,
                            vk.VK_ACCESS_TRANSFER_WRITE_BIT)  # fmt: skip
-            for buffer in (self.tiles.covered, self.tiles.background):
+            for buffer in (self.tiles.covered, self.tiles.background, self.tiles.near_edge):
                 vk.vkCmdUpdateBuffer(cmd, buffer.handle, 0, vk.ffi.sizeof(args), args)
             for group in range(self.classify.group_count):
                 offset = group * self.tiles.group_stride
@@ -381,8 +387,12 @@ class FrameGraph:
             if self.edges_wanted:  # over the covered tiles the classification just listed
                 self._edge_pipeline().dispatch_indirect(cmd, self.tiles.covered, 0)
                 memory_barrier(cmd, COMPUTE, COMPUTE, vk.VK_ACCESS_SHADER_WRITE_BIT, SHADER_RW)
+            if self.near_edge is not None:  # then the covered tiles near what it found
+                self._near_edge_pipeline(*self.near_edge).dispatch(cmd, self.tiles.columns, self.tiles.rows)
+                memory_barrier(cmd, COMPUTE, COMPUTE | INDIRECT, vk.VK_ACCESS_SHADER_WRITE_BIT,
+                               vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_INDIRECT_COMMAND_READ_BIT)  # fmt: skip
             self.classify_queries.write(cmd, 1)
-        self._edges_recorded = (self.edges_wanted, "object_id" in self.gbuffer.images)
+        self._edges_recorded = (self.edges_wanted, "object_id" in self.gbuffer.images, self.near_edge)
 
     def _edge_pipeline(self) -> ComputePipeline:
         """The edge-tiles pipeline for this G-buffer (reading object ids where it has them)."""
@@ -394,6 +404,16 @@ class FrameGraph:
             constants[TILED_CONSTANT_ID] = True
             pipeline = self._make_pipeline(edges, constants)
             self._edge_pipelines[has_ids] = pipeline
+        return pipeline
+
+    def _near_edge_pipeline(self, radius: int, cos_crease: float) -> ComputePipeline:
+        """The near-edge list's pipeline for a radius in tiles and a crease cosine."""
+        pipeline = self._near_edge_pipelines.get((radius, cos_crease))
+        if pipeline is None:
+            near = NearEdgeTilesPass(self.ctx, None, radius=radius, cos_crease=cos_crease)
+            constants = {near.constant_ids()[k]: v for k, v in near.variant().items()}
+            pipeline = self._make_pipeline(near, constants)
+            self._near_edge_pipelines[(radius, cos_crease)] = pipeline
         return pipeline
 
     def _record_frame(self) -> None:
@@ -437,10 +457,20 @@ class FrameGraph:
     def write_params(self, frame: FrameInputs | Callable[[ComputePass], FrameInputs]) -> None:
         """Pack every pass's parameters for a frame (after a light, style or camera change);
         `frame` may be a function giving each pass its inputs (a scene's groups)."""
+        wanted = []
         for node in self.nodes:
+            inputs = frame(node.compute_pass) if callable(frame) else frame
             if node.params is not None:
-                inputs = frame(node.compute_pass) if callable(frame) else frame
                 node.params.write(pack(node.compute_pass.params(inputs)))
+            if node.compute_pass.tiles == "near_edge":
+                wanted.append(node.compute_pass.near_edge(inputs))
+        # The near-edge list serves every pass over it: the widest reach, the smallest crease
+        # angle. A wider outline or a new crease angle lists the tiles again (the classification).
+        near = (max(r for r, _ in wanted), max(c for _, c in wanted)) if wanted else None
+        if near != self.near_edge:
+            self.near_edge = near
+            self._record_classify()
+            self.classify_needed = True
 
     def timings_ms(self) -> dict[str, float]:
         """GPU time of every pass of the last frame, and of the readback copy."""
@@ -465,10 +495,15 @@ class FrameGraph:
         return self.readback.read_rgb(*self.picture_size)
 
     def close(self) -> None:
-        for pipeline in (*self._pipelines.values(), *self._edge_pipelines.values()):
+        for pipeline in (
+            *self._pipelines.values(),
+            *self._edge_pipelines.values(),
+            *self._near_edge_pipelines.values(),
+        ):
             pipeline.close()
         self._pipelines.clear()
         self._edge_pipelines.clear()
+        self._near_edge_pipelines.clear()
         resources = [
             *self._params.values(), *self.images.values(), *self._placeholders.values(),
             self.classify_pipeline, self.classify_command, self.classify_queries,

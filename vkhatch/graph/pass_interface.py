@@ -40,7 +40,9 @@ from vkhatch.graph.gbuffer import CHANNELS
 
 TILES_BINDING, PARAMS_BINDING, FIRST_RESOURCE_BINDING = 0, 1, 2
 OUTPUT = "color"  # the image the frame reads back
-TileKind = Literal["covered", "background", "all"]  # which tiles a pass is dispatched over
+# Which tiles a pass is dispatched over; "near_edge": the covered tiles within the pass's
+# near_edge_radius of a tile that may hold an edge (vkhatch/graph/edges.py), for every group.
+TileKind = Literal["covered", "background", "all", "near_edge"]
 TILE_KINDS: tuple[str, ...] = get_args(TileKind)
 
 
@@ -246,6 +248,12 @@ class ComputePass:
     def variant(self) -> dict[str, bool | int | float]:
         """Specialization constants by name (defaults for any left out)."""
         return {}
+
+    def near_edge(self, frame: FrameInputs) -> tuple[int, float]:
+        """A tiles="near_edge" pass: (radius, cosine) for a frame: how many tiles around a tile
+        that may hold an edge it must run over (it walks at most that far), and the cosine
+        below which two neighbouring normals make an edge for it."""
+        raise NotImplementedError(f"pass {self.name} runs over the near-edge tiles but says not how near")
 
     def params(self, frame: FrameInputs):
         """The Params instance for a frame (None if the pass has no Params)."""

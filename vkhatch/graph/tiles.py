@@ -46,6 +46,7 @@ class TileLists:
         self.group = Buffer(ctx, 16, self.USAGE, host=True)  # grown by ensure_groups
         # Per tile: boundary flags, then the smallest normal cosine (vkhatch/graph/edges.py).
         self.edges = Buffer(ctx, 8 * self.columns * self.rows, self.USAGE, host=True)
+        self.near_edge = Buffer(ctx, size, self.USAGE, host=True)  # the covered tiles near an edge
 
     @property
     def total(self) -> int:
@@ -72,16 +73,19 @@ class TileLists:
         self.object_groups.write(table)
 
     def list_for(self, kind: str, group: int | None = None) -> Buffer | BufferRange:
+        if kind == "near_edge":  # one list for every group: a group's pass keeps its own pixels
+            return self.near_edge
         if group is not None:
             return BufferRange(self.group, group * self.group_stride, self.group_stride)
         if kind not in ("covered", "background"):  # "all" is a grid, not a list
-            raise DeviceError(f"no tile list of kind {kind!r}: the lists are covered and background")
+            raise DeviceError(f"no tile list of kind {kind!r}: the lists are covered, background and near_edge")
         return self.covered if kind == "covered" else self.background
 
     def buffer(self, name: str) -> Buffer:
         """A buffer the classification pass writes or reads, by its slot name."""
         return {"covered_tiles": self.covered, "background_tiles": self.background, "group_tiles": self.group,
-                "object_groups": self.object_groups, "edge_tiles": self.edges}[name]  # fmt: skip
+                "object_groups": self.object_groups, "edge_tiles": self.edges,
+                "near_edge_tiles": self.near_edge}[name]  # fmt: skip
 
     def located(self, kind: str, group: int | None) -> tuple[Buffer, int]:
         where = self.list_for(kind, group)
@@ -110,5 +114,5 @@ class TileLists:
         return words[: self.total].reshape(shape), least.reshape(shape)
 
     def close(self) -> None:
-        for buffer in (self.covered, self.background, self.object_groups, self.group, self.edges):
+        for buffer in (self.covered, self.background, self.object_groups, self.group, self.edges, self.near_edge):
             buffer.close()

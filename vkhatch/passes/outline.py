@@ -38,7 +38,7 @@ from vkhatch.graph.pass_interface import (
     channel,
 )
 from vkhatch.graph.registry import register_pass
-from vkhatch.model.effects import DEPTH_JUMP, LIT_THINNING, NOISE_PER_REPEAT, line_width, reach
+from vkhatch.model.effects import DEPTH_JUMP, LIT_THINNING, NOISE_PER_REPEAT, WORKGROUP, line_width, reach
 from vkhatch.passes.params import (
     FLAG_SHADES_OF_BASE,
     FLAG_SURFACE_FROM_BASE,
@@ -88,6 +88,8 @@ class OutlinePass(ComputePass):
     borders_from_object_ids = True
 
     object_borders = False  # scenes of several objects: borders between objects are silhouettes
+    # Only the tiles near an edge (vkhatch/graph/edges.py): from the others no walk finds one.
+    tiles = "near_edge"
 
     @classmethod
     def wanted(cls, style, request: FrameRequest) -> bool:
@@ -112,6 +114,11 @@ class OutlinePass(ComputePass):
     def reads_for(cls, style, **options) -> tuple[str, ...]:
         base = ("base_color",) if style.colours.surface == "base" else ()
         return ("normal", "depth", "uv", *base, OUTPUT)
+
+    def near_edge(self, frame: FrameInputs) -> tuple[int, float]:
+        """The tiles a walk crosses at most (its reach), and the crease cosine: as `params` has them."""
+        params = self.params(frame)
+        return -(-params.reach // WORKGROUP), params.cos_crease
 
     def params(self, frame: FrameInputs) -> OutlineParams:
         style = frame.style

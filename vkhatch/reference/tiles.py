@@ -109,3 +109,22 @@ def edge_tiles(
     smallest = padded_l.reshape(rows, tile, columns, tile).min(axis=(1, 3)).astype(np.float64)
     smallest[np.isinf(smallest) | (smallest >= LEAST_CREASE_COS)] = np.nan  # never a crease: not recorded
     return flags, smallest
+
+
+def near_edge_tiles(flags: np.ndarray, least: np.ndarray, radius: int, cos_crease: float) -> set[tuple[int, int]]:
+    """Twin of glsl/near_edge_tiles.comp: the covered (x, y) tiles within `radius` tiles
+    (a square) of one that may hold an edge: flags other than COVERED_TILE alone (a boundary
+    pair, or no covered pixel), or a smallest cosine below `cos_crease` (compared in float32,
+    as the shader compares; `flags` and `least` as edge_tiles gives them)."""
+    with np.errstate(invalid="ignore"):
+        crease = ~np.isnan(least) & (least.astype(np.float32) < np.float32(cos_crease))
+    may = (flags != COVERED_TILE) | crease
+    rows, columns = flags.shape
+    padded = np.zeros((rows + 2 * radius, columns + 2 * radius), bool)
+    padded[radius : radius + rows, radius : radius + columns] = may
+    near = np.zeros_like(may)
+    for dy in range(2 * radius + 1):
+        for dx in range(2 * radius + 1):
+            near |= padded[dy : dy + rows, dx : dx + columns]
+    chosen = near & ((flags & COVERED_TILE) != 0)
+    return {(int(x), int(y)) for y, x in zip(*np.nonzero(chosen), strict=True)}
