@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Installs what vkhatch needs on Debian 12, skipping what is already there:
 #   Debian packages: Mesa lavapipe (CPU Vulkan) and the Vulkan loader, the Khronos
-#   validation layers (tests), glslang (shader build step), Python venv support;
+#   validation layers (tests), glslang (shader build step), Python venv support, Chromium and
+#   its WebDriver (the viewer's browser tests, tests/test_viewer_browser.py);
 #   then a virtual environment in .venv with vkhatch installed editable plus its test tools,
 #   and lavapipe from Mesa >= 25 beside the system's (tools/install_lavapipe.sh).
 # Run as root (or with sudo available). Safe to run again: it only installs what is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(mesa-vulkan-drivers libvulkan1 vulkan-validationlayers glslang-tools)
+packages=(mesa-vulkan-drivers libvulkan1 vulkan-validationlayers glslang-tools chromium chromium-driver)
 command -v python3 >/dev/null 2>&1 || packages+=(python3)
 python3 -c "import ensurepip, venv" >/dev/null 2>&1 || packages+=(python3-venv)
 

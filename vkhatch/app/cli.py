@@ -319,6 +319,24 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
     plan.add_argument("--quality", choices=tuple(QUALITIES), default=None, help="a quality preset")
+    view = commands.add_parser("view", help="an interactive viewer in the browser (docs/viewer.md)")
+    view.add_argument("scene", nargs="?", help="a mesh file or a .toml scene file (default: the Utah teapot)")
+    view.add_argument(
+        "--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1, this machine only)"
+    )
+    view.add_argument("--port", type=int, default=8765, help="port to listen on (default: 8765; 0: any free port)")
+    view.add_argument("--size", default="640x360", help="the picture's first size, WIDTHxHEIGHT (default: 640x360)")
+    view.add_argument(
+        "--style",
+        action="append",
+        help="a preset or a .toml style file the page may pick (repeatable; the first is shown first); "
+        "the page reads no other file",
+    )
+    view.add_argument("--max-pages", type=int, default=4, help="pages open at once (default: 4)")
+    view.add_argument("--no-browser", action="store_true", help="print the address only; open no browser")
+    view.add_argument(
+        "--device", default=None, help="Vulkan device index or part of its name or driver (default: newest lavapipe)"
+    )
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     commands.add_parser("formats", help="list the mesh formats this installation reads")
     return parser
@@ -658,6 +676,26 @@ def run_batch(args: argparse.Namespace) -> int:
     return EXIT_SOME_FAILED if summary.failed else 0
 
 
+def run_view(args: argparse.Namespace) -> None:
+    """`vkhatch view`: serve the viewer until interrupted (vkhatch/app/viewer)."""
+    from vkhatch.app.viewer.server import MAX_PAGES, Viewer, serve
+    from vkhatch.app.viewer.state import MAX_SIDE, MIN_SIDE, ViewSource
+
+    size = parse_size_arg(args.size)
+    if not all(MIN_SIDE <= side <= MAX_SIDE for side in size):
+        raise InputError(f"--size must be from {MIN_SIDE} to {MAX_SIDE} pixels per side, got {size[0]}x{size[1]}")
+    if not 0 <= args.port <= 65535:
+        raise InputError(f"--port must be from 0 to 65535, got {args.port}")
+    if not 1 <= args.max_pages <= 64:
+        raise InputError(f"--max-pages must be from 1 to 64, got {args.max_pages}")
+    source = ViewSource(args.scene, args.style or [])
+    viewer = Viewer(source, size=size, max_pages=args.max_pages or MAX_PAGES, device=args.device)
+    try:
+        serve(viewer, args.host, args.port, open_browser=not args.no_browser)
+    except OSError as exc:  # the port is taken, the host is not this machine's
+        raise InputError(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}") from None
+
+
 def report_validation_messages() -> None:
     """With VKHATCH_VALIDATION=1, show what the validation layer reported."""
     for message in validation.take_all():
@@ -711,6 +749,9 @@ def run_command(args: argparse.Namespace) -> int:
                 print(device.line() + ("  <- default" if device.index == default else ""))
         elif args.command == "formats":
             print_formats()
+        elif args.command == "view":
+            with interrupt_on_sigterm():
+                run_view(args)
         elif args.command == "turntable":
             with interrupt_on_sigterm():
                 run_turntable(args)

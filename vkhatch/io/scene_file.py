@@ -129,6 +129,81 @@ def load_scene(path: str | Path) -> Scene:
     return _SceneReader(path, where).scene(data)
 
 
+def _absolute(value: object, folder: Path, names: tuple[str, ...]) -> object:
+    """A file name as the reader resolves it (relative to the scene file), made absolute;
+    built-in names and anything not a string stay as they are."""
+    if not isinstance(value, str) or not value or value in names:
+        return value
+    return str((folder / value).resolve())
+
+
+def _absolute_style(value: object, folder: Path) -> object:
+    if isinstance(value, str):
+        return _absolute(value, folder, tuple(PRESETS))
+    if not isinstance(value, dict):
+        return value
+    table = dict(value)
+    if isinstance(table.get("strokes"), list):  # as style_from_table's _stroke_entry tells files from names
+        table["strokes"] = [
+            str((folder / e).resolve()) if isinstance(e, str) and (e.lower().endswith(".png") or "/" in e) else e
+            for e in table["strokes"]
+        ]
+    brush = table.get("brush")
+    if isinstance(brush, dict) and isinstance(brush.get("shapes"), list):
+        table["brush"] = {**brush, "shapes": _absolute_style({"strokes": brush["shapes"]}, folder)["strokes"]}
+    return table
+
+
+def scene_data(path: str | Path) -> dict:
+    """A TOML scene file's table with every file it names made absolute (meshes, style files,
+    stroke and brush images, billboard drawings and normal maps), so the table reads the
+    same from anywhere (`SceneData`; `vkhatch view` saves such tables)."""
+    path = Path(path)
+    data = read_toml(path, "scene file")
+    if "object" not in data and "billboard" not in data:
+        hint = " (it looks like a style file: give it with --style)" if set(data) <= FILE_KEYS else ""
+        raise InputError(f"scene file {str(path)!r} has no [[object]] or [[billboard]] tables{hint}")
+    folder = path.parent
+    for key, files in (("object", {"mesh": BUILT_IN_MESHES}), ("billboard", {"image": BUILT_IN_DRAWINGS,
+                                                                              "shape": ("auto", "vase")})):  # fmt: skip
+        tables = data.get(key)
+        if not isinstance(tables, list):
+            continue
+        for table in tables:
+            if not isinstance(table, dict):
+                continue
+            for name, built_in in files.items():
+                if name in table:
+                    table[name] = _absolute(table[name], folder, built_in)
+            if "style" in table:
+                table["style"] = _absolute_style(table["style"], folder)
+    return data
+
+
+def style_file_table(path: str | Path) -> dict:
+    """A style file's keys with its stroke and brush images made absolute: an inline `style`
+    table of a scene file anywhere draws what the file draws."""
+    path = Path(path)
+    table = _absolute_style(read_toml(path, "style file"), path.parent)
+    load_style_file(path)  # a bad style file is refused here, naming the file
+    return table
+
+
+class SceneData:
+    """Scenes from scene-file tables, read again and again (`vkhatch view`): each mesh and
+    style file is loaded once, so an unchanged mesh stays the same MeshData (no new raster
+    work). The tables' relative file names are read against `folder`."""
+
+    def __init__(self, where: str, folder: Path = Path(".")) -> None:
+        self.where = where
+        self._reader = _SceneReader(folder / "scene.toml", where)
+
+    def scene(self, data: dict) -> Scene:
+        if "object" not in data and "billboard" not in data:
+            raise InputError(f"{self.where} has no [[object]] or [[billboard]] tables")
+        return self._reader.scene(data)
+
+
 def is_scene_file(path: Path) -> bool:
     """Whether `path` names a scene file by its extension (.toml, .glb, .gltf)."""
     return path.suffix.lower() in (".toml", *GLTF_SUFFIXES)

@@ -1,0 +1,150 @@
+"""One viewer page: its renderer, in a worker thread of its own.
+
+Render work is blocking device work, so it runs off the event loop, in the session's one
+worker thread (a renderer is not thread-safe: one frame at a time). Requests coalesce: a
+page that asks faster than frames come gets the newest state rendered next, never a queue
+of stale ones (`Session.request`).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import time
+from collections.abc import Awaitable, Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from vkhatch.app.viewer.state import ViewSource, ViewState, style_values
+from vkhatch.plan.scene import explain_scene, scene_quality
+from vkhatch.rendering.renderer import Renderer
+
+JPEG_QUALITY = 85
+
+
+def encode_png(image: np.ndarray) -> bytes:
+    """PNG bytes as `vkhatch render` writes them (imageio), so a saved picture is the same file."""
+    import imageio.v3 as iio
+
+    return iio.imwrite("<bytes>", image, extension=".png")
+
+
+def encode_jpeg(image: np.ndarray) -> bytes:
+    from PIL import Image
+
+    out = io.BytesIO()
+    Image.fromarray(image).save(out, format="JPEG", quality=JPEG_QUALITY)
+    return out.getvalue()
+
+
+@dataclass
+class Frame:
+    """A rendered frame and what the page shows about it."""
+
+    image: np.ndarray
+    wall_ms: float
+    timings_ms: dict[str, float]
+    rasterized: bool
+    plan: list[list]
+    style: dict
+
+    def meta(self) -> dict:
+        return {
+            "ms": round(self.wall_ms, 2),
+            "gpu_ms": round(sum(self.timings_ms.values()), 2),
+            "timings": {k: round(v, 3) for k, v in self.timings_ms.items()},
+            "reran": "raster and compute" if self.rasterized else "compute only",
+            "plan": self.plan,
+            "style_values": self.style,
+            "size": [int(self.image.shape[1]), int(self.image.shape[0])],
+        }
+
+
+class Session:
+    """A page's renderer and its newest request. `send` delivers (meta, payload) to the page."""
+
+    def __init__(self, source: ViewSource, device: str | int | None = None) -> None:
+        self.source = source
+        self.device = device
+        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="vkhatch-view")
+        self.renderer: Renderer | None = None
+        self._key: tuple | None = None  # (size, quality) the renderer was made for
+        self._table: dict | None = None  # the scene table last drawn
+        self._pending: tuple | None = None  # the newest (id, state, moving) not yet rendered
+        self._pump: asyncio.Task | None = None
+        self.frames = 0
+        self.coalesced = 0  # requests replaced by a newer one before they were rendered
+        self.closed = False
+
+    # -- in the worker thread ---------------------------------------------------------
+
+    def render(self, state: ViewState) -> Frame:
+        """Draw `state`: a new renderer only when the size or the supersampling changes;
+        relighting and restyling re-run only the compute passes."""
+        table = self.source.table(state)
+        scene = self.source.scene(table)  # bad values are refused here, before anything changes
+        key = (state.size, scene_quality(scene))
+        if self.renderer is None or key != self._key:
+            self._close_renderer()
+            self.renderer = Renderer(state.size, device=self.device, quality=key[1])
+            self._key, self._table = key, None
+        start = time.perf_counter()
+        renderer = self.renderer
+        if table != self._table:
+            renderer.set_scene(scene)
+            self._table = table
+        image = renderer.render()
+        wall_ms = (time.perf_counter() - start) * 1e3
+        plan = [[row.kind, row.name, row.bytes, row.detail] for row in explain_scene(renderer.scene_plan)]
+        self.frames += 1
+        return Frame(image, wall_ms, dict(renderer.timings_ms), "raster" in renderer.timings_ms, plan,
+                     style_values(scene.objects[0].style))  # fmt: skip
+
+    def _close_renderer(self) -> None:
+        if self.renderer is not None:
+            self.renderer.close()
+            self.renderer = None
+
+    # -- on the event loop ------------------------------------------------------------
+
+    async def run(self, work: Callable, *args):
+        """`work(*args)` in this session's worker thread."""
+        return await asyncio.get_running_loop().run_in_executor(self.executor, work, *args)
+
+    def request(self, request_id: int, state: ViewState, moving: bool, send: Callable[..., Awaitable]) -> None:
+        """Ask for a frame; a request still waiting is replaced (the newest state wins)."""
+        if self._pending is not None:
+            self.coalesced += 1
+        self._pending = (request_id, state, moving)
+        if self._pump is None or self._pump.done():
+            self._pump = asyncio.get_running_loop().create_task(self._frames(send))
+
+    async def _frames(self, send: Callable[..., Awaitable]) -> None:
+        from vkhatch.errors import VkhatchError
+
+        while self._pending is not None and not self.closed:
+            request_id, state, moving = self._pending
+            self._pending = None
+            try:
+                frame = await self.run(self.render, state)
+                payload = await self.run(encode_jpeg if moving else encode_png, frame.image)
+            except VkhatchError as exc:
+                await send({"type": "error", "id": request_id, "message": str(exc)})
+                continue
+            meta = {"type": "frame", "id": request_id, "format": "jpeg" if moving else "png",
+                    "coalesced": self.coalesced, **frame.meta()}  # fmt: skip
+            await send(meta, payload)
+
+    async def close(self) -> None:
+        """Free the renderer (after a frame in flight) and the worker thread."""
+        self.closed = True
+        self._pending = None
+        if self._pump is not None:
+            try:
+                await self._pump
+            except Exception:  # the page is gone: whatever its last frame met is moot
+                pass
+        await self.run(self._close_renderer)
+        self.executor.shutdown(wait=True)
