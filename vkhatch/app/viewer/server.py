@@ -29,7 +29,7 @@ from pathlib import Path
 
 from aiohttp import WSMsgType, web
 
-from vkhatch.app.viewer.session import Session, encode_png
+from vkhatch.app.viewer.session import RenderWorker, Session, encode_png
 from vkhatch.app.viewer.state import MAX_SIDE, MIN_SIDE, STYLE_KEYS, ViewSource, parse_state
 from vkhatch.errors import InputError, VkhatchError
 from vkhatch.model.presets import PRESETS
@@ -52,6 +52,7 @@ class Viewer:
     max_pages: int = MAX_PAGES
     device: str | int | None = None
     sessions: set[Session] = field(default_factory=set)
+    worker: RenderWorker | None = None  # made when the server starts
     refused_pages: int = 0
     errors_sent: int = 0
 
@@ -114,7 +115,7 @@ async def socket(request: web.Request) -> web.WebSocketResponse:
                             "message": f"at most {viewer.max_pages} pages may be open at once: close one"})  # fmt: skip
         await ws.close(code=1013, message=b"too many pages")
         return ws
-    session = Session(viewer.source, viewer.device)
+    session = Session(viewer.source, viewer.worker)
     viewer.sessions.add(session)
     lock = asyncio.Lock()  # a frame's JSON and its bytes go out together
 
@@ -138,8 +139,10 @@ async def socket(request: web.Request) -> web.WebSocketResponse:
                 continue
             await handle(message.data, session, viewer, send)
     finally:
-        viewer.sessions.discard(session)
-        await session.close()
+        try:
+            await session.close()  # the renderer is freed before the page stops counting
+        finally:
+            viewer.sessions.discard(session)
     return ws
 
 
@@ -174,8 +177,19 @@ async def handle(text: str, session: Session, viewer: Viewer, send) -> None:
         await send({"type": "error", "message": f"device error: {exc}"})
 
 
+async def _worker(app: web.Application):
+    """The render worker lives as long as the server: its context closes after the last page."""
+    viewer: Viewer = app[VIEWER_KEY]
+    viewer.worker = RenderWorker(viewer.device)
+    yield
+    for ws_session in list(viewer.sessions):
+        await ws_session.close()
+    await viewer.worker.close()
+
+
 def make_app(viewer: Viewer) -> web.Application:
     app = web.Application(middlewares=[require_token], client_max_size=MAX_MESSAGE)
+    app.cleanup_ctx.append(_worker)
     app[TOKEN_KEY] = viewer.token
     app[VIEWER_KEY] = viewer
     app.router.add_get("/", index)

@@ -1,9 +1,12 @@
-"""One viewer page: its renderer, in a worker thread of its own.
+"""One viewer page (`Session`): its renderer, and the worker thread all render work runs in.
 
-Render work is blocking device work, so it runs off the event loop, in the session's one
-worker thread (a renderer is not thread-safe: one frame at a time). Requests coalesce: a
-page that asks faster than frames come gets the newest state rendered next, never a queue
-of stale ones (`Session.request`).
+Render work is blocking device work, so it runs off the event loop, in the server's one
+worker thread (`RenderWorker`), on one device context all pages share: a renderer is not
+thread-safe and a queue takes one submission at a time, so one frame runs at a time. (A
+thread and a device per page were tried first: every page's lavapipe device starts threads
+of its own, and glibc's per-thread heaps kept the process growing by tens of MiB for every
+few pages opened and closed.) Requests coalesce: a page that asks faster than frames come
+gets the newest state rendered next, never a queue of stale ones (`Session.request`).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vkhatch.app.viewer.state import ViewSource, ViewState, style_values
+from vkhatch.gpu.context import GpuContext
 from vkhatch.plan.scene import explain_scene, scene_quality
 from vkhatch.rendering.renderer import Renderer
 
@@ -62,13 +66,41 @@ class Frame:
         }
 
 
+class RenderWorker:
+    """The thread every page's render work runs in, and the device context they share
+    (made there, on first use)."""
+
+    def __init__(self, device: str | int | None = None) -> None:
+        self.device = device
+        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="vkhatch-view")
+        self._context: GpuContext | None = None
+
+    def context(self) -> GpuContext:
+        """The shared context (call in the worker thread)."""
+        if self._context is None:
+            self._context = GpuContext(device=self.device)
+        return self._context
+
+    async def run(self, work: Callable, *args):
+        """`work(*args)` in the worker thread."""
+        return await asyncio.get_running_loop().run_in_executor(self.executor, work, *args)
+
+    def _close_context(self) -> None:
+        if self._context is not None:
+            self._context.close()
+            self._context = None
+
+    async def close(self) -> None:
+        await self.run(self._close_context)
+        self.executor.shutdown(wait=True)
+
+
 class Session:
     """A page's renderer and its newest request. `send` delivers (meta, payload) to the page."""
 
-    def __init__(self, source: ViewSource, device: str | int | None = None) -> None:
+    def __init__(self, source: ViewSource, worker: RenderWorker) -> None:
         self.source = source
-        self.device = device
-        self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="vkhatch-view")
+        self.worker = worker
         self.renderer: Renderer | None = None
         self._key: tuple | None = None  # (size, quality) the renderer was made for
         self._table: dict | None = None  # the scene table last drawn
@@ -78,7 +110,7 @@ class Session:
         self.coalesced = 0  # requests replaced by a newer one before they were rendered
         self.closed = False
 
-    # -- in the worker thread ---------------------------------------------------------
+    # -- in the worker thread -------------------------------------------------------------
 
     def render(self, state: ViewState) -> Frame:
         """Draw `state`: a new renderer only when the size or the supersampling changes;
@@ -88,7 +120,7 @@ class Session:
         key = (state.size, scene_quality(scene))
         if self.renderer is None or key != self._key:
             self._close_renderer()
-            self.renderer = Renderer(state.size, device=self.device, quality=key[1])
+            self.renderer = Renderer(state.size, context=self.worker.context(), quality=key[1])
             self._key, self._table = key, None
         start = time.perf_counter()
         renderer = self.renderer
@@ -110,8 +142,8 @@ class Session:
     # -- on the event loop ------------------------------------------------------------
 
     async def run(self, work: Callable, *args):
-        """`work(*args)` in this session's worker thread."""
-        return await asyncio.get_running_loop().run_in_executor(self.executor, work, *args)
+        """`work(*args)` in the worker thread."""
+        return await self.worker.run(work, *args)
 
     def request(self, request_id: int, state: ViewState, moving: bool, send: Callable[..., Awaitable]) -> None:
         """Ask for a frame; a request still waiting is replaced (the newest state wins)."""
@@ -147,4 +179,3 @@ class Session:
             except Exception:  # the page is gone: whatever its last frame met is moot
                 pass
         await self.run(self._close_renderer)
-        self.executor.shutdown(wait=True)
