@@ -12,6 +12,7 @@ gets the newest state rendered next, never a queue of stale ones (`Session.reque
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import io
 import time
 from collections.abc import Awaitable, Callable
@@ -50,7 +51,7 @@ class Frame:
     image: np.ndarray
     wall_ms: float
     timings_ms: dict[str, float]
-    rasterized: bool
+    reran: str  # what the frame ran: "raster and compute", "compute only", or nothing
     plan: list[list]
     style: dict
 
@@ -59,7 +60,7 @@ class Frame:
             "ms": round(self.wall_ms, 2),
             "gpu_ms": round(sum(self.timings_ms.values()), 2),
             "timings": {k: round(v, 3) for k, v in self.timings_ms.items()},
-            "reran": "raster and compute" if self.rasterized else "compute only",
+            "reran": self.reran,
             "plan": self.plan,
             "style_values": self.style,
             "size": [int(self.image.shape[1]), int(self.image.shape[0])],
@@ -104,6 +105,7 @@ class Session:
         self.renderer: Renderer | None = None
         self._key: tuple | None = None  # (size, quality) the renderer was made for
         self._table: dict | None = None  # the scene table last drawn
+        self._last: Frame | None = None  # its frame
         self._pending: tuple | None = None  # the newest (id, state, moving) not yet rendered
         self._pump: asyncio.Task | None = None
         self.frames = 0
@@ -121,18 +123,20 @@ class Session:
         if self.renderer is None or key != self._key:
             self._close_renderer()
             self.renderer = Renderer(state.size, context=self.worker.context(), quality=key[1])
-            self._key, self._table = key, None
+            self._key, self._table, self._last = key, None, None
+        if table == self._table and self._last is not None:  # e.g. the PNG of a drag's last JPEG frame
+            return dataclasses.replace(self._last, reran="nothing (the last frame again)")
         start = time.perf_counter()
         renderer = self.renderer
-        if table != self._table:
-            renderer.set_scene(scene)
-            self._table = table
+        renderer.set_scene(scene)
         image = renderer.render()
+        self._table = table
         wall_ms = (time.perf_counter() - start) * 1e3
         plan = [[row.kind, row.name, row.bytes, row.detail] for row in explain_scene(renderer.scene_plan)]
         self.frames += 1
-        return Frame(image, wall_ms, dict(renderer.timings_ms), "raster" in renderer.timings_ms, plan,
-                     style_values(scene.objects[0].style))  # fmt: skip
+        reran = "raster and compute" if "raster" in renderer.timings_ms else "compute only"
+        self._last = Frame(image, wall_ms, dict(renderer.timings_ms), reran, plan, style_values(scene.objects[0].style))
+        return self._last
 
     def _close_renderer(self) -> None:
         if self.renderer is not None:

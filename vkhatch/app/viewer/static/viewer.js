@@ -7,7 +7,7 @@ const $ = (id) => document.getElementById(id);
 const token = document.body.dataset.token;
 const view = {  // what the page holds; the browser tests read it (tests/test_viewer_browser.py)
   state: null, framed: null, touched: new Set(), frames: 0, requested: 0, last: null,
-  errors: [], savedScene: null, savedPng: null, pictureBytes: null, hello: null,
+  errors: [], savedScene: null, savedPng: null, pictureBytes: null, hello: null, history: [],
 };
 window.vkhatchView = view;
 
@@ -57,6 +57,8 @@ function binary(data) {
   $("picture").src = url;
   view.frames += 1;
   view.last = meta;
+  view.history.push(meta.reran);  // what each frame re-ran (the tests read it)
+  if (view.history.length > 500) view.history.shift();
   view.pictureBytes = data;
   $("error").textContent = "";
   const [w, h] = meta.size;
