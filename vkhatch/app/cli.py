@@ -28,6 +28,8 @@ from vkhatch.app.animation import MAX_FPS, MIN_FPS, ORBITS, check_output, orbit,
 from vkhatch.app.animation import run_turntable as encode_turntable
 from vkhatch.app.batch import MANIFEST, BatchSettings, collect_jobs, is_scene_job, validation_lines, write_manifest
 from vkhatch.app.batch import run_batch as run_jobs
+from vkhatch.app.viewer.server import MAX_PAGES, Viewer, serve
+from vkhatch.app.viewer.state import MAX_SIDE, MIN_SIDE, ViewSource
 from vkhatch.checks import path_exists
 from vkhatch.errors import DeviceError, InputError, VkhatchError
 from vkhatch.gpu import validation
@@ -332,7 +334,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="a preset or a .toml style file the page may pick (repeatable; the first is shown first); "
         "the page reads no other file",
     )
-    view.add_argument("--max-pages", type=int, default=4, help="pages open at once (default: 4)")
+    view.add_argument("--max-pages", type=int, default=MAX_PAGES, help=f"pages open at once (default: {MAX_PAGES})")
     view.add_argument("--no-browser", action="store_true", help="print the address only; open no browser")
     view.add_argument(
         "--device", default=None, help="Vulkan device index or part of its name or driver (default: newest lavapipe)"
@@ -678,9 +680,6 @@ def run_batch(args: argparse.Namespace) -> int:
 
 def run_view(args: argparse.Namespace) -> None:
     """`vkhatch view`: serve the viewer until interrupted (vkhatch/app/viewer)."""
-    from vkhatch.app.viewer.server import MAX_PAGES, Viewer, serve
-    from vkhatch.app.viewer.state import MAX_SIDE, MIN_SIDE, ViewSource
-
     size = parse_size_arg(args.size)
     if not all(MIN_SIDE <= side <= MAX_SIDE for side in size):
         raise InputError(f"--size must be from {MIN_SIDE} to {MAX_SIDE} pixels per side, got {size[0]}x{size[1]}")
@@ -689,7 +688,7 @@ def run_view(args: argparse.Namespace) -> None:
     if not 1 <= args.max_pages <= 64:
         raise InputError(f"--max-pages must be from 1 to 64, got {args.max_pages}")
     source = ViewSource(args.scene, args.style or [])
-    viewer = Viewer(source, size=size, max_pages=args.max_pages or MAX_PAGES, device=args.device)
+    viewer = Viewer(source, size=size, max_pages=args.max_pages, device=args.device)
     try:
         serve(viewer, args.host, args.port, open_browser=not args.no_browser)
     except OSError as exc:  # the port is taken, the host is not this machine's

@@ -27,8 +27,6 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from aiohttp import WSMsgType, web
-
 from vkhatch.app.viewer.session import RenderWorker, Session, encode_png
 from vkhatch.app.viewer.state import MAX_SIDE, MIN_SIDE, STYLE_KEYS, ViewSource, parse_state
 from vkhatch.errors import InputError, VkhatchError
@@ -38,8 +36,6 @@ from vkhatch.model.quality import QUALITIES
 MAX_MESSAGE = 16 * 1024  # bytes of one page message (a state is a few hundred)
 MAX_PAGES = 4
 STATIC = ("index.html", "viewer.js", "viewer.css")
-TOKEN_KEY = web.AppKey("token", str)
-VIEWER_KEY = web.AppKey("viewer", object)
 
 
 @dataclass
@@ -75,75 +71,10 @@ def _static(name: str) -> str:
     return resources.files("vkhatch.app.viewer").joinpath("static", name).read_text(encoding="utf-8")
 
 
-@web.middleware
-async def require_token(request: web.Request, handler):
-    """Every request carries the token (`?token=`); anything else is refused."""
-    given = request.query.get("token", "")
-    if not hmac.compare_digest(given.encode(), request.app[TOKEN_KEY].encode()):
-        return web.Response(status=403, text="vkhatch view: a wrong or missing token (use the address it printed)\n")
-    return await handler(request)
-
-
-async def index(request: web.Request) -> web.Response:
-    page = _static("index.html").replace("{{TOKEN}}", request.app[TOKEN_KEY])
-    return web.Response(text=page, content_type="text/html", headers={"Cache-Control": "no-store"})
-
-
-async def static_file(request: web.Request) -> web.Response:
-    name = request.match_info["name"]
-    if name not in STATIC or name == "index.html":
-        raise web.HTTPNotFound()
-    kind = {"js": "text/javascript", "css": "text/css"}[name.rsplit(".", 1)[1]]
-    return web.Response(text=_static(name), content_type=kind, headers={"Cache-Control": "no-store"})
-
-
-def _same_origin(request: web.Request) -> bool:
+def _same_origin(request) -> bool:
     """A socket opened by a page of this server (browsers send Origin; other clients may not)."""
     origin = request.headers.get("Origin")
     return origin is None or origin.split("://", 1)[-1] == request.host
-
-
-async def socket(request: web.Request) -> web.WebSocketResponse:
-    viewer: Viewer = request.app[VIEWER_KEY]
-    if not _same_origin(request):
-        raise web.HTTPForbidden(text="vkhatch view: a socket from another origin\n")
-    ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE, heartbeat=30.0)
-    await ws.prepare(request)
-    if len(viewer.sessions) >= viewer.max_pages:
-        viewer.refused_pages += 1
-        await ws.send_json({"type": "error", "fatal": True,
-                            "message": f"at most {viewer.max_pages} pages may be open at once: close one"})  # fmt: skip
-        await ws.close(code=1013, message=b"too many pages")
-        return ws
-    session = Session(viewer.source, viewer.worker)
-    viewer.sessions.add(session)
-    lock = asyncio.Lock()  # a frame's JSON and its bytes go out together
-
-    async def send(meta: dict, payload: bytes | None = None) -> None:
-        if meta.get("type") == "error":
-            viewer.errors_sent += 1
-        with contextlib.suppress(ConnectionError, RuntimeError):  # the page went away mid-frame
-            async with lock:
-                if ws.closed:
-                    return
-                await ws.send_str(json.dumps(meta))
-                if payload is not None:
-                    await ws.send_bytes(payload)
-
-    try:
-        await send(viewer.hello())
-        async for message in ws:
-            if message.type != WSMsgType.TEXT:
-                if message.type == WSMsgType.BINARY:
-                    await send({"type": "error", "message": "messages must be JSON text"})
-                continue
-            await handle(message.data, session, viewer, send)
-    finally:
-        try:
-            await session.close()  # the renderer is freed before the page stops counting
-        finally:
-            viewer.sessions.discard(session)
-    return ws
 
 
 async def handle(text: str, session: Session, viewer: Viewer, send) -> None:
@@ -177,21 +108,83 @@ async def handle(text: str, session: Session, viewer: Viewer, send) -> None:
         await send({"type": "error", "message": f"device error: {exc}"})
 
 
-async def _worker(app: web.Application):
-    """The render worker lives as long as the server: its context closes after the last page."""
-    viewer: Viewer = app[VIEWER_KEY]
-    viewer.worker = RenderWorker(viewer.device)
-    yield
-    for ws_session in list(viewer.sessions):
-        await ws_session.close()
-    await viewer.worker.close()
+def make_app(viewer: Viewer):
+    """The aiohttp application serving `viewer` (aiohttp is imported here, where it is used:
+    the other commands start without it)."""
+    from aiohttp import WSMsgType, web
 
+    token = viewer.token.encode()
 
-def make_app(viewer: Viewer) -> web.Application:
+    @web.middleware
+    async def require_token(request, handler):
+        """Every request carries the token (`?token=`); anything else is refused."""
+        if not hmac.compare_digest(request.query.get("token", "").encode(), token):
+            return web.Response(
+                status=403, text="vkhatch view: a wrong or missing token (use the address it printed)\n"
+            )
+        return await handler(request)
+
+    async def index(request):
+        page = _static("index.html").replace("{{TOKEN}}", viewer.token)
+        return web.Response(text=page, content_type="text/html", headers={"Cache-Control": "no-store"})
+
+    async def static_file(request):
+        name = request.match_info["name"]
+        if name not in STATIC or name == "index.html":
+            raise web.HTTPNotFound()
+        kind = {"js": "text/javascript", "css": "text/css"}[name.rsplit(".", 1)[1]]
+        return web.Response(text=_static(name), content_type=kind, headers={"Cache-Control": "no-store"})
+
+    async def socket(request):
+        if not _same_origin(request):
+            raise web.HTTPForbidden(text="vkhatch view: a socket from another origin\n")
+        ws = web.WebSocketResponse(max_msg_size=MAX_MESSAGE, heartbeat=30.0)
+        await ws.prepare(request)
+        if len(viewer.sessions) >= viewer.max_pages:
+            viewer.refused_pages += 1
+            await ws.send_json({"type": "error", "fatal": True,
+                                "message": f"at most {viewer.max_pages} pages may be open at once: close one"})  # fmt: skip
+            await ws.close(code=1013, message=b"too many pages")
+            return ws
+        session = Session(viewer.source, viewer.worker)
+        viewer.sessions.add(session)
+        lock = asyncio.Lock()  # a frame's JSON and its bytes go out together
+
+        async def send(meta: dict, payload: bytes | None = None) -> None:
+            if meta.get("type") == "error":
+                viewer.errors_sent += 1
+            with contextlib.suppress(ConnectionError, RuntimeError):  # the page went away mid-frame
+                async with lock:
+                    if ws.closed:
+                        return
+                    await ws.send_str(json.dumps(meta))
+                    if payload is not None:
+                        await ws.send_bytes(payload)
+
+        try:
+            await send(viewer.hello())
+            async for message in ws:
+                if message.type == WSMsgType.TEXT:
+                    await handle(message.data, session, viewer, send)
+                elif message.type == WSMsgType.BINARY:
+                    await send({"type": "error", "message": "messages must be JSON text"})
+        finally:
+            try:
+                await session.close()  # the renderer is freed before the page stops counting
+            finally:
+                viewer.sessions.discard(session)
+        return ws
+
+    async def worker(app):
+        """The render worker lives as long as the server: its context closes after the last page."""
+        viewer.worker = RenderWorker(viewer.device)
+        yield
+        for open_session in list(viewer.sessions):
+            await open_session.close()
+        await viewer.worker.close()
+
     app = web.Application(middlewares=[require_token], client_max_size=MAX_MESSAGE)
-    app.cleanup_ctx.append(_worker)
-    app[TOKEN_KEY] = viewer.token
-    app[VIEWER_KEY] = viewer
+    app.cleanup_ctx.append(worker)
     app.router.add_get("/", index)
     app.router.add_get("/ws", socket)
     app.router.add_get("/static/{name}", static_file)
@@ -203,8 +196,10 @@ def address(host: str, port: int, token: str) -> str:
     return f"http://{shown}:{port}/?token={token}"
 
 
-async def start(viewer: Viewer, host: str = "127.0.0.1", port: int = 0) -> tuple[web.AppRunner, int]:
-    """Serve `viewer` on host:port (0: a free port); returns the runner and the port."""
+async def start(viewer: Viewer, host: str = "127.0.0.1", port: int = 0) -> tuple:
+    """Serve `viewer` on host:port (0: a free port); returns the (aiohttp) runner and the port."""
+    from aiohttp import web
+
     runner = web.AppRunner(make_app(viewer), access_log=None, handle_signals=False)
     await runner.setup()
     site = web.TCPSite(runner, host, port)

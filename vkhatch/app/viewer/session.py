@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vkhatch.app.viewer.state import ViewSource, ViewState, style_values
+from vkhatch.errors import VkhatchError
 from vkhatch.gpu.context import GpuContext
 from vkhatch.plan.scene import explain_scene, scene_quality
 from vkhatch.rendering.renderer import Renderer
@@ -158,8 +159,6 @@ class Session:
             self._pump = asyncio.get_running_loop().create_task(self._frames(send))
 
     async def _frames(self, send: Callable[..., Awaitable]) -> None:
-        from vkhatch.errors import VkhatchError
-
         while self._pending is not None and not self.closed:
             request_id, state, moving = self._pending
             self._pending = None
