@@ -23,10 +23,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 RENDER = """
 import vkhatch
+from vkhatch.app.viewer.server import static_files
 print(vkhatch.__file__)
+print(sorted(p.name for p in static_files() if p.is_file()))
 picture = vkhatch.render(size=(64, 48))
 print(picture.shape, (picture < 128).mean())
 """
+VIEWER_FILES = ["index.html", "viewer.css", "viewer.js"]  # vkhatch view's page: the wheel ships it
 
 
 def _run(*args, cwd: Path) -> subprocess.CompletedProcess:
@@ -55,6 +58,9 @@ def test_wheel_installed_in_a_fresh_venv_renders(tmp_path):
     with zipfile.ZipFile(wheel) as archive:
         packaged = {Path(n).name for n in archive.namelist() if n.startswith("vkhatch/_spirv/")}
     assert shaders <= packaged, f"wheel lacks {sorted(shaders - packaged)}"
+    with zipfile.ZipFile(wheel) as archive:
+        page = sorted(Path(n).name for n in archive.namelist() if n.startswith("vkhatch/app/viewer/static/"))
+    assert page == VIEWER_FILES, page
 
     venv = tmp_path / "venv"
     made = _run(sys.executable, "-m", "venv", "--without-pip", venv, cwd=tmp_path)
@@ -73,7 +79,8 @@ def test_wheel_installed_in_a_fresh_venv_renders(tmp_path):
     elsewhere.mkdir()
     result = _run(python, "-c", RENDER, cwd=elsewhere)
     assert result.returncode == 0, result.stderr
-    module, stats = result.stdout.splitlines()[-2:]
+    module, page_files, stats = result.stdout.splitlines()[-3:]
+    assert page_files == str(VIEWER_FILES), page_files
     assert Path(module).resolve().is_relative_to(site.resolve()), f"vkhatch imported from {module}, not the wheel"
     assert stats.startswith("(48, 64, 3)")
     assert float(stats.split()[-1]) > 0.02  # strokes were drawn
