@@ -12,6 +12,7 @@ import os
 import signal
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import aiohttp
@@ -22,6 +23,8 @@ from viewer_harness import Page, ServerThread, decode
 from vkhatch.app.cli import main
 from vkhatch.app.viewer.server import MAX_MESSAGE
 from vkhatch.app.viewer.state import ViewSource
+from vkhatch.io.scene_file import load_scene, scene_data
+from vkhatch.io.toml_writer import dumps
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -117,9 +120,11 @@ def test_saved_scene_renders_the_same_bytes(server, tmp_path):
     assert out.read_bytes() == png
 
 
-def test_a_scene_file_saved_from_elsewhere_renders_the_same(tmp_path):
-    """A scene file's relative meshes and styles are saved as absolute paths."""
-    served = ServerThread(ViewSource(str(ROOT / "docs" / "example_scene.toml"), []))
+@pytest.mark.parametrize("name", ["example_scene.toml", "figure6.toml"])
+def test_a_scene_file_saved_from_elsewhere_renders_the_same(name, tmp_path):
+    """A scene file's relative meshes and styles are saved as absolute paths; billboards
+    (figure6.toml) turn for the page's camera as for the saved one."""
+    served = ServerThread(ViewSource(str(ROOT / "docs" / name), []))
     try:
 
         async def session():
@@ -142,6 +147,41 @@ def test_a_scene_file_saved_from_elsewhere_renders_the_same(tmp_path):
     out = tmp_path / "again.png"
     assert main(["render", str(elsewhere / "saved.toml"), "--size", "160x90", "-o", str(out)]) == 0
     assert out.read_bytes() == frame
+
+
+def test_toml_writer_round_trips():
+    data = {
+        "paper": [1.0, 0.98, 0.94],
+        "odd key": 'quote " backslash \\ newline \n tab \t unicode \u00e9 \u2603',
+        "numbers": [0.1, 1e-300, -0.0, 1e300, 3, -7, 2.0 / 3.0],
+        "flag": False,
+        "camera": {"eye": [1.5, 5.5, 12.5], "fov": 36},
+        "object": [
+            {"name": "a", "mesh": {"primitive": "box", "extents": [1.0, 2.0, 3.0]},
+             "style": {"base": "ink", "applications": [{"start": 0.5, "end": 1.0}], "brush": {}}},
+            {"name": "b", "matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]},
+        ],
+    }  # fmt: skip
+    text = dumps(data)
+    assert tomllib.loads(text) == data
+    assert "[camera]" in text and text.count("[[object]]") == 2
+    with pytest.raises(ValueError, match="finite"):
+        dumps({"x": float("nan")})
+
+
+def test_scene_data_reads_as_the_file_from_anywhere(tmp_path):
+    """docs/figure6.toml's table with absolute paths, written elsewhere, is the same scene."""
+    for name in ("example_scene.toml", "figure6.toml"):
+        original = load_scene(ROOT / "docs" / name)
+        moved = tmp_path / name
+        moved.write_text(dumps(scene_data(ROOT / "docs" / name)))
+        again = load_scene(moved)
+        assert [o.style for o in again.objects] == [o.style for o in original.objects]
+        assert [o.material for o in again.objects] == [o.material for o in original.objects]
+        for a, b in zip(again.objects, original.objects, strict=True):
+            np.testing.assert_array_equal(a.transform, b.transform)
+            np.testing.assert_array_equal(a.mesh.world_positions, b.mesh.world_positions)
+        assert again.lights == original.lights and again.camera == original.camera and again.paper == original.paper
 
 
 BAD_MESSAGES = [
