@@ -105,6 +105,8 @@ def test_saved_scene_renders_the_same_bytes(server, tmp_path):
             assert any(row[0] == "pass" for row in meta["plan"])
             png_meta, png = await page.save("png")
             scene_meta, _ = await page.save("scene")
+            worker = server.viewer.worker  # the pages' shared context validates (the autouse canary sees it)
+            assert await worker.run(lambda: worker.context().validation_log is not None)
             return first, png_frame, png_meta, png, scene_meta
         finally:
             await page.close()

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from vkhatch.app.viewer.session import RenderWorker, Session, encode_png
+from vkhatch.app.viewer.session import LOG, RenderWorker, Session, encode_png
 from vkhatch.app.viewer.state import MAX_SIDE, MIN_SIDE, STYLE_KEYS, ViewSource, parse_state
 from vkhatch.errors import InputError, VkhatchError
 from vkhatch.model.presets import PRESETS
@@ -106,6 +106,9 @@ async def handle(text: str, session: Session, viewer: Viewer, send) -> None:
         await send({"type": "error", "message": str(exc)})
     except VkhatchError as exc:
         await send({"type": "error", "message": f"device error: {exc}"})
+    except Exception as exc:  # a fault of the viewer's own: reported, and the server goes on
+        LOG.exception("vkhatch view: a request failed")
+        await send({"type": "error", "message": f"internal error: {type(exc).__name__}: {exc}"})
 
 
 def make_app(viewer: Viewer):

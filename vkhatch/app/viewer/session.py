@@ -14,6 +14,7 @@ from __future__ import annotations
 import asyncio
 import dataclasses
 import io
+import logging
 import time
 from collections.abc import Awaitable, Callable
 from concurrent.futures import ThreadPoolExecutor
@@ -28,6 +29,7 @@ from vkhatch.plan.scene import explain_scene, scene_quality
 from vkhatch.rendering.renderer import Renderer
 
 JPEG_QUALITY = 85
+LOG = logging.getLogger("vkhatch.view")
 
 
 def encode_png(image: np.ndarray) -> bytes:
@@ -165,8 +167,14 @@ class Session:
             try:
                 frame = await self.run(self.render, state)
                 payload = await self.run(encode_jpeg if moving else encode_png, frame.image)
-            except VkhatchError as exc:
+            except VkhatchError as exc:  # bad input the checks let through to the model, a device error
                 await send({"type": "error", "id": request_id, "message": str(exc)})
+                continue
+            except Exception as exc:  # a fault of the viewer's own: reported, and the page goes on
+                LOG.exception("vkhatch view: a frame failed")
+                await send(
+                    {"type": "error", "id": request_id, "message": f"internal error: {type(exc).__name__}: {exc}"}
+                )
                 continue
             meta = {"type": "frame", "id": request_id, "format": "jpeg" if moving else "png",
                     "coalesced": self.coalesced, **frame.meta()}  # fmt: skip
