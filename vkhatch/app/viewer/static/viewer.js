@@ -111,6 +111,7 @@ function hello(message) {
   $("size").value = size;
   $("intensity").value = message.state.light.intensity;
   $("specular").value = 0;
+  showValues();
   drawGizmo();
   request(false);
 }
@@ -123,6 +124,7 @@ function showStyle(values) {
     if (!view.touched.has(key)) $(key).checked = values[key];
   }
   if (!view.touched.has("ink")) $("ink").value = "#" + values.ink.map((v) => Math.round(v * 255).toString(16).padStart(2, "0")).join("");
+  showValues();
 }
 
 function setKey(key, value, moving) {
@@ -132,6 +134,16 @@ function setKey(key, value, moving) {
 }
 
 // -- the controls -------------------------------------------------------------------------
+const ranges = [...document.querySelectorAll("input[type=range]")];
+for (const input of ranges) {  // each slider shows its value
+  const out = document.createElement("output");
+  out.id = `${input.id}_value`;
+  input.before(out);
+  input.addEventListener("input", () => { out.textContent = ` ${input.value}`; });
+}
+function showValues() {
+  for (const input of ranges) $(`${input.id}_value`).textContent = ` ${input.value}`;
+}
 for (const key of ["scale", "stroke_width", "outline_width", "ambient"]) {
   $(key).addEventListener("input", () => setKey(key, Number($(key).value), true));
   $(key).addEventListener("change", () => request(false));
