@@ -120,6 +120,14 @@ def test_saved_scene_renders_the_same_bytes(server, tmp_path):
     out = tmp_path / "again.png"
     assert main(["render", str(saved), "--size", "160x90", "-o", str(out)]) == 0
     assert out.read_bytes() == png
+    # The comparison can fail: the same file with the camera's numbers written to 4 digits
+    # (as a writer that did not round-trip floats would) draws another picture.
+    data = tomllib.loads(scene_meta["text"])
+    data["camera"]["eye"] = [round(v, 4) for v in data["camera"]["eye"]]
+    rounded = tmp_path / "rounded.toml"
+    rounded.write_text(dumps(data))
+    assert main(["render", str(rounded), "--size", "160x90", "-o", str(out)]) == 0
+    assert out.read_bytes() != png
 
 
 @pytest.mark.parametrize("name", ["example_scene.toml", "figure6.toml"])
