@@ -223,10 +223,13 @@ def bad_states(state: dict) -> list[dict]:
         (("style", "keys"), {"ink": [2, 0, 0]}),
         (("style", "keys"), {"stroke_width": 1e9}),
         (("quality",), "ultra"),
+        (("quality",), "reference"),
         (("specular",), True),
         (("extra",), 1),
     ]:
         bad = copy.deepcopy(state)
+        if path == ("quality",) and value == "reference":  # 1920x1080 at 4x4: over the viewer's bound
+            bad["size"] = [1920, 1080]
         target = bad
         for key in path[:-1]:
             target = target[key]

@@ -23,12 +23,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from vkhatch.app.viewer.state import ViewSource, ViewState, style_values
-from vkhatch.errors import VkhatchError
+from vkhatch.errors import InputError, VkhatchError
 from vkhatch.gpu.context import GpuContext
 from vkhatch.plan.scene import explain_scene, scene_quality
+from vkhatch.plan.settings import quality_supersample
 from vkhatch.rendering.renderer import Renderer
 
 JPEG_QUALITY = 85
+MAX_RENDER_SIDE = 4096  # pixels per side a page's frame may render (its size times the supersampling)
 LOG = logging.getLogger("vkhatch.view")
 
 
@@ -123,6 +125,13 @@ class Session:
         table = self.source.table(state)
         scene = self.source.scene(table)  # bad values are refused here, before anything changes
         key = (state.size, scene_quality(scene))
+        factor = quality_supersample(key[1])
+        if max(state.size) * factor > MAX_RENDER_SIDE:  # a page's memory is bounded too
+            width, height = state.size
+            raise InputError(
+                f"{width}x{height} at quality {key[1]} renders {width * factor}x{height * factor} pixels: the viewer "
+                f"renders at most {MAX_RENDER_SIDE} per side; pick a smaller size or another quality"
+            )
         if self.renderer is None or key != self._key:
             self._close_renderer()
             self.renderer = Renderer(state.size, context=self.worker.context(), quality=key[1])
