@@ -185,7 +185,7 @@ class FrameGraph:
         edges = any(EDGE_TILES in p.buffers for p in ordered)
         # The classification changes with the edge tiles wanted or the object ids (the G-buffer
         # grew them): record and run it again. (The near-edge list's reach: write_params.)
-        near = self.near_edge if any(p.tiles == "near_edge" for p in ordered) else None
+        near = self.near_edge if any(p.tiles == "near_edge" and p.group is None for p in ordered) else None
         if (edges, "object_id" in self.gbuffer.images, near) != self._edges_recorded:
             self.edges_wanted, self.near_edge = edges, near
             self._record_classify()
@@ -462,7 +462,7 @@ class FrameGraph:
             inputs = frame(node.compute_pass) if callable(frame) else frame
             if node.params is not None:
                 node.params.write(pack(node.compute_pass.params(inputs)))
-            if node.compute_pass.tiles == "near_edge":
+            if node.compute_pass.tiles == "near_edge" and node.compute_pass.group is None:  # groups: their own tiles
                 wanted.append(node.compute_pass.near_edge(inputs))
         # The near-edge list serves every pass over it: the widest reach, the smallest crease
         # angle. A wider outline or a new crease angle lists the tiles again (the classification).

@@ -41,9 +41,16 @@ from vkhatch.graph.gbuffer import CHANNELS
 TILES_BINDING, PARAMS_BINDING, FIRST_RESOURCE_BINDING = 0, 1, 2
 OUTPUT = "color"  # the image the frame reads back
 # Which tiles a pass is dispatched over; "near_edge": the covered tiles within the pass's
-# near_edge_radius of a tile that may hold an edge (vkhatch/graph/edges.py), for every group.
+# near_edge radius of a tile that may hold an edge (vkhatch/graph/edges.py); a scene group's
+# pass runs over its group's tiles whatever its kind.
 TileKind = Literal["covered", "background", "all", "near_edge"]
 TILE_KINDS: tuple[str, ...] = get_args(TileKind)
+TILES_DISPATCHED = {  # what `vkhatch plan` says a pass runs over
+    "covered": "the covered tiles",
+    "background": "the background tiles",
+    "all": "every tile",
+    "near_edge": "the covered tiles near an edge",
+}
 
 
 @dataclass(frozen=True)

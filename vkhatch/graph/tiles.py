@@ -20,6 +20,16 @@ from vkhatch.model.effects import WORKGROUP
 from vkhatch.model.scene import MAX_OBJECTS
 
 
+def tile_list_bytes(tiles: int) -> int:
+    """What TileLists allocates for a G-buffer of `tiles` tiles, besides the group lists: the
+    covered, background and near-edge lists (a VkDispatchIndirectCommand, then a word per
+    tile) and two words per tile of edge flags (the object -> group table not counted)."""
+    return 3 * (16 + 4 * tiles) + 8 * tiles
+
+
+TILE_LISTS = "covered, background and near-edge lists, edge flags"
+
+
 class TileLists:
     """The covered and background tile lists: each a VkDispatchIndirectCommand (x = tile
     count) followed by the tiles, packed x | y << 16. Host-visible, so counts can be read.
@@ -73,10 +83,12 @@ class TileLists:
         self.object_groups.write(table)
 
     def list_for(self, kind: str, group: int | None = None) -> Buffer | BufferRange:
-        if kind == "near_edge":  # one list for every group: a group's pass keeps its own pixels
-            return self.near_edge
-        if group is not None:
+        if (
+            group is not None
+        ):  # a scene group's pass: its group's tiles, whatever its kind (no near-edge list per group)
             return BufferRange(self.group, group * self.group_stride, self.group_stride)
+        if kind == "near_edge":
+            return self.near_edge
         if kind not in ("covered", "background"):  # "all" is a grid, not a list
             raise DeviceError(f"no tile list of kind {kind!r}: the lists are covered, background and near_edge")
         return self.covered if kind == "covered" else self.background

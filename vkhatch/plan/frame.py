@@ -13,8 +13,9 @@ from vkhatch.errors import InputError
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.graph.classify import ClassifyPass
 from vkhatch.graph.gbuffer import CHANNELS, ordered_channels
-from vkhatch.graph.pass_interface import FrameRequest
+from vkhatch.graph.pass_interface import TILES_DISPATCHED, FrameRequest
 from vkhatch.graph.registry import frame_passes, pass_class
+from vkhatch.graph.tiles import TILE_LISTS, tile_list_bytes
 from vkhatch.model.effects import WORKGROUP
 from vkhatch.model.style import HatchingStyle
 from vkhatch.plan.settings import parse_size
@@ -118,7 +119,7 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
         cls = pass_class(name)
         options = plan.options(name)
         variant = ", ".join(cls.variant_label(style, options))
-        where = "a clear of the picture" if cls.kind == "clear" else f"over the {cls.tiles} tiles"
+        where = "a clear of the picture" if cls.kind == "clear" else f"over {TILES_DISPATCHED[cls.tiles]}"
         reads = ", ".join(cls.reads_for(style, **options)) or "nothing"
         rows.append(PlanRow("pass", name, f"{where}; reads {reads}" + (f"; {variant}" if variant else "")))
     rows += channel_rows(plan.channels, pixels)
@@ -135,7 +136,7 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
         if name == "color" or name in read:
             rows.append(PlanRow("image", name, f"{fmt}, written by the frame", pixels * FORMATS[fmt].texel_bytes))
     tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
-    rows.append(PlanRow("image", "tile lists", f"covered and background, {tiles} tiles each", 2 * (16 + 4 * tiles)))
+    rows.append(PlanRow("image", "tile lists", f"{TILE_LISTS}, {tiles} tiles each", tile_list_bytes(tiles)))
     rows.append(PlanRow("image", "readback", "rgba8, host-visible", pixels * 4))
     if "base_color" not in plan.channels:
         why = "no style draws on the base colour (surface = paper)"

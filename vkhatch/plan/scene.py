@@ -35,6 +35,7 @@ from vkhatch.graph.pass_interface import (
     group_list_words,
 )
 from vkhatch.graph.registry import frame_passes, pass_class
+from vkhatch.graph.tiles import TILE_LISTS, tile_list_bytes
 from vkhatch.model.camera import Camera, fit_camera
 from vkhatch.model.effects import WORKGROUP
 from vkhatch.model.light import Material
@@ -261,7 +262,8 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
             if SPECULAR in cls.constants:
                 variant.append(f"specular={'on' if group.material.specular > 0 else 'off'}")
             label = f"{name}:{group.index}" if plan.grouped else name
-            rows.append(PlanRow("pass", label, f"over {where}; reads {', '.join(reads)}; {', '.join(variant)}"))
+            near = " near an edge" if cls.tiles == "near_edge" and not plan.grouped else ""  # groups: all theirs
+            rows.append(PlanRow("pass", label, f"over {where}{near}; reads {', '.join(reads)}; {', '.join(variant)}"))
     last = [name for name in plan.once if pass_class(name).runs == LAST]
     rows += [PlanRow("pass", name, pass_class(name).once_summary(request)) for name in last]
     rows += channel_rows(plan.channels, pixels)
@@ -283,7 +285,7 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
                 rows.append(PlanRow("image", slot.name, f"{slot.format}, written by the {cls.name} pass",
                                     pixels * FORMATS[slot.format].texel_bytes))  # fmt: skip
     tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
-    rows.append(PlanRow("image", "tile lists", f"covered and background, {tiles} tiles each", 2 * (16 + 4 * tiles)))
+    rows.append(PlanRow("image", "tile lists", f"{TILE_LISTS}, {tiles} tiles each", tile_list_bytes(tiles)))
     if plan.grouped:
         size = 4 * group_list_words(tiles) * len(plan.groups)
         rows.append(PlanRow("image", "group tile lists", f"{len(plan.groups)} groups, {tiles} tiles each", size))
