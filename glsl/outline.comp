@@ -47,9 +47,10 @@ void main() {
     ivec2 tiles = (size + ivec2(TILE - 1)) / TILE;
     ivec2 tile = pixel / TILE;
     uint cos_crease_code = ordered_float(params.cos_crease);
-    ivec2 reach_tiles = ivec2((params.reach + TILE - 1) / TILE);
-    // No tile within reach may hold an edge (most of a mesh's tiles): nothing to draw here.
-    if (any(greaterThanEqual(pixel, size)) || !edge_in_tiles(tile - reach_tiles, tile + reach_tiles, tiles, cos_crease_code)
+    // No tile within this pixel's reach may hold an edge: nothing to draw here. (Floor
+    // division: a window reaching past the top or left edge starts at tile 0.)
+    ivec2 reach = ivec2(params.reach);
+    if (any(greaterThanEqual(pixel, size)) || !edge_in_tiles(max(pixel - reach, 0) / TILE, (pixel + reach) / TILE, tiles, cos_crease_code)
         || !pass_in_group(pixel)) return;
     vec4 normal = imageLoad(normal_image, pixel);
     if (normal.w <= 0.5) return;
