@@ -1,23 +1,22 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Where outlines may fall: per covered tile, whether a pair of neighbouring pixels looked at
-// from it is a boundary (one pixel covered and one not, a depth jump either way, two
+// Where outlines may fall: per EDGE_CELL x EDGE_CELL cell of a covered tile, whether a pair
+// of neighbouring pixels looked at from it is a boundary (one pixel covered and one not, a depth jump either way, two
 // objects), and the smallest cosine between the normals of two neighbouring covered pixels.
 // Each pixel looks at its four forward neighbours; a pair whose first pixel lies in a tile
 // this pass does not run over (no covered pixel) is the outline pass's to assume, from that
-// tile's missing COVERED_TILE bit. The comparisons are the walk's own, so a pair the walk
+// cell's missing COVERED_TILE bit. The comparisons are the walk's own, so a pair the walk
 // stops at is always recorded (vkhatch/graph/edges.py; twin: vkhatch/reference/tiles.py).
 #include "generated/edge_tiles.glsl"
 #include "include/ordered_float.glsl"
 
-const int TILE = int(TILE_SIZE);
+const int CELL = EDGE_CELL;
 const ivec2 FORWARD[4] = ivec2[4](ivec2(1, 0), ivec2(0, 1), ivec2(1, 1), ivec2(-1, 1));
 
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(normal_image);
     if (any(greaterThanEqual(pixel, size))) return;
-    ivec2 origin = pixel - ivec2(gl_LocalInvocationID.xy);
     vec4 normal = imageLoad(normal_image, pixel);
     bool covered = normal.w > 0.5;
     float depth = imageLoad(depth_image, pixel).r;
@@ -42,13 +41,14 @@ void main() {
         float c = dot(normal.xyz, nq.xyz);
         if (c < least) least = c;
     }
-    uvec2 tiles = (uvec2(size) + TILE_SIZE - 1u) / TILE_SIZE;
-    uvec2 tile = uvec2(origin) / TILE_SIZE;
-    uint index = tile.y * tiles.x + tile.x;
-    uint bits = (boundary ? BOUNDARY_TILE : 0u) | (gl_LocalInvocationIndex == 0u ? COVERED_TILE : 0u);
+    ivec2 cells = (size + CELL - 1) / CELL;
+    ivec2 cell = pixel / CELL;
+    uint index = uint(cell.y * cells.x + cell.x);
+    bool first = all(equal(pixel % CELL, ivec2(0)));  // the cell's first pixel: the cell was looked at
+    uint bits = (boundary ? BOUNDARY_TILE : 0u) | (first ? COVERED_TILE : 0u);
     if (bits != 0u) atomicOr(edge_tiles.words[index], bits);
     if (least < LEAST_CREASE_COS) {  // else no style's crease angle makes it a crease
         uint code = ordered_float(least);
-        atomicMin(edge_tiles.words[tiles.x * tiles.y + index], code);
+        atomicMin(edge_tiles.words[uint(cells.x * cells.y) + index], code);
     }
 }

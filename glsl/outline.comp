@@ -17,25 +17,25 @@
 const ivec2 DIRECTIONS[8] = ivec2[8](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1),
                                      ivec2(1, 1), ivec2(-1, 1), ivec2(1, -1), ivec2(-1, -1));
 const float NO_EDGE = 1e9;
-const int TILE = int(TILE_SIZE);
+const int CELL = EDGE_CELL;
 
-// Whether tile `t` may hold an edge a walk stops at: it holds a boundary pair or a crease
-// sharper than the crease angle, or has no covered pixel (glsl/edge_tiles.comp, run after
-// each classification; a tile not looked at may hold a silhouette).
-bool tile_may_hold_edge(int t, int total, uint crease) {
-    return edge_tiles.words[t] != COVERED_TILE || edge_tiles.words[total + t] < crease;
+// Whether edge cell `c` may hold an edge a walk stops at: it holds a boundary pair or a
+// crease sharper than the crease angle, or was not looked at (glsl/edge_tiles.comp, run
+// after each classification; a cell whose tile has no covered pixel may hold a silhouette).
+bool cell_may_hold_edge(int c, int total, uint crease) {
+    return edge_tiles.words[c] != COVERED_TILE || edge_tiles.words[total + c] < crease;
 }
 
-// Whether a tile of the rectangle from tile a to tile b (inclusive, clamped to the grid) may
-// hold an edge. A pair of pixels is recorded in the tile of one of them, so a walk whose
-// pixels all lie in tiles that hold none finds no edge.
-bool edge_in_tiles(ivec2 a, ivec2 b, ivec2 tiles, uint crease) {
-    ivec2 lo = clamp(min(a, b), ivec2(0), tiles - 1);
-    ivec2 hi = clamp(max(a, b), ivec2(0), tiles - 1);
-    int total = tiles.x * tiles.y;
+// Whether a cell of the rectangle from cell a to cell b (inclusive, clamped to the grid) may
+// hold an edge. A pair of pixels is recorded in the cell of one of them, so a walk whose
+// pixels all lie in cells that hold none finds no edge.
+bool edge_in_cells(ivec2 a, ivec2 b, ivec2 cells, uint crease) {
+    ivec2 lo = clamp(min(a, b), ivec2(0), cells - 1);
+    ivec2 hi = clamp(max(a, b), ivec2(0), cells - 1);
+    int total = cells.x * cells.y;
     for (int y = lo.y; y <= hi.y; ++y) {
         for (int x = lo.x; x <= hi.x; ++x) {
-            if (tile_may_hold_edge(y * tiles.x + x, total, crease)) return true;
+            if (cell_may_hold_edge(y * cells.x + x, total, crease)) return true;
         }
     }
     return false;
@@ -44,13 +44,13 @@ bool edge_in_tiles(ivec2 a, ivec2 b, ivec2 tiles, uint crease) {
 void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
-    ivec2 tiles = (size + ivec2(TILE - 1)) / TILE;
-    ivec2 tile = pixel / TILE;
+    ivec2 cells = (size + ivec2(CELL - 1)) / CELL;
+    ivec2 cell = pixel / CELL;
     uint cos_crease_code = ordered_float(params.cos_crease);
-    // No tile within this pixel's reach may hold an edge: nothing to draw here. (Floor
-    // division: a window reaching past the top or left edge starts at tile 0.)
+    // No cell within this pixel's reach may hold an edge: nothing to draw here. (Floor
+    // division: a window reaching past the top or left edge starts at cell 0.)
     ivec2 reach = ivec2(params.reach);
-    if (any(greaterThanEqual(pixel, size)) || !edge_in_tiles(max(pixel - reach, 0) / TILE, (pixel + reach) / TILE, tiles, cos_crease_code)
+    if (any(greaterThanEqual(pixel, size)) || !edge_in_cells(max(pixel - reach, 0) / CELL, (pixel + reach) / CELL, cells, cos_crease_code)
         || !pass_in_group(pixel)) return;
     vec4 normal = imageLoad(normal_image, pixel);
     if (normal.w <= 0.5) return;
@@ -60,8 +60,8 @@ void main() {
     float silhouette = NO_EDGE;  // distance to the nearest silhouette, pixel centre to edge
     float crease = NO_EDGE;
     for (int j = 0; j < 8; ++j) {
-        // A walk through tiles none of which may hold an edge finds none: skip its loads.
-        if (!edge_in_tiles(tile, (pixel + DIRECTIONS[j] * params.reach) / TILE, tiles, cos_crease_code)) continue;
+        // A walk through cells none of which may hold an edge finds none: skip its loads.
+        if (!edge_in_cells(cell, (pixel + DIRECTIONS[j] * params.reach) / CELL, cells, cos_crease_code)) continue;
         float step_length = j < 4 ? 1.0 : 1.4142135623730951;
         vec3 n_prev = normal.xyz;  // the edge is looked for between consecutive pixels of the walk
         float d_prev = depth;

@@ -67,12 +67,11 @@ def test_skipping_the_tiles_without_edges_changes_no_pixel(gpu):
         skipped = renderer.render()
         flags, least = renderer.tiles.edge_tiles()
         covered, _ = tile_twins.classify_tiles(renderer.gbuffer_arrays()["normal"])
-        quiet = sum(
-            flags[y, x] == tile_twins.COVERED_TILE and not least[y, x] < np.cos(np.radians(60.0)) for x, y in covered
-        )
-        assert quiet > 0.5 * len(covered)
+        looked_at = flags & tile_twins.COVERED_TILE != 0
+        quiet = looked_at & (flags == tile_twins.COVERED_TILE) & ~(least < np.cos(np.radians(60.0)))
+        assert quiet.sum() > 0.5 * looked_at.sum()  # most cells hold no edge
         assert renderer.dispatched["outline"] < 0.75 * len(covered)  # the near-edge tiles only
-        renderer.tiles.edges.write(np.ones(2 * renderer.tiles.total, np.uint32))  # boundaries everywhere
+        renderer.tiles.edges.write(np.ones(2 * renderer.tiles.cells, np.uint32))  # boundaries everywhere
         every = renderer.tiles.covered.read(np.uint32, count=4 + len(covered))
         renderer.tiles.near_edge.write(every)  # and every covered tile near one
         renderer.set_lights(renderer.lights)  # a frame of compute passes only: the tiles are kept

@@ -189,7 +189,9 @@ def test_the_outline_is_a_pass_of_the_frame_and_timed(gpu):
         names = [p.name for p in renderer.passes]
         assert names.index("outline") > names.index("lookup_hatching")
         assert "outline" in renderer.timings_ms
-        assert renderer.dispatched["outline"] == renderer.dispatched["lookup_hatching"]
+        # Over the covered tiles near an edge (tests/test_edge_tiles.py): at this size most of them.
+        assert 0 < renderer.dispatched["outline"] <= renderer.dispatched["lookup_hatching"]
+        assert renderer.dispatched["outline"] == len(renderer.tiles.tiles("near_edge"))
         renderer.set_style("pencil")
         renderer.render()
         assert "outline" not in renderer.timings_ms

@@ -32,4 +32,5 @@ const float STENCIL_MIN = 0.99;  // the seed's a > 0.99: only texels whose neigh
 const float DEPTH_JUMP = 0.05;  // a neighbour this much farther (relative) is across a silhouette
 const float LEAST_CREASE_COS = 0.9998477101325989;  // cosine of the smallest crease angle a style may set
 const uint BOUNDARY_TILE = 1u;  // edge_tiles flag: a boundary pair is looked at from the tile
-const uint COVERED_TILE = 2u;  // edge_tiles flag: the tile was looked at (it has a covered pixel)
+const uint COVERED_TILE = 2u;  // edge_tiles flag: the cell was looked at (its tile has a covered pixel)
+const int EDGE_CELL = 4;  // pixels per side of the cells the edge flags are kept for

@@ -1,24 +1,26 @@
-"""Where outlines may fall (glsl/edge_tiles.comp): per covered tile, whether a pair of
-neighbouring pixels looked at from it is a boundary (one covered and one not, a depth jump
-either way, or two objects), and the smallest cosine between the normals of two
-neighbouring covered pixels there. The outline pass walks from a pixel only where a tile
-within its reach holds such a pair, or was not looked at (it has no covered pixel, so a
-pair of its pixels may be a silhouette): elsewhere no walk can find an edge, so the tiles it
-skips are left exactly as a walk would leave them.
+"""Where outlines may fall (glsl/edge_tiles.comp): per EDGE_CELL x EDGE_CELL cell of the
+covered tiles, whether a pair of neighbouring pixels looked at from it is a boundary (one
+covered and one not, a depth jump either way, or two objects), and the smallest cosine
+between the normals of two neighbouring covered pixels there. The outline pass walks from a
+pixel only where a cell within its reach holds such a pair, or was not looked at (its tile
+has no covered pixel, so a pair of its pixels may be a silhouette): elsewhere no walk can
+find an edge, so the pixels it skips are left exactly as a walk would leave them. The
+near-edge tiles (glsl/near_edge_tiles.comp) list the covered tiles with such a cell within
+the outline's reach: the outline pass is dispatched over those only.
 
 Run by the graph after the classification (over the covered tiles), when a pass of the
 frame binds `edge_tiles`. Each pixel looks at its four forward neighbours, so every pair a
-walk can cross is looked at from the tile of its first pixel. Twin: vkhatch/reference/tiles.py
-(edge_tiles).
+walk can cross is looked at from the cell of its first pixel. Twin: vkhatch/reference/tiles.py
+(edge_tiles, near_edge_tiles).
 """
 
 from __future__ import annotations
 
 from vkhatch.graph.pass_interface import TILE_LIST, BufferSlot, ComputePass, Constant, channel
 from vkhatch.graph.registry import register_pass
-from vkhatch.model.effects import BOUNDARY_TILE, COVERED_TILE, DEPTH_JUMP, LEAST_CREASE_COS
+from vkhatch.model.effects import BOUNDARY_TILE, COVERED_TILE, DEPTH_JUMP, EDGE_CELL, LEAST_CREASE_COS
 
-# One word per tile of flags (BOUNDARY_TILE, COVERED_TILE), then one per tile of the
+# One word per cell of flags (BOUNDARY_TILE, COVERED_TILE), then one per cell of the
 # smallest cosine as an order-preserving integer (include/ordered_float.glsl); the graph
 # fills them with 0 and 0xFFFFFFFF (no pair) before each run.
 EDGE_TILES = BufferSlot("edge_tiles", "uint words[];", "read_write")
@@ -41,7 +43,12 @@ class EdgeTilesPass(ComputePass):
         # pairs are not recorded (most pixels of a smooth surface: no atomic for them).
         "LEAST_CREASE_COS": ("float", LEAST_CREASE_COS, "cosine of the smallest crease angle a style may set"),
         "BOUNDARY_TILE": ("uint", BOUNDARY_TILE, "edge_tiles flag: a boundary pair is looked at from the tile"),
-        "COVERED_TILE": ("uint", COVERED_TILE, "edge_tiles flag: the tile was looked at (it has a covered pixel)"),
+        "COVERED_TILE": (
+            "uint",
+            COVERED_TILE,
+            "edge_tiles flag: the cell was looked at (its tile has a covered pixel)",
+        ),
+        "EDGE_CELL": ("int", EDGE_CELL, "pixels per side of the cells the edge flags are kept for"),
     }
 
     def __init__(self, ctx, style, has_ids: bool = False) -> None:
@@ -63,7 +70,7 @@ COS_CREASE = Constant("COS_CREASE", "float", 1.0)
 @register_pass
 class NearEdgeTilesPass(ComputePass):
     """The tiles near an edge (glsl/near_edge_tiles.comp): the covered tiles within `radius`
-    tiles of one that may hold an edge (a boundary pair, two normals whose cosine is below
+    edge cells of a cell that may hold an edge (a boundary pair, two normals whose cosine is below
     `cos_crease`, or no covered pixel), listed for the passes dispatched over "near_edge"
     tiles (the outline pass). Run by the graph after the edge tiles, with the largest radius
     and cosine the frame's passes ask for (`ComputePass.near_edge`). Twin:

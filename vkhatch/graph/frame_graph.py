@@ -375,7 +375,7 @@ class FrameGraph:
                 offset = group * self.tiles.group_stride
                 vk.vkCmdUpdateBuffer(cmd, self.tiles.group.handle, offset, vk.ffi.sizeof(args), args)
             if self.edges_wanted:  # no boundary (0), no crease (the largest code) until found
-                half = 4 * self.tiles.total
+                half = 4 * self.tiles.cells
                 vk.vkCmdFillBuffer(cmd, self.tiles.edges.handle, 0, half, 0)
                 vk.vkCmdFillBuffer(cmd, self.tiles.edges.handle, half, half, 0xFFFFFFFF)
             memory_barrier(cmd, TRANSFER, COMPUTE, vk.VK_ACCESS_TRANSFER_WRITE_BIT, SHADER_RW)

@@ -257,9 +257,9 @@ class ComputePass:
         return {}
 
     def near_edge(self, frame: FrameInputs) -> tuple[int, float]:
-        """A tiles="near_edge" pass: (radius, cosine) for a frame: how many tiles around a tile
-        that may hold an edge it must run over (it walks at most that far), and the cosine
-        below which two neighbouring normals make an edge for it."""
+        """A tiles="near_edge" pass: (radius, cosine) for a frame: how many edge cells
+        (vkhatch/graph/edges.py) around one that may hold an edge it must run over (it walks
+        at most that far), and the cosine below which two neighbouring normals make an edge for it."""
         raise NotImplementedError(f"pass {self.name} runs over the near-edge tiles but says not how near")
 
     def params(self, frame: FrameInputs):

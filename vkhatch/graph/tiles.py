@@ -16,15 +16,17 @@ from vkhatch.gpu.pipelines import (
 from vkhatch.graph.pass_interface import (
     group_list_words,
 )
-from vkhatch.model.effects import WORKGROUP
+from vkhatch.model.effects import EDGE_CELL, WORKGROUP
 from vkhatch.model.scene import MAX_OBJECTS
 
 
-def tile_list_bytes(tiles: int) -> int:
-    """What TileLists allocates for a G-buffer of `tiles` tiles, besides the group lists: the
+def tile_list_bytes(width: int, height: int) -> int:
+    """What TileLists allocates for a width x height G-buffer, besides the group lists: the
     covered, background and near-edge lists (a VkDispatchIndirectCommand, then a word per
-    tile) and two words per tile of edge flags (the object -> group table not counted)."""
-    return 3 * (16 + 4 * tiles) + 8 * tiles
+    tile) and two words per edge cell (the object -> group table not counted)."""
+    tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
+    cells = -(-width // EDGE_CELL) * -(-height // EDGE_CELL)
+    return 3 * (16 + 4 * tiles) + 8 * cells
 
 
 TILE_LISTS = "covered, background and near-edge lists, edge flags"
@@ -54,8 +56,10 @@ class TileLists:
         self.object_groups.write(np.full(MAX_OBJECTS + 1, 0xFFFFFFFF, np.uint32))
         self.group_capacity = 0
         self.group = Buffer(ctx, 16, self.USAGE, host=True)  # grown by ensure_groups
-        # Per tile: boundary flags, then the smallest normal cosine (vkhatch/graph/edges.py).
-        self.edges = Buffer(ctx, 8 * self.columns * self.rows, self.USAGE, host=True)
+        # Per edge cell: boundary flags, then the smallest normal cosine (vkhatch/graph/edges.py).
+        self.cell_columns, self.cell_rows = -(-width // EDGE_CELL), -(-height // EDGE_CELL)
+        self.cells = self.cell_columns * self.cell_rows
+        self.edges = Buffer(ctx, 8 * self.cells, self.USAGE, host=True)
         self.near_edge = Buffer(ctx, size, self.USAGE, host=True)  # the covered tiles near an edge
 
     @property
@@ -116,14 +120,15 @@ class TileLists:
         return {(int(p & 0xFFFF), int(p >> 16)) for p in packed}
 
     def edge_tiles(self) -> tuple[np.ndarray, np.ndarray]:
-        """(rows, columns) boundary flags and smallest normal cosines (NaN: no covered pair), for tests."""
-        words = self.edges.read(np.uint32, count=2 * self.total)
-        codes = words[self.total :]
+        """(cell rows, cell columns) boundary flags and smallest normal cosines (NaN: no
+        covered pair) of the edge cells, for tests."""
+        words = self.edges.read(np.uint32, count=2 * self.cells)
+        codes = words[self.cells :]
         bits = np.where(codes & 0x80000000, codes & 0x7FFFFFFF, ~codes).astype(np.uint32)
         least = bits.view(np.float32).astype(np.float64)
         least[codes == 0xFFFFFFFF] = np.nan
-        shape = (self.rows, self.columns)
-        return words[: self.total].reshape(shape), least.reshape(shape)
+        shape = (self.cell_rows, self.cell_columns)
+        return words[: self.cells].reshape(shape), least.reshape(shape)
 
     def close(self) -> None:
         for buffer in (self.covered, self.background, self.object_groups, self.group, self.edges, self.near_edge):

@@ -20,9 +20,13 @@ MIN_CREASE_ANGLE = 1.0  # degrees: the smallest crease angle a style may set
 # Its cosine in float32 (as the outline pass's cos_crease is stored): neighbouring normals
 # at least this close never crease in any style (vkhatch/graph/edges.py).
 LEAST_CREASE_COS = float(np.float32(math.cos(math.radians(MIN_CREASE_ANGLE))))
-# Flags of the edge tiles (vkhatch/graph/edges.py, its twin, its shader): a boundary pair
-# is looked at from the tile; the tile was looked at (it has a covered pixel).
+# Flags of the edge cells (vkhatch/graph/edges.py, its twin, its shader): a boundary pair
+# is looked at from the cell; the cell was looked at (its tile has a covered pixel).
 BOUNDARY_TILE, COVERED_TILE = 1, 2
+# Pixels per side of the cells the edge flags are kept for: finer than a tile, so a pixel
+# near a tile's edge-free side walks nowhere (4: the outline pass 0.38x -> 0.35x the
+# hatching pass on the teapot at 1080p).
+EDGE_CELL = 4
 MAX_LINE_PIXELS = 16.0  # widest line on screen: the pass searches about this far around each pixel
 
 

@@ -38,7 +38,7 @@ from vkhatch.graph.pass_interface import (
     channel,
 )
 from vkhatch.graph.registry import register_pass
-from vkhatch.model.effects import DEPTH_JUMP, LIT_THINNING, NOISE_PER_REPEAT, WORKGROUP, line_width, reach
+from vkhatch.model.effects import DEPTH_JUMP, EDGE_CELL, LIT_THINNING, NOISE_PER_REPEAT, line_width, reach
 from vkhatch.passes.params import (
     FLAG_SHADES_OF_BASE,
     FLAG_SURFACE_FROM_BASE,
@@ -116,9 +116,9 @@ class OutlinePass(ComputePass):
         return ("normal", "depth", "uv", *base, OUTPUT)
 
     def near_edge(self, frame: FrameInputs) -> tuple[int, float]:
-        """The tiles a walk crosses at most (its reach), and the crease cosine: as `params` has them."""
+        """The edge cells a walk crosses at most (its reach), and the crease cosine: as `params` has them."""
         params = self.params(frame)
-        return -(-params.reach // WORKGROUP), params.cos_crease
+        return -(-params.reach // EDGE_CELL), params.cos_crease
 
     def params(self, frame: FrameInputs) -> OutlineParams:
         style = frame.style

@@ -136,7 +136,7 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
         if name == "color" or name in read:
             rows.append(PlanRow("image", name, f"{fmt}, written by the frame", pixels * FORMATS[fmt].texel_bytes))
     tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
-    rows.append(PlanRow("image", "tile lists", f"{TILE_LISTS}, {tiles} tiles each", tile_list_bytes(tiles)))
+    rows.append(PlanRow("image", "tile lists", f"{TILE_LISTS}, {tiles} tiles each", tile_list_bytes(width, height)))
     rows.append(PlanRow("image", "readback", "rgba8, host-visible", pixels * 4))
     if "base_color" not in plan.channels:
         why = "no style draws on the base colour (surface = paper)"

@@ -285,7 +285,7 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
                 rows.append(PlanRow("image", slot.name, f"{slot.format}, written by the {cls.name} pass",
                                     pixels * FORMATS[slot.format].texel_bytes))  # fmt: skip
     tiles = -(-width // WORKGROUP) * -(-height // WORKGROUP)
-    rows.append(PlanRow("image", "tile lists", f"{TILE_LISTS}, {tiles} tiles each", tile_list_bytes(tiles)))
+    rows.append(PlanRow("image", "tile lists", f"{TILE_LISTS}, {tiles} tiles each", tile_list_bytes(width, height)))
     if plan.grouped:
         size = 4 * group_list_words(tiles) * len(plan.groups)
         rows.append(PlanRow("image", "group tile lists", f"{len(plan.groups)} groups, {tiles} tiles each", size))

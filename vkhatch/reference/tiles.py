@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.model.effects import BOUNDARY_TILE, COVERED_TILE, DEPTH_JUMP, LEAST_CREASE_COS, WORKGROUP
+from vkhatch.model.effects import BOUNDARY_TILE, COVERED_TILE, DEPTH_JUMP, EDGE_CELL, LEAST_CREASE_COS, WORKGROUP
 
 
 def tile_grid(width: int, height: int, tile: int = WORKGROUP) -> tuple[int, int]:
@@ -61,20 +61,20 @@ FORWARD = ((1, 0), (0, 1), (1, 1), (-1, 1))
 
 
 def edge_tiles(
-    arrays: dict[str, np.ndarray], tile: int = WORKGROUP, directions: tuple = FORWARD
+    arrays: dict[str, np.ndarray], tile: int = WORKGROUP, directions: tuple = FORWARD, cell: int = EDGE_CELL
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Twin of glsl/edge_tiles.comp: (rows, columns) flags (COVERED_TILE on the covered
-    tiles, BOUNDARY_TILE where a pair looked at from the tile is one covered and one not, a
-    depth jump either way, or two objects) and the smallest cosine below LEAST_CREASE_COS
-    between the normals of two neighbouring covered pixels looked at from it (NaN: none). A
-    pixel looks at its neighbours in `directions` (the four forward ones; fewer: a broken
-    twin, for the test that proves the check can fail). Compared in float32, as the shader
-    compares (the walk's own comparisons)."""
+    """Twin of glsl/edge_tiles.comp: per `cell` x `cell` cell, (cell rows, cell columns) flags
+    (COVERED_TILE on the cells of the covered tiles, BOUNDARY_TILE where a pair looked at
+    from the cell is one covered and one not, a depth jump either way, or two objects) and the
+    smallest cosine below LEAST_CREASE_COS between the normals of two neighbouring covered
+    pixels looked at from it (NaN: none). A pixel looks at its neighbours in `directions`
+    (the four forward ones; fewer: a broken twin, for the test that proves the check can
+    fail). Compared in float32, as the shader compares (the walk's own comparisons)."""
     normal = arrays["normal"].astype(np.float32)
     depth = arrays["depth"][..., 0].astype(np.float32)
     ids = arrays["object_id"][..., 0].astype(np.float32) if "object_id" in arrays else None
     height, width = depth.shape
-    columns, rows = tile_grid(width, height, tile)
+    columns, rows = tile_grid(width, height, cell)
     covered_tiles, _ = classify_tiles(normal, tile)
     run = tile_mask(covered_tiles, width, height, tile)
     covered = normal[..., 3] > 0.5
@@ -98,33 +98,42 @@ def edge_tiles(
         boundary |= pair
     boundary &= run
     least = np.where(run, least, np.inf)
-    padded_b = np.zeros((rows * tile, columns * tile), bool)
-    padded_b[:height, :width] = boundary
-    padded_l = np.full((rows * tile, columns * tile), np.inf, np.float32)
-    padded_l[:height, :width] = least
-    flags = np.zeros((rows, columns), np.uint32)
-    for x, y in covered_tiles:
-        flags[y, x] = COVERED_TILE
-    flags |= np.where(padded_b.reshape(rows, tile, columns, tile).any(axis=(1, 3)), BOUNDARY_TILE, 0).astype(np.uint32)
-    smallest = padded_l.reshape(rows, tile, columns, tile).min(axis=(1, 3)).astype(np.float64)
+
+    def per_cell(values: np.ndarray, fill, reduce) -> np.ndarray:
+        padded = np.full((rows * cell, columns * cell), fill, values.dtype)
+        padded[:height, :width] = values
+        return reduce(padded.reshape(rows, cell, columns, cell), axis=(1, 3))
+
+    looked_at = per_cell(run, False, np.any)  # a cell of a covered tile (its first pixel is in the image)
+    flags = np.where(looked_at, COVERED_TILE, 0).astype(np.uint32)
+    flags |= np.where(per_cell(boundary, False, np.any), BOUNDARY_TILE, 0).astype(np.uint32)
+    smallest = per_cell(least, np.float32(np.inf), np.min).astype(np.float64)
     smallest[np.isinf(smallest) | (smallest >= LEAST_CREASE_COS)] = np.nan  # never a crease: not recorded
     return flags, smallest
 
 
-def near_edge_tiles(flags: np.ndarray, least: np.ndarray, radius: int, cos_crease: float) -> set[tuple[int, int]]:
-    """Twin of glsl/near_edge_tiles.comp: the covered (x, y) tiles within `radius` tiles
-    (a square) of one that may hold an edge: flags other than COVERED_TILE alone (a boundary
-    pair, or no covered pixel), or a smallest cosine below `cos_crease` (compared in float32,
-    as the shader compares; `flags` and `least` as edge_tiles gives them)."""
+def near_edge_tiles(
+    flags: np.ndarray, least: np.ndarray, radius: int, cos_crease: float, tile: int = WORKGROUP, cell: int = EDGE_CELL
+) -> set[tuple[int, int]]:
+    """Twin of glsl/near_edge_tiles.comp: the covered (x, y) tiles with an edge cell within
+    `radius` cells (a square) of their own cells that may hold an edge: flags other than
+    COVERED_TILE alone (a boundary pair, or not looked at), or a smallest cosine below
+    `cos_crease` (compared in float32, as the shader compares; `flags` and `least` per cell,
+    as edge_tiles gives them)."""
     with np.errstate(invalid="ignore"):
         crease = ~np.isnan(least) & (least.astype(np.float32) < np.float32(cos_crease))
     may = (flags != COVERED_TILE) | crease
-    rows, columns = flags.shape
-    padded = np.zeros((rows + 2 * radius, columns + 2 * radius), bool)
-    padded[radius : radius + rows, radius : radius + columns] = may
-    near = np.zeros_like(may)
-    for dy in range(2 * radius + 1):
-        for dx in range(2 * radius + 1):
-            near |= padded[dy : dy + rows, dx : dx + columns]
-    chosen = near & ((flags & COVERED_TILE) != 0)
-    return {(int(x), int(y)) for y, x in zip(*np.nonzero(chosen), strict=True)}
+    cell_rows, cell_columns = flags.shape
+    per_tile = tile // cell
+    out = set()
+    for y in range(-(-cell_rows // per_tile)):
+        for x in range(-(-cell_columns // per_tile)):
+            first = (y * per_tile, x * per_tile)
+            if not flags[first] & COVERED_TILE:
+                continue
+            lo_y, lo_x = max(first[0] - radius, 0), max(first[1] - radius, 0)
+            hi_y = min(first[0] + per_tile - 1 + radius, cell_rows - 1)
+            hi_x = min(first[1] + per_tile - 1 + radius, cell_columns - 1)
+            if may[lo_y : hi_y + 1, lo_x : hi_x + 1].any():
+                out.add((x, y))
+    return out
