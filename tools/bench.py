@@ -6,6 +6,7 @@ tiles, readback, whole and compute-only frames, an empty view, the NumPy referen
 three-object scene in three styles against each object alone, and the scene planner.
 
     .venv/bin/python tools/bench.py [--size 1920x1080] [--frames 15] [--device NAME] [--reference-runs 3]
+                                    [--parts lookup,uv]  (only those rows besides the base ones)
 
 The machine this runs on is shared and noisy, so every row is a median over repeated
 runs (with its spread), and every ratio compares numbers measured in this same run,
@@ -45,7 +46,13 @@ GOALS = {  # measurement / its floor, at most
     "outline pass / hatching pass (exact)": 0.35,
     "light change, hatch preset with outlines / light change": 1.4,
     "raster pass / raster floor": 1.2,
+    "stroke-lookup pass (ink) / hatching pass (exact)": 1.3,
+    "stroke-lookup pass (pencil) / hatching pass (exact)": 2.0,
+    "hatching(uv = triplanar) / hatching(mesh UVs)": 1.3,
 }
+# What --parts can pick (default: all); the base rows (whole frame, light change, hatching
+# pass (exact), the two floors) are always measured.
+PARTS = ("raster", "filters", "uv", "lighting", "outline", "empty", "lookup", "reference", "scene")
 REFERENCE_GOAL = 20.0  # whole frame at least this many times faster than the NumPy reference
 
 
@@ -111,16 +118,20 @@ def measure_iteration(
     raster_floor: Renderer,
     i: int,
     s,
+    parts: frozenset[str] = frozenset(PARTS),
 ) -> None:
     """One of each measurement, appended to s (a defaultdict(list)). `planar`: renderers by
-    parametrization ("box", "triplanar"), whose G-buffers carry the object channels."""
+    parametrization ("box", "triplanar"), whose G-buffers carry the object channels.
+    `parts`: which of PARTS to measure besides the base rows (whole frame, light change,
+    hatching pass (exact), the two floors)."""
     exact = dataclasses.replace(r.style, filter="exact")
     hardware = dataclasses.replace(r.style, filter="hardware")
 
     s["whole frame"].append(rasterize(r))
     s["raster pass"].append(r.timings_ms["raster"])
-    rasterize(raster_floor)  # the same mesh and attachments, a fragment shader computing nothing
-    s["raster floor"].append(raster_floor.timings_ms["raster"])
+    if "raster" in parts:
+        rasterize(raster_floor)  # the same mesh and attachments, a fragment shader computing nothing
+        s["raster floor"].append(raster_floor.timings_ms["raster"])
     s["classification pass"].append(r.timings_ms["classify"])
     s["light change"].append(relight(r, i))
     s["hatching pass (exact)"].append(r.timings_ms["hatching"])
@@ -130,30 +141,40 @@ def measure_iteration(
     s["full-screen floor"].append(floors["all"].run_ms())
     s["floor over the covered tiles"].append(floors["covered"].run_ms())
 
-    r.set_style(hardware)
-    r.render(light=LIGHTS[i % 2])
-    s["hatching pass (hardware)"].append(r.timings_ms["hatching"])
-    r.set_style(exact)
+    if "filters" in parts:
+        r.set_style(hardware)
+        r.render(light=LIGHTS[i % 2])
+        s["hatching pass (hardware)"].append(r.timings_ms["hatching"])
+        r.set_style(exact)
 
     # The object-space parametrizations: one projection (box) or up to three (triplanar).
-    for mode, renderer in planar.items():
-        relight(renderer, i)
-        s[f"hatching pass (uv = {mode})"].append(renderer.timings_ms["hatching"])
+    if "uv" in parts:
+        for mode, renderer in planar.items():
+            relight(renderer, i)
+            s[f"hatching pass (uv = {mode})"].append(renderer.timings_ms["hatching"])
+            # Paired with the mesh UVs' pass of this iteration (the goal's ratio).
+            s[f"hatching pass (exact), beside uv = {mode}"].append(s["hatching pass (exact)"][-1])
 
     # Lighting as a pass of its own, writing the "light" image the hatching pass reads.
-    s["light change, lighting pass of its own"].append(relight(split, i))
-    s["lighting pass"].append(split.timings_ms["lighting"])
-    s["hatching pass reading the light image"].append(split.timings_ms["hatching"])
+    if "lighting" in parts:
+        s["light change, lighting pass of its own"].append(relight(split, i))
+        s["lighting pass"].append(split.timings_ms["lighting"])
+        s["hatching pass reading the light image"].append(split.timings_ms["hatching"])
 
     # The default style: hatching with outlines (one more pass over the covered tiles).
-    s["light change, hatch preset with outlines"].append(relight(lined, i))
-    s["outline pass"].append(lined.timings_ms["outline"])
-    rasterize(lined)  # the classification finds the edge tiles the outline pass walks from
-    s["classification with the edge tiles (outlines)"].append(lined.timings_ms["classify"])
+    if "outline" in parts:
+        s["light change, hatch preset with outlines"].append(relight(lined, i))
+        s["outline pass"].append(lined.timings_ms["outline"])
+        rasterize(lined)  # the classification finds the edge tiles the outline pass walks from
+        s["classification with the edge tiles (outlines)"].append(lined.timings_ms["classify"])
 
     # A view with no mesh pixel: every tile gets the paper, nothing else runs.
-    s["empty view: whole frame"].append(rasterize(empty))
-    s["empty view: light change"].append(relight(empty, i))
+    if "empty" in parts:
+        s["empty view: whole frame"].append(rasterize(empty))
+        s["empty view: light change"].append(relight(empty, i))
+
+    if "lookup" not in parts:
+        return
 
     # A style change between two stroke-lookup presets (new single strokes and lookup texture
     # uploaded into the existing images, then compute + readback); it must not rasterize.
@@ -167,6 +188,8 @@ def measure_iteration(
     if "raster" in r.timings_ms:
         raise RuntimeError("a style change rasterized the mesh again")
     s[f"stroke-lookup pass ({to})"].append(r.timings_ms["lookup_hatching"])
+    # Paired with the threshold hatching pass of this iteration (the goal's ratio).
+    s[f"hatching pass (exact), beside {to}"].append(s["hatching pass (exact)"][-1])
     s[f"whole frame in {to}"].append(rasterize(r))
     r.set_style(exact)
 
@@ -301,13 +324,21 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--frames", type=int, default=15, help="measured iterations (default 15)")
     parser.add_argument("--device", default=None, help="Vulkan device: index or part of its name or driver")
     parser.add_argument("--reference-runs", type=int, default=3, help="NumPy reference runs (default 3)")
+    parser.add_argument(
+        "--parts", default=",".join(PARTS),
+        help=f"comma-separated parts to measure besides the base rows (default all: {','.join(PARTS)})",
+    )  # fmt: skip
     args = parser.parse_args(argv)
     if args.frames < 1 or args.reference_runs < 1:
         parser.error("--frames and --reference-runs must be at least 1")
+    parts = frozenset(part for part in args.parts.split(",") if part)
+    if parts - set(PARTS):
+        parser.error(f"unknown --parts {', '.join(sorted(parts - set(PARTS)))}: choose from {', '.join(PARTS)}")
     size = args.size
     width, height = size
 
     s: dict[str, list[float]] = defaultdict(list)
+    scene_rows = None
     with (
         # The bare thresholding scheme (no outlines): the goals are about the hatching pass.
         Renderer(size, style=HatchingStyle(), device=args.device, validation=False) as r,
@@ -329,21 +360,22 @@ def main(argv: Sequence[str] | None = None) -> None:
         floors = {kind: FloorBench(r, kind) for kind in ("all", "covered")}
         try:
             for i in range(WARMUP_ITERATIONS):
-                measure_iteration(r, split, empty, lined, planar, floors, raster_floor, i, defaultdict(list))
+                measure_iteration(r, split, empty, lined, planar, floors, raster_floor, i, defaultdict(list), parts)
             for i in range(args.frames):
-                measure_iteration(r, split, empty, lined, planar, floors, raster_floor, i, s)
+                measure_iteration(r, split, empty, lined, planar, floors, raster_floor, i, s, parts)
 
             gbuffer = r.gbuffer_arrays()
             texture, style, lighting = r.stroke_pass.texture, r.style, r.lighting
             # Each reference run is paired with a whole frame measured right before it.
-            for _ in range(args.reference_runs):
+            for _ in range(args.reference_runs if "reference" in parts else 0):
                 s["reference frame"].append(rasterize(r))
                 start = time.perf_counter()
                 hatch(gbuffer, texture, style, lighting)
                 s["NumPy reference, same G-buffer"].append((time.perf_counter() - start) * 1e3)
             device = r.ctx.device_info
             empty_tiles = empty.dispatched
-            scene_rows = scene_bench(r, args.frames)
+            if "scene" in parts:
+                scene_rows = scene_bench(r, args.frames)
         finally:
             for floor in floors.values():
                 floor.close()
@@ -359,63 +391,77 @@ def main(argv: Sequence[str] | None = None) -> None:
           f"pixels and {statistics.median(s['covered tiles']):.0f} of {tiles_total} 8x8 tiles "
           f"({statistics.median(s['covered tiles']) / tiles_total:.1%}); the empty view dispatches "
           f"{empty_tiles.get('hatching', 0)} hatching and {empty_tiles.get('paper', 0)} paper workgroups.")  # fmt: skip
+    if parts != set(PARTS):
+        print(f"Parts measured: {', '.join(part for part in PARTS if part in parts) or 'none'} (and the base rows).")
     print()
     print("| measurement | timed by | median ms | IQR ms | min–max ms | n |")
     print("|---|---|---:|---:|---:|---:|")
     for name, how in ROWS:
-        values = s[name]
-        print(f"| {name} | {how} | {' | '.join(spread(values))} | {len(values)} |")
+        if s[name]:
+            print(f"| {name} | {how} | {' | '.join(spread(s[name]))} | {len(s[name])} |")
     print()
 
     ratios = {
-        "hatching pass (exact) / full-screen floor": ratio(s, "hatching pass (exact)", "full-screen floor"),
-        "light change / full-screen floor": ratio(s, "light change", "full-screen floor"),
-        "whole frame / full-screen floor": ratio(s, "whole frame", "full-screen floor"),
-        "hatching pass per covered tile / floor over the same tiles": ratio(
-            s, "hatching pass (exact)", "floor over the covered tiles"
+        "hatching pass (exact) / full-screen floor": ("hatching pass (exact)", "full-screen floor"),
+        "light change / full-screen floor": ("light change", "full-screen floor"),
+        "whole frame / full-screen floor": ("whole frame", "full-screen floor"),
+        "hatching pass per covered tile / floor over the same tiles": (
+            "hatching pass (exact)", "floor over the covered tiles"
         ),
-        "outline pass / hatching pass (exact)": ratio(s, "outline pass", "hatching pass (exact)"),
-        "light change, hatch preset with outlines / light change": ratio(
-            s, "light change, hatch preset with outlines", "light change"
+        "outline pass / hatching pass (exact)": ("outline pass", "hatching pass (exact)"),
+        "light change, hatch preset with outlines / light change": (
+            "light change, hatch preset with outlines", "light change"
         ),
-        "raster pass / raster floor": ratio(s, "raster pass", "raster floor"),
-    }
+        "raster pass / raster floor": ("raster pass", "raster floor"),
+        # The lookup styles alternate: each is paired with the hatching pass of its own iteration.
+        **{f"stroke-lookup pass ({name}) / hatching pass (exact)": (
+            f"stroke-lookup pass ({name})", f"hatching pass (exact), beside {name}"
+        ) for name in LOOKUP_STYLES},
+        "hatching(uv = triplanar) / hatching(mesh UVs)": (
+            "hatching pass (uv = triplanar)", "hatching pass (exact), beside uv = triplanar"
+        ),
+    }  # fmt: skip
     print("### Goals (medians of per-iteration ratios, same run)")
     print()
-    for name, value in ratios.items():
-        goal = GOALS[name]
-        print(f"- {name}: {value:.2f}x — goal at most {goal:g}x: {met(value <= goal)}")
-    reference_ratio = statistics.median(
-        a / b for a, b in zip(s["NumPy reference, same G-buffer"], s["reference frame"], strict=True)
-    )
-    print(f"- NumPy reference / whole frame: {reference_ratio:.1f}x — goal at least {REFERENCE_GOAL:g}x: "
-          f"{met(reference_ratio >= REFERENCE_GOAL)}")  # fmt: skip
+    for name, (top, bottom) in ratios.items():
+        if s[top] and s[bottom]:
+            value, goal = ratio(s, top, bottom), GOALS[name]
+            print(f"- {name}: {value:.2f}x — goal at most {goal:g}x: {met(value <= goal)}")
+    if s["NumPy reference, same G-buffer"]:
+        reference_ratio = statistics.median(
+            a / b for a, b in zip(s["NumPy reference, same G-buffer"], s["reference frame"], strict=True)
+        )
+        print(f"- NumPy reference / whole frame: {reference_ratio:.1f}x — goal at least {REFERENCE_GOAL:g}x: "
+              f"{met(reference_ratio >= REFERENCE_GOAL)}")  # fmt: skip
     print()
     print("### Other ratios")
     print()
-    print(
-        f"- hatching(hardware) / hatching(exact): {ratio(s, 'hatching pass (hardware)', 'hatching pass (exact)'):.2f}x"
-    )
-    for mode in ("box", "triplanar"):
-        print(f"- hatching(uv = {mode}) / hatching(mesh UVs): "
-              f"{ratio(s, f'hatching pass (uv = {mode})', 'hatching pass (exact)'):.2f}x")  # fmt: skip
-    fused = ratio(s, "light change", "light change, lighting pass of its own")
-    print(f"- light change, lighting fused / lighting pass of its own: {fused:.2f}x "
-          f"(lighting pass {statistics.median(s['lighting pass']):.2f} ms + hatching reading it "
-          f"{statistics.median(s['hatching pass reading the light image']):.2f} ms, against the fused "
-          f"hatching pass {statistics.median(s['hatching pass (exact)']):.2f} ms)")  # fmt: skip
-    print(
-        f"- empty view light change / teapot light change: {ratio(s, 'empty view: light change', 'light change'):.2f}x"
-    )
-    for name in LOOKUP_STYLES:
-        print(f"- style change to {name} / whole frame in {name}: "
-              f"{ratio(s, f'style change to {name}', f'whole frame in {name}'):.2f}x")  # fmt: skip
-    # Consecutive iterations (the two styles alternate): pencil's 12 applications against ink's 8.
-    pairs = zip(s["stroke-lookup pass (pencil)"], s["stroke-lookup pass (ink)"], strict=False)
-    print(f"- stroke-lookup pass pencil / ink (consecutive iterations): "
-          f"{statistics.median(a / b for a, b in pairs):.2f}x")  # fmt: skip
+    if "filters" in parts:
+        hardware = ratio(s, "hatching pass (hardware)", "hatching pass (exact)")
+        print(f"- hatching(hardware) / hatching(exact): {hardware:.2f}x")
+    if "uv" in parts:
+        print(f"- hatching(uv = box) / hatching(mesh UVs): "
+              f"{ratio(s, 'hatching pass (uv = box)', 'hatching pass (exact)'):.2f}x")  # fmt: skip
+    if "lighting" in parts:
+        fused = ratio(s, "light change", "light change, lighting pass of its own")
+        print(f"- light change, lighting fused / lighting pass of its own: {fused:.2f}x "
+              f"(lighting pass {statistics.median(s['lighting pass']):.2f} ms + hatching reading it "
+              f"{statistics.median(s['hatching pass reading the light image']):.2f} ms, against the fused "
+              f"hatching pass {statistics.median(s['hatching pass (exact)']):.2f} ms)")  # fmt: skip
+    if "empty" in parts:
+        empty_ratio = ratio(s, "empty view: light change", "light change")
+        print(f"- empty view light change / teapot light change: {empty_ratio:.2f}x")
+    if s["stroke-lookup pass (ink)"] and s["stroke-lookup pass (pencil)"]:
+        for name in LOOKUP_STYLES:
+            print(f"- style change to {name} / whole frame in {name}: "
+                  f"{ratio(s, f'style change to {name}', f'whole frame in {name}'):.2f}x")  # fmt: skip
+        # Consecutive iterations (the two styles alternate): pencil's 12 applications against ink's 8.
+        pairs = zip(s["stroke-lookup pass (pencil)"], s["stroke-lookup pass (ink)"], strict=False)
+        print(f"- stroke-lookup pass pencil / ink (consecutive iterations): "
+              f"{statistics.median(a / b for a, b in pairs):.2f}x")  # fmt: skip
     print()
-    print_scene_rows(scene_rows, tiles_total)
+    if scene_rows is not None:
+        print_scene_rows(scene_rows, tiles_total)
     print("(Accuracy against a float64 ground truth, every quality knob: tools/accuracy.py.)")
 
 
