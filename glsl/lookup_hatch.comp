@@ -14,8 +14,11 @@
 // Over a triplanar parametrization the three projections are drawn each and blended
 // by their weights (include/surface_uv.glsl).
 // Twin: vkhatch/reference/lookup.py.
-// lookup_texture: rgba32f, all levels; index_texture: r8ui, all levels;
-// single_strokes: rgba8, one layer per kind.
+// The textures are read from storage buffers (include/level_sampling.glsl: every level, level 0
+// first, each row-major): lookup_texels, the lookup texture's rgba32f texels; index_texels,
+// the index texture's bytes, four to a word (byte n in bits 8 (n % 4) of word n / 4);
+// single_texels, the single strokes as packed rgba8, kind after kind, each
+// SINGLE_STROKE_HEIGHT rows of SINGLE_STROKE_WIDTH texels.
 #include "generated/lookup_hatch.glsl"
 #include "include/lighting.glsl"
 #include "include/surface_light.glsl"
@@ -26,31 +29,39 @@ bool has_flag(int flag) { return (params.flags & flag) != 0; }
 
 // A single stroke read bilinearly at lookup (s, t); white (no ink) outside [0, 1]^2.
 vec3 single_stroke(vec2 st, int kind) {
-    ivec2 size = textureSize(single_strokes, 0).xy;
+    ivec2 size = ivec2(SINGLE_STROKE_WIDTH, SINGLE_STROKE_HEIGHT);
     vec2 p = st * vec2(size) - 0.5;
     vec2 cell = floor(p);
     vec2 f = p - cell;
     ivec2 i = ivec2(cell);
+    int base = kind * size.x * size.y;
     vec3 texel[4];
     for (int k = 0; k < 4; ++k) {
         ivec2 q = i + ivec2(k & 1, k >> 1);
         bool inside = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, size));
-        texel[k] = inside ? texelFetch(single_strokes, ivec3(q, kind), 0).rgb : vec3(1.0);
+        texel[k] = inside ? unpackUnorm4x8(single_texels.texels[base + q.y * size.x + q.x]).rgb : vec3(1.0);
     }
     return mix(mix(texel[0], texel[1], f.x), mix(texel[2], texel[3], f.x), f.y);
 }
 
+// The index texture's byte `n` (level_offset + row-major index in its level).
+uint index_texel(int n) { return (index_texels.words[n >> 2] >> (8 * (n & 3))) & 0xffu; }
+
 // What one application draws at one level: rgb = factor for dark strokes (1: none),
 // a = coverage of a light stroke (0: none).
 vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight, float start, float end) {
-    vec4 lookup = bilinear_level(lookup_texture, uv, level, size);
+    int offset = level_offset(size, params.texture_size);
+    vec2 f;
+    ivec4 tap = bilinear_taps(uv, size, f) + offset;
+    vec4 lookup = bilinear_mix(lookup_texels.texels[tap.x], lookup_texels.texels[tap.y], lookup_texels.texels[tap.z],
+                               lookup_texels.texels[tap.w], f);
     if (lookup.a <= STENCIL_MIN) return vec4(1.0, 1.0, 1.0, 0.0);
     float threshold = start + lookup.b * (end - start);
     bool dark = has_flag(FLAG_DARK_STROKES) && intensity < threshold;
     bool light = has_flag(FLAG_LIGHT_STROKES) && highlight > 1.0 - threshold;
     if (!dark && !light) return vec4(1.0, 1.0, 1.0, 0.0);
     ivec2 texel = ivec2(floor(fract(uv) * float(size))) & (size - 1);
-    int kind = min(int(texelFetch(index_texture, texel, level).r), params.stroke_kinds - 1);
+    int kind = min(int(index_texel(offset + texel.y * size + texel.x)), params.stroke_kinds - 1);
     vec2 st = (lookup.rg - 0.25) * 2.0;  // stored in [0, 1], meaning [-0.5, 1.5]
     vec3 stroke = single_stroke(st, kind);
     float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
@@ -86,8 +97,13 @@ vec3 lookup_layer(vec2 uv, vec2 rate, vec3 surface, vec3 light_color, float inte
         int level1 = min(level0 + 1, levels - 1);
         float t = lod - float(level0);
         vec4 fine = level_stroke(uv_k, level0, texture_size >> level0, intensity, highlight, start, end);
-        vec4 coarse = level_stroke(uv_k, level1, texture_size >> level1, intensity, highlight, start, end);
-        vec4 mixed = mix(fine, coarse, t);
+        // At a whole level of detail (clamped: magnified, or past the coarsest level) t is
+        // exactly 0 and mix() returns `fine` exactly: the coarse level is not read.
+        vec4 mixed = fine;
+        if (t != 0.0) {
+            vec4 coarse = level_stroke(uv_k, level1, texture_size >> level1, intensity, highlight, start, end);
+            mixed = mix(fine, coarse, t);
+        }
         color = mix(color * mixed.rgb, light_color, mixed.a);
     }
     return color;

@@ -54,9 +54,9 @@ layout(binding = 8, rgba16f) uniform readonly image2D object_rate_image;
 layout(binding = 9, rgba8) uniform readonly image2D base_color_image;
 layout(binding = 10, rgba8) uniform writeonly image2D color_image;
 layout(binding = 11, r32f) uniform readonly image2D object_id_image;
-layout(binding = 12) uniform sampler2D lookup_texture;
-layout(binding = 13) uniform usampler2D index_texture;
-layout(binding = 14) uniform sampler2DArray single_strokes;
+layout(std430, binding = 12) readonly buffer LookupTexels { vec4 texels[]; } lookup_texels;
+layout(std430, binding = 13) readonly buffer IndexTexels { uint words[]; } index_texels;
+layout(std430, binding = 14) readonly buffer SingleTexels { uint texels[]; } single_texels;
 layout(std430, binding = 15) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
 
 // Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only

@@ -1,18 +1,30 @@
-// Bilinear, wrapping read of one mip level, written out with texelFetch so that the
+// Texel buffers: the stroke passes read their textures from storage buffers (on lavapipe a
+// buffer load costs less than a texelFetch through a sampler: the threshold pass ran about
+// 22 % faster), every mip level one after another, level 0 first, each row-major
+// (vkhatch/passes/stroke.py: level_texels).
+
+// Index of the first texel of the level of edge `size` (the texels of the finer levels:
+// base^2 + base^2 / 4 + ... = 4/3 (base^2 - size^2)).
+int level_offset(int size, int base_size) { return (base_size * base_size - size * size) / 3 * 4; }
+
+// A bilinear, wrapping read of one level of edge `size` (a power of two) at uv, so that the
 // NumPy reference (vkhatch/reference/sampling.py: bilinear_level, stroke_lod) follows the same
-// arithmetic. Texel (x, y) has its centre at uv = ((x + 0.5) / size, (y + 0.5) / size).
-vec4 bilinear_level(sampler2D tex, vec2 uv, int level, int size) {
+// arithmetic: the four texels' row-major indices within the level (x, y: the lower row, left
+// and right; z, w: the upper row) and, in f, the weights. Texel (x, y) has its centre at
+// uv = ((x + 0.5) / size, (y + 0.5) / size).
+ivec4 bilinear_taps(vec2 uv, int size, out vec2 f) {
     vec2 p = fract(uv) * float(size) - 0.5;
     vec2 cell = floor(p);
-    vec2 f = p - cell;
+    f = p - cell;
     ivec2 i = ivec2(cell);
     int m = size - 1;  // sizes are powers of two: wrapping is a mask
-    vec4 a = texelFetch(tex, i & m, level);
-    vec4 b = texelFetch(tex, (i + ivec2(1, 0)) & m, level);
-    vec4 c = texelFetch(tex, (i + ivec2(0, 1)) & m, level);
-    vec4 d = texelFetch(tex, (i + ivec2(1, 1)) & m, level);
-    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
+    ivec2 lo = i & m;
+    ivec2 hi = (i + ivec2(1)) & m;
+    return ivec4(lo.y * size + lo.x, lo.y * size + hi.x, hi.y * size + lo.x, hi.y * size + hi.x);
 }
+
+// The four texels of bilinear_taps mixed by its weights.
+vec4 bilinear_mix(vec4 a, vec4 b, vec4 c, vec4 d, vec2 f) { return mix(mix(a, b, f.x), mix(c, d, f.x), f.y); }
 
 // Level of detail from a footprint of `texels` level-0 texels per pixel.
 // NaN (broken derivatives) and -inf (zero ones, log2(0)) pick level 0, +inf the coarsest

@@ -1,9 +1,10 @@
 // Trilinear sampling of a stroke texture whose mip levels were each generated
 // (strokes of the same texel width on every level), written out by hand so that the
 // NumPy reference (vkhatch/reference/sampling.py) can follow it operation for operation.
-// The texels come from a storage buffer (every level, packed rgba8; unpackUnorm4x8 gives
-// c / 255 as a UNORM texelFetch does): on lavapipe (Mesa 25) that made the hatching pass
-// about 22 % faster than texelFetch through the sampler. The constant FILTER picks the
+// The texels come from a storage buffer (every level, packed rgba8, as
+// include/level_sampling.glsl lays it out; unpackUnorm4x8 gives c / 255 as a UNORM
+// texelFetch does): on lavapipe (Mesa 25) that made the hatching pass about 22 % faster
+// than texelFetch through the sampler. The constant FILTER picks the
 // filter (FILTER_* in generated/constants.glsl, the style's `filter`): FILTER_EXACT the
 // trilinear filter by hand; FILTER_HARDWARE the sampler (faster, its precision the
 // driver's); FILTER_NEAREST the nearest texel of the nearest level; FILTER_BILINEAR
@@ -11,33 +12,23 @@
 // pixel's UV footprint, the level of detail from its minor axis (stroke_sample_aniso).
 //
 // Needs: `uniform sampler2D stroke_texture` (REPEAT, linear, all levels), the buffer
-//        `stroke_texels`, `const int FILTER` and include/level_sampling.glsl (footprint_lod).
+//        `stroke_texels`, `const int FILTER` and include/level_sampling.glsl (texel-buffer layout, footprint_lod).
 
-// One texel of level `level` (size `size`) from the texel buffer: every level's texels,
-// level 0 first, each row-major, as packed rgba8.
-vec4 texel(ivec2 p, int level, int size, int base_size) {
-    int offset = (base_size * base_size - size * size) / 3 * 4;  // texels of the finer levels
-    return unpackUnorm4x8(stroke_texels.texels[offset + p.y * size + p.x]);
-}
+// One texel of the texel buffer, at `index` (level_offset + row-major index in its level), as rgba8.
+vec4 texel(int index) { return unpackUnorm4x8(stroke_texels.texels[index]); }
 
 vec4 bilinear_texels(vec2 uv, int level, int base_size) {
     int size = base_size >> level;
-    vec2 p = fract(uv) * float(size) - 0.5;
-    vec2 cell = floor(p);
-    vec2 f = p - cell;
-    ivec2 i = ivec2(cell);
-    int m = size - 1;
-    vec4 a = texel(i & m, level, size, base_size);
-    vec4 b = texel((i + ivec2(1, 0)) & m, level, size, base_size);
-    vec4 c = texel((i + ivec2(0, 1)) & m, level, size, base_size);
-    vec4 d = texel((i + ivec2(1, 1)) & m, level, size, base_size);
-    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
+    int offset = level_offset(size, base_size);
+    vec2 f;
+    ivec4 tap = bilinear_taps(uv, size, f) + offset;
+    return bilinear_mix(texel(tap.x), texel(tap.y), texel(tap.z), texel(tap.w), f);
 }
 
 vec4 nearest_texel(vec2 uv, int level, int base_size) {
     int size = base_size >> level;
-    ivec2 i = ivec2(floor(fract(uv) * float(size)));
-    return texel(i & (size - 1), level, size, base_size);
+    ivec2 i = ivec2(floor(fract(uv) * float(size))) & (size - 1);
+    return texel(level_offset(size, base_size) + i.y * size + i.x);
 }
 
 // The level nearest to `lod` (which lies in [0, level_count - 1]).

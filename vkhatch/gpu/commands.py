@@ -249,6 +249,18 @@ def upload_buffer(ctx: GpuContext, buffer: Buffer, data: np.ndarray) -> None:
             vk.vkCmdCopyBuffer(cmd, staging.handle, buffer.handle, 1, [vk.VkBufferCopy(size=raw.nbytes)])
 
 
+def upload_storage_buffer(ctx: GpuContext, buffer: Buffer | None, data: np.ndarray) -> Buffer:
+    """Upload `data` into a device storage buffer: into `buffer` where it has data's size,
+    else into a new one (`buffer`, if any, closed). Returns the buffer holding it."""
+    raw = np.ascontiguousarray(data)
+    if buffer is None or buffer.size != raw.nbytes:
+        if buffer is not None:
+            buffer.close()
+        buffer = Buffer(ctx, raw.nbytes, vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT)
+    upload_buffer(ctx, buffer, raw)
+    return buffer
+
+
 def upload_image(ctx: GpuContext, image: Image, levels: Sequence[np.ndarray], final_layout: int) -> None:
     """Upload every mip level of `image` (level 0 first) and leave it in `final_layout`.
 

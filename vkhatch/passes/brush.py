@@ -31,9 +31,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import vulkan as vk
 
-from vkhatch.gpu.commands import upload_buffer
+from vkhatch.gpu.commands import upload_storage_buffer
 from vkhatch.gpu.memory import Buffer
 from vkhatch.gpu.std140 import uniform
 from vkhatch.graph.pass_interface import (
@@ -143,12 +142,7 @@ class BrushPass(ComputePass):
     def _upload(self, texture: BrushTexture) -> None:
         """Upload a brush texture (into a new buffer where its size changed)."""
         texels = np.concatenate([np.ascontiguousarray(level, np.float32).reshape(-1) for level in texture.levels])
-        if self.texel_buffer is None or self.texel_buffer.size != texels.nbytes:
-            if self.texel_buffer is not None:
-                self.texel_buffer.close()
-            usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
-            self.texel_buffer = Buffer(self.ctx, texels.nbytes, usage)
-        upload_buffer(self.ctx, self.texel_buffer, texels)
+        self.texel_buffer = upload_storage_buffer(self.ctx, self.texel_buffer, texels)
         self.texture = texture
 
     def set_style(self, style) -> None:

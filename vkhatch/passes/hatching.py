@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import vulkan as vk
 
-from vkhatch.gpu.commands import upload_buffer, upload_image
+from vkhatch.gpu.commands import upload_image, upload_storage_buffer
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, BufferSlot, Constant, TextureSlot
 from vkhatch.graph.registry import register_pass
 from vkhatch.model.effects import MAX_ANISO_TAPS
 from vkhatch.model.style import HatchingStyle
-from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass
+from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass, level_texels
 from vkhatch.textures import StrokeTexture, make_stroke_texture
 
 # The style's `filter` as the shader's FILTER constant (FILTER_* in glsl/generated/constants.glsl).
@@ -83,13 +83,8 @@ class HatchingPass(StrokePass):
                 vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT, mip_levels=len(texture.levels),
             )  # fmt: skip
         upload_image(self.ctx, self.texture_image, texture.levels, vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
-        texels = np.concatenate([np.ascontiguousarray(level).reshape(-1) for level in texture.levels]).view(np.uint32)
-        if self.texel_buffer is None or self.texel_buffer.size != texels.nbytes:
-            if self.texel_buffer is not None:
-                self.texel_buffer.close()
-            usage = vk.VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT
-            self.texel_buffer = Buffer(self.ctx, texels.nbytes, usage)
-        upload_buffer(self.ctx, self.texel_buffer, texels)
+        texels = level_texels(texture.levels).view(np.uint32)  # packed rgba8
+        self.texel_buffer = upload_storage_buffer(self.ctx, self.texel_buffer, texels)
         self.texture = texture
 
     def set_style(self, style: HatchingStyle) -> None:

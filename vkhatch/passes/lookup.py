@@ -1,8 +1,8 @@
 """Stroke-lookup pass (glsl/lookup_hatch.comp); twin: vkhatch/reference/lookup.py.
 
-The look of the strokes is data: the single-stroke images live in a fixed array image
-of MAX_STROKE_KINDS layers, so changing the style uploads new texels into images that
-already exist — no pipeline, image or descriptor changes, no re-recording.
+The look of the strokes is data: the single-stroke images live in a fixed buffer of
+MAX_STROKE_KINDS strokes, so changing the strokes uploads new texels into a buffer that
+already exists — no pipeline, buffer or descriptor changes, no re-recording.
 """
 
 from __future__ import annotations
@@ -11,16 +11,15 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-import vulkan as vk
 
 from vkhatch.checks import path_exists
 from vkhatch.errors import InputError
-from vkhatch.gpu.commands import upload_image
-from vkhatch.gpu.memory import Image, Sampler
-from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, TextureSlot
+from vkhatch.gpu.commands import upload_storage_buffer
+from vkhatch.gpu.memory import Buffer
+from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, BufferSlot
 from vkhatch.graph.registry import register_pass
 from vkhatch.model.style import MAX_STROKE_KINDS, HatchingStyle
-from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass
+from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass, level_texels
 from vkhatch.textures import (
     SINGLE_STROKE_KINDS,
     SINGLE_STROKE_SHAPE,
@@ -30,9 +29,6 @@ from vkhatch.textures import (
     single_stroke,
 )
 from vkhatch.textures.stroke_lookup import STENCIL_MIN
-
-SAMPLED = vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT
-READ_ONLY = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
 
 
 def lookup_texture_params(style: HatchingStyle) -> dict:
@@ -73,35 +69,34 @@ def single_strokes_for(style: HatchingStyle) -> np.ndarray:
 class LookupHatchingPass(StrokePass):
     name = "lookup_hatching"
     shader = "lookup_hatch"
-    textures = (
-        TextureSlot("lookup_texture", "sampler2D"),
-        TextureSlot("index_texture", "usampler2D"),
-        TextureSlot("single_strokes", "sampler2DArray"),
+    # The textures as storage buffers (glsl/lookup_hatch.comp says how they are laid out):
+    # on lavapipe a buffer load costs less than a texelFetch through a sampler.
+    buffers = (
+        TILE_LIST,
+        BufferSlot("lookup_texels", "vec4 texels[];", "read"),
+        BufferSlot("index_texels", "uint words[];", "read"),
+        BufferSlot("single_texels", "uint texels[];", "read"),
+        OBJECT_GROUPS,
     )
-    buffers = (TILE_LIST, OBJECT_GROUPS)
     constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE)
     twin = "vkhatch.reference.lookup:lookup_hatch"
     scheme = "lookup"
     shared_constants = {
         **StrokePass.shared_constants,
         "STENCIL_MIN": ("float", STENCIL_MIN, "the seed's a > 0.99: only texels whose neighbours are all stroke"),
+        "SINGLE_STROKE_WIDTH": ("int", SINGLE_STROKE_SHAPE[1], "texels of a single stroke along it"),
+        "SINGLE_STROKE_HEIGHT": ("int", SINGLE_STROKE_SHAPE[0], "texels of a single stroke across it"),
     }
 
-    sampler: Sampler | None = None
-    singles_image: Image | None = None
-    lookup_image: Image | None = None
-    index_image: Image | None = None
+    lookup_buffer: Buffer | None = None
+    index_buffer: Buffer | None = None
+    singles_buffer: Buffer | None = None
     texture: StrokeLookupTexture | None = None
     singles: np.ndarray | None = None
 
     def __init__(self, ctx, style: HatchingStyle, group: int | None = None, fused_lighting: bool = False) -> None:
         super().__init__(ctx, style, group, fused_lighting)
         try:
-            self.sampler = Sampler(ctx)  # texelFetch only: nearest, no filtering of float/uint formats
-            height, width = SINGLE_STROKE_SHAPE
-            self.singles_image = Image(
-                ctx, width, height, vk.VK_FORMAT_R8G8B8A8_UNORM, SAMPLED, layers=MAX_STROKE_KINDS
-            )
             self._upload_singles(style)
             self._upload_lookup(lookup_texture_for(style))
         except BaseException:
@@ -112,35 +107,29 @@ class LookupHatchingPass(StrokePass):
     def check_style(cls, style) -> None:
         single_strokes_for(style)  # a missing or unreadable stroke image fails here, before any change
 
-    def texture_resources(self) -> dict:
+    def buffer_resources(self) -> dict:
         return {
-            "lookup_texture": (self.lookup_image, self.sampler),
-            "index_texture": (self.index_image, self.sampler),
-            "single_strokes": (self.singles_image, self.sampler),
+            "lookup_texels": self.lookup_buffer,
+            "index_texels": self.index_buffer,
+            "single_texels": self.singles_buffer,
         }
 
     def _upload_lookup(self, texture: StrokeLookupTexture) -> None:
-        """Upload the lookup and index textures (into new images where their size changed)."""
-        image = self.lookup_image
-        if image is None or image.width != texture.size or image.mip_levels != len(texture.levels):
-            for old in (self.lookup_image, self.index_image):
-                if old is not None:
-                    old.close()
-            levels, size = len(texture.levels), texture.size
-            self.lookup_image = Image(
-                self.ctx, size, size, vk.VK_FORMAT_R32G32B32A32_SFLOAT, SAMPLED, mip_levels=levels
-            )
-            self.index_image = Image(self.ctx, size, size, vk.VK_FORMAT_R8_UINT, SAMPLED, mip_levels=levels)
-        upload_image(self.ctx, self.lookup_image, texture.levels, READ_ONLY)
-        upload_image(self.ctx, self.index_image, texture.index_levels, READ_ONLY)
+        """Upload the lookup and index textures (into new buffers where their size changed)."""
+        self.lookup_buffer = upload_storage_buffer(self.ctx, self.lookup_buffer, level_texels(texture.levels))
+        index = level_texels(texture.index_levels)
+        words = np.zeros(-(-index.size // 4) * 4, np.uint8)  # four bytes to a word, the last one padded
+        words[: index.size] = index
+        self.index_buffer = upload_storage_buffer(self.ctx, self.index_buffer, words.view(np.uint32))
         self.texture = texture
 
     def _upload_singles(self, style: HatchingStyle) -> None:
+        """Upload the single strokes into a buffer of MAX_STROKE_KINDS of them (made once)."""
         singles = single_strokes_for(style)
         self._singles_key = strokes_key(style)
         layers = np.full((MAX_STROKE_KINDS, *SINGLE_STROKE_SHAPE, 4), 255, np.uint8)
         layers[: len(singles), :, :, :3] = singles
-        upload_image(self.ctx, self.singles_image, [layers], READ_ONLY)
+        self.singles_buffer = upload_storage_buffer(self.ctx, self.singles_buffer, layers.reshape(-1).view(np.uint32))
         self.singles = singles
 
     def set_style(self, style: HatchingStyle) -> None:
@@ -151,6 +140,6 @@ class LookupHatchingPass(StrokePass):
             self._upload_singles(style)
 
     def close(self) -> None:
-        for resource in (self.sampler, self.singles_image, self.lookup_image, self.index_image):
+        for resource in (self.lookup_buffer, self.index_buffer, self.singles_buffer):
             if resource is not None:
                 resource.close()

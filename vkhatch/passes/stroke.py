@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
+import numpy as np
+
 from vkhatch.graph.pass_interface import (
     GROUP_SLOTS,
     OUTPUT,
@@ -24,6 +28,13 @@ UV_CHANNELS = {
     "box": ("object_position", "object_rate"),
     "triplanar": ("object_position", "object_rate"),
 }
+
+
+def level_texels(levels: Sequence[np.ndarray]) -> np.ndarray:
+    """Every mip level's texels one after another, level 0 first, each row-major, as one flat
+    array: a texel buffer as glsl/include/level_sampling.glsl (level_offset) indexes it. On
+    lavapipe a storage-buffer load costs less than a texelFetch through a sampler."""
+    return np.concatenate([np.ascontiguousarray(level).reshape(-1) for level in levels])
 
 
 class StrokePass(ComputePass):
