@@ -49,28 +49,34 @@ uint index_texel(int n) { return (index_texels.words[n >> 2] >> (8 * (n & 3))) &
 
 // What one application draws at one level: rgb = factor for dark strokes (1: none),
 // a = coverage of a light stroke (0: none).
+// Written as nested ifs, not early returns: llvmpipe jumps over an if's body where none of
+// its SIMD lanes takes it, but runs the code after a return (or a loop's continue) masked.
 vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight, float start, float end) {
     int offset = level_offset(size, params.texture_size);
     vec2 f;
     ivec4 tap = bilinear_taps(uv, size, f) + offset;
     vec4 lookup = bilinear_mix(lookup_texels.texels[tap.x], lookup_texels.texels[tap.y], lookup_texels.texels[tap.z],
                                lookup_texels.texels[tap.w], f);
-    if (lookup.a <= STENCIL_MIN) return vec4(1.0, 1.0, 1.0, 0.0);
-    float threshold = start + lookup.b * (end - start);
-    bool dark = has_flag(FLAG_DARK_STROKES) && intensity < threshold;
-    bool light = has_flag(FLAG_LIGHT_STROKES) && highlight > 1.0 - threshold;
-    if (!dark && !light) return vec4(1.0, 1.0, 1.0, 0.0);
-    ivec2 texel = ivec2(floor(fract(uv) * float(size))) & (size - 1);
-    int kind = min(int(index_texel(offset + texel.y * size + texel.x)), params.stroke_kinds - 1);
-    vec2 st = (lookup.rg - 0.25) * 2.0;  // stored in [0, 1], meaning [-0.5, 1.5]
-    vec3 stroke = single_stroke(st, kind);
-    float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
-    vec3 factor = vec3(1.0);
-    if (dark) {
-        factor = has_flag(FLAG_SHADES_OF_BASE) ? vec3(mix(1.0, params.dark_shade, coverage))
-                                                : mix(vec3(1.0), params.ink, vec3(1.0) - stroke);
+    vec4 drawn = vec4(1.0, 1.0, 1.0, 0.0);
+    if (!(lookup.a <= STENCIL_MIN)) {
+        float threshold = start + lookup.b * (end - start);
+        bool dark = has_flag(FLAG_DARK_STROKES) && intensity < threshold;
+        bool light = has_flag(FLAG_LIGHT_STROKES) && highlight > 1.0 - threshold;
+        if (dark || light) {
+            ivec2 texel = ivec2(floor(fract(uv) * float(size))) & (size - 1);
+            int kind = min(int(index_texel(offset + texel.y * size + texel.x)), params.stroke_kinds - 1);
+            vec2 st = (lookup.rg - 0.25) * 2.0;  // stored in [0, 1], meaning [-0.5, 1.5]
+            vec3 stroke = single_stroke(st, kind);
+            float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
+            vec3 factor = vec3(1.0);
+            if (dark) {
+                factor = has_flag(FLAG_SHADES_OF_BASE) ? vec3(mix(1.0, params.dark_shade, coverage))
+                                                        : mix(vec3(1.0), params.ink, vec3(1.0) - stroke);
+            }
+            drawn = vec4(factor, light ? coverage : 0.0);
+        }
     }
-    return vec4(factor, light ? coverage : 0.0);
+    return drawn;
 }
 
 // Every application over one parametrization (uv, across rates as surface_uvs gives them).
@@ -88,23 +94,24 @@ vec3 lookup_layer(vec2 uv, vec2 rate, vec3 surface, vec3 light_color, float inte
     for (int k = 0; k < params.application_count; ++k) {
         float start = params.app_interval[k].x;
         float end = params.app_interval[k].y;
-        if (!(dark && intensity < end) && !(light && highlight > 1.0 - end)) continue;
-        vec4 transform = params.app_transform[k];
-        bool swap = transform.z > 0.5;
-        vec2 uv_k = (swap ? uv.yx : uv) + transform.xy;
-        float lod = swap ? lod_swapped : lod_plain;
-        int level0 = int(floor(lod));
-        int level1 = min(level0 + 1, levels - 1);
-        float t = lod - float(level0);
-        vec4 fine = level_stroke(uv_k, level0, texture_size >> level0, intensity, highlight, start, end);
-        // At a whole level of detail (clamped: magnified, or past the coarsest level) t is
-        // exactly 0 and mix() returns `fine` exactly: the coarse level is not read.
-        vec4 mixed = fine;
-        if (t != 0.0) {
-            vec4 coarse = level_stroke(uv_k, level1, texture_size >> level1, intensity, highlight, start, end);
-            mixed = mix(fine, coarse, t);
+        if ((dark && intensity < end) || (light && highlight > 1.0 - end)) {
+            vec4 transform = params.app_transform[k];
+            bool swap = transform.z > 0.5;
+            vec2 uv_k = (swap ? uv.yx : uv) + transform.xy;
+            float lod = swap ? lod_swapped : lod_plain;
+            int level0 = int(floor(lod));
+            int level1 = min(level0 + 1, levels - 1);
+            float t = lod - float(level0);
+            vec4 fine = level_stroke(uv_k, level0, texture_size >> level0, intensity, highlight, start, end);
+            // At a whole level of detail (clamped: magnified, or past the coarsest level) t is
+            // exactly 0 and mix() returns `fine` exactly: the coarse level is not read.
+            vec4 mixed = fine;
+            if (t != 0.0) {
+                vec4 coarse = level_stroke(uv_k, level1, texture_size >> level1, intensity, highlight, start, end);
+                mixed = mix(fine, coarse, t);
+            }
+            color = mix(color * mixed.rgb, light_color, mixed.a);
         }
-        color = mix(color * mixed.rgb, light_color, mixed.a);
     }
     return color;
 }
