@@ -15,7 +15,8 @@
 // by their weights (include/surface_uv.glsl).
 // Twin: vkhatch/reference/lookup.py.
 // The textures are read from storage buffers (include/level_sampling.glsl: every level, level 0
-// first, each row-major): lookup_texels, the lookup texture's rgba32f texels; index_texels,
+// first, each row-major): the lookup texture's float32 texels in two buffers, lookup_masks
+// (b, a: threshold and stencil) and lookup_coords (r, g); index_texels,
 // the index texture's bytes, four to a word (byte n in bits 8 (n % 4) of word n / 4);
 // single_texels, the single strokes as packed rgba8, kind after kind, each
 // SINGLE_STROKE_HEIGHT rows of SINGLE_STROKE_WIDTH texels.
@@ -55,17 +56,20 @@ vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight
     int offset = level_offset(size, params.texture_size);
     vec2 f;
     ivec4 tap = bilinear_taps(uv, size, f) + offset;
-    vec4 lookup = bilinear_mix(lookup_texels.texels[tap.x], lookup_texels.texels[tap.y], lookup_texels.texels[tap.z],
-                               lookup_texels.texels[tap.w], f);
+    // The threshold and the stencil first; the lookup coordinates only where a stroke is drawn.
+    vec2 mask = bilinear_mix(lookup_masks.texels[tap.x], lookup_masks.texels[tap.y], lookup_masks.texels[tap.z],
+                             lookup_masks.texels[tap.w], f);
     vec4 drawn = vec4(1.0, 1.0, 1.0, 0.0);
-    if (!(lookup.a <= STENCIL_MIN)) {
-        float threshold = start + lookup.b * (end - start);
+    if (!(mask.y <= STENCIL_MIN)) {
+        float threshold = start + mask.x * (end - start);
         bool dark = has_flag(FLAG_DARK_STROKES) && intensity < threshold;
         bool light = has_flag(FLAG_LIGHT_STROKES) && highlight > 1.0 - threshold;
         if (dark || light) {
             ivec2 texel = ivec2(floor(fract(uv) * float(size))) & (size - 1);
             int kind = min(int(index_texel(offset + texel.y * size + texel.x)), params.stroke_kinds - 1);
-            vec2 st = (lookup.rg - 0.25) * 2.0;  // stored in [0, 1], meaning [-0.5, 1.5]
+            vec2 coords = bilinear_mix(lookup_coords.texels[tap.x], lookup_coords.texels[tap.y],
+                                       lookup_coords.texels[tap.z], lookup_coords.texels[tap.w], f);
+            vec2 st = (coords - 0.25) * 2.0;  // stored in [0, 1], meaning [-0.5, 1.5]
             vec3 stroke = single_stroke(st, kind);
             float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
             vec3 factor = vec3(1.0);

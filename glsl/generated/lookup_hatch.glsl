@@ -54,10 +54,11 @@ layout(binding = 8, rgba16f) uniform readonly image2D object_rate_image;
 layout(binding = 9, rgba8) uniform readonly image2D base_color_image;
 layout(binding = 10, rgba8) uniform writeonly image2D color_image;
 layout(binding = 11, r32f) uniform readonly image2D object_id_image;
-layout(std430, binding = 12) readonly buffer LookupTexels { vec4 texels[]; } lookup_texels;
-layout(std430, binding = 13) readonly buffer IndexTexels { uint words[]; } index_texels;
-layout(std430, binding = 14) readonly buffer SingleTexels { uint texels[]; } single_texels;
-layout(std430, binding = 15) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+layout(std430, binding = 12) readonly buffer LookupMasks { vec2 texels[]; } lookup_masks;
+layout(std430, binding = 13) readonly buffer LookupCoords { vec2 texels[]; } lookup_coords;
+layout(std430, binding = 14) readonly buffer IndexTexels { uint words[]; } index_texels;
+layout(std430, binding = 15) readonly buffer SingleTexels { uint texels[]; } single_texels;
+layout(std430, binding = 16) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
 
 // Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
 // the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).

@@ -25,6 +25,7 @@ ivec4 bilinear_taps(vec2 uv, int size, out vec2 f) {
 
 // The four texels of bilinear_taps mixed by its weights.
 vec4 bilinear_mix(vec4 a, vec4 b, vec4 c, vec4 d, vec2 f) { return mix(mix(a, b, f.x), mix(c, d, f.x), f.y); }
+vec2 bilinear_mix(vec2 a, vec2 b, vec2 c, vec2 d, vec2 f) { return mix(mix(a, b, f.x), mix(c, d, f.x), f.y); }
 
 // Level of detail from a footprint of `texels` level-0 texels per pixel.
 // NaN (broken derivatives) and -inf (zero ones, log2(0)) pick level 0, +inf the coarsest

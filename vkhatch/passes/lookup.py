@@ -73,7 +73,8 @@ class LookupHatchingPass(StrokePass):
     # on lavapipe a buffer load costs less than a texelFetch through a sampler.
     buffers = (
         TILE_LIST,
-        BufferSlot("lookup_texels", "vec4 texels[];", "read"),
+        BufferSlot("lookup_masks", "vec2 texels[];", "read"),
+        BufferSlot("lookup_coords", "vec2 texels[];", "read"),
         BufferSlot("index_texels", "uint words[];", "read"),
         BufferSlot("single_texels", "uint texels[];", "read"),
         OBJECT_GROUPS,
@@ -88,7 +89,8 @@ class LookupHatchingPass(StrokePass):
         "SINGLE_STROKE_HEIGHT": ("int", SINGLE_STROKE_SHAPE[0], "texels of a single stroke across it"),
     }
 
-    lookup_buffer: Buffer | None = None
+    masks_buffer: Buffer | None = None
+    coords_buffer: Buffer | None = None
     index_buffer: Buffer | None = None
     singles_buffer: Buffer | None = None
     texture: StrokeLookupTexture | None = None
@@ -109,14 +111,18 @@ class LookupHatchingPass(StrokePass):
 
     def buffer_resources(self) -> dict:
         return {
-            "lookup_texels": self.lookup_buffer,
+            "lookup_masks": self.masks_buffer,
+            "lookup_coords": self.coords_buffer,
             "index_texels": self.index_buffer,
             "single_texels": self.singles_buffer,
         }
 
     def _upload_lookup(self, texture: StrokeLookupTexture) -> None:
         """Upload the lookup and index textures (into new buffers where their size changed)."""
-        self.lookup_buffer = upload_storage_buffer(self.ctx, self.lookup_buffer, level_texels(texture.levels))
+        # The shader reads (b, a) everywhere and (r, g) only where a stroke is drawn: two buffers.
+        texels = level_texels(texture.levels).reshape(-1, 4)
+        self.masks_buffer = upload_storage_buffer(self.ctx, self.masks_buffer, texels[:, 2:])
+        self.coords_buffer = upload_storage_buffer(self.ctx, self.coords_buffer, texels[:, :2])
         index = level_texels(texture.index_levels)
         words = np.zeros(-(-index.size // 4) * 4, np.uint8)  # four bytes to a word, the last one padded
         words[: index.size] = index
@@ -140,6 +146,6 @@ class LookupHatchingPass(StrokePass):
             self._upload_singles(style)
 
     def close(self) -> None:
-        for resource in (self.lookup_buffer, self.index_buffer, self.singles_buffer):
+        for resource in (self.masks_buffer, self.coords_buffer, self.index_buffer, self.singles_buffer):
             if resource is not None:
                 resource.close()
