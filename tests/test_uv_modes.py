@@ -20,6 +20,7 @@ from reference_bounds import check_exact
 from vkhatch.errors import InputError
 from vkhatch.io.mesh_file import prepare_mesh
 from vkhatch.model.camera import Camera
+from vkhatch.model.effects import TRIPLANAR_CUTOFF
 from vkhatch.model.light import Light
 from vkhatch.model.style import HatchingStyle
 from vkhatch.passes.hatching import stroke_texture_for
@@ -74,6 +75,32 @@ def test_triplanar_weights_sum_to_one_and_are_continuous(x, y, z):
     nudged = n + 1e-4 * np.array([[1.0, -1.0, 0.5]])
     nudged /= np.linalg.norm(nudged)
     assert np.abs(triplanar_weights(nudged * nudged) - weights).max() < 1e-2  # Lipschitz-small, no jump
+
+
+def test_triplanar_weights_below_the_cutoff_are_left_out():
+    """A projection weighing less than TRIPLANAR_CUTOFF of the n^4 sum gets 0 (its reads are
+    skipped), the others are renormalized; above the cutoff the weights are n^4 / sum."""
+    n = np.array([[0.98, 0.19, 0.0], [0.9, 0.3, 0.3162]])  # 0.19^4 / 0.98^4 < 1/512 < 0.3^4 / 0.9^4
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    raw = n**4 / np.sum(n**4, axis=1, keepdims=True)
+    weights = triplanar_weights(n * n)
+    assert raw[0, 1] < TRIPLANAR_CUTOFF and weights[0, 1] == 0.0 and weights[0, 0] == 1.0
+    assert np.all(raw[1] > TRIPLANAR_CUTOFF) and np.allclose(weights[1], raw[1], rtol=1e-12)
+
+
+def test_the_triplanar_cutoff_moves_the_picture_by_at_most_a_level(gpu, monkeypatch):
+    """Against the twin without the cutoff, the sphere's picture (float64) moves by at most
+    the weights left out (two below the cutoff each: 1/256, an 8-bit level), and somewhere."""
+    import vkhatch.reference.surface_uv as surface_uv
+
+    style = dataclasses.replace(STYLE, uv="triplanar")
+    _, gbuffer, lighting = sphere_gbuffer(gpu, style)
+    texture = stroke_texture_for(style)
+    with_cutoff = hatch(gbuffer, texture, style, lighting)
+    monkeypatch.setattr(surface_uv, "TRIPLANAR_CUTOFF", 0.0)
+    without = hatch(gbuffer, texture, style, lighting)
+    change = np.abs(with_cutoff - without).max()
+    assert 0.0 < change <= 2 * TRIPLANAR_CUTOFF
 
 
 def sphere_gbuffer(gpu, style: HatchingStyle, size=(96, 72)):

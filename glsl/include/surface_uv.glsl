@@ -8,7 +8,8 @@
 //                 object_rate.xyz: its gradient lengths, .w: the normal's y; the weights
 //                 need only squares, n_z^2 = 1 - n_x^2 - n_y^2.)
 //   UV_TRIPLANAR  all three axis projections, weighted by n_a^4 / sum_b n_b^4 (continuous
-//                 in the normal, summing to one): seamless where the normal is continuous.
+//                 in the normal, summing to one): seamless where the normal is continuous;
+//                 a weight below TRIPLANAR_CUTOFF of the sum is 0 (and the rest renormalized).
 // Projection along axis a keeps the two other coordinates in axis order: x -> (y, z),
 // y -> (x, z), z -> (x, y), so each projection has its own stroke directions.
 // Per parametrization: uv (reduced to one repeat), rate.x / rate.y = the screen-space rate
@@ -54,6 +55,13 @@ int surface_uvs(ivec2 pixel, out vec2 uv[3], out vec2 rate[3], out float weight[
     }
     vec3 w = n2 * n2;
     float total = w.x + w.y + w.z;
+    // A projection weighing less than TRIPLANAR_CUTOFF of the sum is left out (its reads
+    // skipped), the others renormalized; where none is, the weights are as without the cutoff.
+    bvec3 dropped = lessThan(w, vec3(TRIPLANAR_CUTOFF * total));
+    if (any(dropped)) {
+        w = mix(w, vec3(0.0), dropped);
+        total = w.x + w.y + w.z;
+    }
     // A zero or broken normal has no direction: all weight on the dominant axis' fallback, z.
     w = total > 0.0 ? w / total : vec3(0.0, 0.0, 1.0);
     for (int axis = 0; axis < 3; ++axis) {

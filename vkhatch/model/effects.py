@@ -11,6 +11,11 @@ import numpy as np
 MAX_LIGHTS = 8
 NO_SURFACE = -1.0  # the light image's intensity where no mesh is (real intensities are in [0, 1])
 MAX_ANISO_TAPS = 8  # taps along the major axis of the footprint, at most
+# Triplanar: a projection weighing less than this part of the three's n^4 sum is left out and
+# the others renormalized (a power of two: the product is exact in float32), so the pass
+# skips its reads. A colour moves by at most the weights left out (two at most: 1/256, one
+# 8-bit level) times the difference between the projections' colours.
+TRIPLANAR_CUTOFF = 1.0 / 512.0
 
 REFERENCE_HEIGHT = 1080  # outline_width is given in pixels at this image height
 DEPTH_JUMP = 0.05  # a neighbour this much farther (relative to the depth) is across a silhouette

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vkhatch.model.effects import TRIPLANAR_CUTOFF
+
 # Projection along axis a keeps the two other coordinates, in axis order.
 KEPT = ((1, 2), (0, 2), (0, 1))
 TRIPLANAR_POWER = 4  # weights n_a^4 / sum_b n_b^4 (surface_uv.glsl: n2 * n2)
@@ -47,8 +49,12 @@ def dominant_axis(n2: np.ndarray) -> np.ndarray:
 
 
 def triplanar_weights(n2: np.ndarray) -> np.ndarray:
-    """(N, 3) blend weights n_a^4 / sum_b n_b^4 from squared normals; all on z where the sum is 0."""
+    """(N, 3) blend weights n_a^4 / sum_b n_b^4 from squared normals; all on z where the sum
+    is 0. A weight below TRIPLANAR_CUTOFF of the sum is 0, the others renormalized."""
     w = n2 * n2
+    total = w.sum(axis=1, keepdims=True)
+    with np.errstate(invalid="ignore"):
+        w = np.where(w < TRIPLANAR_CUTOFF * total, 0.0, w)
     total = w.sum(axis=1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(total > 0.0, w / total, np.array([0.0, 0.0, 1.0]))
