@@ -65,8 +65,13 @@ vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight
         bool dark = has_flag(FLAG_DARK_STROKES) && intensity < threshold;
         bool light = has_flag(FLAG_LIGHT_STROKES) && highlight > 1.0 - threshold;
         if (dark || light) {
-            ivec2 texel = ivec2(floor(fract(uv) * float(size))) & (size - 1);
-            int kind = min(int(index_texel(offset + texel.y * size + texel.x)), params.stroke_kinds - 1);
+            // Which single stroke: the index texture's, read only where the style mixes several
+            // (with one, min() gives 0 whatever the index holds).
+            int kind = 0;
+            if (params.stroke_kinds > 1) {
+                ivec2 texel = ivec2(floor(fract(uv) * float(size))) & (size - 1);
+                kind = min(int(index_texel(offset + texel.y * size + texel.x)), params.stroke_kinds - 1);
+            }
             vec2 coords = bilinear_mix(lookup_coords.texels[tap.x], lookup_coords.texels[tap.y],
                                        lookup_coords.texels[tap.z], lookup_coords.texels[tap.w], f);
             vec2 st = (coords - 0.25) * 2.0;  // stored in [0, 1], meaning [-0.5, 1.5]
