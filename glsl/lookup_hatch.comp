@@ -50,8 +50,8 @@ uint index_texel(int n) { return (index_texels.words[n >> 2] >> (8 * (n & 3))) &
 
 // What one application draws at one level: rgb = factor for dark strokes (1: none),
 // a = coverage of a light stroke (0: none).
-// Written as nested ifs, not early returns: llvmpipe jumps over an if's body where none of
-// its SIMD lanes takes it, but runs the code after a return (or a loop's continue) masked.
+// Written as nested ifs, not early returns: llvmpipe jumps over an if's body that none of
+// its SIMD lanes (a row of the tile) takes; so written, the pass ran about 4 % faster on it.
 vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight, float start, float end) {
     int offset = level_offset(size, params.texture_size);
     vec2 f;

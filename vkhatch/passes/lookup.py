@@ -69,8 +69,8 @@ def single_strokes_for(style: HatchingStyle) -> np.ndarray:
 class LookupHatchingPass(StrokePass):
     name = "lookup_hatching"
     shader = "lookup_hatch"
-    # The textures as storage buffers (glsl/lookup_hatch.comp says how they are laid out):
-    # on lavapipe a buffer load costs less than a texelFetch through a sampler.
+    # The textures as storage buffers, laid out as the threshold pass's stroke texels
+    # (level_texels; glsl/lookup_hatch.comp says how each is packed).
     buffers = (
         TILE_LIST,
         BufferSlot("lookup_masks", "vec2 texels[];", "read"),
