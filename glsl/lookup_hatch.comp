@@ -19,7 +19,8 @@
 // (b, a: threshold and stencil) and lookup_coords (r, g); index_texels,
 // the index texture's bytes, four to a word (byte n in bits 8 (n % 4) of word n / 4);
 // single_texels, the single strokes as packed rgba8, kind after kind, each
-// SINGLE_STROKE_HEIGHT rows of SINGLE_STROKE_WIDTH texels.
+// SINGLE_STROKE_HEIGHT rows of SINGLE_STROKE_WIDTH texels inside a white border
+// SINGLE_STROKE_PAD texels wide.
 #include "generated/lookup_hatch.glsl"
 #include "include/lighting.glsl"
 #include "include/surface_light.glsl"
@@ -28,21 +29,23 @@
 
 bool has_flag(int flag) { return (params.flags & flag) != 0; }
 
-// A single stroke read bilinearly at lookup (s, t); white (no ink) outside [0, 1]^2.
+// A single stroke read bilinearly at lookup (s, t); white (no ink) outside [0, 1]^2. The
+// buffer holds each stroke with a white border SINGLE_STROKE_PAD (2) texels wide, so the
+// cell is clamped instead of each texel tested: a cell clamped to -2 or to the width (height)
+// reads only border texels, white, as every texel it stands for is outside.
 vec3 single_stroke(vec2 st, int kind) {
     ivec2 size = ivec2(SINGLE_STROKE_WIDTH, SINGLE_STROKE_HEIGHT);
+    ivec2 padded = size + 2 * SINGLE_STROKE_PAD;
     vec2 p = st * vec2(size) - 0.5;
     vec2 cell = floor(p);
     vec2 f = p - cell;
-    ivec2 i = ivec2(cell);
-    int base = kind * size.x * size.y;
-    vec3 texel[4];
-    for (int k = 0; k < 4; ++k) {
-        ivec2 q = i + ivec2(k & 1, k >> 1);
-        bool inside = all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, size));
-        texel[k] = inside ? unpackUnorm4x8(single_texels.texels[base + q.y * size.x + q.x]).rgb : vec3(1.0);
-    }
-    return mix(mix(texel[0], texel[1], f.x), mix(texel[2], texel[3], f.x), f.y);
+    ivec2 i = clamp(ivec2(cell), ivec2(-2), size) + SINGLE_STROKE_PAD;  // in the padded stroke
+    int row = (kind * padded.y + i.y) * padded.x + i.x;
+    vec3 a = unpackUnorm4x8(single_texels.texels[row]).rgb;
+    vec3 b = unpackUnorm4x8(single_texels.texels[row + 1]).rgb;
+    vec3 c = unpackUnorm4x8(single_texels.texels[row + padded.x]).rgb;
+    vec3 d = unpackUnorm4x8(single_texels.texels[row + padded.x + 1]).rgb;
+    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
 }
 
 // The index texture's byte `n` (level_offset + row-major index in its level).

@@ -32,6 +32,7 @@ const int MAX_ANISO_TAPS = 8;  // taps along the footprint's major axis, at most
 const float STENCIL_MIN = 0.99;  // the seed's a > 0.99: only texels whose neighbours are all stroke
 const int SINGLE_STROKE_WIDTH = 128;  // texels of a single stroke along it
 const int SINGLE_STROKE_HEIGHT = 32;  // texels of a single stroke across it
+const int SINGLE_STROKE_PAD = 2;  // white texels around each single stroke in its buffer
 const float DEPTH_JUMP = 0.05;  // a neighbour this much farther (relative) is across a silhouette
 const float LEAST_CREASE_COS = 0.9998477101325989;  // cosine of the smallest crease angle a style may set
 const uint BOUNDARY_TILE = 1u;  // edge_tiles flag: a boundary pair is looked at from the tile

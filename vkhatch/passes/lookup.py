@@ -30,6 +30,8 @@ from vkhatch.textures import (
 )
 from vkhatch.textures.stroke_lookup import STENCIL_MIN
 
+SINGLE_STROKE_PAD = 2  # white texels around each single stroke: the shader clamps its cell to [-2, width]
+
 
 def lookup_texture_params(style: HatchingStyle) -> dict:
     return {**style.texture_params(), "kinds": len(style.hatching.strokes)}
@@ -87,6 +89,7 @@ class LookupHatchingPass(StrokePass):
         "STENCIL_MIN": ("float", STENCIL_MIN, "the seed's a > 0.99: only texels whose neighbours are all stroke"),
         "SINGLE_STROKE_WIDTH": ("int", SINGLE_STROKE_SHAPE[1], "texels of a single stroke along it"),
         "SINGLE_STROKE_HEIGHT": ("int", SINGLE_STROKE_SHAPE[0], "texels of a single stroke across it"),
+        "SINGLE_STROKE_PAD": ("int", SINGLE_STROKE_PAD, "white texels around each single stroke in its buffer"),
     }
 
     masks_buffer: Buffer | None = None
@@ -130,11 +133,14 @@ class LookupHatchingPass(StrokePass):
         self.texture = texture
 
     def _upload_singles(self, style: HatchingStyle) -> None:
-        """Upload the single strokes into a buffer of MAX_STROKE_KINDS of them (made once)."""
+        """Upload the single strokes into a buffer of MAX_STROKE_KINDS of them (made once),
+        each inside a white border SINGLE_STROKE_PAD texels wide (the shader clamps into it)."""
         singles = single_strokes_for(style)
         self._singles_key = strokes_key(style)
-        layers = np.full((MAX_STROKE_KINDS, *SINGLE_STROKE_SHAPE, 4), 255, np.uint8)
-        layers[: len(singles), :, :, :3] = singles
+        height, width = SINGLE_STROKE_SHAPE
+        pad = SINGLE_STROKE_PAD
+        layers = np.full((MAX_STROKE_KINDS, height + 2 * pad, width + 2 * pad, 4), 255, np.uint8)
+        layers[: len(singles), pad : pad + height, pad : pad + width, :3] = singles
         self.singles_buffer = upload_storage_buffer(self.ctx, self.singles_buffer, layers.reshape(-1).view(np.uint32))
         self.singles = singles
 
