@@ -22,6 +22,7 @@ const int ANCHOR_STEPS = 4;  // Newton steps toward a brush stroke's anchor pixe
 const int UV_MESH = 0;  // UV_MODE for uv = 'mesh'
 const int UV_BOX = 1;  // UV_MODE for uv = 'box'
 const int UV_TRIPLANAR = 2;  // UV_MODE for uv = 'triplanar'
+const float TRIPLANAR_CUTOFF = 0.001953125;  // triplanar: a weight below this part of the sum is 0
 const int FILTER_EXACT = 0;  // stroke filter 'exact'
 const int FILTER_HARDWARE = 1;  // stroke filter 'hardware'
 const int FILTER_NEAREST = 2;  // stroke filter 'nearest'
@@ -29,6 +30,9 @@ const int FILTER_BILINEAR = 3;  // stroke filter 'bilinear'
 const int FILTER_ANISO = 4;  // stroke filter 'aniso'
 const int MAX_ANISO_TAPS = 8;  // taps along the footprint's major axis, at most (filter aniso)
 const float STENCIL_MIN = 0.99;  // the seed's a > 0.99: only texels whose neighbours are all stroke
+const int SINGLE_STROKE_WIDTH = 128;  // texels of a single stroke along it
+const int SINGLE_STROKE_HEIGHT = 32;  // texels of a single stroke across it
+const int SINGLE_STROKE_PAD = 2;  // white texels around each single stroke in its buffer
 const float DEPTH_JUMP = 0.05;  // a neighbour this much farther (relative) is across a silhouette
 const float LEAST_CREASE_COS = 0.9998477101325989;  // cosine of the smallest crease angle a style may set
 const uint BOUNDARY_TILE = 1u;  // edge_tiles flag: a boundary pair is looked at from the tile

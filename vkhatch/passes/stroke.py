@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
+import numpy as np
+
 from vkhatch.graph.pass_interface import (
     GROUP_SLOTS,
     OUTPUT,
@@ -12,6 +16,7 @@ from vkhatch.graph.pass_interface import (
     ImageSlot,
     channel,
 )
+from vkhatch.model.effects import TRIPLANAR_CUTOFF
 from vkhatch.model.style import UV_MODES
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
@@ -24,6 +29,13 @@ UV_CHANNELS = {
     "box": ("object_position", "object_rate"),
     "triplanar": ("object_position", "object_rate"),
 }
+
+
+def level_texels(levels: Sequence[np.ndarray]) -> np.ndarray:
+    """Every mip level's texels one after another, level 0 first, each row-major, as one flat
+    array: a texel buffer as glsl/include/level_sampling.glsl (level_offset) indexes it. On
+    lavapipe a storage-buffer load costs less than a texelFetch through a sampler."""
+    return np.concatenate([np.ascontiguousarray(level).reshape(-1) for level in levels])
 
 
 class StrokePass(ComputePass):
@@ -48,7 +60,8 @@ class StrokePass(ComputePass):
     style_key = "scheme"
     draws_strokes = True
     shared_constants = {
-        f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}") for code, mode in enumerate(UV_MODES)
+        **{f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}") for code, mode in enumerate(UV_MODES)},
+        "TRIPLANAR_CUTOFF": ("float", TRIPLANAR_CUTOFF, "triplanar: a weight below this part of the sum is 0"),
     }
     scheme = ""  # the style's scheme this pass draws
 
