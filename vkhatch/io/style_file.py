@@ -27,7 +27,7 @@ A style file (all keys optional):
     light_strokes = true              # highlights as light strokes
     highlight = [1.0, 1.0, 1.0]       # light-stroke colour with stroke_colors = "ink"
 
-    uv = "box"                        # "mesh", "box" or "triplanar": what the strokes follow
+    uv = "box"                        # "mesh", "box", "triplanar" or "field": what the strokes follow
     outline = true                    # silhouette and crease lines
     outline_width = 3                 # pixels at 1080p (scaled with the image height)
     crease_angle = 60                 # degrees the normal turns at a crease

@@ -9,7 +9,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from vkhatch.checks import choice
-from vkhatch.model.style import HatchingStyle
+from vkhatch.model.style import MESH_UV_MODES, HatchingStyle
 
 
 @dataclass(frozen=True)
@@ -48,5 +48,5 @@ def apply_quality(style: HatchingStyle, name: str | None) -> HatchingStyle:
     if style.hatching.scheme == "lookup":
         return dataclasses.replace(style, quality=name)
     # The smooth step reads the mesh UVs' derivatives: box and triplanar keep the hard step.
-    antialias = preset.antialias if style.uv == "mesh" else "none"
+    antialias = preset.antialias if style.uv in MESH_UV_MODES else "none"
     return dataclasses.replace(style, filter=preset.filter, antialias=antialias, quality=name)

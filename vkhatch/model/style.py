@@ -46,9 +46,18 @@ BRUSH_COLORS: tuple[str, ...] = get_args(BrushColors)
 BrushGround = Literal["paper", "surface"]
 BRUSH_GROUNDS: tuple[str, ...] = get_args(BrushGround)
 # Surface parametrizations the hatching draws with (glsl/include/surface_uv.glsl): the mesh's
-# UVs (the box projection for meshes without), the object-space box projection, triplanar.
-UVMode = Literal["mesh", "box", "triplanar"]
+# UVs (the box projection for meshes without), the object-space box projection, triplanar,
+# and UVs made on the host along the mesh's direction field (vkhatch/geometry/field_uv.py),
+# which the raster pass draws in place of the mesh's own and the shaders read as mesh UVs.
+UVMode = Literal["mesh", "box", "triplanar", "field"]
 UV_MODES: tuple[str, ...] = get_args(UVMode)
+SHADER_UV_MODES: tuple[str, ...] = ("mesh", "box", "triplanar")  # what the shaders tell apart (UV_MODE)
+MESH_UV_MODES: tuple[str, ...] = ("mesh", "field")  # drawn from the uv and uv_deriv channels
+
+
+def shader_uv_mode(mode: str) -> str:
+    """The shaders' parametrization for a style's `uv`: field UVs are read as mesh UVs."""
+    return "mesh" if mode == "field" else mode
 
 
 def setting(default, kind: str, file: str | None = "", cli: str | None = None, help: str = "", flat: str | None = None):
@@ -526,7 +535,8 @@ class HatchingStyle:
         "mesh",
         "text",
         cli="uv",
-        help="surface parametrization: the mesh's UVs (box projection without), box projection, or triplanar",
+        help="surface parametrization: the mesh's UVs (box projection without), box projection, triplanar, "
+        "or field (along the surface's curvature directions)",
     )  # parametrization
     # A quality preset (vkhatch/model/quality.py) the style asks for: its supersampling applies where
     # the style is rendered (its filter and antialias are set with it by apply_quality); None: none.
@@ -581,12 +591,14 @@ class HatchingStyle:
         if self.quality is not None:
             choice("quality", self.quality, QUALITY_NAMES)
         # Both read the mesh UVs' derivatives; the projections carry only their rates.
-        if self.uv != "mesh" and self.hatching.antialias != "none":
+        if self.uv not in MESH_UV_MODES and self.hatching.antialias != "none":
             raise InputError(
-                f"antialias = {self.hatching.antialias!r} needs uv = 'mesh' (the UV derivatives), got uv = {self.uv!r}"
+                f"antialias = {self.hatching.antialias!r} needs uv = 'mesh' or 'field' (the UV derivatives), got uv = {self.uv!r}"
             )
-        if self.uv != "mesh" and self.hatching.filter == "aniso":
-            raise InputError(f"filter = 'aniso' needs uv = 'mesh' (the UV derivatives), got uv = {self.uv!r}")
+        if self.uv not in MESH_UV_MODES and self.hatching.filter == "aniso":
+            raise InputError(
+                f"filter = 'aniso' needs uv = 'mesh' or 'field' (the UV derivatives), got uv = {self.uv!r}"
+            )
 
 
 OWN_FIELDS = {f.name for f in fields(HatchingStyle)}

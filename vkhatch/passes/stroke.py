@@ -12,17 +12,18 @@ from vkhatch.graph.pass_interface import (
     ImageSlot,
     channel,
 )
-from vkhatch.model.style import UV_MODES
+from vkhatch.model.style import SHADER_UV_MODES, shader_uv_mode
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
 
 FUSED_LIGHTING = Constant("FUSED_LIGHTING", "bool", False)
-UV_MODE = Constant("UV_MODE", "int", 0)  # index into vkhatch.model.style.UV_MODES (glsl/include/surface_uv.glsl)
+UV_MODE = Constant("UV_MODE", "int", 0)  # index into vkhatch.model.style.SHADER_UV_MODES (glsl/include/surface_uv.glsl)
 # The G-buffer channels each parametrization reads.
 UV_CHANNELS = {
     "mesh": ("uv", "uv_deriv"),
     "box": ("object_position", "object_rate"),
     "triplanar": ("object_position", "object_rate"),
+    "field": ("uv", "uv_deriv"),  # the host's field UVs, rasterized in place of the mesh's
 }
 
 
@@ -48,7 +49,7 @@ class StrokePass(ComputePass):
     style_key = "scheme"
     draws_strokes = True
     shared_constants = {
-        f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}") for code, mode in enumerate(UV_MODES)
+        f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}") for code, mode in enumerate(SHADER_UV_MODES)
     }
     scheme = ""  # the style's scheme this pass draws
 
@@ -80,7 +81,10 @@ class StrokePass(ComputePass):
         return {"fused_lighting": self.fused_lighting}
 
     def variant(self) -> dict:
-        return {FUSED_LIGHTING.name: self.fused_lighting, UV_MODE.name: UV_MODES.index(self.style.uv)}
+        return {
+            FUSED_LIGHTING.name: self.fused_lighting,
+            UV_MODE.name: SHADER_UV_MODES.index(shader_uv_mode(self.style.uv)),
+        }
 
     def texture_shape(self) -> tuple[int, int]:
         """(level-0 size, level count) of the stroke texture the shader reads (`self.texture`)."""

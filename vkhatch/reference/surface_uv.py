@@ -1,5 +1,5 @@
 """Twin of glsl/include/surface_uv.glsl: the parametrizations a hatching pass draws with at
-each covered pixel (the style's `uv`: mesh UVs, box projection, triplanar blend)."""
+each covered pixel (the style's `uv`: mesh or field UVs, box projection, triplanar blend)."""
 
 from __future__ import annotations
 
@@ -63,7 +63,7 @@ def _projection(p: np.ndarray, r: np.ndarray, axis: np.ndarray, scale: float) ->
 
 def surface_layers(gbuffer: dict[str, np.ndarray], covered: np.ndarray, mode: str, scale: float) -> list[Layer]:
     """The style's parametrizations at the covered pixels (row-major order)."""
-    if mode == "mesh":
+    if mode in ("mesh", "field"):  # field UVs are rasterized as the mesh's (vkhatch/geometry/field_uv.py)
         d = gbuffer["uv_deriv"][covered].astype(np.float64) * scale
         with np.errstate(over="ignore", invalid="ignore"):
             # GLSL length(): NaN if either part is NaN (np.hypot would give inf for NaN and inf).

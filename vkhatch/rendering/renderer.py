@@ -340,6 +340,11 @@ class Renderer:
         scene). Everything is checked before anything changes."""
         for obj in scene.objects:  # refused before anything changes
             self._check_texture(obj.mesh)
+            if obj.style.uv == "field" and obj.mesh.texture is not None and obj.billboard is None:
+                raise InputError(
+                    f"uv = 'field' draws mesh {obj.mesh.name!r} with UVs of its own, but its base-colour texture "
+                    "is mapped by the mesh's UVs: use uv = 'mesh' for a textured mesh"
+                )
         self._check_styles(obj.style for obj in scene.objects)
         lights = as_lights(scene.lights)
         plan = plan_scene(scene, (self.width, self.height), self.plan.extra_channels, self.plan.effects,
@@ -374,7 +379,7 @@ class Renderer:
         self._use_passes(self._frame_passes(base, style, plan), plan)
         self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
         for group in plan.groups if grouped else ():  # each group's brush samples its own mesh's texture
-            texture = self.raster.texture_of(scene.objects[group.objects[0]].mesh)
+            texture = self.raster.texture_of(drawn_mesh(scene.objects[group.objects[0]]))
             self.graph.set_scene_texture(MESH_TEXTURE, texture, self.raster.sampler, group.index)
         self._apply_camera(plan.camera)  # writes every pass's parameters
 
@@ -417,7 +422,7 @@ class Renderer:
         """An object as the raster pass draws it; a billboard turned for the camera, with its
         normal map (evaluated once per billboard: the primitives' pass runs on this device)."""
         if obj.billboard is None:
-            return DrawItem(obj.mesh, obj.transform, obj.material.color, object_id)
+            return DrawItem(drawn_mesh(obj), obj.transform, obj.material.color, object_id)
         board = obj.billboard
         extra = BillboardDraw(
             cached_normal_map(board, self.ctx), board.texture_transform(), board.height, board.coverage
@@ -431,7 +436,7 @@ class Renderer:
         coloured = "base_color" in plan.channels
         objects = tuple(
             (
-                id(scene.objects[i].mesh),
+                id(drawn_mesh(scene.objects[i])),
                 scene.objects[i].transform.tobytes(),
                 scene.objects[i].material.color if coloured else None,
             )
@@ -627,3 +632,13 @@ def render(
         if camera is not None:
             renderer.set_camera(camera)
         return renderer.render(light=lights)
+
+
+def drawn_mesh(obj: SceneObject) -> MeshData:
+    """The mesh the raster pass draws for an object: with `uv = "field"`, its soup with the
+    field's UVs (made once per mesh, vkhatch/geometry/field_mesh.py); else the object's own."""
+    if obj.style.uv == "field" and obj.billboard is None:
+        from vkhatch.geometry.field_mesh import field_mesh  # scipy: imported only when a style asks for it
+
+        return field_mesh(obj.mesh)
+    return obj.mesh

@@ -1,0 +1,174 @@
+"""Stroke coordinates from the direction field (uv = "field", vkhatch/geometry/field_uv.py):
+the UV gradients follow the field at the box projection's density; the planner reads them
+as mesh UVs (uv and uv_deriv, no object channels); the rasterized sphere is held to the
+float64 twin; under uniform light the tone at patch borders stays within 0.03 of the tone
+inside, on a sphere and on a lumpy blob; a textured mesh is refused in one line."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import trimesh
+from reference_bounds import check_exact
+
+from vkhatch.errors import InputError
+from vkhatch.geometry.direction_field import direction_field, face_frames, weld
+from vkhatch.geometry.field_uv import field_uv
+from vkhatch.io.mesh_file import prepare_mesh
+from vkhatch.model.camera import Camera
+from vkhatch.model.light import Light
+from vkhatch.model.mesh import BOX_PROJECTION_REPEATS
+from vkhatch.model.style import HatchingStyle
+from vkhatch.passes.hatching import stroke_texture_for
+from vkhatch.plan.frame import plan_frame
+from vkhatch.reference.hatching import hatch
+from vkhatch.rendering.renderer import Renderer
+from vkhatch.textures import disk_cache
+
+STYLE = HatchingStyle(texture_size=128, texture_levels=4, uv="field")
+SEAM_TONE = 0.03  # the issue's bound: tone across patch borders against the tone inside
+
+
+@pytest.fixture(autouse=True)
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv(disk_cache.CACHE_ENV, str(tmp_path))
+
+
+def lumpy_blob() -> trimesh.Trimesh:
+    """An icosphere with bumps of several sizes: curvature of every kind, a stand-in for a scan."""
+    mesh = trimesh.creation.icosphere(subdivisions=4)
+    p = mesh.vertices
+    bump = 0.12 * np.sin(3 * p[:, 0] + 1) * np.cos(2 * p[:, 1]) + 0.05 * np.sin(7 * p[:, 2] + 2 * p[:, 0])
+    mesh.vertices = p * (1.0 + bump)[:, None] * [1.0, 1.3, 0.9]
+    return mesh
+
+
+def face_gradients(positions: np.ndarray, faces: np.ndarray, uv: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """(F, 2, 3): the 3D gradients of u and v on each face from its corner UVs."""
+    p = positions[faces]
+    opposite = np.roll(p, -2, axis=1) - np.roll(p, -1, axis=1)
+    double_area = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    basis = np.cross(normal[:, None, :], opposite) / double_area[:, None, None]
+    return np.einsum("fic,fia->fac", basis, uv)
+
+
+def test_field_uv_gradients_follow_the_field_at_the_box_density():
+    data = prepare_mesh(lumpy_blob())
+    welded = weld(data.vertices)
+    extent = float(np.max(data.bounds[1] - data.bounds[0]))
+    frames = face_frames(welded, extent)
+    field = direction_field(welded, extent)
+    uv, patch = field_uv(welded, frames, field, extent)
+    assert (patch >= 0).all() and patch.max() > 10
+    gradient = face_gradients(welded.positions, welded.faces, uv, frames.normal)
+    density = BOX_PROJECTION_REPEATS / extent
+    length = np.linalg.norm(gradient, axis=2) / density
+    assert 0.85 < np.median(length) < 1.15
+    assert np.percentile(np.abs(np.log(length)), 90) < np.log(1.5)  # low distortion
+    du = gradient[:, 0] / np.linalg.norm(gradient[:, 0], axis=1, keepdims=True)
+    angle = np.degrees(np.arccos(np.clip(np.abs(np.einsum("fc,fc->f", du, field.direction)), 0, 1)))
+    angle = np.minimum(angle, 90 - angle)  # the field's four directions
+    assert np.median(angle) < 5.0 and np.percentile(angle, 90) < 15.0
+    orthogonal = np.abs(np.einsum("fc,fc->f", gradient[:, 0], gradient[:, 1])) / np.prod(
+        np.linalg.norm(gradient, axis=2), axis=1
+    )
+    assert np.median(orthogonal) < 0.1  # u and v cross at right angles
+
+
+def test_the_planner_reads_field_uvs_as_mesh_uvs():
+    channels = set(plan_frame(STYLE).channels)
+    assert {"uv", "uv_deriv"} <= channels and not channels & {"object_position", "object_rate"}
+    HatchingStyle(uv="field", antialias="smooth")  # the UV derivatives are there: allowed
+
+
+def render_sphere_like(gpu, mesh: trimesh.Trimesh, style: HatchingStyle, size=(256, 256), light=None):
+    camera = Camera(eye=(1.2, 1.6, 3.2), target=(0.0, 0.0, 0.0), fov_y_deg=34.0)
+    with Renderer(size, context=gpu, style=style) as renderer:
+        renderer.set_mesh(prepare_mesh(mesh, name="blob"))
+        renderer.set_camera(camera)
+        renderer.set_lights([light or Light(direction=(0.4, 0.6, 1.0), intensity=1.0)])
+        return renderer.render(), renderer.gbuffer_arrays(), renderer.lighting
+
+
+def test_a_rasterized_field_parametrization_matches_the_twin(gpu):
+    picture, gbuffer, lighting = render_sphere_like(gpu, trimesh.creation.icosphere(subdivisions=3), STYLE, (96, 72))
+    reference, _, margin = hatch(gbuffer, stroke_texture_for(STYLE), STYLE, lighting, return_margin=True)
+    check_exact("threshold field", picture, reference, margin)
+    covered = gbuffer["normal"][..., 3] > 0.5
+    assert (picture[covered] < 128).any(), "no strokes drawn"
+
+
+def patch_borders(gbuffer: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(border, covered): pixels where the UVs jump between right or lower neighbours on
+    a smooth stretch of surface (the normal continuous): a patch border, not a silhouette."""
+    covered = gbuffer["normal"][..., 3] > 0.5
+    uv = gbuffer["uv"][..., :2].astype(np.float64)
+    deriv = gbuffer["uv_deriv"].astype(np.float64)
+    normal = gbuffer["normal"][..., :3].astype(np.float64)
+    border = np.zeros(covered.shape, bool)
+    for axis, d in ((1, deriv[..., 0:2]), (0, deriv[..., 2:4])):
+        step = np.diff(uv, axis=axis)
+        predicted = np.take(d, range(d.shape[axis] - 1), axis=axis)
+        both = np.take(covered, range(covered.shape[axis] - 1), axis=axis) & np.diff(covered, axis=axis) == 0
+        both &= np.take(covered, range(covered.shape[axis] - 1), axis=axis)
+        smooth = np.linalg.norm(np.diff(normal, axis=axis), axis=-1) < 0.2
+        jump = np.linalg.norm(step - predicted, axis=-1) > 0.05
+        found = both & smooth & jump
+        pad = [(0, 0), (0, 0)]
+        pad[axis] = (0, 1)
+        border |= np.pad(found, pad)
+    return border, covered
+
+
+def grow(mask: np.ndarray, steps: int) -> np.ndarray:
+    out = mask.copy()
+    for _ in range(steps):
+        out[1:] |= out[:-1].copy()
+        out[:-1] |= out[1:].copy()
+        out[:, 1:] |= out[:, :-1].copy()
+        out[:, :-1] |= out[:, 1:].copy()
+    return out
+
+
+def box_mean(image: np.ndarray, radius: int) -> np.ndarray:
+    padded = np.pad(image, radius, mode="edge")
+    total = np.zeros_like(image)
+    for dy in range(2 * radius + 1):
+        for dx in range(2 * radius + 1):
+            total += padded[dy : dy + image.shape[0], dx : dx + image.shape[1]]
+    return total / (2 * radius + 1) ** 2
+
+
+@pytest.mark.parametrize("shape", ["sphere", "lumpy blob"])
+def test_the_tone_at_patch_borders_is_the_tone_inside(gpu, shape):
+    """Uniform light (ambient only): the mean tone of the pixels at patch borders against
+    that of the pixels well inside the patches, each smoothed over a 9x9 window."""
+    mesh = trimesh.creation.icosphere(subdivisions=4) if shape == "sphere" else lumpy_blob()
+    style = dataclasses.replace(HatchingStyle(uv="field"), ambient=0.45, outline=False)
+    picture, gbuffer, _ = render_sphere_like(gpu, mesh, style, light=Light(direction=(0, 0, 1), intensity=0.0))
+    border, covered = patch_borders(gbuffer)
+    inner = covered & ~grow(~covered, 6)
+    assert (border & inner).sum() > 50, "no patch border in view"
+    tone = 1.0 - picture[..., :3].astype(np.float64).mean(axis=2) / 255.0
+    smoothed = box_mean(np.where(covered, tone, 0.0), 4) / np.maximum(box_mean(covered.astype(float), 4), 1e-9)
+    at_border = grow(border, 1) & inner
+    inside = inner & ~grow(border, 8)
+    difference = abs(smoothed[at_border].mean() - smoothed[inside].mean())
+    print(f"{shape}: tone at borders {smoothed[at_border].mean():.3f}, inside {smoothed[inside].mean():.3f}")
+    assert smoothed[inside].mean() > 0.1, "nothing drawn"
+    assert difference < SEAM_TONE
+
+
+def test_a_textured_mesh_is_refused_with_field_uvs(gpu):
+    sphere = trimesh.creation.uv_sphere(count=[8, 8])
+    image = np.full((4, 4, 3), 200, np.uint8)
+    from PIL import Image
+
+    sphere.visual = trimesh.visual.TextureVisuals(uv=np.zeros((len(sphere.vertices), 2)), image=Image.fromarray(image))
+    mesh = prepare_mesh(sphere)
+    assert mesh.texture is not None
+    with Renderer((32, 24), context=gpu, style=STYLE) as renderer:
+        with pytest.raises(InputError, match="textured"):
+            renderer.set_mesh(mesh)

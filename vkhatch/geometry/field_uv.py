@@ -1,0 +1,121 @@
+"""Stroke coordinates from a direction field (`uv = "field"`): per-corner UVs whose u and v
+run along the field's two directions.
+
+The surface is cut into patches (geodesic Voronoi cells, over the faces' adjacency, of seeds
+about PATCH extents apart); in each patch the field is combed (one of its four directions
+chosen per face, turning least from the face it was reached from) and u, v are the
+least-squares potentials whose gradients are the combed direction and its right-angle
+partner, at the box projection's density (BOX_PROJECTION_REPEATS per largest extent): one
+sparse solve over the cut mesh, whose vertices are split along the patch borders. Strokes
+follow the field inside each patch and are cut at its border (the soup has UVs per corner,
+so a border needs no shader change); each patch gets its own offset so that borders do not
+line the strokes up.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.csgraph as csgraph
+import scipy.sparse.linalg as spla
+
+from vkhatch.geometry.direction_field import DirectionField, FaceFrames, Welded, dual_edges
+from vkhatch.model.mesh import BOX_PROJECTION_REPEATS
+
+PATCH = 0.25  # seed spacing, a fraction of the largest bounding-box extent
+REGULARIZATION = 1e-6  # pulls each patch's potentials toward 0 (fixes their free constants)
+
+
+def patches(welded: Welded, frames: FaceFrames, extent: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(patch, predecessor, depth) per face: the nearest seed by distance over the faces'
+    adjacency, the face it was reached from (-9999 for seeds and faces outside), and the
+    number of steps from its seed. Faces without a frame get patch -1."""
+    count = len(welded.faces)
+    f, g, _ = dual_edges(welded.faces, frames.valid)
+    centroid = welded.positions[welded.faces].mean(axis=1)
+    length = np.maximum(np.linalg.norm(centroid[f] - centroid[g], axis=1), 1e-9 * extent)
+    graph = sp.csr_matrix((np.concatenate([length, length]), (np.concatenate([f, g]), np.concatenate([g, f]))),
+                          shape=(count, count))  # fmt: skip
+    _, component = csgraph.connected_components(graph, directed=False)
+    cell = np.floor((centroid - centroid.min(axis=0)) / (PATCH * extent)).astype(np.int64)
+    key = np.stack([component, *cell.T], axis=1)[frames.valid]
+    _, first = np.unique(key, axis=0, return_index=True)
+    seeds = np.nonzero(frames.valid)[0][first]
+    _, predecessor, source = csgraph.dijkstra(
+        graph, directed=False, indices=seeds, min_only=True, return_predecessors=True
+    )
+    patch = np.full(count, -1, np.int64)
+    reached = frames.valid & (source >= 0)
+    patch[reached] = np.searchsorted(np.sort(seeds), source[reached])
+    depth = np.full(count, -1, np.int64)
+    depth[seeds] = 0
+    predecessor = np.where(reached, predecessor, -9999)
+    level = 0
+    while True:
+        todo = (depth < 0) & (predecessor >= 0)
+        todo[todo] = depth[predecessor[todo]] == level
+        if not todo.any():
+            break
+        level += 1
+        depth[todo] = level
+    return patch, predecessor, depth
+
+
+def comb(field: DirectionField, frames: FaceFrames, predecessor: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """(F, 3): per face the one of its field's four directions closest to the one chosen on
+    the face it was reached from (seeds keep theirs)."""
+    d1 = field.direction
+    d2 = np.cross(frames.normal, d1)
+    candidates = np.stack([d1, d2, -d1, -d2], axis=1)  # (F, 4, 3)
+    combed = d1.copy()
+    for level in range(1, int(depth.max(initial=0)) + 1):
+        faces = np.nonzero(depth == level)[0]
+        before = combed[predecessor[faces]]
+        choice = np.argmax(np.einsum("fkc,fc->fk", candidates[faces], before), axis=1)
+        combed[faces] = candidates[faces, choice]
+    return combed
+
+
+def gradient_basis(corners: np.ndarray, normal: np.ndarray, area: np.ndarray) -> np.ndarray:
+    """(F, 3, 3): the gradient of each corner's hat function, (n x opposite edge) / 2A."""
+    # corner i's opposite edge runs from corner i+1 to corner i+2
+    opposite = np.roll(corners, -2, axis=1) - np.roll(corners, -1, axis=1)
+    safe = np.where(area > 0, 2.0 * area, 1.0)[:, None, None]
+    return np.cross(normal[:, None, :], opposite) / safe
+
+
+def field_uv(welded: Welded, frames: FaceFrames, field: DirectionField, extent: float) -> tuple[np.ndarray, np.ndarray]:
+    """((F, 3, 2) corner UVs, (F,) patch per face, -1 where the field has none)."""
+    usable = frames.valid & field.valid
+    frames_used = FaceFrames(frames.normal, frames.e1, frames.e2, frames.area, usable)
+    patch, predecessor, depth = patches(welded, frames_used, extent)
+    combed = comb(field, frames, predecessor, depth)
+    repeats = BOX_PROJECTION_REPEATS / extent
+    # The cut mesh: one vertex per (vertex, patch) pair its corners use.
+    corner_patch = np.repeat(patch, 3)
+    pairs = np.stack([welded.faces.ravel(), corner_patch], axis=1)
+    _, cut = np.unique(pairs, axis=0, return_inverse=True)
+    cut = cut.reshape(-1, 3)
+    unknowns = int(cut.max()) + 1
+    corners = welded.positions[welded.faces]
+    basis = gradient_basis(corners, frames.normal, frames.area)  # (F, 3, 3)
+    weight = np.where(patch >= 0, frames.area, 0.0)
+    stiffness = np.einsum("f,fic,fjc->fij", weight, basis, basis)
+    rows = np.repeat(cut, 3, axis=1).ravel()
+    cols = np.tile(cut, (1, 3)).ravel()
+    mass = np.bincount(cut.ravel(), np.repeat(weight / 3.0, 3), unknowns)
+    scale_mass = REGULARIZATION * repeats * repeats  # per unit length^2 of the gradient terms
+    matrix = sp.csr_matrix((stiffness.ravel(), (rows, cols)), shape=(unknowns, unknowns))
+    matrix = matrix + sp.diags(scale_mass * mass + (mass == 0))
+    partner = np.cross(frames.normal, combed)
+    # The matrix is block-diagonal, a block per patch: its factors fill in within the patches only
+    # (COLAMD: 0.3 s on a 100k-face torus, against 2 s with MMD_AT_PLUS_A).
+    factors = spla.splu(matrix.tocsc(), permc_spec="COLAMD")
+    uv = np.zeros((len(welded.faces), 3, 2))
+    for axis, direction in enumerate((combed, partner)):
+        flux = np.einsum("f,fic,fc->fi", weight * repeats, basis, direction)
+        rhs = np.bincount(cut.ravel(), flux.ravel(), unknowns)
+        uv[..., axis] = factors.solve(rhs)[cut]
+    offset = np.random.default_rng(0).random((int(patch.max(initial=-1)) + 2, 2))
+    uv += offset[patch + 1][:, None, :]
+    return uv, patch
