@@ -1,8 +1,8 @@
 """A smooth 4-fold symmetric direction field per mesh face, along the principal curvature
 directions where the curvature is anisotropic and smoothly interpolated where it is not.
 
-Per face, the shape operator is fitted to the change of the corner normals along the edges
-(Rusinkiewicz 2004); its principal direction at angle theta in the face's frame becomes the
+Per face, the shape operator is fitted to the change of the face normals towards its
+neighbours (as Rusinkiewicz 2004 does with vertex normals along edges), creases excepted; its principal direction at angle theta in the face's frame becomes the
 4-RoSy value exp(4i theta) (strokes cross at right angles: the four directions theta + k pi/2
 are one value), weighted by how anisotropic the curvature is. A weak guide, the mesh's up
 axis (y) projected onto the face, decides where the curvature says nothing (spheres,
@@ -10,7 +10,8 @@ planes): meridians and parallels. The field is the smoothest one near these targ
 spirit of Knoppel et al. 2013): one sparse complex solve of (L + lambda M) z = lambda M q,
 L the connection Laplacian over the faces' shared edges (the discrete Levi-Civita
 transport: an angle measured from a shared edge is the same on both faces), M the face
-areas. Faces with no area, and edges shared by other than two faces, take no part: a
+areas. Faces with no area, edges shared by other than two faces, and creases (sharper than
+CREASE_DEGREES) take no part: a
 non-manifold or broken mesh still gets a field wherever it has faces with area.
 """
 
@@ -26,6 +27,7 @@ SMOOTHING = 0.04  # smoothing length, a fraction of the largest bounding-box ext
 ANISOTROPY_HALF = 4.0  # |k1 - k2| * extent at which the curvature target has half its full weight
 GUIDE = 0.05  # weight of the up-axis guide, against 1 for fully anisotropic curvature
 UP = np.array([0.0, 1.0, 0.0])
+CREASE_DEGREES = 40.0  # faces meeting at a sharper angle are on two sides of a crease
 AREA_EPSILON = 1e-12  # faces whose area is below this fraction of extent^2 have no frame
 
 
@@ -35,17 +37,14 @@ class Welded:
 
     positions: np.ndarray  # (V, 3) float64
     faces: np.ndarray  # (F, 3) int64
-    corner_normals: np.ndarray  # (F, 3, 3) float64
 
 
 def weld(soup: np.ndarray) -> Welded:
-    """Faces over the distinct positions of a raster soup ((3F, >= 6) float32: positions, normals)."""
+    """Faces over the distinct positions of a raster soup ((3F, >= 3) float32, positions first)."""
     positions = np.ascontiguousarray(soup[:, :3], dtype=np.float32)
     keys = positions.view(np.dtype((np.void, 12))).ravel()
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    faces = inverse.reshape(-1, 3).astype(np.int64)
-    normals = soup[:, 3:6].astype(np.float64).reshape(-1, 3, 3)
-    return Welded(positions[first].astype(np.float64), faces, normals)
+    return Welded(positions[first].astype(np.float64), inverse.reshape(-1, 3).astype(np.int64))
 
 
 @dataclass(frozen=True)
@@ -70,31 +69,40 @@ def face_frames(welded: Welded, extent: float) -> FaceFrames:
     return FaceFrames(normal, e1, np.cross(normal, e1), np.where(valid, double_area / 2, 0.0), valid)
 
 
-def curvature_target(welded: Welded, frames: FaceFrames, extent: float) -> np.ndarray:
-    """(F,) complex: exp(4i theta) of the first principal direction, times the anisotropy weight."""
-    p = welded.positions[welded.faces]
-    n = welded.corner_normals
-    edges = np.roll(p, -1, axis=1) - p  # (F, 3, 3): edge i from corner i to i + 1
-    dn = np.roll(n, -1, axis=1) - n
-    ex, ey = np.einsum("fic,fc->fi", edges, frames.e1), np.einsum("fic,fc->fi", edges, frames.e2)
-    nx, ny = np.einsum("fic,fc->fi", dn, frames.e1), np.einsum("fic,fc->fi", dn, frames.e2)
-    # S = [[a, b], [b, c]], S e = dn: rows (ex, ey, 0) . (a, b, c) = nx and (0, ex, ey) . (a, b, c) = ny.
-    zero = np.zeros_like(ex)
-    rows = np.concatenate([np.stack([ex, ey, zero], -1), np.stack([zero, ex, ey], -1)], axis=1)  # (F, 6, 3)
-    rhs = np.concatenate([nx, ny], axis=1)
-    normal_matrix = np.einsum("fki,fkj->fij", rows, rows)
-    scale = np.einsum("fii->f", normal_matrix)[:, None, None] + 1e-30
-    normal_matrix = normal_matrix + 1e-9 * scale * np.eye(3)
-    abc = np.linalg.solve(normal_matrix, np.einsum("fki,fk->fi", rows, rhs)[..., None])[..., 0]
+def curvature_target(welded: Welded, frames: FaceFrames, extent: float, pairs: tuple) -> np.ndarray:
+    """(F,) complex: exp(4i theta) of the first principal direction, times the anisotropy weight.
+
+    The shape operator S of face f is fitted, in f's frame, to its smooth neighbours g (across
+    edges that are no crease): S (c_g - c_f) = n_g - n_f, centroids c and face normals n, three
+    unknowns (a, b, c) of S = [[a, b], [b, c]] from up to six equations. From face normals, not
+    the file's vertex normals: those are averaged across sharp creases (a CAD part's), where
+    they would invent a strong curvature along every crease."""
+    f, g = pairs
+    count = len(welded.faces)
+    centroid = welded.positions[welded.faces].mean(axis=1)
+    rows = np.zeros((count, 3, 3))
+    rhs = np.zeros((count, 3))
+    for a_side, b_side in ((f, g), (g, f)):
+        dx = centroid[b_side] - centroid[a_side]
+        dn = frames.normal[b_side] - frames.normal[a_side]
+        ex, ey = np.einsum("ec,ec->e", dx, frames.e1[a_side]), np.einsum("ec,ec->e", dx, frames.e2[a_side])
+        nx, ny = np.einsum("ec,ec->e", dn, frames.e1[a_side]), np.einsum("ec,ec->e", dn, frames.e2[a_side])
+        zero = np.zeros_like(ex)
+        for row, value in ((np.stack([ex, ey, zero], -1), nx), (np.stack([zero, ex, ey], -1), ny)):
+            np.add.at(rows, a_side, row[:, :, None] * row[:, None, :])
+            np.add.at(rhs, a_side, row * value[:, None])
+    scale = np.einsum("fii->f", rows)[:, None, None] + 1e-30
+    abc = np.linalg.solve(rows + 1e-9 * scale * np.eye(3), rhs[..., None])[..., 0]
     a, b, c = abc[:, 0], abc[:, 1], abc[:, 2]
     w = (a - c) + 2j * b  # angle 2 theta, magnitude |k1 - k2|
     size = np.abs(w)
     anisotropy = size * extent
     weight = anisotropy / (anisotropy + ANISOTROPY_HALF)
+    neighbours = np.bincount(f, minlength=count) + np.bincount(g, minlength=count)
     with np.errstate(invalid="ignore", divide="ignore"):
         unit4 = np.where(size > 0, (w / np.where(size > 0, size, 1.0)) ** 2, 0.0)
     target = unit4 * weight
-    return np.where(frames.valid & np.isfinite(target), target, 0.0)
+    return np.where(frames.valid & (neighbours >= 2) & np.isfinite(target), target, 0.0)
 
 
 def guide_target(frames: FaceFrames) -> np.ndarray:
@@ -128,10 +136,19 @@ def dual_edges(faces: np.ndarray, valid: np.ndarray) -> tuple[np.ndarray, np.nda
     return corner_faces[pair], corner_faces[pair + 1], np.stack([a[pair], b[pair]])
 
 
-def smoothest_field(welded: Welded, frames: FaceFrames, target: np.ndarray, extent: float) -> np.ndarray:
-    """(F,) complex 4-RoSy values minimizing the connection Dirichlet energy plus lambda times
-    the area-weighted distance to `target`."""
+def smooth_pairs(welded: Welded, frames: FaceFrames) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """dual_edges without the creases (faces meeting at more than CREASE_DEGREES): the field
+    is neither fitted nor smoothed across them, so each side of a sharp edge (a CAD part's
+    planes) keeps its own."""
     f, g, edge = dual_edges(welded.faces, frames.valid)
+    smooth = np.einsum("ec,ec->e", frames.normal[f], frames.normal[g]) > np.cos(np.radians(CREASE_DEGREES))
+    return f[smooth], g[smooth], edge[:, smooth]
+
+
+def smoothest_field(welded: Welded, frames: FaceFrames, target: np.ndarray, extent: float, pairs: tuple) -> np.ndarray:
+    """(F,) complex 4-RoSy values minimizing the connection Dirichlet energy (over `pairs`)
+    plus lambda times the area-weighted distance to `target`."""
+    f, g, edge = pairs
     p = welded.positions
     vector = p[edge[1]] - p[edge[0]]
     angle_f = np.arctan2(np.einsum("ec,ec->e", vector, frames.e2[f]), np.einsum("ec,ec->e", vector, frames.e1[f]))
@@ -177,8 +194,9 @@ class DirectionField:
 
 def direction_field(welded: Welded, extent: float) -> DirectionField:
     frames = face_frames(welded, extent)
-    curvature = curvature_target(welded, frames, extent)
-    z = smoothest_field(welded, frames, curvature + GUIDE * guide_target(frames), extent)
+    pairs = smooth_pairs(welded, frames)
+    curvature = curvature_target(welded, frames, extent, pairs[:2])
+    z = smoothest_field(welded, frames, curvature + GUIDE * guide_target(frames), extent, pairs)
     theta = np.angle(z) / 4.0
     direction = np.cos(theta)[:, None] * frames.e1 + np.sin(theta)[:, None] * frames.e2
     valid = frames.valid & (np.abs(z) > 0) & np.isfinite(z)

@@ -24,7 +24,7 @@ from vkhatch.model import mesh as mesh_module
 from vkhatch.model.mesh import MeshData, box_projection_uv
 from vkhatch.textures.disk_cache import cached_arrays
 
-MAX_FIELD_FACES = 2_000_000  # above it, the box projection (the solves would take minutes)
+MAX_FIELD_FACES = 500_000  # above it, the box projection (1M faces: about 50 s of solves on 2 cores)
 UV_COLUMNS = slice(6, 8)  # the soup's uv columns (vkhatch.model.mesh.VERTEX_ATTRIBUTES)
 SOURCES = tuple(Path(m.__file__) for m in (field_module, uv_module, mesh_module)) + (Path(__file__),)
 

@@ -1,9 +1,10 @@
 """Stroke coordinates from a direction field (`uv = "field"`): per-corner UVs whose u and v
 run along the field's two directions.
 
-The surface is cut into patches (geodesic Voronoi cells, over the faces' adjacency, of seeds
-about PATCH extents apart); in each patch the field is combed (one of its four directions
-chosen per face, turning least from the face it was reached from) and u, v are the
+The surface is cut into patches (geodesic Voronoi cells, over the faces' adjacency with the
+creases cut, of seeds about PATCH extents apart); the field is combed over each smooth part
+(one of its four directions chosen per face, turning least from the face it was reached
+from on a shortest-path tree, so neighbouring patches agree), and in each patch u, v are the
 least-squares potentials whose gradients are the combed direction and its right-angle
 partner, at the box projection's density (BOX_PROJECTION_REPEATS per largest extent): one
 sparse solve over the cut mesh, whose vertices are split along the patch borders. Strokes
@@ -19,57 +20,82 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
-from vkhatch.geometry.direction_field import DirectionField, FaceFrames, Welded, dual_edges
+from vkhatch.geometry.direction_field import DirectionField, FaceFrames, Welded, smooth_pairs
 from vkhatch.model.mesh import BOX_PROJECTION_REPEATS
 
 PATCH = 0.25  # seed spacing, a fraction of the largest bounding-box extent
 REGULARIZATION = 1e-6  # pulls each patch's potentials toward 0 (fixes their free constants)
 
 
-def patches(welded: Welded, frames: FaceFrames, extent: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(patch, predecessor, depth) per face: the nearest seed by distance over the faces'
-    adjacency, the face it was reached from (-9999 for seeds and faces outside), and the
-    number of steps from its seed. Faces without a frame get patch -1."""
+def face_graph(welded: Welded, frames: FaceFrames, extent: float) -> tuple[sp.csr_matrix, np.ndarray]:
+    """(the faces' adjacency weighted by centroid distances, creases cut; component per face)."""
     count = len(welded.faces)
-    f, g, _ = dual_edges(welded.faces, frames.valid)
+    f, g, _ = smooth_pairs(welded, frames)  # creases are patch borders too
     centroid = welded.positions[welded.faces].mean(axis=1)
     length = np.maximum(np.linalg.norm(centroid[f] - centroid[g], axis=1), 1e-9 * extent)
     graph = sp.csr_matrix((np.concatenate([length, length]), (np.concatenate([f, g]), np.concatenate([g, f]))),
                           shape=(count, count))  # fmt: skip
-    _, component = csgraph.connected_components(graph, directed=False)
+    return graph, csgraph.connected_components(graph, directed=False)[1]
+
+
+def patches(
+    welded: Welded, graph: sp.csr_matrix, component: np.ndarray, valid: np.ndarray, extent: float
+) -> np.ndarray:
+    """The patch of each face: the nearest seed over the faces' adjacency, seeds one per
+    grid cell of PATCH extents and component; -1 for faces without a frame."""
+    centroid = welded.positions[welded.faces].mean(axis=1)
     cell = np.floor((centroid - centroid.min(axis=0)) / (PATCH * extent)).astype(np.int64)
-    key = np.stack([component, *cell.T], axis=1)[frames.valid]
+    key = np.stack([component, *cell.T], axis=1)[valid]
     _, first = np.unique(key, axis=0, return_index=True)
-    seeds = np.nonzero(frames.valid)[0][first]
-    _, predecessor, source = csgraph.dijkstra(
-        graph, directed=False, indices=seeds, min_only=True, return_predecessors=True
-    )
-    patch = np.full(count, -1, np.int64)
-    reached = frames.valid & (source >= 0)
-    patch[reached] = np.searchsorted(np.sort(seeds), source[reached])
-    depth = np.full(count, -1, np.int64)
-    depth[seeds] = 0
-    predecessor = np.where(reached, predecessor, -9999)
-    level = 0
+    seeds = np.sort(np.nonzero(valid)[0][first])
+    _, _, source = csgraph.dijkstra(graph, directed=False, indices=seeds, min_only=True, return_predecessors=True)
+    patch = np.full(len(welded.faces), -1, np.int64)
+    reached = valid & (source >= 0)
+    patch[reached] = np.searchsorted(seeds, source[reached])
+    return patch
+
+
+def spanning_tree(
+    graph: sp.csr_matrix, component: np.ndarray, valid: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(roots, predecessor, depth): shortest-path trees over each component from its first
+    valid face; predecessor -1 at the roots and outside, depth the steps from the root."""
+    count = len(component)
+    faces = np.nonzero(valid)[0]
+    _, first = np.unique(component[faces], return_index=True)
+    roots = faces[first]
+    _, predecessor, _ = csgraph.dijkstra(graph, directed=False, indices=roots, min_only=True, return_predecessors=True)
+    predecessor = np.where(valid & (predecessor >= 0), predecessor, -1)
+    # Depth by pointer jumping: log2(depth) steps of whole-array work.
+    ancestor = np.where(predecessor >= 0, predecessor, np.arange(count))
+    depth = (predecessor >= 0).astype(np.int64)
     while True:
-        todo = (depth < 0) & (predecessor >= 0)
-        todo[todo] = depth[predecessor[todo]] == level
-        if not todo.any():
+        moving = ancestor[ancestor] != ancestor
+        if not moving.any():
             break
-        level += 1
-        depth[todo] = level
-    return patch, predecessor, depth
+        depth = depth + depth[ancestor]  # steps to the ancestor, then on to its ancestor
+        ancestor = ancestor[ancestor]
+    return roots, predecessor, depth
 
 
-def comb(field: DirectionField, frames: FaceFrames, predecessor: np.ndarray, depth: np.ndarray) -> np.ndarray:
+def comb(
+    field: DirectionField, frames: FaceFrames, roots: np.ndarray, predecessor: np.ndarray, depth: np.ndarray
+) -> np.ndarray:
     """(F, 3): per face the one of its field's four directions closest to the one chosen on
-    the face it was reached from (seeds keep theirs)."""
+    the face it was reached from. A root takes the one nearest the up axis (y; x where it
+    faces up): neighbouring patches, and separate parts, then agree on which of the field's
+    two crossing directions their first layer of strokes follows."""
     d1 = field.direction
     d2 = np.cross(frames.normal, d1)
     candidates = np.stack([d1, d2, -d1, -d2], axis=1)  # (F, 4, 3)
     combed = d1.copy()
-    for level in range(1, int(depth.max(initial=0)) + 1):
-        faces = np.nonzero(depth == level)[0]
+    up = np.where(np.abs(frames.normal[roots, 1:2]) > 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    combed[roots] = candidates[roots, np.argmax(np.einsum("fkc,fc->fk", candidates[roots], up), axis=1)]
+    order = np.argsort(depth, kind="stable")
+    bounds = np.searchsorted(depth[order], np.arange(1, int(depth.max(initial=0)) + 2))
+    for start, stop in zip(bounds[:-1], bounds[1:], strict=True):
+        faces = order[start:stop]
+        faces = faces[predecessor[faces] >= 0]
         before = combed[predecessor[faces]]
         choice = np.argmax(np.einsum("fkc,fc->fk", candidates[faces], before), axis=1)
         combed[faces] = candidates[faces, choice]
@@ -88,8 +114,9 @@ def field_uv(welded: Welded, frames: FaceFrames, field: DirectionField, extent: 
     """((F, 3, 2) corner UVs, (F,) patch per face, -1 where the field has none)."""
     usable = frames.valid & field.valid
     frames_used = FaceFrames(frames.normal, frames.e1, frames.e2, frames.area, usable)
-    patch, predecessor, depth = patches(welded, frames_used, extent)
-    combed = comb(field, frames, predecessor, depth)
+    graph, component = face_graph(welded, frames_used, extent)
+    patch = patches(welded, graph, component, usable, extent)
+    combed = comb(field, frames, *spanning_tree(graph, component, usable))
     repeats = BOX_PROJECTION_REPEATS / extent
     # The cut mesh: one vertex per (vertex, patch) pair its corners use.
     corner_patch = np.repeat(patch, 3)
