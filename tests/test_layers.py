@@ -21,7 +21,7 @@ def test_the_import_contracts_hold():
         cwd=ROOT, capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
-    assert "BROKEN" not in result.stdout and "2 kept, 0 broken" in result.stdout
+    assert "BROKEN" not in result.stdout and "3 kept, 0 broken" in result.stdout
 
 
 def test_no_two_modules_import_each_other():

@@ -15,7 +15,8 @@ its nearest face, whose field direction is projected through the camera. The ang
 the two is taken modulo 90 degrees (the field's four directions: either of its crossing
 directions counts), 0 to 45 (22.5 for strokes that ignore the field), and its median is
 printed over the pixels where the field's anisotropy is high (the curvature itself asks for
-a direction; anisotropy weight >= 0.5) and the structure is clear (coherence >= 0.5), well
+a direction coherently: the quarter of the mesh's faces where the smoothed field's magnitude
+is largest) and the structure is clear (coherence >= 0.5), well
 inside the silhouette.
 """
 
@@ -39,7 +40,7 @@ from vkhatch.rendering.renderer import Renderer
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "meshes"
 STYLE = HatchingStyle(applications=(Application(0.0, 1.0),), ambient=0.5)
-HIGH_ANISOTROPY = 0.5
+HIGH_ANISOTROPY = 75  # percentile of the mesh's faces by the smoothed field's magnitude
 CLEAR = 0.5
 
 
@@ -57,7 +58,8 @@ def stroke_angles(picture: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def projected_field(mesh: MeshData, gbuffer: dict, renderer: Renderer) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(covered pixels (N, 2) rows and columns, field angle in image coordinates (N,), anisotropy (N,))."""
+    """(covered pixels (N, 2) rows and columns, field angle in image coordinates (N,), whether the
+    pixel's face is among the mesh's most anisotropic quarter (N,))."""
     data = field_data(mesh)
     covered = gbuffer["normal"][..., 3] > 0.5
     inner = ndimage.binary_erosion(covered, iterations=4)
@@ -80,7 +82,8 @@ def projected_field(mesh: MeshData, gbuffer: dict, renderer: Renderer) -> tuple[
     step = to_pixels(local + size * direction) - to_pixels(local - size * direction)
     keep = np.linalg.norm(direction, axis=1) > 0
     angle = np.arctan2(step[:, 1], step[:, 0])
-    return np.stack([rows, cols], axis=1)[keep], angle[keep], data.anisotropy[face][keep].astype(np.float64)
+    high = data.anisotropy[face] >= np.percentile(data.anisotropy[data.patch >= 0], HIGH_ANISOTROPY)
+    return np.stack([rows, cols], axis=1)[keep], angle[keep], high[keep]
 
 
 def quarter_turn_difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -89,14 +92,14 @@ def quarter_turn_difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.minimum(d, 90.0 - d)
 
 
-def measure(mesh: MeshData, mode: str, size: tuple[int, int], save: Path | None) -> tuple[float, float, int]:
+def measure(mesh: MeshData, mode: str, size: tuple[int, int], save: Path | None) -> tuple[float, float, float, int]:
     style = dataclasses.replace(STYLE, uv=mode, outline=False)
     with Renderer(size, style=style, extra_channels=("object_position",)) as renderer:
         renderer.set_mesh(mesh)
         renderer.set_lights([Light(direction=(0.0, 0.0, 1.0), intensity=0.0)])
         picture = renderer.render()
         gbuffer = renderer.gbuffer_arrays()
-        pixels, field_angle, anisotropy = projected_field(mesh, gbuffer, renderer)
+        pixels, field_angle, anisotropic = projected_field(mesh, gbuffer, renderer)
     if save is not None:
         from PIL import Image
 
@@ -106,9 +109,14 @@ def measure(mesh: MeshData, mode: str, size: tuple[int, int], save: Path | None)
     at = strokes[pixels[:, 0], pixels[:, 1]]
     clear = coherence[pixels[:, 0], pixels[:, 1]] >= CLEAR
     difference = quarter_turn_difference(at, field_angle)
-    high = clear & (anisotropy >= HIGH_ANISOTROPY)
+    high = clear & anisotropic
     overall = float(np.median(difference[clear])) if clear.any() else float("nan")
-    return (float(np.median(difference[high])) if high.any() else float("nan")), overall, int(high.sum())
+    own = float("nan")  # against the UVs' own stroke direction: what the measure itself misses
+    if "uv_deriv" in gbuffer:
+        d = gbuffer["uv_deriv"][pixels[:, 0], pixels[:, 1]].astype(np.float64)
+        along_u = np.arctan2(d[:, 1], -d[:, 3])  # across the gradient of v: (-dv/dy, dv/dx)
+        own = float(np.median(quarter_turn_difference(at, along_u)[clear]))
+    return (float(np.median(difference[high])) if high.any() else float("nan")), overall, own, int(high.sum())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -123,14 +131,15 @@ def main(argv: list[str] | None = None) -> int:
         print("no meshes: give some, or put the shared meshes at", SHARED, file=sys.stderr)
         return 1
     print("median angle (degrees, modulo 90) between drawn strokes and the projected field;")
-    print("anisotropic: where the curvature asks for a direction (pixels), all: every clear pixel")
-    print(f"{'mesh':<18} {'uv':<6} {'anisotropic':>11} {'all':>6} {'pixels':>7}")
+    print("anisotropic: the most anisotropic quarter of the faces (pixels), all: every clear pixel;")
+    print("own UVs: against the parametrization's own stroke direction (the measure's floor; mesh UVs only)")
+    print(f"{'mesh':<18} {'uv':<6} {'anisotropic':>11} {'all':>6} {'own UVs':>8} {'pixels':>7}")
     for path in paths:
         mesh = load_mesh(path)
         mesh = dataclasses.replace(mesh, name=path.stem)
         for mode in ("mesh", "box", "field") if mesh.has_uv else ("box", "field"):
-            high, overall, count = measure(mesh, mode, size, args.save)
-            print(f"{path.stem:<18} {mode:<6} {high:>11.1f} {overall:>6.1f} {count:>7}", flush=True)
+            high, overall, own, count = measure(mesh, mode, size, args.save)
+            print(f"{path.stem:<18} {mode:<6} {high:>11.1f} {overall:>6.1f} {own:>8.1f} {count:>7}", flush=True)
     return 0
 
 

@@ -249,7 +249,28 @@ def uv_modes() -> None:
     save("uv_modes.png", label_free_grid(pictures, columns=3))
 
 
-ENTRIES = {"knot": knot_picture, "uv_modes": uv_modes, "stretched_uv": None, "billboards": billboard_pictures,
+SHARED_MESHES = ROOT.parent / "shared" / "meshes"  # public research meshes, beside the checkout (not in it)
+
+
+def field_uv_picture() -> None:
+    """docs/field_uv.png: the shared research meshes (Spot, the bunny, the fandisk, Homer), each
+    with its mesh UVs (Spot's chart atlas; the per-face box fallback for the others), the box
+    projection and uv = "field" (left to right). Skipped where ../shared/meshes is absent."""
+    names = ("spot", "stanford-bunny", "fandisk", "homer")
+    paths = [SHARED_MESHES / f"{name}.obj" for name in names]
+    if not all(path.is_file() for path in paths):
+        print(f"docs/field_uv.png kept: it needs the shared meshes in {SHARED_MESHES}")
+        return
+    pictures = []
+    for path in paths:
+        with Renderer((320, 260)) as renderer:
+            renderer.set_mesh(load_mesh(path))
+            for mode in ("mesh", "box", "field"):
+                pictures.append(renderer.render(light=(0.5, 0.8, 0.8), style=HatchingStyle(uv=mode)))
+    save("field_uv.png", label_free_grid(pictures, columns=3))
+
+
+ENTRIES = {"knot": knot_picture, "uv_modes": uv_modes, "field_uv": field_uv_picture, "stretched_uv": None, "billboards": billboard_pictures,
            "scene": scene_picture}  # fmt: skip  # run alone by name
 
 
@@ -275,6 +296,7 @@ def main() -> int:
     scene_picture()
     knot_picture()
     uv_modes()
+    field_uv_picture()
     if before is not None:
         stretched_uv(before)
     else:  # without the other checkout's row the comparison would lose its "before" half

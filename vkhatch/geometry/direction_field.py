@@ -18,10 +18,12 @@ non-manifold or broken mesh still gets a field wherever it has faces with area.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 SMOOTHING = 0.04  # smoothing length, a fraction of the largest bounding-box extent
 ANISOTROPY_HALF = 4.0  # |k1 - k2| * extent at which the curvature target has half its full weight
@@ -148,6 +150,8 @@ def smooth_pairs(welded: Welded, frames: FaceFrames) -> tuple[np.ndarray, np.nda
 def smoothest_field(welded: Welded, frames: FaceFrames, target: np.ndarray, extent: float, pairs: tuple) -> np.ndarray:
     """(F,) complex 4-RoSy values minimizing the connection Dirichlet energy (over `pairs`)
     plus lambda times the area-weighted distance to `target`."""
+    import scipy.sparse as sp  # scipy where it is used: importing vkhatch stays light
+
     f, g, edge = pairs
     p = welded.positions
     vector = p[edge[1]] - p[edge[0]]
@@ -179,6 +183,8 @@ def hermitian_solve(matrix: sp.spmatrix, rhs: np.ndarray) -> np.ndarray:
     """Conjugate gradients with a diagonal preconditioner: the system is Hermitian positive
     definite and well conditioned by its mass term (a direct factorization of the face graph
     fills in: 10 s for the bunny's 70k faces, against about 1 s for these iterations)."""
+    import scipy.sparse.linalg as spla
+
     inverse = 1.0 / matrix.diagonal()
     preconditioner = spla.LinearOperator(matrix.shape, matvec=lambda x: inverse * x, dtype=matrix.dtype)
     solution, _ = spla.cg(matrix, rhs, M=preconditioner, rtol=CG_TOLERANCE, maxiter=CG_ITERATIONS)
@@ -188,7 +194,9 @@ def hermitian_solve(matrix: sp.spmatrix, rhs: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class DirectionField:
     direction: np.ndarray  # (F, 3) unit tangent: one of the four directions of each face (0 where none)
-    anisotropy: np.ndarray  # (F,) in [0, 1): how strongly the curvature itself asks for the direction
+    # (F,) about 0 to 1: |z|, how strongly and coherently the curvature around the face asks
+    # for the direction (noise of a scan, whose directions cancel in the smoothing, counts little)
+    anisotropy: np.ndarray
     valid: np.ndarray  # (F,) bool
 
 
@@ -201,4 +209,4 @@ def direction_field(welded: Welded, extent: float) -> DirectionField:
     direction = np.cos(theta)[:, None] * frames.e1 + np.sin(theta)[:, None] * frames.e2
     valid = frames.valid & (np.abs(z) > 0) & np.isfinite(z)
     direction = np.where(valid[:, None], direction, 0.0)
-    return DirectionField(direction, np.abs(curvature), valid)
+    return DirectionField(direction, np.where(valid, np.abs(z), 0.0), valid)

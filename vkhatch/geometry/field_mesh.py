@@ -35,7 +35,7 @@ _made: weakref.WeakKeyDictionary[MeshData, MeshData] = weakref.WeakKeyDictionary
 class FieldData:
     uv: np.ndarray  # (F, 3, 2) float32 corner UVs
     direction: np.ndarray  # (F, 3) float32 unit field direction per face (0: none, box projection there)
-    anisotropy: np.ndarray  # (F,) float32 in [0, 1): the curvature's own weight
+    anisotropy: np.ndarray  # (F,) float32 about 0 to 1: the smoothed field's magnitude (DirectionField)
     patch: np.ndarray  # (F,) int32 patch per face, -1: box projection
 
 

@@ -15,20 +15,25 @@ line the strokes up.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.csgraph as csgraph
-import scipy.sparse.linalg as spla
 
 from vkhatch.geometry.direction_field import DirectionField, FaceFrames, Welded, smooth_pairs
 from vkhatch.model.mesh import BOX_PROJECTION_REPEATS
 
-PATCH = 0.25  # seed spacing, a fraction of the largest bounding-box extent
+if TYPE_CHECKING:
+    import scipy.sparse as sp
+
+PATCH = 0.15  # seed spacing, a fraction of the largest extent (0.25 fitted the bunny's field 3 degrees worse)
 REGULARIZATION = 1e-6  # pulls each patch's potentials toward 0 (fixes their free constants)
 
 
 def face_graph(welded: Welded, frames: FaceFrames, extent: float) -> tuple[sp.csr_matrix, np.ndarray]:
     """(the faces' adjacency weighted by centroid distances, creases cut; component per face)."""
+    import scipy.sparse as sp  # scipy where it is used: importing vkhatch stays light
+    import scipy.sparse.csgraph as csgraph
+
     count = len(welded.faces)
     f, g, _ = smooth_pairs(welded, frames)  # creases are patch borders too
     centroid = welded.positions[welded.faces].mean(axis=1)
@@ -43,6 +48,8 @@ def patches(
 ) -> np.ndarray:
     """The patch of each face: the nearest seed over the faces' adjacency, seeds one per
     grid cell of PATCH extents and component; -1 for faces without a frame."""
+    import scipy.sparse.csgraph as csgraph
+
     centroid = welded.positions[welded.faces].mean(axis=1)
     cell = np.floor((centroid - centroid.min(axis=0)) / (PATCH * extent)).astype(np.int64)
     key = np.stack([component, *cell.T], axis=1)[valid]
@@ -60,6 +67,8 @@ def spanning_tree(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(roots, predecessor, depth): shortest-path trees over each component from its first
     valid face; predecessor -1 at the roots and outside, depth the steps from the root."""
+    import scipy.sparse.csgraph as csgraph
+
     count = len(component)
     faces = np.nonzero(valid)[0]
     _, first = np.unique(component[faces], return_index=True)
@@ -112,6 +121,9 @@ def gradient_basis(corners: np.ndarray, normal: np.ndarray, area: np.ndarray) ->
 
 def field_uv(welded: Welded, frames: FaceFrames, field: DirectionField, extent: float) -> tuple[np.ndarray, np.ndarray]:
     """((F, 3, 2) corner UVs, (F,) patch per face, -1 where the field has none)."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
     usable = frames.valid & field.valid
     frames_used = FaceFrames(frames.normal, frames.e1, frames.e2, frames.area, usable)
     graph, component = face_graph(welded, frames_used, extent)

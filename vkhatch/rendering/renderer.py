@@ -23,6 +23,7 @@ import vulkan as vk
 
 import vkhatch.passes  # noqa: F401 - registers every built-in pass
 from vkhatch.errors import DeviceError, InputError
+from vkhatch.geometry.field_mesh import field_mesh
 from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, download_image, submit_and_wait
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import FORMATS
@@ -638,7 +639,5 @@ def drawn_mesh(obj: SceneObject) -> MeshData:
     """The mesh the raster pass draws for an object: with `uv = "field"`, its soup with the
     field's UVs (made once per mesh, vkhatch/geometry/field_mesh.py); else the object's own."""
     if obj.style.uv == "field" and obj.billboard is None:
-        from vkhatch.geometry.field_mesh import field_mesh  # scipy: imported only when a style asks for it
-
         return field_mesh(obj.mesh)
     return obj.mesh
