@@ -108,11 +108,13 @@ def test_field_uvs_replace_the_meshs_and_are_made_once_per_mesh(cache):
 
 
 def broken_mesh() -> trimesh.Trimesh:
-    """Two components (a sphere, a fan of three triangles on one edge: non-manifold), a
-    zero-area face and an isolated vertex."""
+    """Three components (a sphere; a fan of three triangles on one edge: non-manifold; a lone
+    triangle facing straight up, with no curvature and no guide), a zero-area face and an
+    isolated vertex."""
     sphere = trimesh.creation.icosphere(subdivisions=2)
-    fan_vertices = np.array([[3, 0, 0], [3, 1, 0], [4, 0, 0], [2, 0, 0], [3, 0, 1], [3, 2, 2], [9, 9, 9]], float)
-    fan_faces = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4], [0, 1, 5]]) + len(sphere.vertices)
+    fan_vertices = np.array([[3, 0, 0], [3, 1, 0], [4, 0, 0], [2, 0, 0], [3, 0, 1], [3, 2, 2], [9, 9, 9],
+                             [0, 5, 0], [0, 5, 1], [1, 5, 0]], float)  # fmt: skip
+    fan_faces = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4], [0, 1, 5], [7, 8, 9]]) + len(sphere.vertices)
     zero = np.array([[0, 0, 1]])  # two corners the same: no area
     vertices = np.concatenate([sphere.vertices, fan_vertices])
     faces = np.concatenate([sphere.faces, fan_faces, zero])
@@ -126,9 +128,10 @@ def test_bad_input_gets_a_field_where_it_can_and_the_box_projection_elsewhere_sa
         data = field_data(mesh)
     messages = [str(w.message) for w in caught]
     assert len(messages) == 1 and "'broken'" in messages[0] and "box projection" in messages[0]
+    assert "1 of its" in messages[0]  # the lone upward triangle; the zero-area face goes unsaid
     assert np.isfinite(data.uv).all()
-    assert (data.patch[:-1] >= 0).all()  # every face with an area, non-manifold fan included
-    assert data.patch[-1] == -1  # the zero-area face: box projection
+    assert (data.patch[:-2] >= 0).all()  # every other face with an area, non-manifold fan included
+    assert data.patch[-2] == -1 and data.patch[-1] == -1  # the lone triangle, the zero-area face: box projection
 
 
 def test_a_mesh_above_the_face_limit_is_drawn_with_the_box_projection(cache, monkeypatch):

@@ -172,3 +172,37 @@ def test_a_textured_mesh_is_refused_with_field_uvs(gpu):
     with Renderer((32, 24), context=gpu, style=STYLE) as renderer:
         with pytest.raises(InputError, match="textured"):
             renderer.set_mesh(mesh)
+
+
+def test_a_twin_that_swaps_the_field_uvs_is_caught(gpu, monkeypatch):
+    """Held to a twin that reads the field UVs' u and v the other way round (strokes at right
+    angles to the drawn ones, the field's other direction), the sphere fails."""
+    import vkhatch.reference.surface as surface
+
+    picture, gbuffer, lighting = render_sphere_like(gpu, trimesh.creation.icosphere(subdivisions=3), STYLE, (96, 72))
+    real = surface.surface_layers
+
+    def swapped(gbuffer, covered, mode, scale):
+        layers = real(gbuffer, covered, mode, scale)
+        return [dataclasses.replace(layer, uv=layer.uv[:, ::-1], rate=layer.rate[:, ::-1]) for layer in layers]
+
+    monkeypatch.setattr(surface, "surface_layers", swapped)
+    reference, _, margin = hatch(gbuffer, stroke_texture_for(STYLE), STYLE, lighting, return_margin=True)
+    with pytest.raises(AssertionError, match="differ from the reference"):
+        check_exact("field swapped", picture, reference, margin)
+
+
+def test_the_cli_draws_a_broken_mesh_with_field_uvs_and_says_so_once(tmp_path):
+    """Non-manifold edges, a zero-area face, an isolated vertex, a lone upward triangle:
+    `vkhatch render --uv field` writes the picture, exit 0, one warning line."""
+    from cli_harness import run_in_process
+    from test_direction_field import broken_mesh
+
+    path = tmp_path / "broken.ply"
+    broken_mesh().export(path)
+    out = tmp_path / "broken.png"
+    result = run_in_process(["render", str(path), "--uv", "field", "--size", "64x48", "-o", str(out)], tmp_path)
+    assert result.returncode == 0 and not result.crash, result.stderr
+    assert out.is_file()
+    lines = [line for line in result.stderr.splitlines() if "direction field" in line]
+    assert len(lines) == 1 and "box projection" in lines[0], result.stderr

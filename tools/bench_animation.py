@@ -19,6 +19,7 @@ than as strokes moving. Medians over the frame pairs; ratios are style / shading
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import multiprocessing
 import os
@@ -41,6 +42,10 @@ from vkhatch import Camera, Light, Renderer, load_mesh  # noqa: E402
 from vkhatch.app.animation import orbit, run_turntable  # noqa: E402
 from vkhatch.app.batch import BatchSettings, collect_jobs, run_batch  # noqa: E402
 from vkhatch.model.presets import PRESETS  # noqa: E402
+
+FIELD = "hatch (uv = field)"
+# The presets, and the default one drawn along the teapot's direction field (vkhatch/geometry/).
+STYLES = {**PRESETS, FIELD: dataclasses.replace(PRESETS["hatch"], uv="field")}
 from vkhatch.reference.lighting import view_position  # noqa: E402
 from vkhatch.reference.surface import lit_surface  # noqa: E402
 
@@ -171,14 +176,14 @@ def motions(mesh, size: tuple[int, int], frames: int) -> dict[str, list[tuple[Ca
     }
 
 
-def flicker(size: tuple[int, int], frames: int) -> tuple[str, list[str]]:
+def flicker(size: tuple[int, int], frames: int, names: list[str]) -> tuple[str, list[str]]:
     mesh = load_mesh(None)
     rows = []
     with Renderer(size) as renderer:
         device = renderer.ctx.device_info.line()
         renderer.set_mesh(mesh)
         for motion, sequence in motions(mesh, size, frames).items():
-            styles: dict[str, list[np.ndarray]] = {name: [] for name in PRESETS}
+            styles: dict[str, list[np.ndarray]] = {name: [] for name in names}
             styles[CONTROL] = []
             shading: list[np.ndarray] = []
             views: list[View] = []
@@ -186,8 +191,8 @@ def flicker(size: tuple[int, int], frames: int) -> tuple[str, list[str]]:
             for camera, lights in sequence:
                 renderer.set_camera(camera)
                 renderer.set_lights(lights)
-                for name, style in PRESETS.items():
-                    styles[name].append(grey(renderer.render(style=style)))
+                for name in names:
+                    styles[name].append(grey(renderer.render(style=STYLES[name])))
                 shading.append(plain_shading(renderer))  # the G-buffer and lights of this frame
                 views.append(view_of(renderer))
                 cycles = cycles or stripes_period(renderer)
@@ -203,22 +208,22 @@ def flicker(size: tuple[int, int], frames: int) -> tuple[str, list[str]]:
     return device, rows
 
 
-def speeds(size: tuple[int, int], frames: int, steps=(0.125, 0.5, 2.0)) -> list[str]:
+def speeds(size: tuple[int, int], frames: int, names: list[str], steps=(0.125, 0.5, 2.0)) -> list[str]:
     """Tracked tone change per frame pair at several orbit speeds: a change that does not
     shrink with the step is per-frame resampling of the strokes, not motion."""
     mesh = load_mesh(None)
-    table: dict[str, list[str]] = {"plain shading": [], **{name: [] for name in PRESETS}, CONTROL: []}
+    table: dict[str, list[str]] = {"plain shading": [], **{name: [] for name in names}, CONTROL: []}
     with Renderer(size) as renderer:
         renderer.set_mesh(mesh)
         for step in steps:
-            styles: dict[str, list[np.ndarray]] = {name: [] for name in [*PRESETS, CONTROL]}
+            styles: dict[str, list[np.ndarray]] = {name: [] for name in [*names, CONTROL]}
             shading, views = [], []
             cycles = None
             for frame in orbit(mesh, size, frames, "camera", degrees=step * (frames - 1)):
                 renderer.set_camera(frame.camera)
                 renderer.set_lights(frame.lights)
-                for name, style in PRESETS.items():
-                    styles[name].append(grey(renderer.render(style=style)))
+                for name in names:
+                    styles[name].append(grey(renderer.render(style=STYLES[name])))
                 shading.append(plain_shading(renderer))
                 views.append(view_of(renderer))
                 cycles = cycles or stripes_period(renderer)
@@ -337,7 +342,14 @@ def main() -> int:
     parser.add_argument("--skip-overlap", action="store_true")
     parser.add_argument("--skip-batch", action="store_true")
     parser.add_argument("--skip-ray", action="store_true")
+    parser.add_argument(
+        "--styles", default=",".join(STYLES), help=f"flicker of these (comma-separated): {list(STYLES)}"
+    )
     args = parser.parse_args()
+    names = [name.strip() for name in args.styles.split(",")]
+    unknown = set(names) - STYLES.keys()
+    if unknown:
+        parser.error(f"unknown styles {sorted(unknown)}: known are {list(STYLES)}")
     with Renderer((16, 16)) as probe:
         device = probe.ctx.device_info.line()
     when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
@@ -354,7 +366,7 @@ def main() -> int:
             "| tracked tone | / shading |"
         )
         print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
-        for row in flicker(args.size, args.frames)[1]:
+        for row in flicker(args.size, args.frames, names)[1]:
             print(row)
         print()
         print(
@@ -363,7 +375,7 @@ def main() -> int:
         )
         print("| style | 0.125 deg/frame | 0.5 deg/frame | 2 deg/frame |")
         print("|---|---:|---:|---:|")
-        for row in speeds(args.size, args.speed_frames):
+        for row in speeds(args.size, args.speed_frames, names):
             print(row)
         print()
     if not args.skip_overlap:

@@ -89,11 +89,12 @@ def compute_field(mesh: MeshData) -> FieldData:
         )
         return empty
     fitted = (patch >= 0) & np.isfinite(uv).all(axis=(1, 2))
-    missing = int(np.count_nonzero(~fitted))
+    # Faces with no area draw nothing (prepare_mesh collapses them): their box UVs go unsaid.
+    missing = int(np.count_nonzero(~fitted & frames.valid))
     if missing:
         warnings.warn(
-            f"mesh {mesh.name!r}: no direction field on {missing} of its {count} faces (no area, or no "
-            "neighbour to take a direction from): uv = 'field' draws them with the box projection",
+            f"mesh {mesh.name!r}: no direction field on {missing} of its {count} faces (a face alone, facing "
+            "straight up, has no direction to take): uv = 'field' draws them with the box projection",
             RuntimeWarning,
             stacklevel=2,
         )
