@@ -206,3 +206,28 @@ def test_the_cli_draws_a_broken_mesh_with_field_uvs_and_says_so_once(tmp_path):
     assert out.is_file()
     lines = [line for line in result.stderr.splitlines() if "direction field" in line]
     assert len(lines) == 1 and "box projection" in lines[0], result.stderr
+
+
+def test_field_uvs_are_attached_to_the_surface(gpu):
+    """Two cameras: wherever both see the same surface point (object positions within a
+    hundredth of a box unit), the rasterized field UVs agree there (no swimming), away
+    from the patch borders."""
+    from scipy.spatial import cKDTree
+
+    mesh = prepare_mesh(lumpy_blob(), name="blob")
+    views = []
+    for eye in ((1.2, 1.6, 3.2), (2.2, 1.0, 2.6)):
+        with Renderer((160, 120), context=gpu, style=STYLE, extra_channels=("object_position",)) as renderer:
+            renderer.set_mesh(mesh)
+            renderer.set_camera(Camera(eye=eye, target=(0.0, 0.0, 0.0), fov_y_deg=40.0))
+            renderer.render()
+            gbuffer = renderer.gbuffer_arrays()
+        border, covered = patch_borders(gbuffer)
+        keep = covered & ~grow(border, 2) & ~grow(~covered, 2)
+        views.append((gbuffer["object_position"][keep, :3].astype(np.float64), gbuffer["uv"][keep, :2]))
+    distance, nearest = cKDTree(views[0][0]).query(views[1][0])
+    same = distance < 0.01
+    assert same.sum() > 200
+    difference = np.abs(views[1][1][same].astype(np.float64) - views[0][1][nearest[same]])
+    assert np.median(difference) < 0.01  # a UV unit spans a box unit: the lookups' own distance
+    assert np.percentile(difference, 95) < 0.05
