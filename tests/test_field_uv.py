@@ -7,11 +7,16 @@ inside, on a sphere and on a lumpy blob; a textured mesh is refused in one line.
 from __future__ import annotations
 
 import dataclasses
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
 from reference_bounds import check_exact
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+import seam_tone  # noqa: E402
 
 from vkhatch.errors import InputError
 from vkhatch.geometry.direction_field import direction_field, face_frames, weld
@@ -100,65 +105,19 @@ def test_a_rasterized_field_parametrization_matches_the_twin(gpu):
     assert (picture[covered] < 128).any(), "no strokes drawn"
 
 
-def patch_borders(gbuffer: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """(border, covered): pixels where the UVs jump between right or lower neighbours on
-    a smooth stretch of surface (the normal continuous): a patch border, not a silhouette."""
-    covered = gbuffer["normal"][..., 3] > 0.5
-    uv = gbuffer["uv"][..., :2].astype(np.float64)
-    deriv = gbuffer["uv_deriv"].astype(np.float64)
-    normal = gbuffer["normal"][..., :3].astype(np.float64)
-    border = np.zeros(covered.shape, bool)
-    for axis, d in ((1, deriv[..., 0:2]), (0, deriv[..., 2:4])):
-        step = np.diff(uv, axis=axis)
-        predicted = np.take(d, range(d.shape[axis] - 1), axis=axis)
-        both = np.take(covered, range(covered.shape[axis] - 1), axis=axis) & np.diff(covered, axis=axis) == 0
-        both &= np.take(covered, range(covered.shape[axis] - 1), axis=axis)
-        smooth = np.linalg.norm(np.diff(normal, axis=axis), axis=-1) < 0.2
-        jump = np.linalg.norm(step - predicted, axis=-1) > 0.05
-        found = both & smooth & jump
-        pad = [(0, 0), (0, 0)]
-        pad[axis] = (0, 1)
-        border |= np.pad(found, pad)
-    return border, covered
-
-
-def grow(mask: np.ndarray, steps: int) -> np.ndarray:
-    out = mask.copy()
-    for _ in range(steps):
-        out[1:] |= out[:-1].copy()
-        out[:-1] |= out[1:].copy()
-        out[:, 1:] |= out[:, :-1].copy()
-        out[:, :-1] |= out[:, 1:].copy()
-    return out
-
-
-def box_mean(image: np.ndarray, radius: int) -> np.ndarray:
-    padded = np.pad(image, radius, mode="edge")
-    total = np.zeros_like(image)
-    for dy in range(2 * radius + 1):
-        for dx in range(2 * radius + 1):
-            total += padded[dy : dy + image.shape[0], dx : dx + image.shape[1]]
-    return total / (2 * radius + 1) ** 2
-
-
 @pytest.mark.parametrize("shape", ["sphere", "lumpy blob"])
 def test_the_tone_at_patch_borders_is_the_tone_inside(gpu, shape):
     """Uniform light (ambient only): the mean tone of the pixels at patch borders against
-    that of the pixels well inside the patches, each smoothed over a 9x9 window."""
+    that of the pixels well inside the patches, each smoothed over a 9x9 window
+    (tools/seam_tone.py, which measures the shared meshes the same way)."""
     mesh = trimesh.creation.icosphere(subdivisions=4) if shape == "sphere" else lumpy_blob()
     style = dataclasses.replace(HatchingStyle(uv="field"), ambient=0.45, outline=False)
     picture, gbuffer, _ = render_sphere_like(gpu, mesh, style, light=Light(direction=(0, 0, 1), intensity=0.0))
-    border, covered = patch_borders(gbuffer)
-    inner = covered & ~grow(~covered, 6)
-    assert (border & inner).sum() > 50, "no patch border in view"
-    tone = 1.0 - picture[..., :3].astype(np.float64).mean(axis=2) / 255.0
-    smoothed = box_mean(np.where(covered, tone, 0.0), 4) / np.maximum(box_mean(covered.astype(float), 4), 1e-9)
-    at_border = grow(border, 1) & inner
-    inside = inner & ~grow(border, 8)
-    difference = abs(smoothed[at_border].mean() - smoothed[inside].mean())
-    print(f"{shape}: tone at borders {smoothed[at_border].mean():.3f}, inside {smoothed[inside].mean():.3f}")
-    assert smoothed[inside].mean() > 0.1, "nothing drawn"
-    assert difference < SEAM_TONE
+    at_border, inside, count = seam_tone.border_tone(picture, gbuffer)
+    print(f"{shape}: tone at borders {at_border:.3f}, inside {inside:.3f}")
+    assert count > 50, "no patch border in view"
+    assert inside > 0.1, "nothing drawn"
+    assert abs(at_border - inside) < SEAM_TONE
 
 
 def test_a_textured_mesh_is_refused_with_field_uvs(gpu):
@@ -222,8 +181,8 @@ def test_field_uvs_are_attached_to_the_surface(gpu):
             renderer.set_camera(Camera(eye=eye, target=(0.0, 0.0, 0.0), fov_y_deg=40.0))
             renderer.render()
             gbuffer = renderer.gbuffer_arrays()
-        border, covered = patch_borders(gbuffer)
-        keep = covered & ~grow(border, 2) & ~grow(~covered, 2)
+        border, covered = seam_tone.patch_borders(gbuffer)
+        keep = covered & ~seam_tone.grow(border, 2) & ~seam_tone.grow(~covered, 2)
         views.append((gbuffer["object_position"][keep, :3].astype(np.float64), gbuffer["uv"][keep, :2]))
     distance, nearest = cKDTree(views[0][0]).query(views[1][0])
     same = distance < 0.01
