@@ -61,7 +61,10 @@ class StrokePass(ComputePass):
     style_key = "scheme"
     draws_strokes = True
     shared_constants = {
-        **{f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}") for code, mode in enumerate(SHADER_UV_MODES)},
+        **{
+            f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}")
+            for code, mode in enumerate(SHADER_UV_MODES)
+        },
         "TRIPLANAR_CUTOFF": ("float", TRIPLANAR_CUTOFF, "triplanar: a weight below this part of the sum is 0"),
     }
     scheme = ""  # the style's scheme this pass draws
