@@ -46,7 +46,10 @@ def spirv_name(source: Path) -> str:
 
 
 # Sources compiled more than once: (spirv name, defines) of each further variant.
-VARIANTS = {"gbuffer.frag": (("gbuffer_billboard.frag.spv", ("-DBILLBOARD",)),)}
+VARIANTS = {
+    "gbuffer.frag": (("gbuffer_billboard.frag.spv", ("-DBILLBOARD",)),),
+    "shadow.frag": (("shadow_billboard.frag.spv", ("-DBILLBOARD",)),),
+}
 
 
 def targets() -> list[tuple[Path, str, tuple[str, ...]]]:

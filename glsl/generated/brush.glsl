@@ -6,6 +6,7 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const int GROUP = -1;
 layout(constant_id = 2) const bool SPECULAR = true;
+layout(constant_id = 3) const bool SHADOWS = false;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -25,19 +26,24 @@ layout(std140, binding = 1) uniform Params {
     float specular;                         // offset 12: specular strength
     float shininess;                        // offset 16
     int light_count;                        // offset 20
-    vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2)
-    vec3 material;                          // offset 288: the material colour (texture source)
-    float scale;                            // offset 300: brush-texture repeats per unit of UV (the seed's scale)
-    vec2 offset_scale;                      // offset 304: the brushes' maximal relative width and height
-    int texture_size;                       // offset 312: brush texture level 0, texels
-    int level_count;                        // offset 316
-    int source;                             // offset 320: SOURCE_TEXTURE: mesh texture at newTex; SOURCE_SCREEN: anchor pixel
-    float light;                            // offset 324: 0: unlit colour, 1: shaded by the light at the anchor
-    float jitter;                           // offset 328: per-stroke colour variation
-    int tone;                               // offset 332: 1: painted only where the anchor's intensity is below the threshold
-    int ground;                             // offset 336: 1: gaps take the surface's own colour
-    int over;                               // offset 340: 1: multiply the paint onto the picture (hatching under it)
-    float max_reach;                        // offset 344: pixels
+    vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)
+    int shadow_size;                        // offset 288: shadow-map layers' texels per side (include/shadows.glsl)
+    int shadow_radius;                      // offset 292: percentage-closer filter: (2r+1)^2 taps
+    mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
+    vec4 shadow_frame[8];                   // offset 816: x, y scale to [-1, 1], 1 / far, 1 for a perspective face
+    vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective)
+    vec3 material;                          // offset 1072: the material colour (texture source)
+    float scale;                            // offset 1084: brush-texture repeats per unit of UV (the seed's scale)
+    vec2 offset_scale;                      // offset 1088: the brushes' maximal relative width and height
+    int texture_size;                       // offset 1096: brush texture level 0, texels
+    int level_count;                        // offset 1100
+    int source;                             // offset 1104: SOURCE_TEXTURE: mesh texture at newTex; SOURCE_SCREEN: anchor pixel
+    float light;                            // offset 1108: 0: unlit colour, 1: shaded by the light at the anchor
+    float jitter;                           // offset 1112: per-stroke colour variation
+    int tone;                               // offset 1116: 1: painted only where the anchor's intensity is below the threshold
+    int ground;                             // offset 1120: 1: gaps take the surface's own colour
+    int over;                               // offset 1124: 1: multiply the paint onto the picture (hatching under it)
+    float max_reach;                        // offset 1128: pixels
 } params;
 
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
@@ -48,8 +54,9 @@ layout(binding = 6, rgba8) uniform readonly image2D base_color_image;
 layout(binding = 7, rgba8) uniform image2D color_image;
 layout(binding = 8, r32f) uniform readonly image2D object_id_image;
 layout(binding = 9) uniform sampler2D mesh_texture;
-layout(std430, binding = 10) readonly buffer BrushTexels { vec4 texels[]; } brush_texels;
-layout(std430, binding = 11) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+layout(binding = 10) uniform sampler2DArray shadow_map;
+layout(std430, binding = 11) readonly buffer BrushTexels { vec4 texels[]; } brush_texels;
+layout(std430, binding = 12) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
 
 // Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
 // the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).

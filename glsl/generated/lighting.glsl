@@ -6,6 +6,7 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const int GROUP = -1;
 layout(constant_id = 2) const bool SPECULAR = true;
+layout(constant_id = 3) const bool SHADOWS = false;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -25,14 +26,20 @@ layout(std140, binding = 1) uniform Params {
     float specular;                         // offset 12: specular strength
     float shininess;                        // offset 16
     int light_count;                        // offset 20
-    vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2)
+    vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)
+    int shadow_size;                        // offset 288: shadow-map layers' texels per side (include/shadows.glsl)
+    int shadow_radius;                      // offset 292: percentage-closer filter: (2r+1)^2 taps
+    mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
+    vec4 shadow_frame[8];                   // offset 816: x, y scale to [-1, 1], 1 / far, 1 for a perspective face
+    vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective)
 } params;
 
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
 layout(binding = 3, r32f) uniform readonly image2D depth_image;
 layout(binding = 4, rg32f) uniform writeonly image2D light_image;
 layout(binding = 5, r32f) uniform readonly image2D object_id_image;
-layout(std430, binding = 6) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+layout(binding = 6) uniform sampler2DArray shadow_map;
+layout(std430, binding = 7) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
 
 // Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
 // the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).

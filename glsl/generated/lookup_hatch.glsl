@@ -8,6 +8,7 @@ layout(constant_id = 1) const bool FUSED_LIGHTING = false;
 layout(constant_id = 2) const int GROUP = -1;
 layout(constant_id = 3) const bool SPECULAR = true;
 layout(constant_id = 4) const int UV_MODE = 0;
+layout(constant_id = 5) const bool SHADOWS = false;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -27,21 +28,26 @@ layout(std140, binding = 1) uniform Params {
     float specular;                         // offset 12: specular strength
     float shininess;                        // offset 16
     int light_count;                        // offset 20
-    vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2)
-    vec3 paper;                             // offset 288: the page, and the surface tone unless from base colour
-    float uv_scale;                         // offset 300: stroke-texture repeats per unit of UV
-    vec3 ink;                               // offset 304: ink of single strokes (stroke lookup)
-    int texture_size;                       // offset 316: stroke texture level 0, texels
-    vec3 highlight;                         // offset 320: colour of light strokes unless shades of base
-    int level_count;                        // offset 332
-    float dark_shade;                       // offset 336
-    float light_shade;                      // offset 340
-    int flags;                              // offset 344: FLAG_* bits
-    int application_count;                  // offset 348
-    int stroke_kinds;                       // offset 352: single strokes a lookup style mixes
-    float footprint_scale;                  // offset 356: supersampling factor: a level of detail for the output pixel
-    vec4 app_transform[16];                 // offset 368: xy: offset, z: 1 = swap u and v
-    vec4 app_interval[16];                  // offset 624: x: start, y: end
+    vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)
+    int shadow_size;                        // offset 288: shadow-map layers' texels per side (include/shadows.glsl)
+    int shadow_radius;                      // offset 292: percentage-closer filter: (2r+1)^2 taps
+    mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
+    vec4 shadow_frame[8];                   // offset 816: x, y scale to [-1, 1], 1 / far, 1 for a perspective face
+    vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective)
+    vec3 paper;                             // offset 1072: the page, and the surface tone unless from base colour
+    float uv_scale;                         // offset 1084: stroke-texture repeats per unit of UV
+    vec3 ink;                               // offset 1088: ink of single strokes (stroke lookup)
+    int texture_size;                       // offset 1100: stroke texture level 0, texels
+    vec3 highlight;                         // offset 1104: colour of light strokes unless shades of base
+    int level_count;                        // offset 1116
+    float dark_shade;                       // offset 1120
+    float light_shade;                      // offset 1124
+    int flags;                              // offset 1128: FLAG_* bits
+    int application_count;                  // offset 1132
+    int stroke_kinds;                       // offset 1136: single strokes a lookup style mixes
+    float footprint_scale;                  // offset 1140: supersampling factor: a level of detail for the output pixel
+    vec4 app_transform[16];                 // offset 1152: xy: offset, z: 1 = swap u and v
+    vec4 app_interval[16];                  // offset 1408: x: start, y: end
 } params;
 
 layout(binding = 2, rg32f) uniform readonly image2D light_image;
@@ -57,7 +63,8 @@ layout(binding = 11, r32f) uniform readonly image2D object_id_image;
 layout(binding = 12) uniform sampler2D lookup_texture;
 layout(binding = 13) uniform usampler2D index_texture;
 layout(binding = 14) uniform sampler2DArray single_strokes;
-layout(std430, binding = 15) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+layout(binding = 15) uniform sampler2DArray shadow_map;
+layout(std430, binding = 16) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
 
 // Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
 // the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).

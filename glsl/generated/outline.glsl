@@ -7,6 +7,7 @@ layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const int GROUP = -1;
 layout(constant_id = 2) const bool SPECULAR = true;
 layout(constant_id = 3) const bool OBJECT_BORDERS = false;
+layout(constant_id = 4) const bool SHADOWS = false;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -26,18 +27,23 @@ layout(std140, binding = 1) uniform Params {
     float specular;                         // offset 12: specular strength
     float shininess;                        // offset 16
     int light_count;                        // offset 20
-    vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2)
-    float width;                            // offset 288: line width in pixels at this image height
-    float cos_crease;                       // offset 292: cos of the crease angle
-    float depth_jump;                       // offset 296
-    float wobble;                           // offset 300
-    int reach;                              // offset 304: pixels searched along each direction
-    int flags;                              // offset 308: FLAG_* bits (surface and shades of base)
-    float lit_thinning;                     // offset 312
-    float noise_scale;                      // offset 316: noise cells per unit of UV
-    vec3 ink;                               // offset 320: line colour unless shades of base
-    float dark_shade;                       // offset 332
-    vec3 paper;                             // offset 336: surface tone unless from base colour
+    vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)
+    int shadow_size;                        // offset 288: shadow-map layers' texels per side (include/shadows.glsl)
+    int shadow_radius;                      // offset 292: percentage-closer filter: (2r+1)^2 taps
+    mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
+    vec4 shadow_frame[8];                   // offset 816: x, y scale to [-1, 1], 1 / far, 1 for a perspective face
+    vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective)
+    float width;                            // offset 1072: line width in pixels at this image height
+    float cos_crease;                       // offset 1076: cos of the crease angle
+    float depth_jump;                       // offset 1080
+    float wobble;                           // offset 1084
+    int reach;                              // offset 1088: pixels searched along each direction
+    int flags;                              // offset 1092: FLAG_* bits (surface and shades of base)
+    float lit_thinning;                     // offset 1096
+    float noise_scale;                      // offset 1100: noise cells per unit of UV
+    vec3 ink;                               // offset 1104: line colour unless shades of base
+    float dark_shade;                       // offset 1116
+    vec3 paper;                             // offset 1120: surface tone unless from base colour
 } params;
 
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
@@ -46,8 +52,9 @@ layout(binding = 4, rg32f) uniform readonly image2D uv_image;
 layout(binding = 5, rgba8) uniform readonly image2D base_color_image;
 layout(binding = 6, rgba8) uniform image2D color_image;
 layout(binding = 7, r32f) uniform readonly image2D object_id_image;
-layout(std430, binding = 8) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
-layout(std430, binding = 9) buffer EdgeTiles { uint words[]; } edge_tiles;
+layout(binding = 8) uniform sampler2DArray shadow_map;
+layout(std430, binding = 9) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
+layout(std430, binding = 10) buffer EdgeTiles { uint words[]; } edge_tiles;
 
 // Scenes: whether this instance draws the pixel (GROUP < 0: every pixel; else only
 // the pixels of objects in group GROUP; object ids are stored + 1, 0 = background).

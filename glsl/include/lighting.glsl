@@ -5,9 +5,13 @@
 // specular term counts only where n.l_i > 0. Values outside [0, 1] are clamped, never wrapped.
 // A NaN n.l or n.h (a broken normal, a pixel at depth 0 or infinity), or a NaN term (a light
 // of strength 0 times an infinite n.l), adds nothing.
+// A light that casts shadows (its b.z = first shadow-map layer + 1, b.w = its layers) has its
+// diffuse and specular terms scaled by its visibility (include/shadows.glsl) where SHADOWS.
 // Needs a Params block with the LightingParams members (vkhatch/passes/params.py) and the
-// SPECULAR specialization constant.
+// SPECULAR and SHADOWS specialization constants.
 // Twin: vkhatch/reference/lighting.py.
+
+#include "shadows.glsl"
 
 // View-space position of a pixel's surface from its linear depth.
 vec3 view_position(ivec2 pixel, ivec2 size, float depth) {
@@ -32,6 +36,9 @@ vec2 light_surface(vec3 n, vec3 p) {
         }
         float n_dot_l = dot(n, l);
         if (!(n_dot_l > 0.0)) continue;  // unlit, or NaN (a broken normal or position): no light
+        if (SHADOWS && b.z > 0.5) {  // SHADOWS false: the code is left out
+            strength *= shadow_visibility(int(b.z) - 1, int(b.w), p, n_dot_l);
+        }
         float lit = strength * n_dot_l;  // NaN for a light of strength 0 on an infinite n.l
         if (lit > 0.0) diffuse += lit;
         if (SPECULAR && params.specular > 0.0) {  // SPECULAR false: the code is left out

@@ -76,10 +76,17 @@ def orbit_lights(lights: Sequence[Light], degrees: float, center: Sequence[float
     for light in lights:
         if light.is_point:
             turned.append(
-                Light(position=_rotate_y(light.position, degrees, center), intensity=light.intensity, range=light.range)
+                Light(
+                    position=_rotate_y(light.position, degrees, center),
+                    intensity=light.intensity,
+                    range=light.range,
+                    shadows=light.shadows,
+                )
             )
         else:
-            turned.append(Light(direction=_rotate_y(light.direction, degrees), intensity=light.intensity))
+            turned.append(
+                Light(direction=_rotate_y(light.direction, degrees), intensity=light.intensity, shadows=light.shadows)
+            )
     return turned
 
 

@@ -86,6 +86,13 @@ def parse_light_arg(text: str) -> Light:
     return Light(direction=tuple(values[:3]), intensity=intensity)
 
 
+def casting(lights) -> tuple[Light, ...]:
+    """The lights, every one casting shadows (--shadows)."""
+    import dataclasses
+
+    return tuple(dataclasses.replace(light, shadows=True) for light in lights)
+
+
 def parse_color_arg(option: str, text: str) -> tuple[float, float, float]:
     """r,g,b in [0, 1], or a grey level g."""
     try:
@@ -206,6 +213,11 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
         action="append",
         help="a light: x,y,z[,intensity] toward a directional light, or point:x,y,z[,intensity[,range]] "
         "(world space, +y up); repeat for more",
+    )
+    parser.add_argument(
+        "--shadows",
+        action="store_true",
+        help="every light casts shadows (hatched like any other tone); a scene file's lights too",
     )
     parser.add_argument(
         "--style",
@@ -413,7 +425,7 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int],
 
 def look_options_given(args: argparse.Namespace) -> bool:
     """Whether any look option (add_look_options, but --device) was given."""
-    names = ("light", "style", "stroke", "background", "specular", "color", "shades", "quality", "brush_text",
+    names = ("light", "shadows", "style", "stroke", "background", "specular", "color", "shades", "quality", "brush_text",
              "brush_scale", *(dest for _, dest in STYLE_DESTS))  # fmt: skip
     return any(getattr(args, name, None) not in (None, False, []) for name in names)
 
@@ -421,6 +433,8 @@ def look_options_given(args: argparse.Namespace) -> bool:
 def look_from_args(args: argparse.Namespace):
     """The style, material and lights the look options ask for (checked, before any device work)."""
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
+    if getattr(args, "shadows", False):
+        lights = list(casting(lights or [Light()]))
     style = restyle_from_args(args, style_named(args.style or "hatch"))
     return style, material_from_args(args, Material()), lights
 
@@ -487,6 +501,8 @@ def scene_from_args(args: argparse.Namespace, path: Path):
             styles[base] = restyle_from_args(args, base)
         objects.append(dataclasses.replace(obj, style=styles[base], material=material_from_args(args, obj.material)))
     lights = tuple(parse_light_arg(text) for text in args.light) if args.light else scene.lights
+    if getattr(args, "shadows", False):
+        lights = casting(lights)
     bounds = scene.bounds
     center, radius = bounds.mean(axis=0), float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
     given_camera = getattr(args, "camera", None)  # `render` has --camera, `turntable` orbits its own

@@ -30,12 +30,20 @@ class VertexAttribute:
 class RenderTarget(GpuResource):
     """A render pass and framebuffer over colour images (by location) and a depth image.
 
-    Colour images end the pass in GENERAL layout, ready for compute-shader reads.
+    Colour images end the pass in GENERAL layout, ready for compute-shader reads (or in
+    `final_layout`: SHADER_READ_ONLY_OPTIMAL for a shadow-map layer the passes sample). A
+    colour may be an `ImageLayer`, one layer of an array image.
     """
 
     kind = "render_target"
 
-    def __init__(self, ctx: GpuContext, colors: Sequence[Image | None], depth: Image) -> None:
+    def __init__(
+        self,
+        ctx: GpuContext,
+        colors: Sequence[Image | ImageLayer | None],
+        depth: Image,
+        final_layout: int = vk.VK_IMAGE_LAYOUT_GENERAL,
+    ) -> None:
         self.width, self.height = depth.width, depth.height
         self.colors = list(colors)
         attachments, references, views = [], [], []
@@ -48,7 +56,7 @@ class RenderTarget(GpuResource):
                     attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL
                 )
             )
-            attachments.append(self._attachment(image.vk_format, vk.VK_IMAGE_LAYOUT_GENERAL, store=True))
+            attachments.append(self._attachment(image.vk_format, final_layout, store=True))
             views.append(image.view)
         depth_ref = vk.VkAttachmentReference(
             attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
@@ -127,6 +135,32 @@ class RenderTarget(GpuResource):
     def _release(self, device) -> None:
         vk.vkDestroyFramebuffer(device, self.framebuffer, None)
         vk.vkDestroyRenderPass(device, self.render_pass, None)
+
+
+class ImageLayer(GpuResource):
+    """A view of one layer of an array image (a render target's colour attachment)."""
+
+    kind = "image_view"
+
+    def __init__(self, ctx: GpuContext, image: Image, layer: int) -> None:
+        self.image, self.layer = image, layer
+        self.width, self.height, self.vk_format = image.width, image.height, image.vk_format
+        self.view = vk.vkCreateImageView(
+            ctx.device,
+            vk.VkImageViewCreateInfo(
+                image=image.handle,
+                viewType=vk.VK_IMAGE_VIEW_TYPE_2D,
+                format=image.vk_format,
+                subresourceRange=vk.VkImageSubresourceRange(
+                    aspectMask=image.aspect, baseMipLevel=0, levelCount=1, baseArrayLayer=layer, layerCount=1
+                ),
+            ),
+            None,
+        )
+        super().__init__(ctx)
+
+    def _release(self, device) -> None:
+        vk.vkDestroyImageView(device, self.view, None)
 
 
 class GraphicsPipeline(Pipeline):

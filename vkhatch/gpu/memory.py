@@ -131,7 +131,9 @@ class Image(GpuResource):
         mip_levels: int = 1,
         aspect: int = vk.VK_IMAGE_ASPECT_COLOR_BIT,
         layers: int = 1,
+        array: bool = False,
     ) -> None:
+        """`array`: an array view even of one layer (what a sampler2DArray binding needs)."""
         self.width, self.height, self.vk_format = width, height, vk_format
         self.mip_levels, self.aspect, self.layers = mip_levels, aspect, layers
         self.handle = vk.vkCreateImage(
@@ -160,7 +162,7 @@ class Image(GpuResource):
             ctx.device,
             vk.VkImageViewCreateInfo(
                 image=self.handle,
-                viewType=vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY if layers > 1 else vk.VK_IMAGE_VIEW_TYPE_2D,
+                viewType=vk.VK_IMAGE_VIEW_TYPE_2D_ARRAY if layers > 1 or array else vk.VK_IMAGE_VIEW_TYPE_2D,
                 format=vk_format,
                 subresourceRange=self.subresource_range(),
             ),

@@ -51,6 +51,7 @@ from vkhatch.graph.pass_interface import (
     GROUP,
     OUTPUT,
     SCENE,
+    SHADOWS,
     SPECULAR,
     TILE_LIST,
     TILED_CONSTANT_ID,
@@ -316,7 +317,7 @@ class FrameGraph:
 
     @staticmethod
     def _constants(p: ComputePass) -> tuple[tuple[int, bool | int | float], ...]:
-        """The pass's specialization constants by id: its variant, TILED, GROUP and SPECULAR."""
+        """The pass's specialization constants by id: its variant, TILED, GROUP, SPECULAR and SHADOWS."""
         ids = p.constant_ids()
         constants = {ids[name]: value for name, value in p.variant().items()}
         constants[TILED_CONSTANT_ID] = p.tiles != "all"
@@ -324,6 +325,8 @@ class FrameGraph:
             constants[ids[GROUP.name]] = p.group
         if SPECULAR in p.constants:
             constants[ids[SPECULAR.name]] = p.specular
+        if SHADOWS in p.constants:
+            constants[ids[SHADOWS.name]] = p.shadows
         return tuple(sorted(constants.items()))
 
     def _pipeline_for(self, node: Node) -> ComputePipeline:

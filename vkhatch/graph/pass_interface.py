@@ -98,6 +98,11 @@ GROUP = Constant("GROUP", "int", -1)
 # Passes that light the surface (include/lighting.glsl): false leaves the specular code out
 # (no material of the pass's objects has specular; the highlight is 0 either way).
 SPECULAR = Constant("SPECULAR", "bool", True)
+# Passes that light the surface: true where a light casts shadows (include/shadows.glsl reads
+# the shadow map, the scene texture SHADOW_MAP); false leaves that code out.
+SHADOWS = Constant("SHADOWS", "bool", False)
+SHADOW_MAP = "shadow_map"
+SHADOW_SLOT = TextureSlot(SHADOW_MAP, "sampler2DArray", owner=SCENE)
 MAX_GROUPS = 32  # bits of the classification's per-tile group mask
 GROUP_LIST_ALIGN = 64  # words (256 bytes, the largest minStorageBufferOffsetAlignment Vulkan allows)
 
@@ -159,6 +164,7 @@ class ComputePass:
     shared_constants: ClassVar[Mapping[str, tuple[str, object, str]]] = {}
 
     specular: bool = True  # the SPECULAR variant, for passes that declare it (see `configure`)
+    shadows: bool = False  # the SHADOWS variant, for passes that declare it (set by the renderer)
 
     def __init_subclass__(cls, **kwargs) -> None:
         """A pass that declares an unknown tile kind or way of running is refused when it is defined."""

@@ -16,6 +16,7 @@ A TOML scene file (docs/scenes.md, "Scene files", is the reference):
     direction = [-0.5, 0.7, 0.4]         # toward the light; or position = [x, y, z] (a point light)
     intensity = 0.9
     range = 10.0                         # point lights only: fades as 1 / (1 + (d / range)^2)
+    shadows = true                       # the light casts shadows (default false)
 
     [[object]]
     name = "pot"
@@ -55,7 +56,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from vkhatch.checks import WORLD_LIMIT, colour, finite, path_exists, vector, world_vector
+from vkhatch.checks import WORLD_LIMIT, colour, finite, flag, path_exists, vector, world_vector
 from vkhatch.data import vase
 from vkhatch.data.knot import torus_knot
 from vkhatch.errors import InputError
@@ -79,7 +80,7 @@ BUILT_IN_DRAWINGS = ("vase",)
 OBJECT_KEYS = {"name", "mesh", "translate", "rotate", "scale", "matrix", "style", "material"}
 MATERIAL_KEYS = {"color", "specular", "shininess"}
 CAMERA_KEYS = {"eye", "target", "fov", "up", "near", "far"}
-LIGHT_KEYS = {"direction", "position", "intensity", "range"}
+LIGHT_KEYS = {"direction", "position", "intensity", "range", "shadows"}
 BUILT_IN_MESHES = ("teapot", "knot")
 
 
@@ -411,6 +412,8 @@ class _SceneReader:
             for key in ("intensity", "range"):
                 if key in table:
                     values[key] = _typed(key, table[key], "number")
+            if "shadows" in table:
+                values["shadows"] = flag("shadows", table["shadows"])
             return Light(**values)
         except InputError as exc:
             raise InputError(f"{self.where}, [[light]] {index}: {exc}") from None

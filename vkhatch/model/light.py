@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vkhatch.checks import FLOAT32_MAX, colour, real, vector, world_length, world_vector
+from vkhatch.checks import FLOAT32_MAX, colour, flag, real, vector, world_length, world_vector
 from vkhatch.errors import InputError
 from vkhatch.model.effects import MAX_LIGHTS
 
@@ -28,14 +28,18 @@ class Light:
     """A directional light (`direction` points from the surface toward the light, world
     space) or, when `position` is given, a point light there. A point light with a
     `range` fades as intensity / (1 + (distance / range)^2); without one it does not fade.
+    `shadows`: the light casts shadows (a shadow map is rendered from it, vkhatch/rendering/
+    shadows.py); without, it lights every point by n.l alone and no map is allocated.
     """
 
     direction: tuple[float, float, float] = (-0.55, 0.7, 0.45)
     intensity: float = 0.9
     position: tuple[float, float, float] | None = None
     range: float | None = None
+    shadows: bool = False
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "shadows", flag("light shadows", self.shadows))
         object.__setattr__(self, "direction", tuple(float(c) for c in _unit(self.direction, "light direction")))
         intensity = real("light intensity", self.intensity)
         if not (math.isfinite(intensity) and intensity >= 0):
@@ -99,11 +103,20 @@ def as_material(value: object, argument: str = "material") -> Material:
 class Lighting:
     """What the passes need to light a G-buffer: lights in view space (L, 8) as
     `Light.view_space` gives them, the material, and tan(fov/2) in x and y (to place
-    pixels in view space from their depth)."""
+    pixels in view space from their depth).
+
+    Shadows (vkhatch/model/shadows.py): a casting light's row holds its first shadow-map
+    layer + 1 and its layer count in columns 6 and 7 (0 and 0: it casts none);
+    `shadow_tiles` (T, 24) holds each layer's view -> light view matrix (16, row-major), its
+    frame (x, y scale, 1 / far, 1 for a perspective face) and its depth unit (a texel's depth,
+    0, 0, 0); `shadow_size` the layers' texels per side, `shadow_radius` the PCF kernel's."""
 
     lights: np.ndarray = field(default_factory=lambda: np.zeros((0, 8)))
     material: Material = field(default_factory=Material)
     view_tan: tuple[float, float] = (1.0, 1.0)
+    shadow_tiles: np.ndarray = field(default_factory=lambda: np.zeros((0, 24)))
+    shadow_size: int = 0
+    shadow_radius: int = 1
 
     def __post_init__(self) -> None:
         try:

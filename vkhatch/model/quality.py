@@ -17,6 +17,8 @@ class Quality:
     supersample: int  # per side: the passes run at this many times the size, then resolve
     filter: str  # the style's stroke filter
     antialias: str  # the style's threshold antialiasing
+    shadow_map: int = 2048  # texels per side of each shadow-map layer (vkhatch/model/shadows.py)
+    shadow_kernel: int = 1  # percentage-closer filter radius r: (2r+1)^2 taps
 
 
 # Chosen from the front of tools/accuracy.py's study (docs/accuracy.md): draft is its
@@ -27,10 +29,10 @@ class Quality:
 # (tone fidelity), the smooth step, which thresholds one blended sample, measures less
 # accurate than the hard step at every supersampling: no preset uses it.
 QUALITIES = {
-    "draft": Quality(supersample=1, filter="hardware", antialias="none"),
-    "default": Quality(supersample=1, filter="exact", antialias="none"),
-    "high": Quality(supersample=2, filter="hardware", antialias="none"),
-    "reference": Quality(supersample=4, filter="exact", antialias="none"),
+    "draft": Quality(supersample=1, filter="hardware", antialias="none", shadow_map=1024, shadow_kernel=0),
+    "default": Quality(supersample=1, filter="exact", antialias="none", shadow_map=2048, shadow_kernel=1),
+    "high": Quality(supersample=2, filter="hardware", antialias="none", shadow_map=2048, shadow_kernel=1),
+    "reference": Quality(supersample=4, filter="exact", antialias="none", shadow_map=4096, shadow_kernel=2),
 }
 
 

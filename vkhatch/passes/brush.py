@@ -43,6 +43,8 @@ from vkhatch.graph.pass_interface import (
     OBJECT_GROUPS,
     OUTPUT,
     SCENE,
+    SHADOW_SLOT,
+    SHADOWS,
     SPECULAR,
     TILE_LIST,
     BufferSlot,
@@ -94,10 +96,10 @@ class BrushPass(ComputePass):
         ImageSlot(OUTPUT, "rgba8", "read_write"),
         *GROUP_SLOTS,
     )
-    textures = (TextureSlot(MESH_TEXTURE, "sampler2D", owner=SCENE),)
+    textures = (TextureSlot(MESH_TEXTURE, "sampler2D", owner=SCENE), SHADOW_SLOT)
     # Every level's texels, float32 RGBA: offsets must not be quantized or filtered.
     buffers = (TILE_LIST, BufferSlot("brush_texels", "vec4 texels[];", "read"), OBJECT_GROUPS)
-    constants = (GROUP, SPECULAR)
+    constants = (GROUP, SPECULAR, SHADOWS)
     Params = BrushParams
     order = 5  # over the hatching, under the outlines
     twin = "vkhatch.reference.brush:brush"

@@ -7,7 +7,17 @@ import vulkan as vk
 
 from vkhatch.gpu.commands import upload_buffer, upload_image
 from vkhatch.gpu.memory import Buffer, Image, Sampler
-from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, BufferSlot, Constant, TextureSlot
+from vkhatch.graph.pass_interface import (
+    GROUP,
+    OBJECT_GROUPS,
+    SHADOW_SLOT,
+    SHADOWS,
+    SPECULAR,
+    TILE_LIST,
+    BufferSlot,
+    Constant,
+    TextureSlot,
+)
 from vkhatch.graph.registry import register_pass
 from vkhatch.model.effects import MAX_ANISO_TAPS
 from vkhatch.model.style import HatchingStyle
@@ -28,11 +38,11 @@ def stroke_texture_for(style: HatchingStyle) -> StrokeTexture:
 class HatchingPass(StrokePass):
     name = "hatching"
     shader = "hatch"
-    textures = (TextureSlot("stroke_texture", "sampler2D"),)
+    textures = (TextureSlot("stroke_texture", "sampler2D"), SHADOW_SLOT)
     # The exact filter reads texels from a storage buffer (packed rgba8, every level):
     # on lavapipe a buffer load costs less than a texelFetch through the sampler.
     buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"), OBJECT_GROUPS)
-    constants = (FUSED_LIGHTING, FILTER, ANTIALIAS, GROUP, SPECULAR, UV_MODE)
+    constants = (FUSED_LIGHTING, FILTER, ANTIALIAS, GROUP, SPECULAR, UV_MODE, SHADOWS)
     twin = "vkhatch.reference.hatching:hatch"
     scheme = "threshold"
     shared_constants = {

@@ -8,6 +8,8 @@ from vkhatch.graph.pass_interface import (
     GROUP,
     GROUP_SLOTS,
     OBJECT_GROUPS,
+    SHADOW_SLOT,
+    SHADOWS,
     SPECULAR,
     TILE_LIST,
     ComputePass,
@@ -28,7 +30,8 @@ class LightingPass(ComputePass):
     shader = "lighting"
     images = (channel("normal"), channel("depth"), LIGHT, *GROUP_SLOTS)
     buffers = (TILE_LIST, OBJECT_GROUPS)
-    constants = (GROUP, SPECULAR)
+    constants = (GROUP, SPECULAR, SHADOWS)
+    textures = (SHADOW_SLOT,)
     Params = LightingParams
     twin = "vkhatch.reference.lighting:light_image"
     stage = 10

@@ -17,7 +17,15 @@ from vkhatch.checks import path_exists
 from vkhatch.errors import InputError
 from vkhatch.gpu.commands import upload_image
 from vkhatch.gpu.memory import Image, Sampler
-from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, TextureSlot
+from vkhatch.graph.pass_interface import (
+    GROUP,
+    OBJECT_GROUPS,
+    SHADOW_SLOT,
+    SHADOWS,
+    SPECULAR,
+    TILE_LIST,
+    TextureSlot,
+)
 from vkhatch.graph.registry import register_pass
 from vkhatch.model.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass
@@ -77,9 +85,10 @@ class LookupHatchingPass(StrokePass):
         TextureSlot("lookup_texture", "sampler2D"),
         TextureSlot("index_texture", "usampler2D"),
         TextureSlot("single_strokes", "sampler2DArray"),
+        SHADOW_SLOT,
     )
     buffers = (TILE_LIST, OBJECT_GROUPS)
-    constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE)
+    constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE, SHADOWS)
     twin = "vkhatch.reference.lookup:lookup_hatch"
     scheme = "lookup"
     shared_constants = {

@@ -28,6 +28,8 @@ from vkhatch.graph.pass_interface import (
     OBJECT_GROUPS,
     OBJECT_ID,
     OUTPUT,
+    SHADOW_SLOT,
+    SHADOWS,
     SPECULAR,
     TILE_LIST,
     ComputePass,
@@ -79,7 +81,8 @@ class OutlinePass(ComputePass):
         *GROUP_SLOTS,
     )
     buffers = (TILE_LIST, OBJECT_GROUPS, EDGE_TILES)  # edge_tiles: where walks may find an edge
-    constants = (GROUP, SPECULAR, OBJECT_BORDERS)
+    constants = (GROUP, SPECULAR, OBJECT_BORDERS, SHADOWS)
+    textures = (SHADOW_SLOT,)
     Params = OutlineParams
     order = 10  # over the strokes
     twin = "vkhatch.reference.outline:outline"

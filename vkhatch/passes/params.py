@@ -10,6 +10,7 @@ import numpy as np
 from vkhatch.gpu.std140 import uniform
 from vkhatch.model.effects import MAX_LIGHTS
 from vkhatch.model.light import Lighting
+from vkhatch.model.shadows import MAX_SHADOW_TILES
 from vkhatch.model.style import MAX_APPLICATIONS, HatchingStyle
 
 FLAG_SURFACE_FROM_BASE, FLAG_SHADES_OF_BASE, FLAG_DARK_STROKES, FLAG_LIGHT_STROKES = 1, 2, 4, 8
@@ -24,7 +25,18 @@ class LightingParams:
     specular: float = uniform("float", 0.0, doc="specular strength")
     shininess: float = uniform("float", 32.0)
     light_count: int = uniform("int", 0)
-    lights: np.ndarray = uniform("vec4", count=2 * MAX_LIGHTS, doc="per light: (xyz, intensity), (kind, 1/range^2)")
+    lights: np.ndarray = uniform(
+        "vec4",
+        count=2 * MAX_LIGHTS,
+        doc="per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)",
+    )
+    shadow_size: int = uniform("int", 0, doc="shadow-map layers' texels per side (include/shadows.glsl)")
+    shadow_radius: int = uniform("int", 1, doc="percentage-closer filter: (2r+1)^2 taps")
+    shadow_view: np.ndarray = uniform("mat4", count=MAX_SHADOW_TILES, doc="view space -> each layer's light view")
+    shadow_frame: np.ndarray = uniform(
+        "vec4", count=MAX_SHADOW_TILES, doc="x, y scale to [-1, 1], 1 / far, 1 for a perspective face"
+    )
+    shadow_unit: np.ndarray = uniform("vec4", count=MAX_SHADOW_TILES, doc="x: a texel's depth (over d if perspective)")
 
 
 def lighting_params(style: HatchingStyle, lighting: Lighting) -> dict:
@@ -36,6 +48,11 @@ def lighting_params(style: HatchingStyle, lighting: Lighting) -> dict:
         shininess=material.shininess,
         light_count=len(lighting.lights),
         lights=lighting.lights.reshape(-1, 4),
+        shadow_size=lighting.shadow_size,
+        shadow_radius=lighting.shadow_radius,
+        shadow_view=lighting.shadow_tiles[:, :16],
+        shadow_frame=lighting.shadow_tiles[:, 16:20],
+        shadow_unit=lighting.shadow_tiles[:, 20:24],
     )
 
 

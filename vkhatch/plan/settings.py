@@ -78,14 +78,18 @@ class FrameSettings:
 
     style: HatchingStyle
     supersample: int
+    shadow_map: int = 2048  # shadow-map layers' texels per side (the preset's; vkhatch/model/shadows.py)
+    shadow_kernel: int = 1  # the percentage-closer filter's radius
 
 
 def frame_settings(style: HatchingStyle, quality: str | None = None, supersample: int | None = None) -> FrameSettings:
     """`quality` (a preset name; by default the style's own) sets the filter, antialiasing and
     supersampling; `supersample` overrides the preset's."""
-    factor = quality_supersample(quality if quality is not None else style.quality)
+    name = quality if quality is not None else style.quality
+    factor = quality_supersample(name)
+    preset = quality_preset(name if name is not None else "default")
     if quality is not None:  # a style's own quality already set its filter (and a style file may override it)
         style = apply_quality(style, quality)
     if supersample is not None:
         factor = check_supersample(supersample)
-    return FrameSettings(style, factor)
+    return FrameSettings(style, factor, preset.shadow_map, preset.shadow_kernel)

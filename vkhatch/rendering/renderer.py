@@ -23,12 +23,29 @@ import vulkan as vk
 
 import vkhatch.passes  # noqa: F401 - registers every built-in pass
 from vkhatch.errors import DeviceError, InputError
-from vkhatch.gpu.commands import CommandBuffer, Fence, TimestampQueries, download_image, submit_and_wait
+from vkhatch.gpu.commands import (
+    CommandBuffer,
+    Fence,
+    TimestampQueries,
+    download_image,
+    submit_and_wait,
+    upload_image,
+)
 from vkhatch.gpu.context import GpuContext
-from vkhatch.gpu.memory import FORMATS
+from vkhatch.gpu.memory import FORMATS, Image, Sampler
 from vkhatch.graph.frame_graph import FrameGraph
 from vkhatch.graph.gbuffer import GBuffer
-from vkhatch.graph.pass_interface import FIRST, LAST, MESH_TEXTURE, OBJECT_ID, PER_GROUP, ComputePass, FrameInputs
+from vkhatch.graph.pass_interface import (
+    FIRST,
+    LAST,
+    MESH_TEXTURE,
+    OBJECT_ID,
+    PER_GROUP,
+    SHADOW_MAP,
+    SHADOWS,
+    ComputePass,
+    FrameInputs,
+)
 from vkhatch.graph.registry import pass_class
 from vkhatch.graph.tiles import TileLists
 from vkhatch.io.mesh_file import load_mesh
@@ -37,12 +54,15 @@ from vkhatch.model.camera import Camera
 from vkhatch.model.light import Light, Lighting, Material, as_material
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.scene import Scene, SceneObject
+from vkhatch.model.shadows import tiles_of
 from vkhatch.model.style import HatchingStyle
 from vkhatch.plan.frame import Plan, plan_frame
 from vkhatch.plan.scene import ScenePlan, fit_scene_camera, plan_scene
 from vkhatch.plan.settings import LightSpec, MeshSource, as_lights, frame_settings, parse_size
+from vkhatch.plan.shadows import ShadowTile, casting_lights, plan_shadow_tiles, tile_count
 from vkhatch.rendering.billboards import cached_normal_map
 from vkhatch.rendering.raster import BillboardDraw, DrawItem, GBufferRaster
+from vkhatch.rendering.shadows import ShadowMaps
 
 
 class Renderer:
@@ -79,6 +99,7 @@ class Renderer:
             self.width, self.height = parse_size(size, self.ctx.max_image_size)
             settings = frame_settings(as_style(style), quality, supersample)
             self.style, self.supersample = settings.style, settings.supersample
+            self.shadow_size, self.shadow_radius = settings.shadow_map, settings.shadow_kernel
             self.render_size = parse_size((self.width * self.supersample, self.height * self.supersample))
             if max(self.render_size) > self.ctx.max_image_size:
                 raise InputError(
@@ -104,6 +125,8 @@ class Renderer:
         self._tiles_valid = False
         self.timings_ms: dict[str, float] = {}
         self.dispatched: dict[str, int] = {}  # workgroups each pass of the last frame ran
+        self._shadow_tiles: tuple[ShadowTile, ...] = ()
+        self._caster_items: list[DrawItem] = []
         self._upload_lights()
 
     # -- set-up: the Vulkan objects of the renderer are made here (and in _grow_gbuffer) -------
@@ -115,6 +138,16 @@ class Renderer:
         self.tiles = self._keep(TileLists(ctx, w, h))
         self.graph = self._keep(FrameGraph(ctx, self.gbuffer, self.tiles, (self.width, self.height)))
         self.graph.set_scene_texture(MESH_TEXTURE, self.raster.texture, self.raster.sampler)
+        # No light casts shadows: the passes bind a 1x1 placeholder (their SHADOWS code is left out).
+        self.shadow_sampler = self._keep(Sampler(ctx))
+        self.shadow_placeholder = self._keep(Image(ctx, 1, 1, FORMATS["r32f"].vk_format,
+                                                   vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                                   array=True))  # fmt: skip
+        upload_image(ctx, self.shadow_placeholder, [np.zeros((1, 1), np.float32)],
+                     vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)  # fmt: skip
+        self.graph.set_scene_texture(SHADOW_MAP, self.shadow_placeholder, self.shadow_sampler)
+        self.shadow_maps: ShadowMaps | None = None  # made when a light first casts shadows
+        self._shadows_on = False
         self._pass_instances: dict[tuple, ComputePass] = {}
         self._classified_groups: tuple | None = None
         self.passes = self._frame_passes(self.plan, self.style, None)
@@ -153,6 +186,8 @@ class Renderer:
             else:
                 material = self.material
             p.configure(specular=material.specular > 0, object_ids=plan is not None and OBJECT_ID in plan.channels)
+            if SHADOWS in p.constants:
+                p.shadows = self._shadows_on
 
     def _keep(self, resource):
         self._resources.append(resource)
@@ -186,7 +221,7 @@ class Renderer:
         else:
             style, material = group.style, group.material
         textured = group is not None and any(plan.scene.objects[i].mesh.texture is not None for i in group.objects)
-        lighting = Lighting(lights=self.lighting.lights, material=material, view_tan=self.lighting.view_tan)
+        lighting = dataclasses.replace(self.lighting, material=material)
         width, height = self.render_size
         return FrameInputs(style=style, lighting=lighting, width=width, height=height, mesh_textured=textured,
                            supersample=self.supersample)  # fmt: skip
@@ -243,12 +278,13 @@ class Renderer:
         """Relight: only the compute passes run again."""
         self._check_open()
         lights = as_lights(lights)
+        tile_count(lights)  # refused (too many shadow-map layers) before anything is stored
         lighting = self._lighting_for(lights)  # refused (e.g. too many lights) before anything is stored
         self.lights, self.lighting = lights, lighting
         if self._drawn is not None:
             self._drawn = dataclasses.replace(self._drawn, lights=lights)
             self.scene = self._drawn if self.scene is not None else None
-        self.graph.write_params(self._inputs)
+        self._update_shadows()
 
     def set_material(self, material: Material) -> None:
         """Specular strength and shininess re-run only the compute passes; a new base colour
@@ -270,7 +306,63 @@ class Renderer:
 
     def _lighting_for(self, lights: Sequence[Light]) -> Lighting:
         view_lights = np.array([light.view_space(self._view) for light in lights]).reshape(-1, 8)
-        return Lighting(lights=view_lights, material=self.material, view_tan=self._view_tan())
+        layer = 0
+        for row, light in zip(view_lights, lights, strict=True):  # each casting light's shadow-map layers
+            count = tiles_of(light)
+            if count:
+                row[6], row[7] = layer + 1, count
+            layer += count
+        tiles = self._shadow_tiles if self._shadows_on else ()
+        return Lighting(lights=view_lights, material=self.material, view_tan=self._view_tan(),
+                        shadow_tiles=self._shadow_rows(tiles), shadow_size=self.shadow_size,
+                        shadow_radius=self.shadow_radius)  # fmt: skip
+
+    def _shadow_rows(self, tiles: Sequence[ShadowTile]) -> np.ndarray:
+        """Lighting.shadow_tiles for the camera: view -> each layer's light view, its frame and
+        its texel's depth (vkhatch/model/shadows.py)."""
+        if not tiles:
+            return np.zeros((0, 24))
+        to_world = np.linalg.inv(self._view)
+        rows = []
+        for tile in tiles:
+            to_light = tile.view @ to_world
+            if tile.perspective:
+                unit = 2.0 / self.shadow_size  # times d / far in the shader
+            else:
+                unit = 2.0 / min(tile.scale) / self.shadow_size / tile.far
+            frame = (*tile.scale, 1.0 / tile.far, 1.0 if tile.perspective else 0.0)
+            rows.append([*to_light.reshape(-1), *frame, unit, 0.0, 0.0, 0.0])
+        return np.array(rows)
+
+    def _update_shadows(self) -> None:
+        """Plan the shadow-map layers of what is drawn under the current lights (after a scene,
+        camera or light change): the passes' SHADOWS variant, the map they bind, the casters;
+        then write every pass's parameters. Layers are rendered by `render`, only where stale."""
+        tiles: tuple[ShadowTile, ...] = ()
+        if self._drawn is not None and self.scene_plan is not None and casting_lights(self.lights):
+            plan = self.scene_plan
+            tiles = plan_shadow_tiles(self._drawn, plan.drawn, plan.camera, self.width / self.height)
+        on = bool(tiles)
+        if on:
+            if self.shadow_maps is None:
+                self.shadow_maps = ShadowMaps(self.ctx, self.shadow_size, self.raster.white, self.raster.sampler)
+            self.shadow_maps.ensure_layers(len(tiles))
+            view = self.scene_plan.camera.view_matrix()
+            self._caster_items = [self._draw_item(o, i + 1, view) for i, o in enumerate(self._drawn.objects)]
+        else:
+            self._caster_items = []
+        self._shadow_tiles = tiles
+        if on != self._shadows_on:
+            self._shadows_on = on
+            self._configure_passes(self.passes)
+        image = self.shadow_maps.image if on else self.shadow_placeholder
+        self.graph.set_scene_texture(SHADOW_MAP, image, self.shadow_sampler)
+        self.graph.update(self.passes)
+        if not on and self.shadow_maps is not None:  # no light casts any more: the maps go
+            self.ctx.wait_idle()
+            self.shadow_maps.close()
+            self.shadow_maps = None
+        self._upload_lights()
 
     def _upload_lights(self) -> None:
         self.lighting = self._lighting_for(self.lights)
@@ -342,6 +434,7 @@ class Renderer:
             self._check_texture(obj.mesh)
         self._check_styles(obj.style for obj in scene.objects)
         lights = as_lights(scene.lights)
+        tile_count(lights)  # too many shadow-map layers: refused here
         plan = plan_scene(scene, (self.width, self.height), self.plan.extra_channels, self.plan.effects,
                           self.plan.fuse_lighting, self.supersample, self._fitted_camera(scene))  # fmt: skip
         self._lighting_for(lights)  # e.g. nine lights: refused here
@@ -377,6 +470,7 @@ class Renderer:
             texture = self.raster.texture_of(scene.objects[group.objects[0]].mesh)
             self.graph.set_scene_texture(MESH_TEXTURE, texture, self.raster.sampler, group.index)
         self._apply_camera(plan.camera)  # writes every pass's parameters
+        self._update_shadows()
 
     def _frame_passes(self, base: Plan, style: HatchingStyle, plan: ScenePlan | None) -> list[ComputePass]:
         """The frame's pass instances in order: the passes run once first (the paper), each
@@ -546,9 +640,17 @@ class Renderer:
             commands[:0] = [self.raster_cmd, self.graph.classify_command]
         elif not self._tiles_valid or self.graph.classify_needed:  # e.g. the first style with outlines
             commands.insert(0, self.graph.classify_command)
+        shadowed = []
+        if self._shadows_on:  # only the layers whose frustum or casters changed
+            shadowed = self.shadow_maps.stale(self._shadow_tiles, self._caster_items)
+            if shadowed:
+                commands.insert(0, self.shadow_maps.record(self._shadow_tiles, self._caster_items, shadowed))
         submit_and_wait(self.ctx, commands, self.fence)
         self.graph.classify_needed = False
-        self._record_timings(rasterized=rasterized, classified=len(commands) > 1)
+        self._record_timings(rasterized=rasterized, classified=len(commands) - bool(shadowed) > 1)
+        if shadowed:
+            self.stats["shadow_maps"] += len(shadowed)
+            self.timings_ms["shadow_maps"] = self.shadow_maps.read_ms()
         self._gbuffer_valid = self._tiles_valid = True
         self.stats["frames"] += 1
         self.dispatched = self.graph.dispatched()
@@ -585,6 +687,9 @@ class Renderer:
         whose work timed out is abandoned by the context instead."""
         if self._resources and not self.ctx.stalled:
             self.ctx.wait_idle()
+        if self.__dict__.get("shadow_maps") is not None:
+            self.shadow_maps.close()
+            self.shadow_maps = None
         for resource in reversed(self._resources):
             resource.close()
         self._resources.clear()

@@ -29,6 +29,7 @@ from vkhatch.model.effects import (
     WORKGROUP,
 )
 from vkhatch.model.mesh import VERTEX_ATTRIBUTES
+from vkhatch.model.shadows import BIAS_CONSTANT, MAX_BIAS_TAN, MAX_SHADOW_TILES
 from vkhatch.model.style import MAX_APPLICATIONS, MAX_STROKE_KINDS
 from vkhatch.passes.params import FLAG_DARK_STROKES, FLAG_LIGHT_STROKES, FLAG_SHADES_OF_BASE, FLAG_SURFACE_FROM_BASE
 from vkhatch.rendering.raster import BASE_TEXTURE_BINDING, CAMERA_BINDING, NORMAL_TEXTURE_BINDING, CameraParams
@@ -48,6 +49,9 @@ CONSTANTS: dict[str, tuple[str, object, str]] = {
     "FLAG_LIGHT_STROKES": ("int", FLAG_LIGHT_STROKES, "strokes where the highlight rises above 1 - threshold"),
     "MAX_GROUPS": ("int", MAX_GROUPS, "object groups (distinct styles and materials) one scene frame draws"),
     "GROUP_LIST_ALIGN": ("uint", GROUP_LIST_ALIGN, "words: each group's tile list starts on this boundary"),
+    "MAX_SHADOW_TILES": ("int", MAX_SHADOW_TILES, "shadow-map layers per frame (vkhatch/model/shadows.py)"),
+    "SHADOW_BIAS_CONSTANT": ("float", BIAS_CONSTANT, "texels of depth every shadow test is biased by"),
+    "SHADOW_MAX_BIAS_TAN": ("float", MAX_BIAS_TAN, "the slope-scaled bias stops growing at this tan(theta)"),
 }
 
 

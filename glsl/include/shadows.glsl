@@ -1,0 +1,46 @@
+// Cast shadows: how much of light i reaches a view-space point, from its shadow-map layers
+// (vkhatch/rendering/shadows.py renders them; vkhatch/model/shadows.py states the bias and
+// its bounds). A layer stores 1 - d / far; the receiver at depth d_r is lit by a tap whose
+// occluder depth d_o satisfies d_r - bias <= d_o, with the slope-scaled bias
+//   bias = unit * (SHADOW_BIAS_CONSTANT + (r + 0.5) sqrt(2) * min(tan theta, SHADOW_MAX_BIAS_TAN)),
+// and the visibility is the lit fraction of the (2r+1)^2 taps around the receiver's texel
+// (percentage-closer filtering). A point outside every layer, beyond far or not finite is lit.
+// Needs the SHADOWS constant, the shadow_map sampler2DArray and the Params members
+// shadow_size, shadow_radius, shadow_view, shadow_frame, shadow_unit.
+// Twin: vkhatch/reference/shadows.py (ray casting against the same triangles).
+
+float shadow_visibility(int first, int count, vec3 p, float n_dot_l) {
+    for (int t = first; t < first + count; ++t) {
+        vec3 q = (params.shadow_view[t] * vec4(p, 1.0)).xyz;
+        vec4 frame = params.shadow_frame[t];
+        float d = -q.z;
+        vec2 uv = q.xy * frame.xy;
+        float unit = params.shadow_unit[t].x;
+        if (frame.w > 0.5) {  // a cube face: the one the point lies in front of
+            if (!(d > 0.0) || abs(q.x) > d || abs(q.y) > d) continue;
+            uv /= d;
+            unit *= d * frame.z;
+        }
+        float depth = d * frame.z;
+        if (!(depth >= 0.0 && depth <= 1.0)) return 1.0;  // beyond the layer, or NaN
+        int size = params.shadow_size;
+        vec2 texel = (uv * 0.5 + 0.5) * float(size);
+        if (!(all(greaterThanEqual(texel, vec2(0.0))) && all(lessThan(texel, vec2(size))))) return 1.0;
+        float c = clamp(n_dot_l, 1e-6, 1.0);
+        float tan_theta = min(sqrt(max(1.0 - c * c, 0.0)) / c, SHADOW_MAX_BIAS_TAN);
+        int r = params.shadow_radius;
+        float slope = (float(r) + 0.5) * 1.41421356;
+        float biased = depth - unit * (SHADOW_BIAS_CONSTANT + slope * tan_theta);
+        ivec2 centre = ivec2(texel);
+        float lit = 0.0;
+        for (int dy = -r; dy <= r; ++dy) {
+            for (int dx = -r; dx <= r; ++dx) {
+                ivec2 tap = clamp(centre + ivec2(dx, dy), ivec2(0), ivec2(size - 1));
+                float occluder = 1.0 - texelFetch(shadow_map, ivec3(tap, t), 0).r;
+                if (biased <= occluder) lit += 1.0;
+            }
+        }
+        return lit / float((2 * r + 1) * (2 * r + 1));
+    }
+    return 1.0;
+}
