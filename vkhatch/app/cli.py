@@ -331,6 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
     plan.add_argument("--quality", choices=tuple(QUALITIES), default=None, help="a quality preset")
+    plan.add_argument("--shadows", action="store_true", help="every light casts shadows (the maps are planned)")
     commands.add_parser("devices", help="list Vulkan devices with their drivers; the default is marked")
     commands.add_parser("formats", help="list the mesh formats this installation reads")
     return parser
@@ -354,6 +355,10 @@ def print_plan(args: argparse.Namespace) -> None:
                 scene, objects=tuple(dataclasses.replace(o, style=apply_quality(o.style, args.quality))
                                      for o in scene.objects),
             )  # fmt: skip
+        if args.shadows:
+            import dataclasses
+
+            scene = dataclasses.replace(scene, lights=casting(scene.lights))
         factor = quality_supersample(scene_quality(scene))
         rows = explain_scene(plan_scene(scene, size, supersample=factor))
         count = len(scene.objects)

@@ -148,6 +148,7 @@ def explain(plan: Plan, style: HatchingStyle, size: tuple[int, int]) -> list[Pla
         reason = None if cls.name in plan.passes else cls.left_out(style, plan.request)
         if reason is not None:
             rows.append(PlanRow("left out", cls.left_out_label or cls.name, reason))
+    rows.append(PlanRow("left out", "shadow maps", "no light casts shadows (shadows = true, --shadows)"))
     if style.hatching.filter != "hardware" and style.hatching.scheme == "threshold" and style.draws_hatching:
         rows.append(PlanRow("left out", "sampler filtering", "filter = exact: texels from a buffer, filtered by hand"))
     return rows

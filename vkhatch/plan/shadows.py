@@ -54,6 +54,14 @@ class ShadowTile:
         return self.view.tobytes() + self.projection.tobytes()
 
 
+SHADOW_FORMAT = "r32f"
+
+
+def shadow_map_bytes(size: int, layers: int) -> int:
+    """What the maps allocate: the r32f layers and the one D32 depth buffer they share."""
+    return size * size * 4 * (layers + 1) if layers else 0
+
+
 def casting_lights(lights) -> tuple[int, ...]:
     """Indices of the lights that cast shadows."""
     return tuple(i for i, light in enumerate(lights) if light.shadows)

@@ -15,29 +15,34 @@ def view_position(pixels: np.ndarray, size: tuple[int, int], depth: np.ndarray, 
         return np.stack([ndc[:, 0] * view_tan[0] * depth, -ndc[:, 1] * view_tan[1] * depth, -depth], axis=1)
 
 
-def light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, lighting: Lighting):
+def light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, lighting: Lighting, visibility=None):
     """(intensity, highlight) per point, each clamped to [0, 1]: what the dark and the
-    light strokes are thresholded against. normals, positions: (N, 3) view space."""
-    intensity, highlight = unclamped_light_surface(normals, positions, ambient, lighting)
+    light strokes are thresholded against. normals, positions: (N, 3) view space;
+    `visibility` (L, N): how much of each light reaches each point (cast shadows, e.g.
+    vkhatch/reference/shadows.py); None: all of it."""
+    intensity, highlight = unclamped_light_surface(normals, positions, ambient, lighting, visibility)
     return np.clip(intensity, 0.0, 1.0), np.clip(highlight, 0.0, 1.0)
 
 
-def unclamped_light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, lighting: Lighting):
+def unclamped_light_surface(normals: np.ndarray, positions: np.ndarray, ambient: float, lighting: Lighting,
+                            visibility=None):  # fmt: skip
     """(intensity, highlight) before clamping: how far a comparison is from flipping is
     measured on these (an intensity clamped to 1 against an interval end of 1 is no tie)."""
     n = np.asarray(normals, dtype=np.float64)
     p = np.asarray(positions, dtype=np.float64)
     with np.errstate(invalid="ignore", divide="ignore"):  # degenerate rows only matter where masked out
-        return _light_surface(n, p, ambient, lighting)
+        return _light_surface(n, p, ambient, lighting, visibility)
 
 
-def _light_surface(n: np.ndarray, p: np.ndarray, ambient: float, lighting: Lighting):
+def _light_surface(n: np.ndarray, p: np.ndarray, ambient: float, lighting: Lighting, visibility=None):
     to_eye = -p / np.linalg.norm(p, axis=1, keepdims=True)
     diffuse = np.zeros(len(n))
     specular = np.zeros(len(n))
     strength_spec, shininess = lighting.material.specular, lighting.material.shininess
-    for light in lighting.lights:
+    for i, light in enumerate(lighting.lights):
         strength = np.full(len(n), light[3])
+        if visibility is not None:
+            strength = strength * visibility[i]
         if light[4] > 0.5:  # point light
             to_light = light[:3] - p
             d2 = np.sum(to_light * to_light, axis=1)

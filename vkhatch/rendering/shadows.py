@@ -24,7 +24,7 @@ from vkhatch.gpu.graphics import GraphicsPipeline, ImageLayer, RenderTarget
 from vkhatch.gpu.memory import DEPTH_FORMAT, FORMATS, Image
 from vkhatch.gpu.std140 import pack
 from vkhatch.model.mesh import VERTEX_FLOATS
-from vkhatch.plan.shadows import ShadowTile
+from vkhatch.plan.shadows import SHADOW_FORMAT, ShadowTile
 from vkhatch.rendering.raster import (
     BASE_TEXTURE_BINDING,
     BINDINGS,
@@ -37,14 +37,8 @@ from vkhatch.rendering.raster import (
     vertex_attributes,
 )
 
-SHADOW_FORMAT = "r32f"
 FRAGMENT_SHADERS = {False: "shadow.frag.spv", True: "shadow_billboard.frag.spv"}  # by billboard
 FRAGMENT_STAGES = vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT | vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT
-
-
-def shadow_map_bytes(size: int, layers: int) -> int:
-    """What the maps allocate: the r32f layers and the one depth buffer they share."""
-    return size * size * (FORMATS[SHADOW_FORMAT].texel_bytes * layers + 4) if layers else 0
 
 
 def geometry_key(items: Sequence[DrawItem]) -> tuple:
