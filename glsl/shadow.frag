@@ -7,8 +7,13 @@
 // (tools/build_shaders.py): with BILLBOARD, a billboard casts from its drawing's coverage.
 #include "generated/gbuffer_camera.glsl"
 
+// The vertex stage's outputs, declared whether read or not (the interfaces must match).
+layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec2 v_uv;
 layout(location = 2) in vec3 v_position;
+layout(location = 3) in vec4 v_color;
+layout(location = 4) in vec3 v_box;
+layout(location = 5) in vec3 v_object_normal;
 
 layout(location = 0) out float out_depth;
 

@@ -17,6 +17,7 @@ from vkhatch.gpu.pipelines import Binding, DescriptorSet, Pipeline, ShaderModule
 from vkhatch.gpu.resource import GpuResource
 
 COLOR_STAGE = vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
+LATE_DEPTH = vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT
 CONSUMER_STAGE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | vk.VK_PIPELINE_STAGE_TRANSFER_BIT
 
 
@@ -73,10 +74,12 @@ class RenderTarget(GpuResource):
         write = vk.VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT
         read = vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_TRANSFER_READ_BIT
         dependencies = [
-            # Earlier compute reads / copies of the channels finish before they are overwritten ...
+            # Earlier compute reads / copies of the channels finish before they are overwritten, and
+            # an earlier render pass's depth tests (shadow-map layers share one depth buffer) ...
             vk.VkSubpassDependency(
-                srcSubpass=vk.VK_SUBPASS_EXTERNAL, dstSubpass=0, srcStageMask=CONSUMER_STAGE,
-                dstStageMask=COLOR_STAGE, srcAccessMask=read, dstAccessMask=write,
+                srcSubpass=vk.VK_SUBPASS_EXTERNAL, dstSubpass=0, srcStageMask=CONSUMER_STAGE | LATE_DEPTH,
+                dstStageMask=COLOR_STAGE, srcAccessMask=read | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                dstAccessMask=write,
             ),
             # ... and the compute passes and copies that follow see the written channels.
             vk.VkSubpassDependency(

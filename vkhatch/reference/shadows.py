@@ -41,8 +41,8 @@ def ray_hits(origins: np.ndarray, directions: np.ndarray, t_max: np.ndarray, tri
             q = np.cross(s, e1[None])
             v = np.sum(d * q, axis=2) * inv
             t = np.sum(e2[None] * q, axis=2) * inv
-        ok = (np.abs(det) > 1e-300) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-        ok &= t < t_max[start : start + chunk, None]
+            ok = (np.abs(det) > 1e-300) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+            ok &= t < t_max[start : start + chunk, None]
         hit[start : start + chunk] = ok.any(axis=1)
     return hit
 

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 import vulkan as vk
 
-from vkhatch.gpu.commands import CommandBuffer, TimestampQueries, memory_barrier
+from vkhatch.gpu.commands import CommandBuffer, TimestampQueries
 from vkhatch.gpu.graphics import GraphicsPipeline, ImageLayer, RenderTarget
 from vkhatch.gpu.memory import DEPTH_FORMAT, FORMATS, Image
 from vkhatch.gpu.std140 import pack
@@ -38,7 +38,6 @@ from vkhatch.rendering.raster import (
 )
 
 FRAGMENT_SHADERS = {False: "shadow.frag.spv", True: "shadow_billboard.frag.spv"}  # by billboard
-FRAGMENT_STAGES = vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT | vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT
 
 
 def geometry_key(items: Sequence[DrawItem]) -> tuple:
@@ -117,12 +116,7 @@ class ShadowMaps:
         with self.command.record() as cmd:
             self.queries.reset(cmd, 0, 2)
             self.queries.write(cmd, 0)
-            for n, layer in enumerate(layers):
-                if n:  # the shared depth buffer: the previous layer's tests are done with it
-                    memory_barrier(cmd, FRAGMENT_STAGES, vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT,
-                                   vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-                                   vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT
-                                   | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT)  # fmt: skip
+            for layer in layers:  # the shared depth buffer: RenderTarget's dependency orders its tests
                 self.targets[layer].begin(cmd)
                 for index, item in enumerate(items):
                     pipeline = self._pipeline(item.billboard is not None)
