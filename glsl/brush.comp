@@ -107,7 +107,7 @@ ivec2 anchor_pixel(ivec2 pixel, ivec2 size, vec2 new_tex) {
 vec2 lit_at(ivec2 q, ivec2 size) {
     vec3 n = imageLoad(normal_image, q).xyz;
     float depth = imageLoad(depth_image, q).r;
-    return light_surface(n, view_position(q, size, depth));
+    return light_pixel(q, size, n, depth);
 }
 
 vec3 shade(vec3 base, vec2 lit) {

@@ -14,7 +14,7 @@ void main() {
     vec4 normal = imageLoad(normal_image, pixel);
     vec2 lit = vec2(NO_SURFACE);
     if (normal.w > 0.5) {
-        lit = light_surface(normal.xyz, view_position(pixel, size, imageLoad(depth_image, pixel).r));
+        lit = light_pixel(pixel, size, normal.xyz, imageLoad(depth_image, pixel).r);
     }
     imageStore(light_image, pixel, vec4(lit, 0.0, 0.0));
 }

@@ -79,7 +79,7 @@ void main() {
     if (silhouette == NO_EDGE && crease == NO_EDGE) return;
 
     // Width: thinner where lit, varied and shifted by noise attached to the surface.
-    vec2 lit = light_surface(normal.xyz, view_position(pixel, size, depth));
+    vec2 lit = light_pixel(pixel, size, normal.xyz, depth);
     float width = params.width * (1.0 - params.lit_thinning * lit.x);
     float shift = 0.0;
     if (params.wobble > 0.0) {

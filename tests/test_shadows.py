@@ -19,8 +19,7 @@ from scipy import ndimage
 
 from vkhatch import Camera, InputError, Light, Scene, SceneObject, explain_scene, load_mesh, plan_scene
 from vkhatch.model.shadows import leak_bound_texels
-from vkhatch.reference.lighting import light_surface, view_position
-from vkhatch.reference.shadows import scene_triangles, visibility
+from vkhatch.reference.shadows import shadowed_light
 from vkhatch.rendering.renderer import Renderer
 
 SIZE = (128, 96)
@@ -72,30 +71,7 @@ def gpu_light(gpu, scene: Scene, size=SIZE, quality=None):
 
 
 def twin_light(scene: Scene, gbuffer, lighting, camera, ambient: float, lights=None):
-    """The lighting twin's intensity with the ray-cast visibility of every casting light:
-    (intensity (H, W), pixels that lose light to a shadow (H, W), covered, world positions and
-    normals of the covered pixels)."""
-    normal = gbuffer["normal"].astype(np.float64)
-    height, width = normal.shape[:2]
-    covered = normal[..., 3] > 0.5
-    rows, cols = np.nonzero(covered)
-    depth = gbuffer["depth"][..., 0].astype(np.float64)[covered]
-    pixels = np.stack([cols, rows], axis=1).astype(np.float64)
-    view_points = view_position(pixels, (width, height), depth, lighting.view_tan)
-    to_world = np.linalg.inv(camera.view_matrix())
-    world = view_points @ to_world[:3, :3].T + to_world[:3, 3]
-    triangles = scene_triangles(scene)
-    offset = 1e-4 * float(np.linalg.norm(scene.bounds[1] - scene.bounds[0]))
-    lights = scene.lights if lights is None else lights
-    vis = np.array([visibility(world, light, triangles, offset) if light.shadows else np.ones(len(world))
-                    for light in lights])  # fmt: skip
-    intensity, _ = light_surface(normal[covered, :3], view_points, ambient, lighting, vis)
-    unshadowed, _ = light_surface(normal[covered, :3], view_points, ambient, lighting)
-    out = np.full((height, width), np.nan)
-    out[covered] = intensity
-    shadowed = np.zeros((height, width), bool)
-    shadowed[covered] = unshadowed - intensity > 0.01
-    return out, shadowed, covered, world, normal[covered, :3] @ to_world[:3, :3].T
+    return shadowed_light(scene, gbuffer, lighting, camera.view_matrix(), ambient, lights)
 
 
 def compare(gpu_intensity, twin_intensity, shadowed, covered) -> tuple[int, int]:
@@ -227,11 +203,14 @@ def test_a_point_light_s_shadows_match_the_twin(gpu, meshes):
 # -- the bias's bounds -----------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("degrees", [0.0, 45.0, 80.0, 88.5])
-def test_no_acne_on_a_lit_plane(gpu, meshes, degrees):
+@pytest.mark.parametrize(("degrees", "smooth"), [(0.0, False), (45.0, False), (80.0, False), (88.5, False),
+                                                 (45.0, True), (80.0, True)])  # fmt: skip
+def test_no_acne_on_a_lit_plane(gpu, meshes, degrees, smooth):
     """A plane with nothing above it, lit at angle theta from its normal: with tan theta <= 50
-    (n.l >= 0.02) no pixel loses light (the shadowed frame equals the unshadowed one)."""
-    ground = meshes[0]
+    (n.l >= 0.02) no pixel loses light (the shadowed frame equals the unshadowed one). `smooth`:
+    trimesh's box, whose corner normals are averaged over three faces (shading normals up to 55
+    degrees off the face: the bias takes the geometric normal's slope where it is steeper)."""
+    ground = load_mesh(trimesh.creation.box(extents=(6.0, 0.2, 6.0))) if smooth else meshes[0]
     angle = np.radians(degrees)
     toward = (np.sin(angle), np.cos(angle), 0.3 * np.sin(angle))
     camera = Camera(eye=(0.0, 4.0, 5.0), target=(0.0, 0.0, 0.0), fov_y_deg=40.0, near=0.5, far=30.0)

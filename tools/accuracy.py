@@ -364,6 +364,57 @@ def study(ctx, size, configs, frames: int, repeats: int, scene_list=None, log=pr
     return summarize(results, floor), floor, [s.name for s in scene_list]
 
 
+def shadow_study(ctx, size: tuple[int, int], repeats: int) -> str:
+    """Cast shadows per quality preset (map size, PCF kernel): a ground, a cube and a ball under
+    one shadowed directional light, the lighting pass's intensity against the lighting twin
+    with ray-cast visibility (vkhatch/reference/shadows.py), and what the map and the lighting
+    cost (GPU medians; the light alternates between two directions, so every frame renders
+    the map)."""
+    import trimesh
+
+    from vkhatch import Camera, Light, Scene, SceneObject, load_mesh
+    from vkhatch.model.quality import QUALITIES as PRESETS
+    from vkhatch.reference.shadows import shadowed_light
+
+    def flat_box(extents):
+        box = trimesh.creation.box(extents=extents)
+        box.unmerge_vertices()
+        return load_mesh(box)
+
+    def at(y=0.0, x=0.0, z=0.0):
+        m = np.eye(4)
+        m[:3, 3] = (x, y, z)
+        return m
+
+    objects = (SceneObject(flat_box((6.0, 0.2, 6.0)), at(-0.1), "hatch", name="ground"),
+               SceneObject(flat_box((1.0, 1.0, 1.0)), at(0.5), "hatch", name="cube"),
+               SceneObject(load_mesh(trimesh.creation.icosphere(3, 0.5)), at(1.4, 1.2, 1.0), "hatch", name="ball"))  # fmt: skip
+    camera = Camera(eye=(4.0, 5.0, 6.5), target=(0.0, 0.3, 0.0), fov_y_deg=40.0, near=0.5, far=30.0)
+    lights = (Light((-0.6, 1.0, 0.35), shadows=True), Light((-0.5, 1.0, 0.45), shadows=True))
+    rows = ["| preset | map | PCF | differing pixels | mean abs error | shadow map ms | lighting pass ms |",
+            "|---|---:|---|---:|---:|---:|---:|"]  # fmt: skip
+    for name, preset in PRESETS.items():
+        with Renderer(size, context=ctx, fuse_lighting=False, quality=name) as renderer:
+            renderer.set_scene(Scene(objects, lights=lights[:1], camera=camera))
+            maps, lit = [], []
+            for i in range(repeats + 1):
+                renderer.set_lights((lights[i % 2],))
+                renderer.render()
+                maps.append(renderer.timings_ms["shadow_maps"])
+                lit.append(sum(ms for key, ms in renderer.timings_ms.items() if key.startswith("lighting")))
+            renderer.set_lights(lights[:1])
+            renderer.render()
+            gpu = renderer.image_arrays("light")[..., 0].astype(np.float64)
+            gbuffer, lighting = renderer.gbuffer_arrays(), renderer.lighting
+            twin, _, covered, *_ = shadowed_light(renderer.scene, gbuffer, lighting, camera.view_matrix(),
+                                                 objects[0].style.ambient)  # fmt: skip
+        error = np.abs(gpu - twin)[covered]
+        kernel = 2 * preset.shadow_kernel + 1
+        rows.append(f"| `{name}` | {preset.shadow_map}² | {kernel}x{kernel} | {np.mean(error > 0.01):.2%} | "
+                    f"{error.mean():.4f} | {np.median(maps[1:]):.1f} | {np.median(lit[1:]):.1f} |")  # fmt: skip
+    return "\n".join(rows)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--size", type=parse_size, default=None, help="output size (default 160x120; quick 80x60)")
@@ -373,10 +424,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("docs"), help="folder for accuracy.md and accuracy.png")
     parser.add_argument("--no-plot", action="store_true", help="write the tables only")
     parser.add_argument("--device", default=None)
+    parser.add_argument("--shadows", action="store_true", help="only the cast-shadow section: print its table")
     args = parser.parse_args(argv)
     size = args.size or ((80, 60) if args.quick else (160, 120))
     frames = args.frames or (3 if args.quick else 5)
     repeats = args.repeats if args.repeats is not None else (1 if args.quick else 8)
+    if args.shadows:
+        with GpuContext(device=args.device) as ctx:
+            print(shadow_study(ctx, args.size or (320, 240), repeats))
+        return 0
     configs = all_configs(args.quick)
     start = time.perf_counter()
     with GpuContext(device=args.device) as ctx:

@@ -46,6 +46,7 @@ GOALS = {  # measurement / its floor, at most
     "light change, hatch preset with outlines / light change": 1.4,
     "raster pass / raster floor": 1.2,
 }
+SHADOW_GOAL = 1.3  # the three-object scene's whole frame with a shadowed light / without, at most
 REFERENCE_GOAL = 20.0  # whole frame at least this many times faster than the NumPy reference
 
 
@@ -232,6 +233,47 @@ def scene_bench(r: Renderer, frames: int) -> dict[str, list[float]]:
     return s
 
 
+def shadow_bench(ctx, size: tuple[int, int], frames: int) -> dict[str, list[float]]:
+    """The three-object scene with one shadowed directional light against the same scene
+    without shadows: whole frames (rasterized, and relit between two lights, so the shadowed
+    one renders its 2048x2048 map every frame), paired per iteration."""
+    scene = Scene(scene_objects())
+    camera = plan_scene(scene, size).camera
+    s: dict[str, list[float]] = defaultdict(list)
+    with Renderer(size, context=ctx) as plain, Renderer(size, context=ctx) as shadowed:
+        for renderer in (plain, shadowed):
+            renderer.set_scene(Scene(scene.objects, camera=camera))
+        for i in range(WARMUP_ITERATIONS + frames):
+            s2 = s if i >= WARMUP_ITERATIONS else defaultdict(list)
+            for renderer, cast in ((plain, False), (shadowed, True)):
+                light = dataclasses.replace(LIGHTS[i % 2], shadows=cast)
+
+                def frame(renderer=renderer, light=light) -> None:
+                    renderer.set_lights((light,))
+                    renderer.set_camera(camera)
+                    renderer.render()
+
+                s2[f"scene whole frame, {'one shadowed light' if cast else 'no shadows'}"].append(wall_ms(frame))
+            s2["shadow-map render (GPU)"].append(shadowed.timings_ms["shadow_maps"])
+        if shadowed.shadow_size != 2048:
+            raise RuntimeError(f"the shadow map is {shadowed.shadow_size} texels, not 2048")
+    return s
+
+
+def print_shadow_rows(s: dict[str, list[float]]) -> None:
+    print("### Cast shadows: the three-object scene, one directional light, 2048x2048 map, PCF 3x3")
+    print()
+    print("| measurement | median ms | IQR ms | min–max ms | n |")
+    print("|---|---:|---:|---:|---:|")
+    for name in s:
+        print(f"| {name} | {' | '.join(spread(s[name]))} | {len(s[name])} |")
+    print()
+    value = ratio(s, "scene whole frame, one shadowed light", "scene whole frame, no shadows")
+    print(f"- whole frame with one shadowed light / without: {value:.2f}x — goal at most {SHADOW_GOAL:g}x: "
+          f"{met(value <= SHADOW_GOAL)}")  # fmt: skip
+    print()
+
+
 def print_scene_rows(s: dict[str, list[float]], tiles_total: int) -> None:
     print("### A three-object scene (hatch, ink, pencil; no outlines)")
     print()
@@ -301,11 +343,23 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--frames", type=int, default=15, help="measured iterations (default 15)")
     parser.add_argument("--device", default=None, help="Vulkan device: index or part of its name or driver")
     parser.add_argument("--reference-runs", type=int, default=3, help="NumPy reference runs (default 3)")
+    parser.add_argument("--shadows-only", action="store_true", help="only the cast-shadow rows (the scene with "
+                        "and without a shadowed light)")  # fmt: skip
     args = parser.parse_args(argv)
     if args.frames < 1 or args.reference_runs < 1:
         parser.error("--frames and --reference-runs must be at least 1")
     size = args.size
     width, height = size
+    if args.shadows_only:
+        with Renderer(size, device=args.device, validation=False) as r:
+            device = r.ctx.device_info
+            rows = shadow_bench(r.ctx, size, args.frames)
+        date = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+        print(f"## vkhatch benchmark (cast shadows): {width}x{height} on {device.name}, driver "
+              f"{device.driver_info}, {date}, {args.frames} iterations after {WARMUP_ITERATIONS} warm-up")  # fmt: skip
+        print()
+        print_shadow_rows(rows)
+        return
 
     s: dict[str, list[float]] = defaultdict(list)
     with (
@@ -344,6 +398,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             device = r.ctx.device_info
             empty_tiles = empty.dispatched
             scene_rows = scene_bench(r, args.frames)
+            shadow_rows = shadow_bench(r.ctx, size, args.frames)
         finally:
             for floor in floors.values():
                 floor.close()
@@ -416,6 +471,7 @@ def main(argv: Sequence[str] | None = None) -> None:
           f"{statistics.median(a / b for a, b in pairs):.2f}x")  # fmt: skip
     print()
     print_scene_rows(scene_rows, tiles_total)
+    print_shadow_rows(shadow_rows)
     print("(Accuracy against a float64 ground truth, every quality knob: tools/accuracy.py.)")
 
 

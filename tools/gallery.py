@@ -249,8 +249,46 @@ def uv_modes() -> None:
     save("uv_modes.png", label_free_grid(pictures, columns=3))
 
 
+def shadow_pictures() -> None:
+    """docs/example_scene.toml without and with its key light's shadows (docs/styles.md, Cast
+    shadows), and a light orbit: the shadows move, the strokes stay on the surfaces."""
+    from vkhatch.io.scene_file import load_scene
+
+    scene = load_scene(DOCS / "example_scene.toml")
+    plain = dataclasses.replace(
+        scene, lights=tuple(dataclasses.replace(light, shadows=False) for light in scene.lights)
+    )
+    with Renderer((480, 270)) as renderer:
+        pictures = []
+        for each in (plain, scene):
+            renderer.set_scene(each)
+            pictures.append(renderer.render())
+    save("shadows.png", side_by_side(pictures), palette=True)
+
+    # A light orbit: the teapot on a table, the key light circling: the shadow turns round the
+    # pot; the camera and the G-buffer stay, so the strokes stay where they are on the surfaces.
+    from vkhatch import Camera, Scene, SceneObject
+    from vkhatch.app.animation import orbit, orbit_frames
+    from vkhatch.plan.scene import scene_framing
+
+    table = trimesh.creation.box(extents=(7.0, 0.3, 5.0))
+    table.unmerge_vertices()  # flat faces
+    under = np.eye(4)
+    under[1, 3] = -0.15
+    objects = (SceneObject(load_mesh(None), style="hatch", name="teapot"),
+               SceneObject(load_mesh(table), under, dataclasses.replace(PRESETS["hatch"], uv_scale=1.5), name="table"))  # fmt: skip
+    camera = Camera(eye=(0.0, 4.5, 7.5), target=(0.0, 0.6, 0.0), fov_y_deg=38.0, near=1.0, far=30.0)
+    scene = Scene(objects, lights=(Light((-0.7, 0.8, 0.5), shadows=True),), camera=camera)
+    with Renderer((288, 180)) as renderer:
+        renderer.set_scene(scene)
+        frames = orbit(scene_framing(scene), (288, 180), 12, "light", scene.lights)
+        pictures = [picture[..., 0] for picture in orbit_frames(renderer, frames)]
+    iio.imwrite(DOCS / "shadows_orbit.gif", np.stack(pictures), duration=250, loop=0)
+    print(f"docs/shadows_orbit.gif: 12 frames, {(DOCS / 'shadows_orbit.gif').stat().st_size // 1024} KiB")
+
+
 ENTRIES = {"knot": knot_picture, "uv_modes": uv_modes, "stretched_uv": None, "billboards": billboard_pictures,
-           "scene": scene_picture}  # fmt: skip  # run alone by name
+           "scene": scene_picture, "shadows": shadow_pictures}  # fmt: skip  # run alone by name
 
 
 def main() -> int:

@@ -11,13 +11,13 @@
 // SPECULAR and SHADOWS specialization constants.
 // Twin: vkhatch/reference/lighting.py.
 
-#include "shadows.glsl"
-
 // View-space position of a pixel's surface from its linear depth.
 vec3 view_position(ivec2 pixel, ivec2 size, float depth) {
     vec2 ndc = (vec2(pixel) + 0.5) / vec2(size) * 2.0 - 1.0;
     return vec3(ndc.x * params.view_tan.x * depth, -ndc.y * params.view_tan.y * depth, -depth);
 }
+
+#include "shadows.glsl"
 
 vec2 light_surface(vec3 n, vec3 p) {
     vec3 to_eye = normalize(-p);
@@ -37,7 +37,9 @@ vec2 light_surface(vec3 n, vec3 p) {
         float n_dot_l = dot(n, l);
         if (!(n_dot_l > 0.0)) continue;  // unlit, or NaN (a broken normal or position): no light
         if (SHADOWS && b.z > 0.5) {  // SHADOWS false: the code is left out
-            strength *= shadow_visibility(int(b.z) - 1, int(b.w), p, n_dot_l);
+            // The bias's slope: the steeper of the shading and the geometric normal's.
+            float slope_cos = shadow_receiver_normal == vec3(0.0) ? n_dot_l : min(n_dot_l, dot(shadow_receiver_normal, l));
+            strength *= shadow_visibility(int(b.z) - 1, int(b.w), p, slope_cos);
         }
         float lit = strength * n_dot_l;  // NaN for a light of strength 0 on an infinite n.l
         if (lit > 0.0) diffuse += lit;
@@ -49,4 +51,12 @@ vec2 light_surface(vec3 n, vec3 p) {
         }
     }
     return vec2(clamp(params.ambient + diffuse, 0.0, 1.0), clamp(params.specular * specular, 0.0, 1.0));
+}
+
+// The lit surface of a pixel from its normal and linear depth (its receiver's geometric
+// normal first, where a light casts shadows).
+vec2 light_pixel(ivec2 pixel, ivec2 size, vec3 n, float depth) {
+    vec3 p = view_position(pixel, size, depth);
+    if (SHADOWS) shadow_receiver(pixel, size, p, n);
+    return light_surface(n, p);
 }

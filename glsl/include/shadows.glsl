@@ -9,6 +9,36 @@
 // shadow_size, shadow_radius, shadow_view, shadow_frame, shadow_unit.
 // Twin: vkhatch/reference/shadows.py (ray casting against the same triangles).
 
+// The receiver's geometric normal (view space, toward the camera), from the positions of its
+// neighbours in x and y: on each axis the one nearer in depth among those whose shading normal
+// is within 25 degrees of the pixel's (so not across a silhouette or a crease); 0 where it
+// cannot be told. A shading normal interpolated across a sharp edge can lean far toward the
+// light from the face it lies on: the bias's slope takes the steeper of the two.
+// Needs view_position (include/lighting.glsl), normal_image and depth_image.
+vec3 shadow_receiver_normal = vec3(0.0);
+
+void shadow_receiver(ivec2 pixel, ivec2 size, vec3 p, vec3 n) {
+    vec3 axis[2];
+    for (int k = 0; k < 2; ++k) {
+        ivec2 step = k == 0 ? ivec2(1, 0) : ivec2(0, 1);
+        axis[k] = vec3(0.0);
+        float best = 3.0e38;
+        for (int s = -1; s <= 1; s += 2) {
+            ivec2 q = pixel + s * step;
+            if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
+            vec4 nq = imageLoad(normal_image, q);
+            float d = imageLoad(depth_image, q).r;
+            float gap = abs(d + p.z);  // p.z = -depth
+            if (!(nq.w > 0.5) || !(dot(nq.xyz, n) > 0.9) || !(d > 0.0) || !(gap < best)) continue;
+            best = gap;
+            axis[k] = (view_position(q, size, d) - p) * float(s);
+        }
+    }
+    vec3 g = cross(axis[0], axis[1]);
+    float len = length(g);
+    shadow_receiver_normal = len > 0.0 ? g / len * (dot(g, p) > 0.0 ? -1.0 : 1.0) : vec3(0.0);
+}
+
 float shadow_visibility(int first, int count, vec3 p, float n_dot_l) {
     for (int t = first; t < first + count; ++t) {
         vec3 q = (params.shadow_view[t] * vec4(p, 1.0)).xyz;

@@ -5,8 +5,7 @@ bool surface_light(ivec2 pixel, ivec2 size, out float intensity, out float highl
     if (FUSED_LIGHTING) {
         vec4 normal = imageLoad(normal_image, pixel);
         if (normal.w <= 0.5) return false;
-        vec3 position = view_position(pixel, size, imageLoad(depth_image, pixel).r);
-        vec2 lit = light_surface(normal.xyz, position);
+        vec2 lit = light_pixel(pixel, size, normal.xyz, imageLoad(depth_image, pixel).r);
         intensity = lit.x;
         highlight = lit.y;
         return true;

@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from vkhatch.model.light import Light
+from vkhatch.model.light import Light, Lighting
 from vkhatch.model.scene import Scene
+from vkhatch.reference.lighting import light_surface, view_position
 
 
 def scene_triangles(scene: Scene) -> np.ndarray:
@@ -63,3 +64,31 @@ def visibility(points: np.ndarray, light: Light, triangles: np.ndarray, offset: 
     origins = points + offset * directions
     lit = ~ray_hits(origins, np.ascontiguousarray(directions), t_max, triangles)
     return np.where(np.isfinite(origins).all(axis=1), lit, True).astype(np.float64)
+
+
+def shadowed_light(scene: Scene, gbuffer: dict, lighting: Lighting, view: np.ndarray, ambient: float, lights=None):
+    """The lighting twin's intensity of a G-buffer (camera `view`: world -> view) with the
+    ray-cast visibility of every casting light of `lights` (default: the scene's): (intensity
+    (H, W), the pixels that lose more than 0.01 of it to a shadow (H, W), covered (H, W), and
+    the world positions and normals (N, 3) of the covered pixels)."""
+    normal = gbuffer["normal"].astype(np.float64)
+    height, width = normal.shape[:2]
+    covered = normal[..., 3] > 0.5
+    rows, cols = np.nonzero(covered)
+    depth = gbuffer["depth"][..., 0].astype(np.float64)[covered]
+    pixels = np.stack([cols, rows], axis=1).astype(np.float64)
+    view_points = view_position(pixels, (width, height), depth, lighting.view_tan)
+    to_world = np.linalg.inv(view)
+    world = view_points @ to_world[:3, :3].T + to_world[:3, 3]
+    triangles = scene_triangles(scene)
+    offset = 1e-4 * float(np.linalg.norm(scene.bounds[1] - scene.bounds[0]))
+    lights = scene.lights if lights is None else lights
+    vis = np.array([visibility(world, light, triangles, offset) if light.shadows else np.ones(len(world))
+                    for light in lights])  # fmt: skip
+    intensity, _ = light_surface(normal[covered, :3], view_points, ambient, lighting, vis)
+    unshadowed, _ = light_surface(normal[covered, :3], view_points, ambient, lighting)
+    out = np.full((height, width), np.nan)
+    out[covered] = intensity
+    shadowed = np.zeros((height, width), bool)
+    shadowed[covered] = unshadowed - intensity > 0.01
+    return out, shadowed, covered, world, normal[covered, :3] @ to_world[:3, :3].T
