@@ -124,7 +124,7 @@ def test_the_plan_lists_the_maps_or_says_none_is_cast(meshes):
     assert [r.detail for r in rows if r.name == "shadow maps"] == ["no light casts shadows (shadows = true, --shadows)"]
     rows = explain_scene(plan_scene(box_scene(meshes), SIZE))
     (row,) = [r for r in rows if r.name == "shadow maps"]
-    assert row.kind == "image" and row.bytes == 2048 * 2048 * 4 * 2 and "1 layer of 2048x2048" in row.detail
+    assert row.kind == "image" and row.bytes == 2048 * 2048 * 4 and "1 layer of 2048x2048" in row.detail
 
 
 def test_no_casting_light_makes_no_map_and_no_shadow_code(gpu, meshes):

@@ -48,7 +48,6 @@ def spirv_name(source: Path) -> str:
 # Sources compiled more than once: (spirv name, defines) of each further variant.
 VARIANTS = {
     "gbuffer.frag": (("gbuffer_billboard.frag.spv", ("-DBILLBOARD",)),),
-    "shadow.frag": (("shadow_billboard.frag.spv", ("-DBILLBOARD",)),),
 }
 
 

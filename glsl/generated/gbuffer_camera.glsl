@@ -6,7 +6,7 @@ layout(std140, binding = 0) uniform Camera {
     vec4 material_color;                    // offset 192
     float object_id;                        // offset 208: written to the object_id channel: object index + 1
     vec4 texture_transform;                 // offset 224: texture coordinate = uv * xy + zw
-    vec4 billboard;                         // offset 240: x: 1 for a billboard; y: its height (world units); z: shadow pass: 1 / far
+    vec4 billboard;                         // offset 240: x: 1 for a billboard; y: its height (world units)
     vec4 box_frame;                         // offset 256: box units: (position - xyz) * w (vkhatch.model.mesh.box_frame)
 } camera;
 layout(binding = 1) uniform sampler2D base_texture;  // the mesh's texture, or 1x1 white

@@ -31,7 +31,7 @@ layout(std140, binding = 1) uniform Params {
     int shadow_radius;                      // offset 292: percentage-closer filter: (2r+1)^2 taps
     mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
     vec4 shadow_frame[8];                   // offset 816: x, y scale to [-1, 1], 1 / far, 1 for a perspective face
-    vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective)
+    vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective), y: near / far
 } params;
 
 layout(binding = 2, rgba16f) uniform readonly image2D normal_image;

@@ -33,7 +33,7 @@ layout(std140, binding = 1) uniform Params {
     int shadow_radius;                      // offset 292: percentage-closer filter: (2r+1)^2 taps
     mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
     vec4 shadow_frame[8];                   // offset 816: x, y scale to [-1, 1], 1 / far, 1 for a perspective face
-    vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective)
+    vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective), y: near / far
     vec3 paper;                             // offset 1072: the page, and the surface tone unless from base colour
     float uv_scale;                         // offset 1084: stroke-texture repeats per unit of UV
     vec3 ink;                               // offset 1088: ink of single strokes (stroke lookup)

@@ -38,6 +38,7 @@ vec2 light_surface(vec3 n, vec3 p) {
         if (!(n_dot_l > 0.0)) continue;  // unlit, or NaN (a broken normal or position): no light
         if (SHADOWS && b.z > 0.5) {  // SHADOWS false: the code is left out
             // The bias's slope: the steeper of the shading and the geometric normal's.
+            if (!shadow_receiver_found) shadow_receiver(p, n);  // once per pixel, where a casting light reaches
             float slope_cos = shadow_receiver_normal == vec3(0.0) ? n_dot_l : min(n_dot_l, dot(shadow_receiver_normal, l));
             strength *= shadow_visibility(int(b.z) - 1, int(b.w), p, slope_cos);
         }
@@ -53,10 +54,14 @@ vec2 light_surface(vec3 n, vec3 p) {
     return vec2(clamp(params.ambient + diffuse, 0.0, 1.0), clamp(params.specular * specular, 0.0, 1.0));
 }
 
-// The lit surface of a pixel from its normal and linear depth (its receiver's geometric
-// normal first, where a light casts shadows).
+// The lit surface of a pixel from its normal and linear depth (where a casting light reaches
+// it, its receiver's geometric normal is found from the neighbouring pixels).
 vec2 light_pixel(ivec2 pixel, ivec2 size, vec3 n, float depth) {
     vec3 p = view_position(pixel, size, depth);
-    if (SHADOWS) shadow_receiver(pixel, size, p, n);
+    if (SHADOWS) {  // where the receiver's geometric normal is looked for, if a casting light reaches it
+        shadow_receiver_pixel = pixel;
+        shadow_receiver_size = size;
+        shadow_receiver_found = false;
+    }
     return light_surface(n, p);
 }

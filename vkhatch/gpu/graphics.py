@@ -7,6 +7,7 @@ channels that are called for.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -42,8 +43,9 @@ class RenderTarget(GpuResource):
         self,
         ctx: GpuContext,
         colors: Sequence[Image | ImageLayer | None],
-        depth: Image,
+        depth: Image | ImageLayer,
         final_layout: int = vk.VK_IMAGE_LAYOUT_GENERAL,
+        depth_final_layout: int | None = None,
     ) -> None:
         self.width, self.height = depth.width, depth.height
         self.colors = list(colors)
@@ -62,9 +64,9 @@ class RenderTarget(GpuResource):
         depth_ref = vk.VkAttachmentReference(
             attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
         )
-        attachments.append(
-            self._attachment(DEPTH_FORMAT, vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, store=False)
-        )
+        kept = depth_final_layout is not None  # the depth is what the pass makes (a shadow-map layer)
+        depth_layout = depth_final_layout if kept else vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
+        attachments.append(self._attachment(DEPTH_FORMAT, depth_layout, store=kept))
         views.append(depth.view)
         subpass = vk.VkSubpassDescription(
             pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
@@ -74,16 +76,15 @@ class RenderTarget(GpuResource):
         write = vk.VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT
         read = vk.VK_ACCESS_SHADER_READ_BIT | vk.VK_ACCESS_TRANSFER_READ_BIT
         dependencies = [
-            # Earlier compute reads / copies of the channels finish before they are overwritten, and
-            # an earlier render pass's depth tests (shadow-map layers share one depth buffer) ...
+            # Earlier compute reads / copies of the channels finish before they are overwritten ...
             vk.VkSubpassDependency(
-                srcSubpass=vk.VK_SUBPASS_EXTERNAL, dstSubpass=0, srcStageMask=CONSUMER_STAGE | LATE_DEPTH,
-                dstStageMask=COLOR_STAGE, srcAccessMask=read | vk.VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
-                dstAccessMask=write,
+                srcSubpass=vk.VK_SUBPASS_EXTERNAL, dstSubpass=0, srcStageMask=CONSUMER_STAGE,
+                dstStageMask=COLOR_STAGE, srcAccessMask=read, dstAccessMask=write,
             ),
-            # ... and the compute passes and copies that follow see the written channels.
+            # ... and the compute passes and copies that follow see the written channels (and a
+            # shadow-map layer's depth, stored by the late fragment tests).
             vk.VkSubpassDependency(
-                srcSubpass=0, dstSubpass=vk.VK_SUBPASS_EXTERNAL, srcStageMask=COLOR_STAGE,
+                srcSubpass=0, dstSubpass=vk.VK_SUBPASS_EXTERNAL, srcStageMask=COLOR_STAGE | LATE_DEPTH,
                 dstStageMask=CONSUMER_STAGE, srcAccessMask=write, dstAccessMask=read,
             ),
         ]  # fmt: skip
@@ -176,7 +177,7 @@ class GraphicsPipeline(Pipeline):
         ctx: GpuContext,
         target: RenderTarget,
         vertex_shader: str,
-        fragment_shader: str,
+        fragment_shader: str | None,
         vertex_stride: int,
         attributes: Sequence[VertexAttribute],
         bindings: Sequence[Binding],
@@ -187,15 +188,17 @@ class GraphicsPipeline(Pipeline):
         self.layout = vk.vkCreatePipelineLayout(
             ctx.device, vk.VkPipelineLayoutCreateInfo(pSetLayouts=[self.descriptors.layout]), None
         )
-        with ShaderModule(ctx, vertex_shader) as vert, ShaderModule(ctx, fragment_shader) as frag:
+        fragment = ShaderModule(ctx, fragment_shader) if fragment_shader is not None else contextlib.nullcontext()
+        with ShaderModule(ctx, vertex_shader) as vert, fragment as frag:
             stages = [
                 vk.VkPipelineShaderStageCreateInfo(
                     stage=vk.VK_SHADER_STAGE_VERTEX_BIT, module=vert.handle, pName="main"
                 ),
-                vk.VkPipelineShaderStageCreateInfo(
-                    stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT, module=frag.handle, pName="main"
-                ),
             ]
+            if frag is not None:  # none: depth only (a shadow-map layer of a mesh)
+                stages.append(vk.VkPipelineShaderStageCreateInfo(
+                    stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT, module=frag.handle, pName="main"
+                ))  # fmt: skip
             vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
                 pVertexBindingDescriptions=[
                     vk.VkVertexInputBindingDescription(

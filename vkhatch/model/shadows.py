@@ -1,12 +1,13 @@
 """Cast shadows: the numbers the shadow-map pass (vkhatch/rendering/shadows.py), the lighting
 shaders (glsl/include/shadows.glsl) and the plan share, defined once below all of them.
 
-A light that casts (`Light(shadows=True)`) gets shadow-map tiles, layers of one r32f array
+A light that casts (`Light(shadows=True)`) gets shadow-map tiles, layers of one D32 array
 image: a directional light one (an orthographic depth render from the light), a point light
-six (the faces of a cube around it, each a 90-degree perspective render). A tile stores
-1 - d / far per texel, where d is the distance from the light's near plane (directional) or
-from the light along the face's axis (point); cleared to 0 where nothing is, so an empty
-texel never shadows.
+six (the faces of a cube around it, each a 90-degree perspective render from POINT_NEAR
+times its far distance). A tile stores the depth of the nearest caster per texel: d / far
+for a directional light, d the distance from its near plane; the perspective depth for a
+point light's face, d its distance from the light along the face's axis, turned back into
+d / far by the lighting. Cleared to 1 where nothing is, so an empty texel never shadows.
 
 The lighting reads a light's tiles where its diffuse term is positive: a receiver at
 normalized depth d_r is lit by a tap holding occluder depth d_o when
@@ -31,6 +32,7 @@ import math
 
 MAX_SHADOW_TILES = 8  # layers of the shadow map: eight directional lights, or one point light and two
 POINT_FACES = 6
+POINT_NEAR = 1e-3  # a point light's faces start at this fraction of their far distance
 BIAS_CONSTANT = 1.0  # texels of depth: rasterization and float32 rounding
 MAX_BIAS_TAN = 50.0  # the slope bias stops growing at n.l = 0.02
 SHADOW_MAP_SIZES = (512, 1024, 2048, 4096)

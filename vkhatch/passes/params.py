@@ -36,7 +36,9 @@ class LightingParams:
     shadow_frame: np.ndarray = uniform(
         "vec4", count=MAX_SHADOW_TILES, doc="x, y scale to [-1, 1], 1 / far, 1 for a perspective face"
     )
-    shadow_unit: np.ndarray = uniform("vec4", count=MAX_SHADOW_TILES, doc="x: a texel's depth (over d if perspective)")
+    shadow_unit: np.ndarray = uniform(
+        "vec4", count=MAX_SHADOW_TILES, doc="x: a texel's depth (over d if perspective), y: near / far"
+    )
 
 
 def lighting_params(style: HatchingStyle, lighting: Lighting) -> dict:

@@ -318,7 +318,7 @@ def shadow_rows(scene: Scene) -> list[PlanRow]:
     size = preset.shadow_map
     kernel = 2 * preset.shadow_kernel + 1
     detail = (f"{SHADOW_FORMAT}, {layers} layer{'s' if layers != 1 else ''} of {size}x{size} for "
-              f"{len(casting)} light{'s' if len(casting) != 1 else ''} and a D32 depth buffer; "
+              f"{len(casting)} light{'s' if len(casting) != 1 else ''}; "
               f"PCF {kernel}x{kernel}")  # fmt: skip
     detail += "; rendered from the lights only when a layer is stale"
     return [PlanRow("image", "shadow maps", detail, shadow_map_bytes(size, layers))]

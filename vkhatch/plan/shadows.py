@@ -21,7 +21,7 @@ from vkhatch.errors import InputError
 from vkhatch.model.camera import Camera
 from vkhatch.model.light import Light
 from vkhatch.model.scene import Scene, SceneObject
-from vkhatch.model.shadows import MAX_SHADOW_TILES, POINT_FACES, tiles_of
+from vkhatch.model.shadows import MAX_SHADOW_TILES, POINT_FACES, POINT_NEAR, tiles_of
 
 # The cube's faces: (axis the face looks along, its up), world space.
 CUBE_FACES = (
@@ -54,12 +54,12 @@ class ShadowTile:
         return self.view.tobytes() + self.projection.tobytes()
 
 
-SHADOW_FORMAT = "r32f"
+SHADOW_FORMAT = "D32"  # the layers are depth attachments, sampled by the lighting
 
 
 def shadow_map_bytes(size: int, layers: int) -> int:
-    """What the maps allocate: the r32f layers and the one D32 depth buffer they share."""
-    return size * size * 4 * (layers + 1) if layers else 0
+    """What the maps allocate: a float32 depth per texel of every layer."""
+    return size * size * 4 * layers
 
 
 def casting_lights(lights) -> tuple[int, ...]:
@@ -164,7 +164,7 @@ def _point_tiles(index: int, first_layer: int, light: Light, scene: Scene, empty
     eye = np.asarray(light.position, dtype=np.float64)
     corners = np.concatenate([_box_corners(object_box(o)) for o in scene.objects])
     far = max(float(np.max(np.linalg.norm(corners - eye, axis=1))) * 1.01, 1e-300)
-    near = far * 1e-4
+    near = far * POINT_NEAR
     projection = np.array([
         [1, 0, 0, 0],
         [0, 1, 0, 0],

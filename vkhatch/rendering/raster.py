@@ -58,9 +58,7 @@ class CameraParams:
     material_color: tuple = uniform("vec4", (1.0, 1.0, 1.0, 1.0))
     object_id: float = uniform("float", 1.0, doc="written to the object_id channel: object index + 1")
     texture_transform: tuple = uniform("vec4", (1.0, 1.0, 0.0, 0.0), doc="texture coordinate = uv * xy + zw")
-    billboard: tuple = uniform(
-        "vec4", (0.0, 0.0, 0.0, 0.0), doc="x: 1 for a billboard; y: its height (world units); z: shadow pass: 1 / far"
-    )
+    billboard: tuple = uniform("vec4", (0.0, 0.0, 0.0, 0.0), doc="x: 1 for a billboard; y: its height (world units)")
     box_frame: tuple = uniform(
         "vec4", (0.0, 0.0, 0.0, 1.0), doc="box units: (position - xyz) * w (vkhatch.model.mesh.box_frame)"
     )

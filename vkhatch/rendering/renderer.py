@@ -54,7 +54,7 @@ from vkhatch.model.camera import Camera
 from vkhatch.model.light import Light, Lighting, Material, as_material
 from vkhatch.model.mesh import MeshData
 from vkhatch.model.scene import Scene, SceneObject
-from vkhatch.model.shadows import tiles_of
+from vkhatch.model.shadows import POINT_NEAR, tiles_of
 from vkhatch.model.style import HatchingStyle
 from vkhatch.plan.frame import Plan, plan_frame
 from vkhatch.plan.scene import ScenePlan, fit_scene_camera, plan_scene
@@ -143,7 +143,7 @@ class Renderer:
         self.shadow_placeholder = self._keep(Image(ctx, 1, 1, FORMATS["r32f"].vk_format,
                                                    vk.VK_IMAGE_USAGE_SAMPLED_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                                                    array=True))  # fmt: skip
-        upload_image(ctx, self.shadow_placeholder, [np.zeros((1, 1), np.float32)],
+        upload_image(ctx, self.shadow_placeholder, [np.ones((1, 1), np.float32)],
                      vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)  # fmt: skip
         self.graph.set_scene_texture(SHADOW_MAP, self.shadow_placeholder, self.shadow_sampler)
         self.shadow_maps: ShadowMaps | None = None  # made when a light first casts shadows
@@ -331,7 +331,8 @@ class Renderer:
             else:
                 unit = 2.0 / min(tile.scale) / self.shadow_size / tile.far
             frame = (*tile.scale, 1.0 / tile.far, 1.0 if tile.perspective else 0.0)
-            rows.append([*to_light.reshape(-1), *frame, unit, 0.0, 0.0, 0.0])
+            near = POINT_NEAR if tile.perspective else 0.0
+            rows.append([*to_light.reshape(-1), *frame, unit, near, 0.0, 0.0])
         return np.array(rows)
 
     def _update_shadows(self) -> None:

@@ -1,11 +1,11 @@
 """The shadow-map pass: depth rendered from each light that casts shadows, into the layers of
-one r32f array image the lighting shaders sample (glsl/include/shadows.glsl).
+one D32 array image the lighting shaders sample (glsl/include/shadows.glsl).
 
 It reuses the raster pass's machinery: its vertex shader (glsl/gbuffer.vert, with the
 light's view and projection in the camera block), its uniform block and descriptor layout,
-the Vulkan render targets and pipelines of vkhatch/gpu/graphics.py; glsl/shadow.frag writes
-1 - d / far (vkhatch/model/shadows.py), its BILLBOARD variant cut out by the drawing's
-coverage. Every object of the scene casts (those outside the view too); what a layer holds
+the Vulkan render targets and pipelines of vkhatch/gpu/graphics.py. Meshes are drawn depth
+only, with no fragment shader; billboards through glsl/shadow.frag, which cuts them out by
+their drawing's coverage (vkhatch/model/shadows.py says what a layer holds). Every object of the scene casts (those outside the view too); what a layer holds
 depends on its tile's frustum (vkhatch/plan/shadows.py) and the casters' geometry, and a
 layer is rendered again only when one of them changed (`stale`).
 
@@ -21,10 +21,10 @@ import vulkan as vk
 
 from vkhatch.gpu.commands import CommandBuffer, TimestampQueries
 from vkhatch.gpu.graphics import GraphicsPipeline, ImageLayer, RenderTarget
-from vkhatch.gpu.memory import DEPTH_FORMAT, FORMATS, Image
+from vkhatch.gpu.memory import DEPTH_FORMAT, Image
 from vkhatch.gpu.std140 import pack
 from vkhatch.model.mesh import VERTEX_FLOATS
-from vkhatch.plan.shadows import SHADOW_FORMAT, ShadowTile
+from vkhatch.plan.shadows import ShadowTile
 from vkhatch.rendering.raster import (
     BASE_TEXTURE_BINDING,
     BINDINGS,
@@ -37,7 +37,7 @@ from vkhatch.rendering.raster import (
     vertex_attributes,
 )
 
-FRAGMENT_SHADERS = {False: "shadow.frag.spv", True: "shadow_billboard.frag.spv"}  # by billboard
+FRAGMENT_SHADERS = {False: None, True: "shadow.frag.spv"}  # by billboard: meshes need no fragment stage
 
 
 def geometry_key(items: Sequence[DrawItem]) -> tuple:
@@ -49,8 +49,8 @@ def geometry_key(items: Sequence[DrawItem]) -> tuple:
 
 
 class ShadowMaps:
-    """Owns the shadow-map array image (one layer per tile), the depth buffer its layers share,
-    the pipelines, the casters' vertex buffers and one uniform block per (layer, object)."""
+    """Owns the shadow-map array image (one depth layer per tile), the pipelines, the casters'
+    vertex buffers and one uniform block per (layer, object)."""
 
     def __init__(self, ctx, size: int, white: Image, sampler) -> None:
         self.ctx, self.size, self.white, self.sampler = ctx, size, white, sampler
@@ -58,10 +58,6 @@ class ShadowMaps:
         self.layers: list[ImageLayer] = []
         self.targets: list[RenderTarget] = []
         self.pipelines: dict[bool, GraphicsPipeline] = {}
-        self.depth = Image(
-            ctx, size, size, DEPTH_FORMAT, vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-            aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
-        )  # fmt: skip
         self.meshes: dict[int, MeshSlot] = {}
         self.slots: dict[tuple[int, int], ObjectSlot] = {}
         self.keys: list[object] = []  # what each layer was last rendered from
@@ -76,12 +72,12 @@ class ShadowMaps:
             return False
         self.ctx.wait_idle()
         self._close_image()
-        usage = vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
-        self.image = Image(self.ctx, self.size, self.size, FORMATS[SHADOW_FORMAT].vk_format, usage,
+        usage = vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+        self.image = Image(self.ctx, self.size, self.size, DEPTH_FORMAT, usage, aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
                            layers=count, array=True)  # fmt: skip
         self.layers = [ImageLayer(self.ctx, self.image, k) for k in range(count)]
         read_only = vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL
-        self.targets = [RenderTarget(self.ctx, [layer], self.depth, final_layout=read_only) for layer in self.layers]
+        self.targets = [RenderTarget(self.ctx, [], layer, depth_final_layout=read_only) for layer in self.layers]
         self.keys = [None] * count
         return True
 
@@ -116,7 +112,7 @@ class ShadowMaps:
         with self.command.record() as cmd:
             self.queries.reset(cmd, 0, 2)
             self.queries.write(cmd, 0)
-            for layer in layers:  # the shared depth buffer: RenderTarget's dependency orders its tests
+            for layer in layers:
                 self.targets[layer].begin(cmd)
                 for index, item in enumerate(items):
                     pipeline = self._pipeline(item.billboard is not None)
@@ -154,7 +150,7 @@ class ShadowMaps:
         params = CameraParams(
             model_view=tile.view @ item.transform @ translate,
             projection=tile.projection,
-            billboard=(0.0 if board is None else 1.0, 0.0 if board is None else board.height, 1.0 / tile.far, 0.0),
+            billboard=(0.0 if board is None else 1.0, 0.0 if board is None else board.height, 0.0, 0.0),
             **({} if board is None else {"texture_transform": board.texture_transform}),
         )
         slot.buffer.write(pack(params))
@@ -178,5 +174,5 @@ class ShadowMaps:
         self.slots.clear()
         self.meshes.clear()
         self._close_image()
-        for resource in (self.command, self.queries, self.depth):
+        for resource in (self.command, self.queries):
             resource.close()
