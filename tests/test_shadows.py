@@ -218,9 +218,9 @@ def test_no_acne_on_a_lit_plane(gpu, meshes, degrees, smooth):
     for shadows in (False, True):
         scene = Scene((SceneObject(ground, moved(y=-0.1), "hatch", name="ground"),),
                       lights=(Light(direction=toward, shadows=shadows),), camera=camera)  # fmt: skip
-        results.append(gpu_light(gpu, scene)[0])
-    plain, shadowed = results
-    covered = np.isfinite(plain) & (plain >= 0)
+        results.append(gpu_light(gpu, scene))
+    (plain, gbuffer, *_), (shadowed, *_) = results
+    covered = gbuffer["normal"][..., 3] > 0.5
     assert covered.mean() > 0.3
     assert np.abs(plain - shadowed)[covered].max() <= 1e-6
 
@@ -335,3 +335,75 @@ def test_hard_case_a_point_light_on_a_surface(gpu, meshes):
     assert np.isfinite(intensity[covered]).all()
     twin, seen, covered, *_ = twin_light(scene, gbuffer, lighting, camera, scene.objects[0].style.ambient)
     check_against_twin(intensity, twin, seen, covered, share=0.25)
+
+
+# -- billboards and light orbits ---------------------------------------------------------------------
+
+
+def disc_drawing(radius: float) -> np.ndarray:
+    """A 64x64 RGBA drawing: black ink covering a centred disc of `radius` (in half-widths)."""
+    ys, xs = np.mgrid[0:64, 0:64]
+    inside = np.hypot(xs - 31.5, ys - 31.5) <= radius * 32
+    return np.dstack([np.zeros((64, 64, 3)), inside.astype(np.float64)])
+
+
+def darkened(gpu, scene: Scene) -> np.ndarray:
+    """(H, W) bool: covered pixels the scene's casting lights darken (by more than 0.01)."""
+    plain = dataclasses.replace(scene, lights=tuple(dataclasses.replace(x, shadows=False) for x in scene.lights))
+    shadowed, gbuffer, *_ = gpu_light(gpu, scene)
+    plain_light = gpu_light(gpu, plain)[0]
+    return ((plain_light - shadowed) > 0.01) & (gbuffer["normal"][..., 3] > 0.5)
+
+
+def test_billboards_cast_from_their_coverage_and_receive(gpu, meshes):
+    """A cut-out disc casts a disc, not its quad: its shadow on the ground is pi/4 of a fully
+    covered drawing's of the same size (within 20 %); and a billboard under a slab receives the
+    slab's shadow."""
+    from vkhatch import Billboard
+
+    ground = SceneObject(meshes[0], moved(y=-0.1), "hatch", name="ground")
+    side = Light(direction=(1.0, 1.0, 0.0), shadows=True)
+    above = Camera(eye=(0.0, 8.0, 0.5), target=(0.0, 0.0, 0.0), fov_y_deg=40.0, near=0.5, far=30.0)
+    areas = []
+    for radius in (1.0, 2.0):  # 2.0: the whole square is ink
+        board = Billboard(disc_drawing(radius), position=(0.0, 1.5, 0.0), height=1.2)
+        scene = Scene((ground, SceneObject.from_billboard(board)), lights=(side,), camera=above)
+        areas.append(darkened(gpu, scene).sum())
+    disc, square = areas
+    assert square > 100
+    assert 0.8 * np.pi / 4 < disc / square < 1.2 * np.pi / 4
+    overhead = Light(direction=(0.0, 1.0, 0.35), shadows=True)
+    camera = Camera(eye=(0.0, 5.0, 6.0), target=(0.0, 0.5, 0.0), fov_y_deg=40.0, near=0.5, far=30.0)
+    board = SceneObject.from_billboard(Billboard(disc_drawing(2.0), position=(0.0, 0.8, 0.0), height=1.2))
+    slab = SceneObject(flat_box((0.6, 0.05, 3.0)), moved(y=2.5, z=0.3), "hatch", name="slab")
+    with Renderer(SIZE, context=gpu, fuse_lighting=False, extra_channels=("object_id",)) as renderer:
+        renderer.set_scene(Scene((ground, board, slab), lights=(dataclasses.replace(overhead, shadows=False),),
+                                 camera=camera))  # fmt: skip
+        renderer.render()
+        plain = renderer.image_arrays("light")[..., 0]
+        renderer.set_lights((overhead,))
+        renderer.render()
+        shadowed = renderer.image_arrays("light")[..., 0]
+        on_board = np.rint(renderer.gbuffer_arrays()["object_id"][..., 0]) == 2
+    assert on_board.sum() > 50
+    assert 0.1 < ((plain - shadowed)[on_board] > 0.01).mean() < 0.9  # the slab's band across it
+
+
+def test_a_light_orbit_moves_the_shadow_and_not_the_strokes(gpu, meshes):
+    """A light orbit re-renders the map every frame and never rasterizes again (the G-buffer,
+    hence where each stroke lies on the surfaces, stays); the shadow moves."""
+    from vkhatch.app.animation import orbit_lights
+
+    scene = box_scene(meshes)
+    with Renderer(SIZE, context=gpu) as renderer:
+        renderer.set_scene(scene)
+        renderer.render()
+        gbuffer = renderer.gbuffer_arrays()
+        pictures = []
+        for degrees in (0.0, 90.0, 180.0):
+            renderer.set_lights(orbit_lights(scene.lights, degrees))
+            pictures.append(renderer.render())
+        assert renderer.stats["raster_passes"] == 1 and renderer.stats["shadow_maps"] == 3  # 0 degrees: as it was
+        for name, channel in renderer.gbuffer_arrays().items():
+            np.testing.assert_array_equal(channel, gbuffer[name])
+    assert all(np.abs(a.astype(int) - b).sum() > 0 for a, b in zip(pictures, pictures[1:], strict=False))
