@@ -9,6 +9,7 @@ layout(constant_id = 2) const int GROUP = -1;
 layout(constant_id = 3) const bool SPECULAR = true;
 layout(constant_id = 4) const int UV_MODE = 0;
 layout(constant_id = 5) const bool SHADOWS = false;
+layout(constant_id = 6) const int SHADOW_RADIUS = 1;
 
 layout(std430, binding = 0) readonly buffer TileList { uvec4 tile_count; uint tile_list[]; };
 
@@ -30,7 +31,6 @@ layout(std140, binding = 1) uniform Params {
     int light_count;                        // offset 20
     vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)
     int shadow_size;                        // offset 288: shadow-map layers' texels per side (include/shadows.glsl)
-    int shadow_radius;                      // offset 292: percentage-closer filter: (2r+1)^2 taps
     mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
     vec4 shadow_frame[8];                   // offset 816: x, y scale to [-1, 1], 1 / far, 1 for a perspective face
     vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective), y: near / far

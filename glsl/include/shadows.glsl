@@ -6,8 +6,8 @@
 //   bias = unit * (SHADOW_BIAS_CONSTANT + (r + 0.5) sqrt(2) * min(tan theta, SHADOW_MAX_BIAS_TAN)),
 // and the visibility is the lit fraction of the (2r+1)^2 taps around the receiver's texel
 // (percentage-closer filtering). A point outside every layer, beyond far or not finite is lit.
-// Needs the SHADOWS constant, the shadow_map sampler2DArray and the Params members
-// shadow_size, shadow_radius, shadow_view, shadow_frame, shadow_unit.
+// Needs the SHADOWS and SHADOW_RADIUS constants, the shadow_map sampler2DArray and the Params
+// members shadow_size, shadow_view, shadow_frame, shadow_unit.
 // Twin: vkhatch/reference/shadows.py (ray casting against the same triangles).
 
 // The receiver's geometric normal (view space, toward the camera), from the positions of its
@@ -65,7 +65,7 @@ float shadow_visibility(int first, int count, vec3 p, float n_dot_l) {
         float c = clamp(n_dot_l, 1e-6, 1.0);
         float tan_theta = min(sqrt(max(1.0 - c * c, 0.0)) / c, SHADOW_MAX_BIAS_TAN);
         float near = params.shadow_unit[t].y;  // a point light's near plane over its far
-        int r = params.shadow_radius;
+        const int r = SHADOW_RADIUS;  // a specialization constant: the loops below unroll
         float slope = (float(r) + 0.5) * 1.41421356;
         float biased = depth - unit * (SHADOW_BIAS_CONSTANT + slope * tan_theta);
         ivec2 centre = ivec2(texel);

@@ -51,6 +51,7 @@ from vkhatch.graph.pass_interface import (
     GROUP,
     OUTPUT,
     SCENE,
+    SHADOW_RADIUS,
     SHADOWS,
     SPECULAR,
     TILE_LIST,
@@ -327,6 +328,8 @@ class FrameGraph:
             constants[ids[SPECULAR.name]] = p.specular
         if SHADOWS in p.constants:
             constants[ids[SHADOWS.name]] = p.shadows
+        if SHADOW_RADIUS in p.constants:
+            constants[ids[SHADOW_RADIUS.name]] = p.shadow_radius if p.shadows else SHADOW_RADIUS.default
         return tuple(sorted(constants.items()))
 
     def _pipeline_for(self, node: Node) -> ComputePipeline:

@@ -101,6 +101,7 @@ SPECULAR = Constant("SPECULAR", "bool", True)
 # Passes that light the surface: true where a light casts shadows (include/shadows.glsl reads
 # the shadow map, the scene texture SHADOW_MAP); false leaves that code out.
 SHADOWS = Constant("SHADOWS", "bool", False)
+SHADOW_RADIUS = Constant("SHADOW_RADIUS", "int", 1)  # the percentage-closer filter's: (2r+1)^2 taps
 SHADOW_MAP = "shadow_map"
 SHADOW_SLOT = TextureSlot(SHADOW_MAP, "sampler2DArray", owner=SCENE)
 MAX_GROUPS = 32  # bits of the classification's per-tile group mask
@@ -165,6 +166,7 @@ class ComputePass:
 
     specular: bool = True  # the SPECULAR variant, for passes that declare it (see `configure`)
     shadows: bool = False  # the SHADOWS variant, for passes that declare it (set by the renderer)
+    shadow_radius: int = 1  # the SHADOW_RADIUS variant (the quality preset's kernel)
 
     def __init_subclass__(cls, **kwargs) -> None:
         """A pass that declares an unknown tile kind or way of running is refused when it is defined."""

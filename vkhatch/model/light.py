@@ -109,14 +109,13 @@ class Lighting:
     layer + 1 and its layer count in columns 6 and 7 (0 and 0: it casts none);
     `shadow_tiles` (T, 24) holds each layer's view -> light view matrix (16, row-major), its
     frame (x, y scale, 1 / far, 1 for a perspective face) and its depth unit (a texel's depth,
-    near / far of a perspective face, 0, 0); `shadow_size` the layers' texels per side, `shadow_radius` the PCF kernel's."""
+    near / far of a perspective face, 0, 0); `shadow_size` the layers' texels per side (the PCF kernel is a pass variant, SHADOW_RADIUS)."""
 
     lights: np.ndarray = field(default_factory=lambda: np.zeros((0, 8)))
     material: Material = field(default_factory=Material)
     view_tan: tuple[float, float] = (1.0, 1.0)
     shadow_tiles: np.ndarray = field(default_factory=lambda: np.zeros((0, 24)))
     shadow_size: int = 0
-    shadow_radius: int = 1
 
     def __post_init__(self) -> None:
         try:

@@ -43,6 +43,7 @@ from vkhatch.graph.pass_interface import (
     OBJECT_GROUPS,
     OUTPUT,
     SCENE,
+    SHADOW_RADIUS,
     SHADOW_SLOT,
     SHADOWS,
     SPECULAR,
@@ -99,7 +100,7 @@ class BrushPass(ComputePass):
     textures = (TextureSlot(MESH_TEXTURE, "sampler2D", owner=SCENE), SHADOW_SLOT)
     # Every level's texels, float32 RGBA: offsets must not be quantized or filtered.
     buffers = (TILE_LIST, BufferSlot("brush_texels", "vec4 texels[];", "read"), OBJECT_GROUPS)
-    constants = (GROUP, SPECULAR, SHADOWS)
+    constants = (GROUP, SPECULAR, SHADOWS, SHADOW_RADIUS)
     Params = BrushParams
     order = 5  # over the hatching, under the outlines
     twin = "vkhatch.reference.brush:brush"

@@ -10,6 +10,7 @@ from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.graph.pass_interface import (
     GROUP,
     OBJECT_GROUPS,
+    SHADOW_RADIUS,
     SHADOW_SLOT,
     SHADOWS,
     SPECULAR,
@@ -42,7 +43,7 @@ class HatchingPass(StrokePass):
     # The exact filter reads texels from a storage buffer (packed rgba8, every level):
     # on lavapipe a buffer load costs less than a texelFetch through the sampler.
     buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"), OBJECT_GROUPS)
-    constants = (FUSED_LIGHTING, FILTER, ANTIALIAS, GROUP, SPECULAR, UV_MODE, SHADOWS)
+    constants = (FUSED_LIGHTING, FILTER, ANTIALIAS, GROUP, SPECULAR, UV_MODE, SHADOWS, SHADOW_RADIUS)
     twin = "vkhatch.reference.hatching:hatch"
     scheme = "threshold"
     shared_constants = {

@@ -8,6 +8,7 @@ from vkhatch.graph.pass_interface import (
     GROUP,
     GROUP_SLOTS,
     OBJECT_GROUPS,
+    SHADOW_RADIUS,
     SHADOW_SLOT,
     SHADOWS,
     SPECULAR,
@@ -30,7 +31,7 @@ class LightingPass(ComputePass):
     shader = "lighting"
     images = (channel("normal"), channel("depth"), LIGHT, *GROUP_SLOTS)
     buffers = (TILE_LIST, OBJECT_GROUPS)
-    constants = (GROUP, SPECULAR, SHADOWS)
+    constants = (GROUP, SPECULAR, SHADOWS, SHADOW_RADIUS)
     textures = (SHADOW_SLOT,)
     Params = LightingParams
     twin = "vkhatch.reference.lighting:light_image"

@@ -20,6 +20,7 @@ from vkhatch.gpu.memory import Image, Sampler
 from vkhatch.graph.pass_interface import (
     GROUP,
     OBJECT_GROUPS,
+    SHADOW_RADIUS,
     SHADOW_SLOT,
     SHADOWS,
     SPECULAR,
@@ -88,7 +89,7 @@ class LookupHatchingPass(StrokePass):
         SHADOW_SLOT,
     )
     buffers = (TILE_LIST, OBJECT_GROUPS)
-    constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE, SHADOWS)
+    constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE, SHADOWS, SHADOW_RADIUS)
     twin = "vkhatch.reference.lookup:lookup_hatch"
     scheme = "lookup"
     shared_constants = {

@@ -28,6 +28,7 @@ from vkhatch.graph.pass_interface import (
     OBJECT_GROUPS,
     OBJECT_ID,
     OUTPUT,
+    SHADOW_RADIUS,
     SHADOW_SLOT,
     SHADOWS,
     SPECULAR,
@@ -81,7 +82,7 @@ class OutlinePass(ComputePass):
         *GROUP_SLOTS,
     )
     buffers = (TILE_LIST, OBJECT_GROUPS, EDGE_TILES)  # edge_tiles: where walks may find an edge
-    constants = (GROUP, SPECULAR, OBJECT_BORDERS, SHADOWS)
+    constants = (GROUP, SPECULAR, OBJECT_BORDERS, SHADOWS, SHADOW_RADIUS)
     textures = (SHADOW_SLOT,)
     Params = OutlineParams
     order = 10  # over the strokes

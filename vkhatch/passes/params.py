@@ -31,7 +31,6 @@ class LightingParams:
         doc="per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)",
     )
     shadow_size: int = uniform("int", 0, doc="shadow-map layers' texels per side (include/shadows.glsl)")
-    shadow_radius: int = uniform("int", 1, doc="percentage-closer filter: (2r+1)^2 taps")
     shadow_view: np.ndarray = uniform("mat4", count=MAX_SHADOW_TILES, doc="view space -> each layer's light view")
     shadow_frame: np.ndarray = uniform(
         "vec4", count=MAX_SHADOW_TILES, doc="x, y scale to [-1, 1], 1 / far, 1 for a perspective face"
@@ -51,7 +50,6 @@ def lighting_params(style: HatchingStyle, lighting: Lighting) -> dict:
         light_count=len(lighting.lights),
         lights=lighting.lights.reshape(-1, 4),
         shadow_size=lighting.shadow_size,
-        shadow_radius=lighting.shadow_radius,
         shadow_view=lighting.shadow_tiles[:, :16],
         shadow_frame=lighting.shadow_tiles[:, 16:20],
         shadow_unit=lighting.shadow_tiles[:, 20:24],

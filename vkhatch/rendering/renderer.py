@@ -187,7 +187,7 @@ class Renderer:
                 material = self.material
             p.configure(specular=material.specular > 0, object_ids=plan is not None and OBJECT_ID in plan.channels)
             if SHADOWS in p.constants:
-                p.shadows = self._shadows_on
+                p.shadows, p.shadow_radius = self._shadows_on, self.shadow_radius
 
     def _keep(self, resource):
         self._resources.append(resource)
@@ -314,8 +314,7 @@ class Renderer:
             layer += count
         tiles = self._shadow_tiles if self._shadows_on else ()
         return Lighting(lights=view_lights, material=self.material, view_tan=self._view_tan(),
-                        shadow_tiles=self._shadow_rows(tiles), shadow_size=self.shadow_size,
-                        shadow_radius=self.shadow_radius)  # fmt: skip
+                        shadow_tiles=self._shadow_rows(tiles), shadow_size=self.shadow_size)  # fmt: skip
 
     def _shadow_rows(self, tiles: Sequence[ShadowTile]) -> np.ndarray:
         """Lighting.shadow_tiles for the camera: view -> each layer's light view, its frame and
