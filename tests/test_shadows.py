@@ -407,3 +407,33 @@ def test_a_light_orbit_moves_the_shadow_and_not_the_strokes(gpu, meshes):
         for name, channel in renderer.gbuffer_arrays().items():
             np.testing.assert_array_equal(channel, gbuffer[name])
     assert all(np.abs(a.astype(int) - b).sum() > 0 for a, b in zip(pictures, pictures[1:], strict=False))
+
+
+# -- the command line ------------------------------------------------------------------------------
+
+
+def test_the_command_line_casts_with_shadows(tmp_path):
+    """--shadows: `vkhatch plan` lists the map, `vkhatch render` draws darker where the teapot
+    shades itself; a scene file's shadows = "yes" is one line and no picture."""
+    import json
+
+    import imageio.v3 as iio
+    from cli_harness import run_in_process
+
+    rows = [json.loads(line) for line in run_in_process(["plan", "--shadows", "--json"], tmp_path).stdout.splitlines()]
+    (row,) = [r for r in rows if r["name"] == "shadow maps"]
+    assert row["kind"] == "image" and row["bytes"] == 2048 * 2048 * 4
+    pictures = []
+    for extra in ([], ["--shadows"]):
+        out = tmp_path / f"t{len(extra)}.png"
+        result = run_in_process(
+            ["render", "-o", str(out), "--size", "160x120", "--light", "-1,1,0.3", *extra], tmp_path
+        )
+        assert result.returncode == 0, result.stderr
+        pictures.append(iio.imread(out).astype(np.float64))
+    assert pictures[1].mean() < pictures[0].mean()  # the spout and handle shade the body: more ink
+    scene = tmp_path / "s.toml"
+    scene.write_text('[[light]]\ndirection = [0, 1, 0]\nshadows = "yes"\n[[object]]\nmesh = "teapot"\n')
+    result = run_in_process(["render", str(scene), "-o", str(tmp_path / "s.png")], tmp_path)
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+    assert "shadows must be True or False" in result.stderr and not (tmp_path / "s.png").exists()

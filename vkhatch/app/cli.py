@@ -47,6 +47,7 @@ from vkhatch.passes.brush import brush_texture_for
 from vkhatch.plan.frame import explain, plan_frame
 from vkhatch.plan.scene import explain_scene, plan_scene, scene_framing, scene_quality
 from vkhatch.plan.settings import frame_settings, quality_supersample
+from vkhatch.plan.shadows import shadow_rows
 from vkhatch.rendering.renderer import Renderer, render
 from vkhatch.textures import SINGLE_STROKE_KINDS, load_stroke_image
 
@@ -369,6 +370,8 @@ def print_plan(args: argparse.Namespace) -> None:
         style, factor = settings.style, settings.supersample
         # Supersampled: every image at the render size, factor x the picture's per side.
         rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
+        if args.shadows:  # the default light casts: its map instead of the "left out" row
+            rows = [row for row in rows if row.name != "shadow maps"] + shadow_rows(casting((Light(),)), args.quality)
         title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{supersampled_at(size, factor)}"
     print_plan_rows(rows, title, args.json)
 

@@ -38,12 +38,12 @@ from vkhatch.graph.registry import frame_passes, pass_class
 from vkhatch.model.camera import Camera, fit_camera
 from vkhatch.model.effects import WORKGROUP
 from vkhatch.model.light import Material
-from vkhatch.model.quality import QUALITIES, quality_preset
+from vkhatch.model.quality import QUALITIES
 from vkhatch.model.scene import Scene, SceneObject
 from vkhatch.model.style import HatchingStyle
 from vkhatch.passes.resolve import check_supersample
 from vkhatch.plan.frame import Plan, PlanRow, channel_rows, plan_frame
-from vkhatch.plan.shadows import SHADOW_FORMAT, casting_lights, shadow_map_bytes, tile_count
+from vkhatch.plan.shadows import shadow_rows
 
 
 @dataclass(frozen=True, eq=False)
@@ -289,7 +289,7 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
         size = 4 * group_list_words(tiles) * len(plan.groups)
         rows.append(PlanRow("image", "group tile lists", f"{len(plan.groups)} groups, {tiles} tiles each", size))
     rows.append(PlanRow("image", "readback", "rgba8, host-visible", pixels * 4))
-    rows += shadow_rows(scene)
+    rows += shadow_rows(scene.lights, scene_quality(scene))
     for name, on in plan.variants.items():
         rows.append(PlanRow("variant", name, "on" if on else "off"))
     for name, why in plan.left_out:
@@ -306,22 +306,6 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
     if not plan.variants["highlights"]:
         rows.append(PlanRow("left out", "highlights", "no material has specular: SPECULAR = false in every lit pass"))
     return rows
-
-
-def shadow_rows(scene: Scene) -> list[PlanRow]:
-    """The shadow maps a frame of the scene allocates (with their bytes), or why none."""
-    casting = casting_lights(scene.lights)
-    if not casting:
-        return [PlanRow("left out", "shadow maps", "no light casts shadows (shadows = true, --shadows)")]
-    layers = tile_count(scene.lights)
-    preset = quality_preset(scene_quality(scene) or "default")
-    size = preset.shadow_map
-    kernel = 2 * preset.shadow_kernel + 1
-    detail = (f"{SHADOW_FORMAT}, {layers} layer{'s' if layers != 1 else ''} of {size}x{size} for "
-              f"{len(casting)} light{'s' if len(casting) != 1 else ''}; "
-              f"PCF {kernel}x{kernel}")  # fmt: skip
-    detail += "; rendered from the lights only when a layer is stale"
-    return [PlanRow("image", "shadow maps", detail, shadow_map_bytes(size, layers))]
 
 
 def plan_bytes(plan: ScenePlan) -> int:

@@ -20,8 +20,10 @@ import numpy as np
 from vkhatch.errors import InputError
 from vkhatch.model.camera import Camera
 from vkhatch.model.light import Light
+from vkhatch.model.quality import quality_preset
 from vkhatch.model.scene import Scene, SceneObject
 from vkhatch.model.shadows import MAX_SHADOW_TILES, POINT_FACES, POINT_NEAR, tiles_of
+from vkhatch.plan.frame import PlanRow
 
 # The cube's faces: (axis the face looks along, its up), world space.
 CUBE_FACES = (
@@ -190,3 +192,18 @@ def plan_shadow_tiles(scene: Scene, drawn, camera: Camera, aspect: float) -> tup
         else:
             tiles.append(_directional_tile(index, len(tiles), light, scene, drawn, camera, aspect))
     return tuple(tiles)
+
+
+def shadow_rows(lights, quality: str | None = None) -> list[PlanRow]:
+    """The plan's rows for the shadow maps of a frame under `lights` at a quality preset (None:
+    the default): the maps with their bytes, or why there are none."""
+    casting = casting_lights(lights)
+    if not casting:
+        return [PlanRow("left out", "shadow maps", "no light casts shadows (shadows = true, --shadows)")]
+    layers = tile_count(lights)
+    preset = quality_preset(quality or "default")
+    size, kernel = preset.shadow_map, 2 * preset.shadow_kernel + 1
+    detail = (f"{SHADOW_FORMAT}, {layers} layer{'s' if layers != 1 else ''} of {size}x{size} for "
+              f"{len(casting)} light{'s' if len(casting) != 1 else ''}; PCF {kernel}x{kernel}; "
+              "rendered from the lights only when a layer is stale")  # fmt: skip
+    return [PlanRow("image", "shadow maps", detail, shadow_map_bytes(size, layers))]
