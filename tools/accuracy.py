@@ -4,6 +4,11 @@ scenes, against a float64 ground truth, with the GPU time of its frame.
 
     .venv/bin/python tools/accuracy.py [--size 160x120] [--quick] [--frames 5] [--repeats 8]
                                        [--out docs] [--device NAME]
+    .venv/bin/python tools/accuracy.py --shadows [--size 320x240] [--repeats 3]   # cast shadows only
+
+`--shadows` prints the table of docs/accuracy.md's "Cast shadows in the presets" (each
+preset's shadow-map size and PCF kernel against the ray-cast twin, vkhatch/reference/shadows.py)
+and writes nothing.
 
 Knobs (every combination): supersampling 1, 2x2, 4x4 (the resolve pass box-filters it down);
 the stroke filter (nearest, bilinear, exact, hardware, aniso); threshold antialiasing (none,

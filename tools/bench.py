@@ -6,6 +6,7 @@ tiles, readback, whole and compute-only frames, an empty view, the NumPy referen
 three-object scene in three styles against each object alone, and the scene planner.
 
     .venv/bin/python tools/bench.py [--size 1920x1080] [--frames 15] [--device NAME] [--reference-runs 3]
+    .venv/bin/python tools/bench.py --shadows-only   # only the cast-shadow rows (docs/benchmarks.md)
 
 The machine this runs on is shared and noisy, so every row is a median over repeated
 runs (with its spread), and every ratio compares numbers measured in this same run,
