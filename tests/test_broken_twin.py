@@ -130,3 +130,59 @@ def test_a_broken_billboard_twin_fails_the_normals_test(pytester, monkeypatch, t
         return
     result.assert_outcomes(failed=1)
     result.stdout.fnmatch_lines([f"*mixed: {message}"])
+
+
+# The cast shadows (tests/test_shadows.py) against broken ray-casting twins.
+SHADOW_PLUGIN = """
+import os
+
+import numpy as np
+
+import vkhatch.reference.shadows as shadows
+
+KIND = os.environ["BROKEN_TWIN"]
+cast = shadows.visibility
+
+if KIND == "no_shadow":  # every ray reaches the light
+    shadows.visibility = lambda points, light, triangles, offset: np.ones(len(points))
+if KIND == "turned":  # the rays go toward a light turned by 20 degrees about the vertical
+    import dataclasses
+    import math
+
+    def turned(points, light, triangles, offset):
+        x, y, z = light.direction
+        c, s = math.cos(math.radians(20.0)), math.sin(math.radians(20.0))
+        return cast(points, dataclasses.replace(light, direction=(c * x + s * z, y, c * z - s * x)), triangles, offset)
+
+    shadows.visibility = turned
+if KIND == "every_other":  # every other point in shadow: all of them next to a shadow edge
+    def every_other(points, light, triangles, offset):
+        seen = cast(points, light, triangles, offset)
+        seen[::2] = 0.0
+        return seen
+
+    shadows.visibility = every_other
+"""
+
+SHADOW_TWINS = [
+    ("intact", None),
+    ("no_shadow", "*assert*# shadows are there to be compared"),
+    ("turned", "*pixels differ from the ray-cast twin by more than 0.002 away from edges*"),
+    ("every_other", "*pixels excused near shadow edges*"),
+]
+
+
+@pytest.mark.parametrize("twin, message", SHADOW_TWINS, ids=[t for t, _ in SHADOW_TWINS])
+def test_a_broken_shadow_twin_fails_the_shadow_test(pytester, monkeypatch, twin, message):
+    pytester.makepyfile(broken_shadows=SHADOW_PLUGIN)
+    monkeypatch.setenv("BROKEN_TWIN", twin)
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))
+    result = pytester.runpytest_subprocess(
+        str(TESTS / "test_shadows.py"), "-p", "broken_shadows", "-p", "no:cacheprovider", "-q",
+        "-k", "test_shadows_match_the_ray_cast_twin",
+    )  # fmt: skip
+    if message is None:
+        result.assert_outcomes(passed=1)
+        return
+    result.assert_outcomes(failed=1)
+    result.stdout.fnmatch_lines([message])

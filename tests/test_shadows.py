@@ -179,7 +179,7 @@ def test_shadows_match_the_ray_cast_twin(gpu, meshes):
 
 
 def test_a_broken_twin_fails_the_comparison(gpu, meshes):
-    """The comparison can fail: a twin casting from a light turned by 8 degrees, or casting no
+    """The comparison can fail: a twin casting from a light turned by about 10 degrees, or casting no
     shadow at all, differs from the GPU away from the excused edges."""
     scene = box_scene(meshes)
     intensity, gbuffer, lighting, camera = gpu_light(gpu, scene)
