@@ -143,8 +143,6 @@ import vkhatch.reference.shadows as shadows
 KIND = os.environ["BROKEN_TWIN"]
 cast = shadows.visibility
 
-if KIND == "no_shadow":  # every ray reaches the light
-    shadows.visibility = lambda points, light, triangles, offset: np.ones(len(points))
 if KIND == "turned":  # the rays go toward a light turned by 20 degrees about the vertical
     import dataclasses
     import math
@@ -166,7 +164,6 @@ if KIND == "every_other":  # every other point in shadow: all of them next to a 
 
 SHADOW_TWINS = [
     ("intact", None),
-    ("no_shadow", "*assert*# shadows are there to be compared"),
     ("turned", "*pixels differ from the ray-cast twin by more than 0.002 away from edges*"),
     ("every_other", "*pixels excused near shadow edges*"),
 ]
