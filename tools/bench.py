@@ -261,7 +261,7 @@ def shadow_bench(ctx, size: tuple[int, int], frames: int) -> dict[str, list[floa
     return s
 
 
-def print_shadow_rows(s: dict[str, list[float]]) -> None:
+def print_shadow_rows(s: dict[str, list[float]], size: tuple[int, int]) -> None:
     print("### Cast shadows: the three-object scene, one directional light, 2048x2048 map, PCF 3x3")
     print()
     print("| measurement | median ms | IQR ms | min–max ms | n |")
@@ -270,8 +270,9 @@ def print_shadow_rows(s: dict[str, list[float]]) -> None:
         print(f"| {name} | {' | '.join(spread(s[name]))} | {len(s[name])} |")
     print()
     value = ratio(s, "scene whole frame, one shadowed light", "scene whole frame, no shadows")
+    at = "" if tuple(size) == (1920, 1080) else f" (the goal is for 1920x1080; this ran at {size[0]}x{size[1]})"
     print(f"- whole frame with one shadowed light / without: {value:.2f}x — goal at most {SHADOW_GOAL:g}x: "
-          f"{met(value <= SHADOW_GOAL)}")  # fmt: skip
+          f"{met(value <= SHADOW_GOAL)}{at}")  # fmt: skip
     print()
 
 
@@ -359,7 +360,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f"## vkhatch benchmark (cast shadows): {width}x{height} on {device.name}, driver "
               f"{device.driver_info}, {date}, {args.frames} iterations after {WARMUP_ITERATIONS} warm-up")  # fmt: skip
         print()
-        print_shadow_rows(rows)
+        print_shadow_rows(rows, size)
         return
 
     s: dict[str, list[float]] = defaultdict(list)
@@ -472,7 +473,7 @@ def main(argv: Sequence[str] | None = None) -> None:
           f"{statistics.median(a / b for a, b in pairs):.2f}x")  # fmt: skip
     print()
     print_scene_rows(scene_rows, tiles_total)
-    print_shadow_rows(shadow_rows)
+    print_shadow_rows(shadow_rows, size)
     print("(Accuracy against a float64 ground truth, every quality knob: tools/accuracy.py.)")
 
 
