@@ -7,6 +7,7 @@ three-object scene in three styles against each object alone, and the scene plan
 
     .venv/bin/python tools/bench.py [--size 1920x1080] [--frames 15] [--device NAME] [--reference-runs 3]
                                     [--parts lookup,uv]  (only those rows besides the base ones)
+    .venv/bin/python tools/bench.py --shadows-only   # only the cast-shadow rows (docs/benchmarks.md)
 
 The machine this runs on is shared and noisy, so every row is a median over repeated
 runs (with its spread), and every ratio compares numbers measured in this same run,
@@ -52,7 +53,8 @@ GOALS = {  # measurement / its floor, at most
 }
 # What --parts can pick (default: all); the base rows (whole frame, light change, hatching
 # pass (exact), the two floors) are always measured.
-PARTS = ("raster", "filters", "uv", "lighting", "outline", "empty", "lookup", "reference", "scene")
+PARTS = ("raster", "filters", "uv", "lighting", "outline", "empty", "lookup", "reference", "scene", "shadows")
+SHADOW_GOAL = 1.3  # the three-object scene's whole frame with a shadowed light / without, at most
 REFERENCE_GOAL = 20.0  # whole frame at least this many times faster than the NumPy reference
 
 
@@ -255,6 +257,48 @@ def scene_bench(r: Renderer, frames: int) -> dict[str, list[float]]:
     return s
 
 
+def shadow_bench(ctx, size: tuple[int, int], frames: int) -> dict[str, list[float]]:
+    """The three-object scene with one shadowed directional light against the same scene
+    without shadows: whole frames (rasterized, and relit between two lights, so the shadowed
+    one renders its 2048x2048 map every frame), paired per iteration."""
+    scene = Scene(scene_objects())
+    camera = plan_scene(scene, size).camera
+    s: dict[str, list[float]] = defaultdict(list)
+    with Renderer(size, context=ctx) as plain, Renderer(size, context=ctx) as shadowed:
+        for renderer in (plain, shadowed):
+            renderer.set_scene(Scene(scene.objects, camera=camera))
+        for i in range(WARMUP_ITERATIONS + frames):
+            s2 = s if i >= WARMUP_ITERATIONS else defaultdict(list)
+            for renderer, cast in ((plain, False), (shadowed, True)):
+                light = dataclasses.replace(LIGHTS[i % 2], shadows=cast)
+
+                def frame(renderer=renderer, light=light) -> None:
+                    renderer.set_lights((light,))
+                    renderer.set_camera(camera)
+                    renderer.render()
+
+                s2[f"scene whole frame, {'one shadowed light' if cast else 'no shadows'}"].append(wall_ms(frame))
+            s2["shadow-map render (GPU)"].append(shadowed.timings_ms["shadow_maps"])
+        if shadowed.shadow_size != 2048:
+            raise RuntimeError(f"the shadow map is {shadowed.shadow_size} texels, not 2048")
+    return s
+
+
+def print_shadow_rows(s: dict[str, list[float]], size: tuple[int, int]) -> None:
+    print("### Cast shadows: the three-object scene, one directional light, 2048x2048 map, PCF 3x3")
+    print()
+    print("| measurement | median ms | IQR ms | min–max ms | n |")
+    print("|---|---:|---:|---:|---:|")
+    for name in s:
+        print(f"| {name} | {' | '.join(spread(s[name]))} | {len(s[name])} |")
+    print()
+    value = ratio(s, "scene whole frame, one shadowed light", "scene whole frame, no shadows")
+    at = "" if tuple(size) == (1920, 1080) else f" (the goal is for 1920x1080; this ran at {size[0]}x{size[1]})"
+    print(f"- whole frame with one shadowed light / without: {value:.2f}x — goal at most {SHADOW_GOAL:g}x: "
+          f"{met(value <= SHADOW_GOAL)}{at}")  # fmt: skip
+    print()
+
+
 def print_scene_rows(s: dict[str, list[float]], tiles_total: int) -> None:
     print("### A three-object scene (hatch, ink, pencil; no outlines)")
     print()
@@ -328,6 +372,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         "--parts", default=",".join(PARTS),
         help=f"comma-separated parts to measure besides the base rows (default all: {','.join(PARTS)})",
     )  # fmt: skip
+    parser.add_argument("--shadows-only", action="store_true", help="only the cast-shadow rows (the scene with "
+                        "and without a shadowed light)")  # fmt: skip
     args = parser.parse_args(argv)
     if args.frames < 1 or args.reference_runs < 1:
         parser.error("--frames and --reference-runs must be at least 1")
@@ -336,9 +382,19 @@ def main(argv: Sequence[str] | None = None) -> None:
         parser.error(f"unknown --parts {', '.join(sorted(parts - set(PARTS)))}: choose from {', '.join(PARTS)}")
     size = args.size
     width, height = size
+    if args.shadows_only:
+        with Renderer(size, device=args.device, validation=False) as r:
+            device = r.ctx.device_info
+            rows = shadow_bench(r.ctx, size, args.frames)
+        date = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+        print(f"## vkhatch benchmark (cast shadows): {width}x{height} on {device.name}, driver "
+              f"{device.driver_info}, {date}, {args.frames} iterations after {WARMUP_ITERATIONS} warm-up")  # fmt: skip
+        print()
+        print_shadow_rows(rows, size)
+        return
 
     s: dict[str, list[float]] = defaultdict(list)
-    scene_rows = None
+    scene_rows = shadow_rows = None
     with (
         # The bare thresholding scheme (no outlines): the goals are about the hatching pass.
         Renderer(size, style=HatchingStyle(), device=args.device, validation=False) as r,
@@ -376,6 +432,8 @@ def main(argv: Sequence[str] | None = None) -> None:
             empty_tiles = empty.dispatched
             if "scene" in parts:
                 scene_rows = scene_bench(r, args.frames)
+            if "shadows" in parts:
+                shadow_rows = shadow_bench(r.ctx, size, args.frames)
         finally:
             for floor in floors.values():
                 floor.close()
@@ -462,6 +520,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     print()
     if scene_rows is not None:
         print_scene_rows(scene_rows, tiles_total)
+    if shadow_rows is not None:
+        print_shadow_rows(shadow_rows, size)
     print("(Accuracy against a float64 ground truth, every quality knob: tools/accuracy.py.)")
 
 

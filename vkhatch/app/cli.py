@@ -49,6 +49,7 @@ from vkhatch.passes.brush import brush_texture_for
 from vkhatch.plan.frame import explain, plan_frame
 from vkhatch.plan.scene import explain_scene, plan_scene, scene_framing, scene_quality
 from vkhatch.plan.settings import frame_settings, quality_supersample
+from vkhatch.plan.shadows import shadow_rows
 from vkhatch.rendering.renderer import Renderer, render
 from vkhatch.textures import SINGLE_STROKE_KINDS, load_stroke_image
 
@@ -86,6 +87,13 @@ def parse_light_arg(text: str) -> Light:
     if point:
         return Light(position=tuple(values[:3]), intensity=intensity, range=values[4] if len(values) > 4 else None)
     return Light(direction=tuple(values[:3]), intensity=intensity)
+
+
+def casting(lights) -> tuple[Light, ...]:
+    """The lights, every one casting shadows (--shadows)."""
+    import dataclasses
+
+    return tuple(dataclasses.replace(light, shadows=True) for light in lights)
 
 
 def parse_color_arg(option: str, text: str) -> tuple[float, float, float]:
@@ -210,6 +218,11 @@ def add_look_options(parser: argparse.ArgumentParser) -> None:
         "(world space, +y up); repeat for more",
     )
     parser.add_argument(
+        "--shadows",
+        action="store_true",
+        help="every light casts shadows (hatched like any other tone); a scene file's lights too",
+    )
+    parser.add_argument(
         "--style",
         default=None,
         help="a preset (hatch, pencil, ink, charcoal, brush, dots, pointillism, mosaic, oil) or a .toml style file "
@@ -321,6 +334,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT in pixels (default: 1920x1080)")
     plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
     plan.add_argument("--quality", choices=tuple(QUALITIES), default=None, help="a quality preset")
+    plan.add_argument("--shadows", action="store_true", help="every light casts shadows (the maps are planned)")
     view = commands.add_parser("view", help="an interactive viewer in the browser (docs/viewer.md)")
     view.add_argument("scene", nargs="?", help="a mesh file or a .toml scene file (default: the Utah teapot)")
     view.add_argument(
@@ -362,6 +376,10 @@ def print_plan(args: argparse.Namespace) -> None:
                 scene, objects=tuple(dataclasses.replace(o, style=apply_quality(o.style, args.quality))
                                      for o in scene.objects),
             )  # fmt: skip
+        if args.shadows:
+            import dataclasses
+
+            scene = dataclasses.replace(scene, lights=casting(scene.lights))
         factor = quality_supersample(scene_quality(scene))
         rows = explain_scene(plan_scene(scene, size, supersample=factor))
         count = len(scene.objects)
@@ -372,6 +390,8 @@ def print_plan(args: argparse.Namespace) -> None:
         style, factor = settings.style, settings.supersample
         # Supersampled: every image at the render size, factor x the picture's per side.
         rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
+        if args.shadows:  # the default light casts: its map instead of the "left out" row
+            rows = [row for row in rows if row.name != "shadow maps"] + shadow_rows(casting((Light(),)), args.quality)
         title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{supersampled_at(size, factor)}"
     print_plan_rows(rows, title, args.json)
 
@@ -433,7 +453,7 @@ def empty_picture_warning(image: np.ndarray, style, mesh, size: tuple[int, int],
 
 def look_options_given(args: argparse.Namespace) -> bool:
     """Whether any look option (add_look_options, but --device) was given."""
-    names = ("light", "style", "stroke", "background", "specular", "color", "shades", "quality", "brush_text",
+    names = ("light", "shadows", "style", "stroke", "background", "specular", "color", "shades", "quality", "brush_text",
              "brush_scale", *(dest for _, dest in STYLE_DESTS))  # fmt: skip
     return any(getattr(args, name, None) not in (None, False, []) for name in names)
 
@@ -441,6 +461,8 @@ def look_options_given(args: argparse.Namespace) -> bool:
 def look_from_args(args: argparse.Namespace):
     """The style, material and lights the look options ask for (checked, before any device work)."""
     lights = [parse_light_arg(text) for text in args.light] if args.light else None
+    if getattr(args, "shadows", False):
+        lights = list(casting(lights or [Light()]))
     style = restyle_from_args(args, style_named(args.style or "hatch"))
     return style, material_from_args(args, Material()), lights
 
@@ -507,6 +529,8 @@ def scene_from_args(args: argparse.Namespace, path: Path):
             styles[base] = restyle_from_args(args, base)
         objects.append(dataclasses.replace(obj, style=styles[base], material=material_from_args(args, obj.material)))
     lights = tuple(parse_light_arg(text) for text in args.light) if args.light else scene.lights
+    if getattr(args, "shadows", False):
+        lights = casting(lights)
     bounds = scene.bounds
     center, radius = bounds.mean(axis=0), float(np.linalg.norm(bounds[1] - bounds[0]) / 2)
     given_camera = getattr(args, "camera", None)  # `render` has --camera, `turntable` orbits its own

@@ -7,6 +7,7 @@ channels that are called for.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -17,6 +18,7 @@ from vkhatch.gpu.pipelines import Binding, DescriptorSet, Pipeline, ShaderModule
 from vkhatch.gpu.resource import GpuResource
 
 COLOR_STAGE = vk.VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT | vk.VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT
+LATE_DEPTH = vk.VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT
 CONSUMER_STAGE = vk.VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | vk.VK_PIPELINE_STAGE_TRANSFER_BIT
 
 
@@ -30,12 +32,21 @@ class VertexAttribute:
 class RenderTarget(GpuResource):
     """A render pass and framebuffer over colour images (by location) and a depth image.
 
-    Colour images end the pass in GENERAL layout, ready for compute-shader reads.
+    Colour images end the pass in GENERAL layout, ready for compute-shader reads (or in
+    `final_layout`: SHADER_READ_ONLY_OPTIMAL for a shadow-map layer the passes sample). A
+    colour may be an `ImageLayer`, one layer of an array image.
     """
 
     kind = "render_target"
 
-    def __init__(self, ctx: GpuContext, colors: Sequence[Image | None], depth: Image) -> None:
+    def __init__(
+        self,
+        ctx: GpuContext,
+        colors: Sequence[Image | ImageLayer | None],
+        depth: Image | ImageLayer,
+        final_layout: int = vk.VK_IMAGE_LAYOUT_GENERAL,
+        depth_final_layout: int | None = None,
+    ) -> None:
         self.width, self.height = depth.width, depth.height
         self.colors = list(colors)
         attachments, references, views = [], [], []
@@ -48,14 +59,14 @@ class RenderTarget(GpuResource):
                     attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL
                 )
             )
-            attachments.append(self._attachment(image.vk_format, vk.VK_IMAGE_LAYOUT_GENERAL, store=True))
+            attachments.append(self._attachment(image.vk_format, final_layout, store=True))
             views.append(image.view)
         depth_ref = vk.VkAttachmentReference(
             attachment=len(attachments), layout=vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
         )
-        attachments.append(
-            self._attachment(DEPTH_FORMAT, vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, store=False)
-        )
+        kept = depth_final_layout is not None  # the depth is what the pass makes (a shadow-map layer)
+        depth_layout = depth_final_layout if kept else vk.VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL
+        attachments.append(self._attachment(DEPTH_FORMAT, depth_layout, store=kept))
         views.append(depth.view)
         subpass = vk.VkSubpassDescription(
             pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
@@ -70,9 +81,10 @@ class RenderTarget(GpuResource):
                 srcSubpass=vk.VK_SUBPASS_EXTERNAL, dstSubpass=0, srcStageMask=CONSUMER_STAGE,
                 dstStageMask=COLOR_STAGE, srcAccessMask=read, dstAccessMask=write,
             ),
-            # ... and the compute passes and copies that follow see the written channels.
+            # ... and the compute passes and copies that follow see the written channels (and a
+            # shadow-map layer's depth, stored by the late fragment tests).
             vk.VkSubpassDependency(
-                srcSubpass=0, dstSubpass=vk.VK_SUBPASS_EXTERNAL, srcStageMask=COLOR_STAGE,
+                srcSubpass=0, dstSubpass=vk.VK_SUBPASS_EXTERNAL, srcStageMask=COLOR_STAGE | LATE_DEPTH,
                 dstStageMask=CONSUMER_STAGE, srcAccessMask=write, dstAccessMask=read,
             ),
         ]  # fmt: skip
@@ -129,6 +141,32 @@ class RenderTarget(GpuResource):
         vk.vkDestroyRenderPass(device, self.render_pass, None)
 
 
+class ImageLayer(GpuResource):
+    """A view of one layer of an array image (a render target's colour attachment)."""
+
+    kind = "image_view"
+
+    def __init__(self, ctx: GpuContext, image: Image, layer: int) -> None:
+        self.image, self.layer = image, layer
+        self.width, self.height, self.vk_format = image.width, image.height, image.vk_format
+        self.view = vk.vkCreateImageView(
+            ctx.device,
+            vk.VkImageViewCreateInfo(
+                image=image.handle,
+                viewType=vk.VK_IMAGE_VIEW_TYPE_2D,
+                format=image.vk_format,
+                subresourceRange=vk.VkImageSubresourceRange(
+                    aspectMask=image.aspect, baseMipLevel=0, levelCount=1, baseArrayLayer=layer, layerCount=1
+                ),
+            ),
+            None,
+        )
+        super().__init__(ctx)
+
+    def _release(self, device) -> None:
+        vk.vkDestroyImageView(device, self.view, None)
+
+
 class GraphicsPipeline(Pipeline):
     """Triangle-list pipeline with depth test. `cull_back` culls clockwise triangles: for
     closed meshes wound outward (counter-clockwise seen from outside); open meshes come with
@@ -139,7 +177,7 @@ class GraphicsPipeline(Pipeline):
         ctx: GpuContext,
         target: RenderTarget,
         vertex_shader: str,
-        fragment_shader: str,
+        fragment_shader: str | None,
         vertex_stride: int,
         attributes: Sequence[VertexAttribute],
         bindings: Sequence[Binding],
@@ -153,18 +191,18 @@ class GraphicsPipeline(Pipeline):
             ctx.device, vk.VkPipelineLayoutCreateInfo(pSetLayouts=[self.descriptors.layout]), None
         )
         spec = specialization_info(fragment_constants or {})
-        with ShaderModule(ctx, vertex_shader) as vert, ShaderModule(ctx, fragment_shader) as frag:
+        fragment = ShaderModule(ctx, fragment_shader) if fragment_shader is not None else contextlib.nullcontext()
+        with ShaderModule(ctx, vertex_shader) as vert, fragment as frag:
             stages = [
                 vk.VkPipelineShaderStageCreateInfo(
                     stage=vk.VK_SHADER_STAGE_VERTEX_BIT, module=vert.handle, pName="main"
                 ),
-                vk.VkPipelineShaderStageCreateInfo(
-                    stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT,
-                    module=frag.handle,
-                    pName="main",
-                    pSpecializationInfo=spec[0] if spec else None,
-                ),
             ]
+            if frag is not None:  # none: depth only (a shadow-map layer of a mesh)
+                stages.append(vk.VkPipelineShaderStageCreateInfo(
+                    stage=vk.VK_SHADER_STAGE_FRAGMENT_BIT, module=frag.handle, pName="main",
+                    pSpecializationInfo=spec[0] if spec else None,
+                ))  # fmt: skip
             vertex_input = vk.VkPipelineVertexInputStateCreateInfo(
                 pVertexBindingDescriptions=[
                     vk.VkVertexInputBindingDescription(

@@ -16,7 +16,16 @@ from vkhatch.checks import path_exists
 from vkhatch.errors import InputError
 from vkhatch.gpu.commands import upload_storage_buffer
 from vkhatch.gpu.memory import Buffer
-from vkhatch.graph.pass_interface import GROUP, OBJECT_GROUPS, SPECULAR, TILE_LIST, BufferSlot
+from vkhatch.graph.pass_interface import (
+    GROUP,
+    OBJECT_GROUPS,
+    SHADOW_RADIUS,
+    SHADOW_SLOT,
+    SHADOWS,
+    SPECULAR,
+    TILE_LIST,
+    BufferSlot,
+)
 from vkhatch.graph.registry import register_pass
 from vkhatch.model.style import MAX_STROKE_KINDS, HatchingStyle
 from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass, level_texels
@@ -81,7 +90,8 @@ class LookupHatchingPass(StrokePass):
         BufferSlot("single_texels", "uint texels[];", "read"),
         OBJECT_GROUPS,
     )
-    constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE)
+    textures = (SHADOW_SLOT,)
+    constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE, SHADOWS, SHADOW_RADIUS)
     twin = "vkhatch.reference.lookup:lookup_hatch"
     scheme = "lookup"
     shared_constants = {

@@ -44,6 +44,7 @@ from vkhatch.model.scene import Scene, SceneObject
 from vkhatch.model.style import HatchingStyle
 from vkhatch.passes.resolve import check_supersample
 from vkhatch.plan.frame import Plan, PlanRow, channel_rows, plan_frame
+from vkhatch.plan.shadows import shadow_rows
 
 
 @dataclass(frozen=True, eq=False)
@@ -290,6 +291,7 @@ def explain_scene(plan: ScenePlan) -> list[PlanRow]:
         size = 4 * group_list_words(tiles) * len(plan.groups)
         rows.append(PlanRow("image", "group tile lists", f"{len(plan.groups)} groups, {tiles} tiles each", size))
     rows.append(PlanRow("image", "readback", "rgba8, host-visible", pixels * 4))
+    rows += shadow_rows(scene.lights, scene_quality(scene))
     for name, on in plan.variants.items():
         rows.append(PlanRow("variant", name, "on" if on else "off"))
     for name, why in plan.left_out:

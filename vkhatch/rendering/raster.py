@@ -372,3 +372,8 @@ class GBufferRaster:
         self.meshes.clear()
         for resource in (self.white, self.sampler, *self.pipelines.values(), self.target, self.depth):
             resource.close()
+
+
+# What the shadow-map pass (vkhatch/rendering/shadows.py) shares of the raster pass's objects.
+MeshSlot = _MeshSlot
+ObjectSlot = _ObjectSlot
