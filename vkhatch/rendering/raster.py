@@ -109,6 +109,12 @@ class _MeshSlot:
             chain = cutout_mip_chain if cutout else mip_chain
             self.texture = _texture(ctx, chain(mesh.texture))
 
+    def draw(self, cmd) -> None:
+        """Record the mesh's draw (its pipeline and descriptors bound)."""
+        vk.vkCmdBindVertexBuffers(cmd, 0, 1, [self.vertex_buffer.handle], [0])
+        vk.vkCmdBindIndexBuffer(cmd, self.index_buffer.handle, 0, vk.VK_INDEX_TYPE_UINT32)
+        vk.vkCmdDrawIndexed(cmd, self.index_count, 1, 0, 0, 0)
+
     def close(self) -> None:
         self.vertex_buffer.close()
         self.index_buffer.close()
@@ -355,9 +361,7 @@ class GBufferRaster:
             vk.vkCmdBindDescriptorSets(
                 cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.layout, 0, 1, [slot.descriptors.handle], 0, None
             )
-            vk.vkCmdBindVertexBuffers(cmd, 0, 1, [slot.mesh.vertex_buffer.handle], [0])
-            vk.vkCmdBindIndexBuffer(cmd, slot.mesh.index_buffer.handle, 0, vk.VK_INDEX_TYPE_UINT32)
-            vk.vkCmdDrawIndexed(cmd, slot.mesh.index_count, 1, 0, 0, 0)
+            slot.mesh.draw(cmd)
         self.target.end(cmd)
 
     def close(self) -> None:

@@ -121,8 +121,7 @@ class ShadowMaps:
                     vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline.layout, 0, 1,
                                                [slot.descriptors.handle], 0, None)  # fmt: skip
                     mesh = self.meshes[id(item.mesh)]
-                    vk.vkCmdBindVertexBuffers(cmd, 0, 1, [mesh.vertex_buffer.handle], [0])
-                    vk.vkCmdDraw(cmd, mesh.vertex_count, 1, 0, 0)
+                    mesh.draw(cmd)
                 self.targets[layer].end(cmd)
             self.queries.write(cmd, 1)
         geometry = geometry_key(items)
