@@ -39,19 +39,22 @@ vec3 dark_factor(vec4 stroke, float coverage, bool shades) {
     return shades ? vec3(mix(1.0, params.dark_shade, coverage)) : stroke.rgb;
 }
 
-vec4 filtered_stroke(vec2 uv, vec4 footprint, float lod) {
+// The style's filter at uv plus an application's offset (include/level_sampling.glsl: level_uv).
+vec4 filtered_stroke(vec2 uv, vec2 offset, vec4 footprint, float lod) {
     if (FILTER == FILTER_ANISO) {
-        return stroke_sample_aniso(uv, footprint.xy, footprint.z, footprint.w, params.texture_size, params.level_count);
+        return stroke_sample_aniso(uv, offset, footprint.xy, footprint.z, footprint.w, params.texture_size,
+                                   params.level_count);
     }
-    return stroke_sample(uv, lod, params.texture_size, params.level_count);
+    return stroke_sample(uv, offset, lod, params.texture_size, params.level_count);
 }
 
 // One application with the hard step and a trilinear filter (exact or hardware): the two
 // levels around the level of detail are thresholded each on its own and the results mixed
 // (as the lookup pass does). A stroke only the finer level holds fades out; thresholding one
 // trilinear sample mixed its threshold with the paper's 0 and lightened the tone between
-// whole levels by up to 0.06.
-vec3 two_level_step(vec3 color, vec2 uv_k, float lod, float start, float end, bool dark_here, bool light_here,
+// whole levels by up to 0.06. Below level 0 (magnified) the levels are level 0 at 2, 4, ...
+// times the frequency (include/level_sampling.glsl: level_uv), mixed the same way.
+vec3 two_level_step(vec3 color, vec2 uv_k, vec2 offset, float lod, float start, float end, bool dark_here, bool light_here,
                     bool shades, vec3 light_color, float intensity, float highlight) {
     int level0 = int(floor(lod));
     int level1 = min(level0 + 1, params.level_count - 1);
@@ -65,7 +68,8 @@ vec3 two_level_step(vec3 color, vec2 uv_k, float lod, float start, float end, bo
             cover[1] = cover[0];
             break;
         }
-        vec4 stroke = stroke_sample(uv_k, float(j == 0 ? level0 : level1), params.texture_size, params.level_count);
+        vec4 stroke = stroke_sample(uv_k, offset, float(j == 0 ? level0 : level1), params.texture_size,
+                                    params.level_count);
         float threshold = start + stroke.a * (end - start);
         float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
         factor[j] = vec3(1.0);
@@ -103,21 +107,23 @@ vec3 hatch_layer(vec2 uv, vec2 rate, vec4 deriv, vec3 surface, vec3 light_color,
         if (!dark_here && !light_here) continue;
         vec4 transform = params.app_transform[k];
         bool swap = transform.z > 0.5;
-        vec2 uv_k = (swap ? uv.yx : uv) + transform.xy;
+        // The application's coordinates before its offset (added where a level is read: level_uv).
+        vec2 uv_k = swap ? uv.yx : uv;
+        vec2 offset = transform.xy;
         float lod = swap ? lod_swapped : lod_plain;
         if (!ANTIALIAS && (FILTER == FILTER_EXACT || FILTER == FILTER_HARDWARE)) {
-            color = two_level_step(color, uv_k, lod, start, end, dark_here, light_here, shades, light_color,
+            color = two_level_step(color, uv_k, offset, lod, start, end, dark_here, light_here, shades, light_color,
                                    intensity, highlight);
             continue;
         }
         vec4 footprint_k = vec4(swap ? footprint.yx : footprint.xy, footprint.zw);
-        vec4 stroke = filtered_stroke(uv_k, footprint_k, lod);
+        vec4 stroke = filtered_stroke(uv_k, offset, footprint_k, lod);
         float threshold = start + stroke.a * (end - start);
         float coverage = 1.0 - (stroke.r + stroke.g + stroke.b) / 3.0;
         if (ANTIALIAS) {
             vec4 deriv_k = swap ? deriv.yxwz : deriv;  // the application's dUV/dx (xy) and dUV/dy (zw)
-            float across_x = filtered_stroke(uv_k + deriv_k.xy, footprint_k, lod).a - stroke.a;
-            float across_y = filtered_stroke(uv_k + deriv_k.zw, footprint_k, lod).a - stroke.a;
+            float across_x = filtered_stroke(uv_k + deriv_k.xy, offset, footprint_k, lod).a - stroke.a;
+            float across_y = filtered_stroke(uv_k + deriv_k.zw, offset, footprint_k, lod).a - stroke.a;
             float width = (abs(across_x) + abs(across_y)) * (end - start);
             vec3 factor = dark_factor(stroke, coverage, shades);
             if (dark_here) color *= mix(vec3(1.0), factor, stroke_weight(threshold - intensity, width));

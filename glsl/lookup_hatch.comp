@@ -51,8 +51,9 @@ vec3 single_stroke(vec2 st, int kind) {
 // The index texture's byte `n` (level_offset + row-major index in its level).
 uint index_texel(int n) { return (index_texels.words[n >> 2] >> (8 * (n & 3))) & 0xffu; }
 
-// What one application draws at one level: rgb = factor for dark strokes (1: none),
-// a = coverage of a light stroke (0: none).
+// What one application draws at one stored level of edge `size`, at uv (the offset added,
+// and for a level below 0 the frequency multiplied: include/level_sampling.glsl, level_uv):
+// rgb = factor for dark strokes (1: none), a = coverage of a light stroke (0: none).
 // Written as nested ifs, not early returns: llvmpipe jumps over an if's body that none of
 // its SIMD lanes (a row of the tile) takes; so written, the pass ran about 4 % faster on it.
 vec4 level_stroke(vec2 uv, int level, int size, float intensity, float highlight, float start, float end) {
@@ -109,17 +110,23 @@ vec3 lookup_layer(vec2 uv, vec2 rate, vec3 surface, vec3 light_color, float inte
         if ((dark && intensity < end) || (light && highlight > 1.0 - end)) {
             vec4 transform = params.app_transform[k];
             bool swap = transform.z > 0.5;
-            vec2 uv_k = (swap ? uv.yx : uv) + transform.xy;
+            vec2 uv_k = swap ? uv.yx : uv;
+            vec2 offset = transform.xy;
             float lod = swap ? lod_swapped : lod_plain;
+            // Below level 0 (magnified) the levels are level 0 at 2, 4, ... times the frequency.
             int level0 = int(floor(lod));
             int level1 = min(level0 + 1, levels - 1);
             float t = lod - float(level0);
-            vec4 fine = level_stroke(uv_k, level0, texture_size >> level0, intensity, highlight, start, end);
-            // At a whole level of detail (clamped: magnified, or past the coarsest level) t is
-            // exactly 0 and mix() returns `fine` exactly: the coarse level is not read.
+            int stored0 = max(level0, 0);
+            vec4 fine = level_stroke(level_uv(uv_k, offset, level0), stored0, texture_size >> stored0, intensity,
+                                     highlight, start, end);
+            // At a whole level of detail (or past the coarsest level) t is exactly 0 and mix()
+            // returns `fine` exactly: the coarse level is not read.
             vec4 mixed = fine;
             if (t != 0.0) {
-                vec4 coarse = level_stroke(uv_k, level1, texture_size >> level1, intensity, highlight, start, end);
+                int stored1 = max(level1, 0);
+                vec4 coarse = level_stroke(level_uv(uv_k, offset, level1), stored1, texture_size >> stored1,
+                                           intensity, highlight, start, end);
                 mixed = mix(fine, coarse, t);
             }
             color = mix(color * mixed.rgb, light_color, mixed.a);

@@ -114,7 +114,9 @@ def test_tone_holds_under_stretch(gpu):
 
 
 @pytest.mark.parametrize("scheme", ["threshold", "lookup"])
-@pytest.mark.parametrize("stretch", [(16, 1), (1, 16)], ids=["along_u", "along_v"])
+@pytest.mark.parametrize(
+    "stretch", [(16, 1), (1, 16), (0.1, 0.1), (0.3, 16)], ids=["along_u", "along_v", "magnified", "magnified_u"]
+)
 def test_stretched_gpu_matches_twin(gpu, scheme, stretch):
     # The lookup scheme's stencil gap fits about 0.3 of 2-texel strokes (more would warn that the texture is full).
     lookup = {"coverage": 0.3} if scheme == "lookup" else {}
@@ -155,6 +157,29 @@ def test_a_twin_with_the_old_level_rule_is_caught(gpu, monkeypatch):
 def test_across_lod_special_values():
     from vkhatch.reference.sampling import across_lod
 
-    rates = np.array([np.nan, 0.0, -1.0, 1e-9, 1 / 256, 4 / 256, np.inf, 1e300])
+    # Magnified, the levels go on below 0 (to -MAGNIFY_LEVELS: zero and negative rates, and tiny ones).
+    rates = np.array([np.nan, 0.0, -1.0, 1e-9, 1 / 1024, 1 / 256, 4 / 256, np.inf, 1e300])
     levels = across_lod(rates, 256, 5)
-    assert levels.tolist() == [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 4.0, 4.0]
+    assert levels.tolist() == [0.0, -8.0, -8.0, -8.0, -2.0, 0.0, 2.0, 4.0, 4.0]
+
+
+@pytest.mark.parametrize(
+    "filter_name, antialias", [("nearest", "none"), ("bilinear", "none"), ("aniso", "none"), ("exact", "smooth")]
+)
+def test_magnified_filters_match_twin(gpu, filter_name, antialias):
+    """Below level 0 (0.07 and 0.3 texels per pixel across the two directions' strokes: levels
+    -3.8 and -1.7) every filter of the thresholding pass reads level 0 at the frequency its
+    twin does (sampling.level_uv)."""
+    from vkhatch.passes.hatching import stroke_texture_for
+
+    style = dataclasses.replace(STYLE, texture_size=128, texture_levels=4, filter=filter_name, antialias=antialias)
+    gbuffer = stretched_plane(0.3, 0.07)
+    (picture,) = render(gpu, style, gbuffer, [0.4])
+    lighting = Lighting(light(0.4), view_tan=VIEW_TAN)
+    reference, _, margin = hatch(gbuffer, stroke_texture_for(style), style, lighting, return_margin=True)
+    if filter_name == "nearest":  # a texel boundary may fall either side in float32 (tests/test_filters.py)
+        from reference_bounds import MAX_OFF, differing
+
+        assert differing(picture[..., :3], reference).mean() <= MAX_OFF
+    else:
+        check_exact(f"magnified {filter_name}/{antialias}", picture[..., :3], reference, margin)

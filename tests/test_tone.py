@@ -22,7 +22,20 @@ import numpy as np
 import pytest
 from reference_bounds import EPSILON
 
-from vkhatch.app.tone import DENSITIES, INTENSITIES, PHASES, lod_steps, lod_sweep, phase_report, tone_report
+from vkhatch.app.tone import (
+    DENSITIES,
+    INTENSITIES,
+    MAGNIFIED,
+    PHASES,
+    lod_steps,
+    lod_sweep,
+    measure_stroke_widths,
+    phase_report,
+    ramp_gbuffer,
+    stroke_runs,
+    tone_report,
+    width_style,
+)
 from vkhatch.errors import InputError
 from vkhatch.io.style_file import load_style_file
 from vkhatch.model.presets import PRESETS, darkest_goal
@@ -216,6 +229,91 @@ def test_measurement_sees_a_broken_texture(gpu):
     style = dataclasses.replace(PRESETS["hatch"], coverage=PRESETS["hatch"].coverage / 2)
     report = tone_report(style, densities=(4.0,), context=gpu)
     assert report.max_error.max() > MAX_ERROR
+
+
+# -- magnified: the levels below level 0 -------------------------------------------------------
+
+#: Magnified (MAGNIFIED: 0.02 to 0.25 texels per pixel, 0.5 is in DENSITIES) the tone is held
+#: within MAGNIFIED_MAX of the target at every intensity (the issue's goal), on a 256-pixel
+#: plane: a stratified sample of the two levels' tiles (tone.plane_gbuffer).
+MAGNIFIED_MAX = 0.03
+MAGNIFIED_PLANE = 256
+#: The stroke-width densities: the magnified ones, 0.35 (between two levels below 0: strokes
+#: of both, mixed) and 0.5, against 1 texel per pixel, where a stroke is stroke_width texels
+#: of level 0, stroke_width pixels.
+WIDTH_DENSITIES = (*MAGNIFIED, 0.35, 0.5)
+WIDTH_RATIO = 1.5
+
+
+@pytest.mark.parametrize("name", TONED)
+def test_magnified_tone_follows_the_target(gpu, name):
+    """Below level 0 (a level-0 texel over 4 to 50 pixels) the tone averaged over phases stays
+    within 0.03 of the target at every intensity, monotone, reaching the darkest goal."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        report = tone_report(PRESETS[name], densities=MAGNIFIED, context=gpu, most=MAGNIFIED_PLANE)
+    _print_rows(name, report)
+    assert (report.max_error <= MAGNIFIED_MAX).all(), f"{name}: max {np.round(report.max_error, 3)}"
+    assert (report.mae <= MAE).all() and report.monotone.all()
+    assert report.darkest.max() <= GOALS[name]
+
+
+def _drawn_widths(name: str, widths: np.ndarray) -> np.ndarray:
+    """Measured runs (WIDTH_DENSITIES after 1 texel per pixel) as drawn widths in pixels:
+    stroke_width times the run over the run at 1 texel per pixel (the single strokes of the
+    lookup presets do not fill their band, so their runs are shorter than stroke_width)."""
+    return PRESETS[name].texture.stroke_width * widths[1:] / widths[0]
+
+
+@pytest.mark.parametrize("name", TONED)
+def test_magnified_strokes_keep_their_width(gpu, name):
+    """The mean run of ink across the strokes (tone.measure_stroke_widths: one application of
+    horizontal strokes, half of them drawn) from 0.02 to 0.5 texels per pixel stays within
+    1.5x of stroke_width pixels; the thresholding scheme's black strokes, which fill their
+    band, also as measured (without the ratio)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        widths = measure_stroke_widths(PRESETS[name], (1.0, *WIDTH_DENSITIES), context=gpu)
+    stroke_width = PRESETS[name].texture.stroke_width
+    drawn = _drawn_widths(name, widths)
+    print(f"{name}: runs {np.round(widths, 2)} px at 1, {WIDTH_DENSITIES} texels/px; drawn {np.round(drawn, 2)}"
+          f" (stroke_width {stroke_width:g})")  # fmt: skip
+    assert ((drawn >= stroke_width / WIDTH_RATIO) & (drawn <= stroke_width * WIDTH_RATIO)).all()
+    if PRESETS[name].scheme == "threshold":
+        assert ((widths >= stroke_width / WIDTH_RATIO) & (widths <= stroke_width * WIDTH_RATIO)).all()
+
+
+def test_width_measurement_sees_strokes_clamped_at_level_0(monkeypatch):
+    """The measurement can fail: the twin with the level of detail clamped at level 0 (the rule
+    before the levels below it) draws strokes at 0.1 texels per pixel far wider than 1.5x."""
+    import vkhatch.reference.surface as surface
+    from vkhatch.model.light import Lighting
+    from vkhatch.model.tone import LUMINANCE
+    from vkhatch.passes.hatching import stroke_texture_for
+    from vkhatch.reference.hatching import hatch
+    from vkhatch.reference.sampling import across_lod
+
+    style = width_style(PRESETS["hatch"])
+    texture = stroke_texture_for(style)
+    paper = float(np.dot(style.colours.paper, LUMINANCE))
+    lighting = Lighting(np.array([[0.0, 0.0, 1.0, 0.5, 0, 0, 0, 0]]))
+
+    def runs(density: float) -> float:
+        gbuffer = ramp_gbuffer(style.texture.size, style.uv_scale, density, edge=128)
+        return float(stroke_runs(hatch(gbuffer, texture, style, lighting), paper).mean())
+
+    base, magnified = runs(1.0), runs(0.1)
+    monkeypatch.setattr(surface, "across_lod", lambda *args: np.maximum(across_lod(*args), 0.0))
+    clamped = runs(0.1)
+    print(f"mean runs: {base:.2f} px at 1 texel/px, at 0.1 {magnified:.2f}, clamped at level 0 {clamped:.2f}")
+    assert base / WIDTH_RATIO <= magnified <= base * WIDTH_RATIO
+    assert clamped > 3 * WIDTH_RATIO * base
+
+
+def _print_rows(name, report):
+    for density, mae, worst, darkest in zip(report.densities, report.mae, report.max_error, report.darkest,
+                                            strict=True):  # fmt: skip
+        print(f"{name:9s} {density:5g} texels/px: MAE {mae:.3f}  max {worst:.3f}  darkest {darkest:.3f}")
 
 
 def test_intensities_are_the_issues():

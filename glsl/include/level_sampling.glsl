@@ -47,11 +47,30 @@ float stroke_lod(vec4 uv_deriv, float texture_size, int level_count) {
     return footprint_lod(max(along_x, along_y), level_count);
 }
 
+// Level of detail from a footprint of `texels` level-0 texels per pixel, continued below
+// level 0 for the hatching passes (magnified: a texel covers several pixels), down to
+// -MAGNIFY_LEVELS: level -k is level 0 at 2^k times the frequency (level_uv), so a stroke
+// keeps its width in pixels however close the surface comes, as fractal dithering
+// (Johansen 2025) adds levels of dots. NaN picks level 0, -inf (zero derivatives) the finest.
+float magnified_lod(float texels, int level_count) {
+    if (isnan(texels)) return 0.0;
+    float lod = log2(texels);
+    if (!(lod > -float(MAGNIFY_LEVELS))) return -float(MAGNIFY_LEVELS);  // also log2 of a negative (NaN)
+    return min(lod, float(level_count - 1));
+}
+
+// Where level `level` (of a hatching pass: below 0 allowed) is read for texture coordinate
+// uv and an application's offset: levels 0 and up at uv + offset, level -k (k > 0) is level
+// 0 read at uv * 2^k + offset (ldexp: exact; the offset after the scaling, so layers stay
+// apart by theirs). It reads stored level max(level, 0).
+vec2 level_uv(vec2 uv, vec2 offset, int level) { return (level < 0 ? ldexp(uv, ivec2(-level)) : uv) + offset; }
+
 // Level of detail of a hatching application from the rate of change on screen of the
 // texture coordinate *across* its strokes (strokes run along the stroke texture's u, so
 // across is v; for a swapped application it is the surface's u): `rate` = the length of
 // that coordinate's screen gradient, in texture repeats per pixel. A stroke then keeps
 // its on-screen width however the UVs stretch along it; its length follows the stretch.
+// Below level 0 it continues (magnified_lod).
 float across_lod(float rate, float texture_size, int level_count) {
-    return footprint_lod(rate * texture_size, level_count);
+    return magnified_lod(rate * texture_size, level_count);
 }

@@ -30,7 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vkhatch.model.style import HatchingStyle
+from vkhatch.model.effects import MAGNIFY_LEVELS
+from vkhatch.model.style import Application, HatchingStyle
 from vkhatch.model.tone import LUMINANCE, target_tone
 from vkhatch.rendering.renderer import Renderer
 
@@ -39,20 +40,25 @@ __all__ = [
     "GRID_PHASES",
     "INTENSITIES",
     "LOD_LEVELS",
+    "MAGNIFIED",
     "PHASES",
     "PhaseReport",
     "ToneReport",
     "lod_steps",
     "lod_sweep",
     "measure_phase_tones",
+    "measure_stroke_widths",
     "measure_tones",
     "phase_report",
     "plane_gbuffer",
+    "stroke_runs",
     "tone_report",
 ]
 
 #: Level-0 texels per pixel the tone is measured at.
 DENSITIES = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
+#: Magnified densities (a level-0 texel covers 2 to 50 pixels: the levels below 0).
+MAGNIFIED = (0.02, 0.05, 0.1, 0.25)
 #: Intensities measured: 0, 0.05, ..., 1.
 INTENSITIES = np.linspace(0.0, 1.0, 21)
 #: Edge (pixels) of the measured plane: a whole tile, but at least MIN_EDGE (whole tiles
@@ -96,19 +102,31 @@ def plane_gbuffer(
     ys, xs = np.mgrid[0:edge, 0:edge].astype(np.float64)
     blocks = edge // BLOCK
     by, bx = ys // BLOCK, xs // BLOCK
-    if edge % tile == 0:
-        origin = BLOCK * step  # contiguous: the blocks cover edge / tile tiles a side
+    # The level sampled (the finer of the two around the level of detail): below level 0
+    # (magnified) level 0 at 2^-level times the frequency, whose tile is 2^level of level 0's.
+    level = max(math.floor(math.log2(density)), -MAGNIFY_LEVELS)
+    index = by * blocks + bx
+    texel = 2.0**level / (texture_size * uv_scale)  # of the level sampled
+    if level < 0:
+        # Magnified: the two levels sampled repeat at different periods (level and level + 1
+        # tiles), so a grid of origins would put blocks on the same place of the finer one:
+        # origins on whole texels of the finer level spread by an R2 sequence over a tile of
+        # the coarser one (2 texture_size texels of the finer: evenly over both tiles).
+        span = 2 * texture_size
+        origin_u = np.floor((index * 0.7548776662 + 0.5) % 1.0 * span) * texel
+        origin_v = np.floor((index * 0.5698402910 + 0.5) % 1.0 * span) * texel
+    elif edge % tile == 0:
+        origin_u, origin_v = bx * BLOCK * step, by * BLOCK * step  # contiguous: edge / tile tiles a side
     else:
         origin = 1.0 / (blocks * uv_scale)  # block origins spread evenly over the tile
-    index = by * blocks + bx
-    texel = max(1.0, 2.0 ** math.floor(math.log2(density))) / (texture_size * uv_scale)  # of the level sampled
+        origin_u, origin_v = bx * origin, by * origin
     if phase is None:
         phase_u = (index * 0.6180339887) % 1.0 * texel
         phase_v = (index * 0.7548776662 + 0.5) % 1.0 * texel
     else:
         phase_u, phase_v = phase[0] * texel, phase[1] * texel
-    u = bx * origin + phase_u + (xs - bx * BLOCK + 0.5) * step
-    v = by * origin + phase_v + (ys - by * BLOCK + 0.5) * step
+    u = origin_u + phase_u + (xs - bx * BLOCK + 0.5) * step
+    v = origin_v + phase_v + (ys - by * BLOCK + 0.5) * step
     normal = np.zeros((edge, edge, 4), np.float32)
     normal[..., 2] = normal[..., 3] = 1.0
     deriv = np.zeros((edge, edge, 4), np.float32)
@@ -271,3 +289,61 @@ def lod_steps(tones: np.ndarray) -> np.ndarray:
     the next. At one phase the tone moves most where the level crosses an integer: there the
     pixels meet that level's texels at the phase, between integers at a spread of phases."""
     return np.abs(np.diff(tones, axis=1)).max(axis=(1, 2))
+
+
+# -- stroke width on screen ----------------------------------------------------------------------
+
+#: The stroke-width plane (pixels a side) and the intensity it is lit at: half the strokes drawn.
+WIDTH_EDGE = 256
+WIDTH_INTENSITY = 0.5
+#: A pixel darker than this part of the paper's luminance is on a stroke.
+INKED = 0.75
+
+
+def ramp_gbuffer(texture_size: int, uv_scale: float, density: float, edge: int = WIDTH_EDGE) -> dict:
+    """An `edge`-pixel camera-facing plane, one contiguous ramp at `density` level-0 texels
+    per pixel (no mosaic: strokes are not cut at block borders), its origin off the texels."""
+    step = density / (texture_size * uv_scale)
+    ys, xs = np.mgrid[0:edge, 0:edge].astype(np.float64)
+    normal = np.zeros((edge, edge, 4), np.float32)
+    normal[..., 2] = normal[..., 3] = 1.0
+    uv = np.stack([(xs + 0.5) * step + 0.137, (ys + 0.5) * step + 0.291], axis=-1)
+    deriv = np.zeros((edge, edge, 4), np.float32)
+    deriv[..., 0] = deriv[..., 3] = step
+    return {
+        "normal": normal,
+        "uv": uv.astype(np.float32),
+        "uv_deriv": deriv,
+        "depth": np.ones((edge, edge, 1), np.float32),
+    }
+
+
+def stroke_runs(picture: np.ndarray, paper: float) -> np.ndarray:
+    """Lengths (pixels) of the runs of inked pixels (luminance below INKED times the paper's
+    `paper`) down the columns of an RGB picture in [0, 1]: the widths of horizontal strokes."""
+    luminance = np.tensordot(picture[..., :3], LUMINANCE, axes=([-1], [0])) / paper
+    inked = np.pad(luminance < INKED, ((1, 1), (0, 0))).astype(np.int8)
+    steps = np.diff(inked, axis=0)
+    starts, ends = np.nonzero(steps.T == 1), np.nonzero(steps.T == -1)
+    return (ends[1] - starts[1]).astype(np.float64)  # both in column-major order: pairs line up
+
+
+def width_style(style: HatchingStyle) -> HatchingStyle:
+    """The style as its strokes' width is measured: one unswapped application over the whole
+    tone (horizontal strokes, its texture and single strokes), ambient 0, no outlines."""
+    return dataclasses.replace(_measured_style(style), applications=(Application(0.0, 1.0),))
+
+
+def measure_stroke_widths(style: HatchingStyle, densities, context=None, edge: int = WIDTH_EDGE) -> np.ndarray:
+    """Mean run of ink across the strokes (pixels) of the style's texture drawn on a ramp
+    plane (`ramp_gbuffer`) at each density, lit at WIDTH_INTENSITY (`width_style`)."""
+    style = width_style(style)
+    paper = float(np.dot(style.colours.paper, LUMINANCE))
+    widths = []
+    with Renderer((edge, edge), context=context, style=style) as renderer:
+        for density in densities:
+            renderer.load_gbuffer(ramp_gbuffer(style.texture.size, style.uv_scale, density, edge))
+            renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, WIDTH_INTENSITY, 0, 0, 0, 0]]))
+            runs = stroke_runs(renderer.render().astype(np.float64) / 255.0, paper)
+            widths.append(float(runs.mean()) if len(runs) else math.inf)
+    return np.array(widths)

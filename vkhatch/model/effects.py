@@ -11,6 +11,9 @@ import numpy as np
 MAX_LIGHTS = 8
 NO_SURFACE = -1.0  # the light image's intensity where no mesh is (real intensities are in [0, 1])
 MAX_ANISO_TAPS = 8  # taps along the major axis of the footprint, at most
+# Hatching below level 0 (magnified): level -k is level 0 at 2^k times the frequency, down to
+# level -MAGNIFY_LEVELS (1/256 texel per pixel: every preset's goal reaches 1/50).
+MAGNIFY_LEVELS = 8
 # Triplanar: a projection weighing less than this part of the three's n^4 sum is left out and
 # the others renormalized (a power of two: the product is exact in float32), so the pass
 # skips its reads. A colour moves by at most the weights left out (two at most: 1/256, one

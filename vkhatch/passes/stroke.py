@@ -16,7 +16,7 @@ from vkhatch.graph.pass_interface import (
     ImageSlot,
     channel,
 )
-from vkhatch.model.effects import TRIPLANAR_CUTOFF
+from vkhatch.model.effects import MAGNIFY_LEVELS, TRIPLANAR_CUTOFF
 from vkhatch.model.style import UV_MODES
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
@@ -62,6 +62,7 @@ class StrokePass(ComputePass):
     shared_constants = {
         **{f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}") for code, mode in enumerate(UV_MODES)},
         "TRIPLANAR_CUTOFF": ("float", TRIPLANAR_CUTOFF, "triplanar: a weight below this part of the sum is 0"),
+        "MAGNIFY_LEVELS": ("int", MAGNIFY_LEVELS, "hatching: levels below 0 (level 0 repeated), at most"),
     }
     scheme = ""  # the style's scheme this pass draws
 

@@ -48,12 +48,13 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
             pixels.deriv * np.float32(footprint_scale), texture_size, len(levels), MAX_ANISO_TAPS
         )
 
-    def sample(uv: np.ndarray, active: np.ndarray, lod: np.ndarray, swap: bool) -> np.ndarray:
-        """The style's filter at uv for the active pixels (filtered_stroke in the shader)."""
+    def sample(uv: np.ndarray, active: np.ndarray, lod: np.ndarray, app) -> np.ndarray:
+        """The style's filter at uv plus the application's offset for the active pixels
+        (filtered_stroke in the shader)."""
         if style.hatching.filter != "aniso":
-            return filtered_sample(levels, uv[active], lod[active], style.hatching.filter)
+            return filtered_sample(levels, uv[active], lod[active], style.hatching.filter, app.offset)
         axis, taps, aniso_lod = (f[active] for f in footprint)
-        return aniso_sample(levels, uv[active], axis[:, ::-1] if swap else axis, taps, aniso_lod)
+        return aniso_sample(levels, uv[active], axis[:, ::-1] if app.swap else axis, taps, aniso_lod, app.offset)
 
     pixel_color = pixels.tone.copy()
     margin = np.full(len(lit), np.inf)
@@ -63,7 +64,7 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
         active = dark_here | light_here
         if not np.any(active):
             continue
-        uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
+        uv_k = uv[:, ::-1] if app.swap else uv  # the offset is added where a level is read (level_uv)
         lod = pixels.lods[1 if app.swap else 0]
         if style.hatching.antialias != "smooth" and style.hatching.filter in ("exact", "hardware"):
             pixel_color, margin = _two_level_step(
@@ -71,7 +72,7 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
             )
             continue
         stroke = np.ones((len(lit), 4))
-        stroke[active] = sample(uv_k, active, lod, app.swap)
+        stroke[active] = sample(uv_k, active, lod, app)
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         coverage = 1.0 - stroke[:, :3].mean(axis=1)
         factor = dark_factor(stroke, coverage, style)
@@ -80,7 +81,7 @@ def _hatch_layer(pixels: LayerPixels, levels, style: HatchingStyle, texture_size
             width = np.zeros(len(lit))
             for step in (deriv[:, :2], deriv[:, 2:]):
                 across = np.zeros(len(lit))
-                across[active] = sample(uv_k + step, active, lod, app.swap)[:, 3] - stroke[active, 3]
+                across[active] = sample(uv_k + step, active, lod, app)[:, 3] - stroke[active, 3]
                 width += np.abs(across)
             width *= app.end - app.start
             dark_weight = np.where(dark_here, stroke_weight(threshold - lit, width), 0.0)[:, None]
@@ -110,7 +111,8 @@ def dark_factor(stroke: np.ndarray, coverage: np.ndarray, style: HatchingStyle) 
 
 def _two_level_step(pixels: LayerPixels, levels, style: HatchingStyle, app, uv_k, lod, here, pixel_color, margin):
     """One application, hard step, trilinear filter: each of the two levels around the level
-    of detail thresholded on its own, the results mixed (two_level_step in glsl/hatch.comp).
+    of detail thresholded on its own, the results mixed (two_level_step in glsl/hatch.comp);
+    below level 0, level 0 at 2, 4, ... times the frequency (sampling.level_uv).
     `here`: the application's (dark_here, light_here) masks, as _hatch_layer made them."""
     lit, highlight = pixels.intensity, pixels.highlight
     dark_here, light_here = here
@@ -121,7 +123,7 @@ def _two_level_step(pixels: LayerPixels, levels, style: HatchingStyle, app, uv_k
     per_level = []
     for level, read in ((level0, active), (level1, active & (t > 0.0))):
         stroke = np.ones((len(lit), 4))
-        stroke[read] = filtered_sample(levels, uv_k[read], level[read], style.hatching.filter)
+        stroke[read] = filtered_sample(levels, uv_k[read], level[read], style.hatching.filter, app.offset)
         threshold = app.threshold(stroke[:, 3])  # start + t * (end - start)
         coverage = 1.0 - stroke[:, :3].mean(axis=1)
         factor = np.where((dark_here & (lit < threshold))[:, None], dark_factor(stroke, coverage, style), 1.0)

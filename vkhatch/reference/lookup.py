@@ -6,7 +6,7 @@ import numpy as np
 
 from vkhatch.model.light import Lighting
 from vkhatch.model.style import HatchingStyle
-from vkhatch.reference.sampling import bilinear_level, mix
+from vkhatch.reference.sampling import bilinear_level, level_uv, mix
 from vkhatch.reference.surface import LayerPixels, blend_layers, decision_margins, lit_surface
 from vkhatch.textures.stroke_lookup import STENCIL_MIN
 
@@ -97,7 +97,7 @@ def _lookup_layer(pixels: LayerPixels, levels, strokes, texture, style: Hatching
     for app in style.tone.applications:
         active = (style.hatching.dark_strokes & (lit < app.end)) | (style.highlights.draw & (highlight > 1.0 - app.end))
         margin = np.minimum(margin, decision_margins(style, *pixels.unclamped, app.end, None, None, None))
-        uv_k = (uv[:, ::-1] if app.swap else uv) + np.asarray(app.offset, dtype=np.float64)
+        uv_k = uv[:, ::-1] if app.swap else uv  # the offset is added where a level is read (level_uv)
         lod = pixels.lods[1 if app.swap else 0]
         level0 = np.floor(lod).astype(np.int64)
         level1 = np.minimum(level0 + 1, len(texture.levels) - 1)
@@ -105,14 +105,14 @@ def _lookup_layer(pixels: LayerPixels, levels, strokes, texture, style: Hatching
         per_level = []
         for level in (level0, level1):
             factor, coverage = np.ones((len(lit), 3)), np.zeros(len(lit))
-            for lvl in range(len(texture.levels)):
+            # Below level 0 (magnified): level 0 at 2, 4, ... times the frequency (level_uv).
+            for lvl in np.unique(level[active]).tolist():
                 mask = active & (level == lvl)
-                if not np.any(mask):
-                    continue
+                stored = max(lvl, 0)
                 unclamped = tuple(v[mask] for v in pixels.unclamped)
                 f, c, m = level_stroke(
-                    levels[lvl], texture.index_levels[lvl], strokes, uv_k[mask], lit[mask], highlight[mask],
-                    unclamped, app, style,
+                    levels[stored], texture.index_levels[stored], strokes, level_uv(uv_k[mask], app.offset, lvl),
+                    lit[mask], highlight[mask], unclamped, app, style,
                 )  # fmt: skip
                 factor[mask], coverage[mask] = f, c
                 margin[mask] = np.minimum(margin[mask], m)

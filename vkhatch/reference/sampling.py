@@ -8,6 +8,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from vkhatch.model.effects import MAGNIFY_LEVELS
+
 
 def footprint_lod(texels: np.ndarray, level_count: int) -> np.ndarray:
     """Level of detail from footprints of `texels` level-0 texels per pixel: NaN and -inf
@@ -31,11 +33,30 @@ def stroke_lod(uv_deriv: np.ndarray, texture_size: int, level_count: int) -> np.
         return np.where(broken, 0.0, footprint_lod(np.maximum(along_x, along_y), level_count))
 
 
+def magnified_lod(texels: np.ndarray, level_count: int) -> np.ndarray:
+    """The hatching passes' level of detail from footprints of `texels` level-0 texels per
+    pixel, continued below level 0 down to -MAGNIFY_LEVELS (level -k: level 0 at 2^k times
+    the frequency, `level_uv`): NaN picks level 0, -inf the finest (level_sampling.glsl)."""
+    texels = np.asarray(texels, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lod = np.log2(texels)
+    lod = np.where(lod > -MAGNIFY_LEVELS, np.minimum(lod, level_count - 1), -float(MAGNIFY_LEVELS))
+    return np.where(np.isnan(texels), 0.0, lod)
+
+
+def level_uv(uv: np.ndarray, offset, level: int) -> np.ndarray:
+    """Where level `level` is read (level_sampling.glsl: level_uv): uv + offset, and below
+    level 0, level 0 at 2^-level times the frequency, uv * 2^-level + offset."""
+    scaled = np.ldexp(uv, -level) if level < 0 else uv
+    return scaled + np.asarray(offset, dtype=np.float64)
+
+
 def across_lod(rate: np.ndarray, texture_size: int, level_count: int) -> np.ndarray:
     """A hatching application's level of detail from the screen-space rate (repeats per
-    pixel) of the texture coordinate across its strokes (level_sampling.glsl: across_lod)."""
+    pixel) of the texture coordinate across its strokes (level_sampling.glsl: across_lod),
+    below level 0 too (`magnified_lod`)."""
     with np.errstate(over="ignore", invalid="ignore"):
-        return footprint_lod(np.asarray(rate, dtype=np.float64) * texture_size, level_count)
+        return magnified_lod(np.asarray(rate, dtype=np.float64) * texture_size, level_count)
 
 
 def mix(a: np.ndarray, b: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -60,14 +81,13 @@ def bilinear_level(texels: np.ndarray, uv: np.ndarray) -> np.ndarray:
     return mix(top, bottom, fy)
 
 
-def per_level(levels: Sequence[np.ndarray], uv: np.ndarray, level: np.ndarray, read) -> np.ndarray:
-    """Apply `read(level_array, uv_subset)` to each pixel in its own level."""
+def per_level(levels: Sequence[np.ndarray], uv: np.ndarray, level: np.ndarray, read, offset=(0.0, 0.0)) -> np.ndarray:
+    """Apply `read(level_array, uv_subset)` to each pixel in its own level (below 0: level 0
+    at a multiple of the frequency), at `level_uv(uv, offset, level)`."""
     out = None
-    for lvl, texels in enumerate(levels):
+    for lvl in np.unique(level).tolist():
         mask = level == lvl
-        if not np.any(mask):
-            continue
-        values = read(texels, uv[mask])
+        values = read(levels[max(lvl, 0)], level_uv(uv[mask], offset, lvl))
         if out is None:
             out = np.zeros(uv.shape[:-1] + values.shape[1:])
         out[mask] = values
@@ -79,13 +99,14 @@ def unorm_levels(levels: Sequence[np.ndarray]) -> list[np.ndarray]:
     return [level.astype(np.float64) / 255.0 for level in levels]
 
 
-def stroke_sample(floats: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray) -> np.ndarray:
-    """Trilinear over float levels: bilinear in the two levels around `lod`, mixed."""
-    levels = floats
+def stroke_sample(floats: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray, offset=(0.0, 0.0)) -> np.ndarray:
+    """Trilinear over float levels: bilinear in the two levels around `lod`, mixed (below
+    level 0 as well: `level_uv`)."""
     level0 = np.floor(lod).astype(np.int64)
-    level1 = np.minimum(level0 + 1, len(levels) - 1)
+    level1 = np.minimum(level0 + 1, len(floats) - 1)
     t = (lod - level0)[..., None]
-    return mix(per_level(floats, uv, level0, bilinear_level), per_level(floats, uv, level1, bilinear_level), t)
+    fine = per_level(floats, uv, level0, bilinear_level, offset)
+    return mix(fine, per_level(floats, uv, level1, bilinear_level, offset), t)
 
 
 def nearest_texel(texels: np.ndarray, uv: np.ndarray) -> np.ndarray:
@@ -97,18 +118,20 @@ def nearest_texel(texels: np.ndarray, uv: np.ndarray) -> np.ndarray:
 
 
 def nearest_level(lod: np.ndarray) -> np.ndarray:
-    """The level nearest to lod (in [0, levels - 1])."""
+    """The level nearest to lod (in [-MAGNIFY_LEVELS, levels - 1])."""
     return np.floor(lod + 0.5).astype(np.int64)
 
 
-def filtered_sample(floats: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray, filter: str) -> np.ndarray:
-    """One sample by the style's filter other than "aniso" (stroke_sample in the shader);
-    "hardware" is held to the exact trilinear filter."""
+def filtered_sample(
+    floats: Sequence[np.ndarray], uv: np.ndarray, lod: np.ndarray, filter: str, offset=(0.0, 0.0)
+) -> np.ndarray:
+    """One sample by the style's filter other than "aniso" (stroke_sample in the shader) at
+    uv plus an application's offset (`level_uv`); "hardware" is held to the exact trilinear filter."""
     if filter == "nearest":
-        return per_level(floats, uv, nearest_level(lod), nearest_texel)
+        return per_level(floats, uv, nearest_level(lod), nearest_texel, offset)
     if filter == "bilinear":
-        return per_level(floats, uv, nearest_level(lod), bilinear_level)
-    return stroke_sample(floats, uv, lod)
+        return per_level(floats, uv, nearest_level(lod), bilinear_level, offset)
+    return stroke_sample(floats, uv, lod, offset)
 
 
 def aniso_footprint(uv_deriv: np.ndarray, texture_size: int, level_count: int, max_taps: int):
@@ -122,7 +145,7 @@ def aniso_footprint(uv_deriv: np.ndarray, texture_size: int, level_count: int, m
         major, minor = np.maximum(along_x, along_y), np.minimum(along_x, along_y)
         ratio = np.minimum(np.ceil(major / minor), max_taps)
         taps = np.where(minor > 0, ratio, np.where(major > 0, max_taps, 1.0))
-    lod = footprint_lod(np.maximum(minor, major / max_taps), level_count)
+    lod = magnified_lod(np.maximum(minor, major / max_taps), level_count)
     axis = np.where((along_x >= along_y)[..., None], d[..., :2], d[..., 2:])
     broken = np.isnan(along_x) | np.isnan(along_y)
     infinite = ~broken & np.isinf(major)
@@ -132,13 +155,16 @@ def aniso_footprint(uv_deriv: np.ndarray, texture_size: int, level_count: int, m
     return axis, taps, lod
 
 
-def aniso_sample(floats: Sequence[np.ndarray], uv: np.ndarray, axis: np.ndarray, taps: np.ndarray, lod: np.ndarray):
-    """The mean of `taps` trilinear samples spread evenly over the major axis, centred on uv."""
+def aniso_sample(
+    floats: Sequence[np.ndarray], uv: np.ndarray, axis: np.ndarray, taps: np.ndarray, lod: np.ndarray, offset=(0.0, 0.0)
+):
+    """The mean of `taps` trilinear samples spread evenly over the major axis, centred on uv
+    (plus an application's offset: `level_uv`)."""
     total = np.zeros(uv.shape[:-1] + (floats[0].shape[-1],))
     for i in range(int(taps.max(initial=1))):
         use = i < taps
         if not np.any(use):
             break
         s = ((i + 0.5) / taps[use] - 0.5)[:, None]
-        total[use] += stroke_sample(floats, uv[use] + axis[use] * s, lod[use])
+        total[use] += stroke_sample(floats, uv[use] + axis[use] * s, lod[use], offset)
     return total / taps[:, None]
