@@ -8,7 +8,9 @@
 `stretched_uv` sets the pictures of this checkout beside those of another one (the code
 before the across-stroke level of detail): render those first with
     cd /tmp/before && PYTHONPATH=$PWD python <this checkout>/tools/gallery.py --views /tmp/before.npz
-then `tools/gallery.py stretched_uv --before /tmp/before.npz`.
+then `tools/gallery.py stretched_uv --before /tmp/before.npz`. `closeup` (strokes magnified,
+below level 0) likewise: `--closeup-views /tmp/closeup.npz` in the other checkout, then
+`tools/gallery.py closeup --before /tmp/closeup.npz`.
 
 Every picture here is made by the public API; look at each one after changing it.
 """
@@ -24,7 +26,9 @@ import numpy as np
 import trimesh
 
 ROOT = Path(__file__).resolve().parents[1]
-if "--views" not in sys.argv:  # --views renders with whichever vkhatch PYTHONPATH names
+if (
+    "--views" not in sys.argv and "--closeup-views" not in sys.argv
+):  # --views renders with whichever vkhatch PYTHONPATH names
     sys.path.insert(0, str(ROOT))
 
 from vkhatch import HatchingStyle, Light, Renderer, fit_camera, load_mesh  # noqa: E402
@@ -229,6 +233,33 @@ def stretched_uv(before: Path | None) -> None:
     save("stretched_uv.png", label_free_grid(rows, columns=2))
 
 
+def closeup_views() -> list[np.ndarray]:
+    """Magnified strokes (a texel over several pixels, below level 0): a 420x300 crop of the
+    torus knot at 1920x1080 (its tube's v stretched: about 0.3 texels per pixel across the
+    tube's strokes), hatch, and the teapot seen from close by, ink. Public API only (older
+    checkouts render the `before` row)."""
+    views = []
+    with Renderer((1920, 1080), style="hatch") as renderer:
+        renderer.set_mesh(torus_knot())
+        views.append(renderer.render(light=(0.5, 1.0, 1.0))[390:690, 750:1170])
+    with Renderer((420, 300), style="ink") as renderer:
+        mesh = load_mesh(None)
+        renderer.set_mesh(mesh)
+        camera = fit_camera(mesh, 420 / 300)
+        center = mesh.center
+        eye = center + (np.asarray(camera.eye) - center) * 0.45
+        renderer.set_camera(type(camera)(eye=tuple(eye), target=tuple(center), near=camera.near * 0.1, far=camera.far))
+        views.append(renderer.render(light=(-0.6, 0.5, 0.6)))
+    return views
+
+
+def closeup(before: Path | None) -> None:
+    """docs/closeup.png: top row `before` (another checkout's views, from --closeup-views), bottom this one's."""
+    after = closeup_views()
+    rows = list(np.load(before)["views"]) + after if before is not None else after
+    save("closeup.png", label_free_grid(rows, columns=2))
+
+
 def knot_picture() -> None:
     """docs/knot.png: the torus knot in the default style and in ink, mesh UVs."""
     with Renderer((420, 300)) as renderer:
@@ -249,14 +280,17 @@ def uv_modes() -> None:
     save("uv_modes.png", label_free_grid(pictures, columns=3))
 
 
-ENTRIES = {"knot": knot_picture, "uv_modes": uv_modes, "stretched_uv": None, "billboards": billboard_pictures,
-           "scene": scene_picture}  # fmt: skip  # run alone by name
+ENTRIES = {"knot": knot_picture, "uv_modes": uv_modes, "stretched_uv": None, "closeup": None,
+           "billboards": billboard_pictures, "scene": scene_picture}  # fmt: skip  # run alone by name
 
 
 def main() -> int:
     args = sys.argv[1:]
     if args[:1] == ["--views"]:  # the stretched-UV views of whichever vkhatch is imported, for `stretched_uv`
         np.savez_compressed(args[1], views=np.stack(stretched_views()))
+        return 0
+    if args[:1] == ["--closeup-views"]:  # the close-up views of whichever vkhatch is imported, for `closeup`
+        np.savez_compressed(args[1], views=np.stack(closeup_views()))
         return 0
     before = None
     if "--before" in args:
@@ -270,7 +304,10 @@ def main() -> int:
         if "stretched_uv" in args and before is None:
             raise SystemExit("stretched_uv needs --before (the other checkout's views): see the docstring")
         for name in args:
-            stretched_uv(before) if name == "stretched_uv" else ENTRIES[name]()
+            if name in ("stretched_uv", "closeup"):
+                (stretched_uv if name == "stretched_uv" else closeup)(before)
+            else:
+                ENTRIES[name]()
         return 0
     scene_picture()
     knot_picture()
@@ -278,7 +315,7 @@ def main() -> int:
     if before is not None:
         stretched_uv(before)
     else:  # without the other checkout's row the comparison would lose its "before" half
-        print("docs/stretched_uv.png kept: it needs --before (see the docstring)")
+        print("docs/stretched_uv.png and docs/closeup.png kept: they need --before (see the docstring)")
     with Renderer((960, 540)) as renderer:
         renderer.set_mesh(None)
         save("teapot.png", renderer.render())

@@ -1,6 +1,7 @@
 """Tone ramps of every hatching preset: docs/tone.png (target against measured) and the tables.
 
     .venv/bin/python tools/tone_figure.py [--out docs/tone.png] [--grid]
+    .venv/bin/python tools/tone_figure.py --magnified
 
 Measures each preset that hatches with vkhatch.app.tone (a lit plane at 0.5 to 16 texels per
 pixel, 21 intensities) and prints Markdown tables (docs/styles.md, Tone): per preset, the
@@ -9,7 +10,10 @@ with the plane's blocks at a spread of sub-texel phases (averaged over phases); 
 error with the whole plane at one phase, the worst of `tone.PHASES` (with --grid: of the 16
 `tone.GRID_PHASES`, about 8 times as long), per density; and the level-of-detail sweep's
 largest step per tenth of a level, averaged and at each phase. Needs matplotlib
-(`pip install -e '.[tools]'`).
+(`pip install -e '.[tools]'`). `--magnified` prints only the magnified table (no figure, no
+matplotlib): at `tone.MAGNIFIED` texels per pixel and 0.5 (levels below 0), a 256-pixel plane
+as tests/test_tone.py measures it (0.5: the whole tile), the largest error averaged over
+phases and at the worst of `tone.PHASES`, and the drawn stroke width (`measure_stroke_widths`).
 """
 
 from __future__ import annotations
@@ -32,8 +36,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "tone.png")
     parser.add_argument("--grid", action="store_true", help="the worst of 16 phases, not of tone.PHASES")
+    parser.add_argument("--magnified", action="store_true", help="only the table below level 0 (0.02-0.5 texels/px)")
     args = parser.parse_args()
     phases = tone.GRID_PHASES if args.grid else tone.PHASES
+    if args.magnified:
+        magnified_table(phases)
+        return
     import matplotlib
 
     matplotlib.use("Agg")
@@ -99,6 +107,32 @@ def main() -> None:
     print("|---|" + "---:|" * (len(phases) + 1))
     for name in names:
         print(f"| `{name}` | " + " | ".join(f"{step:.3f}" for step in steps[name]) + " |")
+
+
+def magnified_table(phases) -> None:
+    """Below level 0: per preset and density, the largest tone error averaged over phases / at
+    the worst phase, and the drawn stroke width (stroke_width times the mean run of ink over
+    the run at 1 texel per pixel)."""
+    names = [name for name, style in PRESETS.items() if style.draws_hatching]
+    densities = (*tone.MAGNIFIED, 0.5)
+    rows = {}
+    with GpuContext() as ctx, warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        for name in names:
+            style = PRESETS[name]
+            most = [256] * len(tone.MAGNIFIED) + [tone.MAX_EDGE]
+            averaged = [
+                tone_report(style, (d,), context=ctx, most=m).max_error[0] for d, m in zip(densities, most, strict=True)
+            ]
+            at_phase = [phase_report(style, (d,), phases=phases, context=ctx, most=m).max_error[0]
+                        for d, m in zip(densities, most, strict=True)]  # fmt: skip
+            runs = tone.measure_stroke_widths(style, (1.0, *densities), context=ctx)
+            rows[name] = (averaged, at_phase, style.texture.stroke_width * runs[1:] / runs[0])
+    print("| preset | " + " | ".join(f"{d:g} texels/px" for d in densities) + " | stroke_width |")
+    print("|---|" + "---:|" * (len(densities) + 1))
+    for name, (averaged, at_phase, drawn) in rows.items():
+        cells = " | ".join(f"{a:.3f} / {p:.3f} / {w:.1f} px" for a, p, w in zip(averaged, at_phase, drawn, strict=True))
+        print(f"| `{name}` | {cells} | {PRESETS[name].texture.stroke_width:g} px |")
 
 
 if __name__ == "__main__":
