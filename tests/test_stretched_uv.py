@@ -183,3 +183,32 @@ def test_magnified_filters_match_twin(gpu, filter_name, antialias):
         assert differing(picture[..., :3], reference).mean() <= MAX_OFF
     else:
         check_exact(f"magnified {filter_name}/{antialias}", picture[..., :3], reference, margin)
+
+
+@pytest.mark.parametrize("scheme", ["threshold", "lookup"])
+def test_a_twin_without_the_levels_below_0_is_caught(gpu, monkeypatch, scheme):
+    """Held to a twin that reads every level below 0 at the unscaled uv (level 0 itself), the
+    magnified plane fails: the GPU draws level 0 at 2, 4, ... times the frequency there."""
+    import vkhatch.reference.lookup as lookup
+    import vkhatch.reference.sampling as sampling
+
+    original = sampling.level_uv
+    unscaled = lambda uv, offset, level: original(uv, offset, max(level, 0))  # noqa: E731
+    lookup_args = {"coverage": 0.3} if scheme == "lookup" else {}
+    style = dataclasses.replace(STYLE, scheme=scheme, texture_size=128, texture_levels=4, **lookup_args)
+    gbuffer = stretched_plane(0.1, 0.1)
+    (picture,) = render(gpu, style, gbuffer, [0.4])
+    lighting = Lighting(light(0.4), view_tan=VIEW_TAN)
+    monkeypatch.setattr(sampling, "level_uv", unscaled)
+    monkeypatch.setattr(lookup, "level_uv", unscaled)
+    if scheme == "threshold":
+        from vkhatch.passes.hatching import stroke_texture_for
+
+        reference, _, margin = hatch(gbuffer, stroke_texture_for(style), style, lighting, return_margin=True)
+    else:
+        from vkhatch.passes.lookup import lookup_texture_for, single_strokes_for
+
+        texture, singles = lookup_texture_for(style), single_strokes_for(style)
+        reference, _, margin = lookup_hatch(gbuffer, texture, singles, style, lighting, return_margin=True)
+    with pytest.raises(AssertionError, match="differ from the reference"):
+        check_exact(f"unscaled {scheme}", picture[..., :3], reference, margin)
