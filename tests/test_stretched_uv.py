@@ -157,10 +157,11 @@ def test_a_twin_with_the_old_level_rule_is_caught(gpu, monkeypatch):
 def test_across_lod_special_values():
     from vkhatch.reference.sampling import across_lod
 
-    # Magnified, the levels go on below 0 (to -MAGNIFY_LEVELS: zero and negative rates, and tiny ones).
-    rates = np.array([np.nan, 0.0, -1.0, 1e-9, 1 / 1024, 1 / 256, 4 / 256, np.inf, 1e300])
+    # Magnified, the levels go on below 0, to -MAGNIFY_LEVELS (-6); NaN, zero, negative rates and
+    # footprints under DEGENERATE_FOOTPRINT (1/1024 texel per pixel: derivative noise) pick 0.
+    rates = np.array([np.nan, 0.0, -1.0, 1e-9, 1 / 2**19, 1 / 2**17, 1 / 1024, 1 / 256, 4 / 256, np.inf, 1e300])
     levels = across_lod(rates, 256, 5)
-    assert levels.tolist() == [0.0, -8.0, -8.0, -8.0, -2.0, 0.0, 2.0, 4.0, 4.0]
+    assert levels.tolist() == [0.0, 0.0, 0.0, 0.0, 0.0, -6.0, -2.0, 0.0, 2.0, 4.0, 4.0]
 
 
 @pytest.mark.parametrize(

@@ -23,7 +23,8 @@ const int UV_MESH = 0;  // UV_MODE for uv = 'mesh'
 const int UV_BOX = 1;  // UV_MODE for uv = 'box'
 const int UV_TRIPLANAR = 2;  // UV_MODE for uv = 'triplanar'
 const float TRIPLANAR_CUTOFF = 0.001953125;  // triplanar: a weight below this part of the sum is 0
-const int MAGNIFY_LEVELS = 8;  // hatching: levels below 0 (level 0 repeated), at most
+const int MAGNIFY_LEVELS = 6;  // hatching: levels below 0 (level 0 repeated), at most
+const float DEGENERATE_FOOTPRINT = 0.0009765625;  // hatching: a smaller footprint picks level 0
 const int FILTER_EXACT = 0;  // stroke filter 'exact'
 const int FILTER_HARDWARE = 1;  // stroke filter 'hardware'
 const int FILTER_NEAREST = 2;  // stroke filter 'nearest'

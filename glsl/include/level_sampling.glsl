@@ -51,12 +51,13 @@ float stroke_lod(vec4 uv_deriv, float texture_size, int level_count) {
 // level 0 for the hatching passes (magnified: a texel covers several pixels), down to
 // -MAGNIFY_LEVELS: level -k is level 0 at 2^k times the frequency (level_uv), so a stroke
 // keeps its width in pixels however close the surface comes, as fractal dithering
-// (Johansen 2025) adds levels of dots. NaN picks level 0, -inf (zero derivatives) the finest.
+// (Johansen 2025) adds levels of dots. NaN, zero (log2: -inf) and footprints under
+// DEGENERATE_FOOTPRINT (rounding noise where the coordinate across the strokes is constant
+// over a face, not a magnification) pick level 0, as footprint_lod does.
 float magnified_lod(float texels, int level_count) {
-    if (isnan(texels)) return 0.0;
+    if (!(texels >= DEGENERATE_FOOTPRINT)) return 0.0;
     float lod = log2(texels);
-    if (!(lod > -float(MAGNIFY_LEVELS))) return -float(MAGNIFY_LEVELS);  // also log2 of a negative (NaN)
-    return min(lod, float(level_count - 1));
+    return clamp(lod, -float(MAGNIFY_LEVELS), float(level_count - 1));
 }
 
 // Where level `level` (of a hatching pass: below 0 allowed) is read for texture coordinate

@@ -12,8 +12,15 @@ MAX_LIGHTS = 8
 NO_SURFACE = -1.0  # the light image's intensity where no mesh is (real intensities are in [0, 1])
 MAX_ANISO_TAPS = 8  # taps along the major axis of the footprint, at most
 # Hatching below level 0 (magnified): level -k is level 0 at 2^k times the frequency, down to
-# level -MAGNIFY_LEVELS (1/256 texel per pixel: every preset's goal reaches 1/50).
-MAGNIFY_LEVELS = 8
+# level -MAGNIFY_LEVELS (1/64 texel per pixel; the goal reaches 1/50). Not further: the scaled
+# float32 UV loses 2^k of its precision, and where the coordinate across the strokes hardly
+# changes (a face along which it is constant) the level picked only amplifies its rounding.
+MAGNIFY_LEVELS = 6
+# A footprint under this many level-0 texels per pixel (a texel over 1024 pixels) is taken for
+# rounding noise in the derivatives, not a magnification (the coordinate across the strokes
+# constant over a face: 2^-15 and 0 on the faces of tests/test_large_coordinates.py's box),
+# and picks level 0 as a zero footprint does. A power of two: exact in float32.
+DEGENERATE_FOOTPRINT = 1.0 / 1024.0
 # Triplanar: a projection weighing less than this part of the three's n^4 sum is left out and
 # the others renormalized (a power of two: the product is exact in float32), so the pass
 # skips its reads. A colour moves by at most the weights left out (two at most: 1/256, one

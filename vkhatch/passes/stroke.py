@@ -16,7 +16,7 @@ from vkhatch.graph.pass_interface import (
     ImageSlot,
     channel,
 )
-from vkhatch.model.effects import MAGNIFY_LEVELS, TRIPLANAR_CUTOFF
+from vkhatch.model.effects import DEGENERATE_FOOTPRINT, MAGNIFY_LEVELS, TRIPLANAR_CUTOFF
 from vkhatch.model.style import UV_MODES
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
@@ -63,6 +63,7 @@ class StrokePass(ComputePass):
         **{f"UV_{mode.upper()}": ("int", code, f"UV_MODE for uv = {mode!r}") for code, mode in enumerate(UV_MODES)},
         "TRIPLANAR_CUTOFF": ("float", TRIPLANAR_CUTOFF, "triplanar: a weight below this part of the sum is 0"),
         "MAGNIFY_LEVELS": ("int", MAGNIFY_LEVELS, "hatching: levels below 0 (level 0 repeated), at most"),
+        "DEGENERATE_FOOTPRINT": ("float", DEGENERATE_FOOTPRINT, "hatching: a smaller footprint picks level 0"),
     }
     scheme = ""  # the style's scheme this pass draws
 

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from vkhatch.model.effects import MAGNIFY_LEVELS
+from vkhatch.model.effects import DEGENERATE_FOOTPRINT, MAGNIFY_LEVELS
 
 
 def footprint_lod(texels: np.ndarray, level_count: int) -> np.ndarray:
@@ -36,12 +36,13 @@ def stroke_lod(uv_deriv: np.ndarray, texture_size: int, level_count: int) -> np.
 def magnified_lod(texels: np.ndarray, level_count: int) -> np.ndarray:
     """The hatching passes' level of detail from footprints of `texels` level-0 texels per
     pixel, continued below level 0 down to -MAGNIFY_LEVELS (level -k: level 0 at 2^k times
-    the frequency, `level_uv`): NaN picks level 0, -inf the finest (level_sampling.glsl)."""
+    the frequency, `level_uv`): NaN and footprints under DEGENERATE_FOOTPRINT (zero ones too:
+    rounding noise, not a magnification) pick level 0 (level_sampling.glsl)."""
     texels = np.asarray(texels, dtype=np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lod = np.log2(texels)
-    lod = np.where(lod > -MAGNIFY_LEVELS, np.minimum(lod, level_count - 1), -float(MAGNIFY_LEVELS))
-    return np.where(np.isnan(texels), 0.0, lod)
+    usable = texels >= DEGENERATE_FOOTPRINT
+    with np.errstate(over="ignore", invalid="ignore"):
+        lod = np.clip(np.log2(np.where(usable, texels, 1.0)), -MAGNIFY_LEVELS, level_count - 1)
+    return np.where(usable, lod, 0.0)
 
 
 def level_uv(uv: np.ndarray, offset, level: int) -> np.ndarray:
