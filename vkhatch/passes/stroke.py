@@ -16,7 +16,7 @@ from vkhatch.graph.pass_interface import (
     ImageSlot,
     channel,
 )
-from vkhatch.model.effects import TRIPLANAR_CUTOFF
+from vkhatch.model.effects import DEGENERATE_FOOTPRINT, MAGNIFY_LEVELS, TRIPLANAR_CUTOFF
 from vkhatch.model.style import SHADER_UV_MODES, shader_uv_mode
 from vkhatch.passes.lighting import LIGHT
 from vkhatch.passes.params import StrokeParams, stroke_params
@@ -66,6 +66,8 @@ class StrokePass(ComputePass):
             for code, mode in enumerate(SHADER_UV_MODES)
         },
         "TRIPLANAR_CUTOFF": ("float", TRIPLANAR_CUTOFF, "triplanar: a weight below this part of the sum is 0"),
+        "MAGNIFY_LEVELS": ("int", MAGNIFY_LEVELS, "hatching: levels below 0 (level 0 repeated), at most"),
+        "DEGENERATE_FOOTPRINT": ("float", DEGENERATE_FOOTPRINT, "hatching: a smaller footprint picks level 0"),
     }
     scheme = ""  # the style's scheme this pass draws
 
