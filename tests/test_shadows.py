@@ -66,7 +66,8 @@ def gpu_light(gpu, scene: Scene, size=SIZE, quality=None):
     with Renderer(size, context=gpu, fuse_lighting=False, quality=quality) as renderer:
         renderer.set_scene(scene)
         renderer.render()
-        light = renderer.image_arrays("light")[..., 0].astype(np.float64)
+        with np.errstate(invalid="ignore"):  # background tiles are never written: any bits, NaN too
+            light = renderer.image_arrays("light")[..., 0].astype(np.float64)
         return light, renderer.gbuffer_arrays(), renderer.lighting, renderer.scene_plan.camera
 
 
