@@ -225,7 +225,7 @@ def _finish(record: dict, start: float) -> dict:
     record["time"] = round(time.perf_counter() - start, 4)
     record["validation"] = [str(m) for m in validation.take_all()]
     record["pid"] = os.getpid()
-    record["renderers_made"] = _worker.get("made", 0)  # in this process so far: 1 for a whole batch
+    record["renderers_made"] = _worker.get("made", 0)  # in this process for this batch so far: 1 for a whole batch
     return record
 
 
@@ -265,6 +265,7 @@ class BatchSummary:
 
 
 def _run_here(jobs: list[Job], settings: BatchSettings) -> Iterator[dict]:
+    _worker["made"] = 0  # renderers_made counts this batch's, not an earlier batch's of this process
     try:
         for job in jobs:
             yield render_job(job, settings)
