@@ -121,8 +121,9 @@ class OutlinePass(ComputePass):
 
     def near_edge(self, frame: FrameInputs) -> tuple[int, float]:
         """The edge cells a walk crosses at most (its reach), and the crease cosine: as `params` has them."""
-        params = self.params(frame)
-        return -(-params.reach // EDGE_CELL), params.cos_crease
+        style = frame.style
+        walk = reach(line_width(style, frame.height), style.lines.wobble)
+        return -(-walk // EDGE_CELL), math.cos(math.radians(style.lines.crease_angle))
 
     def params(self, frame: FrameInputs) -> OutlineParams:
         style = frame.style

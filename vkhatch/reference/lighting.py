@@ -63,15 +63,22 @@ def _light_surface(n: np.ndarray, p: np.ndarray, ambient: float, lighting: Light
     return ambient + diffuse, strength_spec * specular
 
 
-def light_image(gbuffer: dict[str, np.ndarray], ambient: float, lighting: Lighting) -> np.ndarray:
-    """Twin of glsl/lighting.comp: (H, W, 2) intensity and highlight, NO_SURFACE off the mesh."""
+def covered_surface(gbuffer: dict[str, np.ndarray], view_tan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(normal (H, W, 4) float64, covered (H, W), view-space positions (N, 3) of the covered
+    pixels, in row-major order) of a G-buffer."""
     normal = gbuffer["normal"].astype(np.float64)
     height, width = normal.shape[:2]
     covered = normal[..., 3] > 0.5
     rows, cols = np.nonzero(covered)
     depth = gbuffer["depth"][..., 0].astype(np.float64)[covered]
     pixels = np.stack([cols, rows], axis=1).astype(np.float64)
-    positions = view_position(pixels, (width, height), depth, lighting.view_tan)
+    return normal, covered, view_position(pixels, (width, height), depth, view_tan)
+
+
+def light_image(gbuffer: dict[str, np.ndarray], ambient: float, lighting: Lighting) -> np.ndarray:
+    """Twin of glsl/lighting.comp: (H, W, 2) intensity and highlight, NO_SURFACE off the mesh."""
+    normal, covered, positions = covered_surface(gbuffer, lighting.view_tan)
+    height, width = covered.shape
     out = np.full((height, width, 2), NO_SURFACE)
     out[covered] = np.stack(light_surface(normal[covered, :3], positions, ambient, lighting), axis=1)
     return out

@@ -9,7 +9,7 @@ import numpy as np
 
 from vkhatch.model.light import Light, Lighting
 from vkhatch.model.scene import Scene
-from vkhatch.reference.lighting import light_surface, view_position
+from vkhatch.reference.lighting import covered_surface, light_surface
 
 
 def scene_triangles(scene: Scene) -> np.ndarray:
@@ -71,13 +71,8 @@ def shadowed_light(scene: Scene, gbuffer: dict, lighting: Lighting, view: np.nda
     ray-cast visibility of every casting light of `lights` (default: the scene's): (intensity
     (H, W), the pixels that lose more than 0.01 of it to a shadow (H, W), covered (H, W), and
     the world positions and normals (N, 3) of the covered pixels)."""
-    normal = gbuffer["normal"].astype(np.float64)
-    height, width = normal.shape[:2]
-    covered = normal[..., 3] > 0.5
-    rows, cols = np.nonzero(covered)
-    depth = gbuffer["depth"][..., 0].astype(np.float64)[covered]
-    pixels = np.stack([cols, rows], axis=1).astype(np.float64)
-    view_points = view_position(pixels, (width, height), depth, lighting.view_tan)
+    normal, covered, view_points = covered_surface(gbuffer, lighting.view_tan)
+    height, width = covered.shape
     to_world = np.linalg.inv(view)
     world = view_points @ to_world[:3, :3].T + to_world[:3, 3]
     triangles = scene_triangles(scene)

@@ -88,8 +88,8 @@ class BillboardDraw:
 WHITE = np.full((1, 1, 4), 255, np.uint8)
 
 
-class _MeshSlot:
-    """A mesh's vertex buffer and texture on the device."""
+class MeshSlot:
+    """A mesh's vertex buffer and texture on the device (the shadow-map pass makes its own too)."""
 
     def __init__(self, ctx, mesh: MeshData, cutout: bool = False) -> None:
         """`cutout`: the texture's alpha cuts the surface out (a billboard's drawing)."""
@@ -142,15 +142,15 @@ def _normal_texture(ctx, normal_map: np.ndarray, coverage: np.ndarray) -> Image:
     return _texture(ctx, mip_chain(flipped, coverage[::-1].astype(np.float32)), vk.VK_FORMAT_R16G16B16A16_SFLOAT)
 
 
-class _ObjectSlot:
-    """One drawn object's uniform buffer and descriptor set."""
+class ObjectSlot:
+    """One drawn object's uniform buffer and descriptor set (per shadow-map layer too)."""
 
     def __init__(self, ctx) -> None:
         self.buffer = Buffer(ctx, layout_of(CameraParams).size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True)
         self.descriptors = DescriptorSet(ctx, BINDINGS, STAGES)
         self.texture: Image | None = None
         self.item: DrawItem | None = None
-        self.mesh: _MeshSlot | None = None
+        self.mesh: MeshSlot | None = None
         self.normals: Image | None = None  # the normal texture bound (the white placeholder for meshes)
 
     def close(self) -> None:
@@ -196,9 +196,9 @@ class GBufferRaster:
         self.fragment_shaders = {False: "gbuffer.frag.spv", True: "gbuffer_billboard.frag.spv"}
         self.pipelines: dict[tuple[bool, bool], GraphicsPipeline] = {}  # by (cull_back, billboard)
         self.pipeline = self._pipeline((False, False))
-        self.meshes: dict[int, _MeshSlot] = {}  # by id(MeshData)
+        self.meshes: dict[int, MeshSlot] = {}  # by id(MeshData)
         self.normal_textures: dict[int, tuple[np.ndarray, Image]] = {}  # billboards', by id(normal map)
-        self.slots: list[_ObjectSlot] = []
+        self.slots: list[ObjectSlot] = []
         self.items: list[DrawItem] = []
         self.stats = {"mesh_uploads": 0}
 
@@ -272,7 +272,7 @@ class GBufferRaster:
             changed = True
         for key, mesh in wanted.items():
             if key not in self.meshes:
-                self.meshes[key] = _MeshSlot(self.ctx, mesh, cutout=key in cutouts)
+                self.meshes[key] = MeshSlot(self.ctx, mesh, cutout=key in cutouts)
                 self.stats["mesh_uploads"] += 1
                 changed = True
         wanted_maps = {id(i.billboard.normal_map): i.billboard for i in items if i.billboard is not None}
@@ -283,7 +283,7 @@ class GBufferRaster:
                 texture = _normal_texture(self.ctx, board.normal_map, board.coverage)
                 self.normal_textures[key] = (board.normal_map, texture)
         while len(self.slots) < len(items):
-            self.slots.append(_ObjectSlot(self.ctx))
+            self.slots.append(ObjectSlot(self.ctx))
         while len(self.slots) > len(items):
             self.slots.pop().close()
         old = self.items
@@ -376,8 +376,3 @@ class GBufferRaster:
         self.meshes.clear()
         for resource in (self.white, self.sampler, *self.pipelines.values(), self.target, self.depth):
             resource.close()
-
-
-# What the shadow-map pass (vkhatch/rendering/shadows.py) shares of the raster pass's objects.
-MeshSlot = _MeshSlot
-ObjectSlot = _ObjectSlot
