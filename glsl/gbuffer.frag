@@ -10,12 +10,7 @@
 #include "generated/gbuffer_layout.glsl"
 #include "generated/gbuffer_camera.glsl"
 
-layout(location = 0) in vec3 v_normal;
-layout(location = 1) in vec2 v_uv;
-layout(location = 2) in vec3 v_position;
-layout(location = 3) in vec4 v_color;
-layout(location = 4) in vec3 v_box;
-layout(location = 5) in vec3 v_object_normal;
+#include "include/raster_varyings.glsl"
 
 layout(location = GBUFFER_NORMAL) out vec4 out_normal;
 layout(location = GBUFFER_UV) out vec2 out_uv;
@@ -36,6 +31,9 @@ vec3 unit_scaled(vec3 v) {
 }
 
 void main() {
+    vec3 v_normal = v_normal_u.xyz;  // include/raster_varyings.glsl
+    vec2 v_uv = vec2(v_normal_u.w, v_position_v.w);
+    vec3 v_position = v_position_v.xyz;
     // Meshes come with either winding: orient the shading normal to the side of the
     // triangle that faces the camera (the geometric normal from position derivatives).
     vec3 geometric = unit_scaled(cross(unit_scaled(dFdx(v_position)), unit_scaled(dFdy(v_position))));

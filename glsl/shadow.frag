@@ -6,14 +6,10 @@
 #include "generated/gbuffer_camera.glsl"
 
 // The vertex stage's outputs, declared whether read or not (the interfaces must match).
-layout(location = 0) in vec3 v_normal;
-layout(location = 1) in vec2 v_uv;
-layout(location = 2) in vec3 v_position;
-layout(location = 3) in vec4 v_color;
-layout(location = 4) in vec3 v_box;
-layout(location = 5) in vec3 v_object_normal;
+#include "include/raster_varyings.glsl"
 
 void main() {
+    vec2 v_uv = vec2(v_normal_u.w, v_position_v.w);  // include/raster_varyings.glsl
     vec2 texcoord = v_uv * camera.texture_transform.xy + camera.texture_transform.zw;
     if (texture(base_texture, texcoord).a < 0.5) discard;  // the cut-out drawing's silhouette
 }

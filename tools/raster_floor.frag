@@ -5,12 +5,7 @@
 // test), so tools/bench.py can time the raster pass against what its attachments cost.
 #include "generated/gbuffer_layout.glsl"
 
-layout(location = 0) in vec3 v_normal;
-layout(location = 1) in vec2 v_uv;
-layout(location = 2) in vec3 v_position;
-layout(location = 3) in vec4 v_color;
-layout(location = 4) in vec3 v_box;
-layout(location = 5) in vec3 v_object_normal;
+#include "include/raster_varyings.glsl"
 
 layout(location = GBUFFER_NORMAL) out vec4 out_normal;
 layout(location = GBUFFER_UV) out vec2 out_uv;
@@ -22,6 +17,9 @@ layout(location = GBUFFER_OBJECT_POSITION) out vec4 out_object_position;
 layout(location = GBUFFER_OBJECT_RATE) out vec4 out_object_rate;
 
 void main() {
+    vec3 v_normal = v_normal_u.xyz;  // include/raster_varyings.glsl
+    vec2 v_uv = vec2(v_normal_u.w, v_position_v.w);
+    vec3 v_position = v_position_v.xyz;
     out_normal = vec4(v_normal, 1.0);
     out_uv = v_uv;
     out_uv_deriv = vec4(v_uv, v_uv);
