@@ -48,13 +48,15 @@ def dominant_axis(n2: np.ndarray) -> np.ndarray:
     return np.where(x_first, 0, np.where(n2[:, 1] >= n2[:, 2], 1, 2))
 
 
-def triplanar_weights(n2: np.ndarray) -> np.ndarray:
+def triplanar_weights(n2: np.ndarray, cutoff: float | None = None) -> np.ndarray:
     """(N, 3) blend weights n_a^4 / sum_b n_b^4 from squared normals; all on z where the sum
-    is 0. A weight below TRIPLANAR_CUTOFF of the sum is 0, the others renormalized."""
+    is 0. A weight below `cutoff` (None: the shaders', TRIPLANAR_CUTOFF) of the sum is 0, the
+    others renormalized."""
+    cutoff = TRIPLANAR_CUTOFF if cutoff is None else cutoff
     w = n2 * n2
     total = w.sum(axis=1, keepdims=True)
     with np.errstate(invalid="ignore"):
-        w = np.where(w < TRIPLANAR_CUTOFF * total, 0.0, w)
+        w = np.where(w < cutoff * total, 0.0, w)
     total = w.sum(axis=1, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(total > 0.0, w / total, np.array([0.0, 0.0, 1.0]))
