@@ -3,6 +3,7 @@
 frame against the teapot's.
 
     .venv/bin/python tools/bench_meshes.py [--triangles 10000,100000,1000000] [--size 1920x1080] [--runs 3]
+    .venv/bin/python tools/bench_meshes.py --frame-only [--frames 9]   # only the frame against the teapot's
 
 Generates a subdivided sphere per triangle count (a PLY without normals, so vkhatch
 computes them), then times `load_mesh` in this process and `vkhatch render` as a new
@@ -45,8 +46,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--size", default="1920x1080")
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--frames", type=int, default=9, help="alternated whole frames per mesh (default 9)")
+    parser.add_argument(
+        "--frame-only", action="store_true", help="only the largest sphere's frame against the teapot's"
+    )
     args = parser.parse_args(argv)
     counts = [int(v) for v in args.triangles.split(",")]
+    if args.frame_only:
+        frame_against_teapot(sphere_with_triangles(max(counts)), args.size, args.frames)
+        return
     print(f"## vkhatch large meshes: PLY without normals, render at {args.size}, median of {args.runs} runs")
     print()
     print("| triangles | file MB | load_mesh s | vkhatch render s (new process) |")
@@ -85,6 +92,7 @@ def frame_against_teapot(mesh: trimesh.Trimesh, size: str, frames: int) -> None:
     list(renderers.values())[1].set_mesh(load_mesh(mesh))
     times: dict[str, list[float]] = {name: [] for name in renderers}
     raster: dict[str, list[float]] = {name: [] for name in renderers}
+    passes: dict[str, dict[str, list[float]]] = {name: {} for name in renderers}  # GPU ms by pass
     for r in renderers.values():
         r.render()
     for _ in range(frames):
@@ -94,6 +102,8 @@ def frame_against_teapot(mesh: trimesh.Trimesh, size: str, frames: int) -> None:
             r.render()
             times[name].append((time.perf_counter() - start) * 1000)
             raster[name].append(r.timings_ms["raster"])
+            for pass_name, ms in r.timings_ms.items():
+                passes[name].setdefault(pass_name, []).append(ms)
     big = list(renderers)[1]
     ratio = statistics.median(b / t for b, t in zip(times[big], times["teapot"], strict=True))
     print()
@@ -108,6 +118,16 @@ def frame_against_teapot(mesh: trimesh.Trimesh, size: str, frames: int) -> None:
     print(
         f"goal: {big} at most {FRAME_GOAL}x the teapot's frame: {ratio:.2f}x ({'met' if ratio <= FRAME_GOAL else 'not met'})"
     )
+    print()
+    print("Where the difference goes (GPU timestamps per pass, medians):")
+    print()
+    print(f"| pass | teapot ms | {big} ms | difference ms |")
+    print("|---|---:|---:|---:|")
+    for pass_name in passes[big]:
+        small, large = (statistics.median(passes[name].get(pass_name, [0.0])) for name in ("teapot", big))
+        print(f"| {pass_name} | {small:.1f} | {large:.1f} | {large - small:+.1f} |")
+    whole = [statistics.median(times[name]) for name in ("teapot", big)]
+    print(f"| whole frame (host) | {whole[0]:.1f} | {whole[1]:.1f} | {whole[1] - whole[0]:+.1f} |")
     for r in renderers.values():
         r.close()
 
