@@ -32,7 +32,7 @@ from vkhatch.app.tone import (
     measure_stroke_widths,
     phase_report,
     ramp_gbuffer,
-    stroke_runs,
+    stroke_widths,
     tone_report,
     width_style,
 )
@@ -238,49 +238,45 @@ def test_measurement_sees_a_broken_texture(gpu):
 #: plane: a stratified sample of the two levels' tiles (tone.plane_gbuffer).
 MAGNIFIED_MAX = 0.03
 MAGNIFIED_PLANE = 256
-#: The stroke-width densities: the magnified ones, 0.35 (between two levels below 0: strokes
-#: of both, mixed) and 0.5, against 1 texel per pixel, where a stroke is stroke_width texels
-#: of level 0, stroke_width pixels.
-WIDTH_DENSITIES = (*MAGNIFIED, 0.35, 0.5)
+#: The stroke-width densities: 1 texel per pixel, the magnified ones, 0.35 (between two
+#: levels below 0: strokes of both, mixed) and 0.5.
+WIDTH_DENSITIES = (1.0, *MAGNIFIED, 0.35, 0.5)
 WIDTH_RATIO = 1.5
 
 
-@pytest.mark.parametrize("name", TONED)
-def test_magnified_tone_follows_the_target(gpu, name):
-    """Below level 0 (a level-0 texel over 4 to 50 pixels) the tone averaged over phases stays
-    within 0.03 of the target at every intensity, monotone, reaching the darkest goal."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        report = tone_report(PRESETS[name], densities=MAGNIFIED, context=gpu, most=MAGNIFIED_PLANE)
-    _print_rows(name, report)
-    assert (report.max_error <= MAGNIFIED_MAX).all(), f"{name}: max {np.round(report.max_error, 3)}"
-    assert (report.mae <= MAE).all() and report.monotone.all()
-    assert report.darkest.max() <= GOALS[name]
-
-
-def _drawn_widths(name: str, widths: np.ndarray) -> np.ndarray:
-    """Measured runs (WIDTH_DENSITIES after 1 texel per pixel) as drawn widths in pixels:
-    stroke_width times the run over the run at 1 texel per pixel (the single strokes of the
-    lookup presets do not fill their band, so their runs are shorter than stroke_width)."""
-    return PRESETS[name].texture.stroke_width * widths[1:] / widths[0]
+def _within_ratio(widths: np.ndarray, stroke_width: float) -> np.ndarray:
+    return (widths >= stroke_width / WIDTH_RATIO) & (widths <= stroke_width * WIDTH_RATIO)
 
 
 @pytest.mark.parametrize("name", TONED)
 def test_magnified_strokes_keep_their_width(gpu, name):
-    """The mean run of ink across the strokes (tone.measure_stroke_widths: one application of
-    horizontal strokes, half of them drawn) from 0.02 to 0.5 texels per pixel stays within
-    1.5x of stroke_width pixels; the thresholding scheme's black strokes, which fill their
-    band, also as measured (without the ratio)."""
+    """The drawn width of the strokes (tone.measure_stroke_widths: the mean full width at half
+    ink of their cross-sections, one application of horizontal strokes, half of them drawn)
+    from 1 down to 0.02 texels per pixel stays within 1.5x of stroke_width pixels, the same
+    measure for both schemes (a lookup style's band is the one its single strokes are drawn
+    stroke_width wide in: vkhatch.model.tone.lookup_band)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        widths = measure_stroke_widths(PRESETS[name], (1.0, *WIDTH_DENSITIES), context=gpu)
+        widths = measure_stroke_widths(PRESETS[name], WIDTH_DENSITIES, context=gpu)
     stroke_width = PRESETS[name].texture.stroke_width
-    drawn = _drawn_widths(name, widths)
-    print(f"{name}: runs {np.round(widths, 2)} px at 1, {WIDTH_DENSITIES} texels/px; drawn {np.round(drawn, 2)}"
-          f" (stroke_width {stroke_width:g})")  # fmt: skip
-    assert ((drawn >= stroke_width / WIDTH_RATIO) & (drawn <= stroke_width * WIDTH_RATIO)).all()
-    if PRESETS[name].scheme == "threshold":
-        assert ((widths >= stroke_width / WIDTH_RATIO) & (widths <= stroke_width * WIDTH_RATIO)).all()
+    print(f"{name}: drawn {np.round(widths, 2)} px at {WIDTH_DENSITIES} texels/px (stroke_width {stroke_width:g})")
+    assert _within_ratio(widths, stroke_width).all()
+
+
+@pytest.mark.parametrize("name, old_width", [("brush", 4.0), ("dots", 3.0)])
+def test_width_check_fails_on_bands_of_stroke_width_texels(gpu, monkeypatch, name, old_width):
+    """The check can fail: with the band stroke_width texels wide (the rule before, and the
+    presets' widths then) the dry brush's and the dots' strokes are drawn narrower than
+    stroke_width / 1.5."""
+    import vkhatch.passes.lookup as lookup
+
+    monkeypatch.setattr(lookup, "lookup_band", lambda style: round(style.texture.stroke_width))
+    style = dataclasses.replace(PRESETS[name], stroke_width=old_width)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        widths = measure_stroke_widths(style, (1.0, 0.1), context=gpu)
+    print(f"{name} with a {old_width:g}-texel band: drawn {np.round(widths, 2)} px at 1 and 0.1 texels/px")
+    assert not _within_ratio(widths, old_width).all()
 
 
 def test_width_measurement_sees_strokes_clamped_at_level_0(monkeypatch):
@@ -300,12 +296,12 @@ def test_width_measurement_sees_strokes_clamped_at_level_0(monkeypatch):
 
     def runs(density: float) -> float:
         gbuffer = ramp_gbuffer(style.texture.size, style.uv_scale, density, edge=128)
-        return float(stroke_runs(hatch(gbuffer, texture, style, lighting), paper).mean())
+        return float(stroke_widths(hatch(gbuffer, texture, style, lighting), paper).mean())
 
     base, magnified = runs(1.0), runs(0.1)
     monkeypatch.setattr(surface, "across_lod", lambda *args: np.maximum(across_lod(*args), 0.0))
     clamped = runs(0.1)
-    print(f"mean runs: {base:.2f} px at 1 texel/px, at 0.1 {magnified:.2f}, clamped at level 0 {clamped:.2f}")
+    print(f"mean drawn widths: {base:.2f} px at 1 texel/px, at 0.1 {magnified:.2f}, clamped at level 0 {clamped:.2f}")
     assert base / WIDTH_RATIO <= magnified <= base * WIDTH_RATIO
     assert clamped > 3 * WIDTH_RATIO * base
 

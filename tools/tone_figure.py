@@ -111,8 +111,8 @@ def main() -> None:
 
 def magnified_table(phases) -> None:
     """Below level 0: per preset and density, the largest tone error averaged over phases / at
-    the worst phase, and the drawn stroke width (stroke_width times the mean run of ink over
-    the run at 1 texel per pixel)."""
+    the worst phase, and the drawn stroke width (`measure_stroke_widths`: the mean full width
+    at half ink of the strokes' cross-sections)."""
     names = [name for name, style in PRESETS.items() if style.draws_hatching]
     densities = (*tone.MAGNIFIED, 0.5)
     rows = {}
@@ -127,7 +127,7 @@ def magnified_table(phases) -> None:
             at_phase = [phase_report(style, (d,), phases=phases, context=ctx, most=m).max_error[0]
                         for d, m in zip(densities, most, strict=True)]  # fmt: skip
             runs = tone.measure_stroke_widths(style, (1.0, *densities), context=ctx)
-            rows[name] = (averaged, at_phase, style.texture.stroke_width * runs[1:] / runs[0])
+            rows[name] = (averaged, at_phase, runs[1:])
     print("| preset | " + " | ".join(f"{d:g} texels/px" for d in densities) + " | stroke_width |")
     print("|---|" + "---:|" * (len(densities) + 1))
     for name, (averaged, at_phase, drawn) in rows.items():

@@ -34,6 +34,7 @@ from vkhatch.model.effects import MAGNIFY_LEVELS
 from vkhatch.model.style import Application, HatchingStyle
 from vkhatch.model.tone import LUMINANCE, target_tone
 from vkhatch.rendering.renderer import Renderer
+from vkhatch.textures.stroke_profile import cross_widths
 
 __all__ = [
     "DENSITIES",
@@ -51,7 +52,7 @@ __all__ = [
     "measure_tones",
     "phase_report",
     "plane_gbuffer",
-    "stroke_runs",
+    "stroke_widths",
     "tone_report",
 ]
 
@@ -296,8 +297,6 @@ def lod_steps(tones: np.ndarray) -> np.ndarray:
 #: The stroke-width plane (pixels a side) and the intensity it is lit at: half the strokes drawn.
 WIDTH_EDGE = 256
 WIDTH_INTENSITY = 0.5
-#: A pixel darker than this part of the paper's luminance is on a stroke.
-INKED = 0.75
 
 
 def ramp_gbuffer(texture_size: int, uv_scale: float, density: float, edge: int = WIDTH_EDGE) -> dict:
@@ -318,14 +317,12 @@ def ramp_gbuffer(texture_size: int, uv_scale: float, density: float, edge: int =
     }
 
 
-def stroke_runs(picture: np.ndarray, paper: float) -> np.ndarray:
-    """Lengths (pixels) of the runs of inked pixels (luminance below INKED times the paper's
-    `paper`) down the columns of an RGB picture in [0, 1]: the widths of horizontal strokes."""
+def stroke_widths(picture: np.ndarray, paper: float) -> np.ndarray:
+    """Drawn widths (pixels) of the horizontal strokes' cross-sections down the columns of an
+    RGB picture in [0, 1] on paper of luminance `paper`: the full width at half ink of each
+    (vkhatch.textures.stroke_profile.cross_widths, ink = 1 - luminance / paper)."""
     luminance = np.tensordot(picture[..., :3], LUMINANCE, axes=([-1], [0])) / paper
-    inked = np.pad(luminance < INKED, ((1, 1), (0, 0))).astype(np.int8)
-    steps = np.diff(inked, axis=0)
-    starts, ends = np.nonzero(steps.T == 1), np.nonzero(steps.T == -1)
-    return (ends[1] - starts[1]).astype(np.float64)  # both in column-major order: pairs line up
+    return cross_widths(np.clip(1.0 - luminance, 0.0, None))
 
 
 def width_style(style: HatchingStyle) -> HatchingStyle:
@@ -335,7 +332,7 @@ def width_style(style: HatchingStyle) -> HatchingStyle:
 
 
 def measure_stroke_widths(style: HatchingStyle, densities, context=None, edge: int = WIDTH_EDGE) -> np.ndarray:
-    """Mean run of ink across the strokes (pixels) of the style's texture drawn on a ramp
+    """Mean drawn width (pixels, `stroke_widths`) of the style's strokes drawn on a ramp
     plane (`ramp_gbuffer`) at each density, lit at WIDTH_INTENSITY (`width_style`)."""
     style = width_style(style)
     paper = float(np.dot(style.colours.paper, LUMINANCE))
@@ -344,6 +341,6 @@ def measure_stroke_widths(style: HatchingStyle, densities, context=None, edge: i
         for density in densities:
             renderer.load_gbuffer(ramp_gbuffer(style.texture.size, style.uv_scale, density, edge))
             renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, WIDTH_INTENSITY, 0, 0, 0, 0]]))
-            runs = stroke_runs(renderer.render().astype(np.float64) / 255.0, paper)
-            widths.append(float(runs.mean()) if len(runs) else math.inf)
+            drawn = stroke_widths(renderer.render().astype(np.float64) / 255.0, paper)
+            widths.append(float(drawn.mean()) if len(drawn) else math.inf)
     return np.array(widths)

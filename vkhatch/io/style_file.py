@@ -9,7 +9,7 @@ A style file (all keys optional):
     ambient = 0.1
     scale = 1.5                       # stroke-texture repeats per mesh UV unit
     seed = 3
-    stroke_width = 3                  # texels on every mip level
+    stroke_width = 3                  # drawn width: pixels at one texel per pixel, every mip level
     coverage = 0.3                    # fraction one application covers at its darkest
     filter = "exact"                  # threshold scheme only: exact, hardware, nearest, bilinear, aniso
     antialias = "none"                # threshold scheme only: none, smooth

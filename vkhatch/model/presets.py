@@ -6,11 +6,14 @@ import dataclasses
 
 from vkhatch.errors import InputError
 from vkhatch.model.style import BrushStyle, HatchingStyle
-from vkhatch.model.tone import stroke_darkening, toned_style
+from vkhatch.model.tone import lookup_band, stroke_darkening, toned_style
 
-# Lookup strokes are wider (3-4 texels) so the single stroke's shape shows; the coarsest
-# level must stay at least 8 stroke widths wide, hence 5 levels (512 down to 32).
-_LOOKUP = dict(scheme="lookup", stroke_width=3.0, texture_levels=5)
+# Lookup strokes have wider bands (3-4 texels) so the single stroke's shape shows; the coarsest
+# level must stay at least 8 bands wide, hence 5 levels (512 down to 32). stroke_width is the
+# drawn width (vkhatch.model.tone.lookup_band): the pencils are drawn 2.6 pixels wide in a
+# 3-texel band, tapered ink 3.0 and charcoal 3.9 in 4, the dry brush's bristles 1.9 in 4 and
+# the dots 1.9 in 3.
+_LOOKUP = dict(scheme="lookup", stroke_width=2.6, texture_levels=5)
 #: Goals for the darkest tone: dark styles and light ones.
 DARK_GOAL, LIGHT_GOAL = 0.15, 0.35
 #: The presets held to DARK_GOAL; the others that hatch are held to LIGHT_GOAL.
@@ -23,8 +26,8 @@ def darkest_goal(name: str) -> float:
 
 
 #: Most coverage a lookup texture reaches on all its levels with its 3-texel stencil gap
-#: (the coarsest 32-texel level fills least), by stroke width.
-LOOKUP_MOST = {3.0: 0.32, 4.0: 0.40}
+#: (the coarsest 32-texel level fills least), by band (texels).
+LOOKUP_MOST = {3: 0.32, 4: 0.40}
 
 
 def _toned(goal: float, n: int = 4, **fields) -> HatchingStyle:
@@ -36,7 +39,7 @@ def _toned(goal: float, n: int = 4, **fields) -> HatchingStyle:
     style = HatchingStyle(**fields)
     floor = goal
     if style.hatching.scheme == "lookup":
-        most = LOOKUP_MOST[style.texture.stroke_width]
+        most = LOOKUP_MOST[lookup_band(style)]
         floor = max(goal, (1.0 - most * stroke_darkening(style)) ** n + 0.005)
     return toned_style(style, n, round(floor, 2))
 
@@ -46,14 +49,14 @@ PRESETS: dict[str, HatchingStyle] = {
     # 0.03 below the goal: at 0.02 one interval would end on the ambient 0.1, where every shadowed
     # pixel's intensity sits (a comparison float32 and float64 may decide differently).
     "pencil": _toned(LIGHT_GOAL - 0.03, 12, **_LOOKUP, strokes=("long_pencil", "short_pencil"), ink=(0.18, 0.18, 0.21)),
-    "ink": _toned(DARK_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("tapered_ink",), outline=True),
+    "ink": _toned(DARK_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 3.0}, strokes=("tapered_ink",), outline=True),
     "charcoal": _toned(
-        DARK_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)
+        DARK_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 3.9}, strokes=("charcoal",), ink=(0.05, 0.04, 0.04)
     ),
     "brush": _toned(
-        LIGHT_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 4.0}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)
+        LIGHT_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 1.9}, strokes=("dry_brush",), ink=(0.1, 0.08, 0.12)
     ),
-    "dots": _toned(LIGHT_GOAL - 0.02, 8, **_LOOKUP, strokes=("dotted",)),
+    "dots": _toned(LIGHT_GOAL - 0.02, 8, **{**_LOOKUP, "stroke_width": 1.9}, strokes=("dotted",)),
     # Uni-coloured strokes (glsl/brush.comp) painting the mesh without hatching: round dots
     # at three sizes, square tiles on a jittered grid with grout in the paper colour, long
     # oil strokes at three sizes with the surface showing between them.

@@ -5,12 +5,15 @@ really draws is vkhatch/app/tone.py."""
 from __future__ import annotations
 
 import dataclasses
+import functools
+from pathlib import Path
 
 import numpy as np
 
 from vkhatch.model.style import HatchingStyle, tone_applications
 from vkhatch.textures import load_stroke_image, single_stroke
 from vkhatch.textures.single_strokes import SINGLE_STROKE_KINDS
+from vkhatch.textures.stroke_profile import lookup_band_rows
 from vkhatch.textures.stroke_texture import MEAN_INK_DARKENING
 
 #: Rec. 709 luminance weights.
@@ -33,10 +36,38 @@ def stroke_darkening(style: HatchingStyle) -> float:
 
     ink = 1.0 - np.asarray(style.colours.ink, dtype=np.float64)
     darkening = []
-    for entry in style.hatching.strokes:
-        image = single_stroke(entry) if entry in SINGLE_STROKE_KINDS else load_stroke_image(entry)
+    for image in _single_stroke_images(style):
         darkening.append(float((((1.0 - image.astype(np.float64) / 255.0) * ink) @ LUMINANCE).mean()))
     return float(np.mean(darkening))
+
+
+def _single_stroke_images(style: HatchingStyle) -> list[np.ndarray]:
+    return [single_stroke(e) if e in SINGLE_STROKE_KINDS else load_stroke_image(e) for e in style.hatching.strokes]
+
+
+def lookup_band(style: HatchingStyle) -> int:
+    """The texels across a lookup style's stroke band: stroke_width is the width the single
+    strokes are drawn (vkhatch.textures.stroke_profile), and they draw only part of their
+    band, so the band is the one from round(stroke_width) to twice that in which they are
+    drawn nearest stroke_width wide, at most the generator's 1/8 of the coarsest level."""
+    texture = style.texture
+    widest = (texture.size >> (texture.levels - 1)) // 8
+    strokes = tuple((e, _mtime(e)) for e in style.hatching.strokes)
+    return _band_cached(strokes, texture.stroke_width, widest)
+
+
+def _mtime(entry: str) -> float:
+    """A stroke file's modification time (0 for a built-in stroke or a missing file, which
+    load_stroke_image then refuses in one line)."""
+    path = Path(entry)
+    return path.stat().st_mtime if entry not in SINGLE_STROKE_KINDS and path.is_file() else 0.0
+
+
+@functools.lru_cache(maxsize=64)
+def _band_cached(strokes: tuple, stroke_width: float, widest: int) -> int:
+    """lookup_band by the strokes and their files' times: restyling asks it twice a change."""
+    images = [single_stroke(e) if e in SINGLE_STROKE_KINDS else load_stroke_image(e) for e, _ in strokes]
+    return lookup_band_rows(images, stroke_width, widest)
 
 
 def needed_coverage(style: HatchingStyle, n: int | None = None, floor: float | None = None) -> float:

@@ -28,6 +28,7 @@ from vkhatch.graph.pass_interface import (
 )
 from vkhatch.graph.registry import register_pass
 from vkhatch.model.style import MAX_STROKE_KINDS, HatchingStyle
+from vkhatch.model.tone import lookup_band
 from vkhatch.passes.stroke import FUSED_LIGHTING, UV_MODE, StrokePass, level_texels
 from vkhatch.textures import (
     SINGLE_STROKE_KINDS,
@@ -43,7 +44,10 @@ SINGLE_STROKE_PAD = 2  # white texels around each single stroke: the shader clam
 
 
 def lookup_texture_params(style: HatchingStyle) -> dict:
-    return {**style.texture_params(), "kinds": len(style.hatching.strokes)}
+    """The lookup texture's arguments: its band is the one in which the style's single
+    strokes are drawn stroke_width wide (vkhatch.model.tone.lookup_band)."""
+    band = float(lookup_band(style))
+    return {**style.texture_params(), "stroke_width": band, "kinds": len(style.hatching.strokes)}
 
 
 def lookup_texture_for(style: HatchingStyle) -> StrokeLookupTexture:
