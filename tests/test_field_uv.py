@@ -19,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
 import seam_tone  # noqa: E402
 
 from vkhatch.errors import InputError
+from vkhatch.geometry import field_uv as field_uv_module
 from vkhatch.geometry.direction_field import direction_field, face_frames, weld
 from vkhatch.geometry.field_uv import field_uv
 from vkhatch.io.mesh_file import prepare_mesh
@@ -57,6 +58,35 @@ def face_gradients(positions: np.ndarray, faces: np.ndarray, uv: np.ndarray, nor
     double_area = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
     basis = np.cross(normal[:, None, :], opposite) / double_area[:, None, None]
     return np.einsum("fic,fia->fac", basis, uv)
+
+
+def border_jumps(uv: np.ndarray, patch: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """|UV jump| (N, 2) between the corners of two patches on one mesh vertex."""
+    u, vertex, owner = uv.reshape(-1, 2), faces.ravel(), np.repeat(patch, 3)
+    order = np.lexsort((owner, vertex))
+    vertex, owner, u = vertex[order], owner[order], u[order]
+    border = (vertex[1:] == vertex[:-1]) & (owner[1:] != owner[:-1])
+    return np.abs(u[1:] - u[:-1])[border]
+
+
+def test_patch_offsets_let_strokes_run_on_across_the_borders(monkeypatch):
+    """Each patch's offset makes its UVs meet its neighbours' along a spanning tree of the
+    patches (field_uv.matched_offsets): at the median border vertex the two patches' UVs
+    agree to about a fiftieth of a texture tile (a UV unit), where random offsets (the rule
+    before) leave them a third of a tile apart; only borders closing a loop keep a jump."""
+    data = prepare_mesh(lumpy_blob())
+    welded = weld(data.vertices)
+    extent = float(np.max(data.bounds[1] - data.bounds[0]))
+    frames, field = face_frames(welded, extent), direction_field(welded, extent)
+    matched = border_jumps(*field_uv(welded, frames, field, extent), welded.faces)
+    monkeypatch.setattr(field_uv_module, "matched_offsets",
+                        lambda uv, patch, *_: np.random.default_rng(0).random((int(patch.max()) + 2, 2)))  # fmt: skip
+    random = border_jumps(*field_uv(welded, frames, field, extent), welded.faces)
+    print(f"median |jump| at {len(matched)} border vertices: matched {np.round(np.median(matched, axis=0), 4)}, "
+          f"random {np.round(np.median(random, axis=0), 4)} (UV units)")  # fmt: skip
+    assert len(matched) > 100
+    assert (np.median(matched, axis=0) < 0.04).all()
+    assert (np.median(random, axis=0) > 0.2).all()
 
 
 def test_field_uv_gradients_follow_the_field_at_the_box_density():

@@ -3,7 +3,7 @@
 encoding overlap, and batch throughput (one process, a local pool, Ray).
 
     .venv/bin/python tools/bench_animation.py [--size 480x320] [--frames 25] [--meshes 50]
-        [--batch-size 512x512] [--skip-flicker] [--skip-batch] [--skip-ray]
+        [--batch-size 512x512] [--seeds 1] [--skip-flicker] [--skip-speeds] [--skip-batch] [--skip-ray]
 
 Flicker: the mean absolute difference between consecutive frames (grey levels 0-255 over
 every pixel), for each preset and for the plain shading of the same G-buffer (intensity
@@ -176,35 +176,49 @@ def motions(mesh, size: tuple[int, int], frames: int) -> dict[str, list[tuple[Ca
     }
 
 
-def flicker(size: tuple[int, int], frames: int, names: list[str]) -> tuple[str, list[str]]:
+def flicker(size: tuple[int, int], frames: int, names: list[str], seeds: int = 1) -> tuple[str, list[str]]:
+    """The flicker table's rows. With `seeds` > 1 each style is drawn with the texture seeds
+    0 .. seeds - 1 and each cell is the mean over the seeds of the median over the frame
+    pairs (one seed's strokes fall where they fall: the medians of two seeds differ by a
+    few per cent), followed by a row of the seeds' standard deviations."""
     mesh = load_mesh(None)
     rows = []
     with Renderer(size) as renderer:
         device = renderer.ctx.device_info.line()
         renderer.set_mesh(mesh)
         for motion, sequence in motions(mesh, size, frames).items():
-            styles: dict[str, list[np.ndarray]] = {name: [] for name in names}
-            styles[CONTROL] = []
+            drawn = [(name, seed) for name in names for seed in range(seeds)]
+            styles: dict = {key: [] for key in drawn}
+            styles[CONTROL, 0] = []
             shading: list[np.ndarray] = []
             views: list[View] = []
             cycles = None
             for camera, lights in sequence:
                 renderer.set_camera(camera)
                 renderer.set_lights(lights)
-                for name in names:
-                    styles[name].append(grey(renderer.render(style=STYLES[name])))
+                for name, seed in drawn:
+                    style = STYLES[name] if seed == 0 else dataclasses.replace(STYLES[name], seed=seed)
+                    styles[name, seed].append(grey(renderer.render(style=style)))
                 shading.append(plain_shading(renderer))  # the G-buffer and lights of this frame
                 views.append(view_of(renderer))
                 cycles = cycles or stripes_period(renderer)
-                styles[CONTROL].append(attached_stripes(renderer, cycles))
+                styles[CONTROL, 0].append(attached_stripes(renderer, cycles))
             shade = {key: statistics.median(d) for key, d in differences(shading, views).items()}
             rows.append(
                 f"| {motion} | plain shading | " + " | ".join(f"{v:.2f} | 1.00x" for v in shade.values()) + " |"
             )
-            for name, pictures in styles.items():
-                measured = {key: statistics.median(d) for key, d in differences(pictures, views).items()}
+            for name in [*names, CONTROL]:
+                runs = [
+                    {key: statistics.median(d) for key, d in differences(pictures, views).items()}
+                    for (style, _), pictures in styles.items()
+                    if style == name
+                ]
+                measured = {key: statistics.mean(run[key] for run in runs) for key in shade}
                 cells = [f"{measured[key]:.2f} | {measured[key] / shade[key]:.2f}x" for key in shade]
                 rows.append(f"| {motion} | {name} | " + " | ".join(cells) + " |")
+                if len(runs) > 1:
+                    spread = [f"{statistics.stdev(run[key] for run in runs):.2f} | " for key in shade]
+                    rows.append(f"| {motion} | {name}: sd over {len(runs)} seeds | " + " | ".join(spread) + " |")
     return device, rows
 
 
@@ -338,7 +352,9 @@ def main() -> int:
     parser.add_argument("--meshes", type=int, default=50)
     parser.add_argument("--batch-size", type=parse_size, default=(512, 512))
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--seeds", type=int, default=1, help="flicker: texture seeds per style (mean, sd)")
     parser.add_argument("--skip-flicker", action="store_true")
+    parser.add_argument("--skip-speeds", action="store_true")
     parser.add_argument("--skip-overlap", action="store_true")
     parser.add_argument("--skip-batch", action="store_true")
     parser.add_argument("--skip-ray", action="store_true")
@@ -359,16 +375,19 @@ def main() -> int:
         print(
             f"Flicker: the teapot at {w}x{h}, {args.frames} frames per motion; mean |frame-to-frame difference| "
             f"in grey levels (0-255) over every pixel, median over the {args.frames - 1} pairs; "
-            f"tone: after a {BOX}x{BOX} box filter.\n"
+            f"tone: after a {BOX}x{BOX} box filter"
+            + (f"; mean over texture seeds 0-{args.seeds - 1} of those medians" if args.seeds > 1 else "")
+            + ".\n"
         )
         print(
             "| motion | style | pixels | / shading | tone | / shading | tracked pixels | / shading "
             "| tracked tone | / shading |"
         )
         print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
-        for row in flicker(args.size, args.frames, names)[1]:
+        for row in flicker(args.size, args.frames, names, args.seeds)[1]:
             print(row)
         print()
+    if not args.skip_flicker and not args.skip_speeds:
         print(
             f"Tracked tone change per frame pair (grey levels; x: / shading) of a camera orbit at three speeds, "
             f"{args.speed_frames} frames each:\n"

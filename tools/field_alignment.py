@@ -11,9 +11,11 @@ u, no outlines), once per parametrization. From each picture the image structure
 (gradients of the picture smoothed over 1 px, their outer products over 3 px) gives the
 strokes' direction at each pixel (across the dominant gradient). The field is projected
 independently: each pixel's object-space position (the G-buffer's object_position) finds
-its nearest face, whose field direction is projected through the camera. The angle between
-the two is taken modulo 90 degrees (the field's four directions: either of its crossing
-directions counts), 0 to 45 (22.5 for strokes that ignore the field), and its median is
+its nearest face, whose field direction and its crossing partner are each projected through
+the camera (on a foreshortened surface they are not at right angles on screen). The angle
+between the strokes and the nearer of the two (either of the field's crossing directions
+counts), 0 to 45 where they are at right angles (22.5 for strokes that ignore the field), and
+its median is
 printed over the pixels where the field's anisotropy is high (the curvature itself asks for
 a direction coherently: the quarter of the mesh's faces where the smoothed field's magnitude
 is largest) and the structure is clear (coherence >= 0.5), well
@@ -58,8 +60,10 @@ def stroke_angles(picture: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def projected_field(mesh: MeshData, gbuffer: dict, renderer: Renderer) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(covered pixels (N, 2) rows and columns, field angle in image coordinates (N,), whether the
-    pixel's face is among the mesh's most anisotropic quarter (N,))."""
+    """(covered pixels (N, 2) rows and columns, the angles in image coordinates of the field's
+    two crossing directions (N, 2), each projected on its own (on a foreshortened surface they
+    are not at right angles on screen), whether the pixel's face is among the mesh's most
+    anisotropic quarter (N,))."""
     data = field_data(mesh)
     covered = gbuffer["normal"][..., 3] > 0.5
     inner = ndimage.binary_erosion(covered, iterations=4)
@@ -69,6 +73,9 @@ def projected_field(mesh: MeshData, gbuffer: dict, renderer: Renderer) -> tuple[
     centroids = mesh.world_positions.reshape(-1, 3, 3).mean(axis=1)
     _, face = cKDTree(centroids).query(local)
     direction = data.direction[face].astype(np.float64)
+    triangles = mesh.world_positions.reshape(-1, 3, 3)[face]
+    normal = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-30)
     camera = renderer.scene_plan.camera
     view = camera.view_matrix()
     projection = camera.projection_matrix(renderer.width / renderer.height)
@@ -79,9 +86,12 @@ def projected_field(mesh: MeshData, gbuffer: dict, renderer: Renderer) -> tuple[
         ndc = clip[:, :2] / clip[:, 3:4]
         return np.stack([(ndc[:, 0] + 1) / 2 * renderer.width, (ndc[:, 1] + 1) / 2 * renderer.height], axis=1)
 
-    step = to_pixels(local + size * direction) - to_pixels(local - size * direction)
+    angles = []
+    for along in (direction, np.cross(normal, direction)):
+        step = to_pixels(local + size * along) - to_pixels(local - size * along)
+        angles.append(np.arctan2(step[:, 1], step[:, 0]))
     keep = np.linalg.norm(direction, axis=1) > 0
-    angle = np.arctan2(step[:, 1], step[:, 0])
+    angle = np.stack(angles, axis=1)
     high = data.anisotropy[face] >= np.percentile(data.anisotropy[data.patch >= 0], HIGH_ANISOTROPY)
     return np.stack([rows, cols], axis=1)[keep], angle[keep], high[keep]
 
@@ -90,6 +100,14 @@ def quarter_turn_difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Degrees between two direction angles modulo 90: 0 to 45."""
     d = np.degrees(a - b) % 90.0
     return np.minimum(d, 90.0 - d)
+
+
+def field_difference(a: np.ndarray, field: np.ndarray) -> np.ndarray:
+    """Degrees between stroke angles (N,) and the nearer of the field's two projected
+    directions (N, 2), each modulo 180 (a line's two ends): 0 to 90; 0 to 45 where the two
+    are at right angles on screen."""
+    d = np.degrees(a[:, None] - field) % 180.0
+    return np.minimum(d, 180.0 - d).min(axis=1)
 
 
 def measure(mesh: MeshData, mode: str, size: tuple[int, int], save: Path | None) -> tuple[float, float, float, int]:
@@ -108,7 +126,7 @@ def measure(mesh: MeshData, mode: str, size: tuple[int, int], save: Path | None)
     strokes, coherence = stroke_angles(picture)
     at = strokes[pixels[:, 0], pixels[:, 1]]
     clear = coherence[pixels[:, 0], pixels[:, 1]] >= CLEAR
-    difference = quarter_turn_difference(at, field_angle)
+    difference = field_difference(at, field_angle)
     high = clear & anisotropic
     overall = float(np.median(difference[clear])) if clear.any() else float("nan")
     own = float("nan")  # against the UVs' own stroke direction: what the measure itself misses
@@ -130,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
     if not paths:
         print("no meshes: give some, or put the shared meshes at", SHARED, file=sys.stderr)
         return 1
-    print("median angle (degrees, modulo 90) between drawn strokes and the projected field;")
+    print("median angle (degrees) between drawn strokes and the nearer of the projected field's two directions;")
     print("anisotropic: the most anisotropic quarter of the faces (pixels), all: every clear pixel;")
     print("own UVs: against the parametrization's own stroke direction (the measure's floor; mesh UVs only)")
     print(f"{'mesh':<18} {'uv':<6} {'anisotropic':>11} {'all':>6} {'own UVs':>8} {'pixels':>7}")

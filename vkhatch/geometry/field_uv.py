@@ -6,11 +6,14 @@ creases cut, of seeds about PATCH extents apart); the field is combed over each 
 (one of its four directions chosen per face, turning least from the face it was reached
 from on a shortest-path tree, so neighbouring patches agree), and in each patch u, v are the
 least-squares potentials whose gradients are the combed direction and its right-angle
-partner, at the box projection's density (BOX_PROJECTION_REPEATS per largest extent): one
-sparse solve over the cut mesh, whose vertices are split along the patch borders. Strokes
-follow the field inside each patch and are cut at its border (the soup has UVs per corner,
-so a border needs no shader change); each patch gets its own offset so that borders do not
-line the strokes up.
+partner, at the box projection's density (BOX_PROJECTION_REPEATS
+per largest extent): one sparse solve over the cut mesh, whose vertices are split along the
+patch borders. Strokes follow the field inside each patch (the soup has UVs per corner, so a
+border needs no shader change). Each patch's offset is chosen so that its UVs meet its
+neighbours' where the patches join along a spanning tree of their adjacency
+(`matched_offsets`): there the strokes run on across the border instead of ending at it (the
+ends flickered as the view moves), and only borders that close a loop of patches (around a
+body or a handle) cut them.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ if TYPE_CHECKING:
 
 PATCH = 0.15  # seed spacing, a fraction of the largest extent (0.25 fitted the bunny's field 3 degrees worse)
 REGULARIZATION = 1e-6  # pulls each patch's potentials toward 0 (fixes their free constants)
+MATCH_AGREEMENT = 0.7  # two patches' UVs are matched at a vertex where their combed directions agree this well
 
 
 def face_graph(welded: Welded, frames: FaceFrames, extent: float) -> tuple[sp.csr_matrix, np.ndarray]:
@@ -155,6 +159,64 @@ def field_uv(welded: Welded, frames: FaceFrames, field: DirectionField, extent: 
         flux = np.einsum("f,fic,fc->fi", weight * repeats, basis, direction)
         rhs = np.bincount(cut.ravel(), flux.ravel(), unknowns)
         uv[..., axis] = factors.solve(rhs)[cut]
-    offset = np.random.default_rng(0).random((int(patch.max(initial=-1)) + 2, 2))
-    uv += offset[patch + 1][:, None, :]
+    uv += matched_offsets(uv, patch, cut, welded.faces, combed)[patch + 1][:, None, :]
     return uv, patch
+
+
+def matched_offsets(
+    uv: np.ndarray, patch: np.ndarray, cut: np.ndarray, faces: np.ndarray, combed: np.ndarray
+) -> np.ndarray:
+    """(P + 1, 2): each patch's offset (row 0: faces without a patch, offset 0). Two patches
+    join where their cut vertices share a mesh vertex and their combed directions agree
+    (MATCH_AGREEMENT); along a maximum spanning tree of those joins (weighted by the shared
+    vertices) each patch's offset makes its UVs meet its parent's on average over their
+    shared vertices. A tree's root keeps a random offset. A join off the tree closes a loop
+    of patches, around which the UVs need not return to themselves (around a body the
+    strokes' spacing does not divide its girth): its border keeps the mismatch."""
+    import scipy.sparse as sp
+    import scipy.sparse.csgraph as csgraph
+
+    count = int(patch.max(initial=-1)) + 1
+    offsets = np.random.default_rng(0).random((count, 2))
+    used = np.repeat(patch >= 0, 3)
+    cut_of, vertex_of, face_of = cut.ravel()[used], faces.ravel()[used], np.repeat(np.arange(len(patch)), 3)[used]
+    unknowns = int(cut.max()) + 1
+    cut_uv = np.zeros((unknowns, 2))
+    cut_uv[cut_of] = uv.reshape(-1, 2)[used]
+    cut_patch = np.full(unknowns, -1)
+    cut_patch[cut_of] = patch[face_of]
+    cut_vertex = np.full(unknowns, -1)
+    cut_vertex[cut_of] = vertex_of
+    cut_direction = np.zeros((unknowns, 3))
+    np.add.at(cut_direction, cut_of, combed[face_of])
+    # Pairs of cut vertices on one mesh vertex in two patches: sort by vertex, pair neighbours in the order.
+    order = np.argsort(cut_vertex, kind="stable")
+    order = order[cut_vertex[order] >= 0]
+    same = cut_vertex[order[1:]] == cut_vertex[order[:-1]]
+    a, b = order[:-1][same], order[1:][same]
+    norm = np.linalg.norm(cut_direction, axis=1) + 1e-30
+    agree = np.einsum("ic,ic->i", cut_direction[a], cut_direction[b]) / (norm[a] * norm[b]) > MATCH_AGREEMENT
+    a, b = a[agree], b[agree]
+    if len(a) == 0:
+        return np.vstack([np.zeros((1, 2)), offsets])
+    pa, pb = cut_patch[a], cut_patch[b]
+    # Per pair of patches: how many vertices they share that way and their mean jump b - a.
+    forward = pa < pb
+    lo, hi = np.where(forward, pa, pb), np.where(forward, pb, pa)
+    jump = np.where(forward[:, None], cut_uv[b] - cut_uv[a], cut_uv[a] - cut_uv[b])  # uv_hi - uv_lo
+    key = lo * count + hi
+    keys, inverse, shared = np.unique(key, return_inverse=True, return_counts=True)
+    mean_jump = np.stack([np.bincount(inverse, jump[:, k]) for k in range(2)], axis=1) / shared[:, None]
+    lo_k, hi_k = keys // count, keys % count
+    tree = csgraph.minimum_spanning_tree(sp.csr_matrix((1.0 / shared, (lo_k, hi_k)), shape=(count, count)))
+    step = dict(zip(zip(lo_k.tolist(), hi_k.tolist(), strict=True), mean_jump, strict=True))
+    components, label = csgraph.connected_components(tree, directed=False)
+    for c in range(components):
+        root = int(np.flatnonzero(label == c)[0])
+        order, predecessor = csgraph.breadth_first_order(tree, root, directed=False)
+        for node in order[1:]:
+            parent = int(predecessor[node])
+            # uv_node + o_node = uv_parent + o_parent at their border
+            d = step[(parent, int(node))] if parent < node else -step[(int(node), parent)]
+            offsets[node] = offsets[parent] - d
+    return np.vstack([np.zeros((1, 2)), offsets])
