@@ -306,6 +306,28 @@ def test_width_measurement_sees_strokes_clamped_at_level_0(monkeypatch):
     assert clamped > 3 * WIDTH_RATIO * base
 
 
+@pytest.mark.parametrize("name", ["ink", "dots"])
+def test_twin_draws_lookup_strokes_stroke_width_wide(name):
+    """The float64 lookup twin draws the same widths (the band lookup_texture_for picks for
+    stroke_width): within 1.5x of stroke_width at 1 and 0.1 texels per pixel, as the GPU."""
+    from vkhatch.model.light import Lighting
+    from vkhatch.model.tone import LUMINANCE
+    from vkhatch.passes.lookup import lookup_texture_for, single_strokes_for
+    from vkhatch.reference.lookup import lookup_hatch
+
+    style = width_style(PRESETS[name])
+    texture, singles = lookup_texture_for(style), single_strokes_for(style)
+    paper = float(np.dot(style.colours.paper, LUMINANCE))
+    lighting = Lighting(np.array([[0.0, 0.0, 1.0, 0.5, 0, 0, 0, 0]]))
+    widths = []
+    for density in (1.0, 0.1):
+        gbuffer = ramp_gbuffer(style.texture.size, style.uv_scale, density, edge=128)
+        widths.append(float(stroke_widths(lookup_hatch(gbuffer, texture, singles, style, lighting), paper).mean()))
+    stroke_width = style.texture.stroke_width
+    print(f"{name} twin: drawn {np.round(widths, 2)} px at 1 and 0.1 texels/px (stroke_width {stroke_width:g})")
+    assert _within_ratio(np.array(widths), stroke_width).all()
+
+
 def _print_rows(name, report):
     for density, mae, worst, darkest in zip(report.densities, report.mae, report.max_error, report.darkest,
                                             strict=True):  # fmt: skip
