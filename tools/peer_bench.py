@@ -2,49 +2,53 @@
 """vkhatch against a peer on the same CPU: three.js's toon hatching material
 (ToonShaderHatching, examples/jsm/shaders/ToonShader.js) in headless Chromium on
 SwiftShader (software WebGL), drawing vkhatch's own teapot triangles from vkhatch's camera
-and light at the same size, interleaved in one run with vkhatch (lavapipe).
+under its lights at the same size, interleaved in one run with vkhatch (lavapipe).
 
-    .venv/bin/python tools/peer_bench.py [--three DIR] [--rounds 5] [--frames 10] [--size 1920x1080]
-                                         [--pictures DIR]
+    .venv/bin/python tools/peer_bench.py [--three DIR] [--rounds 6] [--frames 8] [--size 1920x1080]
+                                         [--device NAME] [--pictures DIR]
 
 three.js is not a dependency of vkhatch: install it once into a cache outside the repository
-(`npm install --prefix ~/.cache/vkhatch-peer three`, the default --three is
-~/.cache/vkhatch-peer/node_modules/three) or pass --three DIR (an unpacked `three` package).
-Needs Debian's chromium and chromium-driver, and selenium (the viewer's browser tests use
-them too). The page is served from 127.0.0.1 by this script: nothing else is fetched.
+(`npm install --prefix ~/.cache/vkhatch-peer three`; that is the default --three, its
+node_modules/three) or pass --three DIR (an unpacked `three` package). Needs Debian's
+chromium and chromium-driver, and selenium (the viewer's browser tests use them too). The
+page is served from 127.0.0.1 by this script: nothing else is fetched.
 
-What is measured, in rounds (each round: the peer's frames, then vkhatch's, back to back;
-the ratios are medians of per-round ratios of medians, so a round that the shared machine
-slows down slows both sides of its ratio):
+What is measured. Each iteration draws the peer's frames, then one frame of each vkhatch
+row, back to back; each ratio is the median of per-iteration ratios (a moment when the
+shared machine is slow slows both sides of its ratio), and the spread is that of the
+rounds' medians (`--frames` iterations a round).
 
 - peer frame: one `renderer.render()` of the teapot (9,216 triangles, both sides drawn, as
-  vkhatch draws this mesh, which is not closed) into the 1920x1080 canvas, the light direction
-  alternating between two lights frame to frame, then `gl.readPixels` of one pixel. The read
-  is what makes the time honest: WebGL calls only queue commands for Chromium's GPU process,
-  and a read into JavaScript memory waits until every queued command, the draw included, has
-  run (ANGLE submits the frame to SwiftShader and waits for its queue). The timer is
-  `performance.now()` around the frame in the page. Limitations: the page never yields to the
-  event loop between frames, so Chromium's compositor never presents the canvas: the time
-  holds no compositing nor presentation (a browser showing it pays more); the IPC to the GPU
-  process is included. A second row reads the whole picture back (as vkhatch's frames do, into
-  NumPy), for reference.
+  vkhatch draws this mesh, which is not closed) into the 1920x1080 canvas, the light
+  alternating between two directions frame to frame, then `gl.readPixels` of one pixel. The
+  read is what makes the time honest: WebGL calls only queue commands for Chromium's GPU
+  process, and a read into JavaScript memory waits until every queued command, the draw
+  included, has run (ANGLE submits the frame to SwiftShader and waits for it). The timer is
+  `performance.now()` around the frame, in the page. Limitations: Chromium's compositor is
+  left out. The peer's frames of an iteration run in one task of the page, and the browser
+  composites the canvas only after the task, outside the timings (a browser showing every
+  frame pays that too); vkhatch's next frame runs while it does, so vkhatch's first frame
+  after the peer's is drawn and not kept (it measured 1.4x slower than the next one). The IPC
+  to the GPU process and three.js's own work per frame are included.
+- peer frame, whole picture read back: the same with the whole picture read into JavaScript,
+  as vkhatch's frames end with the picture in a NumPy array; for reference.
 - vkhatch, the peer's look: the `hatch` preset without outlines (four threshold hatching
-  layers over the tone, no lines: what ToonShaderHatching draws, with strokes on the surface
-  instead of screen-space diagonals). Its light change (compute passes and readback, the
-  G-buffer kept, as tools/bench.py's "light change" row) and its whole frame (rasterized again).
+  layers over the tone and no lines, as ToonShaderHatching; its strokes lie on the surface,
+  the peer's are screen-space diagonals one pixel wide). Its light change (compute passes and
+  readback, the G-buffer kept: tools/bench.py's "light change" row) and its whole frame
+  (rasterized again). Host wall clock: submit, wait, readback to an RGB array.
 - vkhatch, the default preset (`hatch`, with outlines): light change and whole frame.
 
-A light change is the comparison the goals use: after the light moves, the peer must draw
-its whole frame again, while vkhatch re-runs only its compute passes. Host wall clock for
-vkhatch (submit, wait, readback to an RGB array), as tools/bench.py's host rows.
+The goals (issue 22) compare light changes: after the light moves the peer draws its whole
+frame again, where vkhatch re-runs only its compute passes.
 
-Threads: SwiftShader (marl's scheduler) and lavapipe (LP_NUM_THREADS, default: one per core)
-both use every core of the machine; nothing here limits either. They never run at the same
-time: the browser is idle (no animation loop) while vkhatch draws, and this process waits on
-the browser while the peer draws.
+Threads: SwiftShader (marl's workers) and lavapipe (llvmpipe's; LP_NUM_THREADS unset: one a
+core) both use every core; nothing here limits either, and the header prints the workers
+counted in /proc. They take turns: the page has no animation loop, so the browser is idle
+while vkhatch draws, and this process waits on the browser while the peer draws.
 
---pictures DIR saves one picture of each (the peer, vkhatch with the peer's look) and a
-small side-by-side, to look at.
+--pictures DIR saves the two frames (the peer; vkhatch with the peer's look) and
+peer_side_by_side.png: both small, and the middle of each pixel for pixel.
 """
 
 from __future__ import annotations
@@ -139,14 +143,12 @@ try {
   window.peer = {
     renderer: info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER),
     canvas: [canvas.width, canvas.height],
-    run(first, frames, whole) {
-      const ms = [];
-      for (let i = first; i < first + frames; i++) {
+    run(plan) {  // [[light index, whole picture read?], ...], all in one task: the ms of each
+      return plan.map(([i, whole]) => {
         const start = performance.now();
         draw(i, whole);
-        ms.push(performance.now() - start);
-      }
-      return ms;
+        return performance.now() - start;
+      });
     },
     picture() { draw(0, false); return canvas.toDataURL("image/png"); },
   };
@@ -244,9 +246,10 @@ def open_browser(url: str, size: tuple[int, int]):
     return driver
 
 
-def peer_frames(driver, first: int, whole: bool = False, frames: int = 1) -> list[float]:
-    """The peer's frames first, first + 1, ... (the light alternates with the frame's number), in ms."""
-    return driver.execute_script("return window.peer.run(...arguments)", first, frames, whole)
+def peer_frames(driver, plan: Sequence[tuple[int, bool]]) -> list[float]:
+    """The peer's frames, in ms: one per (light index, read the whole picture back?) of
+    `plan`, all in one task of the page (so that the browser composites none between them)."""
+    return driver.execute_script("return window.peer.run(arguments[0])", [list(step) for step in plan])
 
 
 def versions(driver) -> dict[str, str]:
@@ -260,13 +263,18 @@ def versions(driver) -> dict[str, str]:
 
 
 def measure_round(driver, flat: Renderer, lined: Renderer, frames: int, s) -> None:
-    """One round of `frames` iterations, each the peer's frame (one-pixel read, then a
-    whole-picture read) and then one of each vkhatch row, back to back; appended to s (a
-    defaultdict(list)) as one list per row for the round."""
+    """One round of `frames` iterations, each the peer's two frames (one-pixel read, then a
+    whole-picture read, in one task of the page) and then one of each vkhatch row, back to
+    back; appended to s (a defaultdict(list)) as one list per row for the round.
+    vkhatch's first frame after the peer's is drawn and not kept: it runs while the browser
+    composites the peer's last frame (its task has ended) and measured 1.4x slower than the
+    next one; the peer's first frame after vkhatch's is as fast as its next ones."""
     rows = defaultdict(list)
     for i in range(frames):
-        rows["peer frame"] += peer_frames(driver, i)
-        rows["peer frame, whole picture read back"] += peer_frames(driver, i, whole=True)
+        one_pixel, whole = peer_frames(driver, [(i, False), (i + 1, True)])
+        rows["peer frame"].append(one_pixel)
+        rows["peer frame, whole picture read back"].append(whole)
+        relight(flat, i + 1)  # not kept
         rows["peer look, light change"].append(relight(flat, i))
         rows["default preset, light change"].append(relight(lined, i))
         rows["peer look, whole frame"].append(rasterize(flat))
