@@ -392,10 +392,12 @@ def main(argv: Sequence[str] | None = None) -> None:
             threads = worker_threads(driver)
             if "swiftshader" not in about["webgl"].lower():
                 raise RuntimeError(f"the peer is not on SwiftShader: {about['webgl']}")
+            load = [os.getloadavg()[0]]  # other work on the machine: 1-minute load averages
             measure_round(driver, flat, lined, WARMUP_ITERATIONS, defaultdict(list))
             s: dict[str, list[list[float]]] = defaultdict(list)
             for _ in range(args.rounds):
                 measure_round(driver, flat, lined, args.frames, s)
+            load.append(os.getloadavg()[0])
             if args.pictures is not None:
                 save_pictures(driver, flat, args.pictures)
         finally:
@@ -404,11 +406,12 @@ def main(argv: Sequence[str] | None = None) -> None:
         device = flat.ctx.device_info
     date = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     cores = len(os.sched_getaffinity(0))
-    header = (f"## Peer comparison: teapot {size[0]}x{size[1]}, {date}, {cores} cores\n\n"
+    header = (f"## Peer comparison: teapot {size[0]}x{size[1]}, {date}, {cores} cores, load average "
+              f"{load[0]:.1f} before and {load[1]:.1f} after\n\n"
               f"- vkhatch: {device.name}, driver {device.driver_info}\n"
               f"- peer: three.js r{about['three']} ToonShaderHatching, {about['chromium']}, WebGL renderer "
               f"{about['webgl']}\n"
-              f"- worker threads: SwiftShader {threads[0]}, lavapipe {threads[1]} (each one per core, unlimited)\n"
+              f"- worker threads: SwiftShader {threads[0]}, lavapipe {threads[1]} (the machine has {cores} cores)\n"
               f"- the same {setup['indices'] // 3} triangles ({setup['vertices']} vertices), camera and lights")  # fmt: skip
     print(report(s, args.frames, header))
 
