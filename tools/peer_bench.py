@@ -26,10 +26,11 @@ rounds' medians (`--frames` iterations a round).
   included, has run (ANGLE submits the frame to SwiftShader and waits for it). The timer is
   `performance.now()` around the frame, in the page. Limitations: Chromium's compositor is
   left out. The peer's frames of an iteration run in one task of the page, and the browser
-  composites the canvas only after the task, outside the timings (a browser showing every
-  frame pays that too); vkhatch's next frame runs while it does, so vkhatch's first frame
-  after the peer's is drawn and not kept (it measured 1.4x slower than the next one). The IPC
-  to the GPU process and three.js's own work per frame are included.
+  can composite the canvas only after the task, outside the timings (a browser showing every
+  frame pays that too). vkhatch's first frame after the peer's ran 1.4x slower than its next
+  (the browser's work after the task overlaps it, presumably that compositing), so it is
+  drawn and not kept. The IPC to the GPU process and three.js's own work per frame are
+  included.
 - peer frame, whole picture read back: the same with the whole picture read into JavaScript,
   as vkhatch's frames end with the picture in a NumPy array; for reference.
 - vkhatch, the peer's look: the `hatch` preset without outlines (four threshold hatching
@@ -266,9 +267,9 @@ def measure_round(driver, flat: Renderer, lined: Renderer, frames: int, s) -> No
     """One round of `frames` iterations, each the peer's two frames (one-pixel read, then a
     whole-picture read, in one task of the page) and then one of each vkhatch row, back to
     back; appended to s (a defaultdict(list)) as one list per row for the round.
-    vkhatch's first frame after the peer's is drawn and not kept: it runs while the browser
-    composites the peer's last frame (its task has ended) and measured 1.4x slower than the
-    next one; the peer's first frame after vkhatch's is as fast as its next ones."""
+    vkhatch's first frame after the peer's is drawn and not kept: it ran 1.4x slower than
+    the next one (the browser's work after the peer's task overlaps it); the peer's first
+    frame after vkhatch's is as fast as its next ones."""
     rows = defaultdict(list)
     for i in range(frames):
         one_pixel, whole = peer_frames(driver, [(i, False), (i + 1, True)])
