@@ -80,8 +80,9 @@ from vkhatch.model.presets import PRESETS
 
 CHROMIUM, DRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 DEFAULT_THREE = Path.home() / ".cache" / "vkhatch-peer" / "node_modules" / "three"
-# Headless Chromium with WebGL on SwiftShader through ANGLE (Chromium 156 refuses the software
-# fallback without --enable-unsafe-swiftshader).
+# Headless Chromium with WebGL on SwiftShader through ANGLE. On Chromium 156 --use-angle=swiftshader
+# alone gets it; --enable-unsafe-swiftshader keeps it where a Chromium restricts the software
+# fallback. main() checks the WebGL renderer's name.
 CHROMIUM_FLAGS = (
     "--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--disable-extensions",
     "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist",
