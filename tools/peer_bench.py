@@ -304,7 +304,7 @@ def save_pictures(driver, flat: Renderer, folder: Path, width: int = 480) -> Non
     grid.quantize(16).save(folder / "peer_side_by_side.png", optimize=True)  # 16 greys: a small file
 
 
-def report(s: dict[str, list[list[float]]], frames: int, header: str) -> str:
+def report(s: dict[str, list[list[float]]], frames: int, header: str, size: tuple[int, int]) -> str:
     """The table (medians over every iteration, with the spread of the rounds' medians) and
     the ratios against the peer's frame: medians of per-iteration ratios (each vkhatch frame
     against the peer's frame of its iteration), with the spread of the rounds' medians."""
@@ -326,6 +326,8 @@ def report(s: dict[str, list[list[float]]], frames: int, header: str) -> str:
         text = f"- {name} / peer frame: {value:.2f}x ({min(medians):.2f}–{max(medians):.2f}x)"
         if name in GOALS:
             text += f" — goal at most {GOALS[name]:g}x: {'met' if value <= GOALS[name] else 'NOT met'}"
+            if tuple(size) != (1920, 1080):
+                text += f" (the goal is for 1920x1080; this ran at {size[0]}x{size[1]})"
         lines.append(text)
     return "\n".join(lines)
 
@@ -415,7 +417,7 @@ def main(argv: Sequence[str] | None = None) -> None:
               f"{about['webgl']}\n"
               f"- worker threads: SwiftShader {threads[0]}, lavapipe {threads[1]} (the machine has {cores} cores)\n"
               f"- the same {setup['indices'] // 3} triangles ({setup['vertices']} vertices), camera and lights")  # fmt: skip
-    print(report(s, args.frames, header))
+    print(report(s, args.frames, header, size))
 
 
 if __name__ == "__main__":
