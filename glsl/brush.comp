@@ -10,6 +10,7 @@
 // inside the stroke, as bilinear filtering would there. Drawn in place over the picture.
 // See vkhatch/passes/brush.py. Twin: vkhatch/reference/brush.py.
 #include "generated/brush.glsl"
+#include "include/octahedral.glsl"
 #include "include/lighting.glsl"
 #include "include/level_sampling.glsl"
 #include "include/value_noise.glsl"
@@ -44,7 +45,7 @@ vec3 mesh_color(vec2 uv) {
 }
 
 bool on_mesh(ivec2 q, ivec2 size) {
-    return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, size)) && imageLoad(normal_image, q).w > 0.5;
+    return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, size)) && covered_at(q);
 }
 
 bool first_in_rows(ivec2 a, ivec2 b) { return a.y < b.y || (a.y == b.y && a.x < b.x); }
@@ -105,7 +106,7 @@ ivec2 anchor_pixel(ivec2 pixel, ivec2 size, vec2 new_tex) {
 }
 
 vec2 lit_at(ivec2 q, ivec2 size) {
-    vec3 n = imageLoad(normal_image, q).xyz;
+    vec3 n = load_normal(q).xyz;
     float depth = imageLoad(depth_image, q).r;
     return light_pixel(q, size, n, depth);
 }
@@ -118,7 +119,7 @@ void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(color_image);
     if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
-    if (imageLoad(normal_image, pixel).w <= 0.5) return;
+    if (!covered_at(pixel)) return;
 
     vec2 uv = imageLoad(uv_image, pixel).xy;
     vec4 deriv = imageLoad(uv_deriv_image, pixel);

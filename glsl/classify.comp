@@ -11,6 +11,7 @@
 // group_tiles, laid out like the others.
 // Twin: vkhatch/reference/tiles.py (classify_tiles, classify_group_tiles).
 #include "generated/classify.glsl"
+#include "include/octahedral.glsl"
 
 uint group_list_words(uint tile_count) {
     return (4u + tile_count + GROUP_LIST_ALIGN - 1u) / GROUP_LIST_ALIGN * GROUP_LIST_ALIGN;
@@ -28,7 +29,7 @@ void main() {
     bool scan = true;
     for (int y = origin.y; y < end.y && scan; ++y) {
         for (int x = origin.x; x < end.x && scan; ++x) {
-            if (imageLoad(normal_image, ivec2(x, y)).w > 0.5) {
+            if (covered_at(ivec2(x, y))) {
                 covered = true;
                 if (GROUP_COUNT > 0) {
                     uint id = uint(imageLoad(object_id_image, ivec2(x, y)).x + 0.5);

@@ -8,6 +8,7 @@
 // cell's missing COVERED_TILE bit. The comparisons are the walk's own, so a pair the walk
 // stops at is always recorded (vkhatch/graph/edges.py; twin: vkhatch/reference/tiles.py).
 #include "generated/edge_tiles.glsl"
+#include "include/octahedral.glsl"
 #include "include/ordered_float.glsl"
 
 const int CELL = EDGE_CELL;
@@ -17,7 +18,7 @@ void main() {
     ivec2 pixel = pass_pixel();
     ivec2 size = imageSize(normal_image);
     if (any(greaterThanEqual(pixel, size))) return;
-    vec4 normal = imageLoad(normal_image, pixel);
+    vec4 normal = load_normal(pixel);
     bool covered = normal.w > 0.5;
     float depth = imageLoad(depth_image, pixel).r;
     float id = HAS_IDS ? imageLoad(object_id_image, pixel).x : 0.0;
@@ -28,7 +29,7 @@ void main() {
     for (int k = 0; k < 4; ++k) {
         ivec2 q = pixel + FORWARD[k];
         if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;  // walks stop at the border
-        vec4 nq = imageLoad(normal_image, q);
+        vec4 nq = load_normal(q);
         bool covered_q = nq.w > 0.5;
         if (covered != covered_q) {
             boundary = true;

@@ -9,6 +9,8 @@
 // channels the render pass attaches: what no attached channel needs is not computed.
 #include "generated/gbuffer_layout.glsl"
 #include "generated/gbuffer_camera.glsl"
+#define OCTAHEDRAL_PACK_ONLY
+#include "include/octahedral.glsl"
 
 layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec2 v_uv;
@@ -17,7 +19,7 @@ layout(location = 3) in vec4 v_color;
 layout(location = 4) in vec3 v_box;
 layout(location = 5) in vec3 v_object_normal;
 
-layout(location = GBUFFER_NORMAL) out vec4 out_normal;
+layout(location = GBUFFER_NORMAL) out vec2 out_normal;  // packed: include/octahedral.glsl
 layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
 layout(location = GBUFFER_DEPTH) out float out_depth;
@@ -70,7 +72,7 @@ void main() {
     }
 #endif
 
-    if (WRITES_NORMAL) out_normal = vec4(n, 1.0);
+    if (WRITES_NORMAL) out_normal = pack_normal(n);
     if (WRITES_UV) out_uv = v_uv;
     // Compute shaders have no implicit derivatives: the hatching pass picks its
     // stroke-texture mip level from these.

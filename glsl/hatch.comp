@@ -17,6 +17,7 @@
 // left out (it changes over tens of pixels, the threshold over one or two).
 // Twin: vkhatch/reference/hatching.py.
 #include "generated/hatch.glsl"
+#include "include/octahedral.glsl"
 #include "include/lighting.glsl"
 #include "include/surface_light.glsl"
 #include "include/level_sampling.glsl"

@@ -4,6 +4,7 @@
 // reads it: light_image.x = intensity (dark strokes), .y = highlight (light strokes),
 // NO_SURFACE where no mesh is. Twin: vkhatch/reference/lighting.py (light_image).
 #include "generated/lighting.glsl"
+#include "include/octahedral.glsl"
 #include "include/lighting.glsl"
 
 void main() {
@@ -11,7 +12,7 @@ void main() {
     ivec2 size = imageSize(light_image);
     if (any(greaterThanEqual(pixel, size)) || !pass_in_group(pixel)) return;
 
-    vec4 normal = imageLoad(normal_image, pixel);
+    vec4 normal = load_normal(pixel);
     vec2 lit = vec2(NO_SURFACE);
     if (normal.w > 0.5) {
         lit = light_pixel(pixel, size, normal.xyz, imageLoad(depth_image, pixel).r);

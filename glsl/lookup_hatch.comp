@@ -22,6 +22,7 @@
 // SINGLE_STROKE_HEIGHT rows of SINGLE_STROKE_WIDTH texels inside a white border
 // SINGLE_STROKE_PAD texels wide.
 #include "generated/lookup_hatch.glsl"
+#include "include/octahedral.glsl"
 #include "include/lighting.glsl"
 #include "include/surface_light.glsl"
 #include "include/level_sampling.glsl"

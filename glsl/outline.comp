@@ -10,6 +10,7 @@
 // objects touching without a depth jump are still drawn apart.
 // Twin: vkhatch/reference/outline.py.
 #include "generated/outline.glsl"
+#include "include/octahedral.glsl"
 #include "include/lighting.glsl"
 #include "include/value_noise.glsl"
 #include "include/ordered_float.glsl"
@@ -52,7 +53,7 @@ void main() {
     ivec2 reach = ivec2(params.reach);
     if (any(greaterThanEqual(pixel, size)) || !edge_in_cells(max(pixel - reach, 0) / CELL, (pixel + reach) / CELL, cells, cos_crease_code)
         || !pass_in_group(pixel)) return;
-    vec4 normal = imageLoad(normal_image, pixel);
+    vec4 normal = load_normal(pixel);
     if (normal.w <= 0.5) return;
     float depth = imageLoad(depth_image, pixel).r;
     float own = OBJECT_BORDERS ? imageLoad(object_id_image, pixel).x : 0.0;
@@ -69,7 +70,7 @@ void main() {
             ivec2 q = pixel + DIRECTIONS[j] * k;
             if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) break;  // no edge at the border
             float distance = (float(k) - 0.5) * step_length;
-            vec4 nq = imageLoad(normal_image, q);
+            vec4 nq = load_normal(q);
             float dq = imageLoad(depth_image, q).r;
             if (nq.w <= 0.5 || dq > d_prev * (1.0 + params.depth_jump)) {
                 silhouette = min(silhouette, distance);

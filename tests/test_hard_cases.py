@@ -26,6 +26,7 @@ from vkhatch.reference.hatching import hatch
 from vkhatch.reference.lighting import light_image
 from vkhatch.reference.lookup import lookup_hatch
 from vkhatch.reference.outline import outline
+from vkhatch.reference.packing import as_packed
 from vkhatch.reference.tiles import classify_tiles
 from vkhatch.rendering.renderer import Renderer
 
@@ -76,6 +77,13 @@ def intensity_is_ambient_on_the_left(ambient):
     return check
 
 
+def intensity_on_the_left(value):
+    def check(picture, light):
+        assert np.all(np.abs(light[:, : W // 2, 0] - value) <= LIGHT_TOLERANCE)
+
+    return check
+
+
 def paper_where_not(mask_fn):
     """Paper wherever the mask is False (background pixels)."""
 
@@ -86,7 +94,7 @@ def paper_where_not(mask_fn):
 
 
 def tilted(angle_cos: float) -> Callable[[], dict]:
-    """Normals whose n.l with a head-on light is exactly angle_cos (float32)."""
+    """Normals whose n.l with a head-on light is angle_cos (before the packing)."""
 
     def make():
         g = plane()
@@ -103,16 +111,18 @@ def checkerboard():
 
 
 CASES = [
-    Case("nan_normals", "NaN n.l adds no light: intensity is the ambient (0.15), as the twin says",
+    # The normal channel is packed (vkhatch/reference/packing.py): a broken normal cannot be
+    # stored; it loads as the raster pass stores one (a NaN converts to 0): facing the camera.
+    Case("nan_normals", "NaN normals load facing the camera: lit head-on (0.15 + 0.3), as the twin says",
          lambda: left(plane(), "normal", (np.nan, np.nan, np.nan, 1.0)), lights=((0.0, 0.0, 1.0, 0.3, 0, 0, 0, 0),),
-         style={"ambient": 0.15}, check=intensity_is_ambient_on_the_left(0.15)),
-    Case("inf_normals", "float16 overflow (inf normals): n.l is inf or NaN; clamped or unlit, as the twin",
+         style={"ambient": 0.15}, check=intensity_on_the_left(0.45)),
+    Case("inf_normals", "infinite normals load facing the camera, as the twin says",
          lambda: left(plane(), "normal", (np.inf, -np.inf, np.inf, 1.0))),
-    Case("huge_normals", "normals of float16's largest length: intensity clamps to 1, no stroke there",
+    Case("huge_normals", "normals of float16's largest length load as unit normals: no overflow",
          lambda: left(plane(), "normal", (0.0, 0.0, F16_MAX, 1.0))),
-    Case("zero_normals", "a zero normal: n.l = 0, unlit: the ambient only",
+    Case("zero_normals", "a zero normal loads facing the camera: lit head-on (0.1875 + 0.8)",
          lambda: left(plane(), "normal", (0.0, 0.0, 0.0, 1.0)), style={"ambient": 0.1875},
-         check=intensity_is_ambient_on_the_left(0.1875)),
+         check=intensity_on_the_left(0.9875)),
     Case("nan_coverage", "coverage NaN counts as background: paper there",
          lambda: left(plane(), "normal", (0.0, 0.0, 1.0, np.nan)),
          check=paper_where_not(lambda: np.arange(W)[None, :].repeat(H, 0) >= W // 2)),
@@ -124,9 +134,11 @@ CASES = [
          check=intensity_is_ambient_on_the_left(0.3)),
     Case("depth_inf_specular", "infinitely far pixels with a specular light: the highlight is NaN-free",
          lambda: left(plane(), "depth", np.inf), style={"light_strokes": True, "paper": (0.6, 0.6, 0.6)}),
-    Case("grazing_plus", "n.l = +1e-7: a hair of light", tilted(1e-7)),
-    Case("grazing_minus", "n.l = -1e-7: no light", tilted(-1e-7)),
-    Case("grazing_zero", "n.l = 0 exactly: no light", tilted(0.0)),
+    # Packed, n.l = +-1e-7 and 0 load as the nearest stored normals: n.l = +3.05e-5 and -3.05e-5
+    # (no stored normal has n.l = 0 with a head-on light: |x| + |y| = 1 needs an odd sum of steps).
+    Case("grazing_plus", "n.l = +1e-7, stored as +3.05e-5: a hair of light", tilted(1e-7)),
+    Case("grazing_minus", "n.l = -1e-7, stored as -3.05e-5: no light", tilted(-1e-7)),
+    Case("grazing_zero", "n.l = 0, stored as -3.05e-5: no light", tilted(0.0)),
     Case("intensity_at_interval_ends", "intensity exactly 0.5, an interval end: the pass and the twin agree",
          lights=(), style={"ambient": 0.5}, max_ties=1.0),
     Case("intensity_one", "fully lit beyond 1: clamps to 1, no dark stroke",
@@ -165,13 +177,14 @@ CASES = [
 
 
 def upload_ready(g: dict) -> dict:
-    """What the G-buffer stores: normals and derivatives in float16, the rest in float32."""
-    return {
-        "normal": g["normal"].astype(np.float16),
+    """What the G-buffer stores: the normal packed (and decoded, as the passes read it),
+    derivatives in float16, the rest in float32."""
+    return as_packed({
+        "normal": g["normal"],
         "uv": g["uv"].astype(np.float32),
         "uv_deriv": g["uv_deriv"].astype(np.float16),
         "depth": g["depth"].astype(np.float32),
-    }
+    })  # fmt: skip
 
 
 def run_case(gpu, gbuffer: dict, lights: np.ndarray, style: HatchingStyle, fuse: bool = False):

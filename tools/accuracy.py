@@ -430,6 +430,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--no-plot", action="store_true", help="write the tables only")
     parser.add_argument("--device", default=None)
     parser.add_argument("--shadows", action="store_true", help="only the cast-shadow section: print its table")
+    parser.add_argument("--configs", default=None,
+                        help="semicolon-separated configuration labels to run (e.g. '1x1 exact; 2x2 hardware, smooth'; default all)")  # fmt: skip
     args = parser.parse_args(argv)
     size = args.size or ((80, 60) if args.quick else (160, 120))
     frames = args.frames or (3 if args.quick else 5)
@@ -439,6 +441,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(shadow_study(ctx, args.size or (320, 240), repeats))
         return 0
     configs = all_configs(args.quick)
+    if args.configs is not None:
+        wanted = [label.strip() for label in args.configs.split(";")]
+        unknown = sorted(set(wanted) - {c.label for c in configs})
+        if unknown:
+            parser.error(
+                f"unknown configuration(s) {', '.join(map(repr, unknown))}; labels look like '2x2 exact, smooth'"
+            )
+        configs = [c for c in configs if c.label in wanted]
     start = time.perf_counter()
     with GpuContext(device=args.device) as ctx:
         rows, floor, names = study(ctx, size, configs, frames, repeats)

@@ -34,6 +34,7 @@ from vkhatch.gpu.commands import Fence, submit_and_wait
 from vkhatch.graph.frame_graph import FrameGraph
 from vkhatch.graph.pass_interface import FrameInputs
 from vkhatch.model.presets import PRESETS
+from vkhatch.plan.frame import gbuffer_pixel_bytes, plan_frame
 from vkhatch.reference.hatching import hatch
 
 WARMUP_ITERATIONS = 2
@@ -54,6 +55,7 @@ GOALS = {  # measurement / its floor, at most
 # What --parts can pick (default: all); the base rows (whole frame, light change, hatching
 # pass (exact), the two floors) are always measured.
 PARTS = ("raster", "filters", "uv", "lighting", "outline", "empty", "lookup", "reference", "scene", "shadows")
+GBUFFER_GOAL = 24  # bytes per pixel of the default style's G-buffer, the raster's depth buffer included
 SHADOW_GOAL = 1.3  # the three-object scene's whole frame with a shadowed light / without, at most
 REFERENCE_GOAL = 20.0  # whole frame at least this many times faster than the NumPy reference
 
@@ -485,6 +487,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         if s[top] and s[bottom]:
             value, goal = ratio(s, top, bottom), GOALS[name]
             print(f"- {name}: {value:.2f}x — goal at most {goal:g}x: {met(value <= goal)}")
+    per_pixel = gbuffer_pixel_bytes(plan_frame(PRESETS["hatch"]).channels)
+    print(f"- G-buffer bytes per pixel (style hatch, the depth buffer included): {per_pixel} — goal at most "
+          f"{GBUFFER_GOAL}: {met(per_pixel <= GBUFFER_GOAL)}")  # fmt: skip
     if s["NumPy reference, same G-buffer"]:
         reference_ratio = statistics.median(
             a / b for a, b in zip(s["NumPy reference, same G-buffer"], s["reference frame"], strict=True)

@@ -12,7 +12,7 @@ layout(location = 3) in vec4 v_color;
 layout(location = 4) in vec3 v_box;
 layout(location = 5) in vec3 v_object_normal;
 
-layout(location = GBUFFER_NORMAL) out vec4 out_normal;
+layout(location = GBUFFER_NORMAL) out vec2 out_normal;
 layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
 layout(location = GBUFFER_DEPTH) out float out_depth;
@@ -22,7 +22,7 @@ layout(location = GBUFFER_OBJECT_POSITION) out vec4 out_object_position;
 layout(location = GBUFFER_OBJECT_RATE) out vec4 out_object_rate;
 
 void main() {
-    out_normal = vec4(v_normal, 1.0);
+    out_normal = v_normal.xy;
     out_uv = v_uv;
     out_uv_deriv = vec4(v_uv, v_uv);
     out_depth = -v_position.z;

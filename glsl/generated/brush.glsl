@@ -46,7 +46,7 @@ layout(std140, binding = 1) uniform Params {
     float max_reach;                        // offset 1128: pixels
 } params;
 
-layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
+layout(binding = 2, rg16_snorm) uniform readonly image2D normal_image;
 layout(binding = 3, r32f) uniform readonly image2D depth_image;
 layout(binding = 4, rg32f) uniform readonly image2D uv_image;
 layout(binding = 5, rgba16f) uniform readonly image2D uv_deriv_image;

@@ -6,7 +6,7 @@ layout(local_size_x = TILE_SIZE, local_size_y = TILE_SIZE, local_size_z = 1) in;
 layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const int GROUP_COUNT = 0;
 
-layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
+layout(binding = 2, rg16_snorm) uniform readonly image2D normal_image;
 layout(binding = 3, r32f) uniform readonly image2D object_id_image;
 layout(std430, binding = 4) buffer CoveredTiles { uvec4 tile_count; uint tile_list[]; } covered_tiles;
 layout(std430, binding = 5) buffer BackgroundTiles { uvec4 tile_count; uint tile_list[]; } background_tiles;

@@ -18,7 +18,7 @@ ivec2 pass_pixel() {
     return ivec2(tile * TILE_SIZE + gl_LocalInvocationID.xy);
 }
 
-layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
+layout(binding = 2, rg16_snorm) uniform readonly image2D normal_image;
 layout(binding = 3, r32f) uniform readonly image2D depth_image;
 layout(binding = 4, r32f) uniform readonly image2D object_id_image;
 layout(std430, binding = 5) buffer EdgeTiles { uint words[]; } edge_tiles;

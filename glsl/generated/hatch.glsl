@@ -53,7 +53,7 @@ layout(std140, binding = 1) uniform Params {
 } params;
 
 layout(binding = 2, rg32f) uniform readonly image2D light_image;
-layout(binding = 3, rgba16f) uniform readonly image2D normal_image;
+layout(binding = 3, rg16_snorm) uniform readonly image2D normal_image;
 layout(binding = 4, r32f) uniform readonly image2D depth_image;
 layout(binding = 5, rg32f) uniform readonly image2D uv_image;
 layout(binding = 6, rgba16f) uniform readonly image2D uv_deriv_image;

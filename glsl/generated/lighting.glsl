@@ -34,7 +34,7 @@ layout(std140, binding = 1) uniform Params {
     vec4 shadow_unit[8];                    // offset 944: x: a texel's depth (over d if perspective), y: near / far
 } params;
 
-layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
+layout(binding = 2, rg16_snorm) uniform readonly image2D normal_image;
 layout(binding = 3, r32f) uniform readonly image2D depth_image;
 layout(binding = 4, rg32f) uniform writeonly image2D light_image;
 layout(binding = 5, r32f) uniform readonly image2D object_id_image;

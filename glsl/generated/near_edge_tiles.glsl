@@ -7,6 +7,6 @@ layout(constant_id = 0) const bool TILED = false;
 layout(constant_id = 1) const int RADIUS = 1;
 layout(constant_id = 2) const float COS_CREASE = 1.0;
 
-layout(binding = 2, rgba16f) uniform readonly image2D normal_image;
+layout(binding = 2, rg16_snorm) uniform readonly image2D normal_image;
 layout(std430, binding = 3) buffer EdgeTiles { uint words[]; } edge_tiles;
 layout(std430, binding = 4) buffer NearEdgeTiles { uvec4 tile_count; uint tile_list[]; } near_edge_tiles;

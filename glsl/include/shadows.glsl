@@ -32,7 +32,7 @@ void shadow_receiver(vec3 p, vec3 n) {
         for (int s = 1; s >= -1; s -= 2) {  // the next pixel; the previous one only if that one will not do
             ivec2 q = pixel + s * step;
             if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
-            vec4 nq = imageLoad(normal_image, q);
+            vec4 nq = load_normal(q);
             if (!(nq.w > 0.5) || !(dot(nq.xyz, n) > 0.9)) continue;
             float d = imageLoad(depth_image, q).r;
             if (!(d > 0.0)) continue;

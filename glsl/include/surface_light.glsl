@@ -3,7 +3,7 @@
 // False where no mesh is. Needs include/lighting.glsl and the hatching passes' bindings.
 bool surface_light(ivec2 pixel, ivec2 size, out float intensity, out float highlight) {
     if (FUSED_LIGHTING) {
-        vec4 normal = imageLoad(normal_image, pixel);
+        vec4 normal = load_normal(pixel);
         if (normal.w <= 0.5) return false;
         vec2 lit = light_pixel(pixel, size, normal.xyz, imageLoad(depth_image, pixel).r);
         intensity = lit.x;

@@ -46,6 +46,7 @@ class RenderTarget(GpuResource):
         depth: Image | ImageLayer,
         final_layout: int = vk.VK_IMAGE_LAYOUT_GENERAL,
         depth_final_layout: int | None = None,
+        clear_colors: Sequence[tuple[float, float, float, float]] | None = None,
     ) -> None:
         self.width, self.height = depth.width, depth.height
         self.colors = list(colors)
@@ -100,8 +101,11 @@ class RenderTarget(GpuResource):
             ),
             None,
         )
+        # Each colour is cleared to its clear_colors entry (by location; default 0).
         self.clear_values = [
-            vk.VkClearValue(color=vk.VkClearColorValue(float32=[0.0, 0.0, 0.0, 0.0])) for _ in views[:-1]
+            vk.VkClearValue(color=vk.VkClearColorValue(float32=list(clear_colors[i] if clear_colors else (0.0,) * 4)))
+            for i, image in enumerate(self.colors)
+            if image is not None
         ]
         self.clear_values.append(vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=1.0, stencil=0)))
         super().__init__(ctx)

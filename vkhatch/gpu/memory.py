@@ -34,6 +34,7 @@ FORMATS = {
     "rgba32f": Format(vk.VK_FORMAT_R32G32B32A32_SFLOAT, np.float32, 4, "rgba32f"),
     "rg32f": Format(vk.VK_FORMAT_R32G32_SFLOAT, np.float32, 2, "rg32f"),
     "r32f": Format(vk.VK_FORMAT_R32_SFLOAT, np.float32, 1, "r32f"),
+    "rg16snorm": Format(vk.VK_FORMAT_R16G16_SNORM, np.int16, 2, "rg16_snorm"),
 }
 DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 

@@ -15,6 +15,7 @@ from vkhatch.errors import InputError
 from vkhatch.gpu.commands import download_image, upload_image
 from vkhatch.gpu.context import GpuContext
 from vkhatch.gpu.memory import FORMATS, Image
+from vkhatch.reference.packing import pack_normal, unpack_normal
 
 
 @dataclass(frozen=True)
@@ -23,16 +24,20 @@ class Channel:
     location: int  # fragment-shader output location
     format: str  # key of vkhatch.gpu.memory.FORMATS
     meaning: str
+    clear: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # the raster pass's background value
 
 
 CHANNELS = {
     c.name: c
     for c in (
+        # Packed (vkhatch/reference/packing.py): the arrays of upload / download are the
+        # decoded (H, W, 4) normal, xyz + coverage, as the passes' load_normal reads it.
         Channel(
             "normal",
             0,
-            "rgba16f",
-            "view-space unit normal facing the camera; w = coverage (1 on the mesh, 0 background)",
+            "rg16snorm",
+            "view-space unit normal facing the camera, octahedral, halved; (1, 1) = background",
+            clear=(1.0, 1.0, 0.0, 0.0),
         ),
         Channel("uv", 1, "rg32f", "surface UV (mesh UVs, or the box-projection fallback)"),
         Channel("uv_deriv", 2, "rgba16f", "dUV/dx in xy, dUV/dy in zw, per pixel"),
@@ -47,6 +52,9 @@ CHANNELS = {
     )
 }
 LOCATIONS = max(c.location for c in CHANNELS.values()) + 1
+# Channels whose stored bits are a packing of the arrays upload takes and download gives:
+# name -> (pack, unpack, channels of the unpacked array).
+PACKED = {"normal": (pack_normal, unpack_normal, 4)}
 
 
 def compute_spirv(shader: str) -> str:
@@ -110,6 +118,13 @@ class GBuffer:
             self.images.pop(name).close()
         self.channels = ordered_channels(self.images)
 
+    def clear_colors(self) -> list[tuple[float, float, float, float]]:
+        """The raster pass's clear value of each output location."""
+        values = [(0.0, 0.0, 0.0, 0.0)] * LOCATIONS
+        for c in CHANNELS.values():
+            values[c.location] = c.clear
+        return values
+
     def by_location(self) -> list[Image | None]:
         """Images indexed by output location, None where a channel is not allocated."""
         slots: list[Image | None] = [None] * LOCATIONS
@@ -128,21 +143,30 @@ class GBuffer:
             data = np.asarray(arrays[name])
             if data.ndim == 2:
                 data = data[:, :, None]
-            if data.shape != (self.height, self.width, fmt.channels):
+            channels = PACKED[name][2] if name in PACKED else fmt.channels
+            if data.shape != (self.height, self.width, channels):
                 raise InputError(
-                    f"G-buffer channel {name!r} must be {self.height}x{self.width}x{fmt.channels}, got {data.shape}"
+                    f"G-buffer channel {name!r} must be {self.height}x{self.width}x{channels}, got {data.shape}"
                 )
-            checked[name] = data.astype(fmt.dtype)
+            checked[name] = PACKED[name][0](data) if name in PACKED else data.astype(fmt.dtype)
         for name, data in checked.items():
             upload_image(self.ctx, self.images[name], [data], vk.VK_IMAGE_LAYOUT_GENERAL)
 
     def download(self) -> dict[str, np.ndarray]:
-        """Copies of every allocated channel as numpy arrays (H, W, C)."""
+        """Copies of every allocated channel as numpy arrays (H, W, C); packed channels decoded
+        (in float64)."""
         out = {}
         for name, image in self.images.items():
             fmt = FORMATS[CHANNELS[name].format]
             out[name] = download_image(self.ctx, image, vk.VK_IMAGE_LAYOUT_GENERAL, fmt.dtype, fmt.channels)
+            if name in PACKED:
+                out[name] = PACKED[name][1](out[name])
         return out
+
+    def download_stored(self, name: str) -> np.ndarray:
+        """One channel's stored values as they are (a packed channel not decoded)."""
+        fmt = FORMATS[CHANNELS[name].format]
+        return download_image(self.ctx, self.images[name], vk.VK_IMAGE_LAYOUT_GENERAL, fmt.dtype, fmt.channels)
 
     def close(self) -> None:
         for image in self.images.values():

@@ -94,12 +94,24 @@ class PlanRow:
     bytes: int = 0
 
 
+DEPTH_BUFFER_BYTES = 4  # per pixel: the raster pass's depth attachment (D32_SFLOAT)
+
+
+def gbuffer_pixel_bytes(channels: Iterable[str]) -> int:
+    """Bytes per pixel of a G-buffer with these channels, the raster's depth buffer included."""
+    return DEPTH_BUFFER_BYTES + sum(FORMATS[CHANNELS[name].format].texel_bytes for name in channels)
+
+
 def channel_rows(channels: Iterable[str], pixels: int) -> list[PlanRow]:
-    """A row per G-buffer channel with its format and its bytes."""
+    """A row per G-buffer channel with its format and its bytes, and the depth buffer's."""
+    channels = tuple(channels)
     rows = []
     for name in channels:
         fmt = CHANNELS[name].format
         rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
+    per_pixel = gbuffer_pixel_bytes(channels)
+    detail = f"d32f, the raster pass's depth test; G-buffer with it: {per_pixel} bytes per pixel"
+    rows.append(PlanRow("image", "depth buffer", detail, pixels * DEPTH_BUFFER_BYTES))
     return rows
 
 

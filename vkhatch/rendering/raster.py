@@ -185,7 +185,7 @@ class GBufferRaster:
             ctx, gbuffer.width, gbuffer.height, DEPTH_FORMAT,
             vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
         )  # fmt: skip
-        self.target = RenderTarget(ctx, gbuffer.by_location(), self.depth)
+        self.target = RenderTarget(ctx, gbuffer.by_location(), self.depth, clear_colors=gbuffer.clear_colors())
         self.camera_params = CameraParams()
         self._view = np.eye(4)
         self._projection = np.eye(4)
@@ -227,7 +227,9 @@ class GBufferRaster:
         """Draw into the G-buffer's channels as they are now (after `GBuffer.grow`): a new
         render target and pipeline variants; the meshes, textures, object slots and depth
         buffer are kept. All or nothing. The caller re-records the draws (`record`)."""
-        target = RenderTarget(self.ctx, self.gbuffer.by_location(), self.depth)
+        target = RenderTarget(
+            self.ctx, self.gbuffer.by_location(), self.depth, clear_colors=self.gbuffer.clear_colors()
+        )
         pipelines: dict[tuple[bool, bool], GraphicsPipeline] = {}
         try:
             for variant in self.pipelines:
