@@ -13,6 +13,7 @@ from reference_bounds import check_exact
 from vkhatch.model.style import Application, HatchingStyle
 from vkhatch.reference.hatching import hatch
 from vkhatch.reference.lighting import light_image
+from vkhatch.reference.packing import as_packed
 from vkhatch.rendering.renderer import Renderer
 
 # Special values mixed into each channel: those whose meaning in the passes is fixed and
@@ -119,6 +120,7 @@ def test_random_gbuffers_match_the_twins(gpu, gbuffer, style, lights, specular):
     # the whole picture when that sits on a threshold (tests/test_hard_cases.py has those).
     ends = [v for a in style.applications for v in (a.start, a.end)]
     assume(len(lights) or min(abs(style.ambient - v) for v in ends) > 1e-3)
+    gbuffer = as_packed(gbuffer)  # the normal as the G-buffer holds it (broken ones: facing the camera)
     height, width = gbuffer["depth"].shape[:2]
     with Renderer((width, height), context=gpu, style=style, fuse_lighting=False) as renderer:
         renderer.set_material(Material(specular=specular, shininess=20.0))
@@ -136,6 +138,6 @@ def test_random_gbuffers_match_the_twins(gpu, gbuffer, style, lights, specular):
     assume(intensities.size > 1 and np.ptp(intensities) > 1e-3)  # see above: lit, not uniform
     reference, _, margin = hatch(gbuffer, texture, style, lighting, return_margin=True)
     # Random G-buffers are small (8 to 24 pixels a side) and their special values sit on decisions
-    # (a zero normal's intensity 0 against a threshold of 0): half of the pixels may be excused
+    # (an ambient-only pixel's intensity against a threshold): half of the pixels may be excused
     # and differ, never one away from a decision; a twin that excuses every pixel still fails.
     check_exact("random G-buffer", picture, reference, margin, max_ties=RANDOM_MAX_TIES, max_off=RANDOM_MAX_TIES)

@@ -115,7 +115,7 @@ def test_plans_for_several_scenes(meshes):
     )  # fmt: skip
     rows = {(r.kind, r.name): r for r in explain_scene(three)}
     assert rows[("channel", "object_id")].bytes == width * height * 4
-    assert rows[("channel", "normal")].bytes == width * height * 8
+    assert rows[("channel", "normal")].bytes == width * height * 4
     assert rows[("variant", "lookup_textures")].detail == "on"
     assert rows[("variant", "highlights")].detail == "off"
     assert ("left out", "base_color") in rows and ("left out", "brush") in rows
