@@ -43,7 +43,9 @@ void main() {
     vec3 geometric = unit_scaled(cross(unit_scaled(dFdx(v_position)), unit_scaled(dFdy(v_position))));
     vec3 to_camera = unit_scaled(-v_position);
     if (dot(geometric, to_camera) < 0.0) geometric = -geometric;
-    vec3 n = normalize(v_normal);
+    // Not normalized: only signs of dot products with it are taken, and pack_normal divides
+    // by its L1 length anyway.
+    vec3 n = v_normal;
     if (dot(n, geometric) < 0.0) n = -n;
 
     vec2 texcoord = v_uv * camera.texture_transform.xy + camera.texture_transform.zw;

@@ -8,11 +8,11 @@
 #define OCTAHEDRAL_GLSL
 vec2 sign_not_zero(vec2 v) { return vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0); }
 
-// A unit vector's stored value: octahedral coordinates in [-1, 1], halved.
+// A direction's stored value (any length: the octahedral projection divides by the L1
+// length): octahedral coordinates in [-1, 1], halved.
 vec2 pack_normal(vec3 n) {
-    vec2 p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
-    if (n.z < 0.0) p = (1.0 - abs(p.yx)) * sign_not_zero(p);
-    return 0.5 * p;
+    vec2 p = n.xy * (0.5 / (abs(n.x) + abs(n.y) + abs(n.z)));
+    return n.z < 0.0 ? (0.5 - abs(p.yx)) * sign_not_zero(p) : p;
 }
 
 // The unit vector of a stored value (of a covered pixel).
