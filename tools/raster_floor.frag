@@ -22,7 +22,7 @@ layout(location = GBUFFER_OBJECT_POSITION) out vec4 out_object_position;
 layout(location = GBUFFER_OBJECT_RATE) out vec4 out_object_rate;
 
 void main() {
-    out_normal = v_normal.xy;
+    out_normal = v_normal.xy + v_normal.z;  // every input component read, as before the packing
     out_uv = v_uv;
     out_uv_deriv = vec4(v_uv, v_uv);
     out_depth = -v_position.z;
