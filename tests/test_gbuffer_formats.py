@@ -72,6 +72,20 @@ def test_the_packed_normal_keeps_every_direction_within_its_bound():
     assert np.array_equal(background, np.zeros((1, 3, 4)))
 
 
+def test_a_broken_packing_twin_fails_the_bound():
+    """The bound above can fail: a decoding that forgets the fold of the far hemisphere, or
+    one off by a single 16-bit step, is refused by it."""
+    rng = np.random.default_rng(11)
+    n = rng.normal(size=(20_000, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    packed = pack_normal(np.concatenate([n, np.ones((len(n), 1))], axis=1)[None])
+    e = packed[0].astype(np.float64) / 32767 * 2.0
+    unfolded = np.concatenate([e, (1.0 - np.abs(e).sum(axis=1))[:, None]], axis=1)
+    assert _angles(unfolded, n).max() > NORMAL_ERROR
+    off_by_one = unpack_normal(packed + np.array([1, 0], np.int16))[0, :, :3]
+    assert _angles(off_by_one, n).max() > NORMAL_ERROR
+
+
 def test_the_raster_pass_packs_normals_as_the_twin_decodes_them(gpu):
     """The GPU's packed teapot normals, decoded by the twin, against the stored G-buffer's
     (rasterized before the packing, float16): within the packing's and float16's error on
