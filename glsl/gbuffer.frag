@@ -9,10 +9,12 @@
 // channels the render pass attaches: what no attached channel needs is not computed.
 #include "generated/gbuffer_layout.glsl"
 #include "generated/gbuffer_camera.glsl"
+#define OCTAHEDRAL_PACK_ONLY
+#include "include/octahedral.glsl"
 
 #include "include/raster_varyings.glsl"
 
-layout(location = GBUFFER_NORMAL) out vec4 out_normal;
+layout(location = GBUFFER_NORMAL) out vec2 out_normal;  // packed: include/octahedral.glsl
 layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
 layout(location = GBUFFER_DEPTH) out float out_depth;
@@ -39,7 +41,9 @@ void main() {
     vec3 geometric = unit_scaled(cross(unit_scaled(dFdx(v_position)), unit_scaled(dFdy(v_position))));
     vec3 to_camera = unit_scaled(-v_position);
     if (dot(geometric, to_camera) < 0.0) geometric = -geometric;
-    vec3 n = normalize(v_normal);
+    // Not normalized: only signs of dot products with it are taken, and pack_normal divides
+    // by its L1 length anyway.
+    vec3 n = v_normal;
     if (dot(n, geometric) < 0.0) n = -n;
 
     vec2 texcoord = v_uv * camera.texture_transform.xy + camera.texture_transform.zw;
@@ -68,7 +72,7 @@ void main() {
     }
 #endif
 
-    if (WRITES_NORMAL) out_normal = vec4(n, 1.0);
+    if (WRITES_NORMAL) out_normal = pack_normal(n);
     if (WRITES_UV) out_uv = v_uv;
     // Compute shaders have no implicit derivatives: the hatching pass picks its
     // stroke-texture mip level from these.

@@ -7,7 +7,7 @@
 
 #include "include/raster_varyings.glsl"
 
-layout(location = GBUFFER_NORMAL) out vec4 out_normal;
+layout(location = GBUFFER_NORMAL) out vec2 out_normal;
 layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
 layout(location = GBUFFER_DEPTH) out float out_depth;
@@ -20,7 +20,7 @@ void main() {
     vec3 v_normal = v_normal_u.xyz;  // include/raster_varyings.glsl
     vec2 v_uv = vec2(v_normal_u.w, v_position_v.w);
     vec3 v_position = v_position_v.xyz;
-    out_normal = vec4(v_normal, 1.0);
+    out_normal = v_normal.xy + v_normal.z;  // every input component read, as before the packing
     out_uv = v_uv;
     out_uv_deriv = vec4(v_uv, v_uv);
     out_depth = -v_position.z;
