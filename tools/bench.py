@@ -195,7 +195,27 @@ def measure_iteration(
     # Paired with the threshold hatching pass of this iteration (the goal's ratio).
     s[f"hatching pass (exact), beside {to}"].append(s["hatching pass (exact)"][-1])
     s[f"whole frame in {to}"].append(rasterize(r))
+    # The threshold scheme with the lookup style's tone (its 8 or 12 applications, texture
+    # size and levels): how much of the goal's ratio is the number of applications, not lookup.
+    r.set_style(threshold_with_tone(exact, lookup[to]))
+    r.render()
+    relight(r, i)
+    s[f"hatching pass with {to}'s tone"].append(r.timings_ms["hatching"])
     r.set_style(exact)
+
+
+def threshold_with_tone(threshold: HatchingStyle, lookup: HatchingStyle) -> HatchingStyle:
+    """The threshold style drawing with a lookup style's tone and stroke texture (applications,
+    tone floor, texture size, levels, stroke width, coverage): the same work but for the lookup."""
+    return dataclasses.replace(
+        threshold,
+        applications=lookup.tone.applications,
+        tone_floor=lookup.tone.floor,
+        texture_size=lookup.texture.size,
+        texture_levels=lookup.texture.levels,
+        stroke_width=lookup.texture.stroke_width,
+        coverage=lookup.texture.coverage,
+    )
 
 
 STROKE_PASSES = ("hatching", "lookup_hatching")
@@ -348,6 +368,8 @@ ROWS = [  # (sample key, how it was timed)
     ("hatching pass reading the light image", "GPU"),
     ("stroke-lookup pass (ink)", "GPU"),
     ("stroke-lookup pass (pencil)", "GPU"),
+    ("hatching pass with ink's tone", "GPU"),
+    ("hatching pass with pencil's tone", "GPU"),
     ("outline pass", "GPU"),
     ("classification with the edge tiles (outlines)", "GPU"),
     ("whole frame", "host"),
@@ -515,6 +537,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         empty_ratio = ratio(s, "empty view: light change", "light change")
         print(f"- empty view light change / teapot light change: {empty_ratio:.2f}x")
     if s["stroke-lookup pass (ink)"] and s["stroke-lookup pass (pencil)"]:
+        for name in LOOKUP_STYLES:
+            toned = f"hatching pass with {name}'s tone"
+            print(f"- stroke-lookup pass ({name}) / {toned} (the same applications, thresholded): "
+                  f"{ratio(s, f'stroke-lookup pass ({name})', toned):.2f}x; {toned} / hatching pass (exact): "
+                  f"{ratio(s, toned, f'hatching pass (exact), beside {name}'):.2f}x")  # fmt: skip
         for name in LOOKUP_STYLES:
             print(f"- style change to {name} / whole frame in {name}: "
                   f"{ratio(s, f'style change to {name}', f'whole frame in {name}'):.2f}x")  # fmt: skip
