@@ -30,6 +30,8 @@ from floor_pass import FloorPass  # noqa: E402 - tools/floor_pass.py, beside thi
 from raster_floor import use_raster_floor  # noqa: E402 - tools/raster_floor.py, beside this script
 
 from vkhatch import Camera, HatchingStyle, Light, Renderer, Scene, SceneObject, load_mesh, plan_scene
+from vkhatch.app.cli import parse_size_arg
+from vkhatch.errors import InputError
 from vkhatch.gpu.commands import Fence, submit_and_wait
 from vkhatch.graph.frame_graph import FrameGraph
 from vkhatch.graph.pass_interface import FrameInputs
@@ -61,11 +63,11 @@ REFERENCE_GOAL = 20.0  # whole frame at least this many times faster than the Nu
 
 
 def parse_size(text: str) -> tuple[int, int]:
+    """--size for the tools: the CLI's WIDTHxHEIGHT, its refusal as argparse's one-line error."""
     try:
-        width, height = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must look like 1920x1080, got {text!r}") from None
-    return width, height
+        return parse_size_arg(text)
+    except InputError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def wall_ms(action: Callable[[], object]) -> float:

@@ -38,6 +38,8 @@ import trimesh
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench import parse_size  # noqa: E402 - tools/bench.py, beside this script
+
 from vkhatch import Camera, Light, Renderer, load_mesh  # noqa: E402
 from vkhatch.app.animation import orbit, run_turntable  # noqa: E402
 from vkhatch.app.batch import BatchSettings, collect_jobs, run_batch  # noqa: E402
@@ -51,11 +53,6 @@ from vkhatch.reference.surface import lit_surface  # noqa: E402
 
 BOX = 8
 CONTROL = "control: stripes fixed to the surface"
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    width, height = (int(v) for v in text.lower().split("x"))
-    return width, height
 
 
 def plain_shading(renderer: Renderer) -> np.ndarray:

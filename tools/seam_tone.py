@@ -22,6 +22,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from bench import parse_size  # tools/bench.py, beside this script
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "meshes"
 
@@ -90,9 +91,9 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("meshes", nargs="*", type=Path)
-    parser.add_argument("--size", default="640x480")
+    parser.add_argument("--size", type=parse_size, default=(640, 480), help="WIDTHxHEIGHT (default 640x480)")
     args = parser.parse_args(argv)
-    size = tuple(int(v) for v in args.size.split("x"))
+    size = args.size
     paths = args.meshes or (sorted(SHARED.glob("*.obj")) if SHARED.is_dir() else [])
     if not paths:
         print("no meshes: give some, or put the shared meshes at", SHARED, file=sys.stderr)
