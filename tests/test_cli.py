@@ -336,6 +336,28 @@ def test_a_negative_vector_is_a_value_not_an_option(tmp_path, command):
         assert result.returncode == 2 and len(lines) == 1 and message in lines[0], (args, result.stderr)
 
 
+def test_plan_takes_the_style_options_render_takes(tmp_path):
+    """`vkhatch plan --uv box --no-outline` plans what `vkhatch render` with them would run."""
+    import json
+
+    def plan(*options: str) -> list[dict]:
+        result = run_in_process(["plan", "--size", "64x64", "--json", *options], tmp_path)
+        assert result.returncode == 0, result.stderr
+        return [json.loads(line) for line in result.stdout.splitlines()]
+
+    def named(rows: list[dict], kind: str) -> set[str]:
+        return {r["name"] for r in rows if r["kind"] == kind}
+
+    default, box = plan(), plan("--uv", "box", "--no-outline")
+    assert "outline" in named(default, "pass") and "outline" not in named(box, "pass")
+    assert {"object_position", "object_rate"} <= named(box, "channel")
+    assert not {"object_position", "object_rate"} & named(default, "channel")
+    scene = plan(str(Path(__file__).resolve().parents[1] / "docs" / "example_scene.toml"), "--uv", "box")
+    assert {"object_position", "object_rate"} <= named(scene, "channel")
+    refused = run_in_process(["plan", "--uv", "nope"], tmp_path)
+    assert refused.returncode == 2 and "--uv" in refused.stderr and refused.stderr.count("\n") == 1
+
+
 def test_a_negative_camera_and_plan_size(tmp_path):
     result = run_in_process(["render", "--camera", "-3,2,5", "-o", "out.png", "--size", "32x24"], tmp_path)
     assert (result.returncode, result.stderr) == (0, ""), result.stderr

@@ -335,6 +335,8 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--json", action="store_true", help="JSON lines instead of a table")
     plan.add_argument("--quality", choices=tuple(QUALITIES), default=None, help="a quality preset")
     plan.add_argument("--shadows", action="store_true", help="every light casts shadows (the maps are planned)")
+    for _, option, kwargs in STYLE_OPTIONS:  # as render's: --uv, --outline, --filter, ... (a scene: every object's)
+        plan.add_argument(option, default=None, **kwargs)
     view = commands.add_parser("view", help="an interactive viewer in the browser (docs/viewer.md)")
     view.add_argument("scene", nargs="?", help="a mesh file or a .toml scene file (default: the Utah teapot)")
     view.add_argument(
@@ -369,11 +371,11 @@ def print_plan(args: argparse.Namespace) -> None:
             scene = load_scene(args.scene)
             if args.style is not None:  # --style replaces every object's
                 scene = scene.with_every_object(style=style_named(args.style))
-        if args.quality is not None:  # as `vkhatch render SCENE --quality`: every object's
+        if args.quality is not None or planned_style_changes(args):  # as `vkhatch render SCENE`: every object's
             import dataclasses
 
             scene = dataclasses.replace(
-                scene, objects=tuple(dataclasses.replace(o, style=apply_quality(o.style, args.quality))
+                scene, objects=tuple(dataclasses.replace(o, style=planned_style(args, o.style))
                                      for o in scene.objects),
             )  # fmt: skip
         if args.shadows:
@@ -386,7 +388,9 @@ def print_plan(args: argparse.Namespace) -> None:
         title = f"plan: scene {args.scene!r} ({count} object{'s' if count != 1 else ''}) at {size[0]}x{size[1]}"
         title += supersampled_at(size, factor)
     else:
-        settings = frame_settings(style_named(args.style or "hatch"), args.quality)
+        style = planned_style(args, style_named(args.style or "hatch"))
+        supersample = quality_supersample(args.quality) if args.quality is not None else None
+        settings = frame_settings(style, None, supersample)
         style, factor = settings.style, settings.supersample
         # Supersampled: every image at the render size, factor x the picture's per side.
         rows = explain(plan_frame(style, supersample=factor), style, (size[0] * factor, size[1] * factor))
@@ -394,6 +398,19 @@ def print_plan(args: argparse.Namespace) -> None:
             rows = [row for row in rows if row.name != "shadow maps"] + shadow_rows(casting((Light(),)), args.quality)
         title = f"plan: style {args.style or 'hatch'!r} at {size[0]}x{size[1]}{supersampled_at(size, factor)}"
     print_plan_rows(rows, title, args.json)
+
+
+def planned_style_changes(args: argparse.Namespace) -> dict:
+    """The style options given to `vkhatch plan` (--uv, --outline, ...), by style field."""
+    return {name: getattr(args, dest) for name, dest in STYLE_DESTS if getattr(args, dest) is not None}
+
+
+def planned_style(args: argparse.Namespace, style):
+    """`style` as `vkhatch render` would draw it with plan's --quality and style options: the
+    quality preset first, the options given over it (--filter overrides the preset's)."""
+    import dataclasses
+
+    return dataclasses.replace(apply_quality(style, args.quality), **planned_style_changes(args))
 
 
 def supersampled_at(size: tuple[int, int], factor: int) -> str:
