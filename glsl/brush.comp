@@ -107,7 +107,7 @@ ivec2 anchor_pixel(ivec2 pixel, ivec2 size, vec2 new_tex) {
 
 vec2 lit_at(ivec2 q, ivec2 size) {
     vec3 n = load_normal(q).xyz;
-    float depth = imageLoad(depth_image, q).r;
+    float depth = load_depth(q);
     return light_pixel(q, size, n, depth);
 }
 

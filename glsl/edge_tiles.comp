@@ -9,6 +9,7 @@
 // stops at is always recorded (vkhatch/graph/edges.py; twin: vkhatch/reference/tiles.py).
 #include "generated/edge_tiles.glsl"
 #include "include/octahedral.glsl"
+#include "include/depth.glsl"
 #include "include/ordered_float.glsl"
 
 const int CELL = EDGE_CELL;
@@ -20,7 +21,7 @@ void main() {
     if (any(greaterThanEqual(pixel, size))) return;
     vec4 normal = load_normal(pixel);
     bool covered = normal.w > 0.5;
-    float depth = imageLoad(depth_image, pixel).r;
+    float depth = load_depth(pixel);
     float id = HAS_IDS ? imageLoad(object_id_image, pixel).x : 0.0;
     bool boundary = false;
     // The smallest cosine to a covered neighbour below the bound no style creases above (a
@@ -36,7 +37,7 @@ void main() {
             continue;
         }
         if (!covered) continue;
-        float dq = imageLoad(depth_image, q).r;
+        float dq = load_depth(q);
         if (dq > depth * (1.0 + DEPTH_JUMP) || depth > dq * (1.0 + DEPTH_JUMP)) boundary = true;
         if (HAS_IDS && imageLoad(object_id_image, q).x != id) boundary = true;
         float c = dot(normal.xyz, nq.xyz);

@@ -6,7 +6,9 @@
 // billboards (gbuffer_billboard.frag.spv), the only ones that discard and write their own
 // depth: a shader writing gl_FragDepth turns off the early depth test for all it draws.
 // WRITES_<CHANNEL> (specialization constants, generated/gbuffer_layout.glsl) say which
-// channels the render pass attaches: what no attached channel needs is not computed.
+// channels the render pass attaches: what no attached channel needs is not computed. The
+// depth channel is the depth attachment (reversed-Z, vkhatch/model/depth.py): only billboards
+// write their own (gl_FragDepth).
 #include "generated/gbuffer_layout.glsl"
 #include "generated/gbuffer_camera.glsl"
 #define OCTAHEDRAL_PACK_ONLY
@@ -17,7 +19,6 @@
 layout(location = GBUFFER_NORMAL) out vec2 out_normal;  // packed: include/octahedral.glsl
 layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
-layout(location = GBUFFER_DEPTH) out float out_depth;
 layout(location = GBUFFER_BASE_COLOR) out vec4 out_base_color;
 layout(location = GBUFFER_OBJECT_ID) out float out_object_id;
 layout(location = GBUFFER_OBJECT_POSITION) out vec4 out_object_position;
@@ -77,7 +78,6 @@ void main() {
     // Compute shaders have no implicit derivatives: the hatching pass picks its
     // stroke-texture mip level from these.
     if (WRITES_UV_DERIV) out_uv_deriv = vec4(dFdx(v_uv), dFdy(v_uv));
-    if (WRITES_DEPTH) out_depth = depth;
     if (WRITES_BASE_COLOR) out_base_color = base;
     if (WRITES_OBJECT_ID) out_object_id = camera.object_id;
     if (WRITES_OBJECT_POSITION || WRITES_OBJECT_RATE) {

@@ -15,7 +15,7 @@ void main() {
     vec4 normal = load_normal(pixel);
     vec2 lit = vec2(NO_SURFACE);
     if (normal.w > 0.5) {
-        lit = light_pixel(pixel, size, normal.xyz, imageLoad(depth_image, pixel).r);
+        lit = light_pixel(pixel, size, normal.xyz, load_depth(pixel));
     }
     imageStore(light_image, pixel, vec4(lit, 0.0, 0.0));
 }

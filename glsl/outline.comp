@@ -55,7 +55,7 @@ void main() {
         || !pass_in_group(pixel)) return;
     vec4 normal = load_normal(pixel);
     if (normal.w <= 0.5) return;
-    float depth = imageLoad(depth_image, pixel).r;
+    float depth = load_depth(pixel);
     float own = OBJECT_BORDERS ? imageLoad(object_id_image, pixel).x : 0.0;
 
     float silhouette = NO_EDGE;  // distance to the nearest silhouette, pixel centre to edge
@@ -71,7 +71,7 @@ void main() {
             if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) break;  // no edge at the border
             float distance = (float(k) - 0.5) * step_length;
             vec4 nq = load_normal(q);
-            float dq = imageLoad(depth_image, q).r;
+            float dq = load_depth(q);
             if (nq.w <= 0.5 || dq > d_prev * (1.0 + params.depth_jump)) {
                 silhouette = min(silhouette, distance);
                 break;

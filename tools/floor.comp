@@ -11,7 +11,7 @@ void main() {
     vec4 n = imageLoad(normal_image, pixel);
     vec2 uv = imageLoad(uv_image, pixel).xy;
     vec4 d = imageLoad(uv_deriv_image, pixel);
-    float depth = imageLoad(depth_image, pixel).r;
+    float depth = texelFetch(depth_texture, pixel, 0).r;  // the stored value: no reconstruction
     // Every value read reaches the output, so the compiler cannot drop a load.
     imageStore(color_image, pixel, vec4(n.xyz * 0.5 + 0.5, fract(uv.x + uv.y + d.x + d.y + d.z + d.w + depth)));
 }

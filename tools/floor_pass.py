@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 
 from vkhatch.errors import DeviceError
-from vkhatch.graph.pass_interface import OUTPUT, ComputePass, ImageSlot, channel
+from vkhatch.graph.pass_interface import DEPTH_TEXTURE, OUTPUT, ComputePass, ImageSlot, channel
 from vkhatch.rendering.shader_interface import pass_header
 
 TOOLS = Path(__file__).resolve().parent
@@ -29,9 +29,9 @@ class FloorPass(ComputePass):
         channel("normal"),
         channel("uv"),
         channel("uv_deriv"),
-        channel("depth"),
         ImageSlot(OUTPUT, "rgba8", "write"),
     )
+    textures = (DEPTH_TEXTURE,)  # the raster's depth attachment, sampled
     tiles = "all"
     stage = None  # never planned: the benchmark runs it in a graph of its own
 

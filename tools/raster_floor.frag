@@ -10,7 +10,6 @@
 layout(location = GBUFFER_NORMAL) out vec2 out_normal;
 layout(location = GBUFFER_UV) out vec2 out_uv;
 layout(location = GBUFFER_UV_DERIV) out vec4 out_uv_deriv;
-layout(location = GBUFFER_DEPTH) out float out_depth;
 layout(location = GBUFFER_BASE_COLOR) out vec4 out_base_color;
 layout(location = GBUFFER_OBJECT_ID) out float out_object_id;
 layout(location = GBUFFER_OBJECT_POSITION) out vec4 out_object_position;
@@ -23,7 +22,6 @@ void main() {
     out_normal = v_normal.xy + v_normal.z;  // every input component read, as before the packing
     out_uv = v_uv;
     out_uv_deriv = vec4(v_uv, v_uv);
-    out_depth = -v_position.z;
     out_base_color = v_color;
     out_object_id = 1.0;
     out_object_position = vec4(v_box, v_object_normal.x);

@@ -18,7 +18,11 @@ ivec2 pass_pixel() {
     return ivec2(tile * TILE_SIZE + gl_LocalInvocationID.xy);
 }
 
+layout(std140, binding = 1) uniform Params {
+    vec2 depth_terms;                       // offset 0: (1/near - 1/far, 1/far): linear depth = 1 / (P d + Q)
+} params;
+
 layout(binding = 2, rg16_snorm) uniform readonly image2D normal_image;
-layout(binding = 3, r32f) uniform readonly image2D depth_image;
-layout(binding = 4, r32f) uniform readonly image2D object_id_image;
+layout(binding = 3, r32f) uniform readonly image2D object_id_image;
+layout(binding = 4) uniform sampler2D depth_texture;
 layout(std430, binding = 5) buffer EdgeTiles { uint words[]; } edge_tiles;

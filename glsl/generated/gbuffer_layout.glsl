@@ -2,18 +2,17 @@
 #define GBUFFER_NORMAL 0  // rg16snorm: view-space unit normal facing the camera, octahedral, halved; (1, 1) = background
 #define GBUFFER_UV 1  // rg32f: surface UV (mesh UVs, or the box-projection fallback)
 #define GBUFFER_UV_DERIV 2  // rgba16f: dUV/dx in xy, dUV/dy in zw, per pixel
-#define GBUFFER_DEPTH 3  // r32f: linear view depth in front of the camera; 0 = background
-#define GBUFFER_BASE_COLOR 4  // rgba8: material colour x vertex colour x texture
-#define GBUFFER_OBJECT_ID 5  // r32f: scene object index + 1 (exact in float32); 0 = background
-#define GBUFFER_OBJECT_POSITION 6  // rgba32f: object-space position in box units (xyz); w = normal x
-#define GBUFFER_OBJECT_RATE 7  // rgba16f: screen-space gradient lengths of object_position x, y, z; w = normal y
+#define GBUFFER_BASE_COLOR 3  // rgba8: material colour x vertex colour x texture
+#define GBUFFER_OBJECT_ID 4  // r32f: scene object index + 1 (exact in float32); 0 = background
+#define GBUFFER_OBJECT_POSITION 5  // rgba32f: object-space position in box units (xyz); w = normal x
+#define GBUFFER_OBJECT_RATE 6  // rgba16f: screen-space gradient lengths of object_position x, y, z; w = normal y
+// (depth: the depth attachment, reversed-Z: vkhatch/model/depth.py)
 // Whether the render pass attaches a channel (specialization constants, one per location:
 // the raster pass sets them from the planned channels, so nothing unplanned is computed).
 layout(constant_id = 0) const bool WRITES_NORMAL = true;
 layout(constant_id = 1) const bool WRITES_UV = true;
 layout(constant_id = 2) const bool WRITES_UV_DERIV = true;
-layout(constant_id = 3) const bool WRITES_DEPTH = true;
-layout(constant_id = 4) const bool WRITES_BASE_COLOR = true;
-layout(constant_id = 5) const bool WRITES_OBJECT_ID = true;
-layout(constant_id = 6) const bool WRITES_OBJECT_POSITION = true;
-layout(constant_id = 7) const bool WRITES_OBJECT_RATE = true;
+layout(constant_id = 3) const bool WRITES_BASE_COLOR = true;
+layout(constant_id = 4) const bool WRITES_OBJECT_ID = true;
+layout(constant_id = 5) const bool WRITES_OBJECT_POSITION = true;
+layout(constant_id = 6) const bool WRITES_OBJECT_RATE = true;

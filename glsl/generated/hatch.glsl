@@ -27,10 +27,11 @@ ivec2 pass_pixel() {
 
 layout(std140, binding = 1) uniform Params {
     vec2 view_tan;                          // offset 0: tan of half the field of view in x and y
-    float ambient;                          // offset 8
-    float specular;                         // offset 12: specular strength
-    float shininess;                        // offset 16
-    int light_count;                        // offset 20
+    vec2 depth_terms;                       // offset 8: the depth channel's (1/near - 1/far, 1/far): linear depth = 1 / (P d + Q)
+    float ambient;                          // offset 16
+    float specular;                         // offset 20: specular strength
+    float shininess;                        // offset 24
+    int light_count;                        // offset 28
     vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)
     int shadow_size;                        // offset 288: shadow-map layers' texels per side (include/shadows.glsl)
     mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
@@ -54,14 +55,14 @@ layout(std140, binding = 1) uniform Params {
 
 layout(binding = 2, rg32f) uniform readonly image2D light_image;
 layout(binding = 3, rg16_snorm) uniform readonly image2D normal_image;
-layout(binding = 4, r32f) uniform readonly image2D depth_image;
-layout(binding = 5, rg32f) uniform readonly image2D uv_image;
-layout(binding = 6, rgba16f) uniform readonly image2D uv_deriv_image;
-layout(binding = 7, rgba32f) uniform readonly image2D object_position_image;
-layout(binding = 8, rgba16f) uniform readonly image2D object_rate_image;
-layout(binding = 9, rgba8) uniform readonly image2D base_color_image;
-layout(binding = 10, rgba8) uniform writeonly image2D color_image;
-layout(binding = 11, r32f) uniform readonly image2D object_id_image;
+layout(binding = 4, rg32f) uniform readonly image2D uv_image;
+layout(binding = 5, rgba16f) uniform readonly image2D uv_deriv_image;
+layout(binding = 6, rgba32f) uniform readonly image2D object_position_image;
+layout(binding = 7, rgba16f) uniform readonly image2D object_rate_image;
+layout(binding = 8, rgba8) uniform readonly image2D base_color_image;
+layout(binding = 9, rgba8) uniform writeonly image2D color_image;
+layout(binding = 10, r32f) uniform readonly image2D object_id_image;
+layout(binding = 11) uniform sampler2D depth_texture;
 layout(binding = 12) uniform sampler2D stroke_texture;
 layout(binding = 13) uniform sampler2DArray shadow_map;
 layout(std430, binding = 14) readonly buffer StrokeTexels { uint texels[]; } stroke_texels;

@@ -24,10 +24,11 @@ ivec2 pass_pixel() {
 
 layout(std140, binding = 1) uniform Params {
     vec2 view_tan;                          // offset 0: tan of half the field of view in x and y
-    float ambient;                          // offset 8
-    float specular;                         // offset 12: specular strength
-    float shininess;                        // offset 16
-    int light_count;                        // offset 20
+    vec2 depth_terms;                       // offset 8: the depth channel's (1/near - 1/far, 1/far): linear depth = 1 / (P d + Q)
+    float ambient;                          // offset 16
+    float specular;                         // offset 20: specular strength
+    float shininess;                        // offset 24
+    int light_count;                        // offset 28
     vec4 lights[16];                        // offset 32: per light: (xyz, intensity), (kind, 1/range^2, first shadow layer + 1, layers)
     int shadow_size;                        // offset 288: shadow-map layers' texels per side (include/shadows.glsl)
     mat4 shadow_view[8];                    // offset 304: view space -> each layer's light view
@@ -47,11 +48,11 @@ layout(std140, binding = 1) uniform Params {
 } params;
 
 layout(binding = 2, rg16_snorm) uniform readonly image2D normal_image;
-layout(binding = 3, r32f) uniform readonly image2D depth_image;
-layout(binding = 4, rg32f) uniform readonly image2D uv_image;
-layout(binding = 5, rgba8) uniform readonly image2D base_color_image;
-layout(binding = 6, rgba8) uniform image2D color_image;
-layout(binding = 7, r32f) uniform readonly image2D object_id_image;
+layout(binding = 3, rg32f) uniform readonly image2D uv_image;
+layout(binding = 4, rgba8) uniform readonly image2D base_color_image;
+layout(binding = 5, rgba8) uniform image2D color_image;
+layout(binding = 6, r32f) uniform readonly image2D object_id_image;
+layout(binding = 7) uniform sampler2D depth_texture;
 layout(binding = 8) uniform sampler2DArray shadow_map;
 layout(std430, binding = 9) readonly buffer ObjectGroups { uint group_of[]; } object_groups;
 layout(std430, binding = 10) buffer EdgeTiles { uint words[]; } edge_tiles;

@@ -17,6 +17,7 @@ vec3 view_position(ivec2 pixel, ivec2 size, float depth) {
     return vec3(ndc.x * params.view_tan.x * depth, -ndc.y * params.view_tan.y * depth, -depth);
 }
 
+#include "depth.glsl"
 #include "shadows.glsl"
 
 vec2 light_surface(vec3 n, vec3 p) {

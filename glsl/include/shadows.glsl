@@ -15,7 +15,7 @@
 // a shading normal within 25 degrees of the pixel's (so not across a silhouette or a crease);
 // 0 where it cannot be told. A shading normal interpolated across a sharp edge can lean far toward the
 // light from the face it lies on: the bias's slope takes the steeper of the two.
-// Needs view_position (include/lighting.glsl), normal_image and depth_image.
+// Needs view_position (include/lighting.glsl), normal_image and load_depth (include/depth.glsl).
 vec3 shadow_receiver_normal = vec3(0.0);
 ivec2 shadow_receiver_pixel = ivec2(-1);  // set by light_pixel: the pixel being lit
 ivec2 shadow_receiver_size = ivec2(0);
@@ -34,7 +34,7 @@ void shadow_receiver(vec3 p, vec3 n) {
             if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) continue;
             vec4 nq = load_normal(q);
             if (!(nq.w > 0.5) || !(dot(nq.xyz, n) > 0.9)) continue;
-            float d = imageLoad(depth_image, q).r;
+            float d = load_depth(q);
             if (!(d > 0.0)) continue;
             axis[k] = (view_position(q, size, d) - p) * float(s);
             break;

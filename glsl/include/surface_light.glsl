@@ -5,7 +5,7 @@ bool surface_light(ivec2 pixel, ivec2 size, out float intensity, out float highl
     if (FUSED_LIGHTING) {
         vec4 normal = load_normal(pixel);
         if (normal.w <= 0.5) return false;
-        vec2 lit = light_pixel(pixel, size, normal.xyz, imageLoad(depth_image, pixel).r);
+        vec2 lit = light_pixel(pixel, size, normal.xyz, load_depth(pixel));
         intensity = lit.x;
         highlight = lit.y;
         return true;

@@ -47,7 +47,11 @@ class RenderTarget(GpuResource):
         final_layout: int = vk.VK_IMAGE_LAYOUT_GENERAL,
         depth_final_layout: int | None = None,
         clear_colors: Sequence[tuple[float, float, float, float]] | None = None,
+        clear_depth: float = 1.0,
     ) -> None:
+        """`depth_final_layout`: the depth is kept (stored) and ends the pass in that layout (a
+        shadow-map layer; the G-buffer's depth channel, GENERAL); `clear_depth`: 0 for a
+        reversed-Z pass (the G-buffer's)."""
         self.width, self.height = depth.width, depth.height
         self.colors = list(colors)
         attachments, references, views = [], [], []
@@ -107,7 +111,9 @@ class RenderTarget(GpuResource):
             for i, image in enumerate(self.colors)
             if image is not None
         ]
-        self.clear_values.append(vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=1.0, stencil=0)))
+        self.clear_values.append(
+            vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=clear_depth, stencil=0))
+        )
         super().__init__(ctx)
 
     @staticmethod
@@ -187,8 +193,10 @@ class GraphicsPipeline(Pipeline):
         bindings: Sequence[Binding],
         cull_back: bool = False,
         fragment_constants: Mapping[int, bool | int | float] | None = None,
+        depth_compare: int = vk.VK_COMPARE_OP_LESS,
     ) -> None:
-        """`fragment_constants`: the fragment shader's specialization constants by constant_id."""
+        """`fragment_constants`: the fragment shader's specialization constants by constant_id;
+        `depth_compare`: GREATER for a reversed-Z pass (the G-buffer's)."""
         self.cull_mode = vk.VK_CULL_MODE_BACK_BIT if cull_back else vk.VK_CULL_MODE_NONE
         self.descriptors = DescriptorSet(ctx, bindings, vk.VK_SHADER_STAGE_VERTEX_BIT | vk.VK_SHADER_STAGE_FRAGMENT_BIT)
         self.layout = vk.vkCreatePipelineLayout(
@@ -255,7 +263,7 @@ class GraphicsPipeline(Pipeline):
                 pDepthStencilState=vk.VkPipelineDepthStencilStateCreateInfo(
                     depthTestEnable=vk.VK_TRUE,
                     depthWriteEnable=vk.VK_TRUE,
-                    depthCompareOp=vk.VK_COMPARE_OP_LESS,
+                    depthCompareOp=depth_compare,
                 ),
                 pColorBlendState=blend,
                 layout=self.layout,

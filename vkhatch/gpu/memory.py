@@ -35,6 +35,8 @@ FORMATS = {
     "rg32f": Format(vk.VK_FORMAT_R32G32_SFLOAT, np.float32, 2, "rg32f"),
     "r32f": Format(vk.VK_FORMAT_R32_SFLOAT, np.float32, 1, "r32f"),
     "rg16snorm": Format(vk.VK_FORMAT_R16G16_SNORM, np.int16, 2, "rg16_snorm"),
+    # A depth attachment, sampled (no storage-image support on lavapipe): no layout qualifier.
+    "d32": Format(vk.VK_FORMAT_D32_SFLOAT, np.float32, 1, ""),
 }
 DEPTH_FORMAT = vk.VK_FORMAT_D32_SFLOAT
 

@@ -120,7 +120,8 @@ class DescriptorSet(GpuResource):
         super().__init__(ctx)
 
     def write(self, resources: Mapping[int, Image | Buffer | BufferRange | tuple[Image, Sampler]]) -> None:
-        """Point bindings at resources: a storage image, a (image, sampler) pair, or a buffer (or part of one)."""
+        """Point bindings at resources: a storage image, an (image, sampler) pair (or (image,
+        sampler, layout)), or a buffer (or part of one)."""
         writes = []
         for binding, resource in resources.items():
             kind = self.bindings[binding].descriptor_type
@@ -130,13 +131,11 @@ class DescriptorSet(GpuResource):
                     vk.VkDescriptorImageInfo(imageView=resource.view, imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)
                 ]
             elif kind == SAMPLED_IMAGE:
-                image, sampler = resource
+                # (image, sampler), or (image, sampler, layout) for one sampled in another
+                # layout than SHADER_READ_ONLY_OPTIMAL (the G-buffer's depth: GENERAL)
+                image, sampler, layout = (*resource, vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)[:3]
                 info["pImageInfo"] = [
-                    vk.VkDescriptorImageInfo(
-                        sampler=sampler.handle,
-                        imageView=image.view,
-                        imageLayout=vk.VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                    )
+                    vk.VkDescriptorImageInfo(sampler=sampler.handle, imageView=image.view, imageLayout=layout)
                 ]
             else:
                 offset = resource.offset if isinstance(resource, BufferRange) else 0

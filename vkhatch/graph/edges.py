@@ -16,7 +16,10 @@ walk can cross is looked at from the cell of its first pixel. Twin: vkhatch/refe
 
 from __future__ import annotations
 
-from vkhatch.graph.pass_interface import TILE_LIST, BufferSlot, ComputePass, Constant, channel
+from dataclasses import dataclass
+
+from vkhatch.gpu.std140 import uniform
+from vkhatch.graph.pass_interface import DEPTH_TEXTURE, TILE_LIST, BufferSlot, ComputePass, Constant, channel
 from vkhatch.graph.registry import register_pass
 from vkhatch.model.effects import BOUNDARY_TILE, COVERED_TILE, DEPTH_JUMP, EDGE_CELL, LEAST_CREASE_COS
 
@@ -27,11 +30,21 @@ EDGE_TILES = BufferSlot("edge_tiles", "uint words[];", "read_write")
 HAS_IDS = Constant("HAS_IDS", "bool", False)
 
 
+@dataclass(frozen=True)
+class EdgeTilesParams:
+    """The depth channel's reversed-Z terms (include/depth.glsl): the G-buffer's, written by
+    the graph (FrameGraph.write_params), which runs the pass."""
+
+    depth_terms: tuple = uniform("vec2", (1.0, 0.0), doc="(1/near - 1/far, 1/far): linear depth = 1 / (P d + Q)")
+
+
 @register_pass
 class EdgeTilesPass(ComputePass):
     name = "edge_tiles"
     shader = "edge_tiles"
-    images = (channel("normal"), channel("depth"), channel("object_id"))
+    images = (channel("normal"), channel("object_id"))
+    textures = (DEPTH_TEXTURE,)
+    Params = EdgeTilesParams
     buffers = (TILE_LIST, EDGE_TILES)
     constants = (HAS_IDS,)
     tiles = "covered"

@@ -43,11 +43,12 @@ from vkhatch.gpu.pipelines import (
     Binding,
     ComputePipeline,
 )
-from vkhatch.gpu.std140 import pack
+from vkhatch.gpu.std140 import layout_of, pack
 from vkhatch.graph.classify import ClassifyPass
-from vkhatch.graph.edges import EDGE_TILES, EdgeTilesPass, NearEdgeTilesPass
-from vkhatch.graph.gbuffer import CHANNELS, GBuffer, compute_spirv
+from vkhatch.graph.edges import EDGE_TILES, EdgeTilesParams, EdgeTilesPass, NearEdgeTilesPass
+from vkhatch.graph.gbuffer import CHANNELS, GBuffer, channel_image, compute_spirv
 from vkhatch.graph.pass_interface import (
+    GBUFFER,
     GROUP,
     OUTPUT,
     SCENE,
@@ -153,6 +154,13 @@ class FrameGraph:
         self._edges_recorded: tuple | None = None
         self.near_edge: tuple[int, float] | None = None  # the near-edge list's (radius, crease cosine); None: no list
         self._edge_pipelines: dict[bool, ComputePipeline] = {}
+        self._edge_passes: dict[bool, EdgeTilesPass] = {}  # kept: their params are found by id
+        self._edge_params = Buffer(
+            ctx, layout_of(EdgeTilesParams).size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, host=True
+        )
+        self._write_edge_params()
+        # The G-buffer channels passes sample (the depth): nearest, read with texelFetch.
+        self._channel_sampler = Sampler(ctx)
         self._near_edge_pipelines: dict[tuple[int, float], ComputePipeline] = {}
         self._record_classify()
 
@@ -275,6 +283,20 @@ class FrameGraph:
             self._placeholders[fmt] = image
         return self._placeholders[fmt]
 
+    def _channel_placeholder(self, name: str) -> Image:
+        """A 1x1 image of a sampled channel's format (0: background), for a pass variant that
+        does not read it."""
+        key = f"channel:{name}"
+        if key not in self._placeholders:
+            image = channel_image(self.ctx, name, 1, 1)
+            upload_image(self.ctx, image, [np.zeros((1, 1, 1), np.float32)], vk.VK_IMAGE_LAYOUT_GENERAL)
+            self._placeholders[key] = image
+        return self._placeholders[key]
+
+    def _write_edge_params(self) -> None:
+        """The edge-tiles pass's parameters: the G-buffer's depth terms."""
+        self._edge_params.write(pack(EdgeTilesParams(depth_terms=self.gbuffer.depth_terms)))
+
     def image(self, name: str) -> Image:
         """A transient, the picture, or a G-buffer channel, by name."""
         return self.images.get(name) or self.gbuffer.images[name]
@@ -305,6 +327,11 @@ class FrameGraph:
                 if key not in self.scene_textures:
                     raise DeviceError(f"pass {p.name!r} binds the scene texture {slot.name!r}, which nobody provides")
                 resources[numbers[slot.name]] = self.scene_textures[key]
+            elif slot.owner == GBUFFER:  # a channel sampled in GENERAL layout (the depth)
+                image = self.gbuffer.images.get(slot.channel)
+                if image is None or slot.channel not in used:
+                    image = self._channel_placeholder(slot.channel)
+                resources[numbers[slot.name]] = (image, self._channel_sampler, vk.VK_IMAGE_LAYOUT_GENERAL)
             else:
                 resources[numbers[slot.name]] = textures[slot.name]
         if "params" in numbers:
@@ -406,6 +433,8 @@ class FrameGraph:
         pipeline = self._edge_pipelines.get(has_ids)
         if pipeline is None:
             edges = EdgeTilesPass(self.ctx, None, has_ids=has_ids)
+            self._edge_passes[has_ids] = edges
+            self._params[id(edges)] = self._edge_params
             constants = {edges.constant_ids()[k]: v for k, v in edges.variant().items()}
             constants[TILED_CONSTANT_ID] = True
             pipeline = self._make_pipeline(edges, constants)
@@ -463,6 +492,7 @@ class FrameGraph:
     def write_params(self, frame: FrameInputs | Callable[[ComputePass], FrameInputs]) -> None:
         """Pack every pass's parameters for a frame (after a light, style or camera change);
         `frame` may be a function giving each pass its inputs (a scene's groups)."""
+        self._write_edge_params()
         wanted = []
         for node in self.nodes:
             inputs = frame(node.compute_pass) if callable(frame) else frame
@@ -511,7 +541,8 @@ class FrameGraph:
         self._edge_pipelines.clear()
         self._near_edge_pipelines.clear()
         resources = [
-            *self._params.values(), *self.images.values(), *self._placeholders.values(),
+            *(b for b in self._params.values() if b is not self._edge_params),
+            *self.images.values(), *self._placeholders.values(),
             self.classify_pipeline, self.classify_command, self.classify_queries,
             self.queries, self.command, self.readback,
         ]  # fmt: skip
@@ -519,5 +550,7 @@ class FrameGraph:
             if resource is not None:
                 resource.close()
         self._params.clear()
+        self._edge_params.close()
+        self._channel_sampler.close()
         self.images.clear()
         self._placeholders.clear()

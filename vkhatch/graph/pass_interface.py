@@ -69,7 +69,9 @@ def channel(name: str) -> ImageSlot:
     return ImageSlot(name, CHANNELS[name].format, "read")
 
 
-PASS, SCENE = "pass", "scene"  # who provides a texture: the pass itself, or the scene (through the renderer)
+# Who provides a texture: the pass itself, the scene (through the renderer), or the G-buffer
+# (a channel read sampled: the depth, which is the raster's depth attachment).
+PASS, SCENE, GBUFFER = "pass", "scene", "gbuffer"
 MESH_TEXTURE = "mesh_texture"  # the scene texture of the mesh's own base-colour texture (1x1 white without one)
 
 
@@ -77,7 +79,13 @@ MESH_TEXTURE = "mesh_texture"  # the scene texture of the mesh's own base-colour
 class TextureSlot:
     name: str  # the GLSL identifier, e.g. "stroke_texture"
     sampler: str = "sampler2D"  # "sampler2D", "usampler2D", "sampler2DArray"
-    owner: str = PASS  # PASS: from texture_resources(); SCENE: from the graph's scene textures
+    owner: str = PASS  # PASS: from texture_resources(); SCENE: from the graph's scene textures; GBUFFER: a channel
+    channel: str = ""  # owner GBUFFER: the G-buffer channel bound
+
+
+# The depth channel, sampled (D32 has no storage-image support on lavapipe): passes read the
+# linear depth through include/depth.glsl, with the params' depth_terms.
+DEPTH_TEXTURE = TextureSlot("depth_texture", "sampler2D", owner=GBUFFER, channel="depth")
 
 
 @dataclass(frozen=True)
@@ -243,7 +251,8 @@ class ComputePass:
     def reads_for(cls, style, **options) -> tuple[str, ...]:
         """What the pass reads for a style and its options (the planner asks before it exists;
         the object ids only a grouped instance reads are not among them)."""
-        return tuple(s.name for s in cls.images if s.access in ("read", "read_write") and s.name != OBJECT_ID)
+        images = tuple(s.name for s in cls.images if s.access in ("read", "read_write") and s.name != OBJECT_ID)
+        return (*images, *(s.channel for s in cls.textures if s.owner == GBUFFER))
 
     def reads(self) -> tuple[str, ...]:
         own = self.reads_for(self.style, **self.options())

@@ -68,15 +68,18 @@ class Camera:
         view[:3, 3] = -view[:3, :3] @ eye
         return view
 
-    def projection_matrix(self, aspect: float) -> np.ndarray:
-        """Vulkan clip space: y down (row 0 of the image is the top), depth in [0, 1]."""
+    def projection_matrix(self, aspect: float, reversed_z: bool = False) -> np.ndarray:
+        """Vulkan clip space: y down (row 0 of the image is the top), depth in [0, 1]: 0 at the
+        near plane and 1 at the far one, or with `reversed_z` (the G-buffer raster's) 1 at the
+        near plane and 0 at the far one (vkhatch/reference/packing.py: pack_depth)."""
         f = 1.0 / math.tan(math.radians(self.fov_y_deg) / 2)
         n, fa = self.near, self.far
+        depth_row = [0, 0, n / (fa - n), n * fa / (fa - n)] if reversed_z else [0, 0, fa / (n - fa), n * fa / (n - fa)]
         return np.array(
             [
                 [f / aspect, 0, 0, 0],
                 [0, -f, 0, 0],
-                [0, 0, fa / (n - fa), n * fa / (n - fa)],
+                depth_row,
                 [0, 0, -1, 0],
             ]
         )

@@ -10,6 +10,7 @@ import numpy as np
 
 from vkhatch.checks import FLOAT32_MAX, colour, flag, real, vector, world_length, world_vector
 from vkhatch.errors import InputError
+from vkhatch.model.depth import DEFAULT_DEPTH_TERMS
 from vkhatch.model.effects import MAX_LIGHTS
 
 
@@ -116,6 +117,7 @@ class Lighting:
     view_tan: tuple[float, float] = (1.0, 1.0)
     shadow_tiles: np.ndarray = field(default_factory=lambda: np.zeros((0, 24)))
     shadow_size: int = 0
+    depth_terms: tuple[float, float] = DEFAULT_DEPTH_TERMS  # the G-buffer's (vkhatch/model/depth.py)
 
     def __post_init__(self) -> None:
         try:
@@ -141,3 +143,7 @@ class Lighting:
         seen[np.abs(seen) < np.finfo(np.float32).tiny] = 0.0
         object.__setattr__(self, "lights", seen.astype(np.float64))
         object.__setattr__(self, "view_tan", tuple(float(np.float32(v)) for v in tan))
+        terms = tuple(float(np.float32(v)) for v in self.depth_terms)
+        if len(terms) != 2 or not all(np.isfinite(v) and v > 0 for v in terms):
+            raise InputError(f"depth_terms must be two positive numbers, got {self.depth_terms!r}")
+        object.__setattr__(self, "depth_terms", terms)

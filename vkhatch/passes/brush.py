@@ -36,6 +36,7 @@ from vkhatch.gpu.commands import upload_storage_buffer
 from vkhatch.gpu.memory import Buffer
 from vkhatch.gpu.std140 import uniform
 from vkhatch.graph.pass_interface import (
+    DEPTH_TEXTURE,
     GROUP,
     GROUP_SLOTS,
     MESH_TEXTURE,
@@ -89,14 +90,13 @@ class BrushPass(ComputePass):
     shader = "brush"
     images = (
         channel("normal"),
-        channel("depth"),
         channel("uv"),
         channel("uv_deriv"),
         channel("base_color"),
         ImageSlot(OUTPUT, "rgba8", "read_write"),
         *GROUP_SLOTS,
     )
-    textures = (TextureSlot(MESH_TEXTURE, "sampler2D", owner=SCENE), SHADOW_SLOT)
+    textures = (DEPTH_TEXTURE, TextureSlot(MESH_TEXTURE, "sampler2D", owner=SCENE), SHADOW_SLOT)
     # Every level's texels, float32 RGBA: offsets must not be quantized or filtered.
     buffers = (TILE_LIST, BufferSlot("brush_texels", "vec4 texels[];", "read"), OBJECT_GROUPS)
     constants = (GROUP, SPECULAR, SHADOWS, SHADOW_RADIUS)

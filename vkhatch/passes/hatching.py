@@ -8,6 +8,7 @@ import vulkan as vk
 from vkhatch.gpu.commands import upload_image, upload_storage_buffer
 from vkhatch.gpu.memory import Buffer, Image, Sampler
 from vkhatch.graph.pass_interface import (
+    DEPTH_TEXTURE,
     GROUP,
     OBJECT_GROUPS,
     SHADOW_RADIUS,
@@ -39,7 +40,7 @@ def stroke_texture_for(style: HatchingStyle) -> StrokeTexture:
 class HatchingPass(StrokePass):
     name = "hatching"
     shader = "hatch"
-    textures = (TextureSlot("stroke_texture", "sampler2D"), SHADOW_SLOT)
+    textures = (DEPTH_TEXTURE, TextureSlot("stroke_texture", "sampler2D"), SHADOW_SLOT)
     # The exact filter reads texels from a storage buffer (packed rgba8, every level):
     # on lavapipe a buffer load costs less than a texelFetch through the sampler.
     buffers = (TILE_LIST, BufferSlot("stroke_texels", "uint texels[];", "read"), OBJECT_GROUPS)

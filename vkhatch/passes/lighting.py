@@ -5,6 +5,7 @@ Twin: vkhatch/reference/lighting.py (light_image)."""
 from __future__ import annotations
 
 from vkhatch.graph.pass_interface import (
+    DEPTH_TEXTURE,
     GROUP,
     GROUP_SLOTS,
     OBJECT_GROUPS,
@@ -29,10 +30,10 @@ LIGHT = ImageSlot("light", "rg32f", "write")  # x: intensity, y: highlight; NO_S
 class LightingPass(ComputePass):
     name = "lighting"
     shader = "lighting"
-    images = (channel("normal"), channel("depth"), LIGHT, *GROUP_SLOTS)
+    images = (channel("normal"), LIGHT, *GROUP_SLOTS)
     buffers = (TILE_LIST, OBJECT_GROUPS)
     constants = (GROUP, SPECULAR, SHADOWS, SHADOW_RADIUS)
-    textures = (SHADOW_SLOT,)
+    textures = (DEPTH_TEXTURE, SHADOW_SLOT)
     Params = LightingParams
     twin = "vkhatch.reference.lighting:light_image"
     stage = 10

@@ -17,6 +17,7 @@ from vkhatch.errors import InputError
 from vkhatch.gpu.commands import upload_storage_buffer
 from vkhatch.gpu.memory import Buffer
 from vkhatch.graph.pass_interface import (
+    DEPTH_TEXTURE,
     GROUP,
     OBJECT_GROUPS,
     SHADOW_RADIUS,
@@ -94,7 +95,7 @@ class LookupHatchingPass(StrokePass):
         BufferSlot("single_texels", "uint texels[];", "read"),
         OBJECT_GROUPS,
     )
-    textures = (SHADOW_SLOT,)
+    textures = (DEPTH_TEXTURE, SHADOW_SLOT)
     constants = (FUSED_LIGHTING, GROUP, SPECULAR, UV_MODE, SHADOWS, SHADOW_RADIUS)
     twin = "vkhatch.reference.lookup:lookup_hatch"
     scheme = "lookup"

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from vkhatch.gpu.std140 import uniform
 from vkhatch.graph.edges import EDGE_TILES
 from vkhatch.graph.pass_interface import (
+    DEPTH_TEXTURE,
     GROUP,
     GROUP_SLOTS,
     OBJECT_GROUPS,
@@ -75,7 +76,6 @@ class OutlinePass(ComputePass):
     shader = "outline"
     images = (
         channel("normal"),
-        channel("depth"),
         channel("uv"),
         channel("base_color"),
         ImageSlot(OUTPUT, "rgba8", "read_write"),
@@ -83,7 +83,7 @@ class OutlinePass(ComputePass):
     )
     buffers = (TILE_LIST, OBJECT_GROUPS, EDGE_TILES)  # edge_tiles: where walks may find an edge
     constants = (GROUP, SPECULAR, OBJECT_BORDERS, SHADOWS, SHADOW_RADIUS)
-    textures = (SHADOW_SLOT,)
+    textures = (DEPTH_TEXTURE, SHADOW_SLOT)
     Params = OutlineParams
     order = 10  # over the strokes
     twin = "vkhatch.reference.outline:outline"

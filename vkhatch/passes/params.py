@@ -21,6 +21,9 @@ class LightingParams:
     """Blinn-Phong over the G-buffer (glsl/include/lighting.glsl)."""
 
     view_tan: tuple = uniform("vec2", (1.0, 1.0), doc="tan of half the field of view in x and y")
+    depth_terms: tuple = uniform(
+        "vec2", (1.0, 0.0), doc="the depth channel's (1/near - 1/far, 1/far): linear depth = 1 / (P d + Q)"
+    )
     ambient: float = uniform("float", 0.1)
     specular: float = uniform("float", 0.0, doc="specular strength")
     shininess: float = uniform("float", 32.0)
@@ -44,6 +47,7 @@ def lighting_params(style: HatchingStyle, lighting: Lighting) -> dict:
     material = lighting.material
     return dict(
         view_tan=lighting.view_tan,
+        depth_terms=lighting.depth_terms,
         ambient=style.ambient,
         specular=material.specular,
         shininess=material.shininess,

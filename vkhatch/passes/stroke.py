@@ -47,7 +47,6 @@ class StrokePass(ComputePass):
     images = (
         ImageSlot(LIGHT.name, LIGHT.format, "read"),
         channel("normal"),
-        channel("depth"),
         channel("uv"),
         channel("uv_deriv"),
         channel("object_position"),

@@ -12,7 +12,7 @@ import vkhatch.passes  # noqa: F401 - registers every built-in pass
 from vkhatch.errors import InputError
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.graph.classify import ClassifyPass
-from vkhatch.graph.gbuffer import CHANNELS, ordered_channels
+from vkhatch.graph.gbuffer import CHANNELS, DEPTH, ordered_channels
 from vkhatch.graph.pass_interface import TILES_DISPATCHED, FrameRequest
 from vkhatch.graph.registry import frame_passes, pass_class
 from vkhatch.graph.tiles import TILE_LISTS, tile_list_bytes
@@ -98,8 +98,11 @@ DEPTH_BUFFER_BYTES = 4  # per pixel: the raster pass's depth attachment (D32_SFL
 
 
 def gbuffer_pixel_bytes(channels: Iterable[str]) -> int:
-    """Bytes per pixel of a G-buffer with these channels, the raster's depth buffer included."""
-    return DEPTH_BUFFER_BYTES + sum(FORMATS[CHANNELS[name].format].texel_bytes for name in channels)
+    """Bytes per pixel of a G-buffer with these channels, the raster's depth buffer included
+    (the depth channel is that buffer: counted once)."""
+    channels = tuple(channels)
+    own_depth = 0 if DEPTH in channels else DEPTH_BUFFER_BYTES
+    return own_depth + sum(FORMATS[CHANNELS[name].format].texel_bytes for name in channels)
 
 
 def channel_rows(channels: Iterable[str], pixels: int) -> list[PlanRow]:
@@ -110,8 +113,11 @@ def channel_rows(channels: Iterable[str], pixels: int) -> list[PlanRow]:
         fmt = CHANNELS[name].format
         rows.append(PlanRow("channel", name, f"G-buffer {fmt}", pixels * FORMATS[fmt].texel_bytes))
     per_pixel = gbuffer_pixel_bytes(channels)
-    detail = f"d32f, the raster pass's depth test; G-buffer with it: {per_pixel} bytes per pixel"
-    rows.append(PlanRow("image", "depth buffer", detail, pixels * DEPTH_BUFFER_BYTES))
+    if DEPTH in channels:
+        rows.append(PlanRow("image", "depth buffer", f"the depth channel; G-buffer: {per_pixel} bytes per pixel", 0))
+    else:
+        detail = f"d32f, the raster pass's depth test; G-buffer with it: {per_pixel} bytes per pixel"
+        rows.append(PlanRow("image", "depth buffer", detail, pixels * DEPTH_BUFFER_BYTES))
     return rows
 
 

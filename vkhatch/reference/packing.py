@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from vkhatch.model.depth import DEFAULT_DEPTH_TERMS
+
 SNORM = 32767  # a signed 16-bit normalized value v reads as max(v / 32767, -1)
 BACKGROUND = (SNORM, SNORM)  # the stored pair of a background pixel (reads as (1, 1))
 COVERED_BELOW = 0.75  # a pixel is covered where x reads below this (normals: |x| <= 1/2)
@@ -67,11 +69,45 @@ def unpack_normal(packed: np.ndarray) -> np.ndarray:
     return out
 
 
-def as_packed(arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+def as_packed(arrays: dict[str, np.ndarray], terms: tuple[float, float] | None = None) -> dict[str, np.ndarray]:
     """G-buffer arrays as the G-buffer holds them once uploaded (what its download gives): the
-    normal packed and decoded, the other entries as they are. Twins fed these see the bits the
+    normal and the depth packed and decoded (the depth with `terms`, by default the default
+    camera's), the other entries as they are. Twins fed these see the bits the
     GPU reads."""
+    terms = DEFAULT_DEPTH_TERMS if terms is None else terms
     out = dict(arrays)
     if "normal" in out:
         out["normal"] = unpack_normal(pack_normal(out["normal"]))
+    if "depth" in out:
+        out["depth"] = unpack_depth(pack_depth(out["depth"], terms), terms)
     return out
+
+
+# The depth channel (vkhatch/model/depth.py): linear depth packed as the G-buffer's reversed-Z
+# D32 depth attachment holds it, and back. Stored G-buffers give linear depth; upload packs it:
+# 0 stays 0 (the background), +inf and a negative depth (behind the camera) become -inf,
+# which reads back as +inf; NaN stays NaN. A depth beyond the far plane packs below 0 and reads
+# back (the raster never stores one: far clips). Interpolated by the raster in float32, the
+# reconstruction is within DEPTH_ERROR (relative) of the interpolated linear depth
+# (tests/test_gbuffer_formats.py measures it on the teapot).
+DEPTH_ERROR = 2e-6
+
+
+def pack_depth(depth: np.ndarray, terms: tuple[float, float]) -> np.ndarray:
+    """Linear view depth -> the stored float32 D32 value (see above)."""
+    p, q = terms
+    depth = np.asarray(depth, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d = (1.0 / depth - q) / p
+    d = np.where(depth == 0.0, 0.0, d)
+    d = np.where((depth < 0.0) | (depth == np.inf), -np.inf, d)
+    return d.astype(np.float32)
+
+
+def unpack_depth(stored: np.ndarray, terms: tuple[float, float]) -> np.ndarray:
+    """The stored D32 value -> linear view depth in float64, as glsl/include/depth.glsl reads it."""
+    p, q = terms
+    d = np.asarray(stored, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        depth = 1.0 / np.maximum(p * d + q, 0.0)
+    return np.where(d == 0.0, 0.0, depth)

@@ -21,7 +21,8 @@ from vkhatch.gpu.graphics import GraphicsPipeline, RenderTarget, VertexAttribute
 from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, DescriptorSet
 from vkhatch.gpu.std140 import layout_of, pack, uniform
-from vkhatch.graph.gbuffer import CHANNELS, GBuffer
+from vkhatch.graph.gbuffer import ATTACHED, DEPTH, GBuffer
+from vkhatch.model.depth import depth_terms
 from vkhatch.model.camera import Camera
 from vkhatch.model.mesh import VERTEX_ATTRIBUTES, VERTEX_FLOATS, MeshData, box_frame
 from vkhatch.textures.resample import cutout_mip_chain, mip_chain
@@ -169,7 +170,7 @@ def _comfortably_scaled(matrix: np.ndarray) -> np.ndarray:
 
 
 class GBufferRaster:
-    """Owns the depth buffer, render pass, pipelines, the uploaded meshes and one uniform
+    """Owns the depth buffer where the G-buffer has no depth channel, the render pass, pipelines, the uploaded meshes and one uniform
     block and descriptor set per object.
 
     Pipeline variants, each made the first time an object calls for it: back faces culled
@@ -181,11 +182,10 @@ class GBufferRaster:
     def __init__(self, gbuffer: GBuffer) -> None:
         ctx = gbuffer.ctx
         self.ctx, self.gbuffer = ctx, gbuffer
-        self.depth = Image(
-            ctx, gbuffer.width, gbuffer.height, DEPTH_FORMAT,
-            vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
-        )  # fmt: skip
-        self.target = RenderTarget(ctx, gbuffer.by_location(), self.depth, clear_colors=gbuffer.clear_colors())
+        # The depth test's attachment: the G-buffer's depth channel where it has one (kept,
+        # reversed-Z), else one of the raster's own (not kept).
+        self.own_depth: Image | None = None
+        self.target = self._target()
         self.camera_params = CameraParams()
         self._view = np.eye(4)
         self._projection = np.eye(4)
@@ -201,6 +201,22 @@ class GBufferRaster:
         self.slots: list[ObjectSlot] = []
         self.items: list[DrawItem] = []
         self.stats = {"mesh_uploads": 0}
+
+    def _target(self) -> RenderTarget:
+        """A render target over the G-buffer's channels as they are now."""
+        depth = self.gbuffer.images.get(DEPTH)
+        kept = vk.VK_IMAGE_LAYOUT_GENERAL if depth is not None else None
+        if depth is None:
+            if self.own_depth is None:
+                self.own_depth = Image(
+                    self.ctx, self.gbuffer.width, self.gbuffer.height, DEPTH_FORMAT,
+                    vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, aspect=vk.VK_IMAGE_ASPECT_DEPTH_BIT,
+                )  # fmt: skip
+            depth = self.own_depth
+        return RenderTarget(
+            self.ctx, self.gbuffer.by_location(), depth, depth_final_layout=kept,
+            clear_colors=self.gbuffer.clear_colors(), clear_depth=0.0,
+        )  # fmt: skip
 
     def _pipeline(self, variant: tuple[bool, bool]) -> GraphicsPipeline:
         """The pipeline variant (cull_back, billboard), made the first time it is asked for."""
@@ -220,16 +236,14 @@ class GBufferRaster:
             bindings=list(BINDINGS),
             cull_back=cull_back,
             # WRITES_<CHANNEL>: the shader computes only the channels this target attaches.
-            fragment_constants={c.location: c.name in self.gbuffer.channels for c in CHANNELS.values()},
+            fragment_constants={c.location: c.name in self.gbuffer.channels for c in ATTACHED},
+            depth_compare=vk.VK_COMPARE_OP_GREATER,  # reversed-Z: nearer is greater
         )
 
     def retarget(self) -> None:
         """Draw into the G-buffer's channels as they are now (after `GBuffer.grow`): a new
-        render target and pipeline variants; the meshes, textures, object slots and depth
-        buffer are kept. All or nothing. The caller re-records the draws (`record`)."""
-        target = RenderTarget(
-            self.ctx, self.gbuffer.by_location(), self.depth, clear_colors=self.gbuffer.clear_colors()
-        )
+        render target and pipeline variants; the meshes, textures and object slots are kept. All or nothing. The caller re-records the draws (`record`)."""
+        target = self._target()
         pipelines: dict[tuple[bool, bool], GraphicsPipeline] = {}
         try:
             for variant in self.pipelines:
@@ -321,7 +335,8 @@ class GBufferRaster:
         """Write every object's uniforms for a camera; returns the view matrix (lights go to
         view space with it)."""
         self._view = camera.view_matrix()
-        self._projection = camera.projection_matrix(self.gbuffer.width / self.gbuffer.height)
+        self._projection = camera.projection_matrix(self.gbuffer.width / self.gbuffer.height, reversed_z=True)
+        self.gbuffer.depth_terms = depth_terms(camera.near, camera.far)
         for i in range(len(self.items)):
             self._write_object(i)
         return self._view
@@ -376,5 +391,7 @@ class GBufferRaster:
         self.normal_textures.clear()
         self.slots.clear()
         self.meshes.clear()
-        for resource in (self.white, self.sampler, *self.pipelines.values(), self.target, self.depth):
+        for resource in (self.white, self.sampler, *self.pipelines.values(), self.target):
             resource.close()
+        if self.own_depth is not None:
+            self.own_depth.close()

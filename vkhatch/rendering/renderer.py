@@ -315,7 +315,8 @@ class Renderer:
             layer += count
         tiles = self._shadow_tiles if self._shadows_on else ()
         return Lighting(lights=view_lights, material=self.material, view_tan=self._view_tan(),
-                        shadow_tiles=self._shadow_rows(tiles), shadow_size=self.shadow_size)  # fmt: skip
+                        shadow_tiles=self._shadow_rows(tiles), shadow_size=self.shadow_size,
+                        depth_terms=self.gbuffer.depth_terms)  # fmt: skip
 
     def _shadow_rows(self, tiles: Sequence[ShadowTile]) -> np.ndarray:
         """Lighting.shadow_tiles for the camera: view -> each layer's light view, its frame and
@@ -380,7 +381,7 @@ class Renderer:
         tan(fov/2) in x and y: how stored G-buffers carry their lighting."""
         self._check_open()
         tan = tuple(view_tan) if view_tan is not None else self.lighting.view_tan
-        self.lighting = Lighting(lights=lights, material=self.material, view_tan=tan)
+        self.lighting = Lighting(lights=lights, material=self.material, view_tan=tan, depth_terms=self.gbuffer.depth_terms)
         self.graph.write_params(self._inputs)
 
     def set_style(self, style: HatchingStyle | str | Path) -> None:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from vkhatch.gpu.memory import FORMATS
 from vkhatch.gpu.std140 import layout_of
-from vkhatch.graph.gbuffer import CHANNELS
+from vkhatch.graph.gbuffer import ATTACHED, DEPTH
 from vkhatch.graph.pass_interface import (
     GROUP_LIST_ALIGN,
     MAX_GROUPS,
@@ -143,11 +143,12 @@ def gbuffer_headers() -> dict[str, str]:
     its uniform block and texture bindings (vkhatch/rendering/raster.py) and its vertex inputs
     (vkhatch/model/mesh.py VERTEX_ATTRIBUTES)."""
     layout = [GENERATED_NOTE.format(source="vkhatch/graph/gbuffer.py: CHANNELS").rstrip()]
-    for c in CHANNELS.values():
+    for c in ATTACHED:
         layout.append(f"#define GBUFFER_{c.name.upper()} {c.location}  // {c.format}: {c.meaning}")
+    layout.append(f"// ({DEPTH}: the depth attachment, reversed-Z: vkhatch/model/depth.py)")
     layout.append("// Whether the render pass attaches a channel (specialization constants, one per location:")
     layout.append("// the raster pass sets them from the planned channels, so nothing unplanned is computed).")
-    for c in CHANNELS.values():
+    for c in ATTACHED:
         layout.append(f"layout(constant_id = {c.location}) const bool WRITES_{c.name.upper()} = true;")
     camera = [
         GENERATED_NOTE.format(source="vkhatch/rendering/raster.py: CameraParams").rstrip(),
