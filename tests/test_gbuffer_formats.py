@@ -22,7 +22,17 @@ from vkhatch.model.style import HatchingStyle
 from vkhatch.model.tone import LUMINANCE
 from vkhatch.plan.frame import explain, gbuffer_pixel_bytes, plan_frame
 from vkhatch.reference.hatching import hatch
-from vkhatch.reference.packing import BACKGROUND, NORMAL_ERROR, as_packed, pack_normal, unpack_normal
+from vkhatch.model.depth import depth_terms
+from vkhatch.reference.packing import (
+    BACKGROUND,
+    DEPTH_ERROR,
+    NORMAL_ERROR,
+    as_packed,
+    pack_depth,
+    pack_normal,
+    unpack_depth,
+    unpack_normal,
+)
 from vkhatch.rendering.renderer import Renderer
 
 SIZE = (64, 48)
@@ -121,15 +131,22 @@ def test_the_plan_shows_each_channel_s_format_and_bytes():
     assert all(row.detail == f"G-buffer {CHANNELS[name].format}" for name, row in rows.items())
     scene_rows = {r.name: r for r in explain_scene(plan_scene(Scene.single(load_mesh(None)), (64, 48)))}
     assert scene_rows["normal"].bytes == rows["normal"].bytes
+    # The depth channel is the raster's depth buffer (reversed-Z D32): counted once, in its row.
     depth_row = next(r for r in every if r.name == "depth buffer")
     per_pixel = gbuffer_pixel_bytes(rows)
-    assert depth_row.bytes == 64 * 48 * 4 and f"{per_pixel} bytes per pixel" in depth_row.detail
-    assert per_pixel == 4 + sum(r.bytes for r in rows.values()) // (64 * 48)
+    assert rows["depth"].detail == "G-buffer d32" and rows["depth"].bytes == 64 * 48 * 4
+    assert depth_row.bytes == 0 and f"{per_pixel} bytes per pixel" in depth_row.detail
+    assert per_pixel == sum(r.bytes for r in rows.values()) // (64 * 48) == 24  # issue 22's goal
+    # Without a depth channel the raster still has its own depth buffer.
+    assert gbuffer_pixel_bytes(("normal", "uv")) == 4 + 4 + 8
 
 
 def test_every_channel_set_fits_lavapipe_s_attachments():
-    """All channels together: at most 8 colour attachments (lavapipe's limit), one per location."""
-    assert LOCATIONS <= 8 and len({c.location for c in CHANNELS.values()}) == len(CHANNELS)
+    """All channels together: at most 7 colour attachments (lavapipe has 8), one per location;
+    the depth channel is the depth attachment, no colour one."""
+    assert CHANNELS["depth"].location is None
+    attached = [c.location for c in CHANNELS.values() if c.location is not None]
+    assert LOCATIONS == len(attached) == len(set(attached)) == len(CHANNELS) - 1 <= 7
     assert all(c.format in FORMATS for c in CHANNELS.values())
 
 
@@ -151,3 +168,42 @@ def test_what_the_packing_costs_the_twin_s_picture(gpu):
     mae = np.mean(np.abs((before - after)[..., :3] @ LUMINANCE))
     print(f"packing: {apart.mean():.3%} of pixels more than one level apart, luminance MAE {mae:.2g}")
     assert 0 < apart.mean() < 0.0025 and mae < 5e-4
+
+
+def test_the_depth_reconstruction_matches_the_interpolated_linear_depth(gpu):
+    """The depth channel is the raster's reversed-Z D32 attachment: read back as linear depth,
+    it is within DEPTH_ERROR (relative) of the linear depth the raster interpolated before
+    (the stored G-buffer's r32f channel, same camera); read with a far plane 1 % off, it is not."""
+    scene = BY_NAME["teapot_side"]  # the nearest near plane of the stored scenes: the largest error
+    with np.load(DATA / f"gbuffer_{scene.name}.npz") as data:
+        stored = data["depth"][..., 0].astype(np.float64)
+    mesh = scene.load()
+    camera = scene.camera(mesh)
+    with Renderer(scene.size, context=gpu, style=HatchingStyle()) as renderer:
+        renderer.set_mesh(mesh)
+        renderer.set_camera(camera)
+        renderer.render()
+        depth = renderer.gbuffer_arrays()["depth"][..., 0].astype(np.float64)
+        raw = renderer.gbuffer.download_stored("depth")[..., 0]
+        assert renderer.gbuffer.depth_terms == depth_terms(camera.near, camera.far)
+    both = (depth > 0) & (stored > 0)
+    assert np.mean((depth > 0) != (stored > 0)) < 0.005 and both.sum() > 10_000  # coverage: along silhouettes
+    assert np.all(raw[~(depth > 0)] == 0.0) and np.all((raw[both] > 0) & (raw[both] < 1))  # reversed: 0 = background
+    error = np.abs(depth[both] / stored[both] - 1)
+    print(f"reconstructed depth: relative error at most {error.max():.2g}, 99.9 % within {np.quantile(error, 0.999):.2g}")
+    assert error.max() < DEPTH_ERROR
+    broken = unpack_depth(raw, depth_terms(camera.near, camera.far * 1.01))
+    assert np.abs(broken[both] / stored[both] - 1).max() > 10 * DEPTH_ERROR
+
+
+def test_the_depth_packing_round_trips_what_stored_g_buffers_hold():
+    """Linear depth packed as the D32 value and read back: 0 stays 0 (the background), +inf
+    and negative depths read +inf, NaN stays NaN, and depths from the near plane to ten times
+    the far one come back within 1e-6 (relative)."""
+    terms = depth_terms(0.1, 100.0)
+    special = unpack_depth(pack_depth(np.array([0.0, np.inf, -2.0, -np.inf, np.nan]), terms), terms)
+    assert special[0] == 0.0 and np.all(special[1:4] == np.inf) and np.isnan(special[4])
+    depth = np.geomspace(0.1, 1000.0, 10_001)
+    back = unpack_depth(pack_depth(depth, terms), terms)
+    assert np.abs(back / depth - 1).max() < 1e-6
+    assert np.all(pack_depth(depth[depth > 100.0], terms) < 0)  # beyond the far plane: below 0, still read back

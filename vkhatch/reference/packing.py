@@ -90,7 +90,7 @@ def as_packed(arrays: dict[str, np.ndarray], terms: tuple[float, float] | None =
 # back (the raster never stores one: far clips). Interpolated by the raster in float32, the
 # reconstruction is within DEPTH_ERROR (relative) of the interpolated linear depth
 # (tests/test_gbuffer_formats.py measures it on the teapot).
-DEPTH_ERROR = 2e-6
+DEPTH_ERROR = 5e-6  # measured 2026-12-23, lavapipe: at most 3.7e-6 (teapot_side), 99.9 % within 1.2e-6
 
 
 def pack_depth(depth: np.ndarray, terms: tuple[float, float]) -> np.ndarray:
