@@ -288,7 +288,8 @@ def test_plan_prints_what_a_frame_runs_and_allocates_without_a_device(tmp_path):
     channels = {r["name"]: r["bytes"] for r in rows if r["kind"] == "channel"}
     assert channels == {"normal": 640 * 360 * 4, "uv": 640 * 360 * 8, "uv_deriv": 640 * 360 * 8, "depth": 640 * 360 * 4}
     depth_buffer = next(r for r in rows if r["name"] == "depth buffer")
-    assert depth_buffer["bytes"] == 640 * 360 * 4 and "28 bytes per pixel" in depth_buffer["detail"]
+    # The depth channel is the raster's depth buffer: counted once, in the channel's row.
+    assert depth_buffer["bytes"] == 0 and "24 bytes per pixel" in depth_buffer["detail"]
     left_out = {r["name"] for r in rows if r["kind"] == "left out"}
     assert {"base_color", "lighting pass", "hatching"} <= left_out
     shades = run_in_process(["plan", "--style", "pencil", "--json"], tmp_path)

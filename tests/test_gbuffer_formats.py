@@ -17,12 +17,12 @@ from vkhatch.gpu.memory import FORMATS
 from vkhatch.graph.gbuffer import CHANNELS, LOCATIONS
 from vkhatch.io.gbuffer_file import load_gbuffer
 from vkhatch.io.mesh_file import load_mesh
+from vkhatch.model.depth import depth_terms
 from vkhatch.model.light import Lighting
 from vkhatch.model.style import HatchingStyle
 from vkhatch.model.tone import LUMINANCE
 from vkhatch.plan.frame import explain, gbuffer_pixel_bytes, plan_frame
 from vkhatch.reference.hatching import hatch
-from vkhatch.model.depth import depth_terms
 from vkhatch.reference.packing import (
     BACKGROUND,
     DEPTH_ERROR,
@@ -190,7 +190,9 @@ def test_the_depth_reconstruction_matches_the_interpolated_linear_depth(gpu):
     assert np.mean((depth > 0) != (stored > 0)) < 0.005 and both.sum() > 10_000  # coverage: along silhouettes
     assert np.all(raw[~(depth > 0)] == 0.0) and np.all((raw[both] > 0) & (raw[both] < 1))  # reversed: 0 = background
     error = np.abs(depth[both] / stored[both] - 1)
-    print(f"reconstructed depth: relative error at most {error.max():.2g}, 99.9 % within {np.quantile(error, 0.999):.2g}")
+    print(
+        f"reconstructed depth: relative error at most {error.max():.2g}, 99.9 % within {np.quantile(error, 0.999):.2g}"
+    )
     assert error.max() < DEPTH_ERROR
     broken = unpack_depth(raw, depth_terms(camera.near, camera.far * 1.01))
     assert np.abs(broken[both] / stored[both] - 1).max() > 10 * DEPTH_ERROR

@@ -22,8 +22,8 @@ from vkhatch.gpu.memory import DEPTH_FORMAT, Buffer, Image, Sampler
 from vkhatch.gpu.pipelines import SAMPLED_IMAGE, UNIFORM_BUFFER, Binding, DescriptorSet
 from vkhatch.gpu.std140 import layout_of, pack, uniform
 from vkhatch.graph.gbuffer import ATTACHED, DEPTH, GBuffer
-from vkhatch.model.depth import depth_terms
 from vkhatch.model.camera import Camera
+from vkhatch.model.depth import depth_terms
 from vkhatch.model.mesh import VERTEX_ATTRIBUTES, VERTEX_FLOATS, MeshData, box_frame
 from vkhatch.textures.resample import cutout_mip_chain, mip_chain
 

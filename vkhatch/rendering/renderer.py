@@ -381,7 +381,9 @@ class Renderer:
         tan(fov/2) in x and y: how stored G-buffers carry their lighting."""
         self._check_open()
         tan = tuple(view_tan) if view_tan is not None else self.lighting.view_tan
-        self.lighting = Lighting(lights=lights, material=self.material, view_tan=tan, depth_terms=self.gbuffer.depth_terms)
+        self.lighting = Lighting(
+            lights=lights, material=self.material, view_tan=tan, depth_terms=self.gbuffer.depth_terms
+        )
         self.graph.write_params(self._inputs)
 
     def set_style(self, style: HatchingStyle | str | Path) -> None:
