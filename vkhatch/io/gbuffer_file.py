@@ -10,8 +10,8 @@ from vkhatch.reference.packing import as_packed
 
 
 def save_gbuffer(path: str | Path, arrays: dict[str, np.ndarray]) -> None:
-    """Store channels as `GBuffer.download` gives them; the decoded normal as float32 (it packs
-    back to the same stored values)."""
+    """Store channels as `GBuffer.download` gives them (the depth as linear view depth); the
+    decoded normal as float32 (it packs back to the same stored values)."""
     if "normal" in arrays and arrays["normal"].dtype == np.float64:
         arrays = {**arrays, "normal": arrays["normal"].astype(np.float32)}
     np.savez_compressed(path, **arrays)
@@ -19,6 +19,8 @@ def save_gbuffer(path: str | Path, arrays: dict[str, np.ndarray]) -> None:
 
 def load_gbuffer(path: str | Path) -> dict[str, np.ndarray]:
     """The stored channels as the G-buffer holds them once uploaded (the normal packed and
-    decoded: vkhatch/reference/packing.py), so twins fed them see what the GPU reads."""
+    decoded, the linear depth packed as the depth attachment holds it with the default
+    camera's terms and read back: vkhatch/reference/packing.py), so twins fed them see what
+    the GPU reads."""
     with np.load(path) as data:
         return as_packed({name: data[name] for name in data.files})
