@@ -111,7 +111,7 @@ class GBuffer:
         self.ctx, self.width, self.height = ctx, width, height
         self.channels = ordered_channels(channels)
         self.images: dict[str, Image] = {}
-        # The depth channel's reversed-Z terms (vkhatch/reference/packing.py): the raster pass
+        # The depth channel's reversed-Z terms (vkhatch/model/depth.py): the raster pass
         # sets its camera's; upload and download convert linear depth with them.
         self.depth_terms: tuple[float, float] = DEFAULT_DEPTH_TERMS
         try:

@@ -170,8 +170,9 @@ def _comfortably_scaled(matrix: np.ndarray) -> np.ndarray:
 
 
 class GBufferRaster:
-    """Owns the depth buffer where the G-buffer has no depth channel, the render pass, pipelines, the uploaded meshes and one uniform
-    block and descriptor set per object.
+    """Owns the render pass, pipelines, the uploaded meshes, one uniform block and descriptor
+    set per object, and a depth buffer of its own where the G-buffer has no depth channel
+    (else the channel is the depth attachment: reversed-Z, test GREATER, cleared to 0).
 
     Pipeline variants, each made the first time an object calls for it: back faces culled
     for closed meshes (MeshData.closed) under a transform that keeps their winding, nothing
