@@ -243,7 +243,9 @@ class GBufferRaster:
 
     def retarget(self) -> None:
         """Draw into the G-buffer's channels as they are now (after `GBuffer.grow`): a new
-        render target and pipeline variants; the meshes, textures and object slots are kept. All or nothing. The caller re-records the draws (`record`)."""
+        render target and pipeline variants; the meshes, textures and object slots are kept
+        (the raster's own depth buffer only while the G-buffer has no depth channel). All or
+        nothing. The caller re-records the draws (`record`)."""
         target = self._target()
         pipelines: dict[tuple[bool, bool], GraphicsPipeline] = {}
         try:
@@ -256,6 +258,9 @@ class GBufferRaster:
         current = next(cull for cull, pipeline in self.pipelines.items() if pipeline is self.pipeline)
         old = (*self.pipelines.values(), self.target)
         self.target, self.pipelines, self.pipeline = target, pipelines, pipelines[current]
+        if DEPTH in self.gbuffer.images and self.own_depth is not None:  # the channel is the depth buffer now
+            old = (*old, self.own_depth)
+            self.own_depth = None
         for resource in old:
             resource.close()
 
