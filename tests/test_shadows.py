@@ -45,9 +45,14 @@ def flat_box(extents) -> object:
     return load_mesh(box)
 
 
+def box_meshes() -> tuple:
+    """box_scene's ground, cube and ball."""
+    return flat_box((6.0, 0.2, 6.0)), flat_box((1.0, 1.0, 1.0)), load_mesh(trimesh.creation.icosphere(2, 0.5))
+
+
 @pytest.fixture(scope="module")
 def meshes():
-    return flat_box((6.0, 0.2, 6.0)), flat_box((1.0, 1.0, 1.0)), load_mesh(trimesh.creation.icosphere(2, 0.5))
+    return box_meshes()
 
 
 def box_scene(meshes, lights=(LIGHT,), camera=CAMERA, extra=()) -> Scene:
