@@ -23,18 +23,17 @@ def test_committed_spirv_matches_sources():
 
 @needs_glslang
 def test_check_names_a_file_that_differs(tmp_path):
-    """Run --check on a copy of the tree with one shader changed: it fails and names it."""
+    """Run --check on a copy of the tree with one shader changed and another's SPIR-V removed
+    (one run: --check reports every problem): it fails and names both."""
     for part in ("glsl", "spirv", "tools"):
         shutil.copytree(ROOT / part, tmp_path / part)
     source = tmp_path / "glsl" / "resolve.comp"
     source.write_text(source.read_text().replace("sum / float(k * k)", "sum / float(k * k + 1)"))
+    (tmp_path / "spirv" / "hatch.comp.spv").unlink()
     result = subprocess.run(
         [sys.executable, str(tmp_path / "tools" / "build_shaders.py"), "--check"], capture_output=True, text=True
     )
     assert result.returncode != 0
     assert "resolve.comp.spv differs" in result.stderr
-    (tmp_path / "spirv" / "hatch.comp.spv").unlink()
-    result = subprocess.run(
-        [sys.executable, str(tmp_path / "tools" / "build_shaders.py"), "--check"], capture_output=True, text=True
-    )
     assert "hatch.comp.spv is missing" in result.stderr
+    assert result.stderr.count("spirv/") == 2, result.stderr  # nothing else: the rest of the copy is clean

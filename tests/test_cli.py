@@ -18,6 +18,13 @@ def vkhatch(*args: str, cwd, env: dict[str, str] | None = None):
     return run_subprocess(list(args), cwd, env=env)
 
 
+def in_process(*args: str, cwd):
+    """The command through vkhatch.app.cli.main in this process (tests/cli_harness.py), which
+    reports what a real process does (tests/test_fuzz.py runs samples both ways) without
+    starting one. The parametrized tests below run their first case as a real process too."""
+    return run_in_process(list(args), cwd)
+
+
 def test_render_default_teapot(tmp_path):
     result = vkhatch(
         "render", "-o", "out.png", "--size", "160x90", "--light", "1,1,1", "--light", "-1,0,1,0.3", cwd=tmp_path
@@ -35,36 +42,37 @@ def _write(path, text):
     return str(path)
 
 
-@pytest.mark.parametrize(
-    "case, args, message",
-    [
-        ("missing file", lambda d: ["render", str(d / "nope.obj")], "does not exist"),
-        ("unreadable mesh", lambda d: ["render", _write(d / "bad.obj", "this is not a mesh\n")], "bad.obj"),
-        ("not a mesh format", lambda d: ["render", _write(d / "x.qqq", "1 2 3")], "cannot read mesh"),
-        ("NaN vertices", lambda d: ["render", _write(d / "nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")], "NaN"),
-        ("zero size", lambda d: ["render", "--size", "0x100"], "must be positive"),
-        ("over the device limit", lambda d: ["render", "--size", "100000x10"], "exceeds the device limit"),
-        ("malformed size", lambda d: ["render", "--size", "big"], "--size must look like"),
-        ("malformed light", lambda d: ["render", "--light", "1,2"], "--light must be"),
-        ("zero light", lambda d: ["render", "--light", "0,0,0"], "zero vector"),
-        ("bad output type", lambda d: ["render", "-o", str(d / "out.xyz")], "must end in"),
-        ("output is a folder", lambda d: ["render", "-o", str(d)], "must end in"),
-        ("unknown style", lambda d: ["render", "--style", "nope"], "unknown style 'nope'"),
-        ("unknown stroke", lambda d: ["render", "--stroke", "nope"], "unknown stroke 'nope'"),
-        ("bad seed", lambda d: ["render", "--seed", "-1"], "seed must be a non-negative integer"),
-        (
-            "too large coordinates",
-            lambda d: ["render", _write(d / "big.obj", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")],
-            "float32",
-        ),
-    ],
-)
+BAD_INPUT = [
+    ("missing file", lambda d: ["render", str(d / "nope.obj")], "does not exist"),
+    ("unreadable mesh", lambda d: ["render", _write(d / "bad.obj", "this is not a mesh\n")], "bad.obj"),
+    ("not a mesh format", lambda d: ["render", _write(d / "x.qqq", "1 2 3")], "cannot read mesh"),
+    ("NaN vertices", lambda d: ["render", _write(d / "nan.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")], "NaN"),
+    ("zero size", lambda d: ["render", "--size", "0x100"], "must be positive"),
+    ("over the device limit", lambda d: ["render", "--size", "100000x10"], "exceeds the device limit"),
+    ("malformed size", lambda d: ["render", "--size", "big"], "--size must look like"),
+    ("malformed light", lambda d: ["render", "--light", "1,2"], "--light must be"),
+    ("zero light", lambda d: ["render", "--light", "0,0,0"], "zero vector"),
+    ("bad output type", lambda d: ["render", "-o", str(d / "out.xyz")], "must end in"),
+    ("output is a folder", lambda d: ["render", "-o", str(d)], "must end in"),
+    ("unknown style", lambda d: ["render", "--style", "nope"], "unknown style 'nope'"),
+    ("unknown stroke", lambda d: ["render", "--stroke", "nope"], "unknown stroke 'nope'"),
+    ("bad seed", lambda d: ["render", "--seed", "-1"], "seed must be a non-negative integer"),
+    (
+        "too large coordinates",
+        lambda d: ["render", _write(d / "big.obj", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")],
+        "float32",
+    ),
+]
+
+
+@pytest.mark.parametrize("case, args, message", BAD_INPUT)
 def test_bad_input_is_one_line_and_leaves_no_file(tmp_path, case, args, message):
     out = tmp_path / "out.png"
     argv = args(tmp_path)
     if "-o" not in argv:
         argv += ["-o", str(out)]
-    result = vkhatch(*argv, cwd=tmp_path)
+    run = vkhatch if case == BAD_INPUT[0][0] else in_process
+    result = run(*argv, cwd=tmp_path)
     assert result.returncode == 2, case
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
@@ -77,9 +85,13 @@ def test_devices_lists_at_least_one(tmp_path):
     assert result.returncode == 0 and result.stdout.startswith("0: ")
 
 
-@pytest.mark.parametrize("style", ["hatch", "pencil", "ink", "charcoal", "brush", "dots"])
+CLI_PRESETS = ["hatch", "pencil", "ink", "charcoal", "brush", "dots"]
+
+
+@pytest.mark.parametrize("style", CLI_PRESETS)
 def test_every_preset_renders(tmp_path, style):
-    result = vkhatch("render", "--style", style, "-o", "out.png", "--size", "96x64", cwd=tmp_path)
+    run = vkhatch if style == CLI_PRESETS[0] else in_process
+    result = run("render", "--style", style, "-o", "out.png", "--size", "96x64", cwd=tmp_path)
     assert result.returncode == 0 and result.stderr == "", result.stderr
     assert (iio.imread(tmp_path / "out.png") < 200).any()
 
@@ -108,19 +120,20 @@ def test_lights_background_specular_and_colour_options(tmp_path):
     assert ((picture[..., 0] - picture[..., 2]) > 40).mean() > 0.1  # the teapot takes the base colour
 
 
-@pytest.mark.parametrize(
-    "args, message",
-    [
-        (["--light", "point:1,2"], "--light must be"),
-        (["--light", "point:1,2,3,1,0"], "light range must be a positive number"),
-        (["--background", "2"], "--background must be r,g,b"),
-        (["--color", "red"], "--color must be r,g,b"),
-        (["--specular", "1,2,3"], "--specular must be strength"),
-        (["--specular", "1,0.5"], "shininess must be in"),
-    ],
-)
+BAD_LIGHTING = [
+    (["--light", "point:1,2"], "--light must be"),
+    (["--light", "point:1,2,3,1,0"], "light range must be a positive number"),
+    (["--background", "2"], "--background must be r,g,b"),
+    (["--color", "red"], "--color must be r,g,b"),
+    (["--specular", "1,2,3"], "--specular must be strength"),
+    (["--specular", "1,0.5"], "shininess must be in"),
+]
+
+
+@pytest.mark.parametrize("args, message", BAD_LIGHTING)
 def test_bad_lighting_options(tmp_path, args, message):
-    result = vkhatch("render", *args, "-o", "out.png", "--size", "32x32", cwd=tmp_path)
+    run = vkhatch if args == BAD_LIGHTING[0][0] else in_process
+    result = run("render", *args, "-o", "out.png", "--size", "32x32", cwd=tmp_path)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], result.stderr
