@@ -224,6 +224,19 @@ def test_stroke_ends_are_spread_evenly(scheme):
     assert checked >= 2
 
 
+def test_planes_side_by_side_measure_what_they_measure_alone(gpu, monkeypatch):
+    """tone.side_by_side: two densities at two phases drawn in one frame give the tones they
+    give each in a frame of its own, exactly (the passes work per pixel)."""
+    import vkhatch.app.tone as tone
+
+    def measure():
+        return tone.measure_phase_tones(PRESETS["pencil"], (1.0, 4.0), (0.2, 0.6), PHASES, context=gpu, edge=64)
+
+    together = measure()
+    monkeypatch.setattr(tone, "MOSAIC_EDGE", 64)
+    assert np.array_equal(together, measure())
+
+
 def test_measurement_sees_a_broken_texture(gpu):
     """The measurement can fail: the hatch preset with half its coverage misses the target."""
     style = dataclasses.replace(PRESETS["hatch"], coverage=PRESETS["hatch"].coverage / 2)

@@ -79,6 +79,9 @@ GRID_PHASES = tuple((i / 4, j / 4) for i in range(4) for j in range(4))
 LOD_LEVELS = tuple(round(0.1 * k, 1) for k in range(41))
 LOD_INTENSITIES = (0.15, 0.45, 0.75)
 LOD_EDGE = 128
+#: The largest frame edge (pixels) the planes of one size are drawn side by side in, each
+#: measured on its own pixels (`side_by_side`): fewer, larger frames than one per plane.
+MOSAIC_EDGE = 1024
 
 
 def plane_gbuffer(
@@ -159,9 +162,9 @@ def measure_tones(
     most: int = MAX_EDGE,
     phase: Sequence[float] | None = None,
 ) -> np.ndarray:
-    """Measured tone, (len(densities), len(intensities)): one renderer per plane size, one
-    G-buffer per density, one frame per intensity (relighting re-runs the compute passes
-    only). `edge`: a fixed plane size instead of whole tiles (`plane_edge`); `most`: the
+    """Measured tone, (len(densities), len(intensities)): the planes of one size side by side
+    in frames of at most MOSAIC_EDGE a side (`side_by_side`), one renderer and G-buffer per
+    frame, one frame per intensity (relighting re-runs the compute passes only). `edge`: a fixed plane size instead of whole tiles (`plane_edge`); `most`: the
     largest plane (smaller is faster, and samples the sparser densities' tiles); `phase`:
     the whole plane at one sub-texel phase (`plane_gbuffer`), not averaged over phases."""
     return _measure(style, densities, intensities, context, edge, most, [phase])[0]
@@ -187,18 +190,43 @@ def _measure(style, densities, intensities, context, edge, most, phases) -> np.n
     out = np.zeros((len(phases), len(densities), len(intensities)))
     edges = [edge or plane_edge(style.texture.size, density, most) for density in densities]
     for size in sorted(set(edges)):
-        with Renderer((size, size), context=context, style=style) as renderer:
-            for row, density in enumerate(densities):
-                if edges[row] != size:
-                    continue
-                for index, phase in enumerate(phases):
-                    renderer.load_gbuffer(plane_gbuffer(style.texture.size, style.uv_scale, density, size, phase))
-                    for col, intensity in enumerate(intensities):
-                        renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
-                        picture = renderer.render().astype(np.float64) / 255.0
-                        luminance = np.tensordot(picture, LUMINANCE, axes=([-1], [0]))
-                        out[index, row, col] = float(luminance.mean()) / paper
+        planes = [(row, index) for row, density in enumerate(densities) if edges[row] == size
+                  for index in range(len(phases))]  # fmt: skip
+        across = max(1, MOSAIC_EDGE // size)
+        for start in range(0, len(planes), across * across):
+            frame = planes[start : start + across * across]
+            columns = min(len(frame), across)
+            gbuffers = [plane_gbuffer(style.texture.size, style.uv_scale, densities[row], size, phases[index])
+                        for row, index in frame]  # fmt: skip
+            with Renderer((columns * size, -(-len(frame) // columns) * size), context=context, style=style) as renderer:
+                renderer.load_gbuffer(side_by_side(gbuffers, columns))
+                for col, intensity in enumerate(intensities):
+                    renderer.set_view_lighting(np.array([[0.0, 0.0, 1.0, float(intensity), 0, 0, 0, 0]]))
+                    picture = renderer.render()
+                    for k, (row, index) in enumerate(frame):
+                        y, x = (k // columns) * size, (k % columns) * size
+                        out[index, row, col] = _tone(picture[y : y + size, x : x + size], paper)
     return out
+
+
+def side_by_side(gbuffers: Sequence[dict], columns: int) -> dict:
+    """Equal-sized G-buffers in rows of `columns`, a frame of them (a short last row is padded
+    with uncovered pixels): the passes work per pixel, so each plane draws as it does alone."""
+    rows = -(-len(gbuffers) // columns)
+    padding = [{name: np.zeros_like(array) for name, array in gbuffers[0].items()}] * (rows * columns - len(gbuffers))
+    cells = [*gbuffers, *padding]
+    return {
+        name: np.concatenate(
+            [np.concatenate([g[name] for g in cells[r * columns : (r + 1) * columns]], axis=1) for r in range(rows)]
+        )
+        for name in gbuffers[0]
+    }
+
+
+def _tone(picture: np.ndarray, paper: float) -> float:
+    """Mean luminance of an RGB uint8 picture over the paper's."""
+    luminance = np.tensordot(picture.astype(np.float64) / 255.0, LUMINANCE, axes=([-1], [0]))
+    return float(luminance.mean()) / paper
 
 
 @dataclass(frozen=True)
