@@ -24,27 +24,34 @@ def scene_triangles(scene: Scene) -> np.ndarray:
     return np.concatenate(parts) if parts else np.zeros((0, 3, 3))
 
 
-def ray_hits(origins: np.ndarray, directions: np.ndarray, t_max: np.ndarray, triangles: np.ndarray,
-             chunk: int = 4096) -> np.ndarray:  # fmt: skip
-    """(N,) bool: whether the ray origin + t direction, 0 < t < t_max, meets any triangle."""
+def _cross(a, b) -> tuple:
+    """a x b for vectors given as three components (arrays or numbers), as np.cross computes it."""
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+def _dot(a, b):
+    """a . b for vectors given as three components, summed in np.sum's order."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def ray_hits(origins: np.ndarray, directions: np.ndarray, t_max: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(N,) bool: whether the ray origin + t direction, 0 < t < t_max, meets any triangle.
+    One triangle at a time against every ray, each ray's components as rows of N."""
     hit = np.zeros(len(origins), bool)
-    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    e1, e2 = b - a, c - a
-    for start in range(0, len(origins), chunk):
-        o = origins[start : start + chunk, None, :]
-        d = directions[start : start + chunk, None, :]
-        p = np.cross(d, e2[None])
-        det = np.sum(e1[None] * p, axis=2)
+    o = np.ascontiguousarray(np.asarray(origins, np.float64).T)
+    d = np.ascontiguousarray(np.asarray(directions, np.float64).T)
+    for a, b, c in triangles:
+        e1, e2 = b - a, c - a
+        p = _cross(d, e2)
+        det = _dot(e1, p)
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = 1.0 / det
-            s = o - a[None]
-            u = np.sum(s * p, axis=2) * inv
-            q = np.cross(s, e1[None])
-            v = np.sum(d * q, axis=2) * inv
-            t = np.sum(e2[None] * q, axis=2) * inv
-            ok = (np.abs(det) > 1e-300) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-            ok &= t < t_max[start : start + chunk, None]
-        hit[start : start + chunk] = ok.any(axis=1)
+            s = o - a[:, None]
+            u = _dot(s, p) * inv
+            q = _cross(s, e1)
+            v = _dot(d, q) * inv
+            t = _dot(e2, q) * inv
+            hit |= (np.abs(det) > 1e-300) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t < t_max)
     return hit
 
 
