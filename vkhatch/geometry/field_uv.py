@@ -30,6 +30,7 @@ if TYPE_CHECKING:
 
 PATCH = 0.15  # seed spacing, a fraction of the largest extent (0.25 fitted the bunny's field 3 degrees worse)
 REGULARIZATION = 1e-6  # pulls each patch's potentials toward 0 (fixes their free constants)
+ANCHOR_DEGREES = 30.0  # a steep face's field within this of horizontal or vertical anchors the combing
 MATCH_AGREEMENT = 0.7  # two patches' UVs are matched at a vertex where their combed directions agree this well
 
 
@@ -67,16 +68,18 @@ def patches(
 
 
 def spanning_tree(
-    graph: sp.csr_matrix, component: np.ndarray, valid: np.ndarray
+    graph: sp.csr_matrix, component: np.ndarray, valid: np.ndarray, anchored: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(roots, predecessor, depth): shortest-path trees over each component from its first
-    valid face; predecessor -1 at the roots and outside, depth the steps from the root."""
+    """(roots, predecessor, depth): shortest-path trees from the `anchored` faces, and over
+    each component without one from its first valid face; predecessor -1 at the roots and
+    outside, depth the steps from the nearest root."""
     import scipy.sparse.csgraph as csgraph
 
     count = len(component)
-    faces = np.nonzero(valid)[0]
+    anchored = anchored & valid
+    faces = np.nonzero(valid & ~np.isin(component, component[anchored]))[0]
     _, first = np.unique(component[faces], return_index=True)
-    roots = faces[first]
+    roots = np.union1d(np.nonzero(anchored)[0], faces[first])
     _, predecessor, _ = csgraph.dijkstra(graph, directed=False, indices=roots, min_only=True, return_predecessors=True)
     predecessor = np.where(valid & (predecessor >= 0), predecessor, -1)
     # Depth by pointer jumping: log2(depth) steps of whole-array work.
@@ -91,19 +94,40 @@ def spanning_tree(
     return roots, predecessor, depth
 
 
+def around_up(field: DirectionField, frames: FaceFrames) -> tuple[np.ndarray, np.ndarray]:
+    """((F,) bool, (F, 3)): the faces that anchor the combing, and per face the unit
+    direction around the up axis (y) in its plane, n x y normalized: seen from above,
+    anticlockwise. A face anchors where it is steep (within 45 degrees of vertical) and its
+    field runs within ANCHOR_DEGREES of that direction or of up: there the first layer is
+    unambiguously the field's direction nearer horizontal."""
+    around = np.cross(frames.normal, [0.0, 1.0, 0.0])
+    length = np.linalg.norm(around, axis=1)
+    around = np.divide(around, length[:, None], out=np.zeros_like(around), where=length[:, None] > 0)
+    cos_angle = np.einsum("fc,fc->f", field.direction, around)
+    steep = length * length > 0.5
+    clear = np.abs(2.0 * cos_angle * cos_angle - 1.0) > np.cos(np.radians(2 * ANCHOR_DEGREES))  # |cos 2 theta|
+    return steep & clear & field.valid & frames.valid, around
+
+
 def comb(
-    field: DirectionField, frames: FaceFrames, roots: np.ndarray, predecessor: np.ndarray, depth: np.ndarray
+    field: DirectionField,
+    frames: FaceFrames,
+    around: np.ndarray,
+    roots: np.ndarray,
+    predecessor: np.ndarray,
+    depth: np.ndarray,
 ) -> np.ndarray:
     """(F, 3): per face the one of its field's four directions closest to the one chosen on
-    the face it was reached from. A root takes the one nearest the up axis (y; x where it
-    faces up): neighbouring patches, and separate parts, then agree on which of the field's
-    two crossing directions their first layer of strokes follows."""
+    the face it was reached from. A root takes the one nearest `around` (around_up) where it
+    has one: the first layer of strokes then runs around an upright body (cross-contour, as
+    an illustrator hatches a figure and as the teapot's own UVs run), wherever the combing
+    starts; a root without one (a part that nowhere stands steep) the one nearest the x axis."""
     d1 = field.direction
     d2 = np.cross(frames.normal, d1)
     candidates = np.stack([d1, d2, -d1, -d2], axis=1)  # (F, 4, 3)
     combed = d1.copy()
-    up = np.where(np.abs(frames.normal[roots, 1:2]) > 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    combed[roots] = candidates[roots, np.argmax(np.einsum("fkc,fc->fk", candidates[roots], up), axis=1)]
+    toward = np.where(np.linalg.norm(around[roots], axis=1, keepdims=True) > 0.5, around[roots], [[1.0, 0.0, 0.0]])
+    combed[roots] = candidates[roots, np.argmax(np.einsum("fkc,fc->fk", candidates[roots], toward), axis=1)]
     order = np.argsort(depth, kind="stable")
     bounds = np.searchsorted(depth[order], np.arange(1, int(depth.max(initial=0)) + 2))
     for start, stop in zip(bounds[:-1], bounds[1:], strict=True):
@@ -113,6 +137,32 @@ def comb(
         choice = np.argmax(np.einsum("fkc,fc->fk", candidates[faces], before), axis=1)
         combed[faces] = candidates[faces, choice]
     return combed
+
+
+def cut_vertices(welded: Welded, frames: FaceFrames, patch: np.ndarray, combed: np.ndarray) -> np.ndarray:
+    """(F, 3): the cut mesh's vertex of each corner. Two faces share their common edge's two
+    vertices where they meet across a smooth edge, in one patch, with combed directions that
+    agree (within 45 degrees); everywhere else the mesh is cut: at patch borders, creases, and
+    the switch lines inside a patch where the combing, going round a singularity of the field
+    from two sides, picked crossing directions (without the cut, the patch's potentials
+    average the two and its strokes there cross at 50 degrees instead of 90)."""
+    import scipy.sparse as sp
+    import scipy.sparse.csgraph as csgraph
+
+    f, g, edge = smooth_pairs(welded, frames)
+    keep = (patch[f] == patch[g]) & (patch[f] >= 0) & (np.einsum("ec,ec->e", combed[f], combed[g]) > np.sqrt(0.5))
+    f, g, edge = f[keep], g[keep], edge[:, keep]
+    faces = welded.faces
+    links = []
+    for vertex in edge:  # the edge's two ends: join the corners of f and g on that vertex
+        corner_f = 3 * f + np.argmax(faces[f] == vertex[:, None], axis=1)
+        corner_g = 3 * g + np.argmax(faces[g] == vertex[:, None], axis=1)
+        links.append((corner_f, corner_g))
+    rows = np.concatenate([a for a, _ in links])
+    cols = np.concatenate([b for _, b in links])
+    count = 3 * len(faces)
+    graph = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(count, count))
+    return csgraph.connected_components(graph, directed=False)[1].reshape(-1, 3)
 
 
 def gradient_basis(corners: np.ndarray, normal: np.ndarray, area: np.ndarray) -> np.ndarray:
@@ -132,13 +182,10 @@ def field_uv(welded: Welded, frames: FaceFrames, field: DirectionField, extent: 
     frames_used = FaceFrames(frames.normal, frames.e1, frames.e2, frames.area, usable)
     graph, component = face_graph(welded, frames_used, extent)
     patch = patches(welded, graph, component, usable, extent)
-    combed = comb(field, frames, *spanning_tree(graph, component, usable))
+    anchored, around = around_up(field, frames)
+    combed = comb(field, frames, around, *spanning_tree(graph, component, usable, anchored))
     repeats = BOX_PROJECTION_REPEATS / extent
-    # The cut mesh: one vertex per (vertex, patch) pair its corners use.
-    corner_patch = np.repeat(patch, 3)
-    pairs = np.stack([welded.faces.ravel(), corner_patch], axis=1)
-    _, cut = np.unique(pairs, axis=0, return_inverse=True)
-    cut = cut.reshape(-1, 3)
+    cut = cut_vertices(welded, frames_used, patch, combed)
     unknowns = int(cut.max()) + 1
     corners = welded.positions[welded.faces]
     basis = gradient_basis(corners, frames.normal, frames.area)  # (F, 3, 3)
@@ -196,6 +243,7 @@ def matched_offsets(
     a, b = order[:-1][same], order[1:][same]
     norm = np.linalg.norm(cut_direction, axis=1) + 1e-30
     agree = np.einsum("ic,ic->i", cut_direction[a], cut_direction[b]) / (norm[a] * norm[b]) > MATCH_AGREEMENT
+    agree &= cut_patch[a] != cut_patch[b]  # a switch line inside a patch is not a join
     a, b = a[agree], b[agree]
     if len(a) == 0:
         return np.vstack([np.zeros((1, 2)), offsets])
