@@ -4,16 +4,18 @@ run along the field's two directions.
 The surface is cut into patches (geodesic Voronoi cells, over the faces' adjacency with the
 creases cut, of seeds about PATCH extents apart); the field is combed over each smooth part
 (one of its four directions chosen per face, turning least from the face it was reached
-from on a shortest-path tree, so neighbouring patches agree), and in each patch u, v are the
-least-squares potentials whose gradients are the combed direction and its right-angle
-partner, at the box projection's density (BOX_PROJECTION_REPEATS
-per largest extent): one sparse solve over the cut mesh, whose vertices are split along the
-patch borders. Strokes follow the field inside each patch (the soup has UVs per corner, so a
-border needs no shader change). Each patch's offset is chosen so that its UVs meet its
-neighbours' where the patches join along a spanning tree of their adjacency
-(`matched_offsets`): there the strokes run on across the border instead of ending at it (the
-ends flickered as the view moves), and only borders that close a loop of patches (around a
-body or a handle) cut them.
+from on shortest-path trees grown from the steep faces whose first layer plainly runs
+around the up axis, `around_up`), and in each patch u, v are the least-squares potentials
+whose gradients are the combed direction and its right-angle partner, at the box
+projection's density (BOX_PROJECTION_REPEATS per largest extent), a gradient's turn from
+the direction costing ACROSS_WEIGHT times its change of length: sparse solves over the cut
+mesh, whose vertices are split along the patch borders and along the switch lines where
+the combing meets itself crossed (`cut_vertices`). Strokes follow the field inside each
+patch (the soup has UVs per corner, so a border needs no shader change). Each patch's
+offset is chosen so that its UVs meet its neighbours' where the patches join along a
+spanning tree of their adjacency (`matched_offsets`): there the strokes run on across the
+border instead of ending at it (the ends flickered as the view moves), and only borders
+that close a loop of patches (around a body or a handle) cut them.
 """
 
 from __future__ import annotations
@@ -28,7 +30,11 @@ from vkhatch.model.mesh import BOX_PROJECTION_REPEATS
 if TYPE_CHECKING:
     import scipy.sparse as sp
 
-PATCH = 0.15  # seed spacing, a fraction of the largest extent (0.25 fitted the bunny's field 3 degrees worse)
+PATCH = 0.3  # seed spacing, a fraction of the largest extent (fewer borders flicker less: docs/benchmarks.md)
+# The potentials' gradients may change in length (a stroke spacing the level of detail
+# absorbs) ACROSS_WEIGHT times more readily than they may turn from the field: a field with
+# curl (round a body of changing girth) is followed in direction, not in spacing.
+ACROSS_WEIGHT = 50.0
 REGULARIZATION = 1e-6  # pulls each patch's potentials toward 0 (fixes their free constants)
 ANCHOR_DEGREES = 30.0  # a steep face's field within this of horizontal or vertical anchors the combing
 MATCH_AGREEMENT = 0.7  # two patches' UVs are matched at a vertex where their combed directions agree this well
@@ -190,20 +196,23 @@ def field_uv(welded: Welded, frames: FaceFrames, field: DirectionField, extent: 
     corners = welded.positions[welded.faces]
     basis = gradient_basis(corners, frames.normal, frames.area)  # (F, 3, 3)
     weight = np.where(patch >= 0, frames.area, 0.0)
-    stiffness = np.einsum("f,fic,fjc->fij", weight, basis, basis)
     rows = np.repeat(cut, 3, axis=1).ravel()
     cols = np.tile(cut, (1, 3)).ravel()
     mass = np.bincount(cut.ravel(), np.repeat(weight / 3.0, 3), unknowns)
     scale_mass = REGULARIZATION * repeats * repeats  # per unit length^2 of the gradient terms
-    matrix = sp.csr_matrix((stiffness.ravel(), (rows, cols)), shape=(unknowns, unknowns))
-    matrix = matrix + sp.diags(scale_mass * mass + (mass == 0))
     partner = np.cross(frames.normal, combed)
-    # The matrix is block-diagonal, a block per patch: its factors fill in within the patches only
-    # (COLAMD: 0.3 s on a 100k-face torus, against 2 s with MMD_AT_PLUS_A).
-    factors = spla.splu(matrix.tocsc(), permc_spec="COLAMD")
     uv = np.zeros((len(welded.faces), 3, 2))
-    for axis, direction in enumerate((combed, partner)):
-        flux = np.einsum("f,fic,fc->fi", weight * repeats, basis, direction)
+    for axis, (direction, across) in enumerate(((combed, partner), (partner, combed))):
+        # |grad - direction|^2, its component across the direction weighted ACROSS_WEIGHT times
+        along_b = np.einsum("fic,fc->fi", basis, direction)
+        across_b = np.einsum("fic,fc->fi", basis, across)
+        stiffness = weight[:, None, None] * (
+            along_b[:, :, None] * along_b[:, None, :] + ACROSS_WEIGHT * across_b[:, :, None] * across_b[:, None, :]
+        )
+        matrix = sp.csr_matrix((stiffness.ravel(), (rows, cols)), shape=(unknowns, unknowns))
+        matrix = matrix + sp.diags(scale_mass * mass + (mass == 0))
+        factors = spla.splu(matrix.tocsc(), permc_spec="COLAMD")
+        flux = np.einsum("f,fi->fi", weight * repeats, along_b)
         rhs = np.bincount(cut.ravel(), flux.ravel(), unknowns)
         uv[..., axis] = factors.solve(rhs)[cut]
     uv += matched_offsets(uv, patch, cut, welded.faces, combed)[patch + 1][:, None, :]
