@@ -69,24 +69,25 @@ def border_jumps(uv: np.ndarray, patch: np.ndarray, faces: np.ndarray) -> np.nda
     return np.abs(u[1:] - u[:-1])[border]
 
 
-def test_patch_offsets_let_strokes_run_on_across_the_borders(monkeypatch):
-    """Each patch's offset makes its UVs meet its neighbours' along a spanning tree of the
-    patches (field_uv.matched_offsets): at the median border vertex the two patches' UVs
-    agree to about a fiftieth of a texture tile (a UV unit), where random offsets (the rule
-    before) leave them a third of a tile apart; only borders closing a loop keep a jump."""
+def test_the_patch_tree_lets_strokes_run_on_across_the_borders(monkeypatch):
+    """Across the borders a spanning tree of the patches joins (field_uv.patch_tree) the
+    potentials are one, so the strokes run on: at most border vertices the two patches' UVs
+    agree to a thousandth of a texture tile (a UV unit), where with every border cut (each
+    patch its own potentials) half of them are a quarter of a tile apart or more; only borders closing
+    a loop keep a jump."""
     data = prepare_mesh(lumpy_blob())
     welded = weld(data.vertices)
     extent = float(np.max(data.bounds[1] - data.bounds[0]))
     frames, field = face_frames(welded, extent), direction_field(welded, extent)
-    matched = border_jumps(*field_uv(welded, frames, field, extent), welded.faces)
-    monkeypatch.setattr(field_uv_module, "matched_offsets",
-                        lambda uv, patch, *_: np.random.default_rng(0).random((int(patch.max()) + 2, 2)))  # fmt: skip
-    random = border_jumps(*field_uv(welded, frames, field, extent), welded.faces)
-    print(f"median |jump| at {len(matched)} border vertices: matched {np.round(np.median(matched, axis=0), 4)}, "
-          f"random {np.round(np.median(random, axis=0), 4)} (UV units)")  # fmt: skip
-    assert len(matched) > 100
-    assert (np.median(matched, axis=0) < 0.04).all()
-    assert (np.median(random, axis=0) > 0.2).all()
+    joined = border_jumps(*field_uv(welded, frames, field, extent), welded.faces)
+    monkeypatch.setattr(field_uv_module, "patch_tree", lambda *_: np.zeros(0, np.int64))
+    cut = border_jumps(*field_uv(welded, frames, field, extent), welded.faces)
+    print(f"|jump| at {len(joined)} border vertices, 25th / 50th percentile: joined "
+          f"{np.round(np.percentile(joined, [25, 50], axis=0), 4).tolist()}, every border cut "
+          f"{np.round(np.percentile(cut, [25, 50], axis=0), 4).tolist()} (UV units)")  # fmt: skip
+    assert len(joined) > 100
+    assert (np.median(joined, axis=0) < 1e-3).all()
+    assert (np.median(cut, axis=0) > 0.2).all()
 
 
 def test_field_uv_gradients_follow_the_field_at_the_box_density():

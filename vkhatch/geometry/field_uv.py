@@ -5,17 +5,15 @@ The surface is cut into patches (geodesic Voronoi cells, over the faces' adjacen
 creases cut, of seeds about PATCH extents apart); the field is combed over each smooth part
 (one of its four directions chosen per face, turning least from the face it was reached
 from on shortest-path trees grown from the steep faces whose first layer plainly runs
-around the up axis, `around_up`), and in each patch u, v are the least-squares potentials
-whose gradients are the combed direction and its right-angle partner, at the box
-projection's density (BOX_PROJECTION_REPEATS per largest extent), a gradient's turn from
-the direction costing ACROSS_WEIGHT times its change of length: sparse solves over the cut
-mesh, whose vertices are split along the patch borders and along the switch lines where
-the combing meets itself crossed (`cut_vertices`). Strokes follow the field inside each
-patch (the soup has UVs per corner, so a border needs no shader change). Each patch's
-offset is chosen so that its UVs meet its neighbours' where the patches join along a
-spanning tree of their adjacency (`matched_offsets`): there the strokes run on across the
-border instead of ending at it (the ends flickered as the view moves), and only borders
-that close a loop of patches (around a body or a handle) cut them.
+around the up axis, `around_up`); u and v are the least-squares potentials whose gradients
+are the combed direction and its right-angle partner, at the box projection's density
+(BOX_PROJECTION_REPEATS per largest extent), a gradient's turn from the direction costing
+ACROSS_WEIGHT times its change of length, over the mesh cut (`cut_vertices`) along the
+borders of the patches that a spanning tree of their adjacency does not join (each of
+those closes a loop of patches, round a body or a handle, round which potentials cannot
+return to themselves) and along the switch lines where the combing meets itself crossed.
+Across the joined borders the strokes run on (where they ended, the ends flickered as the
+view moved); the soup has UVs per corner, so a cut needs no shader change.
 """
 
 from __future__ import annotations
@@ -30,14 +28,13 @@ from vkhatch.model.mesh import BOX_PROJECTION_REPEATS
 if TYPE_CHECKING:
     import scipy.sparse as sp
 
-PATCH = 0.3  # seed spacing, a fraction of the largest extent (fewer borders flicker less: docs/benchmarks.md)
+PATCH = 0.3  # seed spacing, a fraction of the largest extent (docs/styles.md: fewer cuts flicker less)
 # The potentials' gradients may change in length (a stroke spacing the level of detail
 # absorbs) ACROSS_WEIGHT times more readily than they may turn from the field: a field with
 # curl (round a body of changing girth) is followed in direction, not in spacing.
 ACROSS_WEIGHT = 50.0
-REGULARIZATION = 1e-6  # pulls each patch's potentials toward 0 (fixes their free constants)
+REGULARIZATION = 1e-6  # pulls the potentials toward 0 (fixes their free constants)
 ANCHOR_DEGREES = 30.0  # a steep face's field within this of horizontal or vertical anchors the combing
-MATCH_AGREEMENT = 0.7  # two patches' UVs are matched at a vertex where their combed directions agree this well
 
 
 def face_graph(welded: Welded, frames: FaceFrames, extent: float) -> tuple[sp.csr_matrix, np.ndarray]:
@@ -147,16 +144,22 @@ def comb(
 
 def cut_vertices(welded: Welded, frames: FaceFrames, patch: np.ndarray, combed: np.ndarray) -> np.ndarray:
     """(F, 3): the cut mesh's vertex of each corner. Two faces share their common edge's two
-    vertices where they meet across a smooth edge, in one patch, with combed directions that
-    agree (within 45 degrees); everywhere else the mesh is cut: at patch borders, creases, and
-    the switch lines inside a patch where the combing, going round a singularity of the field
-    from two sides, picked crossing directions (without the cut, the patch's potentials
-    average the two and its strokes there cross at 50 degrees instead of 90)."""
+    vertices where they meet across a smooth edge with combed directions that agree (within
+    45 degrees), in one patch or in two patches joined on the patches' spanning tree
+    (`patch_tree`); everywhere else the mesh is cut: at the other patch borders (each closes
+    a loop of patches, round which the potentials need not return to themselves), creases,
+    and the switch lines where the combing, going round a singularity of the field from two
+    sides, picked crossing directions (without that cut the potentials average the two, and
+    on Spot strokes crossed at 50 degrees instead of 90 on a tenth of the surface)."""
     import scipy.sparse as sp
     import scipy.sparse.csgraph as csgraph
 
     f, g, edge = smooth_pairs(welded, frames)
-    keep = (patch[f] == patch[g]) & (patch[f] >= 0) & (np.einsum("ec,ec->e", combed[f], combed[g]) > np.sqrt(0.5))
+    agree = (patch[f] >= 0) & (patch[g] >= 0) & (np.einsum("ec,ec->e", combed[f], combed[g]) > np.sqrt(0.5))
+    count = int(patch.max(initial=-1)) + 1
+    pair = np.minimum(patch[f], patch[g]) * count + np.maximum(patch[f], patch[g])
+    joined = np.isin(pair, patch_tree(patch[f][agree], patch[g][agree], count))
+    keep = agree & ((patch[f] == patch[g]) | joined)
     f, g, edge = f[keep], g[keep], edge[:, keep]
     faces = welded.faces
     links = []
@@ -166,9 +169,25 @@ def cut_vertices(welded: Welded, frames: FaceFrames, patch: np.ndarray, combed: 
         links.append((corner_f, corner_g))
     rows = np.concatenate([a for a, _ in links])
     cols = np.concatenate([b for _, b in links])
-    count = 3 * len(faces)
-    graph = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(count, count))
+    corners = 3 * len(faces)
+    graph = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(corners, corners))
     return csgraph.connected_components(graph, directed=False)[1].reshape(-1, 3)
+
+
+def patch_tree(patch_f: np.ndarray, patch_g: np.ndarray, count: int) -> np.ndarray:
+    """The patch pairs (a, b), a < b, as keys a * count + b, on a maximum spanning tree of
+    the patches' adjacency weighted by how many agreeing edges (patch_f[i], patch_g[i]) join
+    them: across those borders the potentials are one, so the strokes run on; a tree of
+    patches has no loop, so the potentials never have to return to themselves."""
+    import scipy.sparse as sp
+    import scipy.sparse.csgraph as csgraph
+
+    across = patch_f != patch_g
+    lo, hi = np.minimum(patch_f, patch_g)[across], np.maximum(patch_f, patch_g)[across]
+    shared = sp.coo_matrix((np.ones(len(lo)), (lo, hi)), shape=(count, count)).tocsr()  # duplicates summed
+    shared.data = 1.0 / shared.data  # a minimum spanning tree of 1 / shared edges
+    tree = csgraph.minimum_spanning_tree(shared).tocoo()
+    return np.minimum(tree.row, tree.col).astype(np.int64) * count + np.maximum(tree.row, tree.col)
 
 
 def gradient_basis(corners: np.ndarray, normal: np.ndarray, area: np.ndarray) -> np.ndarray:
@@ -215,65 +234,4 @@ def field_uv(welded: Welded, frames: FaceFrames, field: DirectionField, extent: 
         flux = np.einsum("f,fi->fi", weight * repeats, along_b)
         rhs = np.bincount(cut.ravel(), flux.ravel(), unknowns)
         uv[..., axis] = factors.solve(rhs)[cut]
-    uv += matched_offsets(uv, patch, cut, welded.faces, combed)[patch + 1][:, None, :]
     return uv, patch
-
-
-def matched_offsets(
-    uv: np.ndarray, patch: np.ndarray, cut: np.ndarray, faces: np.ndarray, combed: np.ndarray
-) -> np.ndarray:
-    """(P + 1, 2): each patch's offset (row 0: faces without a patch, offset 0). Two patches
-    join where their cut vertices share a mesh vertex and their combed directions agree
-    (MATCH_AGREEMENT); along a maximum spanning tree of those joins (weighted by the shared
-    vertices) each patch's offset makes its UVs meet its parent's on average over their
-    shared vertices. A tree's root keeps a random offset. A join off the tree closes a loop
-    of patches, around which the UVs need not return to themselves (around a body the
-    strokes' spacing does not divide its girth): its border keeps the mismatch."""
-    import scipy.sparse as sp
-    import scipy.sparse.csgraph as csgraph
-
-    count = int(patch.max(initial=-1)) + 1
-    offsets = np.random.default_rng(0).random((count, 2))
-    used = np.repeat(patch >= 0, 3)
-    cut_of, vertex_of, face_of = cut.ravel()[used], faces.ravel()[used], np.repeat(np.arange(len(patch)), 3)[used]
-    unknowns = int(cut.max()) + 1
-    cut_uv = np.zeros((unknowns, 2))
-    cut_uv[cut_of] = uv.reshape(-1, 2)[used]
-    cut_patch = np.full(unknowns, -1)
-    cut_patch[cut_of] = patch[face_of]
-    cut_vertex = np.full(unknowns, -1)
-    cut_vertex[cut_of] = vertex_of
-    cut_direction = np.zeros((unknowns, 3))
-    np.add.at(cut_direction, cut_of, combed[face_of])
-    # Pairs of cut vertices on one mesh vertex in two patches: sort by vertex, pair neighbours in the order.
-    order = np.argsort(cut_vertex, kind="stable")
-    order = order[cut_vertex[order] >= 0]
-    same = cut_vertex[order[1:]] == cut_vertex[order[:-1]]
-    a, b = order[:-1][same], order[1:][same]
-    norm = np.linalg.norm(cut_direction, axis=1) + 1e-30
-    agree = np.einsum("ic,ic->i", cut_direction[a], cut_direction[b]) / (norm[a] * norm[b]) > MATCH_AGREEMENT
-    agree &= cut_patch[a] != cut_patch[b]  # a switch line inside a patch is not a join
-    a, b = a[agree], b[agree]
-    if len(a) == 0:
-        return np.vstack([np.zeros((1, 2)), offsets])
-    pa, pb = cut_patch[a], cut_patch[b]
-    # Per pair of patches: how many vertices they share that way and their mean jump b - a.
-    forward = pa < pb
-    lo, hi = np.where(forward, pa, pb), np.where(forward, pb, pa)
-    jump = np.where(forward[:, None], cut_uv[b] - cut_uv[a], cut_uv[a] - cut_uv[b])  # uv_hi - uv_lo
-    key = lo * count + hi
-    keys, inverse, shared = np.unique(key, return_inverse=True, return_counts=True)
-    mean_jump = np.stack([np.bincount(inverse, jump[:, k]) for k in range(2)], axis=1) / shared[:, None]
-    lo_k, hi_k = keys // count, keys % count
-    tree = csgraph.minimum_spanning_tree(sp.csr_matrix((1.0 / shared, (lo_k, hi_k)), shape=(count, count)))
-    step = dict(zip(zip(lo_k.tolist(), hi_k.tolist(), strict=True), mean_jump, strict=True))
-    components, label = csgraph.connected_components(tree, directed=False)
-    for c in range(components):
-        root = int(np.flatnonzero(label == c)[0])
-        order, predecessor = csgraph.breadth_first_order(tree, root, directed=False)
-        for node in order[1:]:
-            parent = int(predecessor[node])
-            # uv_node + o_node = uv_parent + o_parent at their border
-            d = step[(parent, int(node))] if parent < node else -step[(int(node), parent)]
-            offsets[node] = offsets[parent] - d
-    return np.vstack([np.zeros((1, 2)), offsets])
