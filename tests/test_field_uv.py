@@ -90,6 +90,28 @@ def test_the_patch_tree_lets_strokes_run_on_across_the_borders(monkeypatch):
     assert (np.median(cut, axis=0) > 0.2).all()
 
 
+@pytest.mark.parametrize("cut", [True, False])
+def test_u_and_v_cross_at_right_angles_where_the_combing_switches(monkeypatch, cut):
+    """The mesh is cut along the combing's switch lines (field_uv.cut_vertices): with the cut,
+    u and v cross within 15 degrees of a right angle on nine tenths of the lumpy blob's faces
+    (87.8 degrees at the tenth percentile); without it (every pair of faces counted as
+    agreeing) the potentials average the crossing directions there (63.7 degrees)."""
+    if not cut:
+        monkeypatch.setattr(field_uv_module, "AGREEMENT", -2.0)
+    data = prepare_mesh(lumpy_blob())
+    welded = weld(data.vertices)
+    extent = float(np.max(data.bounds[1] - data.bounds[0]))
+    frames = face_frames(welded, extent)
+    uv, _ = field_uv(welded, frames, direction_field(welded, extent), extent)
+    gradient = face_gradients(welded.positions, welded.faces, uv, frames.normal)
+    cosine = np.abs(np.einsum("fc,fc->f", gradient[:, 0], gradient[:, 1])) / np.prod(
+        np.linalg.norm(gradient, axis=2), axis=1
+    )
+    crossing = np.degrees(np.arccos(np.percentile(cosine, 90)))
+    print(f"u and v cross at {crossing:.1f} degrees or more on 90 % of the faces (cut: {cut})")
+    assert (crossing > 75.0) == cut
+
+
 def test_field_uv_gradients_follow_the_field_at_the_box_density():
     data = prepare_mesh(lumpy_blob())
     welded = weld(data.vertices)

@@ -34,6 +34,7 @@ PATCH = 0.3  # seed spacing, a fraction of the largest extent (docs/styles.md: f
 # curl (round a body of changing girth) is followed in direction, not in spacing.
 ACROSS_WEIGHT = 50.0
 REGULARIZATION = 1e-6  # pulls the potentials toward 0 (fixes their free constants)
+AGREEMENT = float(np.sqrt(0.5))  # two faces' combed directions agree within 45 degrees: else a switch line
 ANCHOR_DEGREES = 30.0  # a steep face's field within this of horizontal or vertical anchors the combing
 
 
@@ -155,7 +156,7 @@ def cut_vertices(welded: Welded, frames: FaceFrames, patch: np.ndarray, combed: 
     import scipy.sparse.csgraph as csgraph
 
     f, g, edge = smooth_pairs(welded, frames)
-    agree = (patch[f] >= 0) & (patch[g] >= 0) & (np.einsum("ec,ec->e", combed[f], combed[g]) > np.sqrt(0.5))
+    agree = (patch[f] >= 0) & (patch[g] >= 0) & (np.einsum("ec,ec->e", combed[f], combed[g]) > AGREEMENT)
     count = int(patch.max(initial=-1)) + 1
     pair = np.minimum(patch[f], patch[g]) * count + np.maximum(patch[f], patch[g])
     joined = np.isin(pair, patch_tree(patch[f][agree], patch[g][agree], count))
