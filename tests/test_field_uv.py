@@ -112,6 +112,29 @@ def test_u_and_v_cross_at_right_angles_where_the_combing_switches(monkeypatch, c
     assert (crossing > 75.0) == cut
 
 
+@pytest.mark.parametrize("anchored", [True, False])
+def test_the_first_layer_runs_round_an_upright_body(monkeypatch, anchored):
+    """The combing starts from the steep faces whose field plainly runs round the up axis
+    (field_uv.around_up), so on an upright capsule u, which the first layer of strokes
+    follows, runs round it on the sides; combed from one root per part instead (no anchors)
+    it took the root's direction nearest up and ran up the side."""
+    if not anchored:
+        monkeypatch.setattr(field_uv_module, "around_up", lambda field, frames: (
+            np.zeros(len(frames.normal), bool), np.zeros_like(frames.normal)))  # fmt: skip
+    capsule = trimesh.creation.capsule(height=2.0, radius=0.6)
+    capsule.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0]))  # its axis along y
+    data = prepare_mesh(capsule)
+    welded = weld(data.vertices)
+    extent = float(np.max(data.bounds[1] - data.bounds[0]))
+    frames = face_frames(welded, extent)
+    uv, _ = field_uv(welded, frames, direction_field(welded, extent), extent)
+    gradient = face_gradients(welded.positions, welded.faces, uv, frames.normal)[:, 0]
+    side = np.abs(frames.normal[:, 1]) < 0.1
+    upward = np.median(np.abs(gradient[side, 1]) / np.linalg.norm(gradient[side], axis=1))
+    print(f"median |du/dy| / |grad u| on the sides: {upward:.3f} (anchored: {anchored})")
+    assert (upward < 0.2) == anchored
+
+
 def test_field_uv_gradients_follow_the_field_at_the_box_density():
     data = prepare_mesh(lumpy_blob())
     welded = weld(data.vertices)
