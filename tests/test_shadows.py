@@ -392,7 +392,8 @@ def test_billboards_cast_from_their_coverage_and_receive(gpu, meshes):
         shadowed = renderer.image_arrays("light")[..., 0]
         on_board = np.rint(renderer.gbuffer_arrays()["object_id"][..., 0]) == 2
     assert on_board.sum() > 50
-    assert 0.1 < ((plain - shadowed)[on_board] > 0.01).mean() < 0.9  # the slab's band across it
+    # only the board's pixels: tiles with no surface are not written (image_arrays), so may hold anything
+    assert 0.1 < ((plain[on_board] - shadowed[on_board]) > 0.01).mean() < 0.9  # the slab's band across it
 
 
 def test_a_light_orbit_moves_the_shadow_and_not_the_strokes(gpu, meshes):

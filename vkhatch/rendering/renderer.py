@@ -682,7 +682,9 @@ class Renderer:
         return self.gbuffer.download()
 
     def image_arrays(self, name: str) -> np.ndarray:
-        """A copy of an image of the last frame by name: a transient ("light") or the picture."""
+        """A copy of an image of the last frame by name: a transient ("light") or the picture.
+        A transient holds what the passes wrote: pixels of tiles no pass covered (no surface
+        there) are left as the memory was, not cleared."""
         self._check_open()
         image = self.graph.images[name]
         fmt = next(f for f in FORMATS.values() if f.vk_format == image.vk_format)
