@@ -164,9 +164,10 @@ def measure_tones(
 ) -> np.ndarray:
     """Measured tone, (len(densities), len(intensities)): the planes of one size side by side
     in frames of at most MOSAIC_EDGE a side (`side_by_side`), one renderer and G-buffer per
-    frame, one frame per intensity (relighting re-runs the compute passes only). `edge`: a fixed plane size instead of whole tiles (`plane_edge`); `most`: the
-    largest plane (smaller is faster, and samples the sparser densities' tiles); `phase`:
-    the whole plane at one sub-texel phase (`plane_gbuffer`), not averaged over phases."""
+    frame, one picture per intensity (relighting re-runs the compute passes only). `edge`: a
+    fixed plane size instead of whole tiles (`plane_edge`); `most`: the largest plane
+    (smaller is faster, and samples the sparser densities' tiles); `phase`: the whole plane
+    at one sub-texel phase (`plane_gbuffer`), not averaged over phases."""
     return _measure(style, densities, intensities, context, edge, most, [phase])[0]
 
 
